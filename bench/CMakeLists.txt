@@ -1,0 +1,6 @@
+find_package(benchmark REQUIRED)
+add_executable(mpstopo_bench
+  bench_kernels.cpp
+)
+target_include_directories(mpstopo_bench PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(mpstopo_bench PRIVATE mpstopo_engine mpstopo_options benchmark::benchmark_main)

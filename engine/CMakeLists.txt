@@ -1,0 +1,24 @@
+add_library(mpstopo_engine STATIC
+  body.cpp
+  bond_table.cpp
+  dynamic_solver.cpp
+  energy.cpp
+  force_evaluator.cpp
+  frequencies.cpp
+  lattice_index.cpp
+  lattice_stencil.cpp
+  material.cpp
+  residual.cpp
+  results_io.cpp
+  scene_setup.cpp
+  scene_toml.cpp
+  simulation.cpp
+  sparse_solver.cpp
+  static_solver.cpp
+  surface_correction.cpp
+  tangent.cpp
+)
+target_include_directories(mpstopo_engine PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(mpstopo_engine
+  PUBLIC mpstopo_kernels Eigen3::Eigen TBB::tbb nlohmann_json::nlohmann_json
+  PRIVATE mpstopo_options tomlplusplus::tomlplusplus PNG::PNG)

@@ -1,0 +1,39 @@
+// The fixed bond list, built from the reference lattice (MODEL.md section 1): slot k of
+// particle p bonds to the particle at cell (i_p + di_k, j_p + dj_k), if there is one.
+#pragma once
+
+#include <cstdint>
+
+#include "engine/lattice_index.h"
+#include "engine/lattice_stencil.h"
+#include "engine/particles.h"
+#include "kernels/kernel_views.h"
+
+namespace mpstopo {
+
+template <class Real>
+struct BondTable {
+  std::size_t stride = 0;  // = particle count
+  int slots = 0;
+  Column<std::int32_t> neighbour;  // [k * stride + p]; p itself where there is no bond
+  Column<Real> pair_factor;        // g of the surface correction; 0 where there is no bond
+
+  // From scratch, all pair factors 1.
+  void build(const LatticeStencil& stencil, const Particles<Real>& particles,
+             const LatticeIndex& index);
+
+  bool has(int k, std::size_t p) const { return pair_factor[std::size_t(k) * stride + p] != 0; }
+  std::int32_t at(int k, std::size_t p) const { return neighbour[std::size_t(k) * stride + p]; }
+
+  // Undirected bonds (each stored once per end).
+  std::size_t count() const;
+
+  kernels::BondView<Real> view(const kernels::SlotConstants<Real>* slot) const {
+    return {stride, slots, neighbour.data(), pair_factor.data(), slot};
+  }
+};
+
+extern template struct BondTable<float>;
+extern template struct BondTable<double>;
+
+}  // namespace mpstopo

@@ -1,0 +1,28 @@
+// (i, j) lattice cell -> particle index, as a dense grid over the bounding box of the cells
+// in use. Building bonds, births and island checks look neighbours up here; a solve never does.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+namespace mpstopo {
+
+class LatticeIndex {
+ public:
+  // Indexes cells (i[p], j[p]) for p in [0, n); `margin` extra cells around the bounding box
+  // let lookups of neighbours outside it answer -1 without a range check at the call site.
+  void build(const std::int32_t* i, const std::int32_t* j, std::size_t n, int margin);
+
+  std::int32_t find(int i, int j) const {
+    const long long ci = (long long)i - imin_, cj = (long long)j - jmin_;
+    if (ci < 0 || cj < 0 || ci >= width_ || cj >= height_) return -1;
+    return cells_[std::size_t(cj * width_ + ci)];
+  }
+
+ private:
+  int imin_ = 0, jmin_ = 0;
+  long long width_ = 0, height_ = 0;
+  std::vector<std::int32_t> cells_;
+};
+
+}  // namespace mpstopo

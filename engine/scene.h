@@ -1,0 +1,81 @@
+// A scene: what to simulate, as read from a TOML file (see README, "The scene file").
+#pragma once
+
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "engine/box.h"
+#include "engine/material.h"
+#include "kernels/bond_model.h"
+
+namespace mpstopo {
+
+using kernels::Kinematics;
+
+// An error in the input: the message names the file, the key, the value and what was expected.
+class InputError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+enum class SurfaceCorrection { none, directional };
+enum class Analysis { static_equilibrium, dynamic };
+enum class StaticMethod { newton, dynamic_relaxation };
+enum class Precision { double_precision, single_precision };
+
+struct LatticeSettings {
+  double spacing = 0;            // l0, m
+  double influence_radius = 2;   // re / l0
+  SurfaceCorrection surface_correction = SurfaceCorrection::directional;
+};
+
+struct Support {
+  Box box;
+  bool fix_x = true, fix_y = true, fix_rotation = true;
+};
+
+struct Load {
+  Box box;
+  enum class Kind { force, traction } kind = Kind::force;
+  // force: N in total, shared equally; traction: Pa on each selected particle's face.
+  double x = 0, y = 0;
+};
+
+struct Probe {
+  std::string name;
+  Box box;
+};
+
+struct SolverSettings {
+  Kinematics kinematics = Kinematics::finite;
+  Analysis analysis = Analysis::static_equilibrium;
+  StaticMethod method = StaticMethod::newton;
+  Precision precision = Precision::double_precision;
+  double tolerance = 1e-6;
+  long long max_iterations = 1000000;
+  double end_time = 0;
+  double output_interval = 0;
+  double time_step_factor = 0.5;
+  double damping = 0;
+};
+
+struct Scene {
+  std::string name;
+  std::string source;  // the file it came from, for messages
+  Material material;
+  LatticeSettings lattice;
+  std::vector<Box> domain;
+  std::vector<Support> supports;
+  std::vector<Load> loads;
+  std::vector<Probe> probes;
+  SolverSettings solver;
+};
+
+// Reads and checks a scene. Throws InputError naming the file, key and problem.
+Scene load_scene(const std::string& path);
+// The same from text already in memory; `source` names it in messages.
+Scene parse_scene(const std::string& text, const std::string& source);
+
+}  // namespace mpstopo

@@ -1,0 +1,244 @@
+#include "engine/static_solver.h"
+
+#include <chrono>
+#include <cmath>
+
+#include "engine/frequencies.h"
+#include "engine/residual.h"
+#include "engine/sparse_solver.h"
+#include "engine/tangent.h"
+#include "kernels/integrate_kernel.h"
+
+namespace mpstopo {
+namespace {
+
+template <class Real>
+struct SavedState {
+  Column<Real> ux, uy, theta;
+  void save(const Particles<Real>& p) {
+    ux = p.ux;
+    uy = p.uy;
+    theta = p.theta;
+  }
+  void restore(Particles<Real>& p) const {
+    p.ux = ux;
+    p.uy = uy;
+    p.theta = theta;
+  }
+};
+
+template <class Real>
+Eigen::VectorXd residual_vector(const Body<Real>& body, const DofMap& dofs, double load_scale) {
+  const auto& p = body.particles;
+  Eigen::VectorXd r(dofs.count);
+  for (std::size_t q = 0; q < body.size(); ++q) {
+    if (const int e = dofs.at(q, 0); e >= 0) r[e] = load_scale * p.load_x[q] + p.fx[q];
+    if (const int e = dofs.at(q, 1); e >= 0) r[e] = load_scale * p.load_y[q] + p.fy[q];
+    if (const int e = dofs.at(q, 2); e >= 0) r[e] = p.torque[q];
+  }
+  return r;
+}
+
+template <class Real>
+void add_increment(Body<Real>& body, const DofMap& dofs, const SavedState<Real>& from,
+                   const Eigen::VectorXd& dq, double alpha) {
+  auto& p = body.particles;
+  for (std::size_t q = 0; q < body.size(); ++q) {
+    const int ex = dofs.at(q, 0), ey = dofs.at(q, 1), et = dofs.at(q, 2);
+    p.ux[q] = Real(from.ux[q] + (ex >= 0 ? alpha * dq[ex] : 0.0));
+    p.uy[q] = Real(from.uy[q] + (ey >= 0 ? alpha * dq[ey] : 0.0));
+    p.theta[q] = Real(from.theta[q] + (et >= 0 ? alpha * dq[et] : 0.0));
+  }
+}
+
+// |dq| with rotations scaled by l0, so that every component is a length.
+template <class Real>
+double scaled_norm(const Body<Real>& body, const DofMap& dofs, const Eigen::VectorXd& dq) {
+  double sum = 0;
+  for (std::size_t q = 0; q < body.size(); ++q)
+    for (int dof = 0; dof < 3; ++dof)
+      if (const int e = dofs.at(q, dof); e >= 0) {
+        const double v = dof < 2 ? dq[e] : dq[e] * body.spacing();
+        sum += v * v;
+      }
+  return std::sqrt(sum);
+}
+
+// Newton at one load factor from the current state. Returns true on convergence.
+template <class Real>
+bool newton_at(Body<Real>& body, const StaticSettings& s, const DofMap& dofs, double load_scale,
+               double target, int max_iterations, long long& iterations, std::string& failure) {
+  const bool linear = s.kinematics == Kinematics::small;
+  SparseSolver solver;
+  SavedState<Real> start;
+  evaluate_forces(body, s.kinematics, s.kernel);
+  double r = residual_norm(body, load_scale);
+  for (int it = 0; it < max_iterations; ++it) {
+    if (r <= target) return true;
+    if (iterations >= s.max_iterations) {
+      failure = "reached max_iterations";
+      return false;
+    }
+    ++iterations;
+    // The small model is linear: its tangent is constant, factorised once.
+    if (!linear || it == 0) {
+      if (!solver.factor(assemble_tangent(body, s.kinematics, dofs), linear)) {
+        failure = "the tangent stiffness is singular: the supports do not stop every rigid or "
+                  "mechanism motion";
+        return false;
+      }
+    }
+    Eigen::VectorXd dq;
+    if (!solver.solve(residual_vector(body, dofs, load_scale), dq)) {
+      failure = "the linear solve gave a non-finite increment";
+      return false;
+    }
+    start.save(body.particles);
+    // Globalisation by Deuflhard's natural monotonicity test: a step of length alpha is
+    // accepted when the simplified Newton correction K^-1 R(q + alpha dq), with the same
+    // factorisation, is shorter than (1 - alpha/4) |dq|. The residual itself is a poor guide:
+    // it is a small difference of large internal bond forces, so a step that lands close to the
+    // solution can still raise it for one iteration.
+    const double dq_norm = scaled_norm(body, dofs, dq);
+    double alpha = 1;
+    for (;;) {
+      add_increment(body, dofs, start, dq, alpha);
+      evaluate_forces(body, s.kinematics, s.kernel);
+      const double trial = residual_norm(body, load_scale);
+      bool accept = std::isfinite(trial);
+      if (accept && !linear && trial > target) {
+        Eigen::VectorXd simplified;
+        accept = solver.solve(residual_vector(body, dofs, load_scale), simplified) &&
+                 scaled_norm(body, dofs, simplified) <= (1 - alpha / 4) * dq_norm;
+      }
+      if (accept) {
+        r = trial;
+        break;
+      }
+      alpha *= 0.5;
+      if (alpha < 1.0 / 64) {
+        start.restore(body.particles);
+        evaluate_forces(body, s.kinematics, s.kernel);
+        failure = "Newton's steps do not converge (the natural monotonicity test failed)";
+        return false;
+      }
+    }
+  }
+  if (r <= target) return true;
+  failure = "Newton did not converge in " + std::to_string(max_iterations) + " iterations";
+  return false;
+}
+
+template <class Real>
+StaticResult newton(Body<Real>& body, const StaticSettings& s) {
+  StaticResult result;
+  const DofMap dofs = DofMap::of(body.particles);
+  const double f_ext = load_norm(body);
+  const int per_step = s.kinematics == Kinematics::small ? 4 : 25;
+  std::string failure;
+  // First the whole load from the current state (a warm start converges here).
+  const auto try_step = [&](double scale) {
+    return newton_at(body, s, dofs, scale, s.tolerance * scale * f_ext, per_step,
+                     result.iterations, failure);
+  };
+  SavedState<Real> accepted;
+  accepted.save(body.particles);
+  if (try_step(1.0)) {
+    result.load_steps = 1;
+    result.converged = true;
+  } else if (s.kinematics == Kinematics::finite && result.iterations < s.max_iterations) {
+    // Load increments from the unloaded reference state, halved when one fails.
+    body.particles.ux.assign(body.size(), Real(0));
+    body.particles.uy.assign(body.size(), Real(0));
+    body.particles.theta.assign(body.size(), Real(0));
+    accepted.save(body.particles);
+    double done = 0, step = 0.25;
+    while (done < 1) {
+      const double next = std::min(1.0, done + step);
+      if (try_step(next)) {
+        done = next;
+        ++result.load_steps;
+        accepted.save(body.particles);
+        step *= 1.5;
+      } else {
+        accepted.restore(body.particles);
+        step *= 0.5;
+        if (step < 1e-4 || result.iterations >= s.max_iterations) break;
+      }
+    }
+    result.converged = done >= 1;
+    if (!result.converged) evaluate_forces(body, s.kinematics, s.kernel);
+  }
+  if (!result.converged) result.failure = failure;
+  result.residual = f_ext > 0 ? residual_norm(body, 1.0) / f_ext : residual_norm(body, 1.0);
+  return result;
+}
+
+template <class Real>
+StaticResult dynamic_relaxation(Body<Real>& body, const StaticSettings& s) {
+  StaticResult result;
+  auto& p = body.particles;
+  const std::size_t n = body.size();
+  const double f_ext = load_norm(body);
+  const double dt = s.time_step_factor * stable_time_step(body);
+  const double m = body.mass(), inertia = body.spin_inertia();
+  p.vx.assign(n, Real(0));
+  p.vy.assign(n, Real(0));
+  p.omega.assign(n, Real(0));
+  kernels::IntegrateView<Real> view{p.ux.data(), p.uy.data(), p.theta.data(), p.vx.data(),
+                                    p.vy.data(), p.omega.data(), p.fx.data(), p.fy.data(),
+                                    p.torque.data(), p.load_x.data(), p.load_y.data(),
+                                    p.flags.data()};
+  const long long check_every = 50;
+  for (long long step = 0;; ++step) {
+    evaluate_forces(body, s.kinematics, s.kernel);
+    if (step % check_every == 0) {
+      const double r = residual_norm(body, 1.0);
+      result.residual = f_ext > 0 ? r / f_ext : r;
+      if (!std::isfinite(r)) {
+        result.failure = "the state became non-finite";
+        break;
+      }
+      if (r <= s.tolerance * f_ext) {
+        result.converged = true;
+        break;
+      }
+    }
+    if (step >= s.max_iterations) {
+      result.failure = "reached max_iterations";
+      break;
+    }
+    // Damping close to critical for the slowest mode: omega^2 from the Rayleigh quotient of the
+    // current displacement, -q.F_int(q) / q.M q.
+    const double qkq = -deterministic_sum(n, [&](std::size_t q) {
+      return double(p.ux[q]) * p.fx[q] + double(p.uy[q]) * p.fy[q] + double(p.theta[q]) * p.torque[q];
+    });
+    const double qmq = deterministic_sum(n, [&](std::size_t q) {
+      return m * (double(p.ux[q]) * p.ux[q] + double(p.uy[q]) * p.uy[q]) +
+             inertia * double(p.theta[q]) * p.theta[q];
+    });
+    const double omega = qmq > 0 && qkq > 0 ? std::sqrt(qkq / qmq) : 0;
+    const kernels::IntegrateConstants<Real> c{Real(dt), Real(1 / m), Real(1 / inertia), Real(1),
+                                              Real(2 * omega)};
+    for_each_chunk(n, [&](std::size_t b, std::size_t e) { kernels::integrate(view, c, b, e); });
+    result.iterations = step + 1;
+  }
+  return result;
+}
+
+}  // namespace
+
+template <class Real>
+StaticResult solve_static(Body<Real>& body, const StaticSettings& settings) {
+  const auto start = std::chrono::steady_clock::now();
+  StaticResult result = settings.method == StaticMethod::newton ? newton(body, settings)
+                                                                : dynamic_relaxation(body, settings);
+  result.wall_seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return result;
+}
+
+template StaticResult solve_static(Body<float>&, const StaticSettings&);
+template StaticResult solve_static(Body<double>&, const StaticSettings&);
+
+}  // namespace mpstopo

@@ -1,0 +1,47 @@
+// Static equilibrium of a body under its dead loads: find q with F_int(q) + F_ext = 0 on the
+// free dofs, to |residual| <= tolerance * |external force| (engine/residual.h).
+//
+// Methods ([solver] method):
+// - "newton" (default): Newton's method on the exact tangent (engine/tangent.h) with a direct
+//   sparse solve, a backtracking line search on |residual|, and load increments that halve when
+//   an increment does not converge (finite kinematics; for small kinematics the model is linear
+//   and one step solves it). Quadratic convergence, independent of the lowest frequency.
+// - "dynamic_relaxation": the baseline. The explicit solver of section 3 with viscous damping
+//   c = 2 omega, omega^2 the Rayleigh quotient -q.F_int(q) / q.M q of the current displacement
+//   (which tends to the lowest mode's frequency as the solve settles), so the damping is close to
+//   critical for the slowest mode without knowing it in advance (Underwood's adaptive DR).
+//
+// The solve starts from the body's current state (a warm start) and leaves the equilibrium in
+// it, with fx, fy, torque, sigma_m of that state evaluated.
+#pragma once
+
+#include <string>
+
+#include "engine/body.h"
+#include "engine/force_evaluator.h"
+#include "engine/scene.h"
+
+namespace mpstopo {
+
+struct StaticSettings {
+  Kinematics kinematics = Kinematics::finite;
+  StaticMethod method = StaticMethod::newton;
+  double tolerance = 1e-6;
+  long long max_iterations = 1000000;
+  double time_step_factor = 0.5;  // dynamic relaxation
+  KernelPath kernel = KernelPath::simd;
+};
+
+struct StaticResult {
+  bool converged = false;
+  long long iterations = 0;  // Newton iterations, or time steps of dynamic relaxation
+  int load_steps = 0;        // Newton: accepted load increments
+  double residual = 0;       // |residual| / |external force| at the end
+  double wall_seconds = 0;
+  std::string failure;  // why it did not converge, if it did not
+};
+
+template <class Real>
+StaticResult solve_static(Body<Real>& body, const StaticSettings& settings);
+
+}  // namespace mpstopo

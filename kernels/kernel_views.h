@@ -1,0 +1,56 @@
+// Plain views of the columns the kernels read and write. The kernels own nothing; an embedding
+// code can point these at its own arrays.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+
+namespace mpstopo::kernels {
+
+// Constants of one stencil direction (slot). Every particle's bond in slot k has the same
+// reference vector r0, so everything that depends on r0 alone is computed once per slot.
+template <class Real>
+struct SlotConstants {
+  Real r0x, r0y;       // reference bond vector r0_ij, m
+  Real inv_len0;       // 1 / |r0|
+  Real inv_len0_2;     // 1 / |r0|^2
+  Real strain_weight;  // lambda (d / n0) w: sig_m per unit bond normal strain (u . e) / |r0|, (7)
+  Real dev_stiffness;  // K_dev = 4 mu d V w / (n0 |r0|^2), (10) times m
+  Real hydro_weight;   // H = d V w / n0, (11) times m
+  Real bond_stress;    // 2 mu / |r0|: bond stress per unit stretch, (6)
+  Real vm_weight;      // (d / n0) w: the average of (19)
+};
+
+// Slot-major bond table (ELLPACK): the neighbour of particle i in slot k is
+// neighbour[k * stride + i]. A missing bond points at i itself and has pair_factor 0, so a
+// kernel can stream every slot of every particle without branches.
+template <class Real>
+struct BondView {
+  std::size_t stride = 0;
+  int slots = 0;
+  const std::int32_t* neighbour = nullptr;
+  const Real* pair_factor = nullptr;  // g_ij of the surface correction; 0 = no bond
+  const SlotConstants<Real>* slot = nullptr;
+};
+
+// Particle state the force passes read.
+template <class Real>
+struct StateView {
+  const Real* ux = nullptr;
+  const Real* uy = nullptr;
+  const Real* theta = nullptr;
+  const Real* half_sin = nullptr;   // sin(theta / 2), finite kinematics only
+  const Real* half_vers = nullptr;  // 1 - cos(theta / 2), finite kinematics only
+  const Real* volume_factor = nullptr;  // a_i of the surface correction
+};
+
+// What the two passes write.
+template <class Real>
+struct ForceView {
+  Real* sigma_m = nullptr;  // hydrostatic stress, pass 1
+  Real* fx = nullptr;       // internal force, pass 2
+  Real* fy = nullptr;
+  Real* torque = nullptr;
+};
+
+}  // namespace mpstopo::kernels

@@ -1,0 +1,5 @@
+add_executable(mpstopo mpstopo/main.cpp)
+target_link_libraries(mpstopo PRIVATE mpstopo_engine mpstopo_options)
+
+add_executable(surface_correction_study surface_correction_study.cpp)
+target_link_libraries(surface_correction_study PRIVATE mpstopo_engine mpstopo_options)
