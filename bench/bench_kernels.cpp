@@ -7,7 +7,7 @@
 
 #include "engine/body.h"
 #include "engine/force_evaluator.h"
-#include "kernels/integrate_kernel.h"
+#include "engine/time_integration.h"
 
 using namespace mpstopo;
 
@@ -36,14 +36,8 @@ Body<Real> square_body(std::size_t particles) {
 
 template <class Real>
 void step(Body<Real>& body, Kinematics kin, KernelPath path, double dt) {
-  auto& p = body.particles;
   evaluate_forces(body, kin, path);
-  kernels::IntegrateView<Real> v{p.ux.data(), p.uy.data(), p.theta.data(), p.vx.data(),
-                                 p.vy.data(), p.omega.data(), p.fx.data(), p.fy.data(),
-                                 p.torque.data(), p.load_x.data(), p.load_y.data(), p.flags.data()};
-  const kernels::IntegrateConstants<Real> c{Real(dt), Real(1 / body.mass()),
-                                            Real(1 / body.spin_inertia()), Real(1), Real(0)};
-  for_each_chunk(body.size(), [&](std::size_t b, std::size_t e) { kernels::integrate(v, c, b, e); });
+  integrate_step(body, {dt, 0.0, 1.0, path});
 }
 
 template <class Real, Kinematics K, KernelPath P, int Threads>

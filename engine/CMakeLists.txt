@@ -1,4 +1,5 @@
 add_library(mpstopo_engine STATIC
+  bitmap_font.cpp
   body.cpp
   bond_table.cpp
   dynamic_solver.cpp
@@ -8,6 +9,7 @@ add_library(mpstopo_engine STATIC
   lattice_index.cpp
   lattice_stencil.cpp
   material.cpp
+  picture.cpp
   residual.cpp
   results_io.cpp
   scene_setup.cpp
@@ -15,8 +17,10 @@ add_library(mpstopo_engine STATIC
   simulation.cpp
   sparse_solver.cpp
   static_solver.cpp
+  support_check.cpp
   surface_correction.cpp
   tangent.cpp
+  time_integration.cpp
 )
 target_include_directories(mpstopo_engine PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(mpstopo_engine

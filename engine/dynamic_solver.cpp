@@ -4,7 +4,7 @@
 #include <cmath>
 
 #include "engine/frequencies.h"
-#include "kernels/integrate_kernel.h"
+#include "engine/time_integration.h"
 
 namespace mpstopo {
 
@@ -37,13 +37,7 @@ DynamicResult solve_dynamic(Body<Real>& body, const DynamicSettings& s,
   const long long samples = (long long)std::floor(s.end_time / s.output_interval + 1e-9);
   result.time_step = dt;
 
-  kernels::IntegrateView<Real> view{p.ux.data(), p.uy.data(), p.theta.data(), p.vx.data(),
-                                    p.vy.data(), p.omega.data(), p.fx.data(), p.fy.data(),
-                                    p.torque.data(), p.load_x.data(), p.load_y.data(),
-                                    p.flags.data()};
-  const kernels::IntegrateConstants<Real> c{Real(dt), Real(1 / body.mass()),
-                                            Real(1 / body.spin_inertia()), Real(1),
-                                            Real(result.damping_coefficient)};
+  const StepSettings step{dt, result.damping_coefficient, 1.0, s.kernel};
   const auto sample = [&](double t) {
     result.history.time.push_back(t);
     auto& row = result.history.displacement.emplace_back();
@@ -64,7 +58,7 @@ DynamicResult solve_dynamic(Body<Real>& body, const DynamicSettings& s,
   for (long long k = 1; k <= samples; ++k) {
     for (long long n = 0; n < per_sample; ++n) {
       evaluate_forces(body, s.kinematics, s.kernel);
-      for_each_chunk(body.size(), [&](std::size_t b, std::size_t e) { kernels::integrate(view, c, b, e); });
+      integrate_step(body, step);
       ++result.steps;
     }
     if (!sample(double(k) * s.output_interval) || !state_finite()) {

@@ -60,9 +60,9 @@ void evaluate_von_mises(Body<Real>& body, Kinematics kinematics) {
   const auto bonds = body.bond_view();
   for_each_chunk(body.size(), [&](std::size_t b, std::size_t e) {
     if (kinematics == Kinematics::finite)
-      kernels::scalar::von_mises_pass<Kinematics::finite>(state, bonds, b, e, p.von_mises.data());
+      kernels::simd::von_mises_pass<Kinematics::finite>(state, bonds, b, e, p.von_mises.data());
     else
-      kernels::scalar::von_mises_pass<Kinematics::small>(state, bonds, b, e, p.von_mises.data());
+      kernels::simd::von_mises_pass<Kinematics::small>(state, bonds, b, e, p.von_mises.data());
   });
 }
 

@@ -1,5 +1,6 @@
 // Reading a scene from TOML with messages that name the file, line, key and what was expected.
 #include <cctype>
+#include <charconv>
 #include <cmath>
 #include <fstream>
 #include <set>
@@ -13,6 +14,13 @@ namespace {
 
 std::string describe(const toml::node& node) {
   std::ostringstream out;
+  if (node.is_floating_point()) {
+    // The shortest text that reads back as the same number: what the user most likely wrote.
+    char buf[32];
+    const double v = *node.value<double>();
+    const auto end = std::to_chars(buf, buf + sizeof buf, v).ptr;
+    return std::string(buf, end);
+  }
   if (node.is_string())
     out << '"' << node.value<std::string>().value_or("") << '"';
   else if (node.is_table())

@@ -6,6 +6,7 @@
 #include "engine/dynamic_solver.h"
 #include "engine/force_evaluator.h"
 #include "engine/frequencies.h"
+#include "engine/picture.h"
 #include "engine/results_io.h"
 #include "engine/scene_setup.h"
 #include "engine/static_solver.h"
@@ -100,6 +101,15 @@ SimulationOutcome simulate_as(const Scene& scene, const std::filesystem::path& o
   j["max_von_mises"] = vm_max;
   write_particles_csv(out_dir / "particles.csv", body);
   write_vtu(out_dir / "state.vtu", body);
+  std::vector<ParticleSquare> squares;
+  for (std::size_t q = 0; q < body.size(); ++q)
+    squares.push_back({body.x0(q) + body.particles.ux[q], body.y0(q) + body.particles.uy[q],
+                       double(body.particles.von_mises[q])});
+  PictureOptions picture;
+  picture.title = scene.name + ": von Mises stress, deformed shape at true scale";
+  picture.unit = "Pa";
+  picture.spacing = body.spacing();
+  write_picture(out_dir / "von_mises.png", squares, picture);
   j["valid"] = outcome.valid;
   j["wall_seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   write_json(out_dir / "summary.json", j);

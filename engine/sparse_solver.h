@@ -14,6 +14,8 @@ namespace mpstopo {
 class SparseSolver {
  public:
   // kt holds K^T column by column (= K row by row). False if K is singular or not factorable.
+  // (A body whose supports do not stop its rigid motions is caught before: see
+  // engine/support_check.h.)
   bool factor(const SparseTransposed& kt, bool symmetric);
   // False if the solution is not finite.
   bool solve(const Eigen::VectorXd& rhs, Eigen::VectorXd& x) const;

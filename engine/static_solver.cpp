@@ -6,8 +6,9 @@
 #include "engine/frequencies.h"
 #include "engine/residual.h"
 #include "engine/sparse_solver.h"
+#include "engine/support_check.h"
 #include "engine/tangent.h"
-#include "kernels/integrate_kernel.h"
+#include "engine/time_integration.h"
 
 namespace mpstopo {
 namespace {
@@ -83,14 +84,15 @@ bool newton_at(Body<Real>& body, const StaticSettings& s, const DofMap& dofs, do
     // The small model is linear: its tangent is constant, factorised once.
     if (!linear || it == 0) {
       if (!solver.factor(assemble_tangent(body, s.kinematics, dofs), linear)) {
-        failure = "the tangent stiffness is singular: the supports do not stop every rigid or "
-                  "mechanism motion";
+        failure = "the tangent stiffness is singular: a mechanism, a part that can move "
+                  "without resistance";
         return false;
       }
     }
     Eigen::VectorXd dq;
     if (!solver.solve(residual_vector(body, dofs, load_scale), dq)) {
-      failure = "the linear solve gave a non-finite increment";
+      failure = "the linear solve of the tangent failed (a mechanism: a part that can move "
+                "without resistance)";
       return false;
     }
     start.save(body.particles);
@@ -185,10 +187,6 @@ StaticResult dynamic_relaxation(Body<Real>& body, const StaticSettings& s) {
   p.vx.assign(n, Real(0));
   p.vy.assign(n, Real(0));
   p.omega.assign(n, Real(0));
-  kernels::IntegrateView<Real> view{p.ux.data(), p.uy.data(), p.theta.data(), p.vx.data(),
-                                    p.vy.data(), p.omega.data(), p.fx.data(), p.fy.data(),
-                                    p.torque.data(), p.load_x.data(), p.load_y.data(),
-                                    p.flags.data()};
   const long long check_every = 50;
   for (long long step = 0;; ++step) {
     evaluate_forces(body, s.kinematics, s.kernel);
@@ -218,9 +216,7 @@ StaticResult dynamic_relaxation(Body<Real>& body, const StaticSettings& s) {
              inertia * double(p.theta[q]) * p.theta[q];
     });
     const double omega = qmq > 0 && qkq > 0 ? std::sqrt(qkq / qmq) : 0;
-    const kernels::IntegrateConstants<Real> c{Real(dt), Real(1 / m), Real(1 / inertia), Real(1),
-                                              Real(2 * omega)};
-    for_each_chunk(n, [&](std::size_t b, std::size_t e) { kernels::integrate(view, c, b, e); });
+    integrate_step(body, {dt, 2 * omega, 1.0, s.kernel});
     result.iterations = step + 1;
   }
   return result;
@@ -231,8 +227,16 @@ StaticResult dynamic_relaxation(Body<Real>& body, const StaticSettings& s) {
 template <class Real>
 StaticResult solve_static(Body<Real>& body, const StaticSettings& settings) {
   const auto start = std::chrono::steady_clock::now();
-  StaticResult result = settings.method == StaticMethod::newton ? newton(body, settings)
-                                                                : dynamic_relaxation(body, settings);
+  StaticResult result;
+  if (std::string why = unsupported_piece(body); !why.empty()) {
+    evaluate_forces(body, settings.kinematics, settings.kernel);
+    const double f_ext = load_norm(body);
+    result.residual = f_ext > 0 ? residual_norm(body, 1.0) / f_ext : 0;
+    result.failure = std::move(why);
+    return result;
+  }
+  result = settings.method == StaticMethod::newton ? newton(body, settings)
+                                                   : dynamic_relaxation(body, settings);
   result.wall_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return result;

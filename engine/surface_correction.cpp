@@ -7,6 +7,7 @@ namespace {
 
 struct Density {  // N_i = sum w e (x) e
   double xx = 0, xy = 0, yy = 0, scalar = 0;
+  int bonds = 0;
   double along(double ex, double ey) const { return ex * ex * xx + 2 * ex * ey * xy + ey * ey * yy; }
 };
 
@@ -31,8 +32,14 @@ void apply_surface_correction(const CorrectionRecipe& recipe, const LatticeStenc
       d.xy += w * x * y;
       d.yy += w * y * y;
       d.scalar += w;
+      ++d.bonds;
     }
   const double bulk = stencil.n0() / 2;
+  // A particle with every bond is bulk by definition: its factor is exactly 1, so the bulk is
+  // exactly the seed model rather than the seed model to rounding.
+  const auto factor = [&](std::size_t p, double x, double y) {
+    return density[p].bonds == stencil.size() ? 1.0 : bulk / density[p].along(x, y);
+  };
   for (int k = 0; k < stencil.size(); ++k)
     for (std::size_t p = 0; p < n; ++p) {
       if (!bonds.has(k, p)) continue;
@@ -40,7 +47,7 @@ void apply_surface_correction(const CorrectionRecipe& recipe, const LatticeStenc
       double g = 1;
       if (recipe.pair_factor) {
         const double x = ex[std::size_t(k)], y = ey[std::size_t(k)];
-        const double fp = bulk / density[p].along(x, y), fq = bulk / density[q].along(x, y);
+        const double fp = factor(p, x, y), fq = factor(q, x, y);
         switch (recipe.mean) {
           case PairMean::arithmetic: g = 0.5 * (fp + fq); break;
           case PairMean::harmonic: g = 2 / (1 / fp + 1 / fq); break;
@@ -51,7 +58,9 @@ void apply_surface_correction(const CorrectionRecipe& recipe, const LatticeStenc
     }
   for (std::size_t p = 0; p < n; ++p)
     particles.volume_factor[p] =
-        Real(recipe.volume_factor && density[p].scalar > 0 ? stencil.n0() / density[p].scalar : 1);
+        Real(recipe.volume_factor && density[p].bonds < stencil.size() && density[p].scalar > 0
+                 ? stencil.n0() / density[p].scalar
+                 : 1);
 }
 
 template <class Real>

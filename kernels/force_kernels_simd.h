@@ -120,4 +120,33 @@ void force_pass(const StateView<Real>& s, const BondView<Real>& bonds, const Rea
   scalar::force_pass<K>(s, bonds, sigma_m, i, end, fx, fy, torque);
 }
 
+// (18)-(19), von Mises stress.
+template <Kinematics K, class Real>
+void von_mises_pass(const StateView<Real>& s, const BondView<Real>& bonds, std::size_t begin,
+                    std::size_t end, Real* von_mises) {
+  constexpr std::size_t W = lanes<Real>;
+  const Batch<Real> zero(Real(0)), three(Real(3));
+  std::size_t i = begin;
+  for (; i + W <= end; i += W) {
+    const Batch<Real> uxi = load(s.ux + i), uyi = load(s.uy + i);
+    Batch<Real> a_i, b_i;
+    load_own<K>(s, i, a_i, b_i);
+    Batch<Real> sum = zero;
+    for (int k = 0; k < bonds.slots; ++k) {
+      const std::size_t at = std::size_t(k) * bonds.stride + i;
+      const SlotConstants<Real>& c = bonds.slot[k];
+      const auto b = bond_at<K>(s, c, i, bonds.neighbour + at, uxi, uyi, a_i, b_i);
+      const Batch<Real> g = load(bonds.pair_factor + at);
+      const Batch<Real> scale = g * Batch<Real>(c.bond_stress) * b.inv_len2;
+      const Batch<Real> stretch = stretch_times_length(b) * scale;
+      const Batch<Real> snx = stretch * b.rx, sny = stretch * b.ry;
+      const Batch<Real> ss = shear_times_length(b) * scale * xsimd::sqrt(Batch<Real>(Real(1)) / b.inv_len2);
+      const Batch<Real> vm = xsimd::sqrt(snx * snx + sny * sny - snx * sny + three * ss * ss);
+      sum = xsimd::fma(Batch<Real>(c.vm_weight), vm, sum);  // a missing bond has g = 0: vm = 0
+    }
+    store(von_mises + i, sum);
+  }
+  scalar::von_mises_pass<K>(s, bonds, i, end, von_mises);
+}
+
 }  // namespace mpstopo::kernels::simd

@@ -1,12 +1,13 @@
 // Symplectic Euler (15)-(16) with optional viscous damping, over particles [begin, end):
 //   v += dt (a - c v),  r += dt v,  omega += dt (alpha - c omega),  theta += dt omega
 // The damping term is taken half at the old and half at the new velocity, which keeps the
-// step stable for any c >= 0. Fixed dofs keep zero velocity. A plain loop: with -O3 the
-// compiler vectorises it, and it is memory bound.
+// step stable for any c >= 0. Fixed dofs keep zero velocity. Scalar reference and xsimd twin.
 #pragma once
 
 #include <cstddef>
 #include <cstdint>
+
+#include "kernels/simd_ops.h"
 
 namespace mpstopo::kernels {
 
@@ -24,6 +25,8 @@ struct IntegrateConstants {
   Real load_scale;  // multiplies the external load
   Real damping;     // c, 1/s
 };
+
+namespace scalar {
 
 template <class Real>
 void integrate(const IntegrateView<Real>& s, const IntegrateConstants<Real>& c, std::size_t begin,
@@ -43,5 +46,44 @@ void integrate(const IntegrateView<Real>& s, const IntegrateConstants<Real>& c, 
     s.theta[i] += c.dt * s.omega[i];
   }
 }
+
+}  // namespace scalar
+
+namespace simd {
+
+template <class Real>
+void integrate(const IntegrateView<Real>& s, const IntegrateConstants<Real>& c, std::size_t begin,
+               std::size_t end) {
+  constexpr std::size_t W = lanes<Real>;
+  const Real keep_s = (Real(1) - Real(0.5) * c.damping * c.dt) / (Real(1) + Real(0.5) * c.damping * c.dt);
+  const Batch<Real> keep(keep_s), dt(c.dt), scale(c.load_scale);
+  const Batch<Real> gain_m(c.dt / (Real(1) + Real(0.5) * c.damping * c.dt) * c.inv_mass);
+  const Batch<Real> gain_i(c.dt / (Real(1) + Real(0.5) * c.damping * c.dt) * c.inv_inertia);
+  std::size_t i = begin;
+  alignas(Arch::alignment()) Real mx[W], my[W], mt[W];
+  for (; i + W <= end; i += W) {
+    // The fixed-dof masks: W flag bytes widened to lanes.
+    for (std::size_t l = 0; l < W; ++l) {
+      const std::uint8_t f = s.flags[i + l];
+      mx[l] = (f & 1) ? Real(0) : Real(1);
+      my[l] = (f & 2) ? Real(0) : Real(1);
+      mt[l] = (f & 4) ? Real(0) : Real(1);
+    }
+    const Batch<Real> vx = Batch<Real>::load_aligned(mx) *
+                           xsimd::fma(keep, load(s.vx + i), gain_m * xsimd::fma(scale, load(s.load_x + i), load(s.fx + i)));
+    const Batch<Real> vy = Batch<Real>::load_aligned(my) *
+                           xsimd::fma(keep, load(s.vy + i), gain_m * xsimd::fma(scale, load(s.load_y + i), load(s.fy + i)));
+    const Batch<Real> w = Batch<Real>::load_aligned(mt) * xsimd::fma(keep, load(s.omega + i), gain_i * load(s.torque + i));
+    store(s.vx + i, vx);
+    store(s.vy + i, vy);
+    store(s.omega + i, w);
+    store(s.ux + i, xsimd::fma(dt, vx, load(s.ux + i)));
+    store(s.uy + i, xsimd::fma(dt, vy, load(s.uy + i)));
+    store(s.theta + i, xsimd::fma(dt, w, load(s.theta + i)));
+  }
+  scalar::integrate(s, c, i, end);
+}
+
+}  // namespace simd
 
 }  // namespace mpstopo::kernels

@@ -36,11 +36,13 @@ inline Batch<Real> gather(const Real* base, const std::int32_t* index) {
 #if defined(__AVX512F__)
   if constexpr (std::is_base_of_v<xsimd::avx512f, Arch>) {
     if constexpr (std::is_same_v<Real, double>) {
+      // The masked form with a zero source: the plain one starts from an undefined register,
+      // which GCC 12 reports as uninitialised (GCC bug 105593).
       const __m256i i = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(index));
-      return Batch<Real>(_mm512_i32gather_pd(i, base, 8));
+      return Batch<Real>(_mm512_mask_i32gather_pd(_mm512_setzero_pd(), 0xFF, i, base, 8));
     } else {
       const __m512i i = _mm512_loadu_si512(index);
-      return Batch<Real>(_mm512_i32gather_ps(i, base, 4));
+      return Batch<Real>(_mm512_mask_i32gather_ps(_mm512_setzero_ps(), 0xFFFF, i, base, 4));
     }
   }
 #endif

@@ -1,8 +1,24 @@
 find_package(doctest REQUIRED)
 add_executable(mpstopo_tests
+  test_cantilever.cpp
+  test_conservation.cpp
+  test_dynamic.cpp
+  test_elastica.cpp
+  test_kernels.cpp
   test_main.cpp
+  test_patch.cpp
+  test_scene.cpp
+  test_static.cpp
+  test_surface_correction.cpp
   test_tangent.cpp
 )
 target_include_directories(mpstopo_tests PRIVATE ${PROJECT_SOURCE_DIR})
-target_link_libraries(mpstopo_tests PRIVATE mpstopo_engine mpstopo_options doctest::doctest)
-add_test(NAME mpstopo_tests COMMAND mpstopo_tests)
+target_link_libraries(mpstopo_tests PRIVATE mpstopo_engine mpstopo_calculix mpstopo_options doctest::doctest)
+# One CTest test per doctest test case, so ctest reports and times each and can run them in
+# parallel. Cases in the doctest test suite "slow" (decorator `* doctest::test_suite("slow")`) take
+# minutes under the sanitizers; their label lets a sanitizer run leave them out.
+include(doctest)
+doctest_discover_tests(mpstopo_tests TEST_PREFIX "unit: " ADD_LABELS 1)
+add_test(NAME mpstopo_cli
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:mpstopo>
+                 ${PROJECT_SOURCE_DIR}/scenes ${CMAKE_CURRENT_BINARY_DIR}/cli_work)

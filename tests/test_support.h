@@ -1,7 +1,9 @@
 // Shared helpers of the tests: small bodies built in code, a fixed random generator.
 #pragma once
 
+#include <array>
 #include <cstdint>
+#include <vector>
 #include <random>
 
 #include "engine/body.h"
@@ -41,6 +43,45 @@ void randomise_state(Body<Real>& body, double strain, double angle, std::uint32_
     p.uy[q] = Real(strain * body.spacing() * u(rng));
     p.theta[q] = Real(angle * u(rng));
   }
+}
+
+}  // namespace mpstopo::test
+
+namespace mpstopo::test {
+
+// The cantilever of the engine issue: length L from x = 0, depth H, `depth_particles` through
+// the depth, clamped by two fixed columns at x < 0, a total tip force on the last column.
+struct Cantilever {
+  Body<double> body;
+  std::vector<std::size_t> tip;  // the last column: loaded and probed
+  double length, depth, spacing;
+  double load_x() const { return length - 0.5 * spacing; }  // where the tip load acts
+};
+
+inline Cantilever cantilever(double length, double depth, int depth_particles, double force_y,
+                             SurfaceCorrection correction = SurfaceCorrection::directional,
+                             PlaneModel plane = PlaneModel::strain, double force_x = 0) {
+  const double l0 = depth / depth_particles;
+  Body<double> body(steel_like(plane), l0, 2.0, correction);
+  body.fill({{-2 * l0, 0, length, depth}});
+  body.rebuild_bonds();
+  std::vector<std::size_t> tip;
+  for (std::size_t p = 0; p < body.size(); ++p) {
+    if (body.x0(p) < 0) body.particles.flags[p] = fixed_x | fixed_y | fixed_rotation;
+    if (body.x0(p) > length - l0) tip.push_back(p);
+  }
+  for (std::size_t p : tip) {
+    body.particles.load_x[p] = force_x / double(tip.size());
+    body.particles.load_y[p] = force_y / double(tip.size());
+  }
+  return {std::move(body), tip, length, depth, l0};
+}
+
+inline std::array<double, 2> mean_displacement(const Body<double>& body,
+                                               const std::vector<std::size_t>& set) {
+  double x = 0, y = 0;
+  for (std::size_t p : set) x += body.particles.ux[p], y += body.particles.uy[p];
+  return {x / double(set.size()), y / double(set.size())};
 }
 
 }  // namespace mpstopo::test

@@ -16,7 +16,8 @@ namespace {
 const char* usage =
     "usage: mpstopo simulate SCENE.toml -o DIR [--threads N] [--quiet]\n"
     "  simulate   run the scene's static or dynamic analysis and write summary.json,\n"
-    "             particles.csv, state.vtu (and probes.csv for a dynamic analysis) into DIR\n"
+    "             particles.csv, state.vtu, von_mises.png (and probes.csv for a dynamic\n"
+    "             analysis) into DIR\n"
     "  --threads  worker threads (default: all cores); results do not depend on it\n"
     "  --quiet    no progress lines\n";
 

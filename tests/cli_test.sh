@@ -1,0 +1,56 @@
+#!/usr/bin/env bash
+# The command-line contract of `mpstopo simulate`: files, exit status, messages, and results
+# that do not depend on the number of threads.
+# usage: cli_test.sh MPSTOPO_BINARY SCENES_DIR WORK_DIR
+set -u
+bin=$1 scenes=$2 work=$3
+rm -rf "$work" && mkdir -p "$work"
+failures=0
+fail() { echo "FAIL: $*"; failures=$((failures + 1)); }
+expect_status() {  # expected, description, command...
+  local want=$1 what=$2; shift 2
+  "$@" > "$work/out.txt" 2> "$work/err.txt"
+  local got=$?
+  [ "$got" -eq "$want" ] || fail "$what: exit status $got, expected $want ($(head -c 400 "$work/err.txt"))"
+}
+expect_in() {  # file, text, description
+  grep -qF -- "$2" "$1" || fail "$3: '$2' not in $1: $(head -c 400 "$1")"
+}
+
+# A static run writes its files and exits 0.
+expect_status 0 "static cantilever" "$bin" simulate "$scenes/cantilever.toml" -o "$work/static"
+for f in summary.json particles.csv state.vtu; do [ -s "$work/static/$f" ] || fail "static: $f missing"; done
+expect_in "$work/static/particles.csv" "i,j,x0,y0,ux,uy,rotation,von_mises,hydrostatic" "particles.csv header"
+expect_in "$work/static/summary.json" '"converged": true' "summary converged"
+expect_in "$work/static/state.vtu" '<VTKFile type="UnstructuredGrid"' "vtu"
+
+# The same with one and two threads: identical files.
+expect_status 0 "one thread" "$bin" simulate "$scenes/cantilever.toml" -o "$work/t1" --threads 1 --quiet
+expect_status 0 "two threads" "$bin" simulate "$scenes/cantilever.toml" -o "$work/t2" --threads 2 --quiet
+cmp -s "$work/t1/particles.csv" "$work/t2/particles.csv" || fail "particles.csv differs between 1 and 2 threads"
+
+# A dynamic run writes the probe history (a short stretch of the example scene).
+sed 's/^end_time = .*/end_time = 0.002/' "$scenes/cantilever_dynamic.toml" > "$work/dynamic.toml"
+expect_status 0 "dynamic cantilever" "$bin" simulate "$work/dynamic.toml" -o "$work/dynamic" --quiet
+expect_in "$work/dynamic/probes.csv" "time,tip_ux,tip_uy" "probes.csv header"
+expect_in "$work/dynamic/summary.json" '"finished": true' "dynamic summary"
+
+# Not converged: exit 1, and the summary says so.
+sed 's/^tolerance = .*/tolerance = 1e-12\nmax_iterations = 1/' "$scenes/cantilever.toml" > "$work/unconverged.toml"
+expect_status 1 "non-convergence" "$bin" simulate "$work/unconverged.toml" -o "$work/unconverged"
+expect_in "$work/unconverged/summary.json" '"converged": false' "non-converged summary"
+expect_in "$work/err.txt" "did NOT converge" "non-convergence message"
+
+# Bad input: exit 2 with a message naming file, key and expectation.
+sed 's/^poisson_ratio = .*/poisson_ratio = 0.7/' "$scenes/cantilever.toml" > "$work/bad.toml"
+expect_status 2 "bad poisson ratio" "$bin" simulate "$work/bad.toml" -o "$work/bad"
+expect_in "$work/err.txt" "bad.toml:" "bad input names the file"
+expect_in "$work/err.txt" "[material] poisson_ratio = 0.7: expected a number in (-1, 0.5)" "bad input names key and range"
+expect_status 2 "missing scene" "$bin" simulate "$work/nowhere.toml" -o "$work/x"
+expect_in "$work/err.txt" "cannot open the scene file" "missing scene message"
+expect_status 2 "unknown option" "$bin" simulate "$scenes/cantilever.toml" -o "$work/x" --fast
+expect_in "$work/err.txt" "unknown option --fast" "unknown option message"
+expect_status 2 "no command" "$bin"
+
+if [ "$failures" -gt 0 ]; then echo "$failures failure(s)"; exit 1; fi
+echo "all CLI checks passed"

@@ -1,0 +1,44 @@
+// Large deflection: a cantilever 20 times longer than deep, 10 particles through the depth,
+// under a dead tip load, against the elastica.
+#include <doctest/doctest.h>
+
+#include "engine/static_solver.h"
+#include "tools/reference/elastica.h"
+#include "tests/test_support.h"
+
+using namespace mpstopo;
+
+TEST_CASE("the elastica reference reproduces the classical table") {
+  // Bisshopp & Drucker (1945): PL^2/EI = 1 -> vertical 0.30172 L, horizontal 0.05643 L.
+  const auto tip = reference::elastica_tip(1.0);
+  CHECK(-tip.vertical == doctest::Approx(0.30172).epsilon(2e-4));
+  CHECK(-tip.horizontal == doctest::Approx(0.05643).epsilon(1e-3));
+}
+
+TEST_CASE("large-deflection cantilever against the elastica, PL^2/EI = 1 and 3") {
+  const double depth = 0.05, length = 20 * depth;
+  const int n = 10;
+  for (double alpha : {1.0, 3.0}) {
+    // The load acts at x_c = L - l0/2 (the loaded column): the elastica of length x_c.
+    const double xc = length - 0.5 * depth / n;
+    const Material m = test::steel_like();
+    const double ei = m.bending_modulus() * depth * depth * depth / 12;
+    const double force = -alpha * ei / (xc * xc);
+    test::Cantilever beam = test::cantilever(length, depth, n, force);
+    StaticSettings s;
+    s.kinematics = Kinematics::finite;
+    s.tolerance = 1e-8;
+    const StaticResult r = solve_static(beam.body, s);
+    REQUIRE_MESSAGE(r.converged, r.failure);
+    const auto u = test::mean_displacement(beam.body, beam.tip);
+    const auto ref = reference::elastica_tip(alpha);
+    const double ev = u[1] / (ref.vertical * xc) - 1, eh = u[0] / (ref.horizontal * xc) - 1;
+    MESSAGE("PL^2/EI = " << alpha << ": tip (" << u[0] << ", " << u[1] << ") m, elastica ("
+                         << ref.horizontal * xc << ", " << ref.vertical * xc << ") m: errors "
+                         << 100 * eh << " % horizontal, " << 100 * ev << " % vertical; "
+                         << r.iterations << " Newton iterations in " << r.load_steps << " load steps");
+    // The engine issue's target.
+    CHECK(std::abs(ev) < 0.05);
+    CHECK(std::abs(eh) < 0.05);
+  }
+}

@@ -1,0 +1,185 @@
+// Reading scenes: defaults, every key, and messages that name the file, line, key and problem.
+#include <doctest/doctest.h>
+
+#include <string>
+
+#include "engine/scene.h"
+#include "engine/scene_setup.h"
+
+using namespace mpstopo;
+
+namespace {
+
+const std::string minimal = R"(
+name = "t"
+[material]
+young_modulus = 1e9
+poisson_ratio = 0.25
+density = 1000
+[lattice]
+spacing = 0.1
+[domain]
+boxes = [[0, 0, 1, 0.5]]
+)";
+
+// The message of the InputError that parsing `text` throws ("" if it does not throw).
+std::string error_of(const std::string& text) {
+  try {
+    parse_scene(text, "scene.toml");
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+bool contains(const std::string& haystack, const std::string& needle) {
+  return haystack.find(needle) != std::string::npos;
+}
+
+}  // namespace
+
+TEST_CASE("a minimal scene takes the documented defaults") {
+  const Scene s = parse_scene(minimal, "scene.toml");
+  CHECK(s.name == "t");
+  CHECK(s.material.thickness == 1.0);
+  CHECK(s.material.plane == PlaneModel::strain);
+  CHECK(s.lattice.influence_radius == 2.0);
+  CHECK(s.lattice.surface_correction == SurfaceCorrection::directional);
+  CHECK(s.solver.kinematics == Kinematics::finite);
+  CHECK(s.solver.analysis == Analysis::static_equilibrium);
+  CHECK(s.solver.method == StaticMethod::newton);
+  CHECK(s.solver.precision == Precision::double_precision);
+  CHECK(s.solver.tolerance == 1e-6);
+  CHECK(s.solver.max_iterations == 1000000);
+  CHECK(s.solver.time_step_factor == 0.5);
+  CHECK(s.solver.damping == 0.0);
+  REQUIRE(s.domain.size() == 1);
+  CHECK(s.domain[0].xmax == 1.0);
+}
+
+TEST_CASE("every key of the issue's example is read") {
+  const std::string text = minimal + R"(
+[[support]]
+box = [0, 0, 0.1, 0.5]
+fix = ["y"]
+[[load]]
+box = [0.9, 0, 1, 0.5]
+traction = [1.0, -2.0]
+[[probe]]
+name = "tip"
+box = [0.9, 0, 1, 0.5]
+[solver]
+kinematics = "small"
+analysis = "dynamic"
+tolerance = 1e-8
+max_iterations = 50
+end_time = 0.5
+output_interval = 0.01
+time_step_factor = 0.9
+damping = 0.05
+method = "dynamic_relaxation"
+precision = "float"
+[optimize]
+target_mass_ratio = 0.5
+)";
+  const Scene s = parse_scene(text, "scene.toml");
+  REQUIRE(s.supports.size() == 1);
+  CHECK(!s.supports[0].fix_x);
+  CHECK(s.supports[0].fix_y);
+  CHECK(!s.supports[0].fix_rotation);
+  REQUIRE(s.loads.size() == 1);
+  CHECK(s.loads[0].kind == Load::Kind::traction);
+  CHECK(s.loads[0].y == -2.0);
+  REQUIRE(s.probes.size() == 1);
+  CHECK(s.probes[0].name == "tip");
+  CHECK(s.solver.kinematics == Kinematics::small);
+  CHECK(s.solver.analysis == Analysis::dynamic);
+  CHECK(s.solver.max_iterations == 50);
+  CHECK(s.solver.end_time == 0.5);
+  CHECK(s.solver.output_interval == 0.01);
+  CHECK(s.solver.time_step_factor == 0.9);
+  CHECK(s.solver.damping == 0.05);
+  CHECK(s.solver.method == StaticMethod::dynamic_relaxation);
+  CHECK(s.solver.precision == Precision::single_precision);
+}
+
+TEST_CASE("bad input: the message names file, line, key, value and what was expected") {
+  SUBCASE("a negative modulus") {
+    std::string text = minimal;
+    text.replace(text.find("young_modulus = 1e9"), 19, "young_modulus = -5");
+    const std::string e = error_of(text);
+    CHECK(contains(e, "scene.toml:4"));
+    CHECK(contains(e, "[material] young_modulus = -5"));
+    CHECK(contains(e, "expected a positive number"));
+  }
+  SUBCASE("a misspelt key") {
+    const std::string e = error_of(minimal + "[solver]\ntolerence = 1e-6\n");
+    CHECK(contains(e, "[solver] tolerence"));
+    CHECK(contains(e, "no such key"));
+  }
+  SUBCASE("a word that is not one of the choices") {
+    const std::string e = error_of(minimal + "[solver]\nkinematics = \"large\"\n");
+    CHECK(contains(e, "[solver] kinematics = \"large\""));
+    CHECK(contains(e, "\"finite\" | \"small\""));
+  }
+  SUBCASE("a missing required table") {
+    std::string text = minimal;
+    text.erase(text.find("[domain]"));
+    CHECK(contains(error_of(text), "[domain]"));
+  }
+  SUBCASE("a load with both force and traction") {
+    const std::string e = error_of(minimal + "[[load]]\nbox = [0,0,1,1]\nforce = [1,0]\ntraction = [1,0]\n");
+    CHECK(contains(e, "exactly one of force"));
+  }
+  SUBCASE("a box with min > max") {
+    const std::string e = error_of(minimal + "[[probe]]\nname = \"p\"\nbox = [1, 0, 0, 1]\n");
+    CHECK(contains(e, "[[probe]] box"));
+    CHECK(contains(e, "xmin <= xmax"));
+  }
+  SUBCASE("a time step factor above the limit") {
+    const std::string e = error_of(minimal + "[solver]\ntime_step_factor = 1.5\n");
+    CHECK(contains(e, "time_step_factor = 1.5"));
+    CHECK(contains(e, "(0, 1]"));
+  }
+  SUBCASE("Poisson's ratio of 0.5 (incompressible: lambda is infinite)") {
+    std::string text = minimal;
+    text.replace(text.find("poisson_ratio = 0.25"), 20, "poisson_ratio = 0.5");
+    CHECK(contains(error_of(text), "poisson_ratio = 0.5"));
+  }
+  SUBCASE("dynamic analysis without end_time") {
+    CHECK(contains(error_of(minimal + "[solver]\nanalysis = \"dynamic\"\n"), "end_time"));
+  }
+  SUBCASE("not TOML at all") {
+    const std::string e = error_of("name = \n");
+    CHECK(contains(e, "scene.toml:1"));
+    CHECK(contains(e, "not valid TOML"));
+  }
+  SUBCASE("a string where a number belongs") {
+    CHECK(contains(error_of(minimal + "[solver]\ntolerance = \"small\"\n"), "tolerance = \"small\""));
+  }
+}
+
+TEST_CASE("a support that selects no particle is an error naming it") {
+  const Scene s = parse_scene(minimal + "[[support]]\nbox = [5, 5, 6, 6]\n", "scene.toml");
+  try {
+    build_body<double>(s);
+    FAIL("expected an InputError");
+  } catch (const InputError& e) {
+    CHECK(contains(e.what(), "[[support]] #1 box = [5, 5, 6, 6]"));
+  }
+}
+
+TEST_CASE("loads: a force is shared, a traction acts on each particle's face") {
+  const Scene force = parse_scene(minimal + "[[load]]\nbox = [0.9, 0, 1, 0.5]\nforce = [0, -10]\n", "s");
+  const Body<double> a = build_body<double>(force);
+  double total = 0;
+  int loaded = 0;
+  for (std::size_t p = 0; p < a.size(); ++p)
+    if (a.particles.load_y[p] != 0) total += a.particles.load_y[p], ++loaded;
+  CHECK(loaded == 5);  // the column x0 = 0.95, 5 rows
+  CHECK(total == doctest::Approx(-10));
+  const Scene traction = parse_scene(minimal + "[[load]]\nbox = [0.9, 0, 1, 0.5]\ntraction = [0, -10]\n", "s");
+  const Body<double> b = build_body<double>(traction);
+  for (std::size_t p = 0; p < b.size(); ++p)
+    if (b.particles.load_y[p] != 0) CHECK(b.particles.load_y[p] == doctest::Approx(-10 * 0.1 * 1.0));
+}

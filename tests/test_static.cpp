@@ -1,0 +1,73 @@
+// The static solvers reach the same equilibrium; a body that can move freely is reported, not
+// solved; a warm start from an equilibrium costs nothing.
+#include <doctest/doctest.h>
+
+#include <cmath>
+
+#include "engine/static_solver.h"
+#include "tests/test_support.h"
+
+using namespace mpstopo;
+
+TEST_CASE("dynamic relaxation and Newton reach the same equilibrium") {
+  for (Kinematics kin : {Kinematics::small, Kinematics::finite}) {
+    // A stubby cantilever: its slowest mode is fast enough for DR to settle in a few thousand steps.
+    test::Cantilever a = test::cantilever(0.2, 0.1, 5, -1e6);
+    test::Cantilever b = a;
+    StaticSettings s;
+    s.kinematics = kin;
+    s.tolerance = 1e-8;
+    const StaticResult newton = solve_static(a.body, s);
+    s.method = StaticMethod::dynamic_relaxation;
+    s.max_iterations = 200000;
+    const StaticResult dr = solve_static(b.body, s);
+    REQUIRE(newton.converged);
+    REQUIRE_MESSAGE(dr.converged, dr.failure);
+    MESSAGE(std::string(kin == Kinematics::small ? "small" : "finite") << ": Newton " << newton.iterations
+                                                              << " iterations, dynamic relaxation " << dr.iterations << " steps");
+    const auto ua = test::mean_displacement(a.body, a.tip), ub = test::mean_displacement(b.body, b.tip);
+    // Both residuals are below 1e-8 of the load; the displacements then agree to the
+    // conditioning of the stiffness times that, far below 1e-5.
+    CHECK(ub[1] == doctest::Approx(ua[1]).epsilon(1e-5));
+    double worst = 0, scale = 0;
+    for (std::size_t p = 0; p < a.body.size(); ++p) {
+      worst = std::max(worst, std::hypot(a.body.particles.ux[p] - b.body.particles.ux[p], a.body.particles.uy[p] - b.body.particles.uy[p]));
+      scale = std::max(scale, std::hypot(a.body.particles.ux[p], a.body.particles.uy[p]));
+    }
+    CHECK(worst < 1e-5 * scale);
+  }
+}
+
+TEST_CASE("a body without supports is reported as not converged, naming the reason") {
+  Body<double> body = test::rectangle(6, 4, 0.01);
+  body.particles.load_y[0] = -1e3;
+  for (Kinematics kin : {Kinematics::small, Kinematics::finite}) {
+    StaticSettings s;
+    s.kinematics = kin;
+    const StaticResult r = solve_static(body, s);
+    CHECK_FALSE(r.converged);
+    INFO(r.failure);
+    CHECK(r.failure.find("supports") != std::string::npos);
+  }
+}
+
+TEST_CASE("dynamic relaxation that runs out of steps is reported as not converged") {
+  test::Cantilever beam = test::cantilever(0.5, 0.1, 5, -1e5);
+  StaticSettings s;
+  s.method = StaticMethod::dynamic_relaxation;
+  s.max_iterations = 100;
+  const StaticResult r = solve_static(beam.body, s);
+  CHECK_FALSE(r.converged);
+  CHECK(r.failure == "reached max_iterations");
+  CHECK(r.residual > s.tolerance);
+}
+
+TEST_CASE("a warm start from the equilibrium converges at once") {
+  test::Cantilever beam = test::cantilever(1.0, 0.1, 5, -1e6);
+  StaticSettings s;
+  s.kinematics = Kinematics::finite;
+  REQUIRE(solve_static(beam.body, s).converged);
+  const StaticResult again = solve_static(beam.body, s);
+  CHECK(again.converged);
+  CHECK(again.iterations == 0);
+}

@@ -1,0 +1,190 @@
+// Error against resolution, surface correction, kinematics and precision, with wall time, on
+// the linear cantilever (against Timoshenko) and the large-deflection cantilever (against the
+// elastica). Writes a CSV; with --write-scenes DIR also the scene of every case.
+//
+//   accuracy_sweep [--csv FILE] [--write-scenes DIR] [--depths 4,8,16,32]
+//                  [--precisions double,float] [--quick]
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "engine/scene.h"
+#include "engine/scene_setup.h"
+#include "engine/static_solver.h"
+#include "tools/reference/beam_theory.h"
+#include "tools/reference/elastica.h"
+
+using namespace mpstopo;
+
+namespace {
+
+struct Case {
+  std::string name;
+  double length, depth;
+  Kinematics kinematics;
+  double alpha;  // PL^2/EI for the elastica; 0 for the linear cantilever
+};
+
+Scene make_scene(const Case& c, int n, SurfaceCorrection correction, Precision precision) {
+  Scene s;
+  const double l0 = c.depth / n;
+  s.name = c.name + "_n" + std::to_string(n);
+  s.source = s.name + ".toml";
+  s.material = {100e9, 0.3, 5000, 1.0, PlaneModel::strain};
+  s.lattice = {l0, 2.0, correction};
+  s.domain = {{-2 * l0, 0, c.length, c.depth}};
+  s.supports = {{{-2 * l0, 0, 0, c.depth}, true, true, true}};
+  const Box last{c.length - l0, 0, c.length, c.depth};
+  const double xc = c.length - 0.5 * l0;
+  double force = -1e5;
+  if (c.alpha > 0) force = -c.alpha * s.material.bending_modulus() * std::pow(c.depth, 3) / 12 / (xc * xc);
+  s.loads = {{last, Load::Kind::force, 0.0, force}};
+  s.probes = {{"tip", last}};
+  s.solver.kinematics = c.kinematics;
+  s.solver.precision = precision;
+  s.solver.tolerance = precision == Precision::single_precision ? 1e-5 : 1e-8;
+  return s;
+}
+
+// Reference tip displacement (ux, uy) at the loaded column x_c = L - l0/2.
+std::array<double, 2> reference_tip(const Case& c, const Scene& s) {
+  const double xc = c.length - 0.5 * s.lattice.spacing;
+  if (c.alpha > 0) {
+    const auto tip = reference::elastica_tip(c.alpha);
+    return {tip.horizontal * xc, tip.vertical * xc};
+  }
+  const reference::BeamSection section{s.material.bending_modulus(), s.material.shear_modulus(), c.depth};
+  return {0.0, reference::timoshenko_tip_deflection(section, xc, s.loads[0].y)};
+}
+
+std::string toml_of(const Scene& s, const std::string& comment) {
+  std::ostringstream o;
+  o.precision(12);
+  const auto box = [&](const Box& b) {
+    std::ostringstream t;
+    t.precision(12);
+    t << "[" << b.xmin << ", " << b.ymin << ", " << b.xmax << ", " << b.ymax << "]";
+    return t.str();
+  };
+  o << "# " << comment << "\n# Written by tools/accuracy_sweep --write-scenes.\nname = \"" << s.name << "\"\n\n"
+    << "[material]\nyoung_modulus = " << s.material.young_modulus << "\npoisson_ratio = " << s.material.poisson_ratio
+    << "\ndensity = " << s.material.density << "\nplane = \"strain\"\n\n"
+    << "[lattice]\nspacing = " << s.lattice.spacing << "\nsurface_correction = \""
+    << (s.lattice.surface_correction == SurfaceCorrection::none ? "none" : "directional") << "\"\n\n"
+    << "[domain]\nboxes = [" << box(s.domain[0]) << "]\n\n"
+    << "[[support]]\nbox = " << box(s.supports[0].box) << "\n\n"
+    << "[[load]]\nbox = " << box(s.loads[0].box) << "\nforce = [0.0, " << s.loads[0].y << "]\n\n"
+    << "[[probe]]\nname = \"tip\"\nbox = " << box(s.probes[0].box) << "\n\n"
+    << "[solver]\nkinematics = \"" << (s.solver.kinematics == Kinematics::small ? "small" : "finite") << "\"\n"
+    << "precision = \"" << (s.solver.precision == Precision::single_precision ? "float" : "double") << "\"\n"
+    << "tolerance = " << s.solver.tolerance << "\n";
+  return o.str();
+}
+
+struct Row {
+  std::string name;
+  int depth;
+  std::string correction, kinematics, precision;
+  std::size_t particles;
+  double error_x, error_y, wall;
+  long long iterations;
+  bool converged;
+};
+
+template <class Real>
+Row run(const Case& c, const Scene& s, int n) {
+  const auto t0 = std::chrono::steady_clock::now();
+  Body<Real> body = build_body<Real>(s);
+  const auto probes = select_probes(s, body);
+  StaticSettings ss;
+  ss.kinematics = s.solver.kinematics;
+  ss.tolerance = s.solver.tolerance;
+  const StaticResult r = solve_static(body, ss);
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const auto u = probe_displacement(body, probes[0]);
+  const auto ref = reference_tip(c, s);
+  Row row;
+  row.name = c.name;
+  row.depth = n;
+  row.correction = s.lattice.surface_correction == SurfaceCorrection::none ? "none" : "directional";
+  row.kinematics = s.solver.kinematics == Kinematics::small ? "small" : "finite";
+  row.precision = std::is_same_v<Real, float> ? "float" : "double";
+  row.particles = body.size();
+  row.error_x = ref[0] != 0 ? u[0] / ref[0] - 1 : 0;
+  row.error_y = u[1] / ref[1] - 1;
+  row.wall = wall;
+  row.iterations = r.iterations;
+  row.converged = r.converged;
+  return row;
+}
+
+std::vector<int> parse_list(const std::string& s) {
+  std::vector<int> out;
+  std::stringstream in(s);
+  std::string item;
+  while (std::getline(in, item, ',')) out.push_back(std::stoi(item));
+  return out;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string csv = "accuracy_sweep.csv", scenes_dir;
+  std::vector<int> depths = {4, 8, 16, 32};
+  std::vector<Precision> precisions = {Precision::double_precision};
+  for (int k = 1; k < argc; ++k) {
+    const std::string a = argv[k];
+    const auto value = [&] { return k + 1 < argc ? std::string(argv[++k]) : std::string(); };
+    if (a == "--csv") csv = value();
+    else if (a == "--write-scenes") scenes_dir = value();
+    else if (a == "--depths") depths = parse_list(value());
+    else if (a == "--precisions") {
+      precisions.clear();
+      const std::string v = value();
+      if (v.find("double") != std::string::npos) precisions.push_back(Precision::double_precision);
+      if (v.find("float") != std::string::npos) precisions.push_back(Precision::single_precision);
+    } else {
+      std::fprintf(stderr, "usage: accuracy_sweep [--csv FILE] [--write-scenes DIR] [--depths 4,8,16,32] [--precisions double,float]\n");
+      return 2;
+    }
+  }
+  const std::vector<Case> cases = {
+      {"linear_cantilever", 1.0, 0.1, Kinematics::small, 0},
+      {"elastica_1", 1.0, 0.05, Kinematics::finite, 1},
+      {"elastica_3", 1.0, 0.05, Kinematics::finite, 3},
+  };
+  std::vector<Row> rows;
+  std::printf("%-18s %5s %-12s %-7s %-7s %9s %10s %10s %9s %6s\n", "case", "depth", "correction",
+              "kin", "prec", "particles", "err_x %", "err_y %", "wall s", "iters");
+  for (const Case& c : cases)
+    for (Precision precision : precisions)
+      for (SurfaceCorrection corr : {SurfaceCorrection::directional, SurfaceCorrection::none})
+        for (int n : depths) {
+          const Scene s = make_scene(c, n, corr, precision);
+          if (!scenes_dir.empty() && precision == Precision::double_precision) {
+            std::filesystem::create_directories(scenes_dir);
+            const std::string file = s.name + (corr == SurfaceCorrection::none ? "_uncorrected" : "") + ".toml";
+            std::ofstream(std::filesystem::path(scenes_dir) / file)
+                << toml_of(s, c.alpha > 0 ? "Large-deflection cantilever, PL^2/EI = " + std::to_string(int(c.alpha)) + ", against the elastica."
+                                          : std::string("Linear cantilever against Timoshenko beam theory."));
+          }
+          const Row r = precision == Precision::single_precision ? run<float>(c, s, n) : run<double>(c, s, n);
+          std::printf("%-18s %5d %-12s %-7s %-7s %9zu %10.3f %10.3f %9.3f %6lld%s\n", r.name.c_str(), r.depth,
+                      r.correction.c_str(), r.kinematics.c_str(), r.precision.c_str(), r.particles, 100 * r.error_x,
+                      100 * r.error_y, r.wall, r.iterations, r.converged ? "" : "  NOT CONVERGED");
+          std::fflush(stdout);
+          rows.push_back(r);
+        }
+  std::ofstream out(csv);
+  out << "case,depth_particles,surface_correction,kinematics,precision,particles,error_x,error_y,wall_seconds,iterations,converged\n";
+  for (const Row& r : rows)
+    out << r.name << ',' << r.depth << ',' << r.correction << ',' << r.kinematics << ',' << r.precision << ','
+        << r.particles << ',' << r.error_x << ',' << r.error_y << ',' << r.wall << ',' << r.iterations << ','
+        << (r.converged ? "true" : "false") << '\n';
+  return 0;
+}

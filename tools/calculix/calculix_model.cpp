@@ -1,0 +1,183 @@
+#include "tools/calculix/calculix_model.h"
+
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <set>
+#include <sstream>
+#include <stdexcept>
+
+namespace mpstopo::calculix {
+namespace {
+
+using Key = std::pair<long, long>;
+
+// CalculiX expands plane-stress elements into a 3D layer of the section's thickness, which is
+// plane stress only when thin: the layer is made this thin and the loads scaled to match.
+constexpr double plane_stress_layer = 1e-3;
+
+std::string read_file(const std::filesystem::path& p) {
+  std::ifstream in(p);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// The last block of "node value value value" lines after a header containing `marker`.
+std::map<int, std::array<double, 3>> last_block(const std::string& dat, const std::string& marker) {
+  std::map<int, std::array<double, 3>> out;
+  std::istringstream in(dat);
+  std::string line;
+  bool inside = false;
+  while (std::getline(in, line)) {
+    if (line.find(marker) != std::string::npos) {
+      out.clear();
+      inside = true;
+      continue;
+    }
+    if (!inside) continue;
+    int id = 0;
+    double a = 0, b = 0, c = 0;
+    const int got = std::sscanf(line.c_str(), "%d %lf %lf %lf", &id, &a, &b, &c);
+    if (got >= 2) {
+      out[id] = {a, got >= 3 ? b : 0, got >= 4 ? c : 0};
+    } else if (!line.empty() && line.find_first_not_of(" \t\r") != std::string::npos) {
+      inside = false;
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+bool available() { return std::system("command -v ccx > /dev/null 2>&1") == 0; }
+
+Result solve(const Model& m, const std::filesystem::path& dir, const std::string& name) {
+  std::filesystem::create_directories(dir);
+  const int s = m.subdivisions;
+  const int q = m.linear_elements ? 1 : 2;  // node grid steps per element side
+  const long cell_nodes = long(s) * q;       // node grid steps per cell side
+  const double step = m.spacing / double(cell_nodes);
+  const double layer = m.plane_stress ? plane_stress_layer * m.spacing : m.thickness;
+  const double load_scale = layer / m.thickness;
+
+  std::map<Key, int> node;
+  std::ostringstream nodes, elements;
+  // CalculiX reads numbers in fields of at most 20 characters: 12 digits fit.
+  nodes.precision(12);
+  const auto node_at = [&](long I, long J) {
+    auto [it, fresh] = node.try_emplace({I, J}, int(node.size()) + 1);
+    if (fresh) nodes << it->second << ", " << I * step << ", " << J * step << ", 0\n";
+    return it->second;
+  };
+  std::map<std::pair<int, int>, std::vector<int>> cell_elements;
+  int element = 0;
+  for (const Cell& c : m.cells)
+    for (int b = 0; b < s; ++b)
+      for (int a = 0; a < s; ++a) {
+        const long I = (long(c.i) * s + a) * q, J = (long(c.j) * s + b) * q;
+        std::vector<int> n = {node_at(I, J), node_at(I + q, J), node_at(I + q, J + q), node_at(I, J + q)};
+        if (q == 2) {
+          n.push_back(node_at(I + 1, J));
+          n.push_back(node_at(I + 2, J + 1));
+          n.push_back(node_at(I + 1, J + 2));
+          n.push_back(node_at(I, J + 1));
+        }
+        elements << ++element;
+        for (int id : n) elements << ", " << id;
+        elements << '\n';
+        cell_elements[{c.i, c.j}].push_back(element);
+      }
+  const auto corner = [&](int ci, int cj) {
+    auto it = node.find({long(ci) * cell_nodes, long(cj) * cell_nodes});
+    if (it == node.end()) throw std::runtime_error("calculix: a loaded or fixed corner is not on the mesh");
+    return it->second;
+  };
+  std::set<int> fixed;
+  for (const Cell& c : m.fixed_cells)
+    for (long J = long(c.j) * cell_nodes; J <= long(c.j + 1) * cell_nodes; ++J)
+      for (long I = long(c.i) * cell_nodes; I <= long(c.i + 1) * cell_nodes; ++I)
+        if (auto it = node.find({I, J}); it != node.end()) fixed.insert(it->second);
+
+  std::ostringstream inp;
+  inp << "*NODE\n" << nodes.str();
+  const char* type = m.plane_stress ? (q == 2 ? "CPS8" : "CPS4") : (q == 2 ? "CPE8" : "CPE4");
+  inp << "*ELEMENT, TYPE=" << type << ", ELSET=EALL\n" << elements.str();
+  inp << "*NSET, NSET=FIXED\n";
+  for (int id : fixed) inp << id << '\n';
+  std::vector<int> probe_nodes;
+  std::vector<std::vector<int>> probe_corners;
+  for (const Cell& c : m.probes) {
+    if (cell_nodes % 2 == 0) {
+      probe_nodes.push_back(node.at({long(c.i) * cell_nodes + cell_nodes / 2, long(c.j) * cell_nodes + cell_nodes / 2}));
+      probe_corners.push_back({probe_nodes.back()});
+    } else {
+      probe_corners.push_back({corner(c.i, c.j), corner(c.i + 1, c.j), corner(c.i + 1, c.j + 1), corner(c.i, c.j + 1)});
+    }
+  }
+  std::set<int> printed;
+  for (const auto& list : probe_corners) printed.insert(list.begin(), list.end());
+  for (const auto& [key, f] : m.corner_loads) printed.insert(corner(key.first, key.second));
+  inp << "*NSET, NSET=OUT\n";
+  for (int id : printed) inp << id << '\n';
+  inp.precision(12);
+  inp << "*MATERIAL, NAME=M\n*ELASTIC\n" << m.young_modulus << ", " << m.poisson_ratio << '\n';
+  inp << "*SOLID SECTION, ELSET=EALL, MATERIAL=M\n" << layer << '\n';
+  inp << "*STEP" << (m.nonlinear_geometry ? ", NLGEOM, INC=1000" : "") << "\n*STATIC\n";
+  if (m.nonlinear_geometry) inp << "0.05, 1.0, 1e-6, 0.1\n";
+  inp << "*BOUNDARY\n";
+  if (!fixed.empty()) inp << "FIXED, 1, 2, 0\n";
+  for (const auto& [key, fix] : m.fixed_corners) {
+    if (fix[0]) inp << corner(key.first, key.second) << ", 1, 1, 0\n";
+    if (fix[1]) inp << corner(key.first, key.second) << ", 2, 2, 0\n";
+  }
+  if (!m.loads.empty()) {
+    inp << "*DLOAD\n";
+    // BX, BY: force per unit volume, so the cell's elements carry the particle's force.
+    const double per_volume = load_scale / (m.spacing * m.spacing * layer);
+    for (const CellLoad& l : m.loads)
+      for (int e : cell_elements.at({l.cell.i, l.cell.j})) {
+        if (l.fx != 0) inp << e << ", BX, " << l.fx * per_volume << '\n';
+        if (l.fy != 0) inp << e << ", BY, " << l.fy * per_volume << '\n';
+      }
+  }
+  if (!m.corner_loads.empty()) {
+    inp << "*CLOAD\n";
+    for (const auto& [key, f] : m.corner_loads) {
+      if (f[0] != 0) inp << corner(key.first, key.second) << ", 1, " << f[0] * load_scale << '\n';
+      if (f[1] != 0) inp << corner(key.first, key.second) << ", 2, " << f[1] * load_scale << '\n';
+    }
+  }
+  inp << "*NODE PRINT, NSET=OUT\nU\n*EL PRINT, ELSET=EALL\nELSE\n*END STEP\n";
+  {
+    std::ofstream out(dir / (name + ".inp"));
+    out << inp.str();
+    if (!out) throw std::runtime_error("calculix: cannot write " + (dir / (name + ".inp")).string());
+  }
+  std::filesystem::remove(dir / (name + ".dat"));
+  const std::string command = "cd '" + dir.string() + "' && ccx -i " + name + " > " + name + ".log 2>&1";
+  if (std::system(command.c_str()) != 0 || !std::filesystem::exists(dir / (name + ".dat")))
+    throw std::runtime_error("calculix: ccx failed:\n" + read_file(dir / (name + ".log")));
+  const std::string dat = read_file(dir / (name + ".dat"));
+  const auto u = last_block(dat, "displacements");
+  const auto energy = last_block(dat, "energy");
+  Result r;
+  for (const auto& list : probe_corners) {
+    std::array<double, 2> mean{0, 0};
+    for (int id : list) {
+      const auto& v = u.at(id);
+      mean[0] += v[0] / double(list.size());
+      mean[1] += v[1] / double(list.size());
+    }
+    r.probe_displacement.push_back(mean);
+  }
+  for (const auto& [key, f] : m.corner_loads) {
+    const auto& v = u.at(corner(key.first, key.second));
+    r.corner_displacement[key] = {v[0], v[1]};
+  }
+  for (const auto& [e, v] : energy) r.strain_energy += v[0];
+  r.strain_energy /= load_scale;  // back to the model's thickness
+  return r;
+}
+
+}  // namespace mpstopo::calculix
