@@ -1,6 +1,10 @@
 add_library(mpstopo_engine STATIC
   bitmap_font.cpp
   body.cpp
+  canvas.cpp
+  ca_eso_rule.cpp
+  connectivity.cpp
+  design_domain.cpp
   bond_table.cpp
   dynamic_solver.cpp
   energy.cpp
@@ -9,7 +13,10 @@ add_library(mpstopo_engine STATIC
   lattice_index.cpp
   lattice_stencil.cpp
   material.cpp
+  optimization_run.cpp
+  optimizer.cpp
   picture.cpp
+  plot.cpp
   residual.cpp
   results_io.cpp
   scene_setup.cpp
@@ -21,6 +28,7 @@ add_library(mpstopo_engine STATIC
   surface_correction.cpp
   tangent.cpp
   time_integration.cpp
+  topology_change.cpp
 )
 target_include_directories(mpstopo_engine PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(mpstopo_engine

@@ -1,7 +1,5 @@
 #include "engine/picture.h"
 
-#include <png.h>
-
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -9,74 +7,10 @@
 #include <stdexcept>
 
 #include "engine/bitmap_font.h"
+#include "engine/canvas.h"
 
 namespace mpstopo {
 namespace {
-
-using Rgb = std::array<std::uint8_t, 3>;
-
-// A perceptually ordered colour map (samples of viridis), linearly interpolated.
-Rgb colour_of(double t) {
-  static const std::array<std::array<double, 3>, 6> stops = {{{68, 1, 84},
-                                                              {65, 68, 135},
-                                                              {42, 120, 142},
-                                                              {34, 168, 132},
-                                                              {122, 209, 81},
-                                                              {253, 231, 37}}};
-  t = std::clamp(std::isfinite(t) ? t : 0.0, 0.0, 1.0) * double(stops.size() - 1);
-  const std::size_t k = std::min(std::size_t(t), stops.size() - 2);
-  const double f = t - double(k);
-  Rgb c;
-  for (int ch = 0; ch < 3; ++ch)
-    c[std::size_t(ch)] = std::uint8_t(std::lround(stops[k][std::size_t(ch)] * (1 - f) + stops[k + 1][std::size_t(ch)] * f));
-  return c;
-}
-
-class Canvas {
- public:
-  Canvas(int w, int h) : w_(w), h_(h), pixels_(std::size_t(w) * std::size_t(h), Rgb{255, 255, 255}) {}
-  void set(int x, int y, Rgb c) {
-    if (x >= 0 && y >= 0 && x < w_ && y < h_) pixels_[std::size_t(y) * std::size_t(w_) + std::size_t(x)] = c;
-  }
-  void fill(int x0, int y0, int x1, int y1, Rgb c) {
-    for (int y = y0; y < y1; ++y)
-      for (int x = x0; x < x1; ++x) set(x, y, c);
-  }
-  void text(int x, int y, const std::string& s, int scale, Rgb c = {0, 0, 0}) {
-    for (char ch : s) {
-      const auto g = glyph(ch);
-      for (int r = 0; r < glyph_height; ++r)
-        for (int col = 0; col < glyph_width; ++col)
-          if (g[std::size_t(r)] & (1 << (glyph_width - 1 - col))) fill(x + col * scale, y + r * scale, x + (col + 1) * scale, y + (r + 1) * scale, c);
-      x += (glyph_width + 1) * scale;
-    }
-  }
-  static int text_width(const std::string& s, int scale) { return int(s.size()) * (glyph_width + 1) * scale; }
-  void write(const std::filesystem::path& file) const {
-    FILE* f = std::fopen(file.c_str(), "wb");
-    if (!f) throw std::runtime_error(file.string() + ": cannot open for writing");
-    png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, nullptr);
-    png_infop info = png ? png_create_info_struct(png) : nullptr;
-    if (!png || !info || setjmp(png_jmpbuf(png))) {
-      png_destroy_write_struct(&png, &info);
-      std::fclose(f);
-      throw std::runtime_error(file.string() + ": PNG encoding failed");
-    }
-    png_init_io(png, f);
-    png_set_IHDR(png, info, png_uint_32(w_), png_uint_32(h_), 8, PNG_COLOR_TYPE_RGB, PNG_INTERLACE_NONE,
-                 PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
-    png_write_info(png, info);
-    for (int y = 0; y < h_; ++y)
-      png_write_row(png, reinterpret_cast<png_const_bytep>(&pixels_[std::size_t(y) * std::size_t(w_)]));
-    png_write_end(png, nullptr);
-    png_destroy_write_struct(&png, &info);
-    if (std::fclose(f) != 0) throw std::runtime_error(file.string() + ": write failed");
-  }
-
- private:
-  int w_, h_;
-  std::vector<Rgb> pixels_;
-};
 
 std::string format_value(double v) {
   char buf[32];
@@ -119,14 +53,14 @@ void write_picture(const std::filesystem::path& file, const std::vector<Particle
   for (const auto& s : squares) {
     const int x0 = int(std::lround((s.x - 0.5 * o.spacing - xmin) * px));
     const int y0 = int(std::lround((ymax - s.y - 0.5 * o.spacing) * px));  // y up
-    canvas.fill(ox + x0, oy + y0, ox + x0 + per_cell, oy + y0 + per_cell, colour_of((s.value - vmin) / (vmax - vmin)));
+    canvas.fill(ox + x0, oy + y0, ox + x0 + per_cell, oy + y0 + per_cell, colour_map((s.value - vmin) / (vmax - vmin)));
   }
   // The scale: a bar from vmin (bottom) to vmax (top), with its end values.
   const int bx = ox + draw_w + 2 * margin, by = title_h;
-  for (int y = 0; y < bar_h; ++y) canvas.fill(bx, by + y, bx + bar_w, by + y + 1, colour_of(1.0 - double(y) / (bar_h - 1)));
+  for (int y = 0; y < bar_h; ++y) canvas.fill(bx, by + y, bx + bar_w, by + y + 1, colour_map(1.0 - double(y) / (bar_h - 1)));
   canvas.text(bx + bar_w + 8, by, top, 2);
   canvas.text(bx + bar_w + 8, by + bar_h - 2 * glyph_height, bottom, 2);
-  canvas.write(file);
+  canvas.write_png(file);
 }
 
 }  // namespace mpstopo

@@ -64,6 +64,7 @@ struct SolverSettings {
 struct Scene {
   std::string name;
   std::string source;  // the file it came from, for messages
+  std::string text;    // the TOML itself: the optimiser reads its [optimize] table from it
   Material material;
   LatticeSettings lattice;
   std::vector<Box> domain;

@@ -7,6 +7,7 @@
 #include <sstream>
 #include <toml++/toml.h>
 
+#include "engine/optimize_settings.h"
 #include "engine/scene.h"
 
 namespace mpstopo {
@@ -323,6 +324,7 @@ Scene parse_scene(const std::string& text, const std::string& source) {
   }
   Scene scene;
   scene.source = source;
+  scene.text = text;
   TableReader top(root, "", scene.source);
   scene.name = top.string("name", std::string("scene"), "a string");
   read_material(top, scene);
@@ -337,6 +339,44 @@ Scene parse_scene(const std::string& text, const std::string& source) {
     top.fail(opt, "optimize", "a table");
   top.finish();
   return scene;
+}
+
+OptimizeSettings read_optimize_settings(const Scene& scene) {
+  const toml::table root = toml::parse(scene.text, scene.source);
+  OptimizeSettings o;
+  const toml::node* node = root.get("optimize");
+  if (!node) throw InputError(scene.source + ": [optimize]: expected a table (the optimiser needs at least target_mass_ratio)");
+  TableReader t(*node->as_table(), "optimize", scene.source);
+  RuleSettings& r = o.rule;
+  r.target_mass_ratio = t.number("target_mass_ratio", std::nullopt, "a number in (0, 1)");
+  if (!(r.target_mass_ratio > 0 && r.target_mass_ratio < 1))
+    t.fail(t.find("target_mass_ratio"), "target_mass_ratio", "a number in (0, 1)");
+  r.initial_ca_radius = t.number("initial_ca_radius", 3.0, "a number >= 1 (in units of l0)");
+  if (!(r.initial_ca_radius >= 1 && r.initial_ca_radius <= 20))
+    t.fail(t.find("initial_ca_radius"), "initial_ca_radius", "a number in [1, 20] (in units of l0)");
+  r.threshold = t.choice<ThresholdForm>("threshold", ThresholdForm::standard_deviation,
+                                        {{"std", ThresholdForm::standard_deviation}, {"printed", ThresholdForm::printed}});
+  r.mass_control = t.choice<MassControl>("mass_control", MassControl::evolution_rate,
+                                         {{"evolution_rate", MassControl::evolution_rate}, {"none", MassControl::none}});
+  r.evolution_rate = t.number("evolution_rate", 0.02, "a number in (0, 1]");
+  if (!(r.evolution_rate > 0 && r.evolution_rate <= 1))
+    t.fail(t.find("evolution_rate"), "evolution_rate", "a number in (0, 1]");
+  r.stress_average = t.choice<StressAverage>("stress_average", StressAverage::paper,
+                                             {{"local", StressAverage::local}, {"paper", StressAverage::paper}});
+  const double stages = t.number("max_stages", 200.0, "a whole number from 1 to 100000");
+  if (!(stages >= 1 && stages <= 100000 && std::floor(stages) == stages))
+    t.fail(t.find("max_stages"), "max_stages", "a whole number from 1 to 100000");
+  o.max_stages = int(stages);
+  o.compliance_tolerance = t.number("compliance_tolerance", 1e-3, "a number in [0, 1)");
+  if (!(o.compliance_tolerance >= 0 && o.compliance_tolerance < 1))
+    t.fail(t.find("compliance_tolerance"), "compliance_tolerance", "a number in [0, 1)");
+  if (const toml::node* f = t.find("frozen")) {
+    const toml::array* arr = f->as_array();
+    if (!arr) t.fail(f, "frozen", "a list of boxes [[xmin, ymin, xmax, ymax], ...]");
+    for (const auto& item : *arr) o.frozen.push_back(t.box_value(&item, "frozen"));
+  }
+  t.finish();
+  return o;
 }
 
 Scene load_scene(const std::string& path) {

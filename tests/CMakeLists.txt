@@ -6,6 +6,7 @@ add_executable(mpstopo_tests
   test_elastica.cpp
   test_kernels.cpp
   test_main.cpp
+  test_optimizer.cpp
   test_patch.cpp
   test_scene.cpp
   test_static.cpp

@@ -52,5 +52,42 @@ expect_status 2 "unknown option" "$bin" simulate "$scenes/cantilever.toml" -o "$
 expect_in "$work/err.txt" "unknown option --fast" "unknown option message"
 expect_status 2 "no command" "$bin"
 
+# optimize: the files of the issue, a valid design, progress lines unless --quiet.
+cat > "$work/opt.toml" <<'TOML'
+name = "small_opt"
+[material]
+young_modulus = 100e9
+poisson_ratio = 0.3
+density = 5000
+[lattice]
+spacing = 0.01
+[domain]
+boxes = [[-0.02, 0, 0.2, 0.1]]
+[[support]]
+box = [-0.02, 0, 0, 0.1]
+[[load]]
+box = [0.19, 0.04, 0.2, 0.06]
+force = [0, -1e5]
+[solver]
+kinematics = "small"
+[optimize]
+target_mass_ratio = 0.5
+TOML
+expect_status 0 "optimize" "$bin" optimize "$work/opt.toml" -o "$work/opt" --pictures-every 5
+for f in history.csv summary.json final_particles.csv topology.png relative_std.png topology_stage_0000.png stage_0000.vtu stages.pvd; do
+  [ -s "$work/opt/$f" ] || fail "optimize: $f missing"
+done
+expect_in "$work/opt/history.csv" "stage,mass_ratio,mean_von_mises,std_von_mises,relative_std,removed,born,ca_radius,solve_iterations,residual,wall_seconds" "history header"
+for key in '"stages"' '"mass_ratio"' '"relative_std_initial"' '"relative_std_final"' '"stop_reason"' '"converged": true' '"wall_seconds"' '"particles"'; do
+  expect_in "$work/opt/summary.json" "$key" "optimize summary"
+done
+expect_in "$work/err.txt" "stage    0  mass ratio 1.0000" "optimize progress"
+expect_status 0 "optimize quietly" "$bin" optimize "$work/opt.toml" -o "$work/opt_quiet" --quiet --pictures-every 0
+[ -s "$work/err.txt" ] && fail "optimize --quiet printed: $(head -c 200 "$work/err.txt")"
+cmp -s "$work/opt/final_particles.csv" "$work/opt_quiet/final_particles.csv" || fail "the design depends on the output options"
+# A scene without [optimize] cannot be optimised, and says so.
+expect_status 2 "optimize without [optimize]" "$bin" optimize "$scenes/cantilever.toml" -o "$work/x"
+expect_in "$work/err.txt" "[optimize]" "missing [optimize] message"
+
 if [ "$failures" -gt 0 ]; then echo "$failures failure(s)"; exit 1; fi
 echo "all CLI checks passed"

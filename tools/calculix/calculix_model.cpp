@@ -105,12 +105,12 @@ Result solve(const Model& m, const std::filesystem::path& dir, const std::string
   inp << "*ELEMENT, TYPE=" << type << ", ELSET=EALL\n" << elements.str();
   inp << "*NSET, NSET=FIXED\n";
   for (int id : fixed) inp << id << '\n';
-  std::vector<int> probe_nodes;
   std::vector<std::vector<int>> probe_corners;
   for (const Cell& c : m.probes) {
-    if (cell_nodes % 2 == 0) {
-      probe_nodes.push_back(node.at({long(c.i) * cell_nodes + cell_nodes / 2, long(c.j) * cell_nodes + cell_nodes / 2}));
-      probe_corners.push_back({probe_nodes.back()});
+    // The centre is a node when the cell is split into an even number of elements.
+    const auto centre = node.find({long(c.i) * cell_nodes + cell_nodes / 2, long(c.j) * cell_nodes + cell_nodes / 2});
+    if (cell_nodes % 2 == 0 && centre != node.end()) {
+      probe_corners.push_back({centre->second});
     } else {
       probe_corners.push_back({corner(c.i, c.j), corner(c.i + 1, c.j), corner(c.i + 1, c.j + 1), corner(c.i, c.j + 1)});
     }
@@ -128,8 +128,11 @@ Result solve(const Model& m, const std::filesystem::path& dir, const std::string
   inp << "*BOUNDARY\n";
   if (!fixed.empty()) inp << "FIXED, 1, 2, 0\n";
   for (const auto& [key, fix] : m.fixed_corners) {
-    if (fix[0]) inp << corner(key.first, key.second) << ", 1, 1, 0\n";
-    if (fix[1]) inp << corner(key.first, key.second) << ", 2, 2, 0\n";
+    // A fixed corner where the design has no element is simply not there.
+    const auto it = node.find({long(key.first) * cell_nodes, long(key.second) * cell_nodes});
+    if (it == node.end()) continue;
+    if (fix[0]) inp << it->second << ", 1, 1, 0\n";
+    if (fix[1]) inp << it->second << ", 2, 2, 0\n";
   }
   if (!m.loads.empty()) {
     inp << "*DLOAD\n";

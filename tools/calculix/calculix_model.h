@@ -4,8 +4,8 @@
 // Each cell (i, j) of side l0 becomes s x s elements (8-node quadrilaterals, or 4-node with
 // `linear_elements`), sharing nodes with its neighbours. A particle's load becomes a uniform
 // body force over its cell, so its resultant acts at the particle, as in the particle model.
-// Results: the displacement at cell centres (needs an even s, or s = 1 with 4-node elements
-// has no centre node and reports the mean of the cell's corners) and the total strain energy.
+// Results: the displacement at cell centres (a node when s is even; otherwise the mean of the
+// cell's four corners) and the total strain energy.
 #pragma once
 
 #include <array>
@@ -39,7 +39,8 @@ struct Model {
   std::vector<Cell> probes;       // cells whose centre displacement is reported
   // Point loads on the lattice nodes (cell corners), N: (corner i, corner j) -> force.
   std::map<std::pair<int, int>, std::array<double, 2>> corner_loads;
-  // Corner nodes fixed in x and/or y: (corner i, corner j) -> {fix x, fix y}.
+  // Corner nodes fixed in x and/or y: (corner i, corner j) -> {fix x, fix y}; corners that no
+  // cell touches are skipped.
   std::map<std::pair<int, int>, std::array<bool, 2>> fixed_corners;
 };
 

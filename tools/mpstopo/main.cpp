@@ -8,6 +8,7 @@
 #include <tbb/global_control.h>
 #include <vector>
 
+#include "engine/optimization_run.h"
 #include "engine/scene.h"
 #include "engine/simulation.h"
 
@@ -15,15 +16,20 @@ namespace {
 
 const char* usage =
     "usage: mpstopo simulate SCENE.toml -o DIR [--threads N] [--quiet]\n"
+    "       mpstopo optimize SCENE.toml -o DIR [--pictures-every N] [--threads N] [--quiet]\n"
     "  simulate   run the scene's static or dynamic analysis and write summary.json,\n"
     "             particles.csv, state.vtu, von_mises.png (and probes.csv for a dynamic\n"
     "             analysis) into DIR\n"
+    "  optimize   optimise the design of the scene's [optimize] table; write history.csv,\n"
+    "             summary.json, final_particles.csv, topology.png and stage pictures into DIR\n"
+    "  --pictures-every N  optimize: a picture and .vtu of every Nth stage (default 10, 0: none)\n"
     "  --threads  worker threads (default: all cores); results do not depend on it\n"
     "  --quiet    no progress lines\n";
 
 struct Arguments {
   std::string command, scene, out_dir;
   std::optional<int> threads;
+  int pictures_every = 10;
   bool quiet = false;
 };
 
@@ -55,6 +61,12 @@ Arguments parse(int argc, char** argv) {
       const long n = std::strtol(v.c_str(), &end, 10);
       if (*end != '\0' || n < 1 || n > 1024) bad_usage("--threads " + v + ": expected a whole number from 1 to 1024");
       a.threads = int(n);
+    } else if (arg == "--pictures-every") {
+      const std::string& v = value();
+      char* end = nullptr;
+      const long n = std::strtol(v.c_str(), &end, 10);
+      if (*end != '\0' || n < 0 || n > 1000000) bad_usage("--pictures-every " + v + ": expected a whole number >= 0");
+      a.pictures_every = int(n);
     } else if (arg == "--quiet") {
       a.quiet = true;
     } else if (!arg.empty() && arg[0] == '-') {
@@ -80,6 +92,13 @@ int main(int argc, char** argv) {
     if (args.command == "simulate") {
       const mpstopo::Scene scene = mpstopo::load_scene(args.scene);
       const auto outcome = mpstopo::simulate(scene, args.out_dir, args.quiet ? nullptr : &std::cerr);
+      return outcome.valid ? 0 : 1;
+    }
+    if (args.command == "optimize") {
+      const mpstopo::Scene scene = mpstopo::load_scene(args.scene);
+      mpstopo::OptimizationOptions options;
+      options.picture_every = args.pictures_every;
+      const auto outcome = mpstopo::run_optimization(scene, args.out_dir, options, args.quiet ? nullptr : &std::cerr);
       return outcome.valid ? 0 : 1;
     }
     bad_usage("unknown command " + args.command);

@@ -1,0 +1,276 @@
+// The CA-ESO rule and the compaction on small hand-made lattices, and whole optimisations of a
+// small cantilever.
+#include <doctest/doctest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <set>
+
+#include "engine/ca_eso_rule.h"
+#include "engine/connectivity.h"
+#include "engine/design_domain.h"
+#include "engine/optimizer.h"
+#include "engine/scene_setup.h"
+#include "engine/surface_correction.h"
+#include "engine/topology_change.h"
+#include "tests/test_support.h"
+
+using namespace mpstopo;
+
+namespace {
+
+// nx x ny particles; the left column supported, particle (nx-1, 0) loaded.
+Body<double> plate(int nx, int ny) {
+  Body<double> body = test::rectangle(nx, ny, 0.01);
+  for (std::size_t p = 0; p < body.size(); ++p) {
+    if (body.particles.i[p] == 0) body.particles.flags[p] = fixed_x | fixed_y | fixed_rotation;
+    if (body.particles.i[p] == nx - 1 && body.particles.j[p] == 0) {
+      body.particles.flags[p] |= loaded;
+      body.particles.load_y[p] = -1e4;
+    }
+  }
+  return body;
+}
+
+std::size_t index_of(const Body<double>& body, int i, int j) { return std::size_t(body.index.find(i, j)); }
+
+std::set<std::pair<int, int>> cells_of(const Body<double>& body) {
+  std::set<std::pair<int, int>> out;
+  for (std::size_t p = 0; p < body.size(); ++p) out.insert({body.particles.i[p], body.particles.j[p]});
+  return out;
+}
+
+}  // namespace
+
+TEST_CASE("the CA radius (22): rc0 at full mass, the von Neumann neighbourhood at the target") {
+  CHECK(ca_radius(3, 1.0, 0.5) == doctest::Approx(3));
+  CHECK(ca_radius(3, 0.5, 0.5) == 1.0);
+  CHECK(ca_radius(3, 0.4, 0.5) == 1.0);
+  // psi = sqrt((0.75 - 0.5) / 0.5)
+  CHECK(ca_radius(3, 0.75, 0.5) == doctest::Approx(std::pow(3.0, std::sqrt(0.5))));
+  double last = 4;
+  for (double mr = 1.0; mr > 0.5; mr -= 0.05) {
+    const double rc = ca_radius(3, mr, 0.5);
+    CHECK(rc < last);
+    last = rc;
+  }
+}
+
+TEST_CASE("statistics and threshold (20)-(21): the standard deviation or the printed form") {
+  const std::vector<double> s = {1, 2, 3, 4, 100};
+  const std::vector<bool> design = {true, true, true, true, false};  // the last is not design
+  const StressStatistics a = stress_statistics(s, design, ThresholdForm::standard_deviation);
+  CHECK(a.count == 4);
+  CHECK(a.mean == doctest::Approx(2.5));
+  CHECK(a.std == doctest::Approx(std::sqrt(1.25)));
+  CHECK(a.threshold == doctest::Approx(2.5 - std::sqrt(1.25)));
+  CHECK(a.relative_std() == doctest::Approx(std::sqrt(1.25) / 2.5));
+  const StressStatistics b = stress_statistics(s, design, ThresholdForm::printed);
+  CHECK(b.phi == doctest::Approx(std::sqrt(5.0) / 4));  // (1/N) sqrt(sum (s - mean)^2)
+}
+
+TEST_CASE("the local rule: removals below the threshold, births within rc at empty design cells") {
+  Body<double> body = plate(9, 7);
+  const DesignDomain domain(body, {{0.065, 0.0, 0.09, 0.02}});  // cells (6..8, 0..1) frozen
+  // Empty cells (4, 3) and (4, 4) so that births are possible.
+  std::vector<bool> keep(body.size(), true);
+  keep[index_of(body, 4, 3)] = keep[index_of(body, 4, 4)] = false;
+  change_topology(body, keep, {});
+  // Hand-made stresses: 10 everywhere, low at (2, 5) and (3, 1), high at (4, 2).
+  for (std::size_t p = 0; p < body.size(); ++p) body.particles.von_mises[p] = 10;
+  body.particles.von_mises[index_of(body, 2, 5)] = 1;
+  body.particles.von_mises[index_of(body, 3, 1)] = 2;
+  body.particles.von_mises[index_of(body, 0, 3)] = 0;    // a support: never removed
+  body.particles.von_mises[index_of(body, 7, 0)] = 0.5;  // frozen: never removed
+  body.particles.von_mises[index_of(body, 4, 2)] = 40;
+  const auto stress = design_stress(body, StressAverage::paper);
+  std::vector<bool> design(body.size());
+  for (std::size_t p = 0; p < body.size(); ++p) design[p] = domain.removable(body.particles.i[p], body.particles.j[p]);
+  const StressStatistics stats = stress_statistics(stress, design, ThresholdForm::standard_deviation);
+  RuleSettings rule;
+  rule.mass_control = MassControl::none;
+  const StageChanges ch = apply_rule(body, domain, stress, stats, 1.0, MassPlan{}, rule);
+  for (std::size_t p = 0; p < body.size(); ++p) {
+    const bool below = design[p] && stress[p] < stats.threshold;
+    CHECK(ch.keep[p] == !below);
+  }
+  CHECK(!ch.keep[index_of(body, 2, 5)]);
+  CHECK(!ch.keep[index_of(body, 3, 1)]);
+  CHECK(ch.keep[index_of(body, 0, 3)]);
+  CHECK(ch.keep[index_of(body, 7, 0)]);
+  // Radius 1 around (4, 2), the only particle above the mean: of its von Neumann cells only
+  // (4, 3) is empty.
+  REQUIRE(ch.born.size() == 1);
+  CHECK(ch.born[0] == LatticeCell{4, 3});
+  // Radius 2 reaches (4, 4) too, and no occupied or outside cell.
+  const StageChanges wide = apply_rule(body, domain, stress, stats, 2.0, MassPlan{}, rule);
+  CHECK(wide.born.size() == 2);
+  for (const LatticeCell& c : wide.born) {
+    CHECK(body.index.find(c.i, c.j) < 0);
+    CHECK(domain.removable(c.i, c.j));
+  }
+}
+
+TEST_CASE("mass control: the evolution rate, lowest stresses removed first, ties kept together") {
+  RuleSettings rule;
+  rule.evolution_rate = 0.1;
+  const MassPlan above = plan_mass(100, 100, rule);
+  CHECK(above.target == 50);
+  CHECK(above.next == 90);
+  CHECK(above.admission == 10);
+  CHECK(plan_mass(55, 100, rule).next == 50);
+  CHECK(plan_mass(50, 100, rule).next == 50);
+  CHECK(plan_mass(45, 100, rule).next == 50);
+
+  Body<double> body = plate(8, 4);
+  const DesignDomain domain(body, {});
+  for (std::size_t p = 0; p < body.size(); ++p) body.particles.von_mises[p] = 10 + double(p % 7);
+  // Two equal lowest stresses at mirror-like places: both go or both stay.
+  body.particles.von_mises[index_of(body, 3, 1)] = body.particles.von_mises[index_of(body, 3, 2)] = 1;
+  const auto stress = design_stress(body, StressAverage::paper);
+  std::vector<bool> design(body.size());
+  for (std::size_t p = 0; p < body.size(); ++p) design[p] = domain.removable(body.particles.i[p], body.particles.j[p]);
+  const StressStatistics stats = stress_statistics(stress, design, ThresholdForm::standard_deviation);
+  MassPlan plan;
+  plan.current = 28;
+  plan.next = 27;  // one removal asked for
+  plan.admission = 0;
+  const StageChanges ch = apply_rule(body, domain, stress, stats, 1.0, plan, rule);
+  CHECK(ch.removed() == 2);  // the tie at the cut is kept together
+  CHECK(!ch.keep[index_of(body, 3, 1)]);
+  CHECK(!ch.keep[index_of(body, 3, 2)]);
+}
+
+TEST_CASE("compaction: every column moves with its particle; bonds equal a fresh build") {
+  Body<double> body = test::rectangle(12, 9, 0.01);
+  // Tag every column with the particle's cell.
+  auto& p = body.particles;
+  for (std::size_t q = 0; q < body.size(); ++q) {
+    const double tag = 1000.0 * p.i[q] + p.j[q];
+    p.ux[q] = tag, p.uy[q] = tag + 0.1, p.theta[q] = tag + 0.2, p.vx[q] = tag + 0.3, p.vy[q] = tag + 0.4;
+    p.omega[q] = tag + 0.5, p.fx[q] = tag + 0.6, p.load_y[q] = tag + 0.7, p.von_mises[q] = tag + 0.8;
+    p.flags[q] = std::uint8_t(q % 5);
+  }
+  const std::vector<std::uint8_t> flags_before(p.flags.begin(), p.flags.end());
+  std::vector<std::pair<int, int>> cell_before;
+  for (std::size_t q = 0; q < body.size(); ++q) cell_before.push_back({p.i[q], p.j[q]});
+  std::vector<bool> keep(body.size(), true);
+  for (std::size_t q = 0; q < body.size(); ++q) keep[q] = (q * 7) % 5 != 0;
+  std::vector<LatticeCell> born = {{-1, 3}, {12, 0}, {5, 9}};
+  const TopologyChange change = change_topology(body, keep, born);
+  // Order kept, born at their row-major place.
+  for (std::size_t q = 1; q < body.size(); ++q) CHECK(LatticeCell{p.i[q - 1], p.j[q - 1]} < LatticeCell{p.i[q], p.j[q]});
+  CHECK(change.born.size() == 3);
+  for (std::size_t old = 0; old < keep.size(); ++old) {
+    const std::int32_t now = change.old_to_new[old];
+    CHECK((now >= 0) == bool(keep[old]));
+    if (now < 0) continue;
+    const std::size_t q = std::size_t(now);
+    const double tag = 1000.0 * cell_before[old].first + cell_before[old].second;
+    CHECK(p.i[q] == cell_before[old].first);
+    CHECK(p.j[q] == cell_before[old].second);
+    CHECK(p.vx[q] == tag + 0.3);
+    CHECK(p.omega[q] == tag + 0.5);
+    CHECK(p.load_y[q] == tag + 0.7);
+    CHECK(p.von_mises[q] == tag + 0.8);
+    CHECK(p.flags[q] == flags_before[old]);
+  }
+  // A born particle starts at rest with its surviving neighbours' mean displacement.
+  for (std::size_t b : change.born) {
+    CHECK(p.vx[b] == 0);
+    CHECK(p.load_y[b] == 0);
+  }
+  // The bond table (and the surface correction) equal one built from scratch.
+  Body<double> fresh = body;
+  fresh.rebuild_bonds();
+  CHECK(std::equal(body.bonds.neighbour.begin(), body.bonds.neighbour.end(), fresh.bonds.neighbour.begin(), fresh.bonds.neighbour.end()));
+  CHECK(std::equal(body.bonds.pair_factor.begin(), body.bonds.pair_factor.end(), fresh.bonds.pair_factor.begin(), fresh.bonds.pair_factor.end()));
+}
+
+TEST_CASE("clean-up: islands, hinges and chains go, rigid parts stay") {
+  // A supported block, a block joined to it at one corner particle (a hinge), a chain one
+  // particle wide, and an island.
+  Body<double> body(test::steel_like(), 0.01, 2.0, SurfaceCorrection::directional);
+  body.fill({{0, 0, 0.05, 0.05}});          // cells (0..4, 0..4): supported block
+  body.fill({{0.05, 0.05, 0.09, 0.09}});    // cells (5..8, 5..8): touches (4, 4) at a corner only
+  body.fill({{0.05, 0.0, 0.10, 0.01}});     // cells (5..9, 0): a chain off the block's bottom row
+  body.fill({{0.2, 0.2, 0.23, 0.23}});      // an island
+  body.rebuild_bonds();
+  for (std::size_t p = 0; p < body.size(); ++p)
+    if (body.particles.i[p] == 0) body.particles.flags[p] = fixed_x | fixed_y | fixed_rotation;
+  const DesignDomain domain(body, {});
+  const auto attached = rigidly_attached(body);
+  for (std::size_t p = 0; p < body.size(); ++p) {
+    const int i = body.particles.i[p], j = body.particles.j[p];
+    // The chain's first particle makes a triangle with the block's edge (4, 0)-(4, 1): it is
+    // held; the rest of the chain hangs on single bonds.
+    const bool held = (i <= 4 && j <= 4) || (i == 5 && j == 0);
+    INFO("cell (" << i << ", " << j << ")");
+    CHECK(attached[p] == held);
+  }
+  const std::size_t removed = remove_unsupported_and_mechanisms(body, domain);
+  CHECK(removed == 16 + 4 + 9);
+  CHECK(body.size() == 26);
+}
+
+namespace {
+
+Scene small_cantilever(double force) {
+  Scene s = parse_scene(R"(
+name = "small"
+[material]
+young_modulus = 100e9
+poisson_ratio = 0.3
+density = 5000
+[lattice]
+spacing = 0.01
+[domain]
+boxes = [[-0.02, 0, 0.3, 0.15]]
+[[support]]
+box = [-0.02, 0, 0, 0.15]
+[[load]]
+box = [0.29, 0.07, 0.3, 0.08]
+force = [0, -1]
+[solver]
+kinematics = "small"
+[optimize]
+target_mass_ratio = 0.5
+)", "small.toml");
+  s.loads[0].y = force;
+  return s;
+}
+
+Body<double> optimise(const Scene& scene, OptimizeResult& result) {
+  Body<double> body = build_body<double>(scene);
+  const OptimizeSettings settings = read_optimize_settings(scene);
+  const DesignDomain domain(body, settings.frozen);
+  StaticSettings solver;
+  solver.kinematics = scene.solver.kinematics;
+  result = optimize(body, domain, settings, solver);
+  return body;
+}
+
+}  // namespace
+
+TEST_CASE("a whole optimisation lands on the target mass, in one connected piece, every solve converged") {
+  OptimizeResult r;
+  const Body<double> body = optimise(small_cantilever(-1e5), r);
+  MESSAGE("stages " << r.history.size() << ", stop: " << r.stop_reason << ", mass ratio " << r.history.back().mass_ratio
+                    << ", relative std " << r.history.front().stress.relative_std() << " -> " << r.history.back().stress.relative_std());
+  CHECK(r.converged);
+  CHECK(std::abs(r.history.back().mass_ratio - 0.5) <= 0.01);
+  CHECK((r.stop_reason == "settled" || r.stop_reason == "repeated"));
+  const auto reached = connected_to_supports(body);
+  CHECK(std::all_of(reached.begin(), reached.end(), [](bool b) { return b; }));
+  const auto attached = rigidly_attached(body);
+  CHECK(std::all_of(attached.begin(), attached.end(), [](bool b) { return b; }));
+  for (const StageRecord& s : r.history) CHECK(s.converged);
+}
+
+TEST_CASE("small kinematics is scale-free: a load 100 times larger gives the same topology") {
+  OptimizeResult a, b;
+  const Body<double> small = optimise(small_cantilever(-1e5), a);
+  const Body<double> large = optimise(small_cantilever(-1e7), b);
+  CHECK(a.history.size() == b.history.size());
+  CHECK(cells_of(small) == cells_of(large));
+}

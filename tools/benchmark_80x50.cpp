@@ -1,0 +1,122 @@
+// The 80 x 50 cantilever benchmark: the compliance F.u of designs evaluated the same way, with
+// bilinear plane-stress elements (E = 1, nu = 0.3, unit thickness), the left edge clamped and a
+// unit load at the middle of the right edge:
+//   - the SIMP reference (tools/reference/simp.h, filter radius 3), grey and rounded to 0/1;
+//   - a particle design (final_particles.csv of `mpstopo optimize`), each particle one element.
+// Each 0/1 design is evaluated twice: by the reference's own finite-element solve and by
+// CalculiX (CPS4). Elements not joined to the clamp through shared edges are left out (they
+// carry nothing, and CalculiX cannot solve a floating part).
+//
+//   benchmark_80x50 [--design final_particles.csv]... [--work DIR] [--json FILE]
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "tools/calculix/calculix_model.h"
+#include "tools/reference/simp.h"
+
+using namespace mpstopo;
+
+namespace {
+
+constexpr int nx = 80, ny = 50;
+
+reference::SimpProblem problem() {
+  reference::SimpProblem p;
+  p.nx = nx;
+  p.ny = ny;
+  for (int j = 0; j <= ny; ++j) p.clamped_nodes.push_back({0, j});
+  p.point_loads.push_back({{nx, ny / 2}, {0.0, -1.0}});
+  return p;
+}
+
+std::vector<bool> read_design(const std::string& file) {
+  std::ifstream in(file);
+  if (!in) throw std::runtime_error(file + ": cannot open");
+  std::string line;
+  std::getline(in, line);  // header: i,j,...
+  std::vector<bool> solid(std::size_t(nx * ny), false);
+  while (std::getline(in, line)) {
+    int i = 0, j = 0;
+    if (std::sscanf(line.c_str(), "%d,%d", &i, &j) == 2 && i >= 0 && i < nx && j >= 0 && j < ny)
+      solid[std::size_t(j * nx + i)] = true;
+  }
+  return solid;
+}
+
+// Keeps the elements joined to the clamped edge through shared edges.
+std::vector<bool> attached(const std::vector<bool>& solid) {
+  std::vector<bool> seen(solid.size(), false);
+  std::vector<int> stack;
+  for (int j = 0; j < ny; ++j)
+    if (solid[std::size_t(j * nx)]) seen[std::size_t(j * nx)] = true, stack.push_back(j * nx);
+  while (!stack.empty()) {
+    const int e = stack.back();
+    stack.pop_back();
+    const int ex = e % nx, ey = e / nx;
+    const int next[4][2] = {{ex + 1, ey}, {ex - 1, ey}, {ex, ey + 1}, {ex, ey - 1}};
+    for (const auto& n : next) {
+      if (n[0] < 0 || n[0] >= nx || n[1] < 0 || n[1] >= ny) continue;
+      const std::size_t f = std::size_t(n[1] * nx + n[0]);
+      if (solid[f] && !seen[f]) seen[f] = true, stack.push_back(int(f));
+    }
+  }
+  return seen;
+}
+
+double calculix_compliance(const std::vector<bool>& solid, const std::filesystem::path& dir, const std::string& name) {
+  calculix::Model m;
+  m.spacing = 1;
+  m.young_modulus = 1;
+  m.poisson_ratio = 0.3;
+  m.plane_stress = true;
+  m.subdivisions = 1;
+  m.linear_elements = true;
+  for (int j = 0; j < ny; ++j)
+    for (int i = 0; i < nx; ++i)
+      if (solid[std::size_t(j * nx + i)]) m.cells.push_back({i, j});
+  for (int j = 0; j <= ny; ++j) m.fixed_corners[{0, j}] = {true, true};
+  m.corner_loads[{nx, ny / 2}] = {0.0, -1.0};
+  const calculix::Result r = calculix::solve(m, dir, name);
+  return -r.corner_displacement.at({nx, ny / 2})[1];
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::vector<std::string> designs;
+  std::filesystem::path work = std::filesystem::temp_directory_path() / "mpstopo_benchmark_80x50";
+  std::string json_file;
+  for (int k = 1; k < argc; ++k) {
+    const std::string a = argv[k];
+    if (a == "--design" && k + 1 < argc) designs.push_back(argv[++k]);
+    else if (a == "--work" && k + 1 < argc) work = argv[++k];
+    else if (a == "--json" && k + 1 < argc) json_file = argv[++k];
+    else {
+      std::fprintf(stderr, "usage: benchmark_80x50 [--design final_particles.csv]... [--work DIR] [--json FILE]\n");
+      return 2;
+    }
+  }
+  const reference::SimpProblem p = problem();
+  nlohmann::json out;
+  const reference::SimpResult simp = reference::solve_simp(p);
+  const std::vector<bool> rounded = attached(reference::round_to_volume(simp.density, std::size_t(nx * ny / 2)));
+  const auto report = [&](const std::string& label, const std::vector<bool>& solid) {
+    const std::size_t count = std::size_t(std::count(solid.begin(), solid.end(), true));
+    const double own = reference::design_compliance(p, solid);
+    const double ccx = calculix::available() ? calculix_compliance(solid, work, "design") : 0.0;
+    std::printf("%-28s  volume %.4f  compliance: own FE %.3f, CalculiX %.3f\n", label.c_str(),
+                double(count) / (nx * ny), own, ccx);
+    out[label] = {{"volume_fraction", double(count) / (nx * ny)}, {"compliance_own_fe", own}, {"compliance_calculix", ccx}};
+  };
+  std::printf("SIMP, grey (%d iterations)    compliance %.3f\n", simp.iterations, simp.compliance);
+  out["simp_grey"] = {{"compliance", simp.compliance}, {"iterations", simp.iterations}};
+  report("simp_rounded", rounded);
+  for (const std::string& d : designs) report(d, attached(read_design(d)));
+  if (!json_file.empty()) std::ofstream(json_file) << out.dump(2) << '\n';
+  return 0;
+}

@@ -1,0 +1,116 @@
+// Analyses a design under a scene's loads and supports: the cells of the design (the i, j
+// columns of a particles CSV, e.g. final_particles.csv of `mpstopo optimize`) plus the scene's
+// supports, solved by the particle engine (the scene's kinematics, or --kinematics) and, with
+// --calculix, by CalculiX with one 8-node plane element per particle (NLGEOM for finite
+// kinematics). Prints the probes' mean displacements and the external work F.u as JSON.
+//
+//   evaluate_design SCENE.toml DESIGN.csv [--kinematics small|finite] [--calculix] [--work DIR]
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <string>
+
+#include "engine/energy.h"
+#include "engine/scene.h"
+#include "engine/scene_setup.h"
+#include "engine/static_solver.h"
+#include "engine/topology_change.h"
+#include "tools/calculix/calculix_model.h"
+
+using namespace mpstopo;
+
+namespace {
+
+std::set<std::pair<int, int>> read_cells(const std::string& file) {
+  std::ifstream in(file);
+  if (!in) throw std::runtime_error(file + ": cannot open");
+  std::string line;
+  std::getline(in, line);
+  std::set<std::pair<int, int>> cells;
+  while (std::getline(in, line)) {
+    int i = 0, j = 0;
+    if (std::sscanf(line.c_str(), "%d,%d", &i, &j) == 2) cells.insert({i, j});
+  }
+  return cells;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 3) {
+    std::fprintf(stderr, "usage: evaluate_design SCENE.toml DESIGN.csv [--kinematics small|finite] [--calculix] [--work DIR]\n");
+    return 2;
+  }
+  try {
+    Scene scene = load_scene(argv[1]);
+    const auto cells = read_cells(argv[2]);
+    bool use_calculix = false;
+    std::filesystem::path work = std::filesystem::temp_directory_path() / "mpstopo_evaluate_design";
+    for (int k = 3; k < argc; ++k) {
+      const std::string a = argv[k];
+      if (a == "--calculix") use_calculix = true;
+      else if (a == "--kinematics" && k + 1 < argc) scene.solver.kinematics = std::string(argv[++k]) == "small" ? Kinematics::small : Kinematics::finite;
+      else if (a == "--work" && k + 1 < argc) work = argv[++k];
+      else throw InputError("unknown argument " + a);
+    }
+    Body<double> body = build_body<double>(scene);
+    std::vector<bool> keep(body.size());
+    for (std::size_t p = 0; p < body.size(); ++p)
+      keep[p] = (body.particles.flags[p] & (fixed_x | fixed_y | fixed_rotation)) || cells.count({body.particles.i[p], body.particles.j[p]});
+    change_topology(body, keep, {});
+    const auto probes = select_probes(scene, body);
+    StaticSettings s;
+    s.kinematics = scene.solver.kinematics;
+    s.tolerance = scene.solver.tolerance;
+    const StaticResult r = solve_static(body, s);
+    nlohmann::json out;
+    out["scene"] = scene.source;
+    out["design"] = argv[2];
+    out["particles"] = body.size();
+    out["kinematics"] = s.kinematics == Kinematics::finite ? "finite" : "small";
+    out["converged"] = r.converged;
+    out["work"] = load_work(body);
+    for (const auto& probe : probes) {
+      const auto d = probe_displacement(body, probe);
+      out["probes"][probe.name] = {d[0], d[1]};
+    }
+    if (use_calculix) {
+      calculix::Model m;
+      m.spacing = body.spacing();
+      m.thickness = scene.material.thickness;
+      m.young_modulus = scene.material.young_modulus;
+      m.poisson_ratio = scene.material.poisson_ratio;
+      m.plane_stress = scene.material.plane == PlaneModel::stress;
+      m.subdivisions = 1;
+      m.nonlinear_geometry = s.kinematics == Kinematics::finite;
+      for (std::size_t p = 0; p < body.size(); ++p) {
+        const calculix::Cell c{body.particles.i[p], body.particles.j[p]};
+        m.cells.push_back(c);
+        if (body.particles.flags[p] & (fixed_x | fixed_y)) m.fixed_cells.push_back(c);
+        if (body.particles.load_x[p] != 0 || body.particles.load_y[p] != 0)
+          m.loads.push_back({c, body.particles.load_x[p], body.particles.load_y[p]});
+      }
+      std::vector<std::size_t> probe_start;
+      for (const auto& probe : probes) {
+        probe_start.push_back(m.probes.size());
+        for (std::size_t q : probe.particles) m.probes.push_back({body.particles.i[q], body.particles.j[q]});
+      }
+      const calculix::Result fe = calculix::solve(m, work, "design");
+      for (std::size_t k = 0; k < probes.size(); ++k) {
+        double x = 0, y = 0;
+        const std::size_t count = probes[k].particles.size();
+        for (std::size_t q = 0; q < count; ++q) x += fe.probe_displacement[probe_start[k] + q][0], y += fe.probe_displacement[probe_start[k] + q][1];
+        out["calculix"]["probes"][probes[k].name] = {x / double(count), y / double(count)};
+      }
+      out["calculix"]["strain_energy"] = fe.strain_energy;
+    }
+    std::cout << out.dump(2) << '\n';
+    return r.converged ? 0 : 1;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "evaluate_design: %s\n", e.what());
+    return 2;
+  }
+}

@@ -1,0 +1,161 @@
+#include "tools/reference/simp.h"
+
+#include <Eigen/SparseCholesky>
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+namespace mpstopo::reference {
+namespace {
+
+using Matrix8 = Eigen::Matrix<double, 8, 8>;
+
+// Stiffness of a unit square bilinear element, unit modulus, plane stress, 2 x 2 Gauss points.
+// Local dofs: (x, y) of corners (0,0), (1,0), (1,1), (0,1).
+Matrix8 element_stiffness(double nu) {
+  Eigen::Matrix3d d;
+  d << 1, nu, 0, nu, 1, 0, 0, 0, (1 - nu) / 2;
+  d /= 1 - nu * nu;
+  const double corner[4][2] = {{0, 0}, {1, 0}, {1, 1}, {0, 1}};
+  const double g = 0.5 / std::sqrt(3.0);
+  Matrix8 k = Matrix8::Zero();
+  for (double gx : {0.5 - g, 0.5 + g})
+    for (double gy : {0.5 - g, 0.5 + g}) {
+      Eigen::Matrix<double, 3, 8> b = Eigen::Matrix<double, 3, 8>::Zero();
+      for (int a = 0; a < 4; ++a) {
+        // N_a = (1 - |x - xa|)(1 - |y - ya|) on the unit square.
+        const double sx = corner[a][0] > 0 ? 1 : -1, sy = corner[a][1] > 0 ? 1 : -1;
+        const double nx = corner[a][0] > 0 ? gx : 1 - gx, ny = corner[a][1] > 0 ? gy : 1 - gy;
+        const double dndx = sx * ny, dndy = sy * nx;
+        b(0, 2 * a) = dndx;
+        b(1, 2 * a + 1) = dndy;
+        b(2, 2 * a) = dndy;
+        b(2, 2 * a + 1) = dndx;
+      }
+      k += 0.25 * b.transpose() * d * b;  // weight 1/4 each on the unit square
+    }
+  return k;
+}
+
+struct Mesh {
+  int nx, ny;
+  int node(int i, int j) const { return j * (nx + 1) + i; }
+  std::array<int, 8> dofs(int ex, int ey) const {
+    const int n[4] = {node(ex, ey), node(ex + 1, ey), node(ex + 1, ey + 1), node(ex, ey + 1)};
+    std::array<int, 8> d;
+    for (int a = 0; a < 4; ++a) d[std::size_t(2 * a)] = 2 * n[a], d[std::size_t(2 * a + 1)] = 2 * n[a] + 1;
+    return d;
+  }
+};
+
+// Solves K(E) u = f with the clamped dofs eliminated; returns u (all dofs) and F.u.
+std::pair<Eigen::VectorXd, double> solve(const SimpProblem& pr, const Matrix8& ke, const std::vector<double>& modulus) {
+  const Mesh mesh{pr.nx, pr.ny};
+  const int dofs = 2 * (pr.nx + 1) * (pr.ny + 1);
+  std::vector<int> eq(std::size_t(dofs), 0);
+  for (const auto& n : pr.clamped_nodes) eq[std::size_t(2 * mesh.node(n[0], n[1]))] = eq[std::size_t(2 * mesh.node(n[0], n[1]) + 1)] = -1;
+  int free = 0;
+  for (int& e : eq) e = e < 0 ? -1 : free++;
+  std::vector<Eigen::Triplet<double>> t;
+  t.reserve(std::size_t(pr.nx * pr.ny * 64));
+  for (int ey = 0; ey < pr.ny; ++ey)
+    for (int ex = 0; ex < pr.nx; ++ex) {
+      const auto d = mesh.dofs(ex, ey);
+      const double e = modulus[std::size_t(ey * pr.nx + ex)];
+      for (int a = 0; a < 8; ++a)
+        for (int b = 0; b < 8; ++b) {
+          const int ra = eq[std::size_t(d[std::size_t(a)])], cb = eq[std::size_t(d[std::size_t(b)])];
+          if (ra >= 0 && cb >= 0) t.emplace_back(ra, cb, e * ke(a, b));
+        }
+    }
+  Eigen::SparseMatrix<double> k(free, free);
+  k.setFromTriplets(t.begin(), t.end());
+  Eigen::VectorXd f = Eigen::VectorXd::Zero(free);
+  for (const auto& [n, force] : pr.point_loads)
+    for (int c = 0; c < 2; ++c)
+      if (const int e = eq[std::size_t(2 * mesh.node(n[0], n[1]) + c)]; e >= 0) f[e] += force[std::size_t(c)];
+  Eigen::SimplicialLLT<Eigen::SparseMatrix<double>> llt(k);
+  const Eigen::VectorXd uf = llt.solve(f);
+  Eigen::VectorXd u = Eigen::VectorXd::Zero(dofs);
+  for (int d = 0; d < dofs; ++d)
+    if (eq[std::size_t(d)] >= 0) u[d] = uf[eq[std::size_t(d)]];
+  return {u, f.dot(uf)};
+}
+
+}  // namespace
+
+SimpResult solve_simp(const SimpProblem& pr) {
+  const Mesh mesh{pr.nx, pr.ny};
+  const Matrix8 ke = element_stiffness(pr.poisson_ratio);
+  const std::size_t ne = std::size_t(pr.nx * pr.ny);
+  // The filter weights H_ef = max(0, rmin - dist(e, f)) over the neighbours within rmin.
+  std::vector<std::vector<std::pair<std::size_t, double>>> h(ne);
+  const int r = int(std::ceil(pr.filter_radius)) - 1;
+  for (int ey = 0; ey < pr.ny; ++ey)
+    for (int ex = 0; ex < pr.nx; ++ex)
+      for (int fy = std::max(0, ey - r); fy <= std::min(pr.ny - 1, ey + r); ++fy)
+        for (int fx = std::max(0, ex - r); fx <= std::min(pr.nx - 1, ex + r); ++fx) {
+          const double w = pr.filter_radius - std::hypot(double(ex - fx), double(ey - fy));
+          if (w > 0) h[std::size_t(ey * pr.nx + ex)].push_back({std::size_t(fy * pr.nx + fx), w});
+        }
+  SimpResult res;
+  std::vector<double> x(ne, pr.volume_fraction), modulus(ne), dc(ne), dcf(ne);
+  for (int it = 1; it <= pr.max_iterations; ++it) {
+    for (std::size_t e = 0; e < ne; ++e)
+      modulus[e] = pr.void_modulus + std::pow(x[e], pr.penalty) * (pr.young_modulus - pr.void_modulus);
+    const auto [u, c] = solve(pr, ke, modulus);
+    res.compliance = c;
+    res.iterations = it;
+    for (int ey = 0; ey < pr.ny; ++ey)
+      for (int ex = 0; ex < pr.nx; ++ex) {
+        const auto d = mesh.dofs(ex, ey);
+        Eigen::Matrix<double, 8, 1> ue;
+        for (int a = 0; a < 8; ++a) ue[a] = u[d[std::size_t(a)]];
+        const std::size_t e = std::size_t(ey * pr.nx + ex);
+        dc[e] = -pr.penalty * std::pow(x[e], pr.penalty - 1) * (pr.young_modulus - pr.void_modulus) * ue.dot(ke * ue);
+      }
+    // Sensitivity filter.
+    for (std::size_t e = 0; e < ne; ++e) {
+      double num = 0, den = 0;
+      for (const auto& [f, w] : h[e]) num += w * x[f] * dc[f], den += w;
+      dcf[e] = num / (std::max(1e-3, x[e]) * den);
+    }
+    // Optimality criteria: bisection on the Lagrange multiplier of the volume constraint.
+    double lo = 0, hi = 1e9;
+    std::vector<double> next(ne);
+    const double move = 0.2;
+    while ((hi - lo) / (hi + lo) > 1e-3) {
+      const double mid = 0.5 * (lo + hi);
+      double volume = 0;
+      for (std::size_t e = 0; e < ne; ++e) {
+        const double be = x[e] * std::sqrt(-dcf[e] / mid);
+        next[e] = std::clamp(be, std::max(0.0, x[e] - move), std::min(1.0, x[e] + move));
+        volume += next[e];
+      }
+      (volume > pr.volume_fraction * double(ne) ? lo : hi) = mid;
+    }
+    double change = 0;
+    for (std::size_t e = 0; e < ne; ++e) change = std::max(change, std::abs(next[e] - x[e]));
+    x = next;
+    if (change < pr.change_tolerance) break;
+  }
+  res.density = x;
+  return res;
+}
+
+double design_compliance(const SimpProblem& pr, const std::vector<bool>& solid) {
+  std::vector<double> modulus(solid.size());
+  for (std::size_t e = 0; e < solid.size(); ++e) modulus[e] = solid[e] ? pr.young_modulus : pr.void_modulus;
+  return solve(pr, element_stiffness(pr.poisson_ratio), modulus).second;
+}
+
+std::vector<bool> round_to_volume(const std::vector<double>& density, std::size_t count) {
+  std::vector<std::size_t> order(density.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return density[a] > density[b]; });
+  std::vector<bool> solid(density.size(), false);
+  for (std::size_t k = 0; k < std::min(count, order.size()); ++k) solid[order[k]] = true;
+  return solid;
+}
+
+}  // namespace mpstopo::reference
