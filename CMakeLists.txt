@@ -22,6 +22,14 @@ find_package(TBB REQUIRED)
 find_package(tomlplusplus REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(PNG REQUIRED)
+# SuiteSparse (Debian 12 ships no CMake package for it): CHOLMOD's supernodal Cholesky and
+# UMFPACK's LU for the static solves, 4-5x faster than Eigen's own on our stiffness.
+find_path(SUITESPARSE_INCLUDE_DIR cholmod.h PATH_SUFFIXES suitesparse REQUIRED)
+find_library(CHOLMOD_LIBRARY cholmod REQUIRED)
+find_library(UMFPACK_LIBRARY umfpack REQUIRED)
+add_library(suitesparse INTERFACE)
+target_include_directories(suitesparse SYSTEM INTERFACE ${SUITESPARSE_INCLUDE_DIR})
+target_link_libraries(suitesparse INTERFACE ${CHOLMOD_LIBRARY} ${UMFPACK_LIBRARY})
 
 # Settings every target of the project shares.
 add_library(mpstopo_options INTERFACE)

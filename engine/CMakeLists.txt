@@ -33,4 +33,4 @@ add_library(mpstopo_engine STATIC
 target_include_directories(mpstopo_engine PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(mpstopo_engine
   PUBLIC mpstopo_kernels Eigen3::Eigen TBB::tbb nlohmann_json::nlohmann_json
-  PRIVATE mpstopo_options tomlplusplus::tomlplusplus PNG::PNG)
+  PRIVATE mpstopo_options tomlplusplus::tomlplusplus PNG::PNG suitesparse)

@@ -33,7 +33,7 @@ std::uint64_t design_hash(const Body<Real>& body) {
 }
 
 // If the changes would cut a particle that may not be removed (a load, frozen material) off
-// the supports, fewer removals are tried: the lowest-stressed half, then a quarter, ... then
+// every support, fewer removals are tried: the lowest-stressed half, then a quarter, ... then
 // none.
 template <class Real>
 void keep_loads_attached(const Body<Real>& body, const DesignDomain& domain, const std::vector<double>& stress,
@@ -47,7 +47,10 @@ void keep_loads_attached(const Body<Real>& body, const DesignDomain& domain, con
     for (std::size_t k = 0; k < allowed; ++k) keep[removed[k]] = false;
     Body<Real> trial = body;
     change_topology(trial, keep, changes.born);
-    const auto reached = rigidly_attached(trial);
+    // Connected, not necessarily rigidly: under finite kinematics a prestressed tie may hold a
+    // load that a rigidity count calls a hinge. A change that makes a real mechanism fails its
+    // solve and is retried with fewer changes.
+    const auto reached = connected_to_supports(trial);
     bool attached = true;
     for (std::size_t p = 0; p < trial.size() && attached; ++p)
       attached = reached[p] || domain.removable(trial.particles.i[p], trial.particles.j[p]);

@@ -1,30 +1,37 @@
 #include "engine/sparse_solver.h"
 
+#include <Eigen/CholmodSupport>
+#include <Eigen/UmfPackSupport>
+
 namespace mpstopo {
 
+struct SparseSolver::Factors {
+  bool symmetric = true;
+  Eigen::CholmodSupernodalLLT<SparseTransposed, Eigen::Lower> cholesky;
+  SparseTransposed k;  // K itself for UMFPACK, which solves with the matrix it factorised
+  Eigen::UmfPackLU<SparseTransposed> lu;
+};
+
+SparseSolver::SparseSolver() : factors_(std::make_shared<Factors>()) {}
+SparseSolver::~SparseSolver() = default;
+
 bool SparseSolver::factor(const SparseTransposed& kt, bool symmetric) {
-  symmetric_ = symmetric;
+  Factors& f = *factors_;
+  f.symmetric = symmetric;
   if (symmetric) {
-    if (!ldlt_) ldlt_ = std::make_unique<decltype(ldlt_)::element_type>();
-    ldlt_->compute(kt);
-    if (ldlt_->info() != Eigen::Success) return false;
-    // A singular K (a mechanism) shows as a zero pivot; a tiny one relative to the largest
-    // means the structure can move without resistance.
-    const auto& d = ldlt_->vectorD();
-    const double largest = d.cwiseAbs().maxCoeff();
-    return d.size() == 0 || d.cwiseAbs().minCoeff() > 1e-13 * largest;
+    // A held body has a positive definite K; a mechanism makes it singular and the Cholesky
+    // factorisation reports it.
+    f.cholesky.compute(kt);
+    return f.cholesky.info() == Eigen::Success;
   }
-  if (!lu_) lu_ = std::make_unique<decltype(lu_)::element_type>();
-  lu_->compute(kt);
-  return lu_->info() == Eigen::Success;
+  f.k = kt.transpose();
+  f.lu.compute(f.k);
+  return f.lu.info() == Eigen::Success;
 }
 
 bool SparseSolver::solve(const Eigen::VectorXd& rhs, Eigen::VectorXd& x) const {
-  // kt = K^T: LDL^T of a symmetric K is the same; the LU of K^T solves K x = b transposed.
-  if (symmetric_)
-    x = ldlt_->solve(rhs);
-  else
-    x = lu_->transpose().solve(rhs);
+  const Factors& f = *factors_;
+  x = f.symmetric ? Eigen::VectorXd(f.cholesky.solve(rhs)) : Eigen::VectorXd(f.lu.solve(rhs));
   return x.allFinite();
 }
 

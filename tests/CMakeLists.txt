@@ -14,6 +14,7 @@ add_executable(mpstopo_tests
   test_tangent.cpp
 )
 target_include_directories(mpstopo_tests PRIVATE ${PROJECT_SOURCE_DIR})
+target_compile_definitions(mpstopo_tests PRIVATE MPSTOPO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(mpstopo_tests PRIVATE mpstopo_engine mpstopo_calculix mpstopo_options doctest::doctest)
 # One CTest test per doctest test case, so ctest reports and times each and can run them in
 # parallel. Cases in the doctest test suite "slow" (decorator `* doctest::test_suite("slow")`) take

@@ -274,3 +274,45 @@ TEST_CASE("small kinematics is scale-free: a load 100 times larger gives the sam
   CHECK(a.history.size() == b.history.size());
   CHECK(cells_of(small) == cells_of(large));
 }
+
+namespace {
+
+Scene scene_file(const std::string& name) { return load_scene(std::string(MPSTOPO_SOURCE_DIR) + "/scenes/" + name); }
+
+// The load-point deflection of `design` (its cells) under the loads of `scene`.
+double deflection_under(const Body<double>& design, const Scene& scene) {
+  Body<double> body = build_body<double>(scene);
+  const auto cells = cells_of(design);
+  std::vector<bool> keep(body.size());
+  for (std::size_t p = 0; p < body.size(); ++p) keep[p] = cells.count({body.particles.i[p], body.particles.j[p]}) > 0;
+  change_topology(body, keep, {});
+  StaticSettings s;
+  s.kinematics = Kinematics::finite;
+  REQUIRE(solve_static(body, s).converged);
+  return probe_displacement(body, select_probes(scene, body)[0])[1];
+}
+
+}  // namespace
+
+TEST_CASE("finite kinematics: Case 2.1 and 2.3 differ, and each design is best under its own load" *
+          doctest::test_suite("slow")) {
+  OptimizeResult a, b;
+  const Scene low = scene_file("case2_1.toml"), high = scene_file("case2_3.toml");
+  const Body<double> d_low = optimise(low, a), d_high = optimise(high, b);
+  REQUIRE(a.converged);
+  REQUIRE(b.converged);
+  CHECK(std::abs(a.history.back().mass_ratio - b.history.back().mass_ratio) < 0.01);  // equal mass
+  const auto ca = cells_of(d_low), cb = cells_of(d_high);
+  std::size_t differ = 0;
+  for (const auto& c : ca) differ += cb.count(c) == 0;
+  MESSAGE("designs at 10 and 200 MN/m^2 differ in " << differ << " of " << ca.size() << " cells");
+  // Measured: about two thirds. A quarter is far beyond what a rounding could move (the
+  // small-kinematics designs of two loads differ in no cell at all).
+  CHECK(differ > ca.size() / 4);
+  const double ll = deflection_under(d_low, low), lh = deflection_under(d_low, high);
+  const double hl = deflection_under(d_high, low), hh = deflection_under(d_high, high);
+  MESSAGE("load-point deflection (m): design 2.1 " << ll << " (its load), " << lh << " (200 MN/m^2); design 2.3 "
+                                                   << hl << " (10 MN/m^2), " << hh << " (its load)");
+  CHECK(std::abs(ll) < std::abs(hl));  // each design is stiffer under its own design load
+  CHECK(std::abs(hh) < std::abs(lh));
+}

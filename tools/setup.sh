@@ -6,6 +6,7 @@ set -euo pipefail
 packages=(
   build-essential cmake ninja-build pkg-config
   libeigen3-dev libxsimd-dev libtbb-dev
+  libsuitesparse-dev libopenblas-dev  # supernodal sparse Cholesky and LU, optimised BLAS
   libbenchmark-dev doctest-dev
   libtomlplusplus-dev nlohmann-json3-dev libpng-dev
   calculix-ccx            # independent finite-element reference in the validation tests
