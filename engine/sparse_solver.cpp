@@ -12,7 +12,15 @@ struct SparseSolver::Factors {
   Eigen::UmfPackLU<SparseTransposed> lu;
 };
 
-SparseSolver::SparseSolver() : factors_(std::make_shared<Factors>()) {}
+SparseSolver::SparseSolver() : factors_(std::make_shared<Factors>()) {
+  // One ordering, AMD: CHOLMOD's default tries AMD and METIS and keeps the better, which on our
+  // stiffness costs more in analysis than it saves in factorisation (measured: 1.1 s against
+  // 1.5 s at 48 000 dofs).
+  cholmod_common& c = factors_->cholesky.cholmod();
+  c.nmethods = 1;
+  c.method[0].ordering = CHOLMOD_AMD;
+  c.postorder = 1;
+}
 SparseSolver::~SparseSolver() = default;
 
 bool SparseSolver::factor(const SparseTransposed& kt, bool symmetric) {

@@ -3,6 +3,7 @@
 #include <cstdlib>
 #include <exception>
 #include <iostream>
+#include <malloc.h>
 #include <optional>
 #include <string>
 #include <tbb/global_control.h>
@@ -85,6 +86,11 @@ Arguments parse(int argc, char** argv) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // Keep freed memory in the process: a stage's sparse factorisation allocates and frees some
+  // 100 MB, and giving it back to the kernel each time costs page faults on the next stage
+  // (measured: 30.5 s against 22.3 s for the 160 x 100 design).
+  mallopt(M_MMAP_THRESHOLD, 1 << 30);
+  mallopt(M_TRIM_THRESHOLD, 1 << 30);
   const Arguments args = parse(argc, argv);
   std::optional<tbb::global_control> threads;
   if (args.threads) threads.emplace(tbb::global_control::max_allowed_parallelism, *args.threads);
