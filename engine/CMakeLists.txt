@@ -10,9 +10,11 @@ add_library(mpstopo_engine STATIC
   energy.cpp
   force_evaluator.cpp
   frequencies.cpp
+  krylov.cpp
   lattice_index.cpp
   lattice_stencil.cpp
   material.cpp
+  newton_step.cpp
   optimization_run.cpp
   optimizer.cpp
   picture.cpp

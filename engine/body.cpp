@@ -1,5 +1,6 @@
 #include "engine/body.h"
 
+#include <algorithm>
 #include <cmath>
 #include <set>
 #include <utility>
@@ -25,6 +26,7 @@ std::vector<kernels::SlotConstants<Real>> make_slot_constants(const LatticeStenc
     c.r0x = Real(stencil.offset(k).di * spacing);
     c.r0y = Real(stencil.offset(k).dj * spacing);
     c.inv_len0 = Real(1 / len);
+    c.len0_2 = Real(len * len);
     c.inv_len0_2 = Real(1 / (len * len));
     c.strain_weight = Real(lambda * d / n0 * w);
     c.dev_stiffness = Real(4 * mu * d * volume * w / (n0 * len * len));
@@ -86,6 +88,9 @@ void Body<Real>::rebuild_bonds() {
 template <class Real>
 void Body<Real>::update_surface_correction() {
   apply_surface_correction(correction_, stencil_, particles, bonds);
+  bonds.find_runs();
+  has_volume_factor_ = std::any_of(particles.volume_factor.begin(), particles.volume_factor.end(),
+                                   [](Real a) { return a != Real(1); });
 }
 
 template <class Real>

@@ -1,5 +1,7 @@
 #include "engine/bond_table.h"
 
+#include "kernels/simd_ops.h"
+
 namespace mpstopo {
 
 template <class Real>
@@ -18,6 +20,32 @@ void BondTable<Real>::build(const LatticeStencil& stencil, const Particles<Real>
       pair_factor[at] = q >= 0 ? Real(1) : Real(0);
     }
   }
+  find_runs();
+}
+
+
+template <class Real>
+void BondTable<Real>::find_runs() {
+  constexpr std::size_t w = kernels::simd::lanes<Real>;
+  runs.clear();
+  unit.clear();
+  run_start.clear();
+  if (slots > 32) return;  // wider stencils: the kernels test each batch
+  runs.assign(stride / w, 0u);
+  unit.assign(stride / w, 0u);
+  run_start.assign(runs.size() * std::size_t(slots), 0);
+  for (std::size_t b = 0; b < runs.size(); ++b)
+    for (int k = 0; k < slots; ++k) {
+      const std::size_t at = std::size_t(k) * stride + b * w;
+      bool run = true, ones = true;
+      for (std::size_t l = 0; l < w && run; ++l) {
+        run = neighbour[at + l] == neighbour[at] + std::int32_t(l) && pair_factor[at + l] != Real(0);
+        ones = ones && pair_factor[at + l] == Real(1);
+      }
+      if (run) runs[b] |= 1u << k;
+      if (run && ones) unit[b] |= 1u << k;
+      run_start[b * std::size_t(slots) + std::size_t(k)] = neighbour[at];
+    }
 }
 
 template <class Real>

@@ -17,6 +17,10 @@ struct BondTable {
   int slots = 0;
   Column<std::int32_t> neighbour;  // [k * stride + p]; p itself where there is no bond
   Column<Real> pair_factor;        // g of the surface correction; 0 where there is no bond
+  // Per SIMD batch, the slots whose neighbours are a contiguous run, and those that are also
+  // all pair factor 1 (kernels::BondView::runs, unit).
+  std::vector<std::uint32_t> runs, unit;
+  std::vector<std::int32_t> run_start;  // [batch * slots + k]
 
   // From scratch, all pair factors 1.
   void build(const LatticeStencil& stencil, const Particles<Real>& particles,
@@ -28,8 +32,12 @@ struct BondTable {
   // Undirected bonds (each stored once per end).
   std::size_t count() const;
 
+  // Recomputes `runs` and `unit`; called whenever the neighbours or pair factors change.
+  void find_runs();
+
   kernels::BondView<Real> view(const kernels::SlotConstants<Real>* slot) const {
-    return {stride, slots, neighbour.data(), pair_factor.data(), slot};
+    return {stride, slots, neighbour.data(), pair_factor.data(), slot, runs.empty() ? nullptr : runs.data(),
+            unit.empty() ? nullptr : unit.data(), run_start.empty() ? nullptr : run_start.data()};
   }
 };
 

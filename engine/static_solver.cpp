@@ -5,72 +5,19 @@
 
 #include "engine/frequencies.h"
 #include "engine/residual.h"
-#include "engine/sparse_solver.h"
+#include "engine/dof_vectors.h"
+#include "engine/newton_step.h"
 #include "engine/support_check.h"
-#include "engine/tangent.h"
 #include "engine/time_integration.h"
 
 namespace mpstopo {
 namespace {
 
-template <class Real>
-struct SavedState {
-  Column<Real> ux, uy, theta;
-  void save(const Particles<Real>& p) {
-    ux = p.ux;
-    uy = p.uy;
-    theta = p.theta;
-  }
-  void restore(Particles<Real>& p) const {
-    p.ux = ux;
-    p.uy = uy;
-    p.theta = theta;
-  }
-};
-
-template <class Real>
-Eigen::VectorXd residual_vector(const Body<Real>& body, const DofMap& dofs, double load_scale) {
-  const auto& p = body.particles;
-  Eigen::VectorXd r(dofs.count);
-  for (std::size_t q = 0; q < body.size(); ++q) {
-    if (const int e = dofs.at(q, 0); e >= 0) r[e] = load_scale * p.load_x[q] + p.fx[q];
-    if (const int e = dofs.at(q, 1); e >= 0) r[e] = load_scale * p.load_y[q] + p.fy[q];
-    if (const int e = dofs.at(q, 2); e >= 0) r[e] = p.torque[q];
-  }
-  return r;
-}
-
-template <class Real>
-void add_increment(Body<Real>& body, const DofMap& dofs, const SavedState<Real>& from,
-                   const Eigen::VectorXd& dq, double alpha) {
-  auto& p = body.particles;
-  for (std::size_t q = 0; q < body.size(); ++q) {
-    const int ex = dofs.at(q, 0), ey = dofs.at(q, 1), et = dofs.at(q, 2);
-    p.ux[q] = Real(from.ux[q] + (ex >= 0 ? alpha * dq[ex] : 0.0));
-    p.uy[q] = Real(from.uy[q] + (ey >= 0 ? alpha * dq[ey] : 0.0));
-    p.theta[q] = Real(from.theta[q] + (et >= 0 ? alpha * dq[et] : 0.0));
-  }
-}
-
-// |dq| with rotations scaled by l0, so that every component is a length.
-template <class Real>
-double scaled_norm(const Body<Real>& body, const DofMap& dofs, const Eigen::VectorXd& dq) {
-  double sum = 0;
-  for (std::size_t q = 0; q < body.size(); ++q)
-    for (int dof = 0; dof < 3; ++dof)
-      if (const int e = dofs.at(q, dof); e >= 0) {
-        const double v = dof < 2 ? dq[e] : dq[e] * body.spacing();
-        sum += v * v;
-      }
-  return std::sqrt(sum);
-}
-
 // Newton at one load factor from the current state. Returns true on convergence.
 template <class Real>
-bool newton_at(Body<Real>& body, const StaticSettings& s, const DofMap& dofs, double load_scale,
-               double target, int max_iterations, long long& iterations, std::string& failure) {
+bool newton_at(Body<Real>& body, const StaticSettings& s, const DofMap& dofs, NewtonStep<Real>& step,
+               double load_scale, double target, int max_iterations, long long& iterations, std::string& failure) {
   const bool linear = s.kinematics == Kinematics::small;
-  SparseSolver solver;
   SavedState<Real> start;
   evaluate_forces(body, s.kinematics, s.kernel);
   double r = residual_norm(body, load_scale);
@@ -81,36 +28,29 @@ bool newton_at(Body<Real>& body, const StaticSettings& s, const DofMap& dofs, do
       return false;
     }
     ++iterations;
-    // The small model is linear: its tangent is constant, factorised once.
-    if (!linear || it == 0) {
-      if (!solver.factor(assemble_tangent(body, s.kinematics, dofs), linear)) {
-        failure = "the tangent stiffness is singular: a mechanism, a part that can move "
-                  "without resistance";
-        return false;
-      }
-    }
+    if (!step.prepare(body, failure)) return false;
     Eigen::VectorXd dq;
-    if (!solver.solve(residual_vector(body, dofs, load_scale), dq)) {
-      failure = "the linear solve of the tangent failed (a mechanism: a part that can move "
-                "without resistance)";
+    if (!step.solve(body, residual_vector(body, dofs, load_scale), dq)) {
+      failure = "the linear solve of the Newton step failed (a mechanism: a part that can move without "
+                "resistance)";
       return false;
     }
     start.save(body.particles);
     // Globalisation by Deuflhard's natural monotonicity test: a step of length alpha is
     // accepted when the simplified Newton correction K^-1 R(q + alpha dq), with the same
-    // factorisation, is shorter than (1 - alpha/4) |dq|. The residual itself is a poor guide:
+    // tangent, is shorter than (1 - alpha/4) |dq|. The residual itself is a poor guide:
     // it is a small difference of large internal bond forces, so a step that lands close to the
     // solution can still raise it for one iteration.
     const double dq_norm = scaled_norm(body, dofs, dq);
     double alpha = 1;
     for (;;) {
-      add_increment(body, dofs, start, dq, alpha);
+      set_state(body, dofs, start, dq, alpha);
       evaluate_forces(body, s.kinematics, s.kernel);
       const double trial = residual_norm(body, load_scale);
       bool accept = std::isfinite(trial);
       if (accept && !linear && trial > target) {
         Eigen::VectorXd simplified;
-        accept = solver.solve(residual_vector(body, dofs, load_scale), simplified) &&
+        accept = step.solve(body, residual_vector(body, dofs, load_scale), simplified) &&
                  scaled_norm(body, dofs, simplified) <= (1 - alpha / 4) * dq_norm;
       }
       if (accept) {
@@ -135,13 +75,13 @@ template <class Real>
 StaticResult newton(Body<Real>& body, const StaticSettings& s) {
   StaticResult result;
   const DofMap dofs = DofMap::of(body.particles);
+  NewtonStep<Real> step(s.kinematics, s.linear_solver, s.kernel, dofs, s.matrix_free_above);
   const double f_ext = load_norm(body);
   const int per_step = s.kinematics == Kinematics::small ? 4 : 25;
   std::string failure;
   // First the whole load from the current state (a warm start converges here).
   const auto try_step = [&](double scale) {
-    return newton_at(body, s, dofs, scale, s.tolerance * scale * f_ext, per_step,
-                     result.iterations, failure);
+    return newton_at(body, s, dofs, step, scale, s.tolerance * scale * f_ext, per_step, result.iterations, failure);
   };
   SavedState<Real> accepted;
   accepted.save(body.particles);
@@ -154,24 +94,26 @@ StaticResult newton(Body<Real>& body, const StaticSettings& s) {
     body.particles.uy.assign(body.size(), Real(0));
     body.particles.theta.assign(body.size(), Real(0));
     accepted.save(body.particles);
-    double done = 0, step = 0.25;
+    double done = 0, step_size = 0.25;
     while (done < 1) {
-      const double next = std::min(1.0, done + step);
+      const double next = std::min(1.0, done + step_size);
       if (try_step(next)) {
         done = next;
         ++result.load_steps;
         accepted.save(body.particles);
-        step *= 1.5;
+        step_size *= 1.5;
       } else {
         accepted.restore(body.particles);
-        step *= 0.5;
-        if (step < 1e-4 || result.iterations >= s.max_iterations) break;
+        step_size *= 0.5;
+        if (step_size < 1e-4 || result.iterations >= s.max_iterations) break;
       }
     }
     result.converged = done >= 1;
     if (!result.converged) evaluate_forces(body, s.kinematics, s.kernel);
   }
   if (!result.converged) result.failure = failure;
+  result.krylov_iterations = step.krylov_iterations();
+  result.direct_fallbacks = step.direct_fallbacks();
   result.residual = f_ext > 0 ? residual_norm(body, 1.0) / f_ext : residual_norm(body, 1.0);
   return result;
 }

@@ -2,10 +2,11 @@
 // free dofs, to |residual| <= tolerance * |external force| (engine/residual.h).
 //
 // Methods ([solver] method):
-// - "newton" (default): Newton's method on the exact tangent (engine/tangent.h) with a direct
-//   sparse solve, a backtracking line search on |residual|, and load increments that halve when
-//   an increment does not converge (finite kinematics; for small kinematics the model is linear
-//   and one step solves it). Quadratic convergence, independent of the lowest frequency.
+// - "newton" (default): Newton's method on the exact tangent (its step solved as
+//   engine/newton_step.h says: a direct factorisation, or GMRES on Jacobian-vector products of
+//   the kernel), globalised by the natural monotonicity test, with load increments that halve
+//   when an increment does not converge (finite kinematics; for small kinematics the model is
+//   linear and one step solves it). Independent of the lowest frequency.
 // - "dynamic_relaxation": the baseline. The explicit solver of section 3 with viscous damping
 //   c = 2 omega, omega^2 the Rayleigh quotient -q.F_int(q) / q.M q of the current displacement
 //   (which tends to the lowest mode's frequency as the solve settles), so the damping is close to
@@ -19,6 +20,7 @@
 
 #include "engine/body.h"
 #include "engine/force_evaluator.h"
+#include "engine/newton_step.h"
 #include "engine/scene.h"
 
 namespace mpstopo {
@@ -30,6 +32,8 @@ struct StaticSettings {
   long long max_iterations = 1000000;
   double time_step_factor = 0.5;  // dynamic relaxation
   KernelPath kernel = KernelPath::simd;
+  LinearSolver linear_solver = LinearSolver::automatic;  // Newton's step solve (engine/newton_step.h)
+  std::size_t matrix_free_above = 300000;                // particles: "auto" turns matrix-free above
 };
 
 struct StaticResult {
@@ -37,6 +41,8 @@ struct StaticResult {
   long long iterations = 0;  // Newton iterations, or time steps of dynamic relaxation
   int load_steps = 0;        // Newton: accepted load increments
   double residual = 0;       // |residual| / |external force| at the end
+  long long krylov_iterations = 0;  // Newton: inner Krylov iterations, if any
+  int direct_fallbacks = 0;         // Newton: Krylov steps that fell back to a factorisation
   double wall_seconds = 0;
   std::string failure;  // why it did not converge, if it did not
 };

@@ -47,13 +47,13 @@ kernels::BondKinematics<D> dual_bond(const Slot& c, const LocalState& i, const L
     return kernels::finite_bond(c.r0x, c.r0y, dux, duy, i.half_sin, i.half_vers, j.half_sin,
                                 j.half_vers);
   else
-    return kernels::small_bond(c.r0x, c.r0y, c.inv_len0_2, dux, duy, 0.5 * (i.theta + j.theta));
+    return kernels::small_bond(c.r0x, c.r0y, c.len0_2, dux, duy, 0.5 * (i.theta + j.theta));
 }
 
 template <Kinematics K>
 D dual_strain(const kernels::BondKinematics<D>& b, const Slot& c) {
   if constexpr (K == Kinematics::finite)
-    return kernels::stretch_times_length(b) * sqrt(b.inv_len2) * c.inv_len0;
+    return kernels::stretch_times_length(b) * kernels::inverse_sqrt(b.len2) * c.inv_len0;
   else
     return kernels::stretch_times_length(b) * c.inv_len0_2;
 }
@@ -153,7 +153,7 @@ SparseTransposed assemble(const Body<Real>& body, const DofMap& dofs) {
         const double kd = double(body.bonds.pair_factor[std::size_t(k) * body.bonds.stride + i]) *
                           c.dev_stiffness;
         const double a_j = double(p.volume_factor[j]);
-        const D h = c.hydro_weight * b.inv_len2;  // hydrostatic force per unit (p_i + p_j), per r
+        const D h = c.hydro_weight * kernels::inverse(b.len2);  // hydrostatic force per unit (p_i + p_j), per r
         const D fx = kd * b.ux + (p_i + a_j * sigma.value[j]) * h * b.rx;
         const D fy = kd * b.uy + (p_i + a_j * sigma.value[j]) * h * b.ry;
         const D tz = 0.5 * kd * kernels::shear_times_length(b);
@@ -232,7 +232,86 @@ SparseTransposed assemble(const Body<Real>& body, const DofMap& dofs) {
   return kt;
 }
 
+// sigma_m_i of (7) as a dual number of (q_i, q_j) for one neighbour j, and its value alone.
+template <Kinematics K, class Real>
+D sigma_term(const Body<Real>& body, const std::vector<Slot>& slots, const LocalState& si, std::size_t i, int k,
+             std::size_t j) {
+  const LocalState sj = local_state(body.particles, j, 3);
+  const Slot& c = slots[std::size_t(k)];
+  return double(body.particles.volume_factor[i]) * c.strain_weight * dual_strain<K>(dual_bond<K>(c, si, sj), c);
+}
+
+template <Kinematics K, class Real>
+std::vector<double> diagonal_blocks(const Body<Real>& body) {
+  const auto& p = body.particles;
+  const auto& stencil = body.stencil();
+  const int slot_count = stencil.size();
+  const auto slots = make_slot_constants<double>(stencil, body.material(), body.spacing());
+  const std::size_t n = body.size();
+  std::vector<double> out(9 * n, 0.0);
+  for_each_chunk(n, [&](std::size_t begin, std::size_t end) {
+    for (std::size_t i = begin; i < end; ++i) {
+      double* b = &out[9 * i];
+      const LocalState si = local_state(p, i, 0);
+      // sigma_m_i and its derivative with respect to q_i.
+      double sigma_i = 0, dsigma_i[3] = {0, 0, 0};
+      for (int k = 0; k < slot_count; ++k) {
+        if (!body.bonds.has(k, i)) continue;
+        const D t = sigma_term<K>(body, slots, si, i, k, std::size_t(body.bonds.at(k, i)));
+        sigma_i += t.v;
+        for (int d = 0; d < 3; ++d) dsigma_i[d] += t.d[std::size_t(d)];
+      }
+      const double p_i = double(p.volume_factor[i]) * sigma_i;
+      double v_sum[2] = {0, 0};
+      for (int k = 0; k < slot_count; ++k) {
+        if (!body.bonds.has(k, i)) continue;
+        const Slot& c = slots[std::size_t(k)];
+        const std::size_t j = std::size_t(body.bonds.at(k, i));
+        const LocalState sj = local_state(p, j, 3);
+        // sigma_m_j, and its derivative with respect to q_i through the bond j -> i.
+        const LocalState sj_own = local_state(p, j, 0);
+        double sigma_j = 0, dsigma_j_dqi[3] = {0, 0, 0};
+        for (int l = 0; l < slot_count; ++l) {
+          if (!body.bonds.has(l, j)) continue;
+          const std::size_t m = std::size_t(body.bonds.at(l, j));
+          const D t = sigma_term<K>(body, slots, sj_own, j, l, m);
+          sigma_j += t.v;
+          if (m == i)
+            for (int d = 0; d < 3; ++d) dsigma_j_dqi[d] = t.d[std::size_t(3 + d)];
+        }
+        const auto bond = dual_bond<K>(c, si, sj);
+        const double kd = double(body.bonds.pair_factor[std::size_t(k) * body.bonds.stride + i]) * c.dev_stiffness;
+        const double a_j = double(p.volume_factor[j]);
+        const D h = c.hydro_weight * kernels::inverse(bond.len2);
+        const D fx = kd * bond.ux + (p_i + a_j * sigma_j) * h * bond.rx;
+        const D fy = kd * bond.uy + (p_i + a_j * sigma_j) * h * bond.ry;
+        const D tz = 0.5 * kd * kernels::shear_times_length(bond);
+        const double vx = h.v * bond.rx.v, vy = h.v * bond.ry.v;
+        v_sum[0] += vx;
+        v_sum[1] += vy;
+        for (int col = 0; col < 3; ++col) {  // K = -dF/dq
+          b[col] -= fx.d[std::size_t(col)] + a_j * vx * dsigma_j_dqi[col];
+          b[3 + col] -= fy.d[std::size_t(col)] + a_j * vy * dsigma_j_dqi[col];
+          b[6 + col] -= tz.d[std::size_t(col)];
+        }
+      }
+      const double a_i = double(p.volume_factor[i]);
+      for (int col = 0; col < 3; ++col) {
+        b[col] -= a_i * v_sum[0] * dsigma_i[col];
+        b[3 + col] -= a_i * v_sum[1] * dsigma_i[col];
+      }
+    }
+  });
+  return out;
+}
+
 }  // namespace
+
+template <class Real>
+std::vector<double> tangent_diagonal_blocks(const Body<Real>& body, Kinematics kinematics) {
+  return kinematics == Kinematics::finite ? diagonal_blocks<Kinematics::finite>(body)
+                                          : diagonal_blocks<Kinematics::small>(body);
+}
 
 template <class Real>
 SparseTransposed assemble_tangent(const Body<Real>& body, Kinematics kinematics,
@@ -244,6 +323,8 @@ SparseTransposed assemble_tangent(const Body<Real>& body, Kinematics kinematics,
 template DofMap DofMap::of(const Particles<float>&);
 template DofMap DofMap::of(const Particles<double>&);
 template SparseTransposed assemble_tangent(const Body<float>&, Kinematics, const DofMap&);
+template std::vector<double> tangent_diagonal_blocks(const Body<float>&, Kinematics);
+template std::vector<double> tangent_diagonal_blocks(const Body<double>&, Kinematics);
 template SparseTransposed assemble_tangent(const Body<double>&, Kinematics, const DofMap&);
 
 }  // namespace mpstopo

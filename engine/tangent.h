@@ -35,4 +35,10 @@ using SparseTransposed = Eigen::SparseMatrix<double, Eigen::ColMajor, int>;
 template <class Real>
 SparseTransposed assemble_tangent(const Body<Real>& body, Kinematics kinematics, const DofMap& dofs);
 
+// The 3 x 3 diagonal blocks of K, particle by particle ([9 p + 3 row + col], rows and columns
+// x, y, theta), computed bond by bond without assembling K: the block-Jacobi preconditioner of
+// the matrix-free solves, 72 bytes a particle.
+template <class Real>
+std::vector<double> tangent_diagonal_blocks(const Body<Real>& body, Kinematics kinematics);
+
 }  // namespace mpstopo

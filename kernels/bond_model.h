@@ -29,6 +29,8 @@
 // its relative accuracy for small strains even in single precision.
 #pragma once
 
+#include <cmath>
+
 namespace mpstopo::kernels {
 
 enum class Kinematics { finite, small };
@@ -36,10 +38,22 @@ enum class Kinematics { finite, small };
 // What a bond contributes, in the order the two passes need it.
 template <class T>
 struct BondKinematics {
-  T ux, uy;    // u_ij, the relative displacement with the rotation removed
-  T rx, ry;    // bond vector used for directions: r_ij (finite) or r0_ij (small)
-  T inv_len2;  // 1 / |r|^2 of that vector
+  T ux, uy;  // u_ij, the relative displacement with the rotation removed
+  T rx, ry;  // bond vector used for directions: r_ij (finite) or r0_ij (small)
+  T len2;    // |r|^2 of that vector; the callers invert it as they need (see below)
 };
+
+// 1 / x and 1 / sqrt(x). Exact here; the SIMD kernels overload them for batches with the
+// instruction set's reciprocal estimates refined to full precision (kernels/simd_ops.h).
+template <class T>
+inline T inverse(const T& x) {
+  return T(1) / x;
+}
+template <class T>
+inline T inverse_sqrt(const T& x) {
+  using std::sqrt;
+  return T(1) / sqrt(x);
+}
 
 // u_ij for finite kinematics from the displacement difference (uj - ui) and the half-angle
 // functions of both particles.
@@ -54,19 +68,19 @@ inline BondKinematics<T> finite_bond(C r0x, C r0y, T dux, T duy, T sin_i, T vers
   b.uy = duy + one_minus_cos * r0y - sin_bar * r0x;
   b.rx = r0x + dux;
   b.ry = r0y + duy;
-  b.inv_len2 = T(1) / (b.rx * b.rx + b.ry * b.ry);
+  b.len2 = b.rx * b.rx + b.ry * b.ry;
   return b;
 }
 
-// u_ij for small kinematics; directions from r0, so inv_len2 is a per-slot constant.
+// u_ij for small kinematics; directions from r0, so |r|^2 is a per-slot constant.
 template <class T, class C>
-inline BondKinematics<T> small_bond(C r0x, C r0y, C inv_len0_2, T dux, T duy, T theta_bar) {
+inline BondKinematics<T> small_bond(C r0x, C r0y, C len0_2, T dux, T duy, T theta_bar) {
   BondKinematics<T> b;
   b.ux = dux + theta_bar * r0y;
   b.uy = duy - theta_bar * r0x;
   b.rx = T(r0x);
   b.ry = T(r0y);
-  b.inv_len2 = T(inv_len0_2);
+  b.len2 = T(len0_2);
   return b;
 }
 

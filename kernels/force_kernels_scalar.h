@@ -4,6 +4,10 @@
 //
 // Pull style: each particle reads its own bonds and writes only its own outputs, so any
 // partition of [begin, end) among threads gives the same bits.
+//
+// Template flags, so that a scene pays only for what it uses: the kinematics, and
+// VolumeFactor, whether the surface correction scales (7) and (11) by a per-particle a_i (the
+// default correction does not).
 #pragma once
 
 #include <cmath>
@@ -19,8 +23,8 @@ template <class Real>
 void half_angles(const Real* theta, std::size_t begin, std::size_t end, Real* half_sin,
                  Real* half_vers) {
   for (std::size_t i = begin; i < end; ++i) {
-    half_sin[i] = std::sin(Real(0.5) * theta[i]);
-    const Real q = std::sin(Real(0.25) * theta[i]);
+    const Real q = std::sin(Real(0.25) * theta[i]), c = std::cos(Real(0.25) * theta[i]);
+    half_sin[i] = Real(2) * q * c;
     half_vers[i] = Real(2) * q * q;
   }
 }
@@ -34,23 +38,30 @@ inline BondKinematics<Real> bond_at(const StateView<Real>& s, const SlotConstant
     return finite_bond(c.r0x, c.r0y, dux, duy, s.half_sin[i], s.half_vers[i], s.half_sin[j],
                        s.half_vers[j]);
   } else {
-    return small_bond(c.r0x, c.r0y, c.inv_len0_2, dux, duy,
-                      Real(0.5) * (s.theta[i] + s.theta[j]));
+    return small_bond(c.r0x, c.r0y, c.len0_2, dux, duy, Real(0.5) * (s.theta[i] + s.theta[j]));
   }
 }
 
 // (u . e) / |r0| of a bond: the normal strain of (5).
 template <Kinematics K, class Real>
 inline Real normal_strain(const BondKinematics<Real>& b, const SlotConstants<Real>& c) {
-  if constexpr (K == Kinematics::finite) {
-    return stretch_times_length(b) * std::sqrt(b.inv_len2) * c.inv_len0;
-  } else {
+  if constexpr (K == Kinematics::finite)
+    return stretch_times_length(b) * inverse_sqrt(b.len2) * c.inv_len0;
+  else
     return stretch_times_length(b) * c.inv_len0_2;
-  }
+}
+
+// 1 / |r|^2 of a bond: a slot constant for small kinematics.
+template <Kinematics K, class Real>
+inline Real inverse_length2(const BondKinematics<Real>& b, const SlotConstants<Real>& c) {
+  if constexpr (K == Kinematics::finite)
+    return inverse(b.len2);
+  else
+    return c.inv_len0_2;
 }
 
 // Pass 1, (7): hydrostatic stress of particles [begin, end).
-template <Kinematics K, class Real>
+template <Kinematics K, bool VolumeFactor, class Real>
 void hydrostatic_pass(const StateView<Real>& s, const BondView<Real>& bonds, std::size_t begin,
                       std::size_t end, Real* sigma_m) {
   for (std::size_t i = begin; i < end; ++i) {
@@ -62,17 +73,17 @@ void hydrostatic_pass(const StateView<Real>& s, const BondView<Real>& bonds, std
       const auto b = bond_at<K>(s, c, i, std::size_t(bonds.neighbour[at]));
       sum += c.strain_weight * normal_strain<K>(b, c);
     }
-    sigma_m[i] = s.volume_factor[i] * sum;
+    sigma_m[i] = VolumeFactor ? s.volume_factor[i] * sum : sum;
   }
 }
 
 // Pass 2, (8)-(14): internal force and torque of particles [begin, end), given sigma_m of
 // every particle they bond to.
-template <Kinematics K, class Real>
+template <Kinematics K, bool VolumeFactor, class Real>
 void force_pass(const StateView<Real>& s, const BondView<Real>& bonds, const Real* sigma_m,
                 std::size_t begin, std::size_t end, Real* fx, Real* fy, Real* torque) {
   for (std::size_t i = begin; i < end; ++i) {
-    const Real p_i = s.volume_factor[i] * sigma_m[i];
+    const Real p_i = VolumeFactor ? s.volume_factor[i] * sigma_m[i] : sigma_m[i];
     Real sx = 0, sy = 0, st = 0;
     for (int k = 0; k < bonds.slots; ++k) {
       const std::size_t at = std::size_t(k) * bonds.stride + i;
@@ -82,7 +93,8 @@ void force_pass(const StateView<Real>& s, const BondView<Real>& bonds, const Rea
       const std::size_t j = std::size_t(bonds.neighbour[at]);
       const auto b = bond_at<K>(s, c, i, j);
       const Real kd = g * c.dev_stiffness;
-      const Real hyd = (p_i + s.volume_factor[j] * sigma_m[j]) * c.hydro_weight * b.inv_len2;
+      const Real p_j = VolumeFactor ? s.volume_factor[j] * sigma_m[j] : sigma_m[j];
+      const Real hyd = (p_i + p_j) * c.hydro_weight * inverse_length2<K>(b, c);
       sx += kd * b.ux + hyd * b.rx;
       sy += kd * b.uy + hyd * b.ry;
       st += Real(0.5) * kd * shear_times_length(b);
@@ -107,11 +119,12 @@ void von_mises_pass(const StateView<Real>& s, const BondView<Real>& bonds, std::
       const SlotConstants<Real>& c = bonds.slot[k];
       const auto b = bond_at<K>(s, c, i, std::size_t(bonds.neighbour[at]));
       // sig_n = 2 mu (u.e) e / |r0|, ss = 2 mu (u.t) / |r0|; (u.e) e = (u.r) r / |r|^2.
-      const Real scale = g * c.bond_stress * b.inv_len2;
+      const Real inv2 = inverse_length2<K>(b, c);
+      const Real scale = g * c.bond_stress * inv2;
       const Real stretch = stretch_times_length(b) * scale;
       const Real snx = stretch * b.rx;
       const Real sny = stretch * b.ry;
-      const Real ss = shear_times_length(b) * scale * std::sqrt(Real(1) / b.inv_len2);
+      const Real ss = shear_times_length(b) * scale * std::sqrt(b.len2);
       sum += c.vm_weight * std::sqrt(snx * snx + sny * sny - snx * sny + Real(3) * ss * ss);
     }
     von_mises[i] = sum;

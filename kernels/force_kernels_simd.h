@@ -1,9 +1,13 @@
 // xsimd kernels of the two force passes: the same equations as force_kernels_scalar.h (both
 // instantiate kernels/bond_model.h), with one particle per lane. A lane reads slot k of its
-// own particle, so the neighbours of a batch are gathered; a missing bond (pair factor 0) is
-// masked out. Ranges are processed in whole batches and the remainder by the scalar twin, so
-// a particle's result does not depend on where a thread's range begins, as long as ranges
-// start at multiples of the lane count (the engine's chunks do).
+// own particle. The neighbours of a batch are loaded with one plain load when they are a
+// contiguous run (in a row-major lattice, all but the batches at row ends and surfaces) and
+// gathered otherwise; a missing bond (pair factor 0) is masked out. 1 / |r|^2 and 1 / |r| come
+// from the instruction set's estimates refined to full precision.
+//
+// Ranges are processed in whole batches and the remainder by the scalar twin, so a particle's
+// result does not depend on where a thread's range begins, as long as ranges start at
+// multiples of the lane count (the engine's chunks do).
 #pragma once
 
 #include "kernels/force_kernels_scalar.h"
@@ -17,98 +21,127 @@ void half_angles(const Real* theta, std::size_t begin, std::size_t end, Real* ha
   constexpr std::size_t W = lanes<Real>;
   std::size_t i = begin;
   for (; i + W <= end; i += W) {
-    const Batch<Real> t = load(theta + i);
-    const Batch<Real> q = xsimd::sin(Batch<Real>(Real(0.25)) * t);
-    store(half_sin + i, xsimd::sin(Batch<Real>(Real(0.5)) * t));
-    store(half_vers + i, Batch<Real>(Real(2)) * q * q);
+    const auto [q, c] = xsimd::sincos(Batch<Real>(Real(0.25)) * load(theta + i));
+    const Batch<Real> two_q = Batch<Real>(Real(2)) * q;
+    store(half_sin + i, two_q * c);
+    store(half_vers + i, two_q * q);
   }
   scalar::half_angles(theta, i, end, half_sin, half_vers);
 }
 
-// The bond of slot k for the lanes of particles [i, i + W).
+// What a lane needs of its own particle: displacement, and the half-angle sine and versine
+// (finite) or the rotation (small).
+template <class Real>
+struct Own {
+  Batch<Real> ux, uy, a, b;
+};
+
+template <Kinematics K, class Real>
+inline Own<Real> load_own(const StateView<Real>& s, std::size_t i) {
+  if constexpr (K == Kinematics::finite)
+    return {load(s.ux + i), load(s.uy + i), load(s.half_sin + i), load(s.half_vers + i)};
+  else
+    return {load(s.ux + i), load(s.uy + i), load(s.theta + i), Batch<Real>(Real(0))};
+}
+
+// The bond of slot k for the lanes of particles [i, i + W); j points at their neighbours (the
+// first of them for a contiguous run).
 template <Kinematics K, class Real>
 inline BondKinematics<Batch<Real>> bond_at(const StateView<Real>& s, const SlotConstants<Real>& c,
-                                           std::size_t i, const std::int32_t* j,
-                                           const Batch<Real>& uxi, const Batch<Real>& uyi,
-                                           const Batch<Real>& a_i, const Batch<Real>& b_i) {
-  const Batch<Real> dux = gather(s.ux, j) - uxi;
-  const Batch<Real> duy = gather(s.uy, j) - uyi;
-  if constexpr (K == Kinematics::finite) {
-    // a_i, b_i: sin and versine of the half angle of particle i.
-    return finite_bond(Batch<Real>(c.r0x), Batch<Real>(c.r0y), dux, duy, a_i, b_i,
-                       gather(s.half_sin, j), gather(s.half_vers, j));
-  } else {
-    // a_i: theta of particle i.
-    (void)b_i;
-    (void)i;
-    return small_bond(Batch<Real>(c.r0x), Batch<Real>(c.r0y), Batch<Real>(c.inv_len0_2), dux,
-                      duy, Batch<Real>(Real(0.5)) * (a_i + gather(s.theta, j)));
+                                           const std::int32_t* j, bool run, const Own<Real>& own) {
+  const Batch<Real> dux = fetch(s.ux, j, run) - own.ux;
+  const Batch<Real> duy = fetch(s.uy, j, run) - own.uy;
+  if constexpr (K == Kinematics::finite)
+    return finite_bond(Batch<Real>(c.r0x), Batch<Real>(c.r0y), dux, duy, own.a, own.b, fetch(s.half_sin, j, run),
+                       fetch(s.half_vers, j, run));
+  else
+    return small_bond(Batch<Real>(c.r0x), Batch<Real>(c.r0y), Batch<Real>(c.len0_2), dux, duy,
+                      Batch<Real>(Real(0.5)) * (own.a + fetch(s.theta, j, run)));
+}
+
+// Where the neighbours of slot k of the batch at particle i are, and whether the slot is bulk
+// (all present with pair factor 1), from the batch masks of BondView when the table has them.
+struct SlotAccess {
+  const std::int32_t* index;  // the lanes' neighbours, or the first of a run
+  bool run;                   // contiguous: index[0], index[0] + 1, ...
+  bool present;               // every lane has the bond: no masking needed
+  bool unit;                  // present, and every pair factor is 1
+};
+
+template <class Real>
+inline SlotAccess slot_access(const BondView<Real>& bonds, std::size_t i, int k, std::size_t at) {
+  if (!bonds.runs) {
+    // Tested here on the indices alone, which says nothing of presence: a missing bond points
+    // at its own particle, and a batch of those is contiguous too.
+    const std::int32_t* j = bonds.neighbour + at;
+    return {j, contiguous<Real>(j), false, false};
   }
+  const std::size_t b = i / lanes<Real>;
+  const bool run = (bonds.runs[b] >> k) & 1u;  // the table's runs are of present bonds
+  if (!run) return {bonds.neighbour + at, false, false, false};
+  return {bonds.run_start + b * std::size_t(bonds.slots) + std::size_t(k), true, true,
+          bool((bonds.unit[b] >> k) & 1u)};
 }
 
 template <Kinematics K, class Real>
-inline void load_own(const StateView<Real>& s, std::size_t i, Batch<Real>& a_i, Batch<Real>& b_i) {
-  if constexpr (K == Kinematics::finite) {
-    a_i = load(s.half_sin + i);
-    b_i = load(s.half_vers + i);
-  } else {
-    a_i = load(s.theta + i);
-    b_i = Batch<Real>(Real(0));
-  }
+inline Batch<Real> inverse_length2(const BondKinematics<Batch<Real>>& b, const SlotConstants<Real>& c) {
+  if constexpr (K == Kinematics::finite)
+    return fast_inverse(b.len2);
+  else
+    return Batch<Real>(c.inv_len0_2);
 }
 
 // Pass 1, (7).
-template <Kinematics K, class Real>
+template <Kinematics K, bool VolumeFactor, class Real>
 void hydrostatic_pass(const StateView<Real>& s, const BondView<Real>& bonds, std::size_t begin,
                       std::size_t end, Real* sigma_m) {
   constexpr std::size_t W = lanes<Real>;
   const Batch<Real> zero(Real(0));
   std::size_t i = begin;
   for (; i + W <= end; i += W) {
-    const Batch<Real> uxi = load(s.ux + i), uyi = load(s.uy + i);
-    Batch<Real> a_i, b_i;
-    load_own<K>(s, i, a_i, b_i);
+    const Own<Real> own = load_own<K>(s, i);
     Batch<Real> sum = zero;
     for (int k = 0; k < bonds.slots; ++k) {
       const std::size_t at = std::size_t(k) * bonds.stride + i;
       const SlotConstants<Real>& c = bonds.slot[k];
-      const auto b = bond_at<K>(s, c, i, bonds.neighbour + at, uxi, uyi, a_i, b_i);
+      const SlotAccess a = slot_access(bonds, i, k, at);
+      const auto b = bond_at<K>(s, c, a.index, a.run, own);
       Batch<Real> strain;
       if constexpr (K == Kinematics::finite)
-        strain = stretch_times_length(b) * xsimd::sqrt(b.inv_len2) * Batch<Real>(c.inv_len0);
+        strain = stretch_times_length(b) * fast_inverse_sqrt(b.len2) * Batch<Real>(c.inv_len0);
       else
         strain = stretch_times_length(b) * Batch<Real>(c.inv_len0_2);
-      const auto present = load(bonds.pair_factor + at) != zero;
-      sum = xsimd::fma(Batch<Real>(c.strain_weight), xsimd::select(present, strain, zero), sum);
+      if (!a.present) strain = xsimd::select(load(bonds.pair_factor + at) != zero, strain, zero);
+      sum = xsimd::fma(Batch<Real>(c.strain_weight), strain, sum);
     }
-    store(sigma_m + i, load(s.volume_factor + i) * sum);
+    store(sigma_m + i, VolumeFactor ? load(s.volume_factor + i) * sum : sum);
   }
-  scalar::hydrostatic_pass<K>(s, bonds, i, end, sigma_m);
+  scalar::hydrostatic_pass<K, VolumeFactor>(s, bonds, i, end, sigma_m);
 }
 
 // Pass 2, (8)-(14).
-template <Kinematics K, class Real>
+template <Kinematics K, bool VolumeFactor, class Real>
 void force_pass(const StateView<Real>& s, const BondView<Real>& bonds, const Real* sigma_m,
                 std::size_t begin, std::size_t end, Real* fx, Real* fy, Real* torque) {
   constexpr std::size_t W = lanes<Real>;
   const Batch<Real> zero(Real(0)), half(Real(0.5));
   std::size_t i = begin;
   for (; i + W <= end; i += W) {
-    const Batch<Real> uxi = load(s.ux + i), uyi = load(s.uy + i);
-    Batch<Real> a_i, b_i;
-    load_own<K>(s, i, a_i, b_i);
-    const Batch<Real> p_i = load(s.volume_factor + i) * load(sigma_m + i);
+    const Own<Real> own = load_own<K>(s, i);
+    const Batch<Real> p_i = VolumeFactor ? load(s.volume_factor + i) * load(sigma_m + i) : load(sigma_m + i);
     Batch<Real> sx = zero, sy = zero, st = zero;
     for (int k = 0; k < bonds.slots; ++k) {
       const std::size_t at = std::size_t(k) * bonds.stride + i;
       const SlotConstants<Real>& c = bonds.slot[k];
-      const std::int32_t* j = bonds.neighbour + at;
-      const auto b = bond_at<K>(s, c, i, j, uxi, uyi, a_i, b_i);
-      const Batch<Real> g = load(bonds.pair_factor + at);
+      const SlotAccess a = slot_access(bonds, i, k, at);
+      const auto b = bond_at<K>(s, c, a.index, a.run, own);
+      const Batch<Real> g = a.unit ? Batch<Real>(Real(1)) : load(bonds.pair_factor + at);
       const Batch<Real> kd = g * Batch<Real>(c.dev_stiffness);
-      const Batch<Real> p_j = gather(s.volume_factor, j) * gather(sigma_m, j);
+      const Batch<Real> p_j = VolumeFactor ? fetch(s.volume_factor, a.index, a.run) * fetch(sigma_m, a.index, a.run)
+                                           : fetch(sigma_m, a.index, a.run);
       // A missing bond has g = 0: kd vanishes, and the hydrostatic term is masked.
-      const Batch<Real> hyd = xsimd::select(g != zero, (p_i + p_j) * Batch<Real>(c.hydro_weight) * b.inv_len2, zero);
+      Batch<Real> hyd = (p_i + p_j) * Batch<Real>(c.hydro_weight) * inverse_length2<K>(b, c);
+      if (!a.present) hyd = xsimd::select(g != zero, hyd, zero);
       sx = xsimd::fma(kd, b.ux, xsimd::fma(hyd, b.rx, sx));
       sy = xsimd::fma(kd, b.uy, xsimd::fma(hyd, b.ry, sy));
       st = xsimd::fma(half * kd, shear_times_length(b), st);
@@ -117,7 +150,7 @@ void force_pass(const StateView<Real>& s, const BondView<Real>& bonds, const Rea
     store(fy + i, sy);
     store(torque + i, st);
   }
-  scalar::force_pass<K>(s, bonds, sigma_m, i, end, fx, fy, torque);
+  scalar::force_pass<K, VolumeFactor>(s, bonds, sigma_m, i, end, fx, fy, torque);
 }
 
 // (18)-(19), von Mises stress.
@@ -128,19 +161,18 @@ void von_mises_pass(const StateView<Real>& s, const BondView<Real>& bonds, std::
   const Batch<Real> zero(Real(0)), three(Real(3));
   std::size_t i = begin;
   for (; i + W <= end; i += W) {
-    const Batch<Real> uxi = load(s.ux + i), uyi = load(s.uy + i);
-    Batch<Real> a_i, b_i;
-    load_own<K>(s, i, a_i, b_i);
+    const Own<Real> own = load_own<K>(s, i);
     Batch<Real> sum = zero;
     for (int k = 0; k < bonds.slots; ++k) {
       const std::size_t at = std::size_t(k) * bonds.stride + i;
       const SlotConstants<Real>& c = bonds.slot[k];
-      const auto b = bond_at<K>(s, c, i, bonds.neighbour + at, uxi, uyi, a_i, b_i);
-      const Batch<Real> g = load(bonds.pair_factor + at);
-      const Batch<Real> scale = g * Batch<Real>(c.bond_stress) * b.inv_len2;
+      const SlotAccess a = slot_access(bonds, i, k, at);
+      const auto b = bond_at<K>(s, c, a.index, a.run, own);
+      const Batch<Real> g = a.unit ? Batch<Real>(Real(1)) : load(bonds.pair_factor + at);
+      const Batch<Real> scale = g * Batch<Real>(c.bond_stress) * inverse_length2<K>(b, c);
       const Batch<Real> stretch = stretch_times_length(b) * scale;
       const Batch<Real> snx = stretch * b.rx, sny = stretch * b.ry;
-      const Batch<Real> ss = shear_times_length(b) * scale * xsimd::sqrt(Batch<Real>(Real(1)) / b.inv_len2);
+      const Batch<Real> ss = shear_times_length(b) * scale * xsimd::sqrt(b.len2);
       const Batch<Real> vm = xsimd::sqrt(snx * snx + sny * sny - snx * sny + three * ss * ss);
       sum = xsimd::fma(Batch<Real>(c.vm_weight), vm, sum);  // a missing bond has g = 0: vm = 0
     }

@@ -62,18 +62,23 @@ void integrate(const IntegrateView<Real>& s, const IntegrateConstants<Real>& c, 
   std::size_t i = begin;
   alignas(Arch::alignment()) Real mx[W], my[W], mt[W];
   for (; i + W <= end; i += W) {
-    // The fixed-dof masks: W flag bytes widened to lanes.
-    for (std::size_t l = 0; l < W; ++l) {
-      const std::uint8_t f = s.flags[i + l];
-      mx[l] = (f & 1) ? Real(0) : Real(1);
-      my[l] = (f & 2) ? Real(0) : Real(1);
-      mt[l] = (f & 4) ? Real(0) : Real(1);
+    Batch<Real> vx = xsimd::fma(keep, load(s.vx + i), gain_m * xsimd::fma(scale, load(s.load_x + i), load(s.fx + i)));
+    Batch<Real> vy = xsimd::fma(keep, load(s.vy + i), gain_m * xsimd::fma(scale, load(s.load_y + i), load(s.fy + i)));
+    Batch<Real> w = xsimd::fma(keep, load(s.omega + i), gain_i * load(s.torque + i));
+    // The fixed-dof masks, W flag bytes widened to lanes, only for batches with a fixed dof.
+    std::uint8_t any = 0;
+    for (std::size_t l = 0; l < W; ++l) any |= s.flags[i + l];
+    if (any & 7) {
+      for (std::size_t l = 0; l < W; ++l) {
+        const std::uint8_t f = s.flags[i + l];
+        mx[l] = (f & 1) ? Real(0) : Real(1);
+        my[l] = (f & 2) ? Real(0) : Real(1);
+        mt[l] = (f & 4) ? Real(0) : Real(1);
+      }
+      vx = vx * Batch<Real>::load_aligned(mx);
+      vy = vy * Batch<Real>::load_aligned(my);
+      w = w * Batch<Real>::load_aligned(mt);
     }
-    const Batch<Real> vx = Batch<Real>::load_aligned(mx) *
-                           xsimd::fma(keep, load(s.vx + i), gain_m * xsimd::fma(scale, load(s.load_x + i), load(s.fx + i)));
-    const Batch<Real> vy = Batch<Real>::load_aligned(my) *
-                           xsimd::fma(keep, load(s.vy + i), gain_m * xsimd::fma(scale, load(s.load_y + i), load(s.fy + i)));
-    const Batch<Real> w = Batch<Real>::load_aligned(mt) * xsimd::fma(keep, load(s.omega + i), gain_i * load(s.torque + i));
     store(s.vx + i, vx);
     store(s.vy + i, vy);
     store(s.omega + i, w);

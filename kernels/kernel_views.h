@@ -13,6 +13,7 @@ template <class Real>
 struct SlotConstants {
   Real r0x, r0y;       // reference bond vector r0_ij, m
   Real inv_len0;       // 1 / |r0|
+  Real len0_2;         // |r0|^2
   Real inv_len0_2;     // 1 / |r0|^2
   Real strain_weight;  // lambda (d / n0) w: sig_m per unit bond normal strain (u . e) / |r0|, (7)
   Real dev_stiffness;  // K_dev = 4 mu d V w / (n0 |r0|^2), (10) times m
@@ -31,6 +32,15 @@ struct BondView {
   const std::int32_t* neighbour = nullptr;
   const Real* pair_factor = nullptr;  // g_ij of the surface correction; 0 = no bond
   const SlotConstants<Real>* slot = nullptr;
+  // For the SIMD kernels, optional: bit k of runs[b] is set when the neighbours in slot k of
+  // batch b (particles [b W, (b + 1) W), W the lane count) are one contiguous run of present
+  // bonds, so that a plain load replaces a gather; bit k of unit[b] when, besides, every pair
+  // factor of the slot is exactly 1 (the bulk), so that neither the neighbours nor the factors
+  // need loading: the run starts at particle run_start[b * slots + k]. Null: the kernels test
+  // each batch and load everything.
+  const std::uint32_t* runs = nullptr;
+  const std::uint32_t* unit = nullptr;
+  const std::int32_t* run_start = nullptr;
 };
 
 // Particle state the force passes read.

@@ -62,4 +62,69 @@ inline Batch<Real> gather(const Real* base, const std::int32_t* index) {
   return Batch<Real>::load_aligned(buffer);
 }
 
+// Whether index[0..lanes) are index[0], index[0] + 1, ...: then the neighbours of a batch are
+// one contiguous run and a plain load replaces the gather (in a row-major lattice most are).
+template <class Real>
+inline bool contiguous(const std::int32_t* index) {
+#if defined(__AVX2__)
+  const __m256i step = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+  const __m256i first = _mm256_set1_epi32(index[0]);
+  bool all = true;
+  for (std::size_t half = 0; half < lanes<Real>; half += 8) {
+    const __m256i v = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(index + half));
+    const __m256i want = _mm256_add_epi32(first, _mm256_add_epi32(step, _mm256_set1_epi32(int(half))));
+    all = all && _mm256_movemask_epi8(_mm256_cmpeq_epi32(v, want)) == -1;
+  }
+  if constexpr (lanes<Real> >= 8) return all;
+#endif
+  for (std::size_t l = 1; l < lanes<Real>; ++l)
+    if (index[l] != index[0] + std::int32_t(l)) return false;
+  return true;
+}
+
+// base[index[0..lanes)], by one load when the indices are contiguous.
+template <class Real>
+inline Batch<Real> fetch(const Real* base, const std::int32_t* index, bool is_contiguous) {
+  return is_contiguous ? load(base + index[0]) : gather(base, index);
+}
+
+// 1 / x and 1 / sqrt(x) to full precision: the instruction set's 14-bit estimate and Newton
+// steps (two for double, one for float), instead of a division and a square root. Where there
+// is no such estimate, the exact operations.
+template <class Real>
+inline Batch<Real> fast_inverse(const Batch<Real>& x) {
+#if defined(__AVX512F__)
+  if constexpr (std::is_base_of_v<xsimd::avx512f, Arch>) {
+    Batch<Real> y;
+    if constexpr (std::is_same_v<Real, double>)
+      y = Batch<Real>(_mm512_rcp14_pd(x));
+    else
+      y = Batch<Real>(_mm512_rcp14_ps(x));
+    const Batch<Real> two(Real(2));
+    y = y * xsimd::fnma(x, y, two);
+    if constexpr (std::is_same_v<Real, double>) y = y * xsimd::fnma(x, y, two);
+    return y;
+  }
+#endif
+  return Batch<Real>(Real(1)) / x;
+}
+
+template <class Real>
+inline Batch<Real> fast_inverse_sqrt(const Batch<Real>& x) {
+#if defined(__AVX512F__)
+  if constexpr (std::is_base_of_v<xsimd::avx512f, Arch>) {
+    Batch<Real> y;
+    if constexpr (std::is_same_v<Real, double>)
+      y = Batch<Real>(_mm512_rsqrt14_pd(x));
+    else
+      y = Batch<Real>(_mm512_rsqrt14_ps(x));
+    const Batch<Real> half_x = Batch<Real>(Real(0.5)) * x, three_halves(Real(1.5));
+    y = y * xsimd::fnma(half_x, y * y, three_halves);
+    if constexpr (std::is_same_v<Real, double>) y = y * xsimd::fnma(half_x, y * y, three_halves);
+    return y;
+  }
+#endif
+  return Batch<Real>(Real(1)) / xsimd::sqrt(x);
+}
+
 }  // namespace mpstopo::kernels::simd

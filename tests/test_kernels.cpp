@@ -16,8 +16,9 @@ namespace {
 // A body with holes, so that masked (missing) bonds occur in every batch; 37 x 23 particles
 // leave a remainder for the scalar tail of every lane width.
 template <class Real>
-Body<Real> holey_body() {
-  Body<Real> body = test::rectangle<Real>(37, 23, 0.01);
+Body<Real> holey_body(double influence_radius = 2.0) {
+  Body<Real> body = test::rectangle<Real>(37, 23, 0.01, SurfaceCorrection::directional, PlaneModel::strain,
+                                          influence_radius);
   std::vector<bool> keep(body.size(), true);
   for (std::size_t p = 0; p < body.size(); ++p) {
     const int i = body.particles.i[p], j = body.particles.j[p];
@@ -30,8 +31,8 @@ Body<Real> holey_body() {
 }
 
 template <class Real>
-void compare(Kinematics kin, double tolerance) {
-  Body<Real> a = holey_body<Real>();
+void compare(Kinematics kin, double tolerance, double influence_radius = 2.0) {
+  Body<Real> a = holey_body<Real>(influence_radius);
   Body<Real> b = a;
   evaluate_forces(a, kin, KernelPath::scalar);
   evaluate_forces(b, kin, KernelPath::simd);
@@ -61,6 +62,16 @@ TEST_CASE("SIMD kernels agree with the scalar twins") {
   compare<double>(Kinematics::small, 1e-12);
   compare<float>(Kinematics::finite, 1e-4);
   compare<float>(Kinematics::small, 1e-4);
+}
+
+TEST_CASE("SIMD kernels agree with the scalar twins on a wide stencil (no batch masks)") {
+  // re = 4 l0 has more than 32 slots: the bond table keeps no batch masks, and the SIMD kernels
+  // test contiguity on the indices themselves.
+  Body<double> probe = holey_body<double>(4.0);
+  REQUIRE(probe.stencil().size() > 32);
+  REQUIRE(probe.bonds.runs.empty());
+  compare<double>(Kinematics::finite, 1e-12, 4.0);
+  compare<double>(Kinematics::small, 1e-12, 4.0);
 }
 
 TEST_CASE("SIMD integration and von Mises agree with the scalar twins") {

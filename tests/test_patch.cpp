@@ -45,7 +45,7 @@ std::array<double, 4> virial_stress(const Body<double>& body, std::size_t i) {
     const auto& c = b.slot[k];
     const auto bond = kernels::scalar::bond_at<K>(s, c, i, j);
     const double g = b.pair_factor[at];
-    const double hyd = (body.particles.sigma_m[i] + body.particles.sigma_m[j]) * c.hydro_weight * bond.inv_len2;
+    const double hyd = (body.particles.sigma_m[i] + body.particles.sigma_m[j]) * c.hydro_weight / bond.len2;
     const double fx = g * c.dev_stiffness * bond.ux + hyd * bond.rx;
     const double fy = g * c.dev_stiffness * bond.uy + hyd * bond.ry;
     sigma[0] += fx * bond.rx / (2 * volume);

@@ -1,0 +1,33 @@
+// Krylov solvers for the static solves: restarted GMRES with right preconditioning (any
+// operator) and preconditioned conjugate gradients (symmetric positive definite operators).
+// Operators are callables out = A v, so the matrix need not exist (Jacobian-vector products
+// of the force kernel).
+#pragma once
+
+#include <Eigen/Core>
+#include <functional>
+
+namespace mpstopo {
+
+using LinearOperator = std::function<void(const Eigen::VectorXd& v, Eigen::VectorXd& out)>;
+
+struct KrylovSettings {
+  double relative_tolerance = 1e-3;  // |b - A x| <= tolerance |b|
+  int max_iterations = 200;
+  int restart = 40;  // GMRES
+};
+
+struct KrylovResult {
+  bool converged = false;
+  int iterations = 0;
+  double relative_residual = 0;
+};
+
+// x holds the initial guess on entry (zero is fine) and the solution on return.
+KrylovResult gmres(const LinearOperator& a, const LinearOperator& preconditioner, const Eigen::VectorXd& b,
+                   Eigen::VectorXd& x, const KrylovSettings& settings);
+
+KrylovResult conjugate_gradients(const LinearOperator& a, const LinearOperator& preconditioner,
+                                 const Eigen::VectorXd& b, Eigen::VectorXd& x, const KrylovSettings& settings);
+
+}  // namespace mpstopo

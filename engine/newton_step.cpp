@@ -1,0 +1,174 @@
+#include "engine/newton_step.h"
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+
+#include "engine/krylov.h"
+
+namespace mpstopo {
+namespace {
+
+// Everything a force evaluation overwrites, so that a Krylov solve leaves the body as it was.
+template <class Real>
+struct SavedEvaluation {
+  SavedState<Real> state;
+  Column<Real> fx, fy, torque, sigma_m, half_sin, half_vers;
+  void save(const Particles<Real>& p) {
+    state.save(p);
+    fx = p.fx, fy = p.fy, torque = p.torque, sigma_m = p.sigma_m, half_sin = p.half_sin, half_vers = p.half_vers;
+  }
+  void restore(Particles<Real>& p) const {
+    state.restore(p);
+    p.fx = fx, p.fy = fy, p.torque = torque, p.sigma_m = sigma_m, p.half_sin = half_sin, p.half_vers = half_vers;
+  }
+};
+
+// Krylov tolerance of an inexact Newton step: the residual of the linear solve need only be
+// small next to the nonlinear residual it is reducing.
+constexpr double forcing_term = 1e-4;
+
+}  // namespace
+
+template <class Real>
+NewtonStep<Real>::NewtonStep(Kinematics kinematics, LinearSolver choice, KernelPath kernel, const DofMap& dofs,
+                             std::size_t matrix_free_above)
+    : kinematics_(kinematics), kernel_(kernel), dofs_(dofs) {
+  const std::size_t particles = dofs.equation.size() / 3;
+  const bool huge = particles > matrix_free_above;
+  if (choice == LinearSolver::direct)
+    mode_ = Mode::direct;
+  else if (choice == LinearSolver::matrix_free || huge)
+    mode_ = Mode::krylov_jacobi;
+  else
+    // Finite differences of the kernel need double precision; small kinematics is solved
+    // exactly by one factorisation.
+    mode_ = kinematics == Kinematics::finite && std::is_same_v<Real, double> ? Mode::krylov_cholesky : Mode::direct;
+}
+
+template <class Real>
+bool NewtonStep<Real>::factor_direct(Body<Real>& body, std::string& failure) {
+  if (!direct_.factor(assemble_tangent(body, kinematics_, dofs_), kinematics_ == Kinematics::small)) {
+    failure = "the tangent stiffness is singular: a mechanism, a part that can move without resistance";
+    return false;
+  }
+  direct_ready_ = true;
+  return true;
+}
+
+template <class Real>
+bool NewtonStep<Real>::prepare(Body<Real>& body, std::string& failure) {
+  base_.save(body.particles);
+  direct_ready_ = false;
+  if (mode_ == Mode::direct) {
+    // The small model is linear: one factorisation serves every iterate.
+    if (kinematics_ == Kinematics::small && direct_ready_once_) return direct_ready_ = true;
+    direct_ready_once_ = kinematics_ == Kinematics::small;
+    return factor_direct(body, failure);
+  }
+  if (mode_ == Mode::krylov_cholesky && !linear_ready_) {
+    if (!linear_.factor(assemble_tangent(body, Kinematics::small, dofs_), true)) {
+      // The linear stiffness of a prestressed design may be singular where its tangent is not.
+      mode_ = Mode::direct;
+      return factor_direct(body, failure);
+    }
+    linear_ready_ = true;
+  }
+  if (mode_ == Mode::krylov_jacobi) {
+    // Inverted 3 x 3 diagonal blocks over the free dofs (identity rows for fixed ones).
+    std::vector<double> blocks = tangent_diagonal_blocks(body, kinematics_);
+    jacobi_.assign(blocks.size(), 0.0);
+    for (std::size_t q = 0; q < body.size(); ++q) {
+      Eigen::Matrix3d b = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(&blocks[9 * q]);
+      for (int d = 0; d < 3; ++d)
+        if (dofs_.at(q, d) < 0) b.row(d).setZero(), b.col(d).setZero(), b(d, d) = 1;
+      Eigen::Matrix3d inv;
+      bool invertible = false;
+      b.computeInverseWithCheck(inv, invertible);
+      if (!invertible) inv = b.diagonal().cwiseAbs().cwiseMax(1e-300).cwiseInverse().asDiagonal();
+      Eigen::Map<Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> out(&jacobi_[9 * q]);
+      out = inv;
+    }
+  }
+  return true;
+}
+
+template <class Real>
+void NewtonStep<Real>::apply_tangent(Body<Real>& body, const Eigen::VectorXd& v, Eigen::VectorXd& out) {
+  if (kinematics_ == Kinematics::small) {
+    // The small model is linear: K v = -F_int(v), exactly.
+    SavedState<Real> zero;
+    zero.ux.assign(body.size(), Real(0));
+    zero.uy = zero.ux;
+    zero.theta = zero.ux;
+    set_state(body, dofs_, zero, v, 1.0);
+    evaluate_forces(body, kinematics_, kernel_);
+    out = -residual_vector(body, dofs_, 0.0);
+    return;
+  }
+  // Central differences about the prepared iterate, with a step of 1e-6 l0 on the largest
+  // component: truncation error ~1e-12 and rounding ~1e-10 of the product.
+  const double largest = scaled_norm(body, dofs_, v, true);
+  if (!(largest > 0)) {
+    out = Eigen::VectorXd::Zero(v.size());
+    return;
+  }
+  const double h = 1e-6 * body.spacing() / largest;
+  set_state(body, dofs_, base_, v, h);
+  evaluate_forces(body, kinematics_, kernel_);
+  const Eigen::VectorXd plus = residual_vector(body, dofs_, 0.0);
+  set_state(body, dofs_, base_, v, -h);
+  evaluate_forces(body, kinematics_, kernel_);
+  out = (residual_vector(body, dofs_, 0.0) - plus) / (2 * h);
+}
+
+template <class Real>
+void NewtonStep<Real>::apply_preconditioner(const Eigen::VectorXd& v, Eigen::VectorXd& out) const {
+  if (mode_ == Mode::krylov_cholesky) {
+    linear_.solve(v, out);
+    return;
+  }
+  out.resize(v.size());
+  const std::size_t particles = dofs_.equation.size() / 3;
+  for (std::size_t q = 0; q < particles; ++q) {
+    const double* inv = &jacobi_[9 * q];
+    double in[3] = {0, 0, 0};
+    for (int d = 0; d < 3; ++d)
+      if (const int e = dofs_.at(q, d); e >= 0) in[d] = v[e];
+    for (int d = 0; d < 3; ++d)
+      if (const int e = dofs_.at(q, d); e >= 0) out[e] = inv[3 * d] * in[0] + inv[3 * d + 1] * in[1] + inv[3 * d + 2] * in[2];
+  }
+}
+
+template <class Real>
+bool NewtonStep<Real>::solve(Body<Real>& body, const Eigen::VectorXd& rhs, Eigen::VectorXd& x) {
+  if (mode_ == Mode::direct || direct_ready_) return direct_.solve(rhs, x);
+  SavedEvaluation<Real> current;
+  current.save(body.particles);
+  KrylovSettings ks;
+  ks.relative_tolerance = forcing_term;
+  ks.max_iterations = mode_ == Mode::krylov_cholesky ? 100 : 20000;
+  ks.restart = 40;
+  const LinearOperator a = [&](const Eigen::VectorXd& v, Eigen::VectorXd& out) { apply_tangent(body, v, out); };
+  const LinearOperator m = [&](const Eigen::VectorXd& v, Eigen::VectorXd& out) { apply_preconditioner(v, out); };
+  x = Eigen::VectorXd::Zero(rhs.size());
+  const KrylovResult r = kinematics_ == Kinematics::small && mode_ == Mode::krylov_jacobi
+                             ? conjugate_gradients(a, m, rhs, x, ks)
+                             : gmres(a, m, rhs, x, ks);
+  krylov_iterations_ += r.iterations;
+  current.restore(body.particles);
+  if (r.converged && x.allFinite()) return true;
+  if (mode_ == Mode::krylov_jacobi) return false;  // too large to factorise: report
+  // The step falls back to the assembled tangent of the prepared iterate.
+  ++fallbacks_;
+  base_.restore(body.particles);
+  std::string failure;
+  const bool factored = factor_direct(body, failure);
+  current.restore(body.particles);
+  return factored && direct_.solve(rhs, x);
+}
+
+template class NewtonStep<float>;
+template class NewtonStep<double>;
+
+}  // namespace mpstopo

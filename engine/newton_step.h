@@ -1,0 +1,71 @@
+// The linear solve of a Newton step, K dq = R, with K the tangent at the Newton iterate.
+//
+// Strategies ([solver] linear_solver):
+// - "direct": K assembled (engine/tangent.h) and factorised: CHOLMOD for small kinematics
+//   (symmetric), UMFPACK for finite kinematics.
+// - "auto" (default): small kinematics as "direct"; finite kinematics by GMRES on Jacobian-vector
+//   products of the force kernel (central differences: two force evaluations, no assembly),
+//   preconditioned by the Cholesky factor of the body's linear stiffness, which is factorised
+//   once for the whole solve; if GMRES does not converge, that step falls back to "direct".
+//   Bodies above `matrix_free_above` particles use "matrix_free" instead.
+// - "matrix_free": the Krylov solve (conjugate gradients for small kinematics, GMRES for finite)
+//   with the block-Jacobi preconditioner of the tangent's diagonal blocks: nothing of the size of
+//   a factorisation is stored, for bodies too large to factorise.
+#pragma once
+
+#include <Eigen/Core>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "engine/body.h"
+#include "engine/dof_vectors.h"
+#include "engine/force_evaluator.h"
+#include "engine/sparse_solver.h"
+#include "engine/tangent.h"
+
+namespace mpstopo {
+
+enum class LinearSolver { automatic, direct, matrix_free };
+
+template <class Real>
+class NewtonStep {
+ public:
+  NewtonStep(Kinematics kinematics, LinearSolver choice, KernelPath kernel, const DofMap& dofs,
+             std::size_t matrix_free_above);
+
+  // At a new Newton iterate (the body's current state). False, with a reason, if the tangent
+  // cannot be factorised (a mechanism).
+  bool prepare(Body<Real>& body, std::string& failure);
+  // x = K^-1 rhs with K of the prepared iterate. The body's state and forces are left as they
+  // were (its state may have moved since prepare, as in a line search).
+  bool solve(Body<Real>& body, const Eigen::VectorXd& rhs, Eigen::VectorXd& x);
+
+  long long krylov_iterations() const { return krylov_iterations_; }
+  int direct_fallbacks() const { return fallbacks_; }
+
+ private:
+  enum class Mode { direct, krylov_cholesky, krylov_jacobi };
+  bool factor_direct(Body<Real>& body, std::string& failure);
+  void apply_tangent(Body<Real>& body, const Eigen::VectorXd& v, Eigen::VectorXd& out);
+  void apply_preconditioner(const Eigen::VectorXd& v, Eigen::VectorXd& out) const;
+
+  Kinematics kinematics_;
+  KernelPath kernel_;
+  const DofMap& dofs_;
+  Mode mode_;
+  SparseSolver direct_;
+  bool direct_ready_ = false;  // the direct factors belong to the prepared iterate
+  bool direct_ready_once_ = false;  // small kinematics: the constant K is factorised
+  SparseSolver linear_;        // Cholesky of the linear stiffness (krylov_cholesky)
+  bool linear_ready_ = false;
+  std::vector<double> jacobi_;  // inverted diagonal blocks (krylov_jacobi), 9 per particle
+  SavedState<Real> base_;       // the prepared iterate
+  long long krylov_iterations_ = 0;
+  int fallbacks_ = 0;
+};
+
+extern template class NewtonStep<float>;
+extern template class NewtonStep<double>;
+
+}  // namespace mpstopo
