@@ -55,7 +55,6 @@ std::size_t Body<Real>::add_particle(int i, int j) {
   particles.resize(p + 1);  // every column grows with a zero
   particles.i[p] = i;
   particles.j[p] = j;
-  particles.volume_factor[p] = Real(1);
   return p;
 }
 
@@ -89,15 +88,12 @@ template <class Real>
 void Body<Real>::update_surface_correction() {
   apply_surface_correction(correction_, stencil_, particles, bonds);
   bonds.find_runs();
-  has_volume_factor_ = std::any_of(particles.volume_factor.begin(), particles.volume_factor.end(),
-                                   [](Real a) { return a != Real(1); });
 }
 
 template <class Real>
 kernels::StateView<Real> Body<Real>::state_view() const {
   const auto& p = particles;
-  return {p.ux.data(), p.uy.data(), p.theta.data(), p.half_sin.data(), p.half_vers.data(),
-          p.volume_factor.data()};
+  return {p.ux.data(), p.uy.data(), p.theta.data(), p.half_sin.data(), p.half_vers.data()};
 }
 
 template std::vector<kernels::SlotConstants<float>> make_slot_constants(

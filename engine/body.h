@@ -49,10 +49,6 @@ class Body {
   double spin_inertia() const { return spin_inertia_; }  // I = m l0^2 / 6, (14)
   const std::vector<kernels::SlotConstants<Real>>& slots() const { return slots_; }
 
-  // Whether the surface correction scales (7) and (11) by a_i != 1 anywhere; the kernels
-  // leave the factor out when it does not.
-  bool has_volume_factor() const { return has_volume_factor_; }
-
   kernels::StateView<Real> state_view() const;
   kernels::BondView<Real> bond_view() const { return bonds.view(slots_.data()); }
 
@@ -67,7 +63,6 @@ class Body {
   SurfaceCorrection correction_;
   double mass_, spin_inertia_;
   std::vector<kernels::SlotConstants<Real>> slots_;
-  bool has_volume_factor_ = false;
 };
 
 extern template class Body<float>;

@@ -10,14 +10,14 @@ void BondTable<Real>::build(const LatticeStencil& stencil, const Particles<Real>
   stride = particles.size();
   slots = stencil.size();
   neighbour.assign(std::size_t(slots) * stride, 0);
-  pair_factor.assign(std::size_t(slots) * stride, Real(0));
+  pair_factor.assign(std::size_t(slots) * stride, 0.0f);
   for (int k = 0; k < slots; ++k) {
     const LatticeOffset o = stencil.offset(k);
     for (std::size_t p = 0; p < stride; ++p) {
       const std::int32_t q = index.find(particles.i[p] + o.di, particles.j[p] + o.dj);
       const std::size_t at = std::size_t(k) * stride + p;
       neighbour[at] = q >= 0 ? q : std::int32_t(p);
-      pair_factor[at] = q >= 0 ? Real(1) : Real(0);
+      pair_factor[at] = q >= 0 ? 1.0f : 0.0f;
     }
   }
   find_runs();
@@ -39,8 +39,8 @@ void BondTable<Real>::find_runs() {
       const std::size_t at = std::size_t(k) * stride + b * w;
       bool run = true, ones = true;
       for (std::size_t l = 0; l < w && run; ++l) {
-        run = neighbour[at + l] == neighbour[at] + std::int32_t(l) && pair_factor[at + l] != Real(0);
-        ones = ones && pair_factor[at + l] == Real(1);
+        run = neighbour[at + l] == neighbour[at] + std::int32_t(l) && pair_factor[at + l] != 0.0f;
+        ones = ones && pair_factor[at + l] == 1.0f;
       }
       if (run) runs[b] |= 1u << k;
       if (run && ones) unit[b] |= 1u << k;
@@ -51,7 +51,7 @@ void BondTable<Real>::find_runs() {
 template <class Real>
 std::size_t BondTable<Real>::count() const {
   std::size_t directed = 0;
-  for (const Real g : pair_factor) directed += g != 0;
+  for (const float g : pair_factor) directed += g != 0;
   return directed / 2;
 }
 

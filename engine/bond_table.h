@@ -16,7 +16,7 @@ struct BondTable {
   std::size_t stride = 0;  // = particle count
   int slots = 0;
   Column<std::int32_t> neighbour;  // [k * stride + p]; p itself where there is no bond
-  Column<Real> pair_factor;        // g of the surface correction; 0 where there is no bond
+  Column<float> pair_factor;       // g of the surface correction; 0 where there is no bond
   // Per SIMD batch, the slots whose neighbours are a contiguous run, and those that are also
   // all pair factor 1 (kernels::BondView::runs, unit).
   std::vector<std::uint32_t> runs, unit;

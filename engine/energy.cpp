@@ -17,7 +17,6 @@ double kinetic_energy(const Body<Real>& body) {
 
 template <class Real>
 double strain_energy(const Body<Real>& body, Kinematics kinematics) {
-  const auto& p = body.particles;
   const auto state = body.state_view();
   const auto bonds = body.bond_view();
   const double lambda = body.material().lame_lambda();
@@ -40,8 +39,7 @@ double strain_energy(const Body<Real>& body, Kinematics kinematics) {
                                 : kernels::scalar::normal_strain<Kinematics::small>(b, c);
       trace += double(c.strain_weight) / lambda * strain;  // (d / n0) w (u . e) / |r0|
     }
-    const double a = p.volume_factor[i];
-    return deviatoric + 0.5 * lambda * volume * a * a * trace * trace;
+    return deviatoric + 0.5 * lambda * volume * trace * trace;
   });
 }
 

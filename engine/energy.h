@@ -1,7 +1,7 @@
 // Energies and momenta of a body, for balances in tests and in the summary.
 //
 // Strain energy: the deviatoric bond part sum_pairs 1/2 g K_dev |u_ij|^2 and the volumetric part
-// sum_i (lambda V / 2) a_i^2 tr_i^2, tr_i = (d / n0) sum_j w (u_ij . e_ij) / |r0| the trace of (7).
+// sum_i (lambda V / 2) tr_i^2, tr_i = (d / n0) sum_j w (u_ij . e_ij) / |r0| the trace of (7).
 // For small kinematics the forces are exactly minus its gradient. For finite kinematics the
 // paper's forces are not the gradient of an energy (the hydrostatic term is not), so the sum is
 // the natural measure whose drift a dynamic run shows.

@@ -6,7 +6,7 @@
 namespace mpstopo {
 namespace {
 
-template <Kinematics K, bool VolumeFactor, class Real, bool Simd>
+template <Kinematics K, class Real, bool Simd>
 void run_passes(Body<Real>& body) {
   auto& p = body.particles;
   const std::size_t n = body.size();
@@ -22,27 +22,23 @@ void run_passes(Body<Real>& body) {
   const auto bonds = body.bond_view();
   for_each_chunk(n, [&](std::size_t b, std::size_t e) {
     if constexpr (Simd)
-      kernels::simd::hydrostatic_pass<K, VolumeFactor>(state, bonds, b, e, p.sigma_m.data());
+      kernels::simd::hydrostatic_pass<K>(state, bonds, b, e, p.sigma_m.data());
     else
-      kernels::scalar::hydrostatic_pass<K, VolumeFactor>(state, bonds, b, e, p.sigma_m.data());
+      kernels::scalar::hydrostatic_pass<K>(state, bonds, b, e, p.sigma_m.data());
   });
   for_each_chunk(n, [&](std::size_t b, std::size_t e) {
     if constexpr (Simd)
-      kernels::simd::force_pass<K, VolumeFactor>(state, bonds, p.sigma_m.data(), b, e, p.fx.data(), p.fy.data(),
+      kernels::simd::force_pass<K>(state, bonds, p.sigma_m.data(), b, e, p.fx.data(), p.fy.data(),
                                                  p.torque.data());
     else
-      kernels::scalar::force_pass<K, VolumeFactor>(state, bonds, p.sigma_m.data(), b, e, p.fx.data(), p.fy.data(),
+      kernels::scalar::force_pass<K>(state, bonds, p.sigma_m.data(), b, e, p.fx.data(), p.fy.data(),
                                                    p.torque.data());
   });
 }
 
 template <Kinematics K, class Real>
 void run_passes_for(Body<Real>& body, KernelPath path) {
-  const bool simd = path == KernelPath::simd;
-  if (body.has_volume_factor())
-    simd ? run_passes<K, true, Real, true>(body) : run_passes<K, true, Real, false>(body);
-  else
-    simd ? run_passes<K, false, Real, true>(body) : run_passes<K, false, Real, false>(body);
+  path == KernelPath::simd ? run_passes<K, Real, true>(body) : run_passes<K, Real, false>(body);
 }
 
 }  // namespace

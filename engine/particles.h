@@ -33,8 +33,6 @@ struct Particles {
   Column<Real> fx, fy, torque, sigma_m, von_mises;
   // External dead load, N.
   Column<Real> load_x, load_y;
-  // Surface correction: the volumetric factor a_i.
-  Column<Real> volume_factor;
   // Scratch of the finite kinematics: sin(theta/2) and 1 - cos(theta/2).
   Column<Real> half_sin, half_vers;
 
@@ -45,7 +43,7 @@ struct Particles {
     f(i), f(j), f(flags);
     f(ux), f(uy), f(theta), f(vx), f(vy), f(omega);
     f(fx), f(fy), f(torque), f(sigma_m), f(von_mises);
-    f(load_x), f(load_y), f(volume_factor), f(half_sin), f(half_vers);
+    f(load_x), f(load_y), f(half_sin), f(half_vers);
   }
 
   void resize(std::size_t n) {

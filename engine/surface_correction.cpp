@@ -6,7 +6,7 @@ namespace mpstopo {
 namespace {
 
 struct Density {  // N_i = sum w e (x) e
-  double xx = 0, xy = 0, yy = 0, scalar = 0;
+  double xx = 0, xy = 0, yy = 0;
   int bonds = 0;
   double along(double ex, double ey) const { return ex * ex * xx + 2 * ex * ey * xy + ey * ey * yy; }
 };
@@ -31,7 +31,6 @@ void apply_surface_correction(const CorrectionRecipe& recipe, const LatticeStenc
       d.xx += w * x * x;
       d.xy += w * x * y;
       d.yy += w * y * y;
-      d.scalar += w;
       ++d.bonds;
     }
   const double bulk = stencil.n0() / 2;
@@ -54,13 +53,8 @@ void apply_surface_correction(const CorrectionRecipe& recipe, const LatticeStenc
           case PairMean::geometric: g = std::sqrt(fp * fq); break;
         }
       }
-      bonds.pair_factor[std::size_t(k) * bonds.stride + p] = Real(g);
+      bonds.pair_factor[std::size_t(k) * bonds.stride + p] = float(g);
     }
-  for (std::size_t p = 0; p < n; ++p)
-    particles.volume_factor[p] =
-        Real(recipe.volume_factor && density[p].bonds < stencil.size() && density[p].scalar > 0
-                 ? stencil.n0() / density[p].scalar
-                 : 1);
 }
 
 template <class Real>

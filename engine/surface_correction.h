@@ -12,9 +12,10 @@
 // patch test stays exact. It is recomputed whenever the bond list changes.
 //
 // Chosen by measurement (tools/surface_correction_study, README "Surface correction"): of the
-// arithmetic, geometric and harmonic means, with and without a volumetric factor on (7), the
-// arithmetic mean is closest to an independent finite-element solution of the cantilever in
-// plane strain and plane stress at every resolution; a volumetric factor over-stiffens.
+// arithmetic, geometric and harmonic means, and (in a variant since removed) a volumetric
+// factor n0 / n_i on (7) and (11), the arithmetic mean is closest to an independent
+// finite-element solution of the cantilever in plane strain and plane stress at every
+// resolution; the volumetric factor over-stiffened by 9 to 11 %.
 #pragma once
 
 #include "engine/bond_table.h"
@@ -24,13 +25,12 @@
 
 namespace mpstopo {
 
-// Variants measured while choosing the correction (tests/surface_correction_study). The
+// Variants measured while choosing the correction (tools/surface_correction_study). The
 // scene selects between SurfaceCorrection::none and the chosen default.
 enum class PairMean { arithmetic, harmonic, geometric };
 struct CorrectionRecipe {
-  bool pair_factor = true;      // g_ij from the directional density
+  bool pair_factor = true;  // g_ij from the directional density
   PairMean mean = PairMean::arithmetic;
-  bool volume_factor = false;   // a_i = n0 / n_i (scalar number density) on (7) and (11)
 };
 
 template <class Real>

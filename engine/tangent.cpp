@@ -75,13 +75,12 @@ SigmaGradient sigma_gradients(const Body<Real>& body, const std::vector<Slot>& s
   for_each_chunk(body.size(), [&](std::size_t begin, std::size_t end) {
     for (std::size_t i = begin; i < end; ++i) {
       const LocalState si = local_state(p, i, 0);
-      const double a = double(p.volume_factor[i]);
       double* g = &out.grad[i * width];
       for (int k = 0; k < slot_count; ++k) {
         if (!body.bonds.has(k, i)) continue;
         const std::size_t j = std::size_t(body.bonds.at(k, i));
         const LocalState sj = local_state(p, j, 3);
-        const D term = a * slots[std::size_t(k)].strain_weight *
+        const D term = slots[std::size_t(k)].strain_weight *
                        dual_strain<K>(dual_bond<K>(slots[std::size_t(k)], si, sj), slots[std::size_t(k)]);
         out.value[i] += term.v;
         for (int dof = 0; dof < 3; ++dof) {
@@ -141,7 +140,7 @@ SparseTransposed assemble(const Body<Real>& body, const DofMap& dofs) {
       };
       touch(0, 0, std::int32_t(i));
       const LocalState si = local_state(p, i, 0);
-      const double p_i = double(p.volume_factor[i]) * sigma.value[i];
+      const double p_i = sigma.value[i];
       double v_sum[2] = {0, 0};
       for (int k = 0; k < slot_count; ++k) {
         if (!body.bonds.has(k, i)) continue;
@@ -152,10 +151,9 @@ SparseTransposed assemble(const Body<Real>& body, const DofMap& dofs) {
         const auto b = dual_bond<K>(c, si, sj);
         const double kd = double(body.bonds.pair_factor[std::size_t(k) * body.bonds.stride + i]) *
                           c.dev_stiffness;
-        const double a_j = double(p.volume_factor[j]);
         const D h = c.hydro_weight * kernels::inverse(b.len2);  // hydrostatic force per unit (p_i + p_j), per r
-        const D fx = kd * b.ux + (p_i + a_j * sigma.value[j]) * h * b.rx;
-        const D fy = kd * b.uy + (p_i + a_j * sigma.value[j]) * h * b.ry;
+        const D fx = kd * b.ux + (p_i + sigma.value[j]) * h * b.rx;
+        const D fy = kd * b.uy + (p_i + sigma.value[j]) * h * b.ry;
         const D tz = 0.5 * kd * kernels::shear_times_length(b);
         auto& self = touch(0, 0, std::int32_t(i));
         add_row(self, 0, fx.d.data(), 1);
@@ -165,33 +163,32 @@ SparseTransposed assemble(const Body<Real>& body, const DofMap& dofs) {
         add_row(other, 0, fx.d.data() + 3, 1);
         add_row(other, 1, fy.d.data() + 3, 1);
         add_row(other, 2, tz.d.data() + 3, 1);
-        // Through sigma_m_j: h r (x) a_j d sigma_m_j / dq over j and j's neighbours.
+        // Through sigma_m_j: h r (x) d sigma_m_j / dq over j and j's neighbours.
         const double vx = h.v * b.rx.v, vy = h.v * b.ry.v;
         v_sum[0] += vx;
         v_sum[1] += vy;
         const double* gj = &sigma.grad[j * width];
         auto& jj = touch(ok.di, ok.dj, std::int32_t(j));
-        add_row(jj, 0, gj, a_j * vx);
-        add_row(jj, 1, gj, a_j * vy);
+        add_row(jj, 0, gj, vx);
+        add_row(jj, 1, gj, vy);
         for (int l = 0; l < slot_count; ++l) {
           if (!body.bonds.has(l, j)) continue;
           const LatticeOffset ol = stencil.offset(l);
           auto& m = touch(ok.di + ol.di, ok.dj + ol.dj, body.bonds.at(l, j));
-          add_row(m, 0, gj + 3 * (l + 1), a_j * vx);
-          add_row(m, 1, gj + 3 * (l + 1), a_j * vy);
+          add_row(m, 0, gj + 3 * (l + 1), vx);
+          add_row(m, 1, gj + 3 * (l + 1), vy);
         }
       }
-      // Through sigma_m_i: (sum_j h r) (x) a_i d sigma_m_i / dq over i and its neighbours.
-      const double a_i = double(p.volume_factor[i]);
+      // Through sigma_m_i: (sum_j h r) (x) d sigma_m_i / dq over i and its neighbours.
       const double* gi = &sigma.grad[i * width];
-      add_row(touch(0, 0, std::int32_t(i)), 0, gi, a_i * v_sum[0]);
-      add_row(touch(0, 0, std::int32_t(i)), 1, gi, a_i * v_sum[1]);
+      add_row(touch(0, 0, std::int32_t(i)), 0, gi, v_sum[0]);
+      add_row(touch(0, 0, std::int32_t(i)), 1, gi, v_sum[1]);
       for (int k = 0; k < slot_count; ++k) {
         if (!body.bonds.has(k, i)) continue;
         const LatticeOffset ok = stencil.offset(k);
         auto& m = touch(ok.di, ok.dj, body.bonds.at(k, i));
-        add_row(m, 0, gi + 3 * (k + 1), a_i * v_sum[0]);
-        add_row(m, 1, gi + 3 * (k + 1), a_i * v_sum[1]);
+        add_row(m, 0, gi + 3 * (k + 1), v_sum[0]);
+        add_row(m, 1, gi + 3 * (k + 1), v_sum[1]);
       }
       // Emit the free rows of particle i, columns in equation order.
       std::sort(used.begin(), used.end());
@@ -234,11 +231,10 @@ SparseTransposed assemble(const Body<Real>& body, const DofMap& dofs) {
 
 // sigma_m_i of (7) as a dual number of (q_i, q_j) for one neighbour j, and its value alone.
 template <Kinematics K, class Real>
-D sigma_term(const Body<Real>& body, const std::vector<Slot>& slots, const LocalState& si, std::size_t i, int k,
-             std::size_t j) {
+D sigma_term(const Body<Real>& body, const std::vector<Slot>& slots, const LocalState& si, int k, std::size_t j) {
   const LocalState sj = local_state(body.particles, j, 3);
   const Slot& c = slots[std::size_t(k)];
-  return double(body.particles.volume_factor[i]) * c.strain_weight * dual_strain<K>(dual_bond<K>(c, si, sj), c);
+  return c.strain_weight * dual_strain<K>(dual_bond<K>(c, si, sj), c);
 }
 
 template <Kinematics K, class Real>
@@ -257,11 +253,11 @@ std::vector<double> diagonal_blocks(const Body<Real>& body) {
       double sigma_i = 0, dsigma_i[3] = {0, 0, 0};
       for (int k = 0; k < slot_count; ++k) {
         if (!body.bonds.has(k, i)) continue;
-        const D t = sigma_term<K>(body, slots, si, i, k, std::size_t(body.bonds.at(k, i)));
+        const D t = sigma_term<K>(body, slots, si, k, std::size_t(body.bonds.at(k, i)));
         sigma_i += t.v;
         for (int d = 0; d < 3; ++d) dsigma_i[d] += t.d[std::size_t(d)];
       }
-      const double p_i = double(p.volume_factor[i]) * sigma_i;
+      const double p_i = sigma_i;
       double v_sum[2] = {0, 0};
       for (int k = 0; k < slot_count; ++k) {
         if (!body.bonds.has(k, i)) continue;
@@ -274,31 +270,29 @@ std::vector<double> diagonal_blocks(const Body<Real>& body) {
         for (int l = 0; l < slot_count; ++l) {
           if (!body.bonds.has(l, j)) continue;
           const std::size_t m = std::size_t(body.bonds.at(l, j));
-          const D t = sigma_term<K>(body, slots, sj_own, j, l, m);
+          const D t = sigma_term<K>(body, slots, sj_own, l, m);
           sigma_j += t.v;
           if (m == i)
             for (int d = 0; d < 3; ++d) dsigma_j_dqi[d] = t.d[std::size_t(3 + d)];
         }
         const auto bond = dual_bond<K>(c, si, sj);
         const double kd = double(body.bonds.pair_factor[std::size_t(k) * body.bonds.stride + i]) * c.dev_stiffness;
-        const double a_j = double(p.volume_factor[j]);
         const D h = c.hydro_weight * kernels::inverse(bond.len2);
-        const D fx = kd * bond.ux + (p_i + a_j * sigma_j) * h * bond.rx;
-        const D fy = kd * bond.uy + (p_i + a_j * sigma_j) * h * bond.ry;
+        const D fx = kd * bond.ux + (p_i + sigma_j) * h * bond.rx;
+        const D fy = kd * bond.uy + (p_i + sigma_j) * h * bond.ry;
         const D tz = 0.5 * kd * kernels::shear_times_length(bond);
         const double vx = h.v * bond.rx.v, vy = h.v * bond.ry.v;
         v_sum[0] += vx;
         v_sum[1] += vy;
         for (int col = 0; col < 3; ++col) {  // K = -dF/dq
-          b[col] -= fx.d[std::size_t(col)] + a_j * vx * dsigma_j_dqi[col];
-          b[3 + col] -= fy.d[std::size_t(col)] + a_j * vy * dsigma_j_dqi[col];
+          b[col] -= fx.d[std::size_t(col)] + vx * dsigma_j_dqi[col];
+          b[3 + col] -= fy.d[std::size_t(col)] + vy * dsigma_j_dqi[col];
           b[6 + col] -= tz.d[std::size_t(col)];
         }
       }
-      const double a_i = double(p.volume_factor[i]);
       for (int col = 0; col < 3; ++col) {
-        b[col] -= a_i * v_sum[0] * dsigma_i[col];
-        b[3 + col] -= a_i * v_sum[1] * dsigma_i[col];
+        b[col] -= v_sum[0] * dsigma_i[col];
+        b[3 + col] -= v_sum[1] * dsigma_i[col];
       }
     }
   });

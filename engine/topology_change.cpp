@@ -67,7 +67,6 @@ TopologyChange change_topology(Body<Real>& body, const std::vector<bool>& keep,
   for (std::size_t b = 0; b < change.born.size(); ++b) {
     p.i[change.born[b]] = born_order[b].i;
     p.j[change.born[b]] = born_order[b].j;
-    p.volume_factor[change.born[b]] = Real(1);
   }
 
   // Bonds: renumber the survivors', look the empty slots up in the new lattice index.
@@ -76,7 +75,7 @@ TopologyChange change_topology(Body<Real>& body, const std::vector<bool>& keep,
   BondTable<Real>& bonds = body.bonds;
   bonds.stride = n;
   bonds.neighbour.assign(std::size_t(bonds.slots) * n, 0);
-  bonds.pair_factor.assign(std::size_t(bonds.slots) * n, Real(0));
+  bonds.pair_factor.assign(std::size_t(bonds.slots) * n, 0.0f);
   for (int k = 0; k < bonds.slots; ++k) {
     const LatticeOffset o = body.stencil().offset(k);
     for (std::size_t q = 0; q < n; ++q) {
@@ -88,7 +87,7 @@ TopologyChange change_topology(Body<Real>& body, const std::vector<bool>& keep,
         to = body.index.find(p.i[q] + o.di, p.j[q] + o.dj);  // empty before, or born itself
       const std::size_t at = std::size_t(k) * n + q;
       bonds.neighbour[at] = to >= 0 ? to : std::int32_t(q);
-      bonds.pair_factor[at] = to >= 0 ? Real(1) : Real(0);
+      bonds.pair_factor[at] = to >= 0 ? 1.0f : 0.0f;
     }
   }
   body.update_surface_correction();

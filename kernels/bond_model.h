@@ -13,15 +13,15 @@
 //
 //   (5)-(6)  sig_n + sig_s = 2 mu (eps_n + eps_s) = 2 mu u_ij / |r0|, because e and t span
 //            the plane; only the shear part enters the torque.
-//   (7)      sig_m_i = lambda a_i (d/n0) sum_j w_ij (u_ij . e_ij) / |r0|
-//   (8)-(11) F_i = sum_j [ g_ij K_dev u_ij + (a_i sig_m_i + a_j sig_m_j) H e_ij / |r_ij| ]
+//   (7)      sig_m_i = lambda (d/n0) sum_j w_ij (u_ij . e_ij) / |r0|
+//   (8)-(11) F_i = sum_j [ g_ij K_dev u_ij + (sig_m_i + sig_m_j) H e_ij / |r_ij| ]
 //            with K_dev = 4 mu d V w / (n0 |r0|^2) and H = d V w / n0 (V = l0^2 t);
 //            m a_i = F_i with m = rho V, which is (8)-(11) multiplied by m.
 //   (12)-(14) tau_i = 1/2 sum_j r_ij x (g_ij K_dev (u_ij . t_ij) t_ij)
 //                   = 1/2 sum_j g_ij K_dev (r_ij x u_ij)
 //
-// g_ij (pair stiffness factor) and a_i (volumetric factor) are the surface correction
-// (engine/surface_correction.h); both are 1 in the bulk and for surface_correction = "none".
+// g_ij, the pair stiffness factor, is the surface correction (engine/surface_correction.h);
+// it is 1 in the bulk and for surface_correction = "none".
 //
 // Accuracy of the rotation: the particle stores s = sin(theta/2) and
 // k = 1 - cos(theta/2) = 2 sin^2(theta/4). With them 1 - cos(thetabar) and sin(thetabar)

@@ -5,9 +5,7 @@
 // Pull style: each particle reads its own bonds and writes only its own outputs, so any
 // partition of [begin, end) among threads gives the same bits.
 //
-// Template flags, so that a scene pays only for what it uses: the kinematics, and
-// VolumeFactor, whether the surface correction scales (7) and (11) by a per-particle a_i (the
-// default correction does not).
+// The kinematics is a template flag, so that a scene pays only for what it uses.
 #pragma once
 
 #include <cmath>
@@ -61,40 +59,39 @@ inline Real inverse_length2(const BondKinematics<Real>& b, const SlotConstants<R
 }
 
 // Pass 1, (7): hydrostatic stress of particles [begin, end).
-template <Kinematics K, bool VolumeFactor, class Real>
+template <Kinematics K, class Real>
 void hydrostatic_pass(const StateView<Real>& s, const BondView<Real>& bonds, std::size_t begin,
                       std::size_t end, Real* sigma_m) {
   for (std::size_t i = begin; i < end; ++i) {
     Real sum = 0;
     for (int k = 0; k < bonds.slots; ++k) {
       const std::size_t at = std::size_t(k) * bonds.stride + i;
-      if (bonds.pair_factor[at] == Real(0)) continue;
+      if (bonds.pair_factor[at] == 0.0f) continue;
       const SlotConstants<Real>& c = bonds.slot[k];
       const auto b = bond_at<K>(s, c, i, std::size_t(bonds.neighbour[at]));
       sum += c.strain_weight * normal_strain<K>(b, c);
     }
-    sigma_m[i] = VolumeFactor ? s.volume_factor[i] * sum : sum;
+    sigma_m[i] = sum;
   }
 }
 
 // Pass 2, (8)-(14): internal force and torque of particles [begin, end), given sigma_m of
 // every particle they bond to.
-template <Kinematics K, bool VolumeFactor, class Real>
+template <Kinematics K, class Real>
 void force_pass(const StateView<Real>& s, const BondView<Real>& bonds, const Real* sigma_m,
                 std::size_t begin, std::size_t end, Real* fx, Real* fy, Real* torque) {
   for (std::size_t i = begin; i < end; ++i) {
-    const Real p_i = VolumeFactor ? s.volume_factor[i] * sigma_m[i] : sigma_m[i];
+    const Real p_i = sigma_m[i];
     Real sx = 0, sy = 0, st = 0;
     for (int k = 0; k < bonds.slots; ++k) {
       const std::size_t at = std::size_t(k) * bonds.stride + i;
-      const Real g = bonds.pair_factor[at];
+      const Real g = Real(bonds.pair_factor[at]);
       if (g == Real(0)) continue;
       const SlotConstants<Real>& c = bonds.slot[k];
       const std::size_t j = std::size_t(bonds.neighbour[at]);
       const auto b = bond_at<K>(s, c, i, j);
       const Real kd = g * c.dev_stiffness;
-      const Real p_j = VolumeFactor ? s.volume_factor[j] * sigma_m[j] : sigma_m[j];
-      const Real hyd = (p_i + p_j) * c.hydro_weight * inverse_length2<K>(b, c);
+      const Real hyd = (p_i + sigma_m[j]) * c.hydro_weight * inverse_length2<K>(b, c);
       sx += kd * b.ux + hyd * b.rx;
       sy += kd * b.uy + hyd * b.ry;
       st += Real(0.5) * kd * shear_times_length(b);
@@ -114,7 +111,7 @@ void von_mises_pass(const StateView<Real>& s, const BondView<Real>& bonds, std::
     Real sum = 0;
     for (int k = 0; k < bonds.slots; ++k) {
       const std::size_t at = std::size_t(k) * bonds.stride + i;
-      const Real g = bonds.pair_factor[at];
+      const Real g = Real(bonds.pair_factor[at]);
       if (g == Real(0)) continue;
       const SlotConstants<Real>& c = bonds.slot[k];
       const auto b = bond_at<K>(s, c, i, std::size_t(bonds.neighbour[at]));

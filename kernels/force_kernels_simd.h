@@ -92,7 +92,7 @@ inline Batch<Real> inverse_length2(const BondKinematics<Batch<Real>>& b, const S
 }
 
 // Pass 1, (7).
-template <Kinematics K, bool VolumeFactor, class Real>
+template <Kinematics K, class Real>
 void hydrostatic_pass(const StateView<Real>& s, const BondView<Real>& bonds, std::size_t begin,
                       std::size_t end, Real* sigma_m) {
   constexpr std::size_t W = lanes<Real>;
@@ -111,16 +111,16 @@ void hydrostatic_pass(const StateView<Real>& s, const BondView<Real>& bonds, std
         strain = stretch_times_length(b) * fast_inverse_sqrt(b.len2) * Batch<Real>(c.inv_len0);
       else
         strain = stretch_times_length(b) * Batch<Real>(c.inv_len0_2);
-      if (!a.present) strain = xsimd::select(load(bonds.pair_factor + at) != zero, strain, zero);
+      if (!a.present) strain = xsimd::select(load_factor<Real>(bonds.pair_factor + at) != zero, strain, zero);
       sum = xsimd::fma(Batch<Real>(c.strain_weight), strain, sum);
     }
-    store(sigma_m + i, VolumeFactor ? load(s.volume_factor + i) * sum : sum);
+    store(sigma_m + i, sum);
   }
-  scalar::hydrostatic_pass<K, VolumeFactor>(s, bonds, i, end, sigma_m);
+  scalar::hydrostatic_pass<K>(s, bonds, i, end, sigma_m);
 }
 
 // Pass 2, (8)-(14).
-template <Kinematics K, bool VolumeFactor, class Real>
+template <Kinematics K, class Real>
 void force_pass(const StateView<Real>& s, const BondView<Real>& bonds, const Real* sigma_m,
                 std::size_t begin, std::size_t end, Real* fx, Real* fy, Real* torque) {
   constexpr std::size_t W = lanes<Real>;
@@ -128,17 +128,16 @@ void force_pass(const StateView<Real>& s, const BondView<Real>& bonds, const Rea
   std::size_t i = begin;
   for (; i + W <= end; i += W) {
     const Own<Real> own = load_own<K>(s, i);
-    const Batch<Real> p_i = VolumeFactor ? load(s.volume_factor + i) * load(sigma_m + i) : load(sigma_m + i);
+    const Batch<Real> p_i = load(sigma_m + i);
     Batch<Real> sx = zero, sy = zero, st = zero;
     for (int k = 0; k < bonds.slots; ++k) {
       const std::size_t at = std::size_t(k) * bonds.stride + i;
       const SlotConstants<Real>& c = bonds.slot[k];
       const SlotAccess a = slot_access(bonds, i, k, at);
       const auto b = bond_at<K>(s, c, a.index, a.run, own);
-      const Batch<Real> g = a.unit ? Batch<Real>(Real(1)) : load(bonds.pair_factor + at);
+      const Batch<Real> g = a.unit ? Batch<Real>(Real(1)) : load_factor<Real>(bonds.pair_factor + at);
       const Batch<Real> kd = g * Batch<Real>(c.dev_stiffness);
-      const Batch<Real> p_j = VolumeFactor ? fetch(s.volume_factor, a.index, a.run) * fetch(sigma_m, a.index, a.run)
-                                           : fetch(sigma_m, a.index, a.run);
+      const Batch<Real> p_j = fetch(sigma_m, a.index, a.run);
       // A missing bond has g = 0: kd vanishes, and the hydrostatic term is masked.
       Batch<Real> hyd = (p_i + p_j) * Batch<Real>(c.hydro_weight) * inverse_length2<K>(b, c);
       if (!a.present) hyd = xsimd::select(g != zero, hyd, zero);
@@ -150,7 +149,7 @@ void force_pass(const StateView<Real>& s, const BondView<Real>& bonds, const Rea
     store(fy + i, sy);
     store(torque + i, st);
   }
-  scalar::force_pass<K, VolumeFactor>(s, bonds, sigma_m, i, end, fx, fy, torque);
+  scalar::force_pass<K>(s, bonds, sigma_m, i, end, fx, fy, torque);
 }
 
 // (18)-(19), von Mises stress.
@@ -168,7 +167,7 @@ void von_mises_pass(const StateView<Real>& s, const BondView<Real>& bonds, std::
       const SlotConstants<Real>& c = bonds.slot[k];
       const SlotAccess a = slot_access(bonds, i, k, at);
       const auto b = bond_at<K>(s, c, a.index, a.run, own);
-      const Batch<Real> g = a.unit ? Batch<Real>(Real(1)) : load(bonds.pair_factor + at);
+      const Batch<Real> g = a.unit ? Batch<Real>(Real(1)) : load_factor<Real>(bonds.pair_factor + at);
       const Batch<Real> scale = g * Batch<Real>(c.bond_stress) * inverse_length2<K>(b, c);
       const Batch<Real> stretch = stretch_times_length(b) * scale;
       const Batch<Real> snx = stretch * b.rx, sny = stretch * b.ry;

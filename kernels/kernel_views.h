@@ -30,7 +30,9 @@ struct BondView {
   std::size_t stride = 0;
   int slots = 0;
   const std::int32_t* neighbour = nullptr;
-  const Real* pair_factor = nullptr;  // g_ij of the surface correction; 0 = no bond
+  // g_ij of the surface correction; 0 = no bond. Single precision in every kernel: it is a
+  // ratio of number densities, exact to far less than the model's own error.
+  const float* pair_factor = nullptr;
   const SlotConstants<Real>* slot = nullptr;
   // For the SIMD kernels, optional: bit k of runs[b] is set when the neighbours in slot k of
   // batch b (particles [b W, (b + 1) W), W the lane count) are one contiguous run of present
@@ -51,7 +53,6 @@ struct StateView {
   const Real* theta = nullptr;
   const Real* half_sin = nullptr;   // sin(theta / 2), finite kinematics only
   const Real* half_vers = nullptr;  // 1 - cos(theta / 2), finite kinematics only
-  const Real* volume_factor = nullptr;  // a_i of the surface correction
 };
 
 // What the two passes write.

@@ -30,6 +30,21 @@ inline void store(Real* p, const Batch<Real>& v) {
   v.store_unaligned(p);
 }
 
+// A lane's worth of single-precision pair factors as a batch of Real.
+template <class Real>
+inline Batch<Real> load_factor(const float* p) {
+  if constexpr (std::is_same_v<Real, float>) {
+    return load(p);
+  } else {
+#if defined(__AVX512F__)
+    if constexpr (std::is_base_of_v<xsimd::avx512f, Arch>) return Batch<Real>(_mm512_cvtps_pd(_mm256_loadu_ps(p)));
+#endif
+    alignas(Arch::alignment()) Real buffer[lanes<Real>];
+    for (std::size_t l = 0; l < lanes<Real>; ++l) buffer[l] = Real(p[l]);
+    return Batch<Real>::load_aligned(buffer);
+  }
+}
+
 // base[index[0]], ..., base[index[lanes - 1]].
 template <class Real>
 inline Batch<Real> gather(const Real* base, const std::int32_t* index) {

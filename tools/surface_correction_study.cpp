@@ -100,13 +100,10 @@ int main(int argc, char** argv) {
     CorrectionRecipe recipe;
   };
   const std::vector<Candidate> candidates = {
-      {"none", {false, PairMean::arithmetic, false}},
-      {"pair-arith", {true, PairMean::arithmetic, false}},
-      {"pair-harm", {true, PairMean::harmonic, false}},
-      {"pair-geom", {true, PairMean::geometric, false}},
-      {"volume only", {false, PairMean::arithmetic, true}},
-      {"pair-arith+vol", {true, PairMean::arithmetic, true}},
-      {"pair-harm+vol", {true, PairMean::harmonic, true}},
+      {"none", {false, PairMean::arithmetic}},
+      {"pair-arith", {true, PairMean::arithmetic}},
+      {"pair-harm", {true, PairMean::harmonic}},
+      {"pair-geom", {true, PairMean::geometric}},
   };
   std::printf("axial modulus of thin bars vs E/(1-nu^2), plane strain (%%)\n%-16s", "rows");
   for (int rows : {1, 2, 3, 4, 6, 10}) std::printf("%8d", rows);
