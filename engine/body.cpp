@@ -2,7 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
-#include <set>
+#include <iterator>
 #include <utility>
 
 #include "engine/surface_correction.h"
@@ -50,19 +50,10 @@ Body<Real>::Body(const Material& material, double spacing, double influence_radi
       slots_(make_slot_constants<Real>(stencil_, material, spacing)) {}
 
 template <class Real>
-std::size_t Body<Real>::add_particle(int i, int j) {
-  const std::size_t p = particles.size();
-  particles.resize(p + 1);  // every column grows with a zero
-  particles.i[p] = i;
-  particles.j[p] = j;
-  return p;
-}
-
-template <class Real>
 void Body<Real>::fill(const std::vector<Box>& boxes) {
-  std::set<std::pair<int, int>> cells;  // (j, i): row-major order
-  for (std::size_t p = 0; p < size(); ++p) cells.insert({particles.j[p], particles.i[p]});
-  std::set<std::pair<int, int>> fresh;
+  // The new cells, row-major and without repeats, counted before any column grows: every
+  // column is resized once, to its final length.
+  std::vector<std::pair<int, int>> cells;  // (j, i)
   const double tol = 1e-9 * spacing_;
   for (const Box& b : boxes) {
     // Cell centres (i + 1/2) l0 inside [xmin, xmax]: i from ceil(xmin/l0 - 1/2) on.
@@ -71,10 +62,21 @@ void Body<Real>::fill(const std::vector<Box>& boxes) {
     const int j0 = int(std::ceil((b.ymin - tol) / spacing_ - 0.5));
     const int j1 = int(std::floor((b.ymax + tol) / spacing_ - 0.5));
     for (int j = j0; j <= j1; ++j)
-      for (int i = i0; i <= i1; ++i)
-        if (!cells.count({j, i})) fresh.insert({j, i});
+      for (int i = i0; i <= i1; ++i) cells.push_back({j, i});
   }
-  for (const auto& [j, i] : fresh) add_particle(i, j);
+  std::vector<std::pair<int, int>> existing;
+  for (std::size_t p = 0; p < size(); ++p) existing.push_back({particles.j[p], particles.i[p]});
+  std::sort(existing.begin(), existing.end());
+  std::sort(cells.begin(), cells.end());
+  cells.erase(std::unique(cells.begin(), cells.end()), cells.end());
+  std::vector<std::pair<int, int>> fresh;
+  std::set_difference(cells.begin(), cells.end(), existing.begin(), existing.end(), std::back_inserter(fresh));
+  const std::size_t first = size();
+  particles.resize(first + fresh.size());
+  for (std::size_t k = 0; k < fresh.size(); ++k) {
+    particles.i[first + k] = fresh[k].second;
+    particles.j[first + k] = fresh[k].first;
+  }
 }
 
 template <class Real>

@@ -30,8 +30,6 @@ class Body {
   // Adds a particle at every empty cell whose centre lies in one of the boxes, in row-major
   // (j, then i) order. Bonds are not built: call rebuild_bonds() once the cells are placed.
   void fill(const std::vector<Box>& boxes);
-  // Adds one particle at cell (i, j), at rest; bonds are not updated.
-  std::size_t add_particle(int i, int j);
   // Rebuilds the lattice index, the bond table and the surface correction from the cells.
   void rebuild_bonds();
   // Recomputes the surface correction of the current bonds.

@@ -38,6 +38,18 @@ Eigen::VectorXd residual_vector(const Body<Real>& body, const DofMap& dofs, doub
   return r;
 }
 
+// out = scale x internal force (and torque) on the free dofs, into out's own storage.
+template <class Real>
+void internal_force_into(const Body<Real>& body, const DofMap& dofs, double scale, Eigen::VectorXd& out) {
+  const auto& p = body.particles;
+  out.resize(dofs.count);
+  for (std::size_t q = 0; q < body.size(); ++q) {
+    if (const int e = dofs.at(q, 0); e >= 0) out[e] = scale * p.fx[q];
+    if (const int e = dofs.at(q, 1); e >= 0) out[e] = scale * p.fy[q];
+    if (const int e = dofs.at(q, 2); e >= 0) out[e] = scale * p.torque[q];
+  }
+}
+
 // state = from + alpha dq on the free dofs, from elsewhere.
 template <class Real>
 void set_state(Body<Real>& body, const DofMap& dofs, const SavedState<Real>& from, const Eigen::VectorXd& dq,

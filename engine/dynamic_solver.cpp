@@ -16,7 +16,7 @@ DynamicResult solve_dynamic(Body<Real>& body, const DynamicSettings& s,
   auto& p = body.particles;
   const FrequencyEstimate high = highest_frequency(body);
   result.highest_frequency = high.omega;
-  result.stability_limit = stable_time_step(body);
+  result.stability_limit = stability_limit(high);
   if (!(result.stability_limit > 0)) {
     result.failure = "no free degree of freedom to integrate";
     return result;

@@ -7,7 +7,7 @@ namespace mpstopo {
 namespace {
 
 template <Kinematics K, class Real, bool Simd>
-void run_passes(Body<Real>& body) {
+void run_passes(Body<Real>& body, const kernels::StateView<Real>* other = nullptr) {
   auto& p = body.particles;
   const std::size_t n = body.size();
   if constexpr (K == Kinematics::finite) {
@@ -18,7 +18,7 @@ void run_passes(Body<Real>& body) {
         kernels::scalar::half_angles(p.theta.data(), b, e, p.half_sin.data(), p.half_vers.data());
     });
   }
-  const auto state = body.state_view();
+  const auto state = other ? *other : body.state_view();
   const auto bonds = body.bond_view();
   for_each_chunk(n, [&](std::size_t b, std::size_t e) {
     if constexpr (Simd)
@@ -68,6 +68,14 @@ void evaluate_von_mises(Body<Real>& body, Kinematics kinematics) {
   });
 }
 
+template <class Real>
+void evaluate_forces_of(Body<Real>& body, const kernels::StateView<Real>& state, KernelPath path) {
+  path == KernelPath::simd ? run_passes<Kinematics::small, Real, true>(body, &state)
+                           : run_passes<Kinematics::small, Real, false>(body, &state);
+}
+
+template void evaluate_forces_of(Body<float>&, const kernels::StateView<float>&, KernelPath);
+template void evaluate_forces_of(Body<double>&, const kernels::StateView<double>&, KernelPath);
 template void evaluate_forces(Body<float>&, Kinematics, KernelPath);
 template void evaluate_forces(Body<double>&, Kinematics, KernelPath);
 template void evaluate_von_mises(Body<float>&, Kinematics);

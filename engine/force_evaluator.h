@@ -20,6 +20,12 @@ inline constexpr std::size_t parallel_chunk = 1024;
 template <class Real>
 void evaluate_forces(Body<Real>& body, Kinematics kinematics, KernelPath path = KernelPath::simd);
 
+// The same for another state than the body's own, e.g. a search direction held in spare
+// columns (small kinematics only: the linear model's forces are K times any vector). The
+// results go to the body's force columns.
+template <class Real>
+void evaluate_forces_of(Body<Real>& body, const kernels::StateView<Real>& state, KernelPath path = KernelPath::simd);
+
 // Von Mises stress (18)-(19) of every particle from the current state.
 template <class Real>
 void evaluate_von_mises(Body<Real>& body, Kinematics kinematics);

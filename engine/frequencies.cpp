@@ -3,6 +3,7 @@
 #include <cmath>
 #include <vector>
 
+#include "engine/dof_vectors.h"
 #include "engine/force_evaluator.h"
 #include "engine/residual.h"
 #include "engine/sparse_solver.h"
@@ -11,11 +12,17 @@
 namespace mpstopo {
 
 template <class Real>
-FrequencyEstimate highest_frequency(const Body<Real>& body, int iterations) {
-  Body<Real> work = body;  // the state of `body` is left alone
-  auto& p = work.particles;
-  const std::size_t n = work.size();
-  const double m = work.mass(), inertia = work.spin_inertia(), l0 = work.spacing();
+FrequencyEstimate highest_frequency(Body<Real>& body, int iterations) {
+  // The iteration runs in the body's own columns (the state is saved and restored), so that it
+  // costs no copy of the body: it must fit beside the largest solves.
+  auto& p = body.particles;
+  const std::size_t n = body.size();
+  const SavedState<Real> saved = [&] {
+    SavedState<Real> s;
+    s.save(p);
+    return s;
+  }();
+  const double m = body.mass(), inertia = body.spin_inertia(), l0 = body.spacing();
   // A fixed pseudo-random start (a linear congruential sequence), so the estimate is
   // reproducible; every mode has a component in it.
   std::uint64_t state = 0x9E3779B97F4A7C15ull;
@@ -34,14 +41,12 @@ FrequencyEstimate highest_frequency(const Body<Real>& body, int iterations) {
   FrequencyEstimate est;
   double lambda = 0;
   for (int it = 0; it < iterations; ++it) {
-    evaluate_forces(work, Kinematics::small);  // F = -K q, exactly linear
+    evaluate_forces(body, Kinematics::small);  // F = -K q, exactly linear
     const double qkq = -deterministic_sum(n, [&](std::size_t q) {
-      return free_x(q) * p.ux[q] * p.fx[q] + free_y(q) * p.uy[q] * p.fy[q] +
-             free_t(q) * p.theta[q] * p.torque[q];
+      return free_x(q) * p.ux[q] * p.fx[q] + free_y(q) * p.uy[q] * p.fy[q] + free_t(q) * p.theta[q] * p.torque[q];
     });
     const double qmq = deterministic_sum(n, [&](std::size_t q) {
-      return m * (double(p.ux[q]) * p.ux[q] + double(p.uy[q]) * p.uy[q]) +
-             inertia * double(p.theta[q]) * p.theta[q];
+      return m * (double(p.ux[q]) * p.ux[q] + double(p.uy[q]) * p.uy[q]) + inertia * double(p.theta[q]) * p.theta[q];
     });
     if (!(qmq > 0)) break;  // every dof fixed
     lambda = qkq / qmq;
@@ -59,6 +64,7 @@ FrequencyEstimate highest_frequency(const Body<Real>& body, int iterations) {
       p.theta[q] = Real(-scale * free_t(q) * p.torque[q] / inertia);
     }
   }
+  saved.restore(p);
   est.omega = std::sqrt(std::max(lambda, 0.0));
   return est;
 }
@@ -92,17 +98,20 @@ FrequencyEstimate lowest_frequency(const Body<Real>& body, double relative_toler
   return est;
 }
 
-template <class Real>
-double stable_time_step(const Body<Real>& body) {
-  const double omega = highest_frequency(body).omega;
-  return omega > 0 ? 2 / (1.02 * omega) : 0;
+double stability_limit(const FrequencyEstimate& highest) {
+  return highest.omega > 0 ? 2 / (1.02 * highest.omega) : 0;
 }
 
-template FrequencyEstimate highest_frequency(const Body<float>&, int);
-template FrequencyEstimate highest_frequency(const Body<double>&, int);
+template <class Real>
+double stable_time_step(Body<Real>& body) {
+  return stability_limit(highest_frequency(body));
+}
+
+template FrequencyEstimate highest_frequency(Body<float>&, int);
+template FrequencyEstimate highest_frequency(Body<double>&, int);
 template FrequencyEstimate lowest_frequency(const Body<float>&, double, int);
 template FrequencyEstimate lowest_frequency(const Body<double>&, double, int);
-template double stable_time_step(const Body<float>&);
-template double stable_time_step(const Body<double>&);
+template double stable_time_step(Body<float>&);
+template double stable_time_step(Body<double>&);
 
 }  // namespace mpstopo

@@ -78,7 +78,7 @@ KrylovResult gmres(const LinearOperator& a, const LinearOperator& m, const Eigen
   return res;
 }
 
-KrylovResult conjugate_gradients(const LinearOperator& a, const LinearOperator& m, const Eigen::VectorXd& b,
+KrylovResult conjugate_gradients(const LinearOperator& a, const LinearOperator& m, Eigen::VectorXd b,
                                  Eigen::VectorXd& x, const KrylovSettings& s) {
   KrylovResult res;
   const double bnorm = b.norm();
@@ -88,27 +88,29 @@ KrylovResult conjugate_gradients(const LinearOperator& a, const LinearOperator& 
     res.converged = true;
     return res;
   }
-  Eigen::VectorXd ax, z, p, ap;
-  a(x, ax);
-  Eigen::VectorXd r = b - ax;
-  m(r, z);
-  p = z;
-  double rz = r.dot(z);
+  Eigen::VectorXd& r = b;  // the right-hand side becomes the residual
+  Eigen::VectorXd w, p;
+  if (x.squaredNorm() > 0) {
+    a(x, w);
+    r -= w;
+  }
+  m(r, p);
+  double rz = r.dot(p);
   for (; res.iterations < s.max_iterations; ++res.iterations) {
     res.relative_residual = r.norm() / bnorm;
     if (res.relative_residual <= s.relative_tolerance) {
       res.converged = true;
       return res;
     }
-    a(p, ap);
-    const double pap = p.dot(ap);
+    a(p, w);
+    const double pap = p.dot(w);
     if (!(pap > 0)) return res;  // not positive definite
     const double alpha = rz / pap;
     x += alpha * p;
-    r -= alpha * ap;
-    m(r, z);
-    const double next = r.dot(z);
-    p = z + (next / rz) * p;
+    r -= alpha * w;
+    m(r, w);  // w: the preconditioned residual from here on
+    const double next = r.dot(w);
+    p = w + (next / rz) * p;
     rz = next;
   }
   res.relative_residual = r.norm() / bnorm;

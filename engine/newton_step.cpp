@@ -58,7 +58,8 @@ bool NewtonStep<Real>::factor_direct(Body<Real>& body, std::string& failure) {
 
 template <class Real>
 bool NewtonStep<Real>::prepare(Body<Real>& body, std::string& failure) {
-  base_.save(body.particles);
+  // The finite-difference products need the iterate; the small model is linear and does not.
+  if (kinematics_ == Kinematics::finite) base_.save(body.particles);
   direct_ready_ = false;
   if (mode_ == Mode::direct) {
     // The small model is linear: one factorisation serves every iterate.
@@ -75,20 +76,20 @@ bool NewtonStep<Real>::prepare(Body<Real>& body, std::string& failure) {
     linear_ready_ = true;
   }
   if (mode_ == Mode::krylov_jacobi) {
-    // Inverted 3 x 3 diagonal blocks over the free dofs (identity rows for fixed ones).
-    std::vector<double> blocks = tangent_diagonal_blocks(body, kinematics_);
-    jacobi_.assign(blocks.size(), 0.0);
-    for (std::size_t q = 0; q < body.size(); ++q) {
-      Eigen::Matrix3d b = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(&blocks[9 * q]);
+    // Inverted 3 x 3 diagonal blocks over the free dofs (identity rows for fixed ones), kept in
+    // single precision: a preconditioner needs no more.
+    jacobi_.assign(9 * body.size(), 0.0f);
+    tangent_diagonal_blocks(body, kinematics_, [&](std::size_t q, const double* block) {
+      Eigen::Matrix3d b = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(block);
       for (int d = 0; d < 3; ++d)
         if (dofs_.at(q, d) < 0) b.row(d).setZero(), b.col(d).setZero(), b(d, d) = 1;
       Eigen::Matrix3d inv;
       bool invertible = false;
       b.computeInverseWithCheck(inv, invertible);
       if (!invertible) inv = b.diagonal().cwiseAbs().cwiseMax(1e-300).cwiseInverse().asDiagonal();
-      Eigen::Map<Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> out(&jacobi_[9 * q]);
-      out = inv;
-    }
+      for (int r = 0; r < 3; ++r)
+        for (int col = 0; col < 3; ++col) jacobi_[9 * q + std::size_t(3 * r + col)] = float(inv(r, col));
+    });
   }
   return true;
 }
@@ -96,14 +97,18 @@ bool NewtonStep<Real>::prepare(Body<Real>& body, std::string& failure) {
 template <class Real>
 void NewtonStep<Real>::apply_tangent(Body<Real>& body, const Eigen::VectorXd& v, Eigen::VectorXd& out) {
   if (kinematics_ == Kinematics::small) {
-    // The small model is linear: K v = -F_int(v), exactly.
-    SavedState<Real> zero;
-    zero.ux.assign(body.size(), Real(0));
-    zero.uy = zero.ux;
-    zero.theta = zero.ux;
-    set_state(body, dofs_, zero, v, 1.0);
-    evaluate_forces(body, kinematics_, kernel_);
-    out = -residual_vector(body, dofs_, 0.0);
+    // The small model is linear: K v = -F_int(v), exactly. v goes into the velocity columns,
+    // which a static solve does not use, so the state itself is never touched.
+    auto& p = body.particles;
+    for (std::size_t q = 0; q < body.size(); ++q) {
+      const int ex = dofs_.at(q, 0), ey = dofs_.at(q, 1), et = dofs_.at(q, 2);
+      p.vx[q] = Real(ex >= 0 ? v[ex] : 0.0);
+      p.vy[q] = Real(ey >= 0 ? v[ey] : 0.0);
+      p.omega[q] = Real(et >= 0 ? v[et] : 0.0);
+    }
+    const kernels::StateView<Real> direction{p.vx.data(), p.vy.data(), p.omega.data(), nullptr, nullptr};
+    evaluate_forces_of(body, direction, kernel_);
+    internal_force_into(body, dofs_, -1.0, out);
     return;
   }
   // Central differences about the prepared iterate, with a step of 1e-6 l0 on the largest
@@ -116,10 +121,12 @@ void NewtonStep<Real>::apply_tangent(Body<Real>& body, const Eigen::VectorXd& v,
   const double h = 1e-6 * body.spacing() / largest;
   set_state(body, dofs_, base_, v, h);
   evaluate_forces(body, kinematics_, kernel_);
-  const Eigen::VectorXd plus = residual_vector(body, dofs_, 0.0);
+  Eigen::VectorXd plus;
+  internal_force_into(body, dofs_, 1.0, plus);
   set_state(body, dofs_, base_, v, -h);
   evaluate_forces(body, kinematics_, kernel_);
-  out = (residual_vector(body, dofs_, 0.0) - plus) / (2 * h);
+  internal_force_into(body, dofs_, 1.0, out);
+  out = (out - plus) / (2 * h);
 }
 
 template <class Real>
@@ -131,7 +138,7 @@ void NewtonStep<Real>::apply_preconditioner(const Eigen::VectorXd& v, Eigen::Vec
   out.resize(v.size());
   const std::size_t particles = dofs_.equation.size() / 3;
   for (std::size_t q = 0; q < particles; ++q) {
-    const double* inv = &jacobi_[9 * q];
+    const float* inv = &jacobi_[9 * q];
     double in[3] = {0, 0, 0};
     for (int d = 0; d < 3; ++d)
       if (const int e = dofs_.at(q, d); e >= 0) in[d] = v[e];
@@ -141,20 +148,30 @@ void NewtonStep<Real>::apply_preconditioner(const Eigen::VectorXd& v, Eigen::Vec
 }
 
 template <class Real>
-bool NewtonStep<Real>::solve(Body<Real>& body, const Eigen::VectorXd& rhs, Eigen::VectorXd& x) {
+bool NewtonStep<Real>::solve(Body<Real>& body, Eigen::VectorXd rhs, Eigen::VectorXd& x, double target) {
   if (mode_ == Mode::direct || direct_ready_) return direct_.solve(rhs, x);
-  SavedEvaluation<Real> current;
-  current.save(body.particles);
+  const double rhs_norm = rhs.norm();
+  const bool linear_cg = kinematics_ == Kinematics::small && mode_ == Mode::krylov_jacobi;
   KrylovSettings ks;
-  ks.relative_tolerance = forcing_term;
-  ks.max_iterations = mode_ == Mode::krylov_cholesky ? 100 : 20000;
+  // The linear model is solved to the Newton target at once (half of it, for the torque part
+  // that the Newton norm scales differently); the nonlinear one inexactly, Newton refines.
+  ks.relative_tolerance = linear_cg ? std::max(1e-15, 0.5 * target / std::max(rhs_norm, 1e-300)) : forcing_term;
+  ks.max_iterations = mode_ == Mode::krylov_cholesky ? 100 : 50000;
   ks.restart = 40;
   const LinearOperator a = [&](const Eigen::VectorXd& v, Eigen::VectorXd& out) { apply_tangent(body, v, out); };
   const LinearOperator m = [&](const Eigen::VectorXd& v, Eigen::VectorXd& out) { apply_preconditioner(v, out); };
   x = Eigen::VectorXd::Zero(rhs.size());
-  const KrylovResult r = kinematics_ == Kinematics::small && mode_ == Mode::krylov_jacobi
-                             ? conjugate_gradients(a, m, rhs, x, ks)
-                             : gmres(a, m, rhs, x, ks);
+  if (linear_cg) {
+    // The largest solves: the products leave the state alone (apply_tangent), so nothing is
+    // saved; the forces of the state are evaluated again after.
+    const KrylovResult r = conjugate_gradients(a, m, std::move(rhs), x, ks);
+    krylov_iterations_ += r.iterations;
+    evaluate_forces(body, kinematics_, kernel_);
+    return r.converged && x.allFinite();
+  }
+  SavedEvaluation<Real> current;
+  current.save(body.particles);
+  const KrylovResult r = gmres(a, m, rhs, x, ks);
   krylov_iterations_ += r.iterations;
   current.restore(body.particles);
   if (r.converged && x.allFinite()) return true;

@@ -26,8 +26,6 @@
 
 namespace mpstopo {
 
-enum class LinearSolver { automatic, direct, matrix_free };
-
 template <class Real>
 class NewtonStep {
  public:
@@ -37,9 +35,10 @@ class NewtonStep {
   // At a new Newton iterate (the body's current state). False, with a reason, if the tangent
   // cannot be factorised (a mechanism).
   bool prepare(Body<Real>& body, std::string& failure);
-  // x = K^-1 rhs with K of the prepared iterate. The body's state and forces are left as they
-  // were (its state may have moved since prepare, as in a line search).
-  bool solve(Body<Real>& body, const Eigen::VectorXd& rhs, Eigen::VectorXd& x);
+  // x = K^-1 rhs with K of the prepared iterate, accurate enough that |rhs - K x| <= target
+  // (a Krylov solve stops there; the Newton tolerance in force units). The body's state and
+  // forces are left as they were (its state may have moved since prepare, as in a line search).
+  bool solve(Body<Real>& body, Eigen::VectorXd rhs, Eigen::VectorXd& x, double target);
 
   long long krylov_iterations() const { return krylov_iterations_; }
   int direct_fallbacks() const { return fallbacks_; }
@@ -59,7 +58,7 @@ class NewtonStep {
   bool direct_ready_once_ = false;  // small kinematics: the constant K is factorised
   SparseSolver linear_;        // Cholesky of the linear stiffness (krylov_cholesky)
   bool linear_ready_ = false;
-  std::vector<double> jacobi_;  // inverted diagonal blocks (krylov_jacobi), 9 per particle
+  std::vector<float> jacobi_;   // inverted diagonal blocks (krylov_jacobi), 9 per particle
   SavedState<Real> base_;       // the prepared iterate
   long long krylov_iterations_ = 0;
   int fallbacks_ = 0;

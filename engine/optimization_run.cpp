@@ -53,6 +53,7 @@ OptimizationOutcome run_as(const Scene& scene, const std::filesystem::path& out_
   solver.tolerance = scene.solver.tolerance;
   solver.max_iterations = scene.solver.max_iterations;
   solver.time_step_factor = scene.solver.time_step_factor;
+  solver.linear_solver = scene.solver.linear_solver;
   if (log)
     *log << "mpstopo optimize: " << scene.name << ": " << body.size() << " particles, target mass ratio "
          << settings.rule.target_mass_ratio << ", " << (scene.solver.kinematics == Kinematics::finite ? "finite" : "small")

@@ -46,8 +46,12 @@ struct Particles {
     f(load_x), f(load_y), f(half_sin), f(half_vers);
   }
 
+  // Every column to n particles, with no spare capacity: the largest bodies fill the memory.
   void resize(std::size_t n) {
-    for_each_column([n](auto& column) { column.resize(n); });
+    for_each_column([n](auto& column) {
+      column.resize(n);
+      column.shrink_to_fit();
+    });
   }
 
   // Keeps the particles whose keep[p] is true, in order; returns old -> new index (-1 for a

@@ -24,6 +24,7 @@ enum class SurfaceCorrection { none, directional };
 enum class Analysis { static_equilibrium, dynamic };
 enum class StaticMethod { newton, dynamic_relaxation };
 enum class Precision { double_precision, single_precision };
+enum class LinearSolver { automatic, direct, matrix_free };
 
 struct LatticeSettings {
   double spacing = 0;            // l0, m
@@ -53,6 +54,7 @@ struct SolverSettings {
   Analysis analysis = Analysis::static_equilibrium;
   StaticMethod method = StaticMethod::newton;
   Precision precision = Precision::double_precision;
+  LinearSolver linear_solver = LinearSolver::automatic;
   double tolerance = 1e-6;
   long long max_iterations = 1000000;
   double end_time = 0;

@@ -289,6 +289,10 @@ void read_solver(TableReader& top, Scene& scene) {
   s.precision = t.choice<Precision>(
       "precision", Precision::double_precision,
       {{"double", Precision::double_precision}, {"float", Precision::single_precision}});
+  s.linear_solver = t.choice<LinearSolver>(
+      "linear_solver", LinearSolver::automatic,
+      {{"auto", LinearSolver::automatic}, {"direct", LinearSolver::direct},
+       {"matrix_free", LinearSolver::matrix_free}});
   s.tolerance = t.number("tolerance", 1e-6, "a number in (0, 1)");
   if (!(s.tolerance > 0 && s.tolerance < 1))
     t.fail(t.find("tolerance"), "tolerance", "a number in (0, 1)");

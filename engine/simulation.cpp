@@ -44,6 +44,7 @@ SimulationOutcome simulate_as(const Scene& scene, const std::filesystem::path& o
     ss.tolerance = s.tolerance;
     ss.max_iterations = s.max_iterations;
     ss.time_step_factor = s.time_step_factor;
+    ss.linear_solver = s.linear_solver;
     const double limit = stable_time_step(body);
     const StaticResult r = solve_static(body, ss);
     j["analysis"] = "static";

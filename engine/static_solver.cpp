@@ -30,10 +30,22 @@ bool newton_at(Body<Real>& body, const StaticSettings& s, const DofMap& dofs, Ne
     ++iterations;
     if (!step.prepare(body, failure)) return false;
     Eigen::VectorXd dq;
-    if (!step.solve(body, residual_vector(body, dofs, load_scale), dq)) {
+    if (!step.solve(body, residual_vector(body, dofs, load_scale), dq, target)) {
       failure = "the linear solve of the Newton step failed (a mechanism: a part that can move without "
                 "resistance)";
       return false;
+    }
+    // The linear model needs no line search: its state moves by dq in place.
+    if (linear) {
+      auto& p = body.particles;
+      for (std::size_t q = 0; q < body.size(); ++q) {
+        if (const int e = dofs.at(q, 0); e >= 0) p.ux[q] += Real(dq[e]);
+        if (const int e = dofs.at(q, 1); e >= 0) p.uy[q] += Real(dq[e]);
+        if (const int e = dofs.at(q, 2); e >= 0) p.theta[q] += Real(dq[e]);
+      }
+      evaluate_forces(body, s.kinematics, s.kernel);
+      r = residual_norm(body, load_scale);
+      continue;
     }
     start.save(body.particles);
     // Globalisation by Deuflhard's natural monotonicity test: a step of length alpha is
@@ -50,7 +62,7 @@ bool newton_at(Body<Real>& body, const StaticSettings& s, const DofMap& dofs, Ne
       bool accept = std::isfinite(trial);
       if (accept && !linear && trial > target) {
         Eigen::VectorXd simplified;
-        accept = step.solve(body, residual_vector(body, dofs, load_scale), simplified) &&
+        accept = step.solve(body, residual_vector(body, dofs, load_scale), simplified, target) &&
                  scaled_norm(body, dofs, simplified) <= (1 - alpha / 4) * dq_norm;
       }
       if (accept) {

@@ -238,16 +238,15 @@ D sigma_term(const Body<Real>& body, const std::vector<Slot>& slots, const Local
 }
 
 template <Kinematics K, class Real>
-std::vector<double> diagonal_blocks(const Body<Real>& body) {
+void diagonal_blocks(const Body<Real>& body, const std::function<void(std::size_t, const double*)>& sink) {
   const auto& p = body.particles;
   const auto& stencil = body.stencil();
   const int slot_count = stencil.size();
   const auto slots = make_slot_constants<double>(stencil, body.material(), body.spacing());
   const std::size_t n = body.size();
-  std::vector<double> out(9 * n, 0.0);
   for_each_chunk(n, [&](std::size_t begin, std::size_t end) {
     for (std::size_t i = begin; i < end; ++i) {
-      double* b = &out[9 * i];
+      double b[9] = {0, 0, 0, 0, 0, 0, 0, 0, 0};
       const LocalState si = local_state(p, i, 0);
       // sigma_m_i and its derivative with respect to q_i.
       double sigma_i = 0, dsigma_i[3] = {0, 0, 0};
@@ -294,17 +293,18 @@ std::vector<double> diagonal_blocks(const Body<Real>& body) {
         b[col] -= v_sum[0] * dsigma_i[col];
         b[3 + col] -= v_sum[1] * dsigma_i[col];
       }
+      sink(i, b);
     }
   });
-  return out;
 }
 
 }  // namespace
 
 template <class Real>
-std::vector<double> tangent_diagonal_blocks(const Body<Real>& body, Kinematics kinematics) {
-  return kinematics == Kinematics::finite ? diagonal_blocks<Kinematics::finite>(body)
-                                          : diagonal_blocks<Kinematics::small>(body);
+void tangent_diagonal_blocks(const Body<Real>& body, Kinematics kinematics,
+                             const std::function<void(std::size_t, const double*)>& sink) {
+  kinematics == Kinematics::finite ? diagonal_blocks<Kinematics::finite>(body, sink)
+                                   : diagonal_blocks<Kinematics::small>(body, sink);
 }
 
 template <class Real>
@@ -317,8 +317,10 @@ SparseTransposed assemble_tangent(const Body<Real>& body, Kinematics kinematics,
 template DofMap DofMap::of(const Particles<float>&);
 template DofMap DofMap::of(const Particles<double>&);
 template SparseTransposed assemble_tangent(const Body<float>&, Kinematics, const DofMap&);
-template std::vector<double> tangent_diagonal_blocks(const Body<float>&, Kinematics);
-template std::vector<double> tangent_diagonal_blocks(const Body<double>&, Kinematics);
+template void tangent_diagonal_blocks(const Body<float>&, Kinematics,
+                                      const std::function<void(std::size_t, const double*)>&);
+template void tangent_diagonal_blocks(const Body<double>&, Kinematics,
+                                      const std::function<void(std::size_t, const double*)>&);
 template SparseTransposed assemble_tangent(const Body<double>&, Kinematics, const DofMap&);
 
 }  // namespace mpstopo

@@ -11,6 +11,7 @@
 #pragma once
 
 #include <Eigen/SparseCore>
+#include <functional>
 #include <vector>
 
 #include "engine/body.h"
@@ -35,10 +36,11 @@ using SparseTransposed = Eigen::SparseMatrix<double, Eigen::ColMajor, int>;
 template <class Real>
 SparseTransposed assemble_tangent(const Body<Real>& body, Kinematics kinematics, const DofMap& dofs);
 
-// The 3 x 3 diagonal blocks of K, particle by particle ([9 p + 3 row + col], rows and columns
-// x, y, theta), computed bond by bond without assembling K: the block-Jacobi preconditioner of
-// the matrix-free solves, 72 bytes a particle.
+// The 3 x 3 diagonal blocks of K, computed bond by bond without assembling K (the
+// block-Jacobi preconditioner of the matrix-free solves): sink(p, block) is called once per
+// particle, from parallel tasks, with block[3 row + col], rows and columns x, y, theta.
 template <class Real>
-std::vector<double> tangent_diagonal_blocks(const Body<Real>& body, Kinematics kinematics);
+void tangent_diagonal_blocks(const Body<Real>& body, Kinematics kinematics,
+                             const std::function<void(std::size_t, const double*)>& sink);
 
 }  // namespace mpstopo

@@ -38,6 +38,30 @@ TEST_CASE("dynamic relaxation and Newton reach the same equilibrium") {
   }
 }
 
+TEST_CASE("the Newton step solved matrix-free reaches the equilibrium of the direct solve") {
+  for (Kinematics kin : {Kinematics::small, Kinematics::finite}) {
+    test::Cantilever a = test::cantilever(0.3, 0.1, 6, -1e6);
+    test::Cantilever b = a, c = a;
+    StaticSettings s;
+    s.kinematics = kin;
+    s.tolerance = 1e-8;
+    s.linear_solver = LinearSolver::direct;
+    REQUIRE(solve_static(a.body, s).converged);
+    s.linear_solver = LinearSolver::matrix_free;
+    const StaticResult mf = solve_static(b.body, s);
+    REQUIRE_MESSAGE(mf.converged, mf.failure);
+    s.linear_solver = LinearSolver::automatic;  // finite: GMRES with the linear Cholesky factor
+    const StaticResult au = solve_static(c.body, s);
+    REQUIRE_MESSAGE(au.converged, au.failure);
+    MESSAGE(std::string(kin == Kinematics::small ? "small" : "finite") << ": matrix-free " << mf.iterations
+            << " Newton iterations, " << mf.krylov_iterations << " Krylov iterations; auto " << au.iterations
+            << " Newton, " << au.krylov_iterations << " Krylov, " << au.direct_fallbacks << " fallbacks");
+    const double ref = test::mean_displacement(a.body, a.tip)[1];
+    CHECK(test::mean_displacement(b.body, b.tip)[1] == doctest::Approx(ref).epsilon(1e-6));
+    CHECK(test::mean_displacement(c.body, c.tip)[1] == doctest::Approx(ref).epsilon(1e-6));
+  }
+}
+
 TEST_CASE("a body without supports is reported as not converged, naming the reason") {
   Body<double> body = test::rectangle(6, 4, 0.01);
   body.particles.load_y[0] = -1e3;

@@ -57,6 +57,25 @@ void check_tangent(Kinematics kin, double strain, double angle) {
 
 }  // namespace
 
+TEST_CASE("the diagonal blocks equal the assembled tangent's") {
+  for (Kinematics kin : {Kinematics::small, Kinematics::finite}) {
+    Body<double> body = test::rectangle(6, 5, 0.01);
+    test::randomise_state(body, 0.02, 0.4);
+    DofMap all;  // every dof free, so that every block appears in K
+    all.equation.resize(3 * body.size());
+    for (std::size_t e = 0; e < all.equation.size(); ++e) all.equation[e] = int(e);
+    all.count = int(all.equation.size());
+    const Eigen::MatrixXd k = Eigen::MatrixXd(assemble_tangent(body, kin, all)).transpose();
+    double worst = 0;
+    tangent_diagonal_blocks(body, kin, [&](std::size_t p, const double* b) {
+      for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c)
+          worst = std::max(worst, std::abs(b[3 * r + c] - k(Eigen::Index(3 * p) + r, Eigen::Index(3 * p) + c)));
+    });
+    CHECK(worst < 1e-12 * k.cwiseAbs().maxCoeff());
+  }
+}
+
 TEST_CASE("tangent equals finite differences of the forces: small kinematics") {
   check_tangent(Kinematics::small, 1e-3, 1e-3);
 }
