@@ -31,6 +31,7 @@ add_library(mpstopo_engine STATIC
   tangent.cpp
   time_integration.cpp
   topology_change.cpp
+  two_level_preconditioner.cpp
 )
 target_include_directories(mpstopo_engine PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(mpstopo_engine

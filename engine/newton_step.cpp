@@ -9,30 +9,36 @@
 namespace mpstopo {
 namespace {
 
-// Everything a force evaluation overwrites, so that a Krylov solve leaves the body as it was.
+// Everything a force evaluation overwrites, so that a Krylov solve leaves the
+// body as it was.
 template <class Real>
 struct SavedEvaluation {
   SavedState<Real> state;
   Column<Real> fx, fy, torque, sigma_m, half_sin, half_vers;
   void save(const Particles<Real>& p) {
     state.save(p);
-    fx = p.fx, fy = p.fy, torque = p.torque, sigma_m = p.sigma_m, half_sin = p.half_sin, half_vers = p.half_vers;
+    fx = p.fx, fy = p.fy, torque = p.torque, sigma_m = p.sigma_m, half_sin = p.half_sin,
+    half_vers = p.half_vers;
   }
   void restore(Particles<Real>& p) const {
     state.restore(p);
-    p.fx = fx, p.fy = fy, p.torque = torque, p.sigma_m = sigma_m, p.half_sin = half_sin, p.half_vers = half_vers;
+    p.fx = fx, p.fy = fy, p.torque = torque, p.sigma_m = sigma_m, p.half_sin = half_sin,
+    p.half_vers = half_vers;
   }
 };
 
-// Krylov tolerance of an inexact Newton step: the residual of the linear solve need only be
-// small next to the nonlinear residual it is reducing.
+// Krylov tolerance of an inexact Newton step: the residual of the linear solve
+// need only be small next to the nonlinear residual it is reducing.
 constexpr double forcing_term = 1e-4;
+// Lattice cells per side of the two-level preconditioner's aggregates
+// (measured: see README).
+constexpr int aggregate_block = 4;
 
 }  // namespace
 
 template <class Real>
-NewtonStep<Real>::NewtonStep(Kinematics kinematics, LinearSolver choice, KernelPath kernel, const DofMap& dofs,
-                             std::size_t matrix_free_above)
+NewtonStep<Real>::NewtonStep(Kinematics kinematics, LinearSolver choice, KernelPath kernel,
+                             const DofMap& dofs, std::size_t matrix_free_above)
     : kinematics_(kinematics), kernel_(kernel), dofs_(dofs) {
   const std::size_t particles = dofs.equation.size() / 3;
   const bool huge = particles > matrix_free_above;
@@ -41,15 +47,17 @@ NewtonStep<Real>::NewtonStep(Kinematics kinematics, LinearSolver choice, KernelP
   else if (choice == LinearSolver::matrix_free || huge)
     mode_ = Mode::krylov_jacobi;
   else
-    // Finite differences of the kernel need double precision; small kinematics is solved
-    // exactly by one factorisation.
-    mode_ = kinematics == Kinematics::finite && std::is_same_v<Real, double> ? Mode::krylov_cholesky : Mode::direct;
+    // Finite differences of the kernel need double precision.
+    mode_ = kinematics == Kinematics::small || std::is_same_v<Real, double> ? Mode::krylov_two_level
+                                                                            : Mode::direct;
 }
 
 template <class Real>
 bool NewtonStep<Real>::factor_direct(Body<Real>& body, std::string& failure) {
   if (!direct_.factor(assemble_tangent(body, kinematics_, dofs_), kinematics_ == Kinematics::small)) {
-    failure = "the tangent stiffness is singular: a mechanism, a part that can move without resistance";
+    failure =
+        "the tangent stiffness is singular: a mechanism, a part that can "
+        "move without resistance";
     return false;
   }
   direct_ready_ = true;
@@ -58,7 +66,8 @@ bool NewtonStep<Real>::factor_direct(Body<Real>& body, std::string& failure) {
 
 template <class Real>
 bool NewtonStep<Real>::prepare(Body<Real>& body, std::string& failure) {
-  // The finite-difference products need the iterate; the small model is linear and does not.
+  // The finite-difference products need the iterate; the small model is linear
+  // and does not.
   if (kinematics_ == Kinematics::finite) base_.save(body.particles);
   direct_ready_ = false;
   if (mode_ == Mode::direct) {
@@ -67,38 +76,36 @@ bool NewtonStep<Real>::prepare(Body<Real>& body, std::string& failure) {
     direct_ready_once_ = kinematics_ == Kinematics::small;
     return factor_direct(body, failure);
   }
-  if (mode_ == Mode::krylov_cholesky && !linear_ready_) {
-    if (!linear_.factor(assemble_tangent(body, Kinematics::small, dofs_), true)) {
-      // The linear stiffness of a prestressed design may be singular where its tangent is not.
+  // The probes of both preconditioners run on the spare velocity columns and
+  // overwrite the force columns, which the caller reads the residual from:
+  // those are evaluated again after.
+  bool probed = false;
+  if (mode_ == Mode::krylov_two_level && !two_level_ready_) {
+    probed = true;
+    if (!two_level_.build(body, dofs_, aggregate_block, kernel_)) {
+      // The linear stiffness of a prestressed design may be singular where its
+      // tangent is not.
       mode_ = Mode::direct;
+      evaluate_forces(body, kinematics_, kernel_);
       return factor_direct(body, failure);
     }
-    linear_ready_ = true;
+    two_level_ready_ = true;
   }
-  if (mode_ == Mode::krylov_jacobi) {
-    // Inverted 3 x 3 diagonal blocks over the free dofs (identity rows for fixed ones), kept in
-    // single precision: a preconditioner needs no more.
-    jacobi_.assign(9 * body.size(), 0.0f);
-    tangent_diagonal_blocks(body, kinematics_, [&](std::size_t q, const double* block) {
-      Eigen::Matrix3d b = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(block);
-      for (int d = 0; d < 3; ++d)
-        if (dofs_.at(q, d) < 0) b.row(d).setZero(), b.col(d).setZero(), b(d, d) = 1;
-      Eigen::Matrix3d inv;
-      bool invertible = false;
-      b.computeInverseWithCheck(inv, invertible);
-      if (!invertible) inv = b.diagonal().cwiseAbs().cwiseMax(1e-300).cwiseInverse().asDiagonal();
-      for (int r = 0; r < 3; ++r)
-        for (int col = 0; col < 3; ++col) jacobi_[9 * q + std::size_t(3 * r + col)] = float(inv(r, col));
-    });
+  // The small model's blocks are constant: found once.
+  if (mode_ == Mode::krylov_jacobi && (kinematics_ == Kinematics::finite || jacobi_.empty())) {
+    probed = kinematics_ == Kinematics::small;
+    jacobi_ = inverted_diagonal_blocks(body, kinematics_, dofs_);
   }
+  if (probed) evaluate_forces(body, kinematics_, kernel_);
   return true;
 }
 
 template <class Real>
 void NewtonStep<Real>::apply_tangent(Body<Real>& body, const Eigen::VectorXd& v, Eigen::VectorXd& out) {
   if (kinematics_ == Kinematics::small) {
-    // The small model is linear: K v = -F_int(v), exactly. v goes into the velocity columns,
-    // which a static solve does not use, so the state itself is never touched.
+    // The small model is linear: K v = -F_int(v), exactly. v goes into the
+    // velocity columns, which a static solve does not use, so the state itself
+    // is never touched.
     auto& p = body.particles;
     for (std::size_t q = 0; q < body.size(); ++q) {
       const int ex = dofs_.at(q, 0), ey = dofs_.at(q, 1), et = dofs_.at(q, 2);
@@ -111,8 +118,12 @@ void NewtonStep<Real>::apply_tangent(Body<Real>& body, const Eigen::VectorXd& v,
     internal_force_into(body, dofs_, -1.0, out);
     return;
   }
-  // Central differences about the prepared iterate, with a step of 1e-6 l0 on the largest
-  // component: truncation error ~1e-12 and rounding ~1e-10 of the product.
+  // Central differences about the prepared iterate, with a step of 1e-6 l0 on
+  // the largest component: truncation error ~1e-12 and rounding ~1e-10 of the
+  // product. (Forward differences, one evaluation instead of two, err by ~1e-6
+  // of a product; measured, that breaks GMRES under block Jacobi, whose long
+  // recurrences amplify it to ~1e-3 of the residual, and saves little under the
+  // two-level preconditioner, where orthogonalisation and setup dominate.)
   const double largest = scaled_norm(body, dofs_, v, true);
   if (!(largest > 0)) {
     out = Eigen::VectorXd::Zero(v.size());
@@ -128,42 +139,39 @@ void NewtonStep<Real>::apply_tangent(Body<Real>& body, const Eigen::VectorXd& v,
   internal_force_into(body, dofs_, 1.0, out);
   out = (out - plus) / (2 * h);
 }
-
 template <class Real>
 void NewtonStep<Real>::apply_preconditioner(const Eigen::VectorXd& v, Eigen::VectorXd& out) const {
-  if (mode_ == Mode::krylov_cholesky) {
-    linear_.solve(v, out);
-    return;
-  }
-  out.resize(v.size());
-  const std::size_t particles = dofs_.equation.size() / 3;
-  for (std::size_t q = 0; q < particles; ++q) {
-    const float* inv = &jacobi_[9 * q];
-    double in[3] = {0, 0, 0};
-    for (int d = 0; d < 3; ++d)
-      if (const int e = dofs_.at(q, d); e >= 0) in[d] = v[e];
-    for (int d = 0; d < 3; ++d)
-      if (const int e = dofs_.at(q, d); e >= 0) out[e] = inv[3 * d] * in[0] + inv[3 * d + 1] * in[1] + inv[3 * d + 2] * in[2];
-  }
+  if (mode_ == Mode::krylov_two_level)
+    two_level_.apply(v, out);
+  else
+    apply_block_jacobi(jacobi_, dofs_, v, out);
 }
 
 template <class Real>
 bool NewtonStep<Real>::solve(Body<Real>& body, Eigen::VectorXd rhs, Eigen::VectorXd& x, double target) {
   if (mode_ == Mode::direct || direct_ready_) return direct_.solve(rhs, x);
   const double rhs_norm = rhs.norm();
-  const bool linear_cg = kinematics_ == Kinematics::small && mode_ == Mode::krylov_jacobi;
+  const bool linear_cg = kinematics_ == Kinematics::small;
   KrylovSettings ks;
-  // The linear model is solved to the Newton target at once (half of it, for the torque part
-  // that the Newton norm scales differently); the nonlinear one inexactly, Newton refines.
-  ks.relative_tolerance = linear_cg ? std::max(1e-15, 0.5 * target / std::max(rhs_norm, 1e-300)) : forcing_term;
-  ks.max_iterations = mode_ == Mode::krylov_cholesky ? 100 : 50000;
-  ks.restart = 40;
-  const LinearOperator a = [&](const Eigen::VectorXd& v, Eigen::VectorXd& out) { apply_tangent(body, v, out); };
-  const LinearOperator m = [&](const Eigen::VectorXd& v, Eigen::VectorXd& out) { apply_preconditioner(v, out); };
+  // The linear model is solved to the Newton target at once: the Newton norm
+  // weighs torques by 1 / l0, so the plain norm here must be below target
+  // min(1, l0); a tenth of that, for the drift of the recursive residual. The
+  // nonlinear model is solved inexactly, Newton refines.
+  const double weight = std::min(1.0, body.spacing());
+  ks.relative_tolerance =
+      linear_cg ? std::max(1e-15, 0.1 * weight * target / std::max(rhs_norm, 1e-300)) : forcing_term;
+  ks.max_iterations = mode_ == Mode::krylov_two_level && !linear_cg ? 400 : 50000;
+  ks.restart = 80;
+  const LinearOperator a = [&](const Eigen::VectorXd& v, Eigen::VectorXd& out) {
+    apply_tangent(body, v, out);
+  };
+  const LinearOperator m = [&](const Eigen::VectorXd& v, Eigen::VectorXd& out) {
+    apply_preconditioner(v, out);
+  };
   x = Eigen::VectorXd::Zero(rhs.size());
   if (linear_cg) {
-    // The largest solves: the products leave the state alone (apply_tangent), so nothing is
-    // saved; the forces of the state are evaluated again after.
+    // The largest solves: the products leave the state alone (apply_tangent),
+    // so nothing is saved; the forces of the state are evaluated again after.
     const KrylovResult r = conjugate_gradients(a, m, std::move(rhs), x, ks);
     krylov_iterations_ += r.iterations;
     evaluate_forces(body, kinematics_, kernel_);

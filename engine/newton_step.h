@@ -1,16 +1,23 @@
-// The linear solve of a Newton step, K dq = R, with K the tangent at the Newton iterate.
+// The linear solve of a Newton step, K dq = R, with K the tangent at the Newton
+// iterate.
 //
 // Strategies ([solver] linear_solver):
-// - "direct": K assembled (engine/tangent.h) and factorised: CHOLMOD for small kinematics
+// - "direct": K assembled (engine/tangent.h) and factorised: CHOLMOD for small
+// kinematics
 //   (symmetric), UMFPACK for finite kinematics.
-// - "auto" (default): small kinematics as "direct"; finite kinematics by GMRES on Jacobian-vector
-//   products of the force kernel (central differences: two force evaluations, no assembly),
-//   preconditioned by the Cholesky factor of the body's linear stiffness, which is factorised
-//   once for the whole solve; if GMRES does not converge, that step falls back to "direct".
-//   Bodies above `matrix_free_above` particles use "matrix_free" instead.
-// - "matrix_free": the Krylov solve (conjugate gradients for small kinematics, GMRES for finite)
-//   with the block-Jacobi preconditioner of the tangent's diagonal blocks: nothing of the size of
-//   a factorisation is stored, for bodies too large to factorise.
+// - "auto" (default): Krylov solves preconditioned by the two-level
+// preconditioner of the body's
+//   linear stiffness (engine/two_level_preconditioner.h, built once for the
+//   whole solve): conjugate gradients with products of the linear model's force
+//   kernel for small kinematics; GMRES on Jacobian-vector products of the force
+//   kernel (central differences: two force evaluations, no assembly) for finite
+//   kinematics, where a step whose GMRES does not converge falls back to
+//   "direct". Bodies above `matrix_free_above` particles use "matrix_free".
+// - "matrix_free": the Krylov solve (conjugate gradients for small kinematics,
+// GMRES for finite)
+//   with the block-Jacobi preconditioner of the tangent's diagonal blocks:
+//   nothing of the size of a factorisation is stored, for bodies too large to
+//   factorise.
 #pragma once
 
 #include <Eigen/Core>
@@ -23,6 +30,7 @@
 #include "engine/force_evaluator.h"
 #include "engine/sparse_solver.h"
 #include "engine/tangent.h"
+#include "engine/two_level_preconditioner.h"
 
 namespace mpstopo {
 
@@ -32,19 +40,20 @@ class NewtonStep {
   NewtonStep(Kinematics kinematics, LinearSolver choice, KernelPath kernel, const DofMap& dofs,
              std::size_t matrix_free_above);
 
-  // At a new Newton iterate (the body's current state). False, with a reason, if the tangent
-  // cannot be factorised (a mechanism).
+  // At a new Newton iterate (the body's current state). False, with a reason,
+  // if the tangent cannot be factorised (a mechanism).
   bool prepare(Body<Real>& body, std::string& failure);
-  // x = K^-1 rhs with K of the prepared iterate, accurate enough that |rhs - K x| <= target
-  // (a Krylov solve stops there; the Newton tolerance in force units). The body's state and
-  // forces are left as they were (its state may have moved since prepare, as in a line search).
+  // x = K^-1 rhs with K of the prepared iterate, accurate enough that |rhs - K
+  // x| <= target (a Krylov solve stops there; the Newton tolerance in force
+  // units). The body's state and forces are left as they were (its state may
+  // have moved since prepare, as in a line search).
   bool solve(Body<Real>& body, Eigen::VectorXd rhs, Eigen::VectorXd& x, double target);
 
   long long krylov_iterations() const { return krylov_iterations_; }
   int direct_fallbacks() const { return fallbacks_; }
 
  private:
-  enum class Mode { direct, krylov_cholesky, krylov_jacobi };
+  enum class Mode { direct, krylov_two_level, krylov_jacobi };
   bool factor_direct(Body<Real>& body, std::string& failure);
   void apply_tangent(Body<Real>& body, const Eigen::VectorXd& v, Eigen::VectorXd& out);
   void apply_preconditioner(const Eigen::VectorXd& v, Eigen::VectorXd& out) const;
@@ -54,12 +63,12 @@ class NewtonStep {
   const DofMap& dofs_;
   Mode mode_;
   SparseSolver direct_;
-  bool direct_ready_ = false;  // the direct factors belong to the prepared iterate
-  bool direct_ready_once_ = false;  // small kinematics: the constant K is factorised
-  SparseSolver linear_;        // Cholesky of the linear stiffness (krylov_cholesky)
-  bool linear_ready_ = false;
-  std::vector<float> jacobi_;   // inverted diagonal blocks (krylov_jacobi), 9 per particle
-  SavedState<Real> base_;       // the prepared iterate
+  bool direct_ready_ = false;         // the direct factors belong to the prepared iterate
+  bool direct_ready_once_ = false;    // small kinematics: the constant K is factorised
+  TwoLevelPreconditioner two_level_;  // of the linear stiffness (krylov_two_level)
+  bool two_level_ready_ = false;
+  std::vector<float> jacobi_;  // inverted diagonal blocks (krylov_jacobi), 9 per particle
+  SavedState<Real> base_;      // the prepared iterate
   long long krylov_iterations_ = 0;
   int fallbacks_ = 0;
 };

@@ -1,0 +1,159 @@
+// Static solves per method, one optimisation stage and whole designs, on the
+// 160 x 100 cantilever (scenes/cantilever_160x100.toml). One iteration each:
+// these are seconds long, and the wall time is what counts. Counters:
+// Newton/relaxation iterations, Krylov iterations, the residual reached, and
+// the load-point displacement (the same equilibrium for every method).
+#include <benchmark/benchmark.h>
+
+#include <string>
+
+#include "engine/design_domain.h"
+#include "engine/force_evaluator.h"
+#include "engine/optimizer.h"
+#include "engine/scene_setup.h"
+#include "engine/static_solver.h"
+#include "engine/topology_change.h"
+
+using namespace mpstopo;
+
+namespace {
+
+Scene scene(const std::string& name, Kinematics kinematics) {
+  Scene s = load_scene(std::string(MPSTOPO_SOURCE_DIR) + "/scenes/" + name);
+  s.solver.kinematics = kinematics;
+  // Finite kinematics on the benchmark: a load 100 times smaller keeps the
+  // deflection at a few per mille of the span, where a design is meaningful (E
+  // = 1, unit load deflects it by half).
+  if (kinematics == Kinematics::finite) s.loads[0].y *= 0.01;
+  return s;
+}
+
+StaticSettings settings(const Scene& s, StaticMethod method, LinearSolver linear) {
+  StaticSettings ss;
+  ss.kinematics = s.solver.kinematics;
+  ss.method = method;
+  ss.linear_solver = linear;
+  ss.tolerance = 1e-6;
+  ss.max_iterations = method == StaticMethod::dynamic_relaxation ? 5'000'000 : 1000;
+  return ss;
+}
+
+void report(benchmark::State& state, const Body<double>& body, const Scene& s, const StaticResult& r) {
+  state.counters["iterations"] = double(r.iterations);
+  state.counters["krylov"] = double(r.krylov_iterations);
+  state.counters["residual"] = r.residual;
+  state.counters["converged"] = r.converged ? 1 : 0;
+  state.counters["particles"] = double(body.size());
+  const auto probes = select_probes(s, body);
+  if (!probes.empty()) state.counters["load_uy"] = probe_displacement(body, probes[0])[1];
+  if (!r.converged) state.SkipWithError(("not converged: " + r.failure).c_str());
+}
+
+// The design after one optimisation stage, at the previous equilibrium (the
+// warm start).
+Body<double> after_one_stage(const Scene& s) {
+  Body<double> body = build_body<double>(s);
+  const OptimizeSettings o = read_optimize_settings(s);
+  const DesignDomain domain(body, o.frozen);
+  StaticSettings ss = settings(s, StaticMethod::newton, LinearSolver::automatic);
+  solve_static(body, ss);
+  evaluate_von_mises(body, ss.kinematics);
+  const auto stress = design_stress(body, o.rule.stress_average);
+  std::vector<bool> design(body.size());
+  for (std::size_t p = 0; p < body.size(); ++p)
+    design[p] = domain.removable(body.particles.i[p], body.particles.j[p]);
+  const StressStatistics stats = stress_statistics(stress, design, o.rule.threshold);
+  std::size_t structural = 0;
+  for (std::size_t p = 0; p < body.size(); ++p)
+    structural += (body.particles.flags[p] & (fixed_x | fixed_y | fixed_rotation)) ? 0 : 1;
+  const StageChanges changes = apply_rule(body, domain, stress, stats, o.rule.initial_ca_radius,
+                                          plan_mass(structural, domain.structural_cells(), o.rule), o.rule);
+  change_topology(body, changes.keep, changes.born);
+  return body;
+}
+
+void static_solve(benchmark::State& state, Kinematics kin, StaticMethod method, LinearSolver linear,
+                  bool warm) {
+  const Scene s = scene("cantilever_160x100.toml", kin);
+  const Body<double> start = warm ? after_one_stage(s) : build_body<double>(s);
+  for (auto _ : state) {
+    state.PauseTiming();
+    Body<double> body = start;
+    state.ResumeTiming();
+    const StaticResult r = solve_static(body, settings(s, method, linear));
+    state.PauseTiming();
+    report(state, body, s, r);
+    state.ResumeTiming();
+  }
+}
+
+void one_stage(benchmark::State& state, Kinematics kin) {
+  const Scene s = scene("cantilever_160x100.toml", kin);
+  for (auto _ : state) {
+    Body<double> body = build_body<double>(s);
+    OptimizeSettings o = read_optimize_settings(s);
+    o.max_stages = 1;
+    const DesignDomain domain(body, o.frozen);
+    const OptimizeResult r =
+        optimize(body, domain, o, settings(s, StaticMethod::newton, LinearSolver::automatic));
+    state.counters["stages"] = double(r.history.size());
+  }
+}
+
+void whole_design(benchmark::State& state, Kinematics kin) {
+  const Scene s = scene("cantilever_160x100.toml", kin);
+  for (auto _ : state) {
+    Body<double> body = build_body<double>(s);
+    const OptimizeSettings o = read_optimize_settings(s);
+    const DesignDomain domain(body, o.frozen);
+    const OptimizeResult r =
+        optimize(body, domain, o, settings(s, StaticMethod::newton, LinearSolver::automatic));
+    state.counters["stages"] = double(r.history.size());
+    state.counters["mass_ratio"] = r.history.back().mass_ratio;
+    state.counters["compliance"] = r.history.back().compliance;
+    if (!r.converged) state.SkipWithError(r.stop_reason.c_str());
+  }
+}
+
+constexpr auto kSmall = Kinematics::small;
+constexpr auto kFinite = Kinematics::finite;
+constexpr auto kNewton = StaticMethod::newton;
+constexpr auto kRelaxation = StaticMethod::dynamic_relaxation;
+
+}  // namespace
+
+#define SOLVE(name, ...) \
+  BENCHMARK_CAPTURE(static_solve, name, __VA_ARGS__)->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime()
+
+SOLVE(160x100 / small / from_rest / newton_auto, kSmall, kNewton, LinearSolver::automatic, false);
+SOLVE(160x100 / small / from_rest / newton_direct, kSmall, kNewton, LinearSolver::direct, false);
+SOLVE(160x100 / small / from_rest / newton_matrix_free, kSmall, kNewton, LinearSolver::matrix_free, false);
+SOLVE(160x100 / small / from_rest / dynamic_relaxation, kSmall, kRelaxation, LinearSolver::automatic, false);
+SOLVE(160x100 / small / warm_after_one_stage / newton_auto, kSmall, kNewton, LinearSolver::automatic, true);
+SOLVE(160x100 / small / warm_after_one_stage / newton_direct, kSmall, kNewton, LinearSolver::direct, true);
+SOLVE(160x100 / small / warm_after_one_stage / newton_matrix_free, kSmall, kNewton, LinearSolver::matrix_free,
+      true);
+SOLVE(160x100 / small / warm_after_one_stage / dynamic_relaxation, kSmall, kRelaxation,
+      LinearSolver::automatic, true);
+SOLVE(160x100 / finite / from_rest / newton_auto, kFinite, kNewton, LinearSolver::automatic, false);
+SOLVE(160x100 / finite / from_rest / newton_direct, kFinite, kNewton, LinearSolver::direct, false);
+SOLVE(160x100 / finite / from_rest / dynamic_relaxation, kFinite, kRelaxation, LinearSolver::automatic,
+      false);
+SOLVE(160x100 / finite / warm_after_one_stage / newton_auto, kFinite, kNewton, LinearSolver::automatic, true);
+SOLVE(160x100 / finite / warm_after_one_stage / newton_direct, kFinite, kNewton, LinearSolver::direct, true);
+SOLVE(160x100 / finite / warm_after_one_stage / dynamic_relaxation, kFinite, kRelaxation,
+      LinearSolver::automatic, true);
+
+BENCHMARK_CAPTURE(one_stage, 160x100 / small, kSmall)->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
+BENCHMARK_CAPTURE(one_stage, 160x100 / finite, kFinite)
+    ->Unit(benchmark::kSecond)
+    ->Iterations(1)
+    ->UseRealTime();
+BENCHMARK_CAPTURE(whole_design, 160x100 / small, kSmall)
+    ->Unit(benchmark::kSecond)
+    ->Iterations(1)
+    ->UseRealTime();
+BENCHMARK_CAPTURE(whole_design, 160x100 / finite, kFinite)
+    ->Unit(benchmark::kSecond)
+    ->Iterations(1)
+    ->UseRealTime();

@@ -1,0 +1,103 @@
+// The two-level preconditioner's parts are found by probing the force kernel,
+// not from an assembled K; here both are held against the assembled linear
+// stiffness (engine/tangent.h).
+#include <doctest/doctest.h>
+
+#include <Eigen/Dense>
+#include <cmath>
+#include <map>
+#include <random>
+
+#include "engine/two_level_preconditioner.h"
+#include "tests/test_support.h"
+
+using namespace mpstopo;
+
+namespace {
+
+// The dense linear stiffness K over the free dofs (K is symmetric for small
+// kinematics).
+Eigen::MatrixXd dense_stiffness(const Body<double>& body, const DofMap& dofs) {
+  return Eigen::MatrixXd(assemble_tangent(body, Kinematics::small, dofs)).transpose();
+}
+
+}  // namespace
+
+TEST_CASE("probed diagonal blocks invert the assembled stiffness's blocks") {
+  test::Cantilever beam = test::cantilever(0.18, 0.06, 6, -1e5);
+  const DofMap dofs = DofMap::of(beam.body.particles);
+  const Eigen::MatrixXd k = dense_stiffness(beam.body, dofs);
+  const std::vector<float> inverse = inverted_diagonal_blocks(beam.body, Kinematics::small, dofs);
+  double worst = 0;
+  int checked = 0;
+  for (std::size_t q = 0; q < beam.body.size(); ++q) {
+    if (dofs.at(q, 0) < 0 || dofs.at(q, 1) < 0 || dofs.at(q, 2) < 0) continue;  // clamped
+    Eigen::Matrix3d block;
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) block(r, c) = k(dofs.at(q, r), dofs.at(q, c));
+    const Eigen::Matrix3d product =
+        Eigen::Map<const Eigen::Matrix<float, 3, 3, Eigen::RowMajor>>(&inverse[9 * q]).cast<double>() * block;
+    worst = std::max(worst, (product - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff());
+    ++checked;
+  }
+  CHECK(checked > 50);
+  // The inverse is stored in single precision (6e-8) and a block's condition
+  // number, with its torque row in N m against forces in N, is ~1e2 here: 1e-4
+  // leaves a margin of ten.
+  CHECK(worst < 1e-4);
+}
+
+TEST_CASE(
+    "the two-level preconditioner's coarse correction inverts K on the "
+    "coarse space") {
+  // M^-1 r = D^-1 r + P A_c^-1 P^T r with A_c = P^T K P, so for r = K P c the
+  // coarse part returns P c exactly. P is built here from its definition (rigid
+  // modes of 4 x 4 cell aggregates), independently of the preconditioner's
+  // probing.
+  test::Cantilever beam = test::cantilever(0.3, 0.06, 6, -1e5);
+  const Body<double>& body = beam.body;
+  const DofMap dofs = DofMap::of(body.particles);
+  const Eigen::MatrixXd k = dense_stiffness(body, dofs);
+
+  constexpr int block = 4;
+  const auto floor_div = [](int a) { return a >= 0 ? a / block : -((-a + block - 1) / block); };
+  std::map<std::pair<int, int>, std::array<double, 3>> centroid;  // sum x, sum y, count
+  for (std::size_t q = 0; q < body.size(); ++q) {
+    auto& c = centroid[{floor_div(body.particles.i[q]), floor_div(body.particles.j[q])}];
+    c[0] += body.x0(q), c[1] += body.y0(q), c[2] += 1;
+  }
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(-1, 1);
+  std::map<std::pair<int, int>, std::array<double, 3>> coarse;  // random modes per aggregate
+  for (const auto& [key, c] : centroid) coarse[key] = {u(rng) * 1e-4, u(rng) * 1e-4, u(rng) * 1e-3};
+  Eigen::VectorXd pc = Eigen::VectorXd::Zero(dofs.count);
+  for (std::size_t q = 0; q < body.size(); ++q) {
+    const std::pair<int, int> key{floor_div(body.particles.i[q]), floor_div(body.particles.j[q])};
+    const auto& c = centroid[key];
+    const auto& m = coarse[key];
+    // The preconditioner keeps the arms in single precision; so does the
+    // reference.
+    const double ax = float(body.x0(q) - c[0] / c[2]), ay = float(body.y0(q) - c[1] / c[2]);
+    const double mode[3] = {m[0] - ay * m[2], m[1] + ax * m[2], m[2]};
+    for (int d = 0; d < 3; ++d)
+      if (const int e = dofs.at(q, d); e >= 0) pc[e] = mode[d];
+  }
+  const Eigen::VectorXd r = k * pc;
+
+  Body<double> scratch = beam.body;
+  TwoLevelPreconditioner m;
+  REQUIRE(m.build(scratch, dofs, block, KernelPath::simd));
+  CHECK(m.coarse_size() == 3 * centroid.size());
+  Eigen::VectorXd z, jacobi_part;
+  m.apply(r, z);
+  apply_block_jacobi(inverted_diagonal_blocks(scratch, Kinematics::small, dofs), dofs, r, jacobi_part);
+  // Probing sums the forces of whole aggregates (cancellation ~1e-14 of the
+  // entries), which the coarse solve amplifies by its condition number (~1e3 on
+  // this beam): measured 3e-13, held at 1e-9. A wrong entry of A_c (a colouring
+  // clash, a lost neighbour) gives O(1).
+  const double error = (z - jacobi_part - pc).cwiseAbs().maxCoeff() / pc.cwiseAbs().maxCoeff();
+  MESSAGE("coarse dofs " << m.coarse_size() << ", relative error " << error);
+  CHECK(error < 1e-9);
+  // And not trivially: the block-Jacobi part alone is far from P c.
+  CHECK((jacobi_part - pc).cwiseAbs().maxCoeff() > 0.1 * pc.cwiseAbs().maxCoeff());
+}
