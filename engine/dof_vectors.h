@@ -2,6 +2,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <cmath>
 
 #include "engine/body.h"
@@ -66,7 +67,8 @@ void set_state(Body<Real>& body, const DofMap& dofs, const SavedState<Real>& fro
 // |dq| with rotations scaled by l0, so that every component is a length; and the largest such
 // component.
 template <class Real>
-double scaled_norm(const Body<Real>& body, const DofMap& dofs, const Eigen::VectorXd& dq, bool max_norm = false) {
+double scaled_norm(const Body<Real>& body, const DofMap& dofs, const Eigen::VectorXd& dq,
+                   bool max_norm = false) {
   double sum = 0, largest = 0;
   for (std::size_t q = 0; q < body.size(); ++q)
     for (int dof = 0; dof < 3; ++dof)
@@ -76,6 +78,19 @@ double scaled_norm(const Body<Real>& body, const DofMap& dofs, const Eigen::Vect
         largest = std::max(largest, std::abs(v));
       }
   return max_norm ? largest : std::sqrt(sum);
+}
+
+// The largest free component of the state (ux, uy, theta l0), the norm of scaled_norm.
+template <class Real>
+double state_max_norm(const Body<Real>& body, const DofMap& dofs) {
+  const auto& p = body.particles;
+  double largest = 0;
+  for (std::size_t q = 0; q < body.size(); ++q) {
+    if (dofs.at(q, 0) >= 0) largest = std::max(largest, std::abs(double(p.ux[q])));
+    if (dofs.at(q, 1) >= 0) largest = std::max(largest, std::abs(double(p.uy[q])));
+    if (dofs.at(q, 2) >= 0) largest = std::max(largest, std::abs(double(p.theta[q]) * body.spacing()));
+  }
+  return largest;
 }
 
 }  // namespace mpstopo

@@ -17,8 +17,7 @@ namespace {
 const char* name_of(Kinematics k) { return k == Kinematics::finite ? "finite" : "small"; }
 
 template <class Real>
-SimulationOutcome simulate_as(const Scene& scene, const std::filesystem::path& out_dir,
-                              std::ostream* log) {
+SimulationOutcome simulate_as(const Scene& scene, const std::filesystem::path& out_dir, std::ostream* log) {
   const auto start = std::chrono::steady_clock::now();
   ensure_directory(out_dir);
   Body<Real> body = build_body<Real>(scene);
@@ -34,8 +33,8 @@ SimulationOutcome simulate_as(const Scene& scene, const std::filesystem::path& o
   j["surface_correction"] =
       scene.lattice.surface_correction == SurfaceCorrection::none ? "none" : "directional";
   if (log)
-    *log << "mpstopo: " << scene.name << ": " << body.size() << " particles, "
-         << body.bonds.count() << " bonds, " << name_of(s.kinematics) << " kinematics\n";
+    *log << "mpstopo: " << scene.name << ": " << body.size() << " particles, " << body.bonds.count()
+         << " bonds, " << name_of(s.kinematics) << " kinematics\n";
   SimulationOutcome outcome;
   if (s.analysis == Analysis::static_equilibrium) {
     StaticSettings ss;
@@ -56,13 +55,17 @@ SimulationOutcome simulate_as(const Scene& scene, const std::filesystem::path& o
     j["load_steps"] = r.load_steps;
     j["converged"] = r.converged;
     j["residual"] = r.residual;
+    if (r.at_working_precision) j["at_working_precision"] = true;
     j["solve_seconds"] = r.wall_seconds;
     if (!r.converged) j["failure"] = r.failure;
     outcome.valid = r.converged;
     if (log)
-      *log << "mpstopo: static " << (r.converged ? "converged" : "did NOT converge") << " in "
-           << r.iterations << " iterations, residual " << r.residual << " (tolerance "
-           << s.tolerance << ")" << (r.converged ? "" : ": " + r.failure) << '\n';
+      *log << "mpstopo: static " << (r.converged ? "converged" : "did NOT converge") << " in " << r.iterations
+           << " iterations, residual " << r.residual << " (tolerance " << s.tolerance << ")"
+           << (r.at_working_precision
+                   ? ", at the working precision of float (the correction below its resolution)"
+                   : "")
+           << (r.converged ? "" : ": " + r.failure) << '\n';
   } else {
     DynamicSettings ds;
     ds.kinematics = s.kinematics;
@@ -87,8 +90,8 @@ SimulationOutcome simulate_as(const Scene& scene, const std::filesystem::path& o
     outcome.valid = r.finished;
     write_probes_csv(out_dir / "probes.csv", probes, r.history);
     if (log)
-      *log << "mpstopo: dynamic " << (r.finished ? "finished" : "FAILED") << ": " << r.steps
-           << " steps of " << r.time_step << " s" << (r.finished ? "" : ": " + r.failure) << '\n';
+      *log << "mpstopo: dynamic " << (r.finished ? "finished" : "FAILED") << ": " << r.steps << " steps of "
+           << r.time_step << " s" << (r.finished ? "" : ": " + r.failure) << '\n';
   }
   evaluate_von_mises(body, s.kinematics);
   nlohmann::json probe_json = nlohmann::json::object();
@@ -98,7 +101,8 @@ SimulationOutcome simulate_as(const Scene& scene, const std::filesystem::path& o
   }
   j["probes"] = probe_json;
   double vm_max = 0;
-  for (std::size_t q = 0; q < body.size(); ++q) vm_max = std::max(vm_max, double(body.particles.von_mises[q]));
+  for (std::size_t q = 0; q < body.size(); ++q)
+    vm_max = std::max(vm_max, double(body.particles.von_mises[q]));
   j["max_von_mises"] = vm_max;
   write_particles_csv(out_dir / "particles.csv", body);
   write_vtu(out_dir / "state.vtu", body);
@@ -120,11 +124,9 @@ SimulationOutcome simulate_as(const Scene& scene, const std::filesystem::path& o
 
 }  // namespace
 
-SimulationOutcome simulate(const Scene& scene, const std::filesystem::path& out_dir,
-                           std::ostream* log) {
-  return scene.solver.precision == Precision::single_precision
-             ? simulate_as<float>(scene, out_dir, log)
-             : simulate_as<double>(scene, out_dir, log);
+SimulationOutcome simulate(const Scene& scene, const std::filesystem::path& out_dir, std::ostream* log) {
+  return scene.solver.precision == Precision::single_precision ? simulate_as<float>(scene, out_dir, log)
+                                                               : simulate_as<double>(scene, out_dir, log);
 }
 
 }  // namespace mpstopo

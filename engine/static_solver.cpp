@@ -2,11 +2,13 @@
 
 #include <chrono>
 #include <cmath>
+#include <limits>
+#include <type_traits>
 
-#include "engine/frequencies.h"
-#include "engine/residual.h"
 #include "engine/dof_vectors.h"
+#include "engine/frequencies.h"
 #include "engine/newton_step.h"
+#include "engine/residual.h"
 #include "engine/support_check.h"
 #include "engine/time_integration.h"
 
@@ -16,7 +18,8 @@ namespace {
 // Newton at one load factor from the current state. Returns true on convergence.
 template <class Real>
 bool newton_at(Body<Real>& body, const StaticSettings& s, const DofMap& dofs, NewtonStep<Real>& step,
-               double load_scale, double target, int max_iterations, long long& iterations, std::string& failure) {
+               double load_scale, double target, int max_iterations, long long& iterations,
+               std::string& failure, bool& at_working_precision) {
   const bool linear = s.kinematics == Kinematics::small;
   SavedState<Real> start;
   evaluate_forces(body, s.kinematics, s.kernel);
@@ -31,9 +34,22 @@ bool newton_at(Body<Real>& body, const StaticSettings& s, const DofMap& dofs, Ne
     if (!step.prepare(body, failure)) return false;
     Eigen::VectorXd dq;
     if (!step.solve(body, residual_vector(body, dofs, load_scale), dq, target)) {
-      failure = "the linear solve of the Newton step failed (a mechanism: a part that can move without "
-                "resistance)";
+      failure =
+          "the linear solve of the Newton step failed (a mechanism: a part that can move without "
+          "resistance)";
       return false;
+    }
+    // In single precision the residual has a floor that can lie above the tolerance: the
+    // state rounded to float carries forces of ~eps_f K u (measured: 1e-2 of the load on a
+    // steel cantilever, whose displacements are right to 1e-7). Once the correction is below
+    // a few ulps of the state, float holds the state as well as it can: converged at working
+    // precision, with the residual reported as it is.
+    if constexpr (std::is_same_v<Real, float>) {
+      if (scaled_norm(body, dofs, dq, true) <=
+          4 * std::numeric_limits<float>::epsilon() * state_max_norm(body, dofs)) {
+        at_working_precision = true;
+        return true;
+      }
     }
     // The linear model needs no line search: its state moves by dq in place.
     if (linear) {
@@ -93,7 +109,8 @@ StaticResult newton(Body<Real>& body, const StaticSettings& s) {
   std::string failure;
   // First the whole load from the current state (a warm start converges here).
   const auto try_step = [&](double scale) {
-    return newton_at(body, s, dofs, step, scale, s.tolerance * scale * f_ext, per_step, result.iterations, failure);
+    return newton_at(body, s, dofs, step, scale, s.tolerance * scale * f_ext, per_step, result.iterations,
+                     failure, result.at_working_precision);
   };
   SavedState<Real> accepted;
   accepted.save(body.particles);
@@ -189,10 +206,9 @@ StaticResult solve_static(Body<Real>& body, const StaticSettings& settings) {
     result.failure = std::move(why);
     return result;
   }
-  result = settings.method == StaticMethod::newton ? newton(body, settings)
-                                                   : dynamic_relaxation(body, settings);
-  result.wall_seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  result =
+      settings.method == StaticMethod::newton ? newton(body, settings) : dynamic_relaxation(body, settings);
+  result.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return result;
 }
 

@@ -41,6 +41,9 @@ struct StaticResult {
   long long iterations = 0;  // Newton iterations, or time steps of dynamic relaxation
   int load_steps = 0;        // Newton: accepted load increments
   double residual = 0;       // |residual| / |external force| at the end
+  // Newton in float: converged with the correction below the float resolution of the state,
+  // the residual above the tolerance (its floor in float, see static_solver.cpp).
+  bool at_working_precision = false;
   long long krylov_iterations = 0;  // Newton: inner Krylov iterations, if any
   int direct_fallbacks = 0;         // Newton: Krylov steps that fell back to a factorisation
   double wall_seconds = 0;

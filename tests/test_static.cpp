@@ -3,7 +3,9 @@
 #include <doctest/doctest.h>
 
 #include <cmath>
+#include <string>
 
+#include "engine/scene_setup.h"
 #include "engine/static_solver.h"
 #include "tests/test_support.h"
 
@@ -23,15 +25,17 @@ TEST_CASE("dynamic relaxation and Newton reach the same equilibrium") {
     const StaticResult dr = solve_static(b.body, s);
     REQUIRE(newton.converged);
     REQUIRE_MESSAGE(dr.converged, dr.failure);
-    MESSAGE(std::string(kin == Kinematics::small ? "small" : "finite") << ": Newton " << newton.iterations
-                                                              << " iterations, dynamic relaxation " << dr.iterations << " steps");
+    MESSAGE(std::string(kin == Kinematics::small ? "small" : "finite")
+            << ": Newton " << newton.iterations << " iterations, dynamic relaxation " << dr.iterations
+            << " steps");
     const auto ua = test::mean_displacement(a.body, a.tip), ub = test::mean_displacement(b.body, b.tip);
     // Both residuals are below 1e-8 of the load; the displacements then agree to the
     // conditioning of the stiffness times that, far below 1e-5.
     CHECK(ub[1] == doctest::Approx(ua[1]).epsilon(1e-5));
     double worst = 0, scale = 0;
     for (std::size_t p = 0; p < a.body.size(); ++p) {
-      worst = std::max(worst, std::hypot(a.body.particles.ux[p] - b.body.particles.ux[p], a.body.particles.uy[p] - b.body.particles.uy[p]));
+      worst = std::max(worst, std::hypot(a.body.particles.ux[p] - b.body.particles.ux[p],
+                                         a.body.particles.uy[p] - b.body.particles.uy[p]));
       scale = std::max(scale, std::hypot(a.body.particles.ux[p], a.body.particles.uy[p]));
     }
     CHECK(worst < 1e-5 * scale);
@@ -53,9 +57,10 @@ TEST_CASE("the Newton step solved matrix-free reaches the equilibrium of the dir
     s.linear_solver = LinearSolver::automatic;  // finite: GMRES with the linear Cholesky factor
     const StaticResult au = solve_static(c.body, s);
     REQUIRE_MESSAGE(au.converged, au.failure);
-    MESSAGE(std::string(kin == Kinematics::small ? "small" : "finite") << ": matrix-free " << mf.iterations
-            << " Newton iterations, " << mf.krylov_iterations << " Krylov iterations; auto " << au.iterations
-            << " Newton, " << au.krylov_iterations << " Krylov, " << au.direct_fallbacks << " fallbacks");
+    MESSAGE(std::string(kin == Kinematics::small ? "small" : "finite")
+            << ": matrix-free " << mf.iterations << " Newton iterations, " << mf.krylov_iterations
+            << " Krylov iterations; auto " << au.iterations << " Newton, " << au.krylov_iterations
+            << " Krylov, " << au.direct_fallbacks << " fallbacks");
     const double ref = test::mean_displacement(a.body, a.tip)[1];
     CHECK(test::mean_displacement(b.body, b.tip)[1] == doctest::Approx(ref).epsilon(1e-6));
     CHECK(test::mean_displacement(c.body, c.tip)[1] == doctest::Approx(ref).epsilon(1e-6));
@@ -94,4 +99,34 @@ TEST_CASE("a warm start from the equilibrium converges at once") {
   const StaticResult again = solve_static(beam.body, s);
   CHECK(again.converged);
   CHECK(again.iterations == 0);
+}
+
+TEST_CASE(
+    "a single-precision static solve reaches the double-precision equilibrium at float's working precision") {
+  // In float the residual cannot reach a 1e-8 tolerance (its floor is ~eps_f K u, about 1e-2
+  // of the load here); the solve stops when Newton's correction is below the float resolution
+  // of the state, and what it reaches must be the double solution to float accuracy.
+  for (const char* name : {"linear_cantilever_n8.toml", "elastica_3_n8.toml"}) {
+    CAPTURE(name);
+    const Scene scene = load_scene(std::string(MPSTOPO_SOURCE_DIR) + "/scenes/validation/" + name);
+    StaticSettings s;
+    s.kinematics = scene.solver.kinematics;
+    s.tolerance = scene.solver.tolerance;
+    Body<double> reference = build_body<double>(scene);
+    REQUIRE(solve_static(reference, s).converged);
+    Body<float> single = build_body<float>(scene);
+    const StaticResult r = solve_static(single, s);
+    REQUIRE_MESSAGE(r.converged, r.failure);
+    CHECK(r.at_working_precision);
+    const auto probes = select_probes(scene, reference);
+    const auto ud = probe_displacement(reference, probes[0]);
+    const auto uf = probe_displacement(single, select_probes(scene, single)[0]);
+    const double error = std::hypot(uf[0] - ud[0], uf[1] - ud[1]) / std::hypot(ud[0], ud[1]);
+    MESSAGE(std::string(name) << ": float against double " << error << ", residual " << r.residual << " in "
+                              << r.iterations << " iterations");
+    // The float state resolves 6e-8 of itself: measured 9e-8 (linear) and 1.0e-7 (elastica).
+    // 1e-6 allows ten times that, and fails a solve that stopped a Newton step early (whose
+    // correction, quadratic convergence or not, is far above float's resolution).
+    CHECK(error < 1e-6);
+  }
 }

@@ -1,9 +1,14 @@
-// Error against resolution, surface correction, kinematics and precision, with wall time, on
-// the linear cantilever (against Timoshenko) and the large-deflection cantilever (against the
-// elastica). Writes a CSV; with --write-scenes DIR also the scene of every case.
+// Speed against error: error against resolution, surface correction, kinematics and precision,
+// with wall time, on the linear cantilever (against Timoshenko) and the large-deflection
+// cantilever (against the elastica). Writes a CSV and a plot of wall time against error (PNG);
+// with --write-scenes DIR also the scene of every double-precision case.
 //
-//   accuracy_sweep [--csv FILE] [--write-scenes DIR] [--depths 4,8,16,32]
-//                  [--precisions double,float] [--quick]
+//   accuracy_sweep [--csv FILE] [--plot FILE] [--write-scenes DIR] [--depths 4,8,16,32]
+//
+// Per case, the configurations are: the case's own kinematics in double precision, with and
+// without the surface correction; the same in single precision; and the other kinematics (small
+// on the large deflection: what ignoring it costs; finite on the linear beam: what modelling it
+// needlessly costs).
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -13,6 +18,7 @@
 #include <string>
 #include <vector>
 
+#include "engine/plot.h"
 #include "engine/scene.h"
 #include "engine/scene_setup.h"
 #include "engine/static_solver.h"
@@ -71,16 +77,19 @@ std::string toml_of(const Scene& s, const std::string& comment) {
     t << "[" << b.xmin << ", " << b.ymin << ", " << b.xmax << ", " << b.ymax << "]";
     return t.str();
   };
-  o << "# " << comment << "\n# Written by tools/accuracy_sweep --write-scenes.\nname = \"" << s.name << "\"\n\n"
-    << "[material]\nyoung_modulus = " << s.material.young_modulus << "\npoisson_ratio = " << s.material.poisson_ratio
-    << "\ndensity = " << s.material.density << "\nplane = \"strain\"\n\n"
+  o << "# " << comment << "\n# Written by tools/accuracy_sweep --write-scenes.\nname = \"" << s.name
+    << "\"\n\n"
+    << "[material]\nyoung_modulus = " << s.material.young_modulus
+    << "\npoisson_ratio = " << s.material.poisson_ratio << "\ndensity = " << s.material.density
+    << "\nplane = \"strain\"\n\n"
     << "[lattice]\nspacing = " << s.lattice.spacing << "\nsurface_correction = \""
     << (s.lattice.surface_correction == SurfaceCorrection::none ? "none" : "directional") << "\"\n\n"
     << "[domain]\nboxes = [" << box(s.domain[0]) << "]\n\n"
     << "[[support]]\nbox = " << box(s.supports[0].box) << "\n\n"
     << "[[load]]\nbox = " << box(s.loads[0].box) << "\nforce = [0.0, " << s.loads[0].y << "]\n\n"
     << "[[probe]]\nname = \"tip\"\nbox = " << box(s.probes[0].box) << "\n\n"
-    << "[solver]\nkinematics = \"" << (s.solver.kinematics == Kinematics::small ? "small" : "finite") << "\"\n"
+    << "[solver]\nkinematics = \"" << (s.solver.kinematics == Kinematics::small ? "small" : "finite")
+    << "\"\n"
     << "precision = \"" << (s.solver.precision == Precision::single_precision ? "float" : "double") << "\"\n"
     << "tolerance = " << s.solver.tolerance << "\n";
   return o.str();
@@ -91,7 +100,7 @@ struct Row {
   int depth;
   std::string correction, kinematics, precision;
   std::size_t particles;
-  double error_x, error_y, wall;
+  double error_x, error_y, error, wall;  // error: |u - u_ref| / |u_ref| (see run)
   long long iterations;
   bool converged;
 };
@@ -117,6 +126,10 @@ Row run(const Case& c, const Scene& s, int n) {
   row.particles = body.size();
   row.error_x = ref[0] != 0 ? u[0] / ref[0] - 1 : 0;
   row.error_y = u[1] / ref[1] - 1;
+  // Linear theory gives no horizontal displacement: on the linear beam the error is that of
+  // the deflection (finite kinematics' small shortening of the span is not an error of it).
+  row.error = ref[0] == 0 ? std::abs(row.error_y)
+                          : std::hypot(u[0] - ref[0], u[1] - ref[1]) / std::hypot(ref[0], ref[1]);
   row.wall = wall;
   row.iterations = r.iterations;
   row.converged = r.converged;
@@ -131,25 +144,55 @@ std::vector<int> parse_list(const std::string& s) {
   return out;
 }
 
+struct Configuration {
+  bool other_kinematics;
+  Precision precision;
+  SurfaceCorrection correction;
+};
+
+std::string label(const Row& r) {
+  return r.name + ", " + r.kinematics + ", " + r.precision + (r.correction == "none" ? ", uncorrected" : "");
+}
+
+void write_speed_against_error(const std::filesystem::path& file, const std::vector<Row>& rows) {
+  std::vector<PlotSeries> series;
+  for (const Row& r : rows) {
+    if (!r.converged || !(r.error > 0)) continue;
+    if (series.empty() || series.back().label != label(r))
+      series.push_back({label(r), {}, {}, series_colour(series.size())});
+    series.back().x.push_back(r.wall);
+    series.back().y.push_back(100 * r.error);
+  }
+  PlotOptions o;
+  o.title = "Speed against error: 4, 8, 16, 32 particles through the depth";
+  o.x_label = "wall time of the static solve, s";
+  o.y_label = "tip displacement error, %";
+  o.log_x = o.log_y = true;
+  o.width = 1200;
+  o.height = 800;
+  write_plot(file, series, o);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string csv = "accuracy_sweep.csv", scenes_dir;
+  std::string csv = "accuracy_sweep.csv", plot = "accuracy_sweep.png", scenes_dir;
   std::vector<int> depths = {4, 8, 16, 32};
-  std::vector<Precision> precisions = {Precision::double_precision};
   for (int k = 1; k < argc; ++k) {
     const std::string a = argv[k];
     const auto value = [&] { return k + 1 < argc ? std::string(argv[++k]) : std::string(); };
-    if (a == "--csv") csv = value();
-    else if (a == "--write-scenes") scenes_dir = value();
-    else if (a == "--depths") depths = parse_list(value());
-    else if (a == "--precisions") {
-      precisions.clear();
-      const std::string v = value();
-      if (v.find("double") != std::string::npos) precisions.push_back(Precision::double_precision);
-      if (v.find("float") != std::string::npos) precisions.push_back(Precision::single_precision);
-    } else {
-      std::fprintf(stderr, "usage: accuracy_sweep [--csv FILE] [--write-scenes DIR] [--depths 4,8,16,32] [--precisions double,float]\n");
+    if (a == "--csv")
+      csv = value();
+    else if (a == "--plot")
+      plot = value();
+    else if (a == "--write-scenes")
+      scenes_dir = value();
+    else if (a == "--depths")
+      depths = parse_list(value());
+    else {
+      std::fprintf(
+          stderr,
+          "usage: accuracy_sweep [--csv FILE] [--plot FILE] [--write-scenes DIR] [--depths 4,8,16,32]\n");
       return 2;
     }
   }
@@ -158,33 +201,59 @@ int main(int argc, char** argv) {
       {"elastica_1", 1.0, 0.05, Kinematics::finite, 1},
       {"elastica_3", 1.0, 0.05, Kinematics::finite, 3},
   };
+  const std::vector<Configuration> configurations = {
+      {false, Precision::double_precision, SurfaceCorrection::directional},
+      {false, Precision::double_precision, SurfaceCorrection::none},
+      {false, Precision::single_precision, SurfaceCorrection::directional},
+      {true, Precision::double_precision, SurfaceCorrection::directional},
+  };
   std::vector<Row> rows;
-  std::printf("%-18s %5s %-12s %-7s %-7s %9s %10s %10s %9s %6s\n", "case", "depth", "correction",
-              "kin", "prec", "particles", "err_x %", "err_y %", "wall s", "iters");
-  for (const Case& c : cases)
-    for (Precision precision : precisions)
-      for (SurfaceCorrection corr : {SurfaceCorrection::directional, SurfaceCorrection::none})
-        for (int n : depths) {
-          const Scene s = make_scene(c, n, corr, precision);
-          if (!scenes_dir.empty() && precision == Precision::double_precision) {
-            std::filesystem::create_directories(scenes_dir);
-            const std::string file = s.name + (corr == SurfaceCorrection::none ? "_uncorrected" : "") + ".toml";
-            std::ofstream(std::filesystem::path(scenes_dir) / file)
-                << toml_of(s, c.alpha > 0 ? "Large-deflection cantilever, PL^2/EI = " + std::to_string(int(c.alpha)) + ", against the elastica."
-                                          : std::string("Linear cantilever against Timoshenko beam theory."));
-          }
-          const Row r = precision == Precision::single_precision ? run<float>(c, s, n) : run<double>(c, s, n);
-          std::printf("%-18s %5d %-12s %-7s %-7s %9zu %10.3f %10.3f %9.3f %6lld%s\n", r.name.c_str(), r.depth,
-                      r.correction.c_str(), r.kinematics.c_str(), r.precision.c_str(), r.particles, 100 * r.error_x,
-                      100 * r.error_y, r.wall, r.iterations, r.converged ? "" : "  NOT CONVERGED");
-          std::fflush(stdout);
-          rows.push_back(r);
+  std::printf("%-18s %5s %-12s %-7s %-7s %9s %10s %10s %10s %9s %6s\n", "case", "depth", "correction", "kin",
+              "prec", "particles", "err_x %", "err_y %", "err %", "wall s", "iters");
+  for (Case c : cases)
+    for (const Configuration& config : configurations)
+      for (int n : depths) {
+        Case run_case = c;
+        if (config.other_kinematics)
+          run_case.kinematics = c.kinematics == Kinematics::small ? Kinematics::finite : Kinematics::small;
+        const Scene s = make_scene(run_case, n, config.correction, config.precision);
+        if (!scenes_dir.empty() && config.precision == Precision::double_precision &&
+            !config.other_kinematics) {
+          std::filesystem::create_directories(scenes_dir);
+          const std::string file =
+              s.name + (config.correction == SurfaceCorrection::none ? "_uncorrected" : "") + ".toml";
+          std::ofstream(std::filesystem::path(scenes_dir) / file) << toml_of(
+              s, c.alpha > 0 ? "Large-deflection cantilever, PL^2/EI = " + std::to_string(int(c.alpha)) +
+                                   ", against the elastica."
+                             : std::string("Linear cantilever against Timoshenko beam theory."));
         }
+        const Row r = config.precision == Precision::single_precision ? run<float>(run_case, s, n)
+                                                                      : run<double>(run_case, s, n);
+        std::printf("%-18s %5d %-12s %-7s %-7s %9zu %10.3f %10.3f %10.3f %9.3f %6lld%s\n", r.name.c_str(),
+                    r.depth, r.correction.c_str(), r.kinematics.c_str(), r.precision.c_str(), r.particles,
+                    100 * r.error_x, 100 * r.error_y, 100 * r.error, r.wall, r.iterations,
+                    r.converged ? "" : "  NOT CONVERGED");
+        std::fflush(stdout);
+        rows.push_back(r);
+      }
   std::ofstream out(csv);
-  out << "case,depth_particles,surface_correction,kinematics,precision,particles,error_x,error_y,wall_seconds,iterations,converged\n";
+  out << "case,depth_particles,surface_correction,kinematics,precision,particles,error_x,error_y,error,wall_"
+         "seconds,"
+         "iterations,converged\n";
   for (const Row& r : rows)
     out << r.name << ',' << r.depth << ',' << r.correction << ',' << r.kinematics << ',' << r.precision << ','
-        << r.particles << ',' << r.error_x << ',' << r.error_y << ',' << r.wall << ',' << r.iterations << ','
-        << (r.converged ? "true" : "false") << '\n';
+        << r.particles << ',' << r.error_x << ',' << r.error_y << ',' << r.error << ',' << r.wall << ','
+        << r.iterations << ',' << (r.converged ? "true" : "false") << '\n';
+  if (!out) {
+    std::fprintf(stderr, "accuracy_sweep: cannot write %s\n", csv.c_str());
+    return 1;
+  }
+  try {
+    write_speed_against_error(plot, rows);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "accuracy_sweep: %s\n", e.what());
+    return 1;
+  }
+  std::printf("wrote %s and %s\n", csv.c_str(), plot.c_str());
   return 0;
 }
