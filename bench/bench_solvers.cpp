@@ -1,8 +1,7 @@
-// Static solves per method, one optimisation stage and whole designs, on the
-// 160 x 100 cantilever (scenes/cantilever_160x100.toml). One iteration each:
-// these are seconds long, and the wall time is what counts. Counters:
-// Newton/relaxation iterations, Krylov iterations, the residual reached, and
-// the load-point displacement (the same equilibrium for every method).
+// Static solves per method, one optimisation stage and whole designs, on the 160 x 100 cantilever
+// (scenes/cantilever_160x100.toml). One iteration each: these are seconds long, and the wall time
+// is what counts. Counters: Newton/relaxation iterations, Krylov iterations, the residual reached,
+// and the load-point displacement (the same equilibrium for every method).
 #include <benchmark/benchmark.h>
 
 #include <string>
@@ -21,9 +20,8 @@ namespace {
 Scene scene(const std::string& name, Kinematics kinematics) {
   Scene s = load_scene(std::string(MPSTOPO_SOURCE_DIR) + "/scenes/" + name);
   s.solver.kinematics = kinematics;
-  // Finite kinematics on the benchmark: a load 100 times smaller keeps the
-  // deflection at a few per mille of the span, where a design is meaningful (E
-  // = 1, unit load deflects it by half).
+  // Finite kinematics on the benchmark: a load 100 times smaller keeps the deflection at a few per
+  // mille of the span, where a design is meaningful (E = 1, unit load deflects it by half).
   if (kinematics == Kinematics::finite) s.loads[0].y *= 0.01;
   return s;
 }
@@ -49,8 +47,7 @@ void report(benchmark::State& state, const Body<double>& body, const Scene& s, c
   if (!r.converged) state.SkipWithError(("not converged: " + r.failure).c_str());
 }
 
-// The design after one optimisation stage, at the previous equilibrium (the
-// warm start).
+// The design after one optimisation stage, at the previous equilibrium (the warm start).
 Body<double> after_one_stage(const Scene& s) {
   Body<double> body = build_body<double>(s);
   const OptimizeSettings o = read_optimize_settings(s);

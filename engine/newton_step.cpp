@@ -9,8 +9,7 @@
 namespace mpstopo {
 namespace {
 
-// Everything a force evaluation overwrites, so that a Krylov solve leaves the
-// body as it was.
+// Everything a force evaluation overwrites, so that a Krylov solve leaves the body as it was.
 template <class Real>
 struct SavedEvaluation {
   SavedState<Real> state;
@@ -27,11 +26,10 @@ struct SavedEvaluation {
   }
 };
 
-// Krylov tolerance of an inexact Newton step: the residual of the linear solve
-// need only be small next to the nonlinear residual it is reducing.
+// Krylov tolerance of an inexact Newton step: the residual of the linear solve need only be small
+// next to the nonlinear residual it is reducing.
 constexpr double forcing_term = 1e-4;
-// Lattice cells per side of the two-level preconditioner's aggregates
-// (measured: see README).
+// Lattice cells per side of the two-level preconditioner's aggregates (measured: see README).
 constexpr int aggregate_block = 4;
 
 }  // namespace
@@ -66,8 +64,7 @@ bool NewtonStep<Real>::factor_direct(Body<Real>& body, std::string& failure) {
 
 template <class Real>
 bool NewtonStep<Real>::prepare(Body<Real>& body, std::string& failure) {
-  // The finite-difference products need the iterate; the small model is linear
-  // and does not.
+  // The finite-difference products need the iterate; the small model is linear and does not.
   if (kinematics_ == Kinematics::finite) base_.save(body.particles);
   direct_ready_ = false;
   if (mode_ == Mode::direct) {
@@ -76,15 +73,13 @@ bool NewtonStep<Real>::prepare(Body<Real>& body, std::string& failure) {
     direct_ready_once_ = kinematics_ == Kinematics::small;
     return factor_direct(body, failure);
   }
-  // The probes of both preconditioners run on the spare velocity columns and
-  // overwrite the force columns, which the caller reads the residual from:
-  // those are evaluated again after.
+  // The probes of both preconditioners run on the spare velocity columns and overwrite the force
+  // columns, which the caller reads the residual from: those are evaluated again after.
   bool probed = false;
   if (mode_ == Mode::krylov_two_level && !two_level_ready_) {
     probed = true;
     if (!two_level_.build(body, dofs_, aggregate_block, kernel_)) {
-      // The linear stiffness of a prestressed design may be singular where its
-      // tangent is not.
+      // The linear stiffness of a prestressed design may be singular where its tangent is not.
       mode_ = Mode::direct;
       evaluate_forces(body, kinematics_, kernel_);
       return factor_direct(body, failure);
@@ -103,9 +98,8 @@ bool NewtonStep<Real>::prepare(Body<Real>& body, std::string& failure) {
 template <class Real>
 void NewtonStep<Real>::apply_tangent(Body<Real>& body, const Eigen::VectorXd& v, Eigen::VectorXd& out) {
   if (kinematics_ == Kinematics::small) {
-    // The small model is linear: K v = -F_int(v), exactly. v goes into the
-    // velocity columns, which a static solve does not use, so the state itself
-    // is never touched.
+    // The small model is linear: K v = -F_int(v), exactly. v goes into the velocity columns, which
+    // a static solve does not use, so the state itself is never touched.
     auto& p = body.particles;
     for (std::size_t q = 0; q < body.size(); ++q) {
       const int ex = dofs_.at(q, 0), ey = dofs_.at(q, 1), et = dofs_.at(q, 2);
@@ -118,12 +112,11 @@ void NewtonStep<Real>::apply_tangent(Body<Real>& body, const Eigen::VectorXd& v,
     internal_force_into(body, dofs_, -1.0, out);
     return;
   }
-  // Central differences about the prepared iterate, with a step of 1e-6 l0 on
-  // the largest component: truncation error ~1e-12 and rounding ~1e-10 of the
-  // product. (Forward differences, one evaluation instead of two, err by ~1e-6
-  // of a product; measured, that breaks GMRES under block Jacobi, whose long
-  // recurrences amplify it to ~1e-3 of the residual, and saves little under the
-  // two-level preconditioner, where orthogonalisation and setup dominate.)
+  // Central differences about the prepared iterate, with a step of 1e-6 l0 on the largest
+  // component: truncation error ~1e-12 and rounding ~1e-10 of the product. (Forward differences,
+  // one evaluation instead of two, err by ~1e-6 of a product; measured, that breaks GMRES under
+  // block Jacobi, whose long recurrences amplify it to ~1e-3 of the residual, and saves little
+  // under the two-level preconditioner, where orthogonalisation and setup dominate.)
   const double largest = scaled_norm(body, dofs_, v, true);
   if (!(largest > 0)) {
     out = Eigen::VectorXd::Zero(v.size());
@@ -153,10 +146,9 @@ bool NewtonStep<Real>::solve(Body<Real>& body, Eigen::VectorXd rhs, Eigen::Vecto
   const double rhs_norm = rhs.norm();
   const bool linear_cg = kinematics_ == Kinematics::small;
   KrylovSettings ks;
-  // The linear model is solved to the Newton target at once: the Newton norm
-  // weighs torques by 1 / l0, so the plain norm here must be below target
-  // min(1, l0); a tenth of that, for the drift of the recursive residual. The
-  // nonlinear model is solved inexactly, Newton refines.
+  // The linear model is solved to the Newton target at once: the Newton norm weighs torques by 1 /
+  // l0, so the plain norm here must be below target min(1, l0); a tenth of that, for the drift of
+  // the recursive residual. The nonlinear model is solved inexactly, Newton refines.
   const double weight = std::min(1.0, body.spacing());
   ks.relative_tolerance =
       linear_cg ? std::max(1e-15, 0.1 * weight * target / std::max(rhs_norm, 1e-300)) : forcing_term;
@@ -170,8 +162,8 @@ bool NewtonStep<Real>::solve(Body<Real>& body, Eigen::VectorXd rhs, Eigen::Vecto
   };
   x = Eigen::VectorXd::Zero(rhs.size());
   if (linear_cg) {
-    // The largest solves: the products leave the state alone (apply_tangent),
-    // so nothing is saved; the forces of the state are evaluated again after.
+    // The largest solves: the products leave the state alone (apply_tangent), so nothing is saved;
+    // the forces of the state are evaluated again after.
     const KrylovResult r = conjugate_gradients(a, m, std::move(rhs), x, ks);
     krylov_iterations_ += r.iterations;
     evaluate_forces(body, kinematics_, kernel_);

@@ -1,23 +1,17 @@
-// The linear solve of a Newton step, K dq = R, with K the tangent at the Newton
-// iterate.
+// The linear solve of a Newton step, K dq = R, with K the tangent at the Newton iterate.
 //
 // Strategies ([solver] linear_solver):
-// - "direct": K assembled (engine/tangent.h) and factorised: CHOLMOD for small
-// kinematics
+// - "direct": K assembled (engine/tangent.h) and factorised: CHOLMOD for small kinematics
 //   (symmetric), UMFPACK for finite kinematics.
-// - "auto" (default): Krylov solves preconditioned by the two-level
-// preconditioner of the body's
-//   linear stiffness (engine/two_level_preconditioner.h, built once for the
-//   whole solve): conjugate gradients with products of the linear model's force
-//   kernel for small kinematics; GMRES on Jacobian-vector products of the force
-//   kernel (central differences: two force evaluations, no assembly) for finite
-//   kinematics, where a step whose GMRES does not converge falls back to
+// - "auto" (default): Krylov solves preconditioned by the two-level preconditioner of the body's
+//   linear stiffness (engine/two_level_preconditioner.h, built once for the whole solve): conjugate
+//   gradients with products of the linear model's force kernel for small kinematics; GMRES on
+//   Jacobian-vector products of the force kernel (central differences: two force evaluations, no
+//   assembly) for finite kinematics, where a step whose GMRES does not converge falls back to
 //   "direct". Bodies above `matrix_free_above` particles use "matrix_free".
-// - "matrix_free": the Krylov solve (conjugate gradients for small kinematics,
-// GMRES for finite)
-//   with the block-Jacobi preconditioner of the tangent's diagonal blocks:
-//   nothing of the size of a factorisation is stored, for bodies too large to
-//   factorise.
+// - "matrix_free": the Krylov solve (conjugate gradients for small kinematics, GMRES for finite)
+//   with the block-Jacobi preconditioner of the tangent's diagonal blocks: nothing of the size of a
+//   factorisation is stored, for bodies too large to factorise.
 #pragma once
 
 #include <Eigen/Core>
@@ -40,13 +34,12 @@ class NewtonStep {
   NewtonStep(Kinematics kinematics, LinearSolver choice, KernelPath kernel, const DofMap& dofs,
              std::size_t matrix_free_above);
 
-  // At a new Newton iterate (the body's current state). False, with a reason,
-  // if the tangent cannot be factorised (a mechanism).
+  // At a new Newton iterate (the body's current state). False, with a reason, if the tangent cannot
+  // be factorised (a mechanism).
   bool prepare(Body<Real>& body, std::string& failure);
-  // x = K^-1 rhs with K of the prepared iterate, accurate enough that |rhs - K
-  // x| <= target (a Krylov solve stops there; the Newton tolerance in force
-  // units). The body's state and forces are left as they were (its state may
-  // have moved since prepare, as in a line search).
+  // x = K^-1 rhs with K of the prepared iterate, accurate enough that |rhs - K x| <= target (a
+  // Krylov solve stops there; the Newton tolerance in force units). The body's state and forces are
+  // left as they were (its state may have moved since prepare, as in a line search).
   bool solve(Body<Real>& body, Eigen::VectorXd rhs, Eigen::VectorXd& x, double target);
 
   long long krylov_iterations() const { return krylov_iterations_; }

@@ -9,8 +9,7 @@ namespace mpstopo {
 
 namespace {
 
-// The diagonal blocks of the linear stiffness by probing (see the header), 9
-// per particle.
+// The diagonal blocks of the linear stiffness by probing (see the header), 9 per particle.
 template <class Real>
 std::vector<double> probed_diagonal_blocks(Body<Real>& body, const DofMap& dofs) {
   auto& p = body.particles;
@@ -111,12 +110,11 @@ bool TwoLevelPreconditioner::build(Body<Real>& body, const DofMap& dofs, int blo
     arm_x_[q] = float(body.x0(q) - cx[a] / count[a]);
     arm_y_[q] = float(body.y0(q) - cy[a] / count[a]);
   }
-  // The coarse dofs: mode m of aggregate a is 3 a + m. A mode that touches no
-  // free dof (an aggregate inside a support) is still numbered; its row becomes
-  // identity below.
+  // The coarse dofs: mode m of aggregate a is 3 a + m. A mode that touches no free dof (an
+  // aggregate inside a support) is still numbered; its row becomes identity below.
   coarse_dofs_ = int(3 * aggregates);
-  // Mode values at a particle's dofs (x, y, theta) for modes tx, ty, and the
-  // rotation about the centroid, (-(y - yc), x - xc, 1).
+  // Mode values at a particle's dofs (x, y, theta) for modes tx, ty, and the rotation about the
+  // centroid, (-(y - yc), x - xc, 1).
   const auto mode = [&](std::size_t q, int m, int dof) -> double {
     if (m == 0) return dof == 0 ? 1 : 0;
     if (m == 1) return dof == 1 ? 1 : 0;
@@ -132,8 +130,7 @@ bool TwoLevelPreconditioner::build(Body<Real>& body, const DofMap& dofs, int blo
   std::vector<Eigen::Triplet<double>> entries;
   for (int c = 0; c < 9; ++c)
     for (int m = 0; m < 3; ++m) {
-      // v = the mode m of every aggregate of colour c, in the velocity columns;
-      // K v = -F(v).
+      // v = the mode m of every aggregate of colour c, in the velocity columns; K v = -F(v).
       for (std::size_t q = 0; q < n; ++q) {
         const bool on = colour(std::size_t(aggregate_[q])) == c;
         p.vx[q] = Real(on && dofs.at(q, 0) >= 0 ? mode(q, m, 0) : 0.0);
@@ -142,8 +139,7 @@ bool TwoLevelPreconditioner::build(Body<Real>& body, const DofMap& dofs, int blo
       }
       const kernels::StateView<Real> v{p.vx.data(), p.vy.data(), p.omega.data(), nullptr, nullptr};
       evaluate_forces_of(body, v, kernel);
-      // Row (b, mode k) of A_c, column (a, m) with a the aggregate of colour c
-      // next to b.
+      // Row (b, mode k) of A_c, column (a, m) with a the aggregate of colour c next to b.
       std::vector<double> row(3 * aggregates, 0.0);
       for (std::size_t q = 0; q < n; ++q) {
         const double f[3] = {-double(p.fx[q]), -double(p.fy[q]), -double(p.torque[q])};
@@ -163,8 +159,7 @@ bool TwoLevelPreconditioner::build(Body<Real>& body, const DofMap& dofs, int blo
             }
           }
     }
-  // Coarse dofs with no free fine dof get an identity row, so that A_c stays
-  // regular.
+  // Coarse dofs with no free fine dof get an identity row, so that A_c stays regular.
   std::vector<bool> used(3 * aggregates, false);
   for (const auto& e : entries) used[std::size_t(e.row())] = true;
   for (std::size_t k = 0; k < used.size(); ++k)

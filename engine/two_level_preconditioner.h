@@ -2,20 +2,17 @@
 //
 //   M^-1 r = D^-1 r + P A_c^-1 P^T r,   A_c = P^T K P
 //
-// D: the 3 x 3 diagonal blocks of K (block Jacobi, which smooths the short
-// wavelengths); P: the coarse space, three rigid-body modes (two translations,
-// one rotation about the centroid) of every aggregate of B x B lattice cells,
-// which carries the long wavelengths that block Jacobi cannot (a cantilever's
-// bending). Additive, so symmetric positive definite when K is, for conjugate
+// D: the 3 x 3 diagonal blocks of K (block Jacobi, which smooths the short wavelengths); P: the
+// coarse space, three rigid-body modes (two translations, one rotation about the centroid) of every
+// aggregate of B x B lattice cells, which carries the long wavelengths that block Jacobi cannot (a
+// cantilever's bending). Additive, so symmetric positive definite when K is, for conjugate
 // gradients.
 //
-// A_c is found without assembling K, by probing: K couples particles at most
-// two bonds apart, so with B >= 2 an aggregate meets only its 8 neighbour
-// aggregates, and colouring the aggregates by (ai mod 3, aj mod 3) leaves at
-// most one aggregate of each colour around any other. One product K v per
-// colour and mode (27 in all, with the force kernel of the linear model) then
-// gives every entry of A_c. A_c is factorised by CHOLMOD: about 3 / B^2 of the
-// fine dofs.
+// A_c is found without assembling K, by probing: K couples particles at most two bonds apart, so
+// with B >= 2 an aggregate meets only its 8 neighbour aggregates, and colouring the aggregates by
+// (ai mod 3, aj mod 3) leaves at most one aggregate of each colour around any other. One product K
+// v per colour and mode (27 in all, with the force kernel of the linear model) then gives every
+// entry of A_c. A_c is factorised by CHOLMOD: about 3 / B^2 of the fine dofs.
 #pragma once
 
 #include <Eigen/Core>
@@ -30,9 +27,8 @@ namespace mpstopo {
 
 class TwoLevelPreconditioner {
  public:
-  // From the linear (small kinematics) stiffness of the body's current bonds.
-  // The body's force and velocity columns are used as scratch. False if the
-  // coarse matrix is singular.
+  // From the linear (small kinematics) stiffness of the body's current bonds. The body's force and
+  // velocity columns are used as scratch. False if the coarse matrix is singular.
   template <class Real>
   bool build(Body<Real>& body, const DofMap& dofs, int block, KernelPath kernel);
 
@@ -50,13 +46,12 @@ class TwoLevelPreconditioner {
   SparseSolver coarse_;
 };
 
-// The inverted 3 x 3 diagonal blocks of K over the free dofs (identity for
-// fixed ones), in single precision, 9 per particle: the block-Jacobi part of
-// the preconditioners. For small kinematics they are probed with the linear
-// model's force kernel (particles coloured by (i mod m, j mod m), m = 2 reach +
-// 1, so that no two of a colour couple: 3 m^2 products; the velocity columns
-// are scratch); for finite kinematics they come from the tangent's bond-by-bond
-// derivatives (engine/tangent.h).
+// The inverted 3 x 3 diagonal blocks of K over the free dofs (identity for fixed ones), in single
+// precision, 9 per particle: the block-Jacobi part of the preconditioners. For small kinematics
+// they are probed with the linear model's force kernel (particles coloured by (i mod m, j mod m), m
+// = 2 reach + 1, so that no two of a colour couple: 3 m^2 products; the velocity columns are
+// scratch); for finite kinematics they come from the tangent's bond-by-bond derivatives
+// (engine/tangent.h).
 template <class Real>
 std::vector<float> inverted_diagonal_blocks(Body<Real>& body, Kinematics kinematics, const DofMap& dofs);
 

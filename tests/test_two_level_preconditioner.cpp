@@ -1,6 +1,5 @@
-// The two-level preconditioner's parts are found by probing the force kernel,
-// not from an assembled K; here both are held against the assembled linear
-// stiffness (engine/tangent.h).
+// The two-level preconditioner's parts are found by probing the force kernel, not from an assembled
+// K; here both are held against the assembled linear stiffness (engine/tangent.h).
 #include <doctest/doctest.h>
 
 #include <Eigen/Dense>
@@ -15,8 +14,7 @@ using namespace mpstopo;
 
 namespace {
 
-// The dense linear stiffness K over the free dofs (K is symmetric for small
-// kinematics).
+// The dense linear stiffness K over the free dofs (K is symmetric for small kinematics).
 Eigen::MatrixXd dense_stiffness(const Body<double>& body, const DofMap& dofs) {
   return Eigen::MatrixXd(assemble_tangent(body, Kinematics::small, dofs)).transpose();
 }
@@ -41,19 +39,17 @@ TEST_CASE("probed diagonal blocks invert the assembled stiffness's blocks") {
     ++checked;
   }
   CHECK(checked > 50);
-  // The inverse is stored in single precision (6e-8) and a block's condition
-  // number, with its torque row in N m against forces in N, is ~1e2 here: 1e-4
-  // leaves a margin of ten.
+  // The inverse is stored in single precision (6e-8) and a block's condition number, with its
+  // torque row in N m against forces in N, is ~1e2 here: 1e-4 leaves a margin of ten.
   CHECK(worst < 1e-4);
 }
 
 TEST_CASE(
     "the two-level preconditioner's coarse correction inverts K on the "
     "coarse space") {
-  // M^-1 r = D^-1 r + P A_c^-1 P^T r with A_c = P^T K P, so for r = K P c the
-  // coarse part returns P c exactly. P is built here from its definition (rigid
-  // modes of 4 x 4 cell aggregates), independently of the preconditioner's
-  // probing.
+  // M^-1 r = D^-1 r + P A_c^-1 P^T r with A_c = P^T K P, so for r = K P c the coarse part returns P
+  // c exactly. P is built here from its definition (rigid modes of 4 x 4 cell aggregates),
+  // independently of the preconditioner's probing.
   test::Cantilever beam = test::cantilever(0.3, 0.06, 6, -1e5);
   const Body<double>& body = beam.body;
   const DofMap dofs = DofMap::of(body.particles);
@@ -75,8 +71,7 @@ TEST_CASE(
     const std::pair<int, int> key{floor_div(body.particles.i[q]), floor_div(body.particles.j[q])};
     const auto& c = centroid[key];
     const auto& m = coarse[key];
-    // The preconditioner keeps the arms in single precision; so does the
-    // reference.
+    // The preconditioner keeps the arms in single precision; so does the reference.
     const double ax = float(body.x0(q) - c[0] / c[2]), ay = float(body.y0(q) - c[1] / c[2]);
     const double mode[3] = {m[0] - ay * m[2], m[1] + ax * m[2], m[2]};
     for (int d = 0; d < 3; ++d)
@@ -91,10 +86,9 @@ TEST_CASE(
   Eigen::VectorXd z, jacobi_part;
   m.apply(r, z);
   apply_block_jacobi(inverted_diagonal_blocks(scratch, Kinematics::small, dofs), dofs, r, jacobi_part);
-  // Probing sums the forces of whole aggregates (cancellation ~1e-14 of the
-  // entries), which the coarse solve amplifies by its condition number (~1e3 on
-  // this beam): measured 3e-13, held at 1e-9. A wrong entry of A_c (a colouring
-  // clash, a lost neighbour) gives O(1).
+  // Probing sums the forces of whole aggregates (cancellation ~1e-14 of the entries), which the
+  // coarse solve amplifies by its condition number (~1e3 on this beam): measured 3e-13, held at
+  // 1e-9. A wrong entry of A_c (a colouring clash, a lost neighbour) gives O(1).
   const double error = (z - jacobi_part - pc).cwiseAbs().maxCoeff() / pc.cwiseAbs().maxCoeff();
   MESSAGE("coarse dofs " << m.coarse_size() << ", relative error " << error);
   CHECK(error < 1e-9);
