@@ -29,6 +29,11 @@ struct SavedEvaluation {
 // Krylov tolerance of an inexact Newton step: the residual of the linear solve need only be small
 // next to the nonlinear residual it is reducing.
 constexpr double forcing_term = 1e-4;
+// A step whose Krylov solve stops short of the forcing term is still a Newton step that converges
+// (inexact Newton converges for any forcing term below one, if more slowly): up to this true
+// relative residual it is taken rather than replaced by a factorisation. Measured on the
+// large-deflection cantilever, where central differences of the kernel stall GMRES at ~2e-3.
+constexpr double acceptable_forcing = 1e-2;
 // Lattice cells per side of the two-level preconditioner's aggregates (measured: see README).
 constexpr int aggregate_block = 4;
 
@@ -73,18 +78,25 @@ bool NewtonStep<Real>::prepare(Body<Real>& body, std::string& failure) {
     direct_ready_once_ = kinematics_ == Kinematics::small;
     return factor_direct(body, failure);
   }
-  // The probes of both preconditioners run on the spare velocity columns and overwrite the force
-  // columns, which the caller reads the residual from: those are evaluated again after.
+  // The probes of the preconditioners overwrite the force columns (and the state, for
+  // finite-difference products), which the caller reads the residual from: those are evaluated
+  // again after.
   bool probed = false;
-  if (mode_ == Mode::krylov_two_level && !two_level_ready_) {
+  two_level_of_iterate_ = false;
+  if (mode_ == Mode::krylov_two_level && (!two_level_ready_ || two_level_stale_)) {
     probed = true;
-    if (!two_level_.build(body, dofs_, aggregate_block, kernel_)) {
+    // First from the linear stiffness; rebuilt from the tangent at the iterate when the Krylov
+    // iterations show that the iterate has moved too far from what it was built of.
+    const bool ok = (two_level_ready_ && build_two_level_at_iterate(body)) || build_two_level_linear(body);
+    if (!ok) {
       // The linear stiffness of a prestressed design may be singular where its tangent is not.
       mode_ = Mode::direct;
+      if (kinematics_ == Kinematics::finite) base_.restore(body.particles);
       evaluate_forces(body, kinematics_, kernel_);
       return factor_direct(body, failure);
     }
     two_level_ready_ = true;
+    if (kinematics_ == Kinematics::finite) base_.restore(body.particles);
   }
   // The small model's blocks are constant: found once.
   if (mode_ == Mode::krylov_jacobi && (kinematics_ == Kinematics::finite || jacobi_.empty())) {
@@ -96,20 +108,51 @@ bool NewtonStep<Real>::prepare(Body<Real>& body, std::string& failure) {
 }
 
 template <class Real>
+bool NewtonStep<Real>::build_two_level_linear(Body<Real>& body) {
+  two_level_stale_ = false;
+  two_level_baseline_ = -1;
+  const LinearOperator k = [&](const Eigen::VectorXd& v, Eigen::VectorXd& out) {
+    apply_linear(body, v, out);
+  };
+  return two_level_.build(body, dofs_, aggregate_block,
+                          inverted_diagonal_blocks(body, Kinematics::small, dofs_), k, true, false);
+}
+
+template <class Real>
+bool NewtonStep<Real>::build_two_level_at_iterate(Body<Real>& body) {
+  two_level_stale_ = false;
+  two_level_baseline_ = -1;
+  if (kinematics_ != Kinematics::finite) return false;
+  base_.restore(body.particles);
+  evaluate_forces(body, kinematics_, kernel_);  // the tangent's blocks read the evaluation's columns
+  std::vector<float> blocks = inverted_diagonal_blocks(body, kinematics_, dofs_);
+  const LinearOperator k = [&](const Eigen::VectorXd& v, Eigen::VectorXd& out) {
+    apply_tangent(body, v, out);
+  };
+  two_level_of_iterate_ = two_level_.build(body, dofs_, aggregate_block, std::move(blocks), k, false, true);
+  return two_level_of_iterate_;
+}
+
+template <class Real>
+void NewtonStep<Real>::apply_linear(Body<Real>& body, const Eigen::VectorXd& v, Eigen::VectorXd& out) {
+  // The small model is linear: K v = -F_int(v), exactly. v goes into the velocity columns, which
+  // a static solve does not use, so the state itself is never touched.
+  auto& p = body.particles;
+  for (std::size_t q = 0; q < body.size(); ++q) {
+    const int ex = dofs_.at(q, 0), ey = dofs_.at(q, 1), et = dofs_.at(q, 2);
+    p.vx[q] = Real(ex >= 0 ? v[ex] : 0.0);
+    p.vy[q] = Real(ey >= 0 ? v[ey] : 0.0);
+    p.omega[q] = Real(et >= 0 ? v[et] : 0.0);
+  }
+  const kernels::StateView<Real> direction{p.vx.data(), p.vy.data(), p.omega.data(), nullptr, nullptr};
+  evaluate_forces_of(body, direction, kernel_);
+  internal_force_into(body, dofs_, -1.0, out);
+}
+
+template <class Real>
 void NewtonStep<Real>::apply_tangent(Body<Real>& body, const Eigen::VectorXd& v, Eigen::VectorXd& out) {
   if (kinematics_ == Kinematics::small) {
-    // The small model is linear: K v = -F_int(v), exactly. v goes into the velocity columns, which
-    // a static solve does not use, so the state itself is never touched.
-    auto& p = body.particles;
-    for (std::size_t q = 0; q < body.size(); ++q) {
-      const int ex = dofs_.at(q, 0), ey = dofs_.at(q, 1), et = dofs_.at(q, 2);
-      p.vx[q] = Real(ex >= 0 ? v[ex] : 0.0);
-      p.vy[q] = Real(ey >= 0 ? v[ey] : 0.0);
-      p.omega[q] = Real(et >= 0 ? v[et] : 0.0);
-    }
-    const kernels::StateView<Real> direction{p.vx.data(), p.vy.data(), p.omega.data(), nullptr, nullptr};
-    evaluate_forces_of(body, direction, kernel_);
-    internal_force_into(body, dofs_, -1.0, out);
+    apply_linear(body, v, out);
     return;
   }
   // Central differences about the prepared iterate, with a step of 1e-6 l0 on the largest
@@ -171,10 +214,29 @@ bool NewtonStep<Real>::solve(Body<Real>& body, Eigen::VectorXd rhs, Eigen::Vecto
   }
   SavedEvaluation<Real> current;
   current.save(body.particles);
-  const KrylovResult r = gmres(a, m, rhs, x, ks);
+  KrylovResult r = gmres(a, m, rhs, x, ks);
   krylov_iterations_ += r.iterations;
+  if (!(r.converged && x.allFinite()) && mode_ == Mode::krylov_two_level && !two_level_of_iterate_ &&
+      build_two_level_at_iterate(body)) {
+    // A preconditioner of an earlier state, or of the linear stiffness, that no longer serves:
+    // once more with the tangent of this iterate, before a factorisation.
+    x.setZero();
+    r = gmres(a, m, rhs, x, ks);
+    krylov_iterations_ += r.iterations;
+  }
+  if (!r.converged && x.allFinite()) {
+    Eigen::VectorXd ax;
+    apply_tangent(body, x, ax);
+    r.relative_residual = (rhs - ax).norm() / rhs_norm;
+  }
   current.restore(body.particles);
-  if (r.converged && x.allFinite()) return true;
+  if (mode_ == Mode::krylov_two_level && kinematics_ == Kinematics::finite) {
+    // Stale once a solve needs twice the iterations of the first one it served (and more than a
+    // handful): the next iterate rebuilds it.
+    if (two_level_baseline_ < 0) two_level_baseline_ = r.iterations;
+    if (!r.converged || r.iterations > std::max(30, 2 * two_level_baseline_)) two_level_stale_ = true;
+  }
+  if (x.allFinite() && (r.converged || r.relative_residual <= acceptable_forcing)) return true;
   if (mode_ == Mode::krylov_jacobi) return false;  // too large to factorise: report
   // The step falls back to the assembled tangent of the prepared iterate.
   ++fallbacks_;

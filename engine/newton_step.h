@@ -3,12 +3,14 @@
 // Strategies ([solver] linear_solver):
 // - "direct": K assembled (engine/tangent.h) and factorised: CHOLMOD for small kinematics
 //   (symmetric), UMFPACK for finite kinematics.
-// - "auto" (default): Krylov solves preconditioned by the two-level preconditioner of the body's
-//   linear stiffness (engine/two_level_preconditioner.h, built once for the whole solve): conjugate
-//   gradients with products of the linear model's force kernel for small kinematics; GMRES on
-//   Jacobian-vector products of the force kernel (central differences: two force evaluations, no
-//   assembly) for finite kinematics, where a step whose GMRES does not converge falls back to
-//   "direct". Bodies above `matrix_free_above` particles use "matrix_free".
+// - "auto" (default): Krylov solves preconditioned by the two-level preconditioner
+//   (engine/two_level_preconditioner.h) of the body's linear stiffness: conjugate gradients with
+//   products of the linear model's force kernel for small kinematics; GMRES on Jacobian-vector
+//   products of the force kernel (central differences: two force evaluations, no assembly) for
+//   finite kinematics. There the preconditioner is rebuilt from the tangent of the current iterate
+//   (its probes are Jacobian-vector products too) when a solve needs twice the iterations of the
+//   first it served, or fails; a step that still fails falls back to "direct". Bodies above
+//   `matrix_free_above` particles use "matrix_free".
 // - "matrix_free": the Krylov solve (conjugate gradients for small kinematics, GMRES for finite)
 //   with the block-Jacobi preconditioner of the tangent's diagonal blocks: nothing of the size of a
 //   factorisation is stored, for bodies too large to factorise.
@@ -49,6 +51,10 @@ class NewtonStep {
   enum class Mode { direct, krylov_two_level, krylov_jacobi };
   bool factor_direct(Body<Real>& body, std::string& failure);
   void apply_tangent(Body<Real>& body, const Eigen::VectorXd& v, Eigen::VectorXd& out);
+  void apply_linear(Body<Real>& body, const Eigen::VectorXd& v, Eigen::VectorXd& out);
+  bool build_two_level_linear(Body<Real>& body);
+  // From the tangent at the prepared iterate (finite kinematics); leaves the state moved.
+  bool build_two_level_at_iterate(Body<Real>& body);
   void apply_preconditioner(const Eigen::VectorXd& v, Eigen::VectorXd& out) const;
 
   Kinematics kinematics_;
@@ -58,10 +64,13 @@ class NewtonStep {
   SparseSolver direct_;
   bool direct_ready_ = false;         // the direct factors belong to the prepared iterate
   bool direct_ready_once_ = false;    // small kinematics: the constant K is factorised
-  TwoLevelPreconditioner two_level_;  // of the linear stiffness (krylov_two_level)
+  TwoLevelPreconditioner two_level_;  // krylov_two_level
   bool two_level_ready_ = false;
-  std::vector<float> jacobi_;  // inverted diagonal blocks (krylov_jacobi), 9 per particle
-  SavedState<Real> base_;      // the prepared iterate
+  bool two_level_of_iterate_ = false;  // built from the tangent of the prepared iterate
+  bool two_level_stale_ = false;       // rebuild at the next iterate
+  int two_level_baseline_ = -1;        // Krylov iterations of the first solve it served
+  std::vector<float> jacobi_;          // inverted diagonal blocks (krylov_jacobi), 9 per particle
+  SavedState<Real> base_;              // the prepared iterate
   long long krylov_iterations_ = 0;
   int fallbacks_ = 0;
 };

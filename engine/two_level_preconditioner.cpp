@@ -79,11 +79,17 @@ void apply_block_jacobi(const std::vector<float>& blocks, const DofMap& dofs, co
 }
 
 template <class Real>
-bool TwoLevelPreconditioner::build(Body<Real>& body, const DofMap& dofs, int block, KernelPath kernel) {
+bool TwoLevelPreconditioner::build(const Body<Real>& body, const DofMap& dofs, int block,
+                                   std::vector<float> jacobi, const LinearOperator& stiffness, bool symmetric,
+                                   bool deformed) {
   dofs_ = &dofs;
   const std::size_t n = body.size();
-  auto& p = body.particles;
-  jacobi_ = inverted_diagonal_blocks(body, Kinematics::small, dofs);
+  const auto& p = body.particles;
+  // The rotation modes turn about the aggregates' centroids in the configuration K belongs to: a
+  // rotation about reference arms is no rigid motion of a body that has turned.
+  const auto x = [&](std::size_t q) { return body.x0(q) + (deformed ? double(p.ux[q]) : 0.0); };
+  const auto y = [&](std::size_t q) { return body.y0(q) + (deformed ? double(p.uy[q]) : 0.0); };
+  jacobi_ = std::move(jacobi);
 
   // Aggregates: B x B lattice cells, numbered by first appearance.
   std::map<std::pair<int, int>, int> number;
@@ -99,16 +105,16 @@ bool TwoLevelPreconditioner::build(Body<Real>& body, const DofMap& dofs, int blo
   const std::size_t aggregates = where.size();
   std::vector<double> cx(aggregates, 0), cy(aggregates, 0), count(aggregates, 0);
   for (std::size_t q = 0; q < n; ++q) {
-    cx[std::size_t(aggregate_[q])] += body.x0(q);
-    cy[std::size_t(aggregate_[q])] += body.y0(q);
+    cx[std::size_t(aggregate_[q])] += x(q);
+    cy[std::size_t(aggregate_[q])] += y(q);
     count[std::size_t(aggregate_[q])] += 1;
   }
   arm_x_.resize(n);
   arm_y_.resize(n);
   for (std::size_t q = 0; q < n; ++q) {
     const std::size_t a = std::size_t(aggregate_[q]);
-    arm_x_[q] = float(body.x0(q) - cx[a] / count[a]);
-    arm_y_[q] = float(body.y0(q) - cy[a] / count[a]);
+    arm_x_[q] = float(x(q) - cx[a] / count[a]);
+    arm_y_[q] = float(y(q) - cy[a] / count[a]);
   }
   // The coarse dofs: mode m of aggregate a is 3 a + m. A mode that touches no free dof (an
   // aggregate inside a support) is still numbered; its row becomes identity below.
@@ -127,35 +133,33 @@ bool TwoLevelPreconditioner::build(Body<Real>& body, const DofMap& dofs, int blo
   // The aggregate of a colour next to aggregate b (or -1).
   std::map<std::pair<int, int>, int> at;
   for (std::size_t a = 0; a < aggregates; ++a) at[where[a]] = int(a);
-  std::vector<Eigen::Triplet<double>> entries;
+  std::vector<Eigen::Triplet<double>> entries;  // (row, column) of A_c
+  Eigen::VectorXd v(dofs.count), kv;
   for (int c = 0; c < 9; ++c)
     for (int m = 0; m < 3; ++m) {
-      // v = the mode m of every aggregate of colour c, in the velocity columns; K v = -F(v).
-      for (std::size_t q = 0; q < n; ++q) {
-        const bool on = colour(std::size_t(aggregate_[q])) == c;
-        p.vx[q] = Real(on && dofs.at(q, 0) >= 0 ? mode(q, m, 0) : 0.0);
-        p.vy[q] = Real(on && dofs.at(q, 1) >= 0 ? mode(q, m, 1) : 0.0);
-        p.omega[q] = Real(on && dofs.at(q, 2) >= 0 ? mode(q, m, 2) : 0.0);
-      }
-      const kernels::StateView<Real> v{p.vx.data(), p.vy.data(), p.omega.data(), nullptr, nullptr};
-      evaluate_forces_of(body, v, kernel);
-      // Row (b, mode k) of A_c, column (a, m) with a the aggregate of colour c next to b.
+      // v = the mode m of every aggregate of colour c.
+      v.setZero();
+      for (std::size_t q = 0; q < n; ++q)
+        if (colour(std::size_t(aggregate_[q])) == c)
+          for (int dof = 0; dof < 3; ++dof)
+            if (const int e = dofs.at(q, dof); e >= 0) v[e] = mode(q, m, dof);
+      stiffness(v, kv);
+      // Row (b, mode r) of A_c, column (a, m) with a the aggregate of colour c next to b.
       std::vector<double> row(3 * aggregates, 0.0);
       for (std::size_t q = 0; q < n; ++q) {
-        const double f[3] = {-double(p.fx[q]), -double(p.fy[q]), -double(p.torque[q])};
         const std::size_t b = std::size_t(aggregate_[q]);
-        for (int k = 0; k < 3; ++k)
+        for (int r = 0; r < 3; ++r)
           for (int dof = 0; dof < 3; ++dof)
-            if (dofs.at(q, dof) >= 0) row[3 * b + std::size_t(k)] += mode(q, k, dof) * f[dof];
+            if (const int e = dofs.at(q, dof); e >= 0) row[3 * b + std::size_t(r)] += mode(q, r, dof) * kv[e];
       }
       for (std::size_t b = 0; b < aggregates; ++b)
         for (int dj = -1; dj <= 1; ++dj)
           for (int di = -1; di <= 1; ++di) {
             const auto it = at.find({where[b].first + di, where[b].second + dj});
             if (it == at.end() || colour(std::size_t(it->second)) != c) continue;
-            for (int k = 0; k < 3; ++k) {
-              const double value = row[3 * b + std::size_t(k)];
-              if (value != 0) entries.emplace_back(int(3 * b) + k, 3 * it->second + m, value);
+            for (int r = 0; r < 3; ++r) {
+              const double value = row[3 * b + std::size_t(r)];
+              if (value != 0) entries.emplace_back(int(3 * b) + r, 3 * it->second + m, value);
             }
           }
     }
@@ -164,10 +168,13 @@ bool TwoLevelPreconditioner::build(Body<Real>& body, const DofMap& dofs, int blo
   for (const auto& e : entries) used[std::size_t(e.row())] = true;
   for (std::size_t k = 0; k < used.size(); ++k)
     if (!used[k]) entries.emplace_back(int(k), int(k), 1.0);
-  SparseTransposed ac(coarse_dofs_, coarse_dofs_);
-  ac.setFromTriplets(entries.begin(), entries.end());
-  // Probing leaves round-off asymmetry; the factorisation reads one triangle.
-  return coarse_.factor(ac, true);
+  // Stored transposed, as the sparse solver takes it (engine/tangent.h).
+  for (auto& e : entries) e = Eigen::Triplet<double>(e.col(), e.row(), e.value());
+  SparseTransposed act(coarse_dofs_, coarse_dofs_);
+  act.setFromTriplets(entries.begin(), entries.end());
+  // Symmetric K: probing leaves round-off asymmetry, and the Cholesky factorisation reads one
+  // triangle.
+  return coarse_.factor(act, symmetric);
 }
 
 void TwoLevelPreconditioner::apply(const Eigen::VectorXd& r, Eigen::VectorXd& z) const {
@@ -193,8 +200,10 @@ void TwoLevelPreconditioner::apply(const Eigen::VectorXd& r, Eigen::VectorXd& z)
   }
 }
 
-template bool TwoLevelPreconditioner::build(Body<float>&, const DofMap&, int, KernelPath);
-template bool TwoLevelPreconditioner::build(Body<double>&, const DofMap&, int, KernelPath);
+template bool TwoLevelPreconditioner::build(const Body<float>&, const DofMap&, int, std::vector<float>,
+                                            const LinearOperator&, bool, bool);
+template bool TwoLevelPreconditioner::build(const Body<double>&, const DofMap&, int, std::vector<float>,
+                                            const LinearOperator&, bool, bool);
 template std::vector<float> inverted_diagonal_blocks(Body<float>&, Kinematics, const DofMap&);
 template std::vector<float> inverted_diagonal_blocks(Body<double>&, Kinematics, const DofMap&);
 

@@ -10,9 +10,13 @@
 //
 // A_c is found without assembling K, by probing: K couples particles at most two bonds apart, so
 // with B >= 2 an aggregate meets only its 8 neighbour aggregates, and colouring the aggregates by
-// (ai mod 3, aj mod 3) leaves at most one aggregate of each colour around any other. One product K
-// v per colour and mode (27 in all, with the force kernel of the linear model) then gives every
-// entry of A_c. A_c is factorised by CHOLMOD: about 3 / B^2 of the fine dofs.
+// (ai mod 3, aj mod 3) leaves at most one aggregate of each colour around any other. One product
+// K v per colour and mode (27 in all) then gives every entry of A_c, which is factorised by CHOLMOD
+// (symmetric K) or UMFPACK: about 3 / B^2 of the fine dofs.
+//
+// The products are the caller's: the linear model's force kernel for the linear stiffness, or
+// Jacobian-vector products of the finite-kinematics forces for the tangent at a Newton iterate
+// far from the reference configuration (not symmetric).
 #pragma once
 
 #include <Eigen/Core>
@@ -20,6 +24,7 @@
 
 #include "engine/body.h"
 #include "engine/force_evaluator.h"
+#include "engine/krylov.h"
 #include "engine/sparse_solver.h"
 #include "engine/tangent.h"
 
@@ -27,10 +32,13 @@ namespace mpstopo {
 
 class TwoLevelPreconditioner {
  public:
-  // From the linear (small kinematics) stiffness of the body's current bonds. The body's force and
-  // velocity columns are used as scratch. False if the coarse matrix is singular.
+  // jacobi: the inverted diagonal blocks of K (inverted_diagonal_blocks below); stiffness: products
+  // K v over the free dofs; symmetric: whether K is; deformed: whether K is the tangent at the
+  // body's current state (the rigid modes then turn about current positions), not the linear
+  // stiffness of the reference. False if the coarse matrix is singular.
   template <class Real>
-  bool build(Body<Real>& body, const DofMap& dofs, int block, KernelPath kernel);
+  bool build(const Body<Real>& body, const DofMap& dofs, int block, std::vector<float> jacobi,
+             const LinearOperator& stiffness, bool symmetric, bool deformed);
 
   void apply(const Eigen::VectorXd& r, Eigen::VectorXd& z) const;
 

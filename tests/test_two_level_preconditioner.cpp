@@ -44,23 +44,28 @@ TEST_CASE("probed diagonal blocks invert the assembled stiffness's blocks") {
   CHECK(worst < 1e-4);
 }
 
-TEST_CASE(
-    "the two-level preconditioner's coarse correction inverts K on the "
-    "coarse space") {
-  // M^-1 r = D^-1 r + P A_c^-1 P^T r with A_c = P^T K P, so for r = K P c the coarse part returns P
-  // c exactly. P is built here from its definition (rigid modes of 4 x 4 cell aggregates),
-  // independently of the preconditioner's probing.
-  test::Cantilever beam = test::cantilever(0.3, 0.06, 6, -1e5);
-  const Body<double>& body = beam.body;
-  const DofMap dofs = DofMap::of(body.particles);
-  const Eigen::MatrixXd k = dense_stiffness(body, dofs);
+namespace {
 
+// M^-1 r = D^-1 r + P A_c^-1 P^T r with A_c = P^T K P, so for r = K P c the coarse part returns P c
+// exactly, symmetric K or not. P is built here from its definition (rigid modes of 4 x 4 cell
+// aggregates), and the products come from the assembled K, independently of the force kernel.
+void check_coarse_correction(Kinematics kinematics) {
+  test::Cantilever beam = test::cantilever(0.3, 0.06, 6, -1e5);
+  Body<double>& body = beam.body;
+  if (kinematics == Kinematics::finite) test::randomise_state(body, 0.02, 0.4);  // far from the reference
+  const DofMap dofs = DofMap::of(body.particles);
+  const Eigen::MatrixXd k = Eigen::MatrixXd(assemble_tangent(body, kinematics, dofs)).transpose();
+
+  // The tangent's rigid modes turn about the deformed positions.
+  const bool deformed = kinematics == Kinematics::finite;
+  const auto x = [&](std::size_t q) { return body.x0(q) + (deformed ? body.particles.ux[q] : 0.0); };
+  const auto y = [&](std::size_t q) { return body.y0(q) + (deformed ? body.particles.uy[q] : 0.0); };
   constexpr int block = 4;
   const auto floor_div = [](int a) { return a >= 0 ? a / block : -((-a + block - 1) / block); };
   std::map<std::pair<int, int>, std::array<double, 3>> centroid;  // sum x, sum y, count
   for (std::size_t q = 0; q < body.size(); ++q) {
     auto& c = centroid[{floor_div(body.particles.i[q]), floor_div(body.particles.j[q])}];
-    c[0] += body.x0(q), c[1] += body.y0(q), c[2] += 1;
+    c[0] += x(q), c[1] += y(q), c[2] += 1;
   }
   std::mt19937 rng(7);
   std::uniform_real_distribution<double> u(-1, 1);
@@ -72,26 +77,39 @@ TEST_CASE(
     const auto& c = centroid[key];
     const auto& m = coarse[key];
     // The preconditioner keeps the arms in single precision; so does the reference.
-    const double ax = float(body.x0(q) - c[0] / c[2]), ay = float(body.y0(q) - c[1] / c[2]);
+    const double ax = float(x(q) - c[0] / c[2]), ay = float(y(q) - c[1] / c[2]);
     const double mode[3] = {m[0] - ay * m[2], m[1] + ax * m[2], m[2]};
     for (int d = 0; d < 3; ++d)
       if (const int e = dofs.at(q, d); e >= 0) pc[e] = mode[d];
   }
   const Eigen::VectorXd r = k * pc;
 
-  Body<double> scratch = beam.body;
+  const std::vector<float> jacobi = inverted_diagonal_blocks(body, kinematics, dofs);
   TwoLevelPreconditioner m;
-  REQUIRE(m.build(scratch, dofs, block, KernelPath::simd));
+  const LinearOperator product = [&](const Eigen::VectorXd& v, Eigen::VectorXd& out) { out = k * v; };
+  const bool linear = kinematics == Kinematics::small;
+  REQUIRE(m.build(body, dofs, block, jacobi, product, linear, !linear));
   CHECK(m.coarse_size() == 3 * centroid.size());
   Eigen::VectorXd z, jacobi_part;
   m.apply(r, z);
-  apply_block_jacobi(inverted_diagonal_blocks(scratch, Kinematics::small, dofs), dofs, r, jacobi_part);
-  // Probing sums the forces of whole aggregates (cancellation ~1e-14 of the entries), which the
-  // coarse solve amplifies by its condition number (~1e3 on this beam): measured 3e-13, held at
-  // 1e-9. A wrong entry of A_c (a colouring clash, a lost neighbour) gives O(1).
+  apply_block_jacobi(jacobi, dofs, r, jacobi_part);
+  // Probing sums the products over whole aggregates (cancellation ~1e-14 of the entries), which
+  // the coarse solve amplifies by its condition number (~1e3 on this beam): measured 3e-13, held
+  // at 1e-9. A wrong entry of A_c (a colouring clash, a lost neighbour, a transposed block) gives
+  // O(1).
   const double error = (z - jacobi_part - pc).cwiseAbs().maxCoeff() / pc.cwiseAbs().maxCoeff();
   MESSAGE("coarse dofs " << m.coarse_size() << ", relative error " << error);
   CHECK(error < 1e-9);
   // And not trivially: the block-Jacobi part alone is far from P c.
   CHECK((jacobi_part - pc).cwiseAbs().maxCoeff() > 0.1 * pc.cwiseAbs().maxCoeff());
+}
+
+}  // namespace
+
+TEST_CASE("the two-level coarse correction inverts K on the coarse space: linear stiffness") {
+  check_coarse_correction(Kinematics::small);
+}
+
+TEST_CASE("the two-level coarse correction inverts K on the coarse space: tangent far from the reference") {
+  check_coarse_correction(Kinematics::finite);
 }
