@@ -1,9 +1,10 @@
 // Speed against error: error against resolution, surface correction, kinematics and precision,
 // with wall time, on the linear cantilever (against Timoshenko) and the large-deflection
-// cantilever (against the elastica). Writes a CSV and a plot of wall time against error (PNG);
-// with --write-scenes DIR also the scene of every double-precision case.
+// cantilever (against the elastica). Writes a CSV and plots of wall time against error (PNG:
+// PREFIX_linear.png, PREFIX_large_deflection.png); with --write-scenes DIR also the scene of every
+// case in double precision and its own kinematics.
 //
-//   accuracy_sweep [--csv FILE] [--plot FILE] [--write-scenes DIR] [--depths 4,8,16,32]
+//   accuracy_sweep [--csv FILE] [--plot PREFIX] [--write-scenes DIR] [--depths 4,8,16,32]
 //
 // Per case, the configurations are: the case's own kinematics in double precision, with and
 // without the surface correction; the same in single precision; and the other kinematics (small
@@ -154,17 +155,19 @@ std::string label(const Row& r) {
   return r.name + ", " + r.kinematics + ", " + r.precision + (r.correction == "none" ? ", uncorrected" : "");
 }
 
-void write_speed_against_error(const std::filesystem::path& file, const std::vector<Row>& rows) {
+// One plot per reference: the linear beam's rows, or the large-deflection ones.
+void write_speed_against_error(const std::filesystem::path& file, const std::vector<Row>& rows, bool linear) {
   std::vector<PlotSeries> series;
   for (const Row& r : rows) {
-    if (!r.converged || !(r.error > 0)) continue;
+    if ((r.name == "linear_cantilever") != linear || !r.converged || !(r.error > 0)) continue;
     if (series.empty() || series.back().label != label(r))
       series.push_back({label(r), {}, {}, series_colour(series.size())});
     series.back().x.push_back(r.wall);
     series.back().y.push_back(100 * r.error);
   }
   PlotOptions o;
-  o.title = "Speed against error: 4, 8, 16, 32 particles through the depth";
+  o.title = linear ? "Linear cantilever (L/H = 10) against Timoshenko: 4 to 32 particles through the depth"
+                   : "Large deflection (L/H = 20) against the elastica: 4 to 32 particles through the depth";
   o.x_label = "wall time of the static solve, s";
   o.y_label = "tip displacement error, %";
   o.log_x = o.log_y = true;
@@ -176,7 +179,7 @@ void write_speed_against_error(const std::filesystem::path& file, const std::vec
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string csv = "accuracy_sweep.csv", plot = "accuracy_sweep.png", scenes_dir;
+  std::string csv = "accuracy_sweep.csv", plot = "accuracy_sweep", scenes_dir;
   std::vector<int> depths = {4, 8, 16, 32};
   for (int k = 1; k < argc; ++k) {
     const std::string a = argv[k];
@@ -192,7 +195,7 @@ int main(int argc, char** argv) {
     else {
       std::fprintf(
           stderr,
-          "usage: accuracy_sweep [--csv FILE] [--plot FILE] [--write-scenes DIR] [--depths 4,8,16,32]\n");
+          "usage: accuracy_sweep [--csv FILE] [--plot PREFIX] [--write-scenes DIR] [--depths 4,8,16,32]\n");
       return 2;
     }
   }
@@ -249,11 +252,13 @@ int main(int argc, char** argv) {
     return 1;
   }
   try {
-    write_speed_against_error(plot, rows);
+    write_speed_against_error(plot + "_linear.png", rows, true);
+    write_speed_against_error(plot + "_large_deflection.png", rows, false);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "accuracy_sweep: %s\n", e.what());
     return 1;
   }
-  std::printf("wrote %s and %s\n", csv.c_str(), plot.c_str());
+  std::printf("wrote %s, %s_linear.png and %s_large_deflection.png\n", csv.c_str(), plot.c_str(),
+              plot.c_str());
   return 0;
 }
