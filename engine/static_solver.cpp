@@ -78,8 +78,18 @@ bool newton_at(Body<Real>& body, const StaticSettings& s, const DofMap& dofs, Ne
       bool accept = std::isfinite(trial);
       if (accept && !linear && trial > target) {
         Eigen::VectorXd simplified;
-        accept = step.solve(body, residual_vector(body, dofs, load_scale), simplified, target) &&
-                 scaled_norm(body, dofs, simplified) <= (1 - alpha / 4) * dq_norm;
+        const bool solved = step.solve(body, residual_vector(body, dofs, load_scale), simplified, target);
+        // In float, near the residual's floor the simplified correction is rounding noise of the
+        // size of dq, and the test would reject every step: a trial whose correction is below
+        // the state's float resolution is converged at working precision (as above).
+        if constexpr (std::is_same_v<Real, float>) {
+          if (solved && scaled_norm(body, dofs, simplified, true) <=
+                            4 * std::numeric_limits<float>::epsilon() * state_max_norm(body, dofs)) {
+            at_working_precision = true;
+            return true;
+          }
+        }
+        accept = solved && scaled_norm(body, dofs, simplified) <= (1 - alpha / 4) * dq_norm;
       }
       if (accept) {
         r = trial;

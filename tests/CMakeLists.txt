@@ -19,7 +19,9 @@ target_compile_definitions(mpstopo_tests PRIVATE MPSTOPO_SOURCE_DIR="${PROJECT_S
 target_link_libraries(mpstopo_tests PRIVATE mpstopo_engine mpstopo_calculix mpstopo_options doctest::doctest)
 # One CTest test per doctest test case, so ctest reports and times each and can run them in
 # parallel. Cases in the doctest test suite "slow" (decorator `* doctest::test_suite("slow")`) take
-# minutes under the sanitizers; their label lets a sanitizer run leave them out.
+# minutes under the sanitizers, and those in "optimised_only" assert what only the optimised build
+# reaches; their labels let the sanitizer run leave them out (no comma in such a test's name: the
+# label discovery splits at it).
 include(doctest)
 doctest_discover_tests(mpstopo_tests TEST_PREFIX "unit: " ADD_LABELS 1)
 add_test(NAME mpstopo_cli

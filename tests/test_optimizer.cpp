@@ -294,7 +294,8 @@ double deflection_under(const Body<double>& design, const Scene& scene) {
 
 }  // namespace
 
-TEST_CASE("finite kinematics: Case 2.1 and 2.3 differ, and each design is best under its own load" *
+// No comma in the name of a "slow" test: CTest's label discovery splits at it and loses the label.
+TEST_CASE("finite kinematics: Case 2.1 and 2.3 differ and each design is best under its own load" *
           doctest::test_suite("slow")) {
   OptimizeResult a, b;
   const Scene low = scene_file("case2_1.toml"), high = scene_file("case2_3.toml");
