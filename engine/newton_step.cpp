@@ -58,9 +58,7 @@ NewtonStep<Real>::NewtonStep(Kinematics kinematics, LinearSolver choice, KernelP
 template <class Real>
 bool NewtonStep<Real>::factor_direct(Body<Real>& body, std::string& failure) {
   if (!direct_.factor(assemble_tangent(body, kinematics_, dofs_), kinematics_ == Kinematics::small)) {
-    failure =
-        "the tangent stiffness is singular: a mechanism, a part that can "
-        "move without resistance";
+    failure = "the tangent stiffness is singular: a mechanism, a part that can move without resistance";
     return false;
   }
   direct_ready_ = true;

@@ -240,9 +240,8 @@ int main(int argc, char** argv) {
         rows.push_back(r);
       }
   std::ofstream out(csv);
-  out << "case,depth_particles,surface_correction,kinematics,precision,particles,error_x,error_y,error,wall_"
-         "seconds,"
-         "iterations,converged\n";
+  out << "case,depth_particles,surface_correction,kinematics,precision,particles,"
+         "error_x,error_y,error,wall_seconds,iterations,converged\n";
   for (const Row& r : rows)
     out << r.name << ',' << r.depth << ',' << r.correction << ',' << r.kinematics << ',' << r.precision << ','
         << r.particles << ',' << r.error_x << ',' << r.error_y << ',' << r.error << ',' << r.wall << ','
