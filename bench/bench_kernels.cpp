@@ -1,9 +1,9 @@
 // Force evaluation + integration on a square lattice, per kernel, kinematics and precision.
 // items_per_second counts particle-steps. Single-threaded unless the name says otherwise.
 #include <benchmark/benchmark.h>
+#include <tbb/global_control.h>
 
 #include <cmath>
-#include <tbb/global_control.h>
 
 #include "engine/body.h"
 #include "engine/force_evaluator.h"
@@ -59,12 +59,24 @@ constexpr KernelPath kSimd = KernelPath::simd;
 
 }  // namespace
 
-BENCHMARK_TEMPLATE(BM_step, double, kFinite, kScalar, 1)->Name("step/scalar/finite/double/threads:1")->Arg(100000);
-BENCHMARK_TEMPLATE(BM_step, double, kFinite, kSimd, 1)->Name("step/simd/finite/double/threads:1")->Arg(100000);
-BENCHMARK_TEMPLATE(BM_step, double, kSmall, kScalar, 1)->Name("step/scalar/small/double/threads:1")->Arg(100000);
+BENCHMARK_TEMPLATE(BM_step, double, kFinite, kScalar, 1)
+    ->Name("step/scalar/finite/double/threads:1")
+    ->Arg(100000);
+BENCHMARK_TEMPLATE(BM_step, double, kFinite, kSimd, 1)
+    ->Name("step/simd/finite/double/threads:1")
+    ->Arg(100000);
+BENCHMARK_TEMPLATE(BM_step, double, kSmall, kScalar, 1)
+    ->Name("step/scalar/small/double/threads:1")
+    ->Arg(100000);
 BENCHMARK_TEMPLATE(BM_step, double, kSmall, kSimd, 1)->Name("step/simd/small/double/threads:1")->Arg(100000);
-BENCHMARK_TEMPLATE(BM_step, float, kFinite, kScalar, 1)->Name("step/scalar/finite/float/threads:1")->Arg(100000);
+BENCHMARK_TEMPLATE(BM_step, float, kFinite, kScalar, 1)
+    ->Name("step/scalar/finite/float/threads:1")
+    ->Arg(100000);
 BENCHMARK_TEMPLATE(BM_step, float, kFinite, kSimd, 1)->Name("step/simd/finite/float/threads:1")->Arg(100000);
-BENCHMARK_TEMPLATE(BM_step, float, kSmall, kScalar, 1)->Name("step/scalar/small/float/threads:1")->Arg(100000);
+BENCHMARK_TEMPLATE(BM_step, float, kSmall, kScalar, 1)
+    ->Name("step/scalar/small/float/threads:1")
+    ->Arg(100000);
 BENCHMARK_TEMPLATE(BM_step, float, kSmall, kSimd, 1)->Name("step/simd/small/float/threads:1")->Arg(100000);
-BENCHMARK_TEMPLATE(BM_step, double, kFinite, kSimd, 2)->Name("step/simd/finite/double/threads:2")->Arg(100000);
+BENCHMARK_TEMPLATE(BM_step, double, kFinite, kSimd, 2)
+    ->Name("step/simd/finite/double/threads:2")
+    ->Arg(100000);

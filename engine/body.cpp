@@ -11,8 +11,7 @@ namespace mpstopo {
 
 template <class Real>
 std::vector<kernels::SlotConstants<Real>> make_slot_constants(const LatticeStencil& stencil,
-                                                              const Material& material,
-                                                              double spacing) {
+                                                              const Material& material, double spacing) {
   const double d = 2;  // dimensions
   const double n0 = stencil.n0();
   const double mu = material.shear_modulus();
@@ -70,7 +69,8 @@ void Body<Real>::fill(const std::vector<Box>& boxes) {
   std::sort(cells.begin(), cells.end());
   cells.erase(std::unique(cells.begin(), cells.end()), cells.end());
   std::vector<std::pair<int, int>> fresh;
-  std::set_difference(cells.begin(), cells.end(), existing.begin(), existing.end(), std::back_inserter(fresh));
+  std::set_difference(cells.begin(), cells.end(), existing.begin(), existing.end(),
+                      std::back_inserter(fresh));
   const std::size_t first = size();
   particles.resize(first + fresh.size());
   for (std::size_t k = 0; k < fresh.size(); ++k) {
@@ -98,10 +98,10 @@ kernels::StateView<Real> Body<Real>::state_view() const {
   return {p.ux.data(), p.uy.data(), p.theta.data(), p.half_sin.data(), p.half_vers.data()};
 }
 
-template std::vector<kernels::SlotConstants<float>> make_slot_constants(
-    const LatticeStencil&, const Material&, double);
-template std::vector<kernels::SlotConstants<double>> make_slot_constants(
-    const LatticeStencil&, const Material&, double);
+template std::vector<kernels::SlotConstants<float>> make_slot_constants(const LatticeStencil&,
+                                                                        const Material&, double);
+template std::vector<kernels::SlotConstants<double>> make_slot_constants(const LatticeStencil&,
+                                                                         const Material&, double);
 template class Body<float>;
 template class Body<double>;
 

@@ -18,14 +18,12 @@ namespace mpstopo {
 // The per-slot constants of (5)-(14) for a material, spacing and stencil.
 template <class Real>
 std::vector<kernels::SlotConstants<Real>> make_slot_constants(const LatticeStencil& stencil,
-                                                              const Material& material,
-                                                              double spacing);
+                                                              const Material& material, double spacing);
 
 template <class Real>
 class Body {
  public:
-  Body(const Material& material, double spacing, double influence_radius,
-       SurfaceCorrection correction);
+  Body(const Material& material, double spacing, double influence_radius, SurfaceCorrection correction);
 
   // Adds a particle at every empty cell whose centre lies in one of the boxes, in row-major
   // (j, then i) order. Bonds are not built: call rebuild_bonds() once the cells are placed.

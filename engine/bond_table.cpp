@@ -23,7 +23,6 @@ void BondTable<Real>::build(const LatticeStencil& stencil, const Particles<Real>
   find_runs();
 }
 
-
 template <class Real>
 void BondTable<Real>::find_runs() {
   constexpr std::size_t w = kernels::simd::lanes<Real>;

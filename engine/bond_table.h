@@ -23,8 +23,7 @@ struct BondTable {
   std::vector<std::int32_t> run_start;  // [batch * slots + k]
 
   // From scratch, all pair factors 1.
-  void build(const LatticeStencil& stencil, const Particles<Real>& particles,
-             const LatticeIndex& index);
+  void build(const LatticeStencil& stencil, const Particles<Real>& particles, const LatticeIndex& index);
 
   bool has(int k, std::size_t p) const { return pair_factor[std::size_t(k) * stride + p] != 0; }
   std::int32_t at(int k, std::size_t p) const { return neighbour[std::size_t(k) * stride + p]; }
@@ -36,8 +35,14 @@ struct BondTable {
   void find_runs();
 
   kernels::BondView<Real> view(const kernels::SlotConstants<Real>* slot) const {
-    return {stride, slots, neighbour.data(), pair_factor.data(), slot, runs.empty() ? nullptr : runs.data(),
-            unit.empty() ? nullptr : unit.data(), run_start.empty() ? nullptr : run_start.data()};
+    return {stride,
+            slots,
+            neighbour.data(),
+            pair_factor.data(),
+            slot,
+            runs.empty() ? nullptr : runs.data(),
+            unit.empty() ? nullptr : unit.data(),
+            run_start.empty() ? nullptr : run_start.data()};
   }
 };
 

@@ -9,8 +9,7 @@ struct Box {
 
   // Bounds inclusive, with a tolerance (in m) for coordinates that were written in decimal.
   bool contains(double x, double y, double tolerance) const {
-    return x >= xmin - tolerance && x <= xmax + tolerance && y >= ymin - tolerance &&
-           y <= ymax + tolerance;
+    return x >= xmin - tolerance && x <= xmax + tolerance && y >= ymin - tolerance && y <= ymax + tolerance;
   }
 };
 

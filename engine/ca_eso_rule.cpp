@@ -52,7 +52,8 @@ MassPlan plan_mass(std::size_t current, std::size_t structural_cells, const Rule
   MassPlan plan;
   plan.current = current;
   plan.target = std::size_t(std::llround(rule.target_mass_ratio * double(structural_cells)));
-  const std::size_t step = std::max<std::size_t>(1, std::size_t(std::ceil(rule.evolution_rate * double(structural_cells))));
+  const std::size_t step =
+      std::max<std::size_t>(1, std::size_t(std::ceil(rule.evolution_rate * double(structural_cells))));
   plan.admission = step;
   if (current > plan.target)
     plan.next = std::max(plan.target, current > step ? current - step : 0);
@@ -76,9 +77,9 @@ std::size_t cut_keeping_ties(const std::vector<T>& sorted, std::size_t count, Ke
 }  // namespace
 
 template <class Real>
-StageChanges apply_rule(const Body<Real>& body, const DesignDomain& domain,
-                        const std::vector<double>& stress, const StressStatistics& stats,
-                        double radius, const MassPlan& plan, const RuleSettings& rule) {
+StageChanges apply_rule(const Body<Real>& body, const DesignDomain& domain, const std::vector<double>& stress,
+                        const StressStatistics& stats, double radius, const MassPlan& plan,
+                        const RuleSettings& rule) {
   const auto& p = body.particles;
   const std::size_t n = body.size();
   StageChanges out;
@@ -107,7 +108,8 @@ StageChanges apply_rule(const Body<Real>& body, const DesignDomain& domain,
   }
   std::vector<std::pair<double, LatticeCell>> births;
   for (const auto& [cell, s] : calls) births.push_back({s, cell});
-  std::stable_sort(births.begin(), births.end(), [](const auto& x, const auto& y) { return x.first > y.first; });
+  std::stable_sort(births.begin(), births.end(),
+                   [](const auto& x, const auto& y) { return x.first > y.first; });
   out.birth_candidates = births.size();
 
   std::size_t remove = out.removal_candidates, bear = births.size();

@@ -47,8 +47,8 @@ struct RuleSettings {
 struct StressStatistics {
   std::size_t count = 0;  // live design particles
   double mean = 0, std = 0;
-  double phi = 0;         // the spread used in (21)
-  double threshold = 0;   // X_cr
+  double phi = 0;        // the spread used in (21)
+  double threshold = 0;  // X_cr
   double relative_std() const { return mean > 0 ? std / mean : 0; }
 };
 
@@ -65,8 +65,8 @@ template <class Real>
 std::vector<double> design_stress(const Body<Real>& body, StressAverage average);
 
 struct StageChanges {
-  std::vector<bool> keep;           // per particle
-  std::vector<LatticeCell> born;    // cells to fill
+  std::vector<bool> keep;         // per particle
+  std::vector<LatticeCell> born;  // cells to fill
   std::size_t removal_candidates = 0, birth_candidates = 0;
   std::size_t removed() const;
 };
@@ -79,8 +79,8 @@ struct MassPlan {
 MassPlan plan_mass(std::size_t current, std::size_t structural_cells, const RuleSettings& rule);
 
 template <class Real>
-StageChanges apply_rule(const Body<Real>& body, const DesignDomain& domain,
-                        const std::vector<double>& stress, const StressStatistics& stats,
-                        double radius, const MassPlan& plan, const RuleSettings& rule);
+StageChanges apply_rule(const Body<Real>& body, const DesignDomain& domain, const std::vector<double>& stress,
+                        const StressStatistics& stats, double radius, const MassPlan& plan,
+                        const RuleSettings& rule);
 
 }  // namespace mpstopo

@@ -13,17 +13,14 @@
 namespace mpstopo {
 
 Rgb colour_map(double t) {
-  static const std::array<std::array<double, 3>, 6> stops = {{{68, 1, 84},
-                                                              {65, 68, 135},
-                                                              {42, 120, 142},
-                                                              {34, 168, 132},
-                                                              {122, 209, 81},
-                                                              {253, 231, 37}}};
+  static const std::array<std::array<double, 3>, 6> stops = {
+      {{68, 1, 84}, {65, 68, 135}, {42, 120, 142}, {34, 168, 132}, {122, 209, 81}, {253, 231, 37}}};
   t = std::clamp(std::isfinite(t) ? t : 0.0, 0.0, 1.0) * double(stops.size() - 1);
   const std::size_t k = std::min(std::size_t(t), stops.size() - 2);
   const double f = t - double(k);
   Rgb c;
-  for (std::size_t ch = 0; ch < 3; ++ch) c[ch] = std::uint8_t(std::lround(stops[k][ch] * (1 - f) + stops[k + 1][ch] * f));
+  for (std::size_t ch = 0; ch < 3; ++ch)
+    c[ch] = std::uint8_t(std::lround(stops[k][ch] * (1 - f) + stops[k + 1][ch] * f));
   return c;
 }
 
@@ -42,7 +39,8 @@ void Canvas::line(int x0, int y0, int x1, int y1, Rgb c, int thickness) {
   const int steps = std::max({std::abs(x1 - x0), std::abs(y1 - y0), 1});
   for (int s = 0; s <= steps; ++s) {
     const int x = x0 + (x1 - x0) * s / steps, y = y0 + (y1 - y0) * s / steps;
-    fill(x - thickness / 2, y - thickness / 2, x - thickness / 2 + thickness, y - thickness / 2 + thickness, c);
+    fill(x - thickness / 2, y - thickness / 2, x - thickness / 2 + thickness, y - thickness / 2 + thickness,
+         c);
   }
 }
 
@@ -73,7 +71,8 @@ void Canvas::write_png(const std::filesystem::path& file) const {
   png_set_IHDR(png, info, png_uint_32(w_), png_uint_32(h_), 8, PNG_COLOR_TYPE_RGB, PNG_INTERLACE_NONE,
                PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
   png_write_info(png, info);
-  for (int y = 0; y < h_; ++y) png_write_row(png, reinterpret_cast<png_const_bytep>(&pixels_[std::size_t(y) * std::size_t(w_)]));
+  for (int y = 0; y < h_; ++y)
+    png_write_row(png, reinterpret_cast<png_const_bytep>(&pixels_[std::size_t(y) * std::size_t(w_)]));
   png_write_end(png, nullptr);
   png_destroy_write_struct(&png, &info);
   if (std::fclose(f) != 0) throw std::runtime_error(file.string() + ": write failed");

@@ -49,7 +49,8 @@ std::vector<bool> rigidly_attached(const Body<Real>& body) {
   const int slots = body.bonds.slots;
   // bond_from[p][slot] -> the slot of the bond p -> q, looked up by lattice offset.
   const auto slot_between = [&](std::size_t p, std::size_t q) {
-    return stencil.slot_of(body.particles.i[q] - body.particles.i[p], body.particles.j[q] - body.particles.j[p]);
+    return stencil.slot_of(body.particles.i[q] - body.particles.i[p],
+                           body.particles.j[q] - body.particles.j[p]);
   };
   std::vector<char> edge(std::size_t(slots) * n, 0);  // reached bonds, marked at both ends
   std::vector<std::pair<std::size_t, std::size_t>> queue;

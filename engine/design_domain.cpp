@@ -28,7 +28,8 @@ DesignDomain::DesignDomain(const Body<Real>& full, const std::vector<Box>& froze
     else if (p.flags[q] & loaded)
       role = CellRole::fixed_material;
     for (const Box& b : frozen)
-      if (role == CellRole::design && b.contains(full.x0(q), full.y0(q), tol)) role = CellRole::fixed_material;
+      if (role == CellRole::design && b.contains(full.x0(q), full.y0(q), tol))
+        role = CellRole::fixed_material;
     roles_[std::size_t((p.j[q] - jmin_) * width_ + (p.i[q] - imin_))] = role;
     if (role != CellRole::support) ++structural_;
   }

@@ -24,8 +24,9 @@ DynamicResult solve_dynamic(Body<Real>& body, const DynamicSettings& s,
   if (s.damping_ratio > 0) {
     result.lowest_frequency = lowest_frequency(body).omega;
     if (!(result.lowest_frequency > 0)) {
-      result.failure = "damping needs the first natural frequency, and the supports do not stop "
-                       "every rigid motion";
+      result.failure =
+          "damping needs the first natural frequency, and the supports do not stop "
+          "every rigid motion";
       return result;
     }
     result.damping_coefficient = 2 * s.damping_ratio * result.lowest_frequency;
@@ -62,8 +63,7 @@ DynamicResult solve_dynamic(Body<Real>& body, const DynamicSettings& s,
       ++result.steps;
     }
     if (!sample(double(k) * s.output_interval) || !state_finite()) {
-      result.failure = "the state became non-finite at t = " +
-                       std::to_string(double(k) * s.output_interval) +
+      result.failure = "the state became non-finite at t = " + std::to_string(double(k) * s.output_interval) +
                        " s: the motion is unstable at this time step";
       break;
     }

@@ -29,10 +29,10 @@ void run_passes(Body<Real>& body, const kernels::StateView<Real>* other = nullpt
   for_each_chunk(n, [&](std::size_t b, std::size_t e) {
     if constexpr (Simd)
       kernels::simd::force_pass<K>(state, bonds, p.sigma_m.data(), b, e, p.fx.data(), p.fy.data(),
-                                                 p.torque.data());
+                                   p.torque.data());
     else
       kernels::scalar::force_pass<K>(state, bonds, p.sigma_m.data(), b, e, p.fx.data(), p.fy.data(),
-                                                   p.torque.data());
+                                     p.torque.data());
   });
 }
 

@@ -24,7 +24,8 @@ void evaluate_forces(Body<Real>& body, Kinematics kinematics, KernelPath path = 
 // columns (small kinematics only: the linear model's forces are K times any vector). The
 // results go to the body's force columns.
 template <class Real>
-void evaluate_forces_of(Body<Real>& body, const kernels::StateView<Real>& state, KernelPath path = KernelPath::simd);
+void evaluate_forces_of(Body<Real>& body, const kernels::StateView<Real>& state,
+                        KernelPath path = KernelPath::simd);
 
 // Von Mises stress (18)-(19) of every particle from the current state.
 template <class Real>

@@ -43,10 +43,12 @@ FrequencyEstimate highest_frequency(Body<Real>& body, int iterations) {
   for (int it = 0; it < iterations; ++it) {
     evaluate_forces(body, Kinematics::small);  // F = -K q, exactly linear
     const double qkq = -deterministic_sum(n, [&](std::size_t q) {
-      return free_x(q) * p.ux[q] * p.fx[q] + free_y(q) * p.uy[q] * p.fy[q] + free_t(q) * p.theta[q] * p.torque[q];
+      return free_x(q) * p.ux[q] * p.fx[q] + free_y(q) * p.uy[q] * p.fy[q] +
+             free_t(q) * p.theta[q] * p.torque[q];
     });
     const double qmq = deterministic_sum(n, [&](std::size_t q) {
-      return m * (double(p.ux[q]) * p.ux[q] + double(p.uy[q]) * p.uy[q]) + inertia * double(p.theta[q]) * p.theta[q];
+      return m * (double(p.ux[q]) * p.ux[q] + double(p.uy[q]) * p.uy[q]) +
+             inertia * double(p.theta[q]) * p.theta[q];
     });
     if (!(qmq > 0)) break;  // every dof fixed
     lambda = qkq / qmq;
@@ -70,8 +72,7 @@ FrequencyEstimate highest_frequency(Body<Real>& body, int iterations) {
 }
 
 template <class Real>
-FrequencyEstimate lowest_frequency(const Body<Real>& body, double relative_tolerance,
-                                   int max_iterations) {
+FrequencyEstimate lowest_frequency(const Body<Real>& body, double relative_tolerance, int max_iterations) {
   FrequencyEstimate est;
   const DofMap dofs = DofMap::of(body.particles);
   if (dofs.count == 0) return est;

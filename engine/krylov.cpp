@@ -6,8 +6,8 @@
 
 namespace mpstopo {
 
-KrylovResult gmres(const LinearOperator& a, const LinearOperator& m, const Eigen::VectorXd& b, Eigen::VectorXd& x,
-                   const KrylovSettings& s) {
+KrylovResult gmres(const LinearOperator& a, const LinearOperator& m, const Eigen::VectorXd& b,
+                   Eigen::VectorXd& x, const KrylovSettings& s) {
   KrylovResult res;
   const double bnorm = b.norm();
   if (bnorm == 0) {

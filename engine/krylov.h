@@ -29,7 +29,7 @@ KrylovResult gmres(const LinearOperator& a, const LinearOperator& preconditioner
 
 // b is taken by value and becomes the residual: four vectors of the system's size in all (x,
 // the residual, the search direction and one more), for the largest solves.
-KrylovResult conjugate_gradients(const LinearOperator& a, const LinearOperator& preconditioner, Eigen::VectorXd b,
-                                 Eigen::VectorXd& x, const KrylovSettings& settings);
+KrylovResult conjugate_gradients(const LinearOperator& a, const LinearOperator& preconditioner,
+                                 Eigen::VectorXd b, Eigen::VectorXd& x, const KrylovSettings& settings);
 
 }  // namespace mpstopo

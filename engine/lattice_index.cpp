@@ -6,8 +6,7 @@
 
 namespace mpstopo {
 
-void LatticeIndex::build(const std::int32_t* i, const std::int32_t* j, std::size_t n,
-                         int margin) {
+void LatticeIndex::build(const std::int32_t* i, const std::int32_t* j, std::size_t n, int margin) {
   cells_.clear();
   width_ = height_ = 0;
   if (n == 0) return;

@@ -21,8 +21,7 @@ LatticeStencil::LatticeStencil(double influence_radius) : influence_radius_(infl
     }
   // Nearest bonds first, then by angle: a fixed order makes the sums in the kernels
   // reproducible and puts the strongest bonds in the first slots.
-  std::stable_sort(offsets_.begin(), offsets_.end(), [](const LatticeOffset& a,
-                                                         const LatticeOffset& b) {
+  std::stable_sort(offsets_.begin(), offsets_.end(), [](const LatticeOffset& a, const LatticeOffset& b) {
     const int ra = a.di * a.di + a.dj * a.dj, rb = b.di * b.di + b.dj * b.dj;
     if (ra != rb) return ra < rb;
     return std::atan2(double(a.dj), double(a.di)) < std::atan2(double(b.dj), double(b.di));
@@ -34,8 +33,8 @@ LatticeStencil::LatticeStencil(double influence_radius) : influence_radius_(infl
     n0_ += weight_.back();
     reach_ = std::max({reach_, std::abs(o.di), std::abs(o.dj)});
   }
-  for (int k = 0; k < size(); ++k) opposite_.push_back(slot_of(-offsets_[std::size_t(k)].di,
-                                                               -offsets_[std::size_t(k)].dj));
+  for (int k = 0; k < size(); ++k)
+    opposite_.push_back(slot_of(-offsets_[std::size_t(k)].di, -offsets_[std::size_t(k)].dj));
 }
 
 int LatticeStencil::slot_of(int di, int dj) const {

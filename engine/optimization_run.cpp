@@ -56,21 +56,23 @@ OptimizationOutcome run_as(const Scene& scene, const std::filesystem::path& out_
   solver.linear_solver = scene.solver.linear_solver;
   if (log)
     *log << "mpstopo optimize: " << scene.name << ": " << body.size() << " particles, target mass ratio "
-         << settings.rule.target_mass_ratio << ", " << (scene.solver.kinematics == Kinematics::finite ? "finite" : "small")
-         << " kinematics\n";
+         << settings.rule.target_mass_ratio << ", "
+         << (scene.solver.kinematics == Kinematics::finite ? "finite" : "small") << " kinematics\n";
   std::vector<std::pair<double, std::string>> series;
   const auto observer = [&](const StageRecord& r, const Body<Real>& design) {
     if (log) {
       char line[256];
-      std::snprintf(line, sizeof line,
-                    "stage %4d  mass ratio %.4f  relative std %.4f  removed %5zu  born %5zu  rc %.2f  solve %lld it%s\n",
-                    r.stage, r.mass_ratio, r.stress.relative_std(), r.removed, r.born, r.ca_radius,
-                    r.solve_iterations, r.converged ? "" : "  NOT CONVERGED");
+      std::snprintf(
+          line, sizeof line,
+          "stage %4d  mass ratio %.4f  relative std %.4f  removed %5zu  born %5zu  rc %.2f  solve %lld it%s\n",
+          r.stage, r.mass_ratio, r.stress.relative_std(), r.removed, r.born, r.ca_radius, r.solve_iterations,
+          r.converged ? "" : "  NOT CONVERGED");
       *log << line << std::flush;
     }
     if (options.picture_every > 0 && r.stage % options.picture_every == 0) {
-      write_topology_picture(out_dir / stage_name("topology_stage_", r.stage, ".png"), design, scene,
-                             "stage " + std::to_string(r.stage) + ", mass ratio " + std::to_string(r.mass_ratio).substr(0, 5));
+      write_topology_picture(
+          out_dir / stage_name("topology_stage_", r.stage, ".png"), design, scene,
+          "stage " + std::to_string(r.stage) + ", mass ratio " + std::to_string(r.mass_ratio).substr(0, 5));
       const std::string vtu = stage_name("stage_", r.stage, ".vtu");
       write_vtu(out_dir / vtu, design);
       series.push_back({double(r.stage), vtu});
@@ -143,13 +145,15 @@ OptimizationOutcome run_as(const Scene& scene, const std::filesystem::path& out_
   }
   j["probes"] = probe_json;
   OptimizationOutcome outcome;
-  outcome.valid = result.converged && std::abs(last.mass_ratio - settings.rule.target_mass_ratio) <= 0.01 && connected;
+  outcome.valid =
+      result.converged && std::abs(last.mass_ratio - settings.rule.target_mass_ratio) <= 0.01 && connected;
   j["valid"] = outcome.valid;
   write_json(out_dir / "summary.json", j);
   if (log)
     *log << "mpstopo optimize: stopped (" << result.stop_reason << ") after " << result.history.size()
-         << " stages, mass ratio " << last.mass_ratio << ", relative std " << result.history.front().stress.relative_std()
-         << " -> " << last.stress.relative_std() << ", " << result.wall_seconds << " s\n";
+         << " stages, mass ratio " << last.mass_ratio << ", relative std "
+         << result.history.front().stress.relative_std() << " -> " << last.stress.relative_std() << ", "
+         << result.wall_seconds << " s\n";
   outcome.summary = std::move(j);
   return outcome;
 }

@@ -36,12 +36,13 @@ std::uint64_t design_hash(const Body<Real>& body) {
 // every support, fewer removals are tried: the lowest-stressed half, then a quarter, ... then
 // none.
 template <class Real>
-void keep_loads_attached(const Body<Real>& body, const DesignDomain& domain, const std::vector<double>& stress,
-                         StageChanges& changes) {
+void keep_loads_attached(const Body<Real>& body, const DesignDomain& domain,
+                         const std::vector<double>& stress, StageChanges& changes) {
   std::vector<std::size_t> removed;
   for (std::size_t p = 0; p < body.size(); ++p)
     if (!changes.keep[p]) removed.push_back(p);
-  std::sort(removed.begin(), removed.end(), [&](std::size_t a, std::size_t b) { return stress[a] < stress[b]; });
+  std::sort(removed.begin(), removed.end(),
+            [&](std::size_t a, std::size_t b) { return stress[a] < stress[b]; });
   for (std::size_t allowed = removed.size();; allowed /= 2) {
     std::vector<bool> keep(body.size(), true);
     for (std::size_t k = 0; k < allowed; ++k) keep[removed[k]] = false;
@@ -63,7 +64,8 @@ void keep_loads_attached(const Body<Real>& body, const DesignDomain& domain, con
 
 // BESO's convergence test: the last ten stages at the target mass, and the sum of the
 // compliance over the last five differs from that over the five before by at most the tolerance.
-bool compliance_settled(const std::vector<StageRecord>& history, const StageRecord& now, const OptimizeSettings& s) {
+bool compliance_settled(const std::vector<StageRecord>& history, const StageRecord& now,
+                        const OptimizeSettings& s) {
   if (history.size() < 9) return false;
   std::vector<double> c;
   for (std::size_t k = history.size() - 9; k < history.size(); ++k) {
@@ -101,7 +103,8 @@ StageChanges scaled(const StageChanges& all, const std::vector<double>& stress, 
   std::vector<std::size_t> removed;
   for (std::size_t p = 0; p < all.keep.size(); ++p)
     if (!all.keep[p]) removed.push_back(p);
-  std::stable_sort(removed.begin(), removed.end(), [&](std::size_t a, std::size_t b) { return stress[a] < stress[b]; });
+  std::stable_sort(removed.begin(), removed.end(),
+                   [&](std::size_t a, std::size_t b) { return stress[a] < stress[b]; });
   const std::size_t keep_removed = std::size_t(double(removed.size()) * fraction);
   for (std::size_t k = keep_removed; k < removed.size(); ++k) out.keep[removed[k]] = true;
   out.born.resize(std::size_t(double(all.born.size()) * fraction));
@@ -112,7 +115,9 @@ template <class Real>
 OptimizeResult optimize(Body<Real>& body, const DesignDomain& domain, const OptimizeSettings& settings,
                         const StaticSettings& solver, const StageObserver<Real>& observer) {
   const auto start = std::chrono::steady_clock::now();
-  const auto seconds = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
+  const auto seconds = [&] {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  };
   const RuleSettings& rule = settings.rule;
   const std::size_t full = domain.structural_cells();
   const std::size_t target = std::size_t(std::llround(rule.target_mass_ratio * double(full)));
@@ -134,7 +139,8 @@ OptimizeResult optimize(Body<Real>& body, const DesignDomain& domain, const Opti
     evaluate_von_mises(body, solver.kinematics);
     const std::vector<double> stress = design_stress(body, rule.stress_average);
     std::vector<bool> design(body.size());
-    for (std::size_t p = 0; p < body.size(); ++p) design[p] = domain.removable(body.particles.i[p], body.particles.j[p]);
+    for (std::size_t p = 0; p < body.size(); ++p)
+      design[p] = domain.removable(body.particles.i[p], body.particles.j[p]);
     rec.stress = stress_statistics(stress, design, rule.threshold);
     rec.ca_radius = ca_radius(rule.initial_ca_radius, rec.mass_ratio, rule.target_mass_ratio);
 
@@ -149,9 +155,11 @@ OptimizeResult optimize(Body<Real>& body, const DesignDomain& domain, const Opti
     } else if (rec.stress.count == 0) {
       stop = "empty";
     } else {
-      changes = apply_rule(body, domain, stress, rec.stress, rec.ca_radius, plan_mass(current, full, rule), rule);
+      changes =
+          apply_rule(body, domain, stress, rec.stress, rec.ca_radius, plan_mass(current, full, rule), rule);
       keep_loads_attached(body, domain, stress, changes);
-      if (at_target && ((changes.removed() == 0 && changes.born.empty()) || compliance_settled(result.history, rec, settings)))
+      if (at_target && ((changes.removed() == 0 && changes.born.empty()) ||
+                        compliance_settled(result.history, rec, settings)))
         stop = "settled";
       else if (stage + 1 >= settings.max_stages)
         stop = "max_stages";
@@ -198,10 +206,10 @@ OptimizeResult optimize(Body<Real>& body, const DesignDomain& domain, const Opti
   return result;
 }
 
-template OptimizeResult optimize(Body<float>&, const DesignDomain&, const OptimizeSettings&, const StaticSettings&,
-                                 const StageObserver<float>&);
-template OptimizeResult optimize(Body<double>&, const DesignDomain&, const OptimizeSettings&, const StaticSettings&,
-                                 const StageObserver<double>&);
+template OptimizeResult optimize(Body<float>&, const DesignDomain&, const OptimizeSettings&,
+                                 const StaticSettings&, const StageObserver<float>&);
+template OptimizeResult optimize(Body<double>&, const DesignDomain&, const OptimizeSettings&,
+                                 const StaticSettings&, const StageObserver<double>&);
 template std::size_t remove_unsupported_and_mechanisms(Body<float>&, const DesignDomain&);
 template std::size_t remove_unsupported_and_mechanisms(Body<double>&, const DesignDomain&);
 

@@ -53,11 +53,13 @@ void write_picture(const std::filesystem::path& file, const std::vector<Particle
   for (const auto& s : squares) {
     const int x0 = int(std::lround((s.x - 0.5 * o.spacing - xmin) * px));
     const int y0 = int(std::lround((ymax - s.y - 0.5 * o.spacing) * px));  // y up
-    canvas.fill(ox + x0, oy + y0, ox + x0 + per_cell, oy + y0 + per_cell, colour_map((s.value - vmin) / (vmax - vmin)));
+    canvas.fill(ox + x0, oy + y0, ox + x0 + per_cell, oy + y0 + per_cell,
+                colour_map((s.value - vmin) / (vmax - vmin)));
   }
   // The scale: a bar from vmin (bottom) to vmax (top), with its end values.
   const int bx = ox + draw_w + 2 * margin, by = title_h;
-  for (int y = 0; y < bar_h; ++y) canvas.fill(bx, by + y, bx + bar_w, by + y + 1, colour_map(1.0 - double(y) / (bar_h - 1)));
+  for (int y = 0; y < bar_h; ++y)
+    canvas.fill(bx, by + y, bx + bar_w, by + y + 1, colour_map(1.0 - double(y) / (bar_h - 1)));
   canvas.text(bx + bar_w + 8, by, top, 2);
   canvas.text(bx + bar_w + 8, by + bar_h - 2 * glyph_height, bottom, 2);
   canvas.write_png(file);

@@ -15,9 +15,9 @@ struct ParticleSquare {
 
 struct PictureOptions {
   std::string title;
-  std::string unit;          // printed after the scale values
-  double spacing = 0;        // side of a square, m
-  int max_width = 1200;      // pixels of the drawing area, at most
+  std::string unit;      // printed after the scale values
+  double spacing = 0;    // side of a square, m
+  int max_width = 1200;  // pixels of the drawing area, at most
   int max_height = 800;
   bool fixed_range = false;  // use [range_min, range_max] instead of the values' own range
   double range_min = 0, range_max = 1;

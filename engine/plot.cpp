@@ -26,20 +26,25 @@ std::vector<double> ticks(double lo, double hi, bool log) {
     return t;
   }
   const double raw = (hi - lo) / 5, mag = std::pow(10.0, std::floor(std::log10(raw)));
-  const double step = raw / mag < 1.5 ? mag : raw / mag < 3.5 ? 2 * mag : raw / mag < 7.5 ? 5 * mag : 10 * mag;
-  for (double v = std::ceil(lo / step) * step; v <= hi + 1e-9 * step; v += step) t.push_back(std::abs(v) < 1e-12 * step ? 0 : v);
+  const double step = raw / mag < 1.5   ? mag
+                      : raw / mag < 3.5 ? 2 * mag
+                      : raw / mag < 7.5 ? 5 * mag
+                                        : 10 * mag;
+  for (double v = std::ceil(lo / step) * step; v <= hi + 1e-9 * step; v += step)
+    t.push_back(std::abs(v) < 1e-12 * step ? 0 : v);
   return t;
 }
 
 }  // namespace
 
 Rgb series_colour(std::size_t k) {
-  static const Rgb palette[] = {{31, 119, 180}, {214, 39, 40}, {44, 160, 44}, {148, 103, 189},
+  static const Rgb palette[] = {{31, 119, 180}, {214, 39, 40}, {44, 160, 44},   {148, 103, 189},
                                 {255, 127, 14}, {140, 86, 75}, {227, 119, 194}, {127, 127, 127}};
   return palette[k % (sizeof palette / sizeof palette[0])];
 }
 
-void write_plot(const std::filesystem::path& file, const std::vector<PlotSeries>& series, const PlotOptions& o) {
+void write_plot(const std::filesystem::path& file, const std::vector<PlotSeries>& series,
+                const PlotOptions& o) {
   double xlo = HUGE_VAL, xhi = -HUGE_VAL, ylo = HUGE_VAL, yhi = -HUGE_VAL;
   for (const auto& s : series)
     for (std::size_t k = 0; k < s.x.size(); ++k) {
@@ -66,11 +71,13 @@ void write_plot(const std::filesystem::path& file, const std::vector<PlotSeries>
   const int left = 90, right = 20, top = 40, bottom = 60;
   const int pw = o.width - left - right, ph = o.height - top - bottom;
   const auto fx = [&](double x) {
-    const double t = o.log_x ? (std::log10(x) - std::log10(xlo)) / (std::log10(xhi) - std::log10(xlo)) : (x - xlo) / (xhi - xlo);
+    const double t = o.log_x ? (std::log10(x) - std::log10(xlo)) / (std::log10(xhi) - std::log10(xlo))
+                             : (x - xlo) / (xhi - xlo);
     return left + int(std::lround(t * pw));
   };
   const auto fy = [&](double y) {
-    const double t = o.log_y ? (std::log10(y) - std::log10(ylo)) / (std::log10(yhi) - std::log10(ylo)) : (y - ylo) / (yhi - ylo);
+    const double t = o.log_y ? (std::log10(y) - std::log10(ylo)) / (std::log10(yhi) - std::log10(ylo))
+                             : (y - ylo) / (yhi - ylo);
     return top + ph - int(std::lround(t * ph));
   };
   const Rgb grid{225, 225, 225}, ink{0, 0, 0};

@@ -24,7 +24,8 @@ struct PlotOptions {
 };
 
 // Throws std::runtime_error naming the file when it cannot write.
-void write_plot(const std::filesystem::path& file, const std::vector<PlotSeries>& series, const PlotOptions& options);
+void write_plot(const std::filesystem::path& file, const std::vector<PlotSeries>& series,
+                const PlotOptions& options);
 
 // Distinct colours for series k = 0, 1, ...
 Rgb series_colour(std::size_t k);

@@ -30,8 +30,7 @@ template <class Real>
 void write_vtu(const std::filesystem::path& file, const Body<Real>& body);
 
 // A ParaView collection of (time or stage, file) pairs.
-void write_pvd(const std::filesystem::path& file,
-               const std::vector<std::pair<double, std::string>>& entries);
+void write_pvd(const std::filesystem::path& file, const std::vector<std::pair<double, std::string>>& entries);
 
 void write_json(const std::filesystem::path& file, const nlohmann::json& value);
 

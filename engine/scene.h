@@ -27,8 +27,8 @@ enum class Precision { double_precision, single_precision };
 enum class LinearSolver { automatic, direct, matrix_free };
 
 struct LatticeSettings {
-  double spacing = 0;            // l0, m
-  double influence_radius = 2;   // re / l0
+  double spacing = 0;           // l0, m
+  double influence_radius = 2;  // re / l0
   SurfaceCorrection surface_correction = SurfaceCorrection::directional;
 };
 

@@ -29,8 +29,10 @@ Body<Real> build_body(const Scene& scene) {
                   scene.lattice.surface_correction);
   body.fill(scene.domain);
   if (body.size() == 0)
-    throw InputError(scene.source + ": [domain] boxes: expected boxes that contain at least one "
-                                    "cell centre at spacing " + std::to_string(scene.lattice.spacing));
+    throw InputError(scene.source +
+                     ": [domain] boxes: expected boxes that contain at least one "
+                     "cell centre at spacing " +
+                     std::to_string(scene.lattice.spacing));
   if (body.size() > std::size_t(2'000'000'000))
     throw InputError(scene.source + ": [domain] boxes: too many particles (more than 2e9)");
   body.rebuild_bonds();
@@ -50,8 +52,8 @@ void apply_conditions(const Scene& scene, Body<Real>& body) {
     const Support& sup = scene.supports[s];
     const auto chosen = select(body, sup.box);
     if (chosen.empty())
-      throw InputError(scene.source + ": [[support]] #" + std::to_string(s + 1) + " " +
-                       describe(sup.box) + ": expected a box that contains particle centres");
+      throw InputError(scene.source + ": [[support]] #" + std::to_string(s + 1) + " " + describe(sup.box) +
+                       ": expected a box that contains particle centres");
     const std::uint8_t f = std::uint8_t((sup.fix_x ? fixed_x : 0) | (sup.fix_y ? fixed_y : 0) |
                                         (sup.fix_rotation ? fixed_rotation : 0));
     for (std::size_t q : chosen) p.flags[q] |= f;
@@ -60,12 +62,11 @@ void apply_conditions(const Scene& scene, Body<Real>& body) {
     const Load& load = scene.loads[l];
     const auto chosen = select(body, load.box);
     if (chosen.empty())
-      throw InputError(scene.source + ": [[load]] #" + std::to_string(l + 1) + " " +
-                       describe(load.box) + ": expected a box that contains particle centres");
+      throw InputError(scene.source + ": [[load]] #" + std::to_string(l + 1) + " " + describe(load.box) +
+                       ": expected a box that contains particle centres");
     // A force is shared equally; a traction acts on each particle's face of l0 x t.
-    const double share = load.kind == Load::Kind::force
-                             ? 1.0 / double(chosen.size())
-                             : body.spacing() * body.material().thickness;
+    const double share = load.kind == Load::Kind::force ? 1.0 / double(chosen.size())
+                                                        : body.spacing() * body.material().thickness;
     for (std::size_t q : chosen) {
       p.load_x[q] += Real(load.x * share);
       p.load_y[q] += Real(load.y * share);
@@ -80,8 +81,8 @@ std::vector<ProbeSelection> select_probes(const Scene& scene, const Body<Real>& 
   for (const Probe& probe : scene.probes) {
     auto chosen = select(body, probe.box);
     if (chosen.empty())
-      throw InputError(scene.source + ": [[probe]] name = \"" + probe.name + "\" " +
-                       describe(probe.box) + ": expected a box that contains particle centres");
+      throw InputError(scene.source + ": [[probe]] name = \"" + probe.name + "\" " + describe(probe.box) +
+                       ": expected a box that contains particle centres");
     out.push_back({probe.name, std::move(chosen)});
   }
   return out;

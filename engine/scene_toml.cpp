@@ -1,11 +1,12 @@
 // Reading a scene from TOML with messages that name the file, line, key and what was expected.
+#include <toml++/toml.h>
+
 #include <cctype>
 #include <charconv>
 #include <cmath>
 #include <fstream>
 #include <set>
 #include <sstream>
-#include <toml++/toml.h>
 
 #include "engine/optimize_settings.h"
 #include "engine/scene.h"
@@ -40,8 +41,7 @@ class TableReader {
   TableReader(const toml::table& table, std::string where, const std::string& file)
       : table_(table), where_(std::move(where)), file_(file) {}
 
-  [[noreturn]] void fail(const toml::node* node, const std::string& key,
-                         const std::string& expected) const {
+  [[noreturn]] void fail(const toml::node* node, const std::string& key, const std::string& expected) const {
     std::ostringstream out;
     out << file_;
     const auto& src = node ? node->source() : table_.source();
@@ -57,8 +57,7 @@ class TableReader {
     return table_.get(key);
   }
 
-  double number(const std::string& key, std::optional<double> fallback,
-                const std::string& expected) {
+  double number(const std::string& key, std::optional<double> fallback, const std::string& expected) {
     const toml::node* node = find(key);
     if (!node) {
       if (!fallback) fail(nullptr, key, expected + " (this key is required)");
@@ -69,8 +68,7 @@ class TableReader {
     return *v;
   }
 
-  double positive(const std::string& key, std::optional<double> fallback,
-                  const std::string& unit) {
+  double positive(const std::string& key, std::optional<double> fallback, const std::string& unit) {
     const double v = number(key, fallback, "a positive number" + unit);
     if (!(v > 0)) fail(find(key), key, "a positive number" + unit);
     return v;
@@ -89,8 +87,7 @@ class TableReader {
 
   // One of a fixed set of words.
   template <class E>
-  E choice(const std::string& key, E fallback,
-           const std::vector<std::pair<std::string, E>>& options) {
+  E choice(const std::string& key, E fallback, const std::vector<std::pair<std::string, E>>& options) {
     std::string expected;
     for (const auto& [word, value] : options)
       expected += (expected.empty() ? "" : " | ") + ('"' + word + '"');
@@ -280,22 +277,20 @@ void read_solver(TableReader& top, Scene& scene) {
   SolverSettings& s = scene.solver;
   s.kinematics = t.choice<Kinematics>("kinematics", Kinematics::finite,
                                       {{"finite", Kinematics::finite}, {"small", Kinematics::small}});
-  s.analysis = t.choice<Analysis>(
-      "analysis", Analysis::static_equilibrium,
-      {{"static", Analysis::static_equilibrium}, {"dynamic", Analysis::dynamic}});
+  s.analysis = t.choice<Analysis>("analysis", Analysis::static_equilibrium,
+                                  {{"static", Analysis::static_equilibrium}, {"dynamic", Analysis::dynamic}});
   s.method = t.choice<StaticMethod>(
       "method", StaticMethod::newton,
       {{"newton", StaticMethod::newton}, {"dynamic_relaxation", StaticMethod::dynamic_relaxation}});
-  s.precision = t.choice<Precision>(
-      "precision", Precision::double_precision,
-      {{"double", Precision::double_precision}, {"float", Precision::single_precision}});
-  s.linear_solver = t.choice<LinearSolver>(
-      "linear_solver", LinearSolver::automatic,
-      {{"auto", LinearSolver::automatic}, {"direct", LinearSolver::direct},
-       {"matrix_free", LinearSolver::matrix_free}});
+  s.precision =
+      t.choice<Precision>("precision", Precision::double_precision,
+                          {{"double", Precision::double_precision}, {"float", Precision::single_precision}});
+  s.linear_solver = t.choice<LinearSolver>("linear_solver", LinearSolver::automatic,
+                                           {{"auto", LinearSolver::automatic},
+                                            {"direct", LinearSolver::direct},
+                                            {"matrix_free", LinearSolver::matrix_free}});
   s.tolerance = t.number("tolerance", 1e-6, "a number in (0, 1)");
-  if (!(s.tolerance > 0 && s.tolerance < 1))
-    t.fail(t.find("tolerance"), "tolerance", "a number in (0, 1)");
+  if (!(s.tolerance > 0 && s.tolerance < 1)) t.fail(t.find("tolerance"), "tolerance", "a number in (0, 1)");
   const double iterations = t.number("max_iterations", 1e6, "a whole number >= 1");
   if (!(iterations >= 1 && iterations <= 1e15 && std::floor(iterations) == iterations))
     t.fail(t.find("max_iterations"), "max_iterations", "a whole number >= 1");
@@ -306,8 +301,8 @@ void read_solver(TableReader& top, Scene& scene) {
   s.damping = t.number("damping", 0.0, "a damping ratio >= 0");
   if (!(s.damping >= 0)) t.fail(t.find("damping"), "damping", "a damping ratio >= 0");
   const bool dynamic = s.analysis == Analysis::dynamic;
-  s.end_time = dynamic ? t.positive("end_time", std::nullopt, " (s)")
-                       : t.number("end_time", 0.0, "a number (s)");
+  s.end_time =
+      dynamic ? t.positive("end_time", std::nullopt, " (s)") : t.number("end_time", 0.0, "a number (s)");
   s.output_interval = t.number("output_interval", 0.0, "a positive number (s)");
   if (dynamic && !t.find("output_interval")) s.output_interval = s.end_time / 1000;
   if (dynamic && !(s.output_interval > 0))
@@ -349,7 +344,9 @@ OptimizeSettings read_optimize_settings(const Scene& scene) {
   const toml::table root = toml::parse(scene.text, scene.source);
   OptimizeSettings o;
   const toml::node* node = root.get("optimize");
-  if (!node) throw InputError(scene.source + ": [optimize]: expected a table (the optimiser needs at least target_mass_ratio)");
+  if (!node)
+    throw InputError(scene.source +
+                     ": [optimize]: expected a table (the optimiser needs at least target_mass_ratio)");
   TableReader t(*node->as_table(), "optimize", scene.source);
   RuleSettings& r = o.rule;
   r.target_mass_ratio = t.number("target_mass_ratio", std::nullopt, "a number in (0, 1)");
@@ -358,15 +355,18 @@ OptimizeSettings read_optimize_settings(const Scene& scene) {
   r.initial_ca_radius = t.number("initial_ca_radius", 3.0, "a number >= 1 (in units of l0)");
   if (!(r.initial_ca_radius >= 1 && r.initial_ca_radius <= 20))
     t.fail(t.find("initial_ca_radius"), "initial_ca_radius", "a number in [1, 20] (in units of l0)");
-  r.threshold = t.choice<ThresholdForm>("threshold", ThresholdForm::standard_deviation,
-                                        {{"std", ThresholdForm::standard_deviation}, {"printed", ThresholdForm::printed}});
-  r.mass_control = t.choice<MassControl>("mass_control", MassControl::evolution_rate,
-                                         {{"evolution_rate", MassControl::evolution_rate}, {"none", MassControl::none}});
+  r.threshold = t.choice<ThresholdForm>(
+      "threshold", ThresholdForm::standard_deviation,
+      {{"std", ThresholdForm::standard_deviation}, {"printed", ThresholdForm::printed}});
+  r.mass_control =
+      t.choice<MassControl>("mass_control", MassControl::evolution_rate,
+                            {{"evolution_rate", MassControl::evolution_rate}, {"none", MassControl::none}});
   r.evolution_rate = t.number("evolution_rate", 0.02, "a number in (0, 1]");
   if (!(r.evolution_rate > 0 && r.evolution_rate <= 1))
     t.fail(t.find("evolution_rate"), "evolution_rate", "a number in (0, 1]");
-  r.stress_average = t.choice<StressAverage>("stress_average", StressAverage::paper,
-                                             {{"local", StressAverage::local}, {"paper", StressAverage::paper}});
+  r.stress_average =
+      t.choice<StressAverage>("stress_average", StressAverage::paper,
+                              {{"local", StressAverage::local}, {"paper", StressAverage::paper}});
   const double stages = t.number("max_stages", 200.0, "a whole number from 1 to 100000");
   if (!(stages >= 1 && stages <= 100000 && std::floor(stages) == stages))
     t.fail(t.find("max_stages"), "max_stages", "a whole number from 1 to 100000");

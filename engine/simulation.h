@@ -17,7 +17,6 @@ struct SimulationOutcome {
 // Writes summary.json, particles.csv, state.vtu, von_mises.png and (dynamic) probes.csv into
 // out_dir.
 // Progress lines go to `log` unless it is null.
-SimulationOutcome simulate(const Scene& scene, const std::filesystem::path& out_dir,
-                           std::ostream* log);
+SimulationOutcome simulate(const Scene& scene, const std::filesystem::path& out_dir, std::ostream* log);
 
 }  // namespace mpstopo

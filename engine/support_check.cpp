@@ -46,9 +46,9 @@ std::string unsupported_piece(const Body<Real>& body) {
     const double smallest = gram.selfadjointView<Eigen::Lower>().eigenvalues().minCoeff();
     if (!(smallest > 1e-9 * std::max(1.0, gram.trace()))) {
       const std::size_t p = members.front();
-      return "the supports do not stop every rigid motion of the piece of " +
-             std::to_string(members.size()) + " particles that contains cell (" +
-             std::to_string(body.particles.i[p]) + ", " + std::to_string(body.particles.j[p]) + ")";
+      return "the supports do not stop every rigid motion of the piece of " + std::to_string(members.size()) +
+             " particles that contains cell (" + std::to_string(body.particles.i[p]) + ", " +
+             std::to_string(body.particles.j[p]) + ")";
     }
     ++pieces;
   }

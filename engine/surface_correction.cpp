@@ -48,9 +48,15 @@ void apply_surface_correction(const CorrectionRecipe& recipe, const LatticeStenc
         const double x = ex[std::size_t(k)], y = ey[std::size_t(k)];
         const double fp = factor(p, x, y), fq = factor(q, x, y);
         switch (recipe.mean) {
-          case PairMean::arithmetic: g = 0.5 * (fp + fq); break;
-          case PairMean::harmonic: g = 2 / (1 / fp + 1 / fq); break;
-          case PairMean::geometric: g = std::sqrt(fp * fq); break;
+          case PairMean::arithmetic:
+            g = 0.5 * (fp + fq);
+            break;
+          case PairMean::harmonic:
+            g = 2 / (1 / fp + 1 / fq);
+            break;
+          case PairMean::geometric:
+            g = std::sqrt(fp * fq);
+            break;
         }
       }
       bonds.pair_factor[std::size_t(k) * bonds.stride + p] = float(g);
@@ -65,13 +71,13 @@ void apply_surface_correction(SurfaceCorrection correction, const LatticeStencil
   apply_surface_correction(recipe, stencil, particles, bonds);
 }
 
-template void apply_surface_correction(const CorrectionRecipe&, const LatticeStencil&,
-                                       Particles<float>&, BondTable<float>&);
-template void apply_surface_correction(const CorrectionRecipe&, const LatticeStencil&,
-                                       Particles<double>&, BondTable<double>&);
-template void apply_surface_correction(SurfaceCorrection, const LatticeStencil&,
-                                       Particles<float>&, BondTable<float>&);
-template void apply_surface_correction(SurfaceCorrection, const LatticeStencil&,
-                                       Particles<double>&, BondTable<double>&);
+template void apply_surface_correction(const CorrectionRecipe&, const LatticeStencil&, Particles<float>&,
+                                       BondTable<float>&);
+template void apply_surface_correction(const CorrectionRecipe&, const LatticeStencil&, Particles<double>&,
+                                       BondTable<double>&);
+template void apply_surface_correction(SurfaceCorrection, const LatticeStencil&, Particles<float>&,
+                                       BondTable<float>&);
+template void apply_surface_correction(SurfaceCorrection, const LatticeStencil&, Particles<double>&,
+                                       BondTable<double>&);
 
 }  // namespace mpstopo

@@ -44,8 +44,7 @@ template <Kinematics K>
 kernels::BondKinematics<D> dual_bond(const Slot& c, const LocalState& i, const LocalState& j) {
   const D dux = j.ux - i.ux, duy = j.uy - i.uy;
   if constexpr (K == Kinematics::finite)
-    return kernels::finite_bond(c.r0x, c.r0y, dux, duy, i.half_sin, i.half_vers, j.half_sin,
-                                j.half_vers);
+    return kernels::finite_bond(c.r0x, c.r0y, dux, duy, i.half_sin, i.half_vers, j.half_sin, j.half_vers);
   else
     return kernels::small_bond(c.r0x, c.r0y, c.len0_2, dux, duy, 0.5 * (i.theta + j.theta));
 }
@@ -149,9 +148,10 @@ SparseTransposed assemble(const Body<Real>& body, const DofMap& dofs) {
         const LatticeOffset ok = stencil.offset(k);
         const LocalState sj = local_state(p, j, 3);
         const auto b = dual_bond<K>(c, si, sj);
-        const double kd = double(body.bonds.pair_factor[std::size_t(k) * body.bonds.stride + i]) *
-                          c.dev_stiffness;
-        const D h = c.hydro_weight * kernels::inverse(b.len2);  // hydrostatic force per unit (p_i + p_j), per r
+        const double kd =
+            double(body.bonds.pair_factor[std::size_t(k) * body.bonds.stride + i]) * c.dev_stiffness;
+        const D h =
+            c.hydro_weight * kernels::inverse(b.len2);  // hydrostatic force per unit (p_i + p_j), per r
         const D fx = kd * b.ux + (p_i + sigma.value[j]) * h * b.rx;
         const D fy = kd * b.uy + (p_i + sigma.value[j]) * h * b.ry;
         const D tz = 0.5 * kd * kernels::shear_times_length(b);
@@ -231,7 +231,8 @@ SparseTransposed assemble(const Body<Real>& body, const DofMap& dofs) {
 
 // sigma_m_i of (7) as a dual number of (q_i, q_j) for one neighbour j, and its value alone.
 template <Kinematics K, class Real>
-D sigma_term(const Body<Real>& body, const std::vector<Slot>& slots, const LocalState& si, int k, std::size_t j) {
+D sigma_term(const Body<Real>& body, const std::vector<Slot>& slots, const LocalState& si, int k,
+             std::size_t j) {
   const LocalState sj = local_state(body.particles, j, 3);
   const Slot& c = slots[std::size_t(k)];
   return c.strain_weight * dual_strain<K>(dual_bond<K>(c, si, sj), c);
@@ -275,7 +276,8 @@ void diagonal_blocks(const Body<Real>& body, const std::function<void(std::size_
             for (int d = 0; d < 3; ++d) dsigma_j_dqi[d] = t.d[std::size_t(3 + d)];
         }
         const auto bond = dual_bond<K>(c, si, sj);
-        const double kd = double(body.bonds.pair_factor[std::size_t(k) * body.bonds.stride + i]) * c.dev_stiffness;
+        const double kd =
+            double(body.bonds.pair_factor[std::size_t(k) * body.bonds.stride + i]) * c.dev_stiffness;
         const D h = c.hydro_weight * kernels::inverse(bond.len2);
         const D fx = kd * bond.ux + (p_i + sigma_j) * h * bond.rx;
         const D fy = kd * bond.uy + (p_i + sigma_j) * h * bond.ry;
@@ -308,8 +310,7 @@ void tangent_diagonal_blocks(const Body<Real>& body, Kinematics kinematics,
 }
 
 template <class Real>
-SparseTransposed assemble_tangent(const Body<Real>& body, Kinematics kinematics,
-                                  const DofMap& dofs) {
+SparseTransposed assemble_tangent(const Body<Real>& body, Kinematics kinematics, const DofMap& dofs) {
   return kinematics == Kinematics::finite ? assemble<Kinematics::finite>(body, dofs)
                                           : assemble<Kinematics::small>(body, dofs);
 }

@@ -7,10 +7,9 @@ namespace mpstopo {
 template <class Real>
 void integrate_step(Body<Real>& body, const StepSettings& step) {
   auto& p = body.particles;
-  const kernels::IntegrateView<Real> view{p.ux.data(), p.uy.data(), p.theta.data(), p.vx.data(),
-                                          p.vy.data(), p.omega.data(), p.fx.data(), p.fy.data(),
-                                          p.torque.data(), p.load_x.data(), p.load_y.data(),
-                                          p.flags.data()};
+  const kernels::IntegrateView<Real> view{p.ux.data(),     p.uy.data(),     p.theta.data(),  p.vx.data(),
+                                          p.vy.data(),     p.omega.data(),  p.fx.data(),     p.fy.data(),
+                                          p.torque.data(), p.load_x.data(), p.load_y.data(), p.flags.data()};
   const kernels::IntegrateConstants<Real> c{Real(step.dt), Real(1 / body.mass()),
                                             Real(1 / body.spin_inertia()), Real(step.load_scale),
                                             Real(step.damping)};

@@ -30,7 +30,8 @@ TopologyChange change_topology(Body<Real>& body, const std::vector<bool>& keep,
   if (keep.size() != old_n) throw std::invalid_argument("change_topology: keep has the wrong size");
   std::sort(born.begin(), born.end());
   for (const LatticeCell& c : born)
-    if (body.index.find(c.i, c.j) >= 0) throw std::invalid_argument("change_topology: a birth at an occupied cell");
+    if (body.index.find(c.i, c.j) >= 0)
+      throw std::invalid_argument("change_topology: a birth at an occupied cell");
 
   // The new order: source[n] is the old index of new particle n, or -1 for a born one.
   std::vector<std::int64_t> source;
@@ -54,8 +55,10 @@ TopologyChange change_topology(Body<Real>& body, const std::vector<bool>& keep,
   TopologyChange change;
   change.old_to_new.assign(old_n, -1);
   for (std::size_t k = 0; k < n; ++k)
-    if (source[k] >= 0) change.old_to_new[std::size_t(source[k])] = std::int32_t(k);
-    else change.born.push_back(k);
+    if (source[k] >= 0)
+      change.old_to_new[std::size_t(source[k])] = std::int32_t(k);
+    else
+      change.born.push_back(k);
 
   // Every column, through the one visitor: survivors copied, born particles zero.
   p.for_each_column([&](auto& column) {

@@ -58,8 +58,7 @@ inline T inverse_sqrt(const T& x) {
 // u_ij for finite kinematics from the displacement difference (uj - ui) and the half-angle
 // functions of both particles.
 template <class T, class C>
-inline BondKinematics<T> finite_bond(C r0x, C r0y, T dux, T duy, T sin_i, T vers_i, T sin_j,
-                                     T vers_j) {
+inline BondKinematics<T> finite_bond(C r0x, C r0y, T dux, T duy, T sin_i, T vers_i, T sin_j, T vers_j) {
   // 1 - cos(a + b) and sin(a + b) for a = theta_i / 2, b = theta_j / 2.
   const T one_minus_cos = vers_i + vers_j - vers_i * vers_j + sin_i * sin_j;
   const T sin_bar = sin_i + sin_j - sin_i * vers_j - vers_i * sin_j;

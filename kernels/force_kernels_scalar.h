@@ -18,8 +18,7 @@ namespace mpstopo::kernels::scalar {
 
 // sin(theta/2) and 1 - cos(theta/2) = 2 sin^2(theta/4) per particle (finite kinematics).
 template <class Real>
-void half_angles(const Real* theta, std::size_t begin, std::size_t end, Real* half_sin,
-                 Real* half_vers) {
+void half_angles(const Real* theta, std::size_t begin, std::size_t end, Real* half_sin, Real* half_vers) {
   for (std::size_t i = begin; i < end; ++i) {
     const Real q = std::sin(Real(0.25) * theta[i]), c = std::cos(Real(0.25) * theta[i]);
     half_sin[i] = Real(2) * q * c;
@@ -28,13 +27,12 @@ void half_angles(const Real* theta, std::size_t begin, std::size_t end, Real* ha
 }
 
 template <Kinematics K, class Real>
-inline BondKinematics<Real> bond_at(const StateView<Real>& s, const SlotConstants<Real>& c,
-                                    std::size_t i, std::size_t j) {
+inline BondKinematics<Real> bond_at(const StateView<Real>& s, const SlotConstants<Real>& c, std::size_t i,
+                                    std::size_t j) {
   const Real dux = s.ux[j] - s.ux[i];
   const Real duy = s.uy[j] - s.uy[i];
   if constexpr (K == Kinematics::finite) {
-    return finite_bond(c.r0x, c.r0y, dux, duy, s.half_sin[i], s.half_vers[i], s.half_sin[j],
-                       s.half_vers[j]);
+    return finite_bond(c.r0x, c.r0y, dux, duy, s.half_sin[i], s.half_vers[i], s.half_sin[j], s.half_vers[j]);
   } else {
     return small_bond(c.r0x, c.r0y, c.len0_2, dux, duy, Real(0.5) * (s.theta[i] + s.theta[j]));
   }
@@ -78,8 +76,8 @@ void hydrostatic_pass(const StateView<Real>& s, const BondView<Real>& bonds, std
 // Pass 2, (8)-(14): internal force and torque of particles [begin, end), given sigma_m of
 // every particle they bond to.
 template <Kinematics K, class Real>
-void force_pass(const StateView<Real>& s, const BondView<Real>& bonds, const Real* sigma_m,
-                std::size_t begin, std::size_t end, Real* fx, Real* fy, Real* torque) {
+void force_pass(const StateView<Real>& s, const BondView<Real>& bonds, const Real* sigma_m, std::size_t begin,
+                std::size_t end, Real* fx, Real* fy, Real* torque) {
   for (std::size_t i = begin; i < end; ++i) {
     const Real p_i = sigma_m[i];
     Real sx = 0, sy = 0, st = 0;
@@ -105,8 +103,8 @@ void force_pass(const StateView<Real>& s, const BondView<Real>& bonds, const Rea
 // (18)-(19): von Mises stress of particles [begin, end). The bond stresses carry the pair
 // factor g, so that they are the stresses of the model that was solved.
 template <Kinematics K, class Real>
-void von_mises_pass(const StateView<Real>& s, const BondView<Real>& bonds, std::size_t begin,
-                    std::size_t end, Real* von_mises) {
+void von_mises_pass(const StateView<Real>& s, const BondView<Real>& bonds, std::size_t begin, std::size_t end,
+                    Real* von_mises) {
   for (std::size_t i = begin; i < end; ++i) {
     Real sum = 0;
     for (int k = 0; k < bonds.slots; ++k) {

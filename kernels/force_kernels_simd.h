@@ -16,8 +16,7 @@
 namespace mpstopo::kernels::simd {
 
 template <class Real>
-void half_angles(const Real* theta, std::size_t begin, std::size_t end, Real* half_sin,
-                 Real* half_vers) {
+void half_angles(const Real* theta, std::size_t begin, std::size_t end, Real* half_sin, Real* half_vers) {
   constexpr std::size_t W = lanes<Real>;
   std::size_t i = begin;
   for (; i + W <= end; i += W) {
@@ -52,8 +51,8 @@ inline BondKinematics<Batch<Real>> bond_at(const StateView<Real>& s, const SlotC
   const Batch<Real> dux = fetch(s.ux, j, run) - own.ux;
   const Batch<Real> duy = fetch(s.uy, j, run) - own.uy;
   if constexpr (K == Kinematics::finite)
-    return finite_bond(Batch<Real>(c.r0x), Batch<Real>(c.r0y), dux, duy, own.a, own.b, fetch(s.half_sin, j, run),
-                       fetch(s.half_vers, j, run));
+    return finite_bond(Batch<Real>(c.r0x), Batch<Real>(c.r0y), dux, duy, own.a, own.b,
+                       fetch(s.half_sin, j, run), fetch(s.half_vers, j, run));
   else
     return small_bond(Batch<Real>(c.r0x), Batch<Real>(c.r0y), Batch<Real>(c.len0_2), dux, duy,
                       Batch<Real>(Real(0.5)) * (own.a + fetch(s.theta, j, run)));
@@ -121,8 +120,8 @@ void hydrostatic_pass(const StateView<Real>& s, const BondView<Real>& bonds, std
 
 // Pass 2, (8)-(14).
 template <Kinematics K, class Real>
-void force_pass(const StateView<Real>& s, const BondView<Real>& bonds, const Real* sigma_m,
-                std::size_t begin, std::size_t end, Real* fx, Real* fy, Real* torque) {
+void force_pass(const StateView<Real>& s, const BondView<Real>& bonds, const Real* sigma_m, std::size_t begin,
+                std::size_t end, Real* fx, Real* fy, Real* torque) {
   constexpr std::size_t W = lanes<Real>;
   const Batch<Real> zero(Real(0)), half(Real(0.5));
   std::size_t i = begin;
@@ -154,8 +153,8 @@ void force_pass(const StateView<Real>& s, const BondView<Real>& bonds, const Rea
 
 // (18)-(19), von Mises stress.
 template <Kinematics K, class Real>
-void von_mises_pass(const StateView<Real>& s, const BondView<Real>& bonds, std::size_t begin,
-                    std::size_t end, Real* von_mises) {
+void von_mises_pass(const StateView<Real>& s, const BondView<Real>& bonds, std::size_t begin, std::size_t end,
+                    Real* von_mises) {
   constexpr std::size_t W = lanes<Real>;
   const Batch<Real> zero(Real(0)), three(Real(3));
   std::size_t i = begin;

@@ -62,8 +62,10 @@ void integrate(const IntegrateView<Real>& s, const IntegrateConstants<Real>& c, 
   std::size_t i = begin;
   alignas(Arch::alignment()) Real mx[W], my[W], mt[W];
   for (; i + W <= end; i += W) {
-    Batch<Real> vx = xsimd::fma(keep, load(s.vx + i), gain_m * xsimd::fma(scale, load(s.load_x + i), load(s.fx + i)));
-    Batch<Real> vy = xsimd::fma(keep, load(s.vy + i), gain_m * xsimd::fma(scale, load(s.load_y + i), load(s.fy + i)));
+    Batch<Real> vx =
+        xsimd::fma(keep, load(s.vx + i), gain_m * xsimd::fma(scale, load(s.load_x + i), load(s.fx + i)));
+    Batch<Real> vy =
+        xsimd::fma(keep, load(s.vy + i), gain_m * xsimd::fma(scale, load(s.load_y + i), load(s.fy + i)));
     Batch<Real> w = xsimd::fma(keep, load(s.omega + i), gain_i * load(s.torque + i));
     // The fixed-dof masks, W flag bytes widened to lanes, only for batches with a fixed dof.
     std::uint8_t any = 0;

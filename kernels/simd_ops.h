@@ -37,7 +37,8 @@ inline Batch<Real> load_factor(const float* p) {
     return load(p);
   } else {
 #if defined(__AVX512F__)
-    if constexpr (std::is_base_of_v<xsimd::avx512f, Arch>) return Batch<Real>(_mm512_cvtps_pd(_mm256_loadu_ps(p)));
+    if constexpr (std::is_base_of_v<xsimd::avx512f, Arch>)
+      return Batch<Real>(_mm512_cvtps_pd(_mm256_loadu_ps(p)));
 #endif
     alignas(Arch::alignment()) Real buffer[lanes<Real>];
     for (std::size_t l = 0; l < lanes<Real>; ++l) buffer[l] = Real(p[l]);

@@ -11,9 +11,9 @@
 #include <filesystem>
 
 #include "engine/static_solver.h"
-#include "tools/reference/beam_theory.h"
 #include "tests/test_support.h"
 #include "tools/calculix/calculix_model.h"
+#include "tools/reference/beam_theory.h"
 
 using namespace mpstopo;
 
@@ -42,15 +42,16 @@ double error_vs_timoshenko(int n, SurfaceCorrection c, PlaneModel plane) {
 
 }  // namespace
 
-TEST_CASE("cantilever, default surface correction: within 4 % at 10 and 2 % at 20 particles, "
-          "error falling with resolution") {
+TEST_CASE(
+    "cantilever, default surface correction: within 4 % at 10 and 2 % at 20 particles, "
+    "error falling with resolution") {
   for (PlaneModel plane : {PlaneModel::strain, PlaneModel::stress}) {
     const double e5 = error_vs_timoshenko(5, SurfaceCorrection::directional, plane);
     const double e10 = error_vs_timoshenko(10, SurfaceCorrection::directional, plane);
     const double e20 = error_vs_timoshenko(20, SurfaceCorrection::directional, plane);
     MESSAGE("plane " << (plane == PlaneModel::strain ? "strain" : "stress")
-                     << ": error vs Timoshenko at 5/10/20 particles through the depth: "
-                     << 100 * e5 << " % / " << 100 * e10 << " % / " << 100 * e20 << " %");
+                     << ": error vs Timoshenko at 5/10/20 particles through the depth: " << 100 * e5
+                     << " % / " << 100 * e10 << " % / " << 100 * e20 << " %");
     // The engine issue's targets.
     CHECK(std::abs(e10) < 0.04);
     CHECK(std::abs(e20) < 0.02);
@@ -63,8 +64,8 @@ TEST_CASE("cantilever, surface_correction = none: first-order error (too soft ne
   const double e5 = error_vs_timoshenko(5, SurfaceCorrection::none, PlaneModel::strain);
   const double e10 = error_vs_timoshenko(10, SurfaceCorrection::none, PlaneModel::strain);
   const double e20 = error_vs_timoshenko(20, SurfaceCorrection::none, PlaneModel::strain);
-  MESSAGE("uncorrected error at 5/10/20: " << 100 * e5 << " % / " << 100 * e10 << " % / "
-                                           << 100 * e20 << " %");
+  MESSAGE("uncorrected error at 5/10/20: " << 100 * e5 << " % / " << 100 * e10 << " % / " << 100 * e20
+                                           << " %");
   // The seed model is softer than the continuum (missing bonds), by about 20 % / 10 % / 4.5 %.
   CHECK(e20 > 0.03);
   // First order in l0 / H: halving l0 halves the error (2 within the second-order part).
@@ -94,14 +95,15 @@ TEST_CASE("cantilever against CalculiX (8-node plane elements on the same cells)
       fe.probes.push_back(c);
     }
     const auto dir = std::filesystem::temp_directory_path() / "mpstopo_test_calculix";
-    const calculix::Result ref = calculix::solve(fe, dir, plane == PlaneModel::strain ? "cantilever_e" : "cantilever_s");
+    const calculix::Result ref =
+        calculix::solve(fe, dir, plane == PlaneModel::strain ? "cantilever_e" : "cantilever_s");
     double fe_tip = 0;
     for (const auto& u : ref.probe_displacement) fe_tip += u[1] / double(ref.probe_displacement.size());
     const double model = model_deflection(n, SurfaceCorrection::directional, plane);
     const double tim = timoshenko(n, plane);
     MESSAGE("plane " << (plane == PlaneModel::strain ? "strain" : "stress") << ", 10 particles: "
-            << "CalculiX " << fe_tip << ", Timoshenko " << tim << ", model " << model
-            << ": model error vs CalculiX " << 100 * (model / fe_tip - 1) << " %");
+                     << "CalculiX " << fe_tip << ", Timoshenko " << tim << ", model " << model
+                     << ": model error vs CalculiX " << 100 * (model / fe_tip - 1) << " %");
     // The two references agree to the shear-and-clamp detail that beam theory leaves out.
     CHECK(tim / fe_tip == doctest::Approx(1.0).epsilon(0.006));
     // The engine issue's target at 10 particles through the depth.

@@ -65,8 +65,9 @@ TEST_CASE("free body, finite kinematics: linear and angular momentum conserved t
   for (std::size_t q = 0; q < body.size(); ++q) {
     const double v = std::hypot(body.particles.vx[q], body.particles.vy[q]);
     p_scale += body.mass() * v;
-    l_scale += body.mass() * std::hypot(body.x0(q) + body.particles.ux[q], body.y0(q) + body.particles.uy[q]) * v +
-               body.spin_inertia() * std::abs(body.particles.omega[q]);
+    l_scale +=
+        body.mass() * std::hypot(body.x0(q) + body.particles.ux[q], body.y0(q) + body.particles.uy[q]) * v +
+        body.spin_inertia() * std::abs(body.particles.omega[q]);
   }
   CHECK(std::abs(after.linear[0] - before.linear[0]) < 1e-12 * p_scale);
   CHECK(std::abs(after.linear[1] - before.linear[1]) < 1e-12 * p_scale);
@@ -86,10 +87,13 @@ TEST_CASE("free body, finite kinematics: energy drift measured and bounded") {
   double worst = 0;
   for (int block = 0; block < 20; ++block) {
     run(body, Kinematics::finite, 500, 0.5, dt);
-    worst = std::max(worst, std::abs(modified_energy(body, Kinematics::finite, dt) - e0) / (e0 - translation));
+    worst =
+        std::max(worst, std::abs(modified_energy(body, Kinematics::finite, dt) - e0) / (e0 - translation));
   }
-  MESSAGE("largest change of the modified energy, relative to all but the translation, over "
-          "10000 steps at 0.5 x the stability limit: " << worst);
+  MESSAGE(
+      "largest change of the modified energy, relative to all but the translation, over "
+      "10000 steps at 0.5 x the stability limit: "
+      << worst);
   // Exact for the linear model (next test); the paper's finite-kinematics forces are not
   // exactly the gradient of an energy (the hydrostatic term of (11)), which leaves a drift of
   // order strain^2. Measured about 1e-5 here.

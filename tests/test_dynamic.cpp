@@ -8,8 +8,8 @@
 #include "engine/frequencies.h"
 #include "engine/static_solver.h"
 #include "engine/time_integration.h"
-#include "tools/reference/beam_theory.h"
 #include "tests/test_support.h"
+#include "tools/reference/beam_theory.h"
 
 using namespace mpstopo;
 
@@ -56,10 +56,10 @@ TEST_CASE("suddenly applied tip load: oscillation about the static deflection at
       ++count;
     }
   const double mean = sum / count;
-  MESSAGE("omega_1: measured " << measured << " rad/s, Euler-Bernoulli " << omega
-                               << " rad/s (error " << 100 * (measured / omega - 1)
-                               << " %); mean deflection " << mean << " m, static " << static_tip
-                               << " m; " << r.steps << " steps of " << r.time_step << " s");
+  MESSAGE("omega_1: measured " << measured << " rad/s, Euler-Bernoulli " << omega << " rad/s (error "
+                               << 100 * (measured / omega - 1) << " %); mean deflection " << mean
+                               << " m, static " << static_tip << " m; " << r.steps << " steps of "
+                               << r.time_step << " s");
   // The engine issue's target; the mean sits on the static deflection to the higher modes'
   // share of the response.
   CHECK(measured == doctest::Approx(omega).epsilon(0.03));
@@ -90,6 +90,6 @@ TEST_CASE("the derived stability limit is the real one: stable at 1.0, unstable 
   };
   const double at_limit = grows(1.0), above = grows(1.1);
   MESSAGE("amplitude growth over 3000 steps: " << at_limit << " at 1.0 x limit, " << above << " at 1.1 x");
-  CHECK(at_limit < 10);   // bounded: symplectic Euler below its limit
-  CHECK(above > 1e6);     // exponential growth above it
+  CHECK(at_limit < 10);  // bounded: symplectic Euler below its limit
+  CHECK(above > 1e6);    // exponential growth above it
 }

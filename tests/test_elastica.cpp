@@ -3,8 +3,8 @@
 #include <doctest/doctest.h>
 
 #include "engine/static_solver.h"
-#include "tools/reference/elastica.h"
 #include "tests/test_support.h"
+#include "tools/reference/elastica.h"
 
 using namespace mpstopo;
 
@@ -34,9 +34,9 @@ TEST_CASE("large-deflection cantilever against the elastica, PL^2/EI = 1 and 3")
     const auto ref = reference::elastica_tip(alpha);
     const double ev = u[1] / (ref.vertical * xc) - 1, eh = u[0] / (ref.horizontal * xc) - 1;
     MESSAGE("PL^2/EI = " << alpha << ": tip (" << u[0] << ", " << u[1] << ") m, elastica ("
-                         << ref.horizontal * xc << ", " << ref.vertical * xc << ") m: errors "
-                         << 100 * eh << " % horizontal, " << 100 * ev << " % vertical; "
-                         << r.iterations << " Newton iterations in " << r.load_steps << " load steps");
+                         << ref.horizontal * xc << ", " << ref.vertical * xc << ") m: errors " << 100 * eh
+                         << " % horizontal, " << 100 * ev << " % vertical; " << r.iterations
+                         << " Newton iterations in " << r.load_steps << " load steps");
     // The engine issue's target.
     CHECK(std::abs(ev) < 0.05);
     CHECK(std::abs(eh) < 0.05);

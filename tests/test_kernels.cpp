@@ -1,8 +1,8 @@
 // The SIMD kernels against their scalar twins, and thread-count independence.
 #include <doctest/doctest.h>
+#include <tbb/global_control.h>
 
 #include <cmath>
-#include <tbb/global_control.h>
 
 #include "engine/force_evaluator.h"
 #include "engine/time_integration.h"
@@ -83,7 +83,8 @@ TEST_CASE("SIMD integration and von Mises agree with the scalar twins") {
   integrate_step(b, {1e-7, 300.0, 0.7, KernelPath::simd});
   double worst = 0, scale = 0;
   for (std::size_t p = 0; p < a.size(); ++p) {
-    worst = std::max({worst, std::abs(a.particles.vx[p] - b.particles.vx[p]), std::abs(a.particles.vy[p] - b.particles.vy[p]),
+    worst = std::max({worst, std::abs(a.particles.vx[p] - b.particles.vx[p]),
+                      std::abs(a.particles.vy[p] - b.particles.vy[p]),
                       std::abs(a.particles.omega[p] - b.particles.omega[p]) * a.spacing()});
     scale = std::max(scale, std::abs(a.particles.vx[p]));
     for (int dof = 0; dof < 3; ++dof)
@@ -96,12 +97,14 @@ TEST_CASE("SIMD integration and von Mises agree with the scalar twins") {
   for (Kinematics kin : {Kinematics::finite, Kinematics::small}) {
     evaluate_forces(a, kin);  // half angles of the state
     std::vector<double> vm_scalar(a.size()), vm_simd(a.size());
-    kin == Kinematics::finite
-        ? kernels::scalar::von_mises_pass<Kinematics::finite>(a.state_view(), a.bond_view(), 0, a.size(), vm_scalar.data())
-        : kernels::scalar::von_mises_pass<Kinematics::small>(a.state_view(), a.bond_view(), 0, a.size(), vm_scalar.data());
-    kin == Kinematics::finite
-        ? kernels::simd::von_mises_pass<Kinematics::finite>(a.state_view(), a.bond_view(), 0, a.size(), vm_simd.data())
-        : kernels::simd::von_mises_pass<Kinematics::small>(a.state_view(), a.bond_view(), 0, a.size(), vm_simd.data());
+    kin == Kinematics::finite ? kernels::scalar::von_mises_pass<Kinematics::finite>(
+                                    a.state_view(), a.bond_view(), 0, a.size(), vm_scalar.data())
+                              : kernels::scalar::von_mises_pass<Kinematics::small>(
+                                    a.state_view(), a.bond_view(), 0, a.size(), vm_scalar.data());
+    kin == Kinematics::finite ? kernels::simd::von_mises_pass<Kinematics::finite>(
+                                    a.state_view(), a.bond_view(), 0, a.size(), vm_simd.data())
+                              : kernels::simd::von_mises_pass<Kinematics::small>(
+                                    a.state_view(), a.bond_view(), 0, a.size(), vm_simd.data());
     double vm_worst = 0, vm_scale = 0;
     for (std::size_t p = 0; p < a.size(); ++p) {
       vm_worst = std::max(vm_worst, std::abs(vm_scalar[p] - vm_simd[p]));

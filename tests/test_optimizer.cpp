@@ -85,7 +85,8 @@ TEST_CASE("the local rule: removals below the threshold, births within rc at emp
   body.particles.von_mises[index_of(body, 4, 2)] = 40;
   const auto stress = design_stress(body, StressAverage::paper);
   std::vector<bool> design(body.size());
-  for (std::size_t p = 0; p < body.size(); ++p) design[p] = domain.removable(body.particles.i[p], body.particles.j[p]);
+  for (std::size_t p = 0; p < body.size(); ++p)
+    design[p] = domain.removable(body.particles.i[p], body.particles.j[p]);
   const StressStatistics stats = stress_statistics(stress, design, ThresholdForm::standard_deviation);
   RuleSettings rule;
   rule.mass_control = MassControl::none;
@@ -129,7 +130,8 @@ TEST_CASE("mass control: the evolution rate, lowest stresses removed first, ties
   body.particles.von_mises[index_of(body, 3, 1)] = body.particles.von_mises[index_of(body, 3, 2)] = 1;
   const auto stress = design_stress(body, StressAverage::paper);
   std::vector<bool> design(body.size());
-  for (std::size_t p = 0; p < body.size(); ++p) design[p] = domain.removable(body.particles.i[p], body.particles.j[p]);
+  for (std::size_t p = 0; p < body.size(); ++p)
+    design[p] = domain.removable(body.particles.i[p], body.particles.j[p]);
   const StressStatistics stats = stress_statistics(stress, design, ThresholdForm::standard_deviation);
   MassPlan plan;
   plan.current = 28;
@@ -159,7 +161,8 @@ TEST_CASE("compaction: every column moves with its particle; bonds equal a fresh
   std::vector<LatticeCell> born = {{-1, 3}, {12, 0}, {5, 9}};
   const TopologyChange change = change_topology(body, keep, born);
   // Order kept, born at their row-major place.
-  for (std::size_t q = 1; q < body.size(); ++q) CHECK(LatticeCell{p.i[q - 1], p.j[q - 1]} < LatticeCell{p.i[q], p.j[q]});
+  for (std::size_t q = 1; q < body.size(); ++q)
+    CHECK(LatticeCell{p.i[q - 1], p.j[q - 1]} < LatticeCell{p.i[q], p.j[q]});
   CHECK(change.born.size() == 3);
   for (std::size_t old = 0; old < keep.size(); ++old) {
     const std::int32_t now = change.old_to_new[old];
@@ -183,18 +186,20 @@ TEST_CASE("compaction: every column moves with its particle; bonds equal a fresh
   // The bond table (and the surface correction) equal one built from scratch.
   Body<double> fresh = body;
   fresh.rebuild_bonds();
-  CHECK(std::equal(body.bonds.neighbour.begin(), body.bonds.neighbour.end(), fresh.bonds.neighbour.begin(), fresh.bonds.neighbour.end()));
-  CHECK(std::equal(body.bonds.pair_factor.begin(), body.bonds.pair_factor.end(), fresh.bonds.pair_factor.begin(), fresh.bonds.pair_factor.end()));
+  CHECK(std::equal(body.bonds.neighbour.begin(), body.bonds.neighbour.end(), fresh.bonds.neighbour.begin(),
+                   fresh.bonds.neighbour.end()));
+  CHECK(std::equal(body.bonds.pair_factor.begin(), body.bonds.pair_factor.end(),
+                   fresh.bonds.pair_factor.begin(), fresh.bonds.pair_factor.end()));
 }
 
 TEST_CASE("clean-up: islands, hinges and chains go, rigid parts stay") {
   // A supported block, a block joined to it at one corner particle (a hinge), a chain one
   // particle wide, and an island.
   Body<double> body(test::steel_like(), 0.01, 2.0, SurfaceCorrection::directional);
-  body.fill({{0, 0, 0.05, 0.05}});          // cells (0..4, 0..4): supported block
-  body.fill({{0.05, 0.05, 0.09, 0.09}});    // cells (5..8, 5..8): touches (4, 4) at a corner only
-  body.fill({{0.05, 0.0, 0.10, 0.01}});     // cells (5..9, 0): a chain off the block's bottom row
-  body.fill({{0.2, 0.2, 0.23, 0.23}});      // an island
+  body.fill({{0, 0, 0.05, 0.05}});        // cells (0..4, 0..4): supported block
+  body.fill({{0.05, 0.05, 0.09, 0.09}});  // cells (5..8, 5..8): touches (4, 4) at a corner only
+  body.fill({{0.05, 0.0, 0.10, 0.01}});   // cells (5..9, 0): a chain off the block's bottom row
+  body.fill({{0.2, 0.2, 0.23, 0.23}});    // an island
   body.rebuild_bonds();
   for (std::size_t p = 0; p < body.size(); ++p)
     if (body.particles.i[p] == 0) body.particles.flags[p] = fixed_x | fixed_y | fixed_rotation;
@@ -235,7 +240,8 @@ force = [0, -1]
 kinematics = "small"
 [optimize]
 target_mass_ratio = 0.5
-)", "small.toml");
+)",
+                        "small.toml");
   s.loads[0].y = force;
   return s;
 }
@@ -255,8 +261,10 @@ Body<double> optimise(const Scene& scene, OptimizeResult& result) {
 TEST_CASE("a whole optimisation lands on the target mass, in one connected piece, every solve converged") {
   OptimizeResult r;
   const Body<double> body = optimise(small_cantilever(-1e5), r);
-  MESSAGE("stages " << r.history.size() << ", stop: " << r.stop_reason << ", mass ratio " << r.history.back().mass_ratio
-                    << ", relative std " << r.history.front().stress.relative_std() << " -> " << r.history.back().stress.relative_std());
+  MESSAGE("stages " << r.history.size() << ", stop: " << r.stop_reason << ", mass ratio "
+                    << r.history.back().mass_ratio << ", relative std "
+                    << r.history.front().stress.relative_std() << " -> "
+                    << r.history.back().stress.relative_std());
   CHECK(r.converged);
   CHECK(std::abs(r.history.back().mass_ratio - 0.5) <= 0.01);
   CHECK((r.stop_reason == "settled" || r.stop_reason == "repeated"));
@@ -277,14 +285,17 @@ TEST_CASE("small kinematics is scale-free: a load 100 times larger gives the sam
 
 namespace {
 
-Scene scene_file(const std::string& name) { return load_scene(std::string(MPSTOPO_SOURCE_DIR) + "/scenes/" + name); }
+Scene scene_file(const std::string& name) {
+  return load_scene(std::string(MPSTOPO_SOURCE_DIR) + "/scenes/" + name);
+}
 
 // The load-point deflection of `design` (its cells) under the loads of `scene`.
 double deflection_under(const Body<double>& design, const Scene& scene) {
   Body<double> body = build_body<double>(scene);
   const auto cells = cells_of(design);
   std::vector<bool> keep(body.size());
-  for (std::size_t p = 0; p < body.size(); ++p) keep[p] = cells.count({body.particles.i[p], body.particles.j[p]}) > 0;
+  for (std::size_t p = 0; p < body.size(); ++p)
+    keep[p] = cells.count({body.particles.i[p], body.particles.j[p]}) > 0;
   change_topology(body, keep, {});
   StaticSettings s;
   s.kinematics = Kinematics::finite;
@@ -312,8 +323,9 @@ TEST_CASE("finite kinematics: Case 2.1 and 2.3 differ and each design is best un
   CHECK(differ > ca.size() / 4);
   const double ll = deflection_under(d_low, low), lh = deflection_under(d_low, high);
   const double hl = deflection_under(d_high, low), hh = deflection_under(d_high, high);
-  MESSAGE("load-point deflection (m): design 2.1 " << ll << " (its load), " << lh << " (200 MN/m^2); design 2.3 "
-                                                   << hl << " (10 MN/m^2), " << hh << " (its load)");
+  MESSAGE("load-point deflection (m): design 2.1 "
+          << ll << " (its load), " << lh << " (200 MN/m^2); design 2.3 " << hl << " (10 MN/m^2), " << hh
+          << " (its load)");
   CHECK(std::abs(ll) < std::abs(hl));  // each design is stiffer under its own design load
   CHECK(std::abs(hh) < std::abs(lh));
 }

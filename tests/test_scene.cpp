@@ -178,7 +178,8 @@ TEST_CASE("loads: a force is shared, a traction acts on each particle's face") {
     if (a.particles.load_y[p] != 0) total += a.particles.load_y[p], ++loaded;
   CHECK(loaded == 5);  // the column x0 = 0.95, 5 rows
   CHECK(total == doctest::Approx(-10));
-  const Scene traction = parse_scene(minimal + "[[load]]\nbox = [0.9, 0, 1, 0.5]\ntraction = [0, -10]\n", "s");
+  const Scene traction =
+      parse_scene(minimal + "[[load]]\nbox = [0.9, 0, 1, 0.5]\ntraction = [0, -10]\n", "s");
   const Body<double> b = build_body<double>(traction);
   for (std::size_t p = 0; p < b.size(); ++p)
     if (b.particles.load_y[p] != 0) CHECK(b.particles.load_y[p] == doctest::Approx(-10 * 0.1 * 1.0));

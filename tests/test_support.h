@@ -3,8 +3,8 @@
 
 #include <array>
 #include <cstdint>
-#include <vector>
 #include <random>
+#include <vector>
 
 #include "engine/body.h"
 

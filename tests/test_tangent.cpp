@@ -13,8 +13,8 @@ using namespace mpstopo;
 namespace {
 
 // -dF/dq of dof (p, dof) by central differences of the scalar kernel, as a dense column.
-Eigen::VectorXd fd_column(Body<double> body, Kinematics kin, const DofMap& dofs, std::size_t p,
-                          int dof, double h) {
+Eigen::VectorXd fd_column(Body<double> body, Kinematics kin, const DofMap& dofs, std::size_t p, int dof,
+                          double h) {
   auto& s = body.particles;
   Column<double>* col = dof == 0 ? &s.ux : dof == 1 ? &s.uy : &s.theta;
   const double v0 = (*col)[p];
@@ -70,7 +70,8 @@ TEST_CASE("the diagonal blocks equal the assembled tangent's") {
     tangent_diagonal_blocks(body, kin, [&](std::size_t p, const double* b) {
       for (int r = 0; r < 3; ++r)
         for (int c = 0; c < 3; ++c)
-          worst = std::max(worst, std::abs(b[3 * r + c] - k(Eigen::Index(3 * p) + r, Eigen::Index(3 * p) + c)));
+          worst =
+              std::max(worst, std::abs(b[3 * r + c] - k(Eigen::Index(3 * p) + r, Eigen::Index(3 * p) + c)));
     });
     CHECK(worst < 1e-12 * k.cwiseAbs().maxCoeff());
   }

@@ -68,7 +68,8 @@ std::vector<bool> attached(const std::vector<bool>& solid) {
   return seen;
 }
 
-double calculix_compliance(const std::vector<bool>& solid, const std::filesystem::path& dir, const std::string& name) {
+double calculix_compliance(const std::vector<bool>& solid, const std::filesystem::path& dir,
+                           const std::string& name) {
   calculix::Model m;
   m.spacing = 1;
   m.young_modulus = 1;
@@ -93,25 +94,32 @@ int main(int argc, char** argv) {
   std::string json_file;
   for (int k = 1; k < argc; ++k) {
     const std::string a = argv[k];
-    if (a == "--design" && k + 1 < argc) designs.push_back(argv[++k]);
-    else if (a == "--work" && k + 1 < argc) work = argv[++k];
-    else if (a == "--json" && k + 1 < argc) json_file = argv[++k];
+    if (a == "--design" && k + 1 < argc)
+      designs.push_back(argv[++k]);
+    else if (a == "--work" && k + 1 < argc)
+      work = argv[++k];
+    else if (a == "--json" && k + 1 < argc)
+      json_file = argv[++k];
     else {
-      std::fprintf(stderr, "usage: benchmark_80x50 [--design final_particles.csv]... [--work DIR] [--json FILE]\n");
+      std::fprintf(stderr,
+                   "usage: benchmark_80x50 [--design final_particles.csv]... [--work DIR] [--json FILE]\n");
       return 2;
     }
   }
   const reference::SimpProblem p = problem();
   nlohmann::json out;
   const reference::SimpResult simp = reference::solve_simp(p);
-  const std::vector<bool> rounded = attached(reference::round_to_volume(simp.density, std::size_t(nx * ny / 2)));
+  const std::vector<bool> rounded =
+      attached(reference::round_to_volume(simp.density, std::size_t(nx * ny / 2)));
   const auto report = [&](const std::string& label, const std::vector<bool>& solid) {
     const std::size_t count = std::size_t(std::count(solid.begin(), solid.end(), true));
     const double own = reference::design_compliance(p, solid);
     const double ccx = calculix::available() ? calculix_compliance(solid, work, "design") : 0.0;
     std::printf("%-28s  volume %.4f  compliance: own FE %.3f, CalculiX %.3f\n", label.c_str(),
                 double(count) / (nx * ny), own, ccx);
-    out[label] = {{"volume_fraction", double(count) / (nx * ny)}, {"compliance_own_fe", own}, {"compliance_calculix", ccx}};
+    out[label] = {{"volume_fraction", double(count) / (nx * ny)},
+                  {"compliance_own_fe", own},
+                  {"compliance_calculix", ccx}};
   };
   std::printf("SIMP, grey (%d iterations)    compliance %.3f\n", simp.iterations, simp.compliance);
   out["simp_grey"] = {{"compliance", simp.compliance}, {"iterations", simp.iterations}};

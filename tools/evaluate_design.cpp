@@ -41,7 +41,9 @@ std::set<std::pair<int, int>> read_cells(const std::string& file) {
 
 int main(int argc, char** argv) {
   if (argc < 3) {
-    std::fprintf(stderr, "usage: evaluate_design SCENE.toml DESIGN.csv [--kinematics small|finite] [--calculix] [--work DIR]\n");
+    std::fprintf(
+        stderr,
+        "usage: evaluate_design SCENE.toml DESIGN.csv [--kinematics small|finite] [--calculix] [--work DIR]\n");
     return 2;
   }
   try {
@@ -51,15 +53,20 @@ int main(int argc, char** argv) {
     std::filesystem::path work = std::filesystem::temp_directory_path() / "mpstopo_evaluate_design";
     for (int k = 3; k < argc; ++k) {
       const std::string a = argv[k];
-      if (a == "--calculix") use_calculix = true;
-      else if (a == "--kinematics" && k + 1 < argc) scene.solver.kinematics = std::string(argv[++k]) == "small" ? Kinematics::small : Kinematics::finite;
-      else if (a == "--work" && k + 1 < argc) work = argv[++k];
-      else throw InputError("unknown argument " + a);
+      if (a == "--calculix")
+        use_calculix = true;
+      else if (a == "--kinematics" && k + 1 < argc)
+        scene.solver.kinematics = std::string(argv[++k]) == "small" ? Kinematics::small : Kinematics::finite;
+      else if (a == "--work" && k + 1 < argc)
+        work = argv[++k];
+      else
+        throw InputError("unknown argument " + a);
     }
     Body<double> body = build_body<double>(scene);
     std::vector<bool> keep(body.size());
     for (std::size_t p = 0; p < body.size(); ++p)
-      keep[p] = (body.particles.flags[p] & (fixed_x | fixed_y | fixed_rotation)) || cells.count({body.particles.i[p], body.particles.j[p]});
+      keep[p] = (body.particles.flags[p] & (fixed_x | fixed_y | fixed_rotation)) ||
+                cells.count({body.particles.i[p], body.particles.j[p]});
     change_topology(body, keep, {});
     const auto probes = select_probes(scene, body);
     StaticSettings s;
@@ -102,7 +109,9 @@ int main(int argc, char** argv) {
       for (std::size_t k = 0; k < probes.size(); ++k) {
         double x = 0, y = 0;
         const std::size_t count = probes[k].particles.size();
-        for (std::size_t q = 0; q < count; ++q) x += fe.probe_displacement[probe_start[k] + q][0], y += fe.probe_displacement[probe_start[k] + q][1];
+        for (std::size_t q = 0; q < count; ++q)
+          x += fe.probe_displacement[probe_start[k] + q][0],
+              y += fe.probe_displacement[probe_start[k] + q][1];
         out["calculix"]["probes"][probes[k].name] = {x / double(count), y / double(count)};
       }
       out["calculix"]["strain_energy"] = fe.strain_energy;

@@ -122,7 +122,8 @@ int main(int argc, char** argv) {
     std::printf("\n");
     for (const auto& c : candidates) {
       std::printf("%-16s", c.name);
-      for (int d : depths) std::printf("%8.2f", 100 * (tip_deflection(d, c.recipe, plane, ld) / timoshenko(plane, ld, d) - 1));
+      for (int d : depths)
+        std::printf("%8.2f", 100 * (tip_deflection(d, c.recipe, plane, ld) / timoshenko(plane, ld, d) - 1));
       std::printf("\n");
     }
   }

@@ -56,7 +56,7 @@ Result solve(const Model& m, const std::filesystem::path& dir, const std::string
   std::filesystem::create_directories(dir);
   const int s = m.subdivisions;
   const int q = m.linear_elements ? 1 : 2;  // node grid steps per element side
-  const long cell_nodes = long(s) * q;       // node grid steps per cell side
+  const long cell_nodes = long(s) * q;      // node grid steps per cell side
   const double step = m.spacing / double(cell_nodes);
   const double layer = m.plane_stress ? plane_stress_layer * m.spacing : m.thickness;
   const double load_scale = layer / m.thickness;
@@ -108,11 +108,13 @@ Result solve(const Model& m, const std::filesystem::path& dir, const std::string
   std::vector<std::vector<int>> probe_corners;
   for (const Cell& c : m.probes) {
     // The centre is a node when the cell is split into an even number of elements.
-    const auto centre = node.find({long(c.i) * cell_nodes + cell_nodes / 2, long(c.j) * cell_nodes + cell_nodes / 2});
+    const auto centre =
+        node.find({long(c.i) * cell_nodes + cell_nodes / 2, long(c.j) * cell_nodes + cell_nodes / 2});
     if (cell_nodes % 2 == 0 && centre != node.end()) {
       probe_corners.push_back({centre->second});
     } else {
-      probe_corners.push_back({corner(c.i, c.j), corner(c.i + 1, c.j), corner(c.i + 1, c.j + 1), corner(c.i, c.j + 1)});
+      probe_corners.push_back(
+          {corner(c.i, c.j), corner(c.i + 1, c.j), corner(c.i + 1, c.j + 1), corner(c.i, c.j + 1)});
     }
   }
   std::set<int> printed;

@@ -30,13 +30,13 @@ struct Model {
   double thickness = 1;
   double young_modulus = 0, poisson_ratio = 0;
   bool plane_stress = false;
-  int subdivisions = 2;        // s elements per cell side
-  bool linear_elements = false;  // CPE4/CPS4 instead of CPE8/CPS8
+  int subdivisions = 2;             // s elements per cell side
+  bool linear_elements = false;     // CPE4/CPS4 instead of CPE8/CPS8
   bool nonlinear_geometry = false;  // *STATIC with NLGEOM
   std::vector<Cell> cells;
   std::vector<Cell> fixed_cells;  // every node of these cells is fixed in x and y
   std::vector<CellLoad> loads;
-  std::vector<Cell> probes;       // cells whose centre displacement is reported
+  std::vector<Cell> probes;  // cells whose centre displacement is reported
   // Point loads on the lattice nodes (cell corners), N: (corner i, corner j) -> force.
   std::map<std::pair<int, int>, std::array<double, 2>> corner_loads;
   // Corner nodes fixed in x and/or y: (corner i, corner j) -> {fix x, fix y}; corners that no
@@ -45,9 +45,9 @@ struct Model {
 };
 
 struct Result {
-  std::vector<std::array<double, 2>> probe_displacement;  // in the order of Model::probes
+  std::vector<std::array<double, 2>> probe_displacement;                     // in the order of Model::probes
   std::map<std::pair<int, int>, std::array<double, 2>> corner_displacement;  // of loaded corners
-  double strain_energy = 0;  // J
+  double strain_energy = 0;                                                  // J
 };
 
 // True when `ccx` is on the PATH.

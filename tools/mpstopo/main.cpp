@@ -1,12 +1,13 @@
 // mpstopo: the command-line program.
 //   mpstopo simulate SCENE.toml -o DIR [--threads N] [--quiet]
+#include <malloc.h>
+#include <tbb/global_control.h>
+
 #include <cstdlib>
 #include <exception>
 #include <iostream>
-#include <malloc.h>
 #include <optional>
 #include <string>
-#include <tbb/global_control.h>
 #include <vector>
 
 #include "engine/optimization_run.h"
@@ -60,13 +61,15 @@ Arguments parse(int argc, char** argv) {
       const std::string& v = value();
       char* end = nullptr;
       const long n = std::strtol(v.c_str(), &end, 10);
-      if (*end != '\0' || n < 1 || n > 1024) bad_usage("--threads " + v + ": expected a whole number from 1 to 1024");
+      if (*end != '\0' || n < 1 || n > 1024)
+        bad_usage("--threads " + v + ": expected a whole number from 1 to 1024");
       a.threads = int(n);
     } else if (arg == "--pictures-every") {
       const std::string& v = value();
       char* end = nullptr;
       const long n = std::strtol(v.c_str(), &end, 10);
-      if (*end != '\0' || n < 0 || n > 1000000) bad_usage("--pictures-every " + v + ": expected a whole number >= 0");
+      if (*end != '\0' || n < 0 || n > 1000000)
+        bad_usage("--pictures-every " + v + ": expected a whole number >= 0");
       a.pictures_every = int(n);
     } else if (arg == "--quiet") {
       a.quiet = true;
@@ -104,7 +107,8 @@ int main(int argc, char** argv) {
       const mpstopo::Scene scene = mpstopo::load_scene(args.scene);
       mpstopo::OptimizationOptions options;
       options.picture_every = args.pictures_every;
-      const auto outcome = mpstopo::run_optimization(scene, args.out_dir, options, args.quiet ? nullptr : &std::cerr);
+      const auto outcome =
+          mpstopo::run_optimization(scene, args.out_dir, options, args.quiet ? nullptr : &std::cerr);
       return outcome.valid ? 0 : 1;
     }
     bad_usage("unknown command " + args.command);

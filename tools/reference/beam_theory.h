@@ -25,8 +25,7 @@ inline double timoshenko_tip_deflection(const BeamSection& s, double length, dou
 // First bending frequency (rad/s) of a uniform Euler-Bernoulli cantilever:
 // omega_1 = (beta_1 L)^2 sqrt(E I / (rho A L^4)), beta_1 L = 1.87510407 (root of
 // cos(x) cosh(x) = -1).
-inline double euler_bernoulli_first_frequency(const BeamSection& s, double density,
-                                              double length) {
+inline double euler_bernoulli_first_frequency(const BeamSection& s, double density, double length) {
   // The root, by Newton's method on f(x) = cos x cosh x + 1 from 1.9.
   double x = 1.9;
   for (int k = 0; k < 50; ++k) {

@@ -49,11 +49,13 @@ struct Mesh {
 };
 
 // Solves K(E) u = f with the clamped dofs eliminated; returns u (all dofs) and F.u.
-std::pair<Eigen::VectorXd, double> solve(const SimpProblem& pr, const Matrix8& ke, const std::vector<double>& modulus) {
+std::pair<Eigen::VectorXd, double> solve(const SimpProblem& pr, const Matrix8& ke,
+                                         const std::vector<double>& modulus) {
   const Mesh mesh{pr.nx, pr.ny};
   const int dofs = 2 * (pr.nx + 1) * (pr.ny + 1);
   std::vector<int> eq(std::size_t(dofs), 0);
-  for (const auto& n : pr.clamped_nodes) eq[std::size_t(2 * mesh.node(n[0], n[1]))] = eq[std::size_t(2 * mesh.node(n[0], n[1]) + 1)] = -1;
+  for (const auto& n : pr.clamped_nodes)
+    eq[std::size_t(2 * mesh.node(n[0], n[1]))] = eq[std::size_t(2 * mesh.node(n[0], n[1]) + 1)] = -1;
   int free = 0;
   for (int& e : eq) e = e < 0 ? -1 : free++;
   std::vector<Eigen::Triplet<double>> t;
@@ -112,7 +114,8 @@ SimpResult solve_simp(const SimpProblem& pr) {
         Eigen::Matrix<double, 8, 1> ue;
         for (int a = 0; a < 8; ++a) ue[a] = u[d[std::size_t(a)]];
         const std::size_t e = std::size_t(ey * pr.nx + ex);
-        dc[e] = -pr.penalty * std::pow(x[e], pr.penalty - 1) * (pr.young_modulus - pr.void_modulus) * ue.dot(ke * ue);
+        dc[e] = -pr.penalty * std::pow(x[e], pr.penalty - 1) * (pr.young_modulus - pr.void_modulus) *
+                ue.dot(ke * ue);
       }
     // Sensitivity filter.
     for (std::size_t e = 0; e < ne; ++e) {
@@ -152,7 +155,8 @@ double design_compliance(const SimpProblem& pr, const std::vector<bool>& solid) 
 std::vector<bool> round_to_volume(const std::vector<double>& density, std::size_t count) {
   std::vector<std::size_t> order(density.size());
   std::iota(order.begin(), order.end(), 0);
-  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return density[a] > density[b]; });
+  std::stable_sort(order.begin(), order.end(),
+                   [&](std::size_t a, std::size_t b) { return density[a] > density[b]; });
   std::vector<bool> solid(density.size(), false);
   for (std::size_t k = 0; k < std::min(count, order.size()); ++k) solid[order[k]] = true;
   return solid;

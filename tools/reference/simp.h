@@ -21,8 +21,8 @@ struct SimpProblem {
   double filter_radius = 3;
   double young_modulus = 1, void_modulus = 1e-9, poisson_ratio = 0.3;
   int max_iterations = 300;
-  double change_tolerance = 0.01;  // stop when no density changes by more than this
-  std::vector<std::array<int, 2>> clamped_nodes;        // both dofs fixed
+  double change_tolerance = 0.01;                 // stop when no density changes by more than this
+  std::vector<std::array<int, 2>> clamped_nodes;  // both dofs fixed
   std::vector<std::pair<std::array<int, 2>, std::array<double, 2>>> point_loads;  // node, force
 };
 
