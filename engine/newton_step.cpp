@@ -27,8 +27,11 @@ struct SavedEvaluation {
 };
 
 // Krylov tolerance of an inexact Newton step: the residual of the linear solve need only be small
-// next to the nonlinear residual it is reducing.
-constexpr double forcing_term = 1e-4;
+// next to the nonlinear residual it is reducing. Measured against 1e-4 (one run each): the same
+// Newton iterations, 20 % fewer GMRES iterations on the 160 x 100 cantilever and 35 % less time on
+// the large-deflection cantilever (16 deep, 24 Newton iterations either way); 1e-2 costs an extra
+// Newton iteration.
+constexpr double forcing_term = 1e-3;
 // A step whose Krylov solve stops short of the forcing term is still a Newton step that converges
 // (inexact Newton converges for any forcing term below one, if more slowly): up to this true
 // relative residual it is taken rather than replaced by a factorisation. Measured on the
