@@ -71,6 +71,7 @@ KrylovResult gmres(const LinearOperator& a, const LinearOperator& m, const Eigen
     if (res.relative_residual <= s.relative_tolerance) {
       a(x, ax);  // the true residual, not the recurrence's
       res.relative_residual = (b - ax).norm() / bnorm;
+      res.residual_is_true = true;
       res.converged = res.relative_residual <= 10 * s.relative_tolerance;
       return res;
     }

@@ -21,6 +21,7 @@ struct KrylovResult {
   bool converged = false;
   int iterations = 0;
   double relative_residual = 0;
+  bool residual_is_true = false;  // |b - A x| / |b| evaluated, not the recurrence's estimate
 };
 
 // x holds the initial guess on entry (zero is fine) and the solution on return.

@@ -225,7 +225,7 @@ bool NewtonStep<Real>::solve(Body<Real>& body, Eigen::VectorXd rhs, Eigen::Vecto
     r = gmres(a, m, rhs, x, ks);
     krylov_iterations_ += r.iterations;
   }
-  if (!r.converged && x.allFinite()) {
+  if (!r.converged && !r.residual_is_true && x.allFinite()) {
     Eigen::VectorXd ax;
     apply_tangent(body, x, ax);
     r.relative_residual = (rhs - ax).norm() / rhs_norm;

@@ -15,6 +15,20 @@
 namespace mpstopo {
 namespace {
 
+// In single precision the residual has a floor that can lie above the tolerance: the state
+// rounded to float carries forces of ~eps_f K u (measured: 1e-2 of the load on a steel cantilever,
+// whose displacements are right to 1e-7). Once a Newton correction is below a few ulps of the
+// state, float holds the state as well as it can: converged at working precision, with the
+// residual reported as it is. Always false in double.
+template <class Real>
+bool below_float_resolution(const Body<Real>& body, const DofMap& dofs, const Eigen::VectorXd& correction) {
+  if constexpr (std::is_same_v<Real, float>)
+    return scaled_norm(body, dofs, correction, true) <=
+           4 * std::numeric_limits<float>::epsilon() * state_max_norm(body, dofs);
+  else
+    return false;
+}
+
 // Newton at one load factor from the current state. Returns true on convergence.
 template <class Real>
 bool newton_at(Body<Real>& body, const StaticSettings& s, const DofMap& dofs, NewtonStep<Real>& step,
@@ -39,17 +53,9 @@ bool newton_at(Body<Real>& body, const StaticSettings& s, const DofMap& dofs, Ne
           "resistance)";
       return false;
     }
-    // In single precision the residual has a floor that can lie above the tolerance: the
-    // state rounded to float carries forces of ~eps_f K u (measured: 1e-2 of the load on a
-    // steel cantilever, whose displacements are right to 1e-7). Once the correction is below
-    // a few ulps of the state, float holds the state as well as it can: converged at working
-    // precision, with the residual reported as it is.
-    if constexpr (std::is_same_v<Real, float>) {
-      if (scaled_norm(body, dofs, dq, true) <=
-          4 * std::numeric_limits<float>::epsilon() * state_max_norm(body, dofs)) {
-        at_working_precision = true;
-        return true;
-      }
+    if (below_float_resolution(body, dofs, dq)) {
+      at_working_precision = true;
+      return true;
     }
     // The linear model needs no line search: its state moves by dq in place.
     if (linear) {
@@ -80,14 +86,11 @@ bool newton_at(Body<Real>& body, const StaticSettings& s, const DofMap& dofs, Ne
         Eigen::VectorXd simplified;
         const bool solved = step.solve(body, residual_vector(body, dofs, load_scale), simplified, target);
         // In float, near the residual's floor the simplified correction is rounding noise of the
-        // size of dq, and the test would reject every step: a trial whose correction is below
-        // the state's float resolution is converged at working precision (as above).
-        if constexpr (std::is_same_v<Real, float>) {
-          if (solved && scaled_norm(body, dofs, simplified, true) <=
-                            4 * std::numeric_limits<float>::epsilon() * state_max_norm(body, dofs)) {
-            at_working_precision = true;
-            return true;
-          }
+        // size of dq, and the test would reject every step: a trial whose own correction is below
+        // float's resolution is converged at working precision.
+        if (solved && below_float_resolution(body, dofs, simplified)) {
+          at_working_precision = true;
+          return true;
         }
         accept = solved && scaled_norm(body, dofs, simplified) <= (1 - alpha / 4) * dq_norm;
       }
