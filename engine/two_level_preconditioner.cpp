@@ -130,9 +130,6 @@ bool TwoLevelPreconditioner::build(const Body<Real>& body, const DofMap& dofs, i
     const int ci = ((where[a].first % 3) + 3) % 3, cj = ((where[a].second % 3) + 3) % 3;
     return 3 * cj + ci;
   };
-  // The aggregate of a colour next to aggregate b (or -1).
-  std::map<std::pair<int, int>, int> at;
-  for (std::size_t a = 0; a < aggregates; ++a) at[where[a]] = int(a);
   std::vector<Eigen::Triplet<double>> entries;  // (row, column) of A_c
   Eigen::VectorXd v(dofs.count), kv;
   for (int c = 0; c < 9; ++c)
@@ -155,8 +152,9 @@ bool TwoLevelPreconditioner::build(const Body<Real>& body, const DofMap& dofs, i
       for (std::size_t b = 0; b < aggregates; ++b)
         for (int dj = -1; dj <= 1; ++dj)
           for (int di = -1; di <= 1; ++di) {
-            const auto it = at.find({where[b].first + di, where[b].second + dj});
-            if (it == at.end() || colour(std::size_t(it->second)) != c) continue;
+            // The aggregate of colour c next to b, if any (`number`: lattice block -> aggregate).
+            const auto it = number.find({where[b].first + di, where[b].second + dj});
+            if (it == number.end() || colour(std::size_t(it->second)) != c) continue;
             for (int r = 0; r < 3; ++r) {
               const double value = row[3 * b + std::size_t(r)];
               if (value != 0) entries.emplace_back(int(3 * b) + r, 3 * it->second + m, value);
