@@ -1,37 +1,48 @@
 cmake_minimum_required(VERSION 3.25)
-project(mpstopo VERSION 0.1.0 LANGUAGES CXX)
+# The version lives here alone: the package, `mpstopo --version` and every summary.json take it
+# from project(VERSION) through the generated <mpstopo/version.h>.
+project(mpstopo VERSION 0.2.0 DESCRIPTION "Topology optimisation with a particle (MPS) method"
+        LANGUAGES CXX)
 
+# A parent project that add_subdirectory()s mpstopo keeps its own build type and flags: the
+# defaults below are only for mpstopo built on its own.
+if(PROJECT_IS_TOP_LEVEL)
+  set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+  if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+    set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+  endif()
+endif()
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
-set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
-if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
-  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
-endif()
 
-option(MPSTOPO_NATIVE "Optimise for the machine that builds (-march=native)" ON)
+# Off by default: a portable build picks the widest SIMD kernel the processor has at run time
+# (engine/model/simd_dispatch.h). The presets turn it on for this machine.
+option(MPSTOPO_NATIVE "Optimise for the machine that builds (-march=native)" OFF)
 option(MPSTOPO_WERROR "Treat warnings as errors" OFF)
 option(MPSTOPO_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
-option(MPSTOPO_BENCH "Build the benchmarks (needs Google Benchmark)" ON)
+option(MPSTOPO_TOOLS "Build the mpstopo program, the file formats and the studies" ON)
+option(MPSTOPO_TESTS "Build the tests" ${PROJECT_IS_TOP_LEVEL})
+option(MPSTOPO_BENCH "Build the benchmarks (needs Google Benchmark)" ${PROJECT_IS_TOP_LEVEL})
+option(MPSTOPO_INSTALL "Install the library and its CMake package" ${PROJECT_IS_TOP_LEVEL})
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 # xsimd's CMake package names an optional xtl target that Debian does not ship; the headers
 # are all the kernels need.
 find_path(XSIMD_INCLUDE_DIR xsimd/xsimd.hpp REQUIRED)
 find_package(TBB REQUIRED)
-find_package(tomlplusplus REQUIRED)
-find_package(nlohmann_json REQUIRED)
-find_package(PNG REQUIRED)
 # SuiteSparse (Debian 12 ships no CMake package for it): CHOLMOD's supernodal Cholesky and
 # UMFPACK's LU for the static solves, 4-5x faster than Eigen's own on our stiffness.
 find_path(SUITESPARSE_INCLUDE_DIR cholmod.h PATH_SUFFIXES suitesparse REQUIRED)
 find_library(CHOLMOD_LIBRARY cholmod REQUIRED)
 find_library(UMFPACK_LIBRARY umfpack REQUIRED)
-add_library(suitesparse INTERFACE)
-target_include_directories(suitesparse SYSTEM INTERFACE ${SUITESPARSE_INCLUDE_DIR})
-target_link_libraries(suitesparse INTERFACE ${CHOLMOD_LIBRARY} ${UMFPACK_LIBRARY})
+if(MPSTOPO_TOOLS)
+  find_package(tomlplusplus REQUIRED)
+  find_package(nlohmann_json REQUIRED)
+  find_package(PNG REQUIRED)
+endif()
 
-# Settings every target of the project shares.
+# Settings every target of the project shares, never passed on to a consumer.
 add_library(mpstopo_options INTERFACE)
 target_compile_options(mpstopo_options INTERFACE -Wall -Wextra -Wpedantic -Wshadow
                                                  -Wnon-virtual-dtor
@@ -50,18 +61,67 @@ if(MPSTOPO_SANITIZE)
   target_link_options(mpstopo_options INTERFACE -fsanitize=address,undefined)
 endif()
 
-# Kernels: header-only, so that other codes can embed them.
+# mpstopo::kernels: header-only, so that other codes can embed them.
 add_library(mpstopo_kernels INTERFACE)
-target_include_directories(mpstopo_kernels INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
-target_include_directories(mpstopo_kernels SYSTEM INTERFACE ${XSIMD_INCLUDE_DIR})
+add_library(mpstopo::kernels ALIAS mpstopo_kernels)
+set_target_properties(mpstopo_kernels PROPERTIES EXPORT_NAME kernels)
+target_compile_features(mpstopo_kernels INTERFACE cxx_std_20)
+# The include tree a consumer sees, the same in the build and in the install: <mpstopo/mpstopo.h>
+# (the public face), <mpstopo/version.h>, and under include/mpstopo the kernels/ and engine/
+# folders that it includes as "kernels/..." and "engine/...". In the build it is a tree of links,
+# so that a parent project does not see tests/ or tools/.
+set(MPSTOPO_INCLUDE_ROOT ${PROJECT_BINARY_DIR}/include)
+file(MAKE_DIRECTORY ${MPSTOPO_INCLUDE_ROOT}/mpstopo)
+foreach(entry kernels engine engine/mpstopo.h engine/mpstopo_io.h)
+  get_filename_component(name ${entry} NAME)
+  file(CREATE_LINK ${PROJECT_SOURCE_DIR}/${entry} ${MPSTOPO_INCLUDE_ROOT}/mpstopo/${name} SYMBOLIC)
+endforeach()
+configure_file(engine/version.h.in ${MPSTOPO_INCLUDE_ROOT}/mpstopo/version.h @ONLY)
+target_include_directories(mpstopo_kernels INTERFACE
+  $<BUILD_INTERFACE:${MPSTOPO_INCLUDE_ROOT}> $<BUILD_INTERFACE:${MPSTOPO_INCLUDE_ROOT}/mpstopo>
+  $<INSTALL_INTERFACE:include> $<INSTALL_INTERFACE:include/mpstopo>)
+target_include_directories(mpstopo_kernels SYSTEM INTERFACE $<BUILD_INTERFACE:${XSIMD_INCLUDE_DIR}>)
 
 add_subdirectory(engine)
-add_subdirectory(tools)
+if(MPSTOPO_TOOLS)
+  add_subdirectory(tools)
+endif()
 
-include(CTest)
-if(BUILD_TESTING)
+if(PROJECT_IS_TOP_LEVEL)
+  include(CTest)
+endif()
+if(MPSTOPO_TESTS AND BUILD_TESTING AND MPSTOPO_TOOLS)
   add_subdirectory(tests)
 endif()
-if(MPSTOPO_BENCH)
+if(MPSTOPO_BENCH AND MPSTOPO_TOOLS)
   add_subdirectory(bench)
+endif()
+
+if(MPSTOPO_INSTALL)
+  include(GNUInstallDirs)
+  include(CMakePackageConfigHelpers)
+  set(package_dir ${CMAKE_INSTALL_LIBDIR}/cmake/mpstopo)
+  install(DIRECTORY kernels DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/mpstopo FILES_MATCHING PATTERN "*.h")
+  install(DIRECTORY engine/model engine/solve engine/optimize
+          DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/mpstopo/engine FILES_MATCHING PATTERN "*.h")
+  install(FILES engine/mpstopo.h ${MPSTOPO_INCLUDE_ROOT}/mpstopo/version.h
+          DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/mpstopo)
+  set(exported mpstopo_kernels mpstopo_engine mpstopo_suitesparse)
+  if(MPSTOPO_TOOLS)
+    install(DIRECTORY engine/io DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/mpstopo/engine
+            FILES_MATCHING PATTERN "*.h")
+    install(FILES engine/mpstopo_io.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/mpstopo)
+    list(APPEND exported mpstopo_io)
+    install(TARGETS mpstopo RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+  endif()
+  install(TARGETS ${exported} EXPORT mpstopoTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+  install(EXPORT mpstopoTargets NAMESPACE mpstopo:: DESTINATION ${package_dir})
+  set(MPSTOPO_WITH_IO ${MPSTOPO_TOOLS})
+  configure_package_config_file(engine/mpstopoConfig.cmake.in ${PROJECT_BINARY_DIR}/mpstopoConfig.cmake
+                                INSTALL_DESTINATION ${package_dir})
+  write_basic_package_version_file(${PROJECT_BINARY_DIR}/mpstopoConfigVersion.cmake
+                                   COMPATIBILITY SameMinorVersion)
+  install(FILES ${PROJECT_BINARY_DIR}/mpstopoConfig.cmake ${PROJECT_BINARY_DIR}/mpstopoConfigVersion.cmake
+          DESTINATION ${package_dir})
+  install(FILES LICENSE README.md CHANGELOG.md docs/MODEL.md DESTINATION ${CMAKE_INSTALL_DOCDIR})
 endif()

@@ -5,4 +5,4 @@ add_executable(mpstopo_bench
 )
 target_include_directories(mpstopo_bench PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(mpstopo_bench PRIVATE MPSTOPO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-target_link_libraries(mpstopo_bench PRIVATE mpstopo_engine mpstopo_options benchmark::benchmark_main)
+target_link_libraries(mpstopo_bench PRIVATE mpstopo::io mpstopo_options benchmark::benchmark_main)

@@ -5,9 +5,9 @@
 
 #include <cmath>
 
-#include "engine/body.h"
-#include "engine/force_evaluator.h"
-#include "engine/time_integration.h"
+#include "engine/model/body.h"
+#include "engine/model/force_evaluator.h"
+#include "engine/solve/time_integration.h"
 
 using namespace mpstopo;
 

@@ -6,12 +6,12 @@
 
 #include <string>
 
-#include "engine/design_domain.h"
-#include "engine/force_evaluator.h"
-#include "engine/optimizer.h"
-#include "engine/scene_setup.h"
-#include "engine/static_solver.h"
-#include "engine/topology_change.h"
+#include "engine/io/scene_setup.h"
+#include "engine/model/force_evaluator.h"
+#include "engine/optimize/design_domain.h"
+#include "engine/optimize/optimizer.h"
+#include "engine/optimize/topology_change.h"
+#include "engine/solve/static_solver.h"
 
 using namespace mpstopo;
 
@@ -50,7 +50,7 @@ void report(benchmark::State& state, const Body<double>& body, const Scene& s, c
 // The design after one optimisation stage, at the previous equilibrium (the warm start).
 Body<double> after_one_stage(const Scene& s) {
   Body<double> body = build_body<double>(s);
-  const OptimizeSettings o = read_optimize_settings(s);
+  const OptimizeSettings o = optimize_settings_of(s);
   const DesignDomain domain(body, o.frozen);
   StaticSettings ss = settings(s, StaticMethod::newton, LinearSolver::automatic);
   solve_static(body, ss);
@@ -88,7 +88,7 @@ void one_stage(benchmark::State& state, Kinematics kin) {
   const Scene s = scene("cantilever_160x100.toml", kin);
   for (auto _ : state) {
     Body<double> body = build_body<double>(s);
-    OptimizeSettings o = read_optimize_settings(s);
+    OptimizeSettings o = optimize_settings_of(s);
     o.max_stages = 1;
     const DesignDomain domain(body, o.frozen);
     const OptimizeResult r =
@@ -101,7 +101,7 @@ void whole_design(benchmark::State& state, Kinematics kin) {
   const Scene s = scene("cantilever_160x100.toml", kin);
   for (auto _ : state) {
     Body<double> body = build_body<double>(s);
-    const OptimizeSettings o = read_optimize_settings(s);
+    const OptimizeSettings o = optimize_settings_of(s);
     const DesignDomain domain(body, o.frozen);
     const OptimizeResult r =
         optimize(body, domain, o, settings(s, StaticMethod::newton, LinearSolver::automatic));

@@ -1,39 +1,64 @@
+# The engine in two libraries, by layer (a lower layer never includes a higher one):
+#   model/     particles, bonds, surface correction, force evaluation, tangent, energies
+#   solve/     static and dynamic solvers, Krylov, preconditioners, frequencies
+#   optimize/  the CA-ESO optimiser
+#   io/        scene files (TOML), result files (CSV, VTU, JSON), pictures (PNG), the runs of
+#              the mpstopo program
+# mpstopo::engine is model + solve + optimize and links no TOML, JSON or PNG library;
+# mpstopo::io is io/.
+
+add_library(mpstopo_suitesparse INTERFACE)
+target_include_directories(mpstopo_suitesparse SYSTEM INTERFACE ${SUITESPARSE_INCLUDE_DIR})
+target_link_libraries(mpstopo_suitesparse INTERFACE ${CHOLMOD_LIBRARY} ${UMFPACK_LIBRARY})
+
 add_library(mpstopo_engine STATIC
-  bitmap_font.cpp
-  body.cpp
-  canvas.cpp
-  ca_eso_rule.cpp
-  connectivity.cpp
-  design_domain.cpp
-  bond_table.cpp
-  dynamic_solver.cpp
-  energy.cpp
-  force_evaluator.cpp
-  frequencies.cpp
-  krylov.cpp
-  lattice_index.cpp
-  lattice_stencil.cpp
-  material.cpp
-  newton_step.cpp
-  optimization_run.cpp
-  optimizer.cpp
-  picture.cpp
-  plot.cpp
-  residual.cpp
-  results_io.cpp
-  scene_setup.cpp
-  scene_toml.cpp
-  simulation.cpp
-  sparse_solver.cpp
-  static_solver.cpp
-  support_check.cpp
-  surface_correction.cpp
-  tangent.cpp
-  time_integration.cpp
-  topology_change.cpp
-  two_level_preconditioner.cpp
+  model/body.cpp
+  model/bond_table.cpp
+  model/connectivity.cpp
+  model/energy.cpp
+  model/force_evaluator.cpp
+  model/lattice_index.cpp
+  model/lattice_stencil.cpp
+  model/material.cpp
+  model/probe.cpp
+  model/residual.cpp
+  model/support_check.cpp
+  model/surface_correction.cpp
+  model/tangent.cpp
+  solve/dynamic_solver.cpp
+  solve/frequencies.cpp
+  solve/krylov.cpp
+  solve/newton_step.cpp
+  solve/sparse_solver.cpp
+  solve/static_solver.cpp
+  solve/time_integration.cpp
+  solve/two_level_preconditioner.cpp
+  optimize/ca_eso_rule.cpp
+  optimize/design_domain.cpp
+  optimize/optimizer.cpp
+  optimize/topology_change.cpp
 )
-target_include_directories(mpstopo_engine PUBLIC ${PROJECT_SOURCE_DIR})
+add_library(mpstopo::engine ALIAS mpstopo_engine)
+set_target_properties(mpstopo_engine PROPERTIES EXPORT_NAME engine OUTPUT_NAME mpstopo_engine)
 target_link_libraries(mpstopo_engine
-  PUBLIC mpstopo_kernels Eigen3::Eigen TBB::tbb nlohmann_json::nlohmann_json
-  PRIVATE mpstopo_options tomlplusplus::tomlplusplus PNG::PNG suitesparse)
+  PUBLIC mpstopo_kernels Eigen3::Eigen TBB::tbb
+  PRIVATE $<BUILD_INTERFACE:mpstopo_options> mpstopo_suitesparse)
+
+if(MPSTOPO_TOOLS)
+  add_library(mpstopo_io STATIC
+    io/bitmap_font.cpp
+    io/canvas.cpp
+    io/optimization_run.cpp
+    io/picture.cpp
+    io/plot.cpp
+    io/results_io.cpp
+    io/scene_setup.cpp
+    io/scene_toml.cpp
+    io/simulation.cpp
+  )
+  add_library(mpstopo::io ALIAS mpstopo_io)
+  set_target_properties(mpstopo_io PROPERTIES EXPORT_NAME io)
+  target_link_libraries(mpstopo_io
+    PUBLIC mpstopo_engine nlohmann_json::nlohmann_json
+    PRIVATE $<BUILD_INTERFACE:mpstopo_options> tomlplusplus::tomlplusplus PNG::PNG)
+endif()

@@ -20,7 +20,7 @@
 //   (12)-(14) tau_i = 1/2 sum_j r_ij x (g_ij K_dev (u_ij . t_ij) t_ij)
 //                   = 1/2 sum_j g_ij K_dev (r_ij x u_ij)
 //
-// g_ij, the pair stiffness factor, is the surface correction (engine/surface_correction.h);
+// g_ij, the pair stiffness factor, is the surface correction (engine/model/surface_correction.h);
 // it is 1 in the bulk and for surface_correction = "none".
 //
 // Accuracy of the rotation: the particle stores s = sin(theta/2) and

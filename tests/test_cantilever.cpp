@@ -10,7 +10,7 @@
 #include <cmath>
 #include <filesystem>
 
-#include "engine/static_solver.h"
+#include "engine/solve/static_solver.h"
 #include "tests/test_support.h"
 #include "tools/calculix/calculix_model.h"
 #include "tools/reference/beam_theory.h"

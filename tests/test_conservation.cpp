@@ -5,9 +5,9 @@
 #include <cmath>
 #include <random>
 
-#include "engine/dynamic_solver.h"
-#include "engine/energy.h"
-#include "engine/frequencies.h"
+#include "engine/model/energy.h"
+#include "engine/solve/dynamic_solver.h"
+#include "engine/solve/frequencies.h"
 #include "tests/test_support.h"
 
 using namespace mpstopo;

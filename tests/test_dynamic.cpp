@@ -4,10 +4,10 @@
 
 #include <cmath>
 
-#include "engine/dynamic_solver.h"
-#include "engine/frequencies.h"
-#include "engine/static_solver.h"
-#include "engine/time_integration.h"
+#include "engine/solve/dynamic_solver.h"
+#include "engine/solve/frequencies.h"
+#include "engine/solve/static_solver.h"
+#include "engine/solve/time_integration.h"
 #include "tests/test_support.h"
 #include "tools/reference/beam_theory.h"
 

@@ -2,7 +2,7 @@
 // under a dead tip load, against the elastica.
 #include <doctest/doctest.h>
 
-#include "engine/static_solver.h"
+#include "engine/solve/static_solver.h"
 #include "tests/test_support.h"
 #include "tools/reference/elastica.h"
 

@@ -4,8 +4,8 @@
 
 #include <cmath>
 
-#include "engine/force_evaluator.h"
-#include "engine/time_integration.h"
+#include "engine/model/force_evaluator.h"
+#include "engine/solve/time_integration.h"
 #include "kernels/force_kernels_simd.h"
 #include "tests/test_support.h"
 

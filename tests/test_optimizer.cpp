@@ -6,13 +6,13 @@
 #include <cmath>
 #include <set>
 
-#include "engine/ca_eso_rule.h"
-#include "engine/connectivity.h"
-#include "engine/design_domain.h"
-#include "engine/optimizer.h"
-#include "engine/scene_setup.h"
-#include "engine/surface_correction.h"
-#include "engine/topology_change.h"
+#include "engine/io/scene_setup.h"
+#include "engine/model/connectivity.h"
+#include "engine/model/surface_correction.h"
+#include "engine/optimize/ca_eso_rule.h"
+#include "engine/optimize/design_domain.h"
+#include "engine/optimize/optimizer.h"
+#include "engine/optimize/topology_change.h"
 #include "tests/test_support.h"
 
 using namespace mpstopo;
@@ -248,7 +248,7 @@ target_mass_ratio = 0.5
 
 Body<double> optimise(const Scene& scene, OptimizeResult& result) {
   Body<double> body = build_body<double>(scene);
-  const OptimizeSettings settings = read_optimize_settings(scene);
+  const OptimizeSettings settings = optimize_settings_of(scene);
   const DesignDomain domain(body, settings.frozen);
   StaticSettings solver;
   solver.kinematics = scene.solver.kinematics;

@@ -6,7 +6,7 @@
 #include <array>
 #include <cmath>
 
-#include "engine/force_evaluator.h"
+#include "engine/model/force_evaluator.h"
 #include "kernels/force_kernels_scalar.h"
 #include "tests/test_support.h"
 

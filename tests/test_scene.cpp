@@ -3,8 +3,8 @@
 
 #include <string>
 
-#include "engine/scene.h"
-#include "engine/scene_setup.h"
+#include "engine/io/scene.h"
+#include "engine/io/scene_setup.h"
 
 using namespace mpstopo;
 

@@ -5,8 +5,8 @@
 #include <cmath>
 #include <string>
 
-#include "engine/scene_setup.h"
-#include "engine/static_solver.h"
+#include "engine/io/scene_setup.h"
+#include "engine/solve/static_solver.h"
 #include "tests/test_support.h"
 
 using namespace mpstopo;

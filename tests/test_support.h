@@ -6,7 +6,7 @@
 #include <random>
 #include <vector>
 
-#include "engine/body.h"
+#include "engine/model/body.h"
 
 namespace mpstopo::test {
 

@@ -4,8 +4,8 @@
 
 #include <cmath>
 
-#include "engine/force_evaluator.h"
-#include "engine/tangent.h"
+#include "engine/model/force_evaluator.h"
+#include "engine/model/tangent.h"
 #include "tests/test_support.h"
 
 using namespace mpstopo;

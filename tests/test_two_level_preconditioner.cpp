@@ -1,5 +1,5 @@
 // The two-level preconditioner's parts are found by probing the force kernel, not from an assembled
-// K; here both are held against the assembled linear stiffness (engine/tangent.h).
+// K; here both are held against the assembled linear stiffness (engine/model/tangent.h).
 #include <doctest/doctest.h>
 
 #include <Eigen/Dense>
@@ -7,7 +7,7 @@
 #include <map>
 #include <random>
 
-#include "engine/two_level_preconditioner.h"
+#include "engine/solve/two_level_preconditioner.h"
 #include "tests/test_support.h"
 
 using namespace mpstopo;

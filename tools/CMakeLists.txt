@@ -1,8 +1,11 @@
+# Tools include their own helpers as "tools/...".
+include_directories(${PROJECT_SOURCE_DIR})
+
 add_executable(mpstopo mpstopo/main.cpp)
-target_link_libraries(mpstopo PRIVATE mpstopo_engine mpstopo_options)
+target_link_libraries(mpstopo PRIVATE mpstopo::io mpstopo_options)
 
 add_executable(surface_correction_study surface_correction_study.cpp)
-target_link_libraries(surface_correction_study PRIVATE mpstopo_engine mpstopo_options)
+target_link_libraries(surface_correction_study PRIVATE mpstopo::io mpstopo_options)
 
 # The CalculiX reference (writes plane-element models of lattice cells and runs ccx).
 add_library(mpstopo_calculix STATIC calculix/calculix_model.cpp)
@@ -10,7 +13,7 @@ target_include_directories(mpstopo_calculix PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(mpstopo_calculix PRIVATE mpstopo_options)
 
 add_executable(accuracy_sweep accuracy_sweep.cpp)
-target_link_libraries(accuracy_sweep PRIVATE mpstopo_engine mpstopo_options)
+target_link_libraries(accuracy_sweep PRIVATE mpstopo::io mpstopo_options)
 
 # Reference optimiser (SIMP) for the benchmark comparison.
 add_library(mpstopo_reference STATIC reference/simp.cpp)
@@ -21,4 +24,4 @@ add_executable(benchmark_80x50 benchmark_80x50.cpp)
 target_link_libraries(benchmark_80x50 PRIVATE mpstopo_reference mpstopo_calculix nlohmann_json::nlohmann_json mpstopo_options)
 
 add_executable(evaluate_design evaluate_design.cpp)
-target_link_libraries(evaluate_design PRIVATE mpstopo_engine mpstopo_calculix mpstopo_options)
+target_link_libraries(evaluate_design PRIVATE mpstopo::io mpstopo_calculix mpstopo_options)

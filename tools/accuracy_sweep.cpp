@@ -19,10 +19,10 @@
 #include <string>
 #include <vector>
 
-#include "engine/plot.h"
-#include "engine/scene.h"
-#include "engine/scene_setup.h"
-#include "engine/static_solver.h"
+#include "engine/io/plot.h"
+#include "engine/io/scene.h"
+#include "engine/io/scene_setup.h"
+#include "engine/solve/static_solver.h"
 #include "tools/reference/beam_theory.h"
 #include "tools/reference/elastica.h"
 

@@ -13,11 +13,11 @@
 #include <set>
 #include <string>
 
-#include "engine/energy.h"
-#include "engine/scene.h"
-#include "engine/scene_setup.h"
-#include "engine/static_solver.h"
-#include "engine/topology_change.h"
+#include "engine/io/scene.h"
+#include "engine/io/scene_setup.h"
+#include "engine/model/energy.h"
+#include "engine/optimize/topology_change.h"
+#include "engine/solve/static_solver.h"
 #include "tools/calculix/calculix_model.h"
 
 using namespace mpstopo;

@@ -7,9 +7,9 @@
 #include <string>
 #include <vector>
 
-#include "engine/body.h"
-#include "engine/static_solver.h"
-#include "engine/surface_correction.h"
+#include "engine/model/body.h"
+#include "engine/model/surface_correction.h"
+#include "engine/solve/static_solver.h"
 
 using namespace mpstopo;
 

@@ -10,9 +10,9 @@
 #include <string>
 #include <vector>
 
-#include "engine/optimization_run.h"
-#include "engine/scene.h"
-#include "engine/simulation.h"
+#include "engine/io/optimization_run.h"
+#include "engine/io/scene.h"
+#include "engine/io/simulation.h"
 
 namespace {
 

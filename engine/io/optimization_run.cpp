@@ -1,0 +1,163 @@
+#include "engine/io/optimization_run.h"
+
+#include <cstdio>
+#include <fstream>
+#include <ostream>
+
+#include "engine/io/picture.h"
+#include "engine/io/plot.h"
+#include "engine/io/results_io.h"
+#include "engine/io/scene_setup.h"
+#include "engine/model/connectivity.h"
+#include "engine/model/force_evaluator.h"
+#include "engine/optimize/design_domain.h"
+#include "engine/optimize/optimizer.h"
+
+namespace mpstopo {
+namespace {
+
+template <class Real>
+void write_topology_picture(const std::filesystem::path& file, const Body<Real>& body, const Scene& scene,
+                            const std::string& what) {
+  std::vector<ParticleSquare> squares;
+  for (std::size_t q = 0; q < body.size(); ++q)
+    squares.push_back({body.x0(q), body.y0(q), double(body.particles.von_mises[q])});
+  PictureOptions o;
+  o.title = scene.name + ": " + what;
+  o.unit = "Pa";
+  o.spacing = body.spacing();
+  write_picture(file, squares, o);
+}
+
+std::string stage_name(const char* prefix, int stage, const char* suffix) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%s%04d%s", prefix, stage, suffix);
+  return buf;
+}
+
+template <class Real>
+OptimizationOutcome run_as(const Scene& scene, const std::filesystem::path& out_dir,
+                           const OptimizationOptions& options, std::ostream* log) {
+  const OptimizeSettings& settings = optimize_settings_of(scene);
+  ensure_directory(out_dir);
+  Body<Real> body = build_body<Real>(scene);
+  const DesignDomain domain(body, settings.frozen);
+  for (std::size_t p = 0; p < body.size(); ++p)
+    if (!domain.removable(body.particles.i[p], body.particles.j[p]) &&
+        !(body.particles.flags[p] & (fixed_x | fixed_y | fixed_rotation)))
+      body.particles.flags[p] |= frozen;
+  const auto probes = select_probes(scene, body);
+  const StaticSettings solver = static_settings(scene.solver);
+  if (log)
+    *log << "mpstopo optimize: " << scene.name << ": " << body.size() << " particles, target mass ratio "
+         << settings.rule.target_mass_ratio << ", "
+         << (scene.solver.kinematics == Kinematics::finite ? "finite" : "small") << " kinematics\n";
+  std::vector<std::pair<double, std::string>> series;
+  const auto observer = [&](const StageRecord& r, const Body<Real>& design) {
+    if (log) {
+      char line[256];
+      std::snprintf(
+          line, sizeof line,
+          "stage %4d  mass ratio %.4f  relative std %.4f  removed %5zu  born %5zu  rc %.2f  solve %lld it%s\n",
+          r.stage, r.mass_ratio, r.stress.relative_std(), r.removed, r.born, r.ca_radius, r.solve_iterations,
+          r.converged ? "" : "  NOT CONVERGED");
+      *log << line << std::flush;
+    }
+    if (options.picture_every > 0 && r.stage % options.picture_every == 0) {
+      write_topology_picture(
+          out_dir / stage_name("topology_stage_", r.stage, ".png"), design, scene,
+          "stage " + std::to_string(r.stage) + ", mass ratio " + std::to_string(r.mass_ratio).substr(0, 5));
+      const std::string vtu = stage_name("stage_", r.stage, ".vtu");
+      write_vtu(out_dir / vtu, design);
+      series.push_back({double(r.stage), vtu});
+    }
+  };
+  const OptimizeResult result = optimize<Real>(body, domain, settings, solver, StageObserver<Real>(observer));
+  const StageRecord& last = result.history.back();
+  if (series.empty() || series.back().first != double(last.stage)) {
+    const std::string vtu = stage_name("stage_", last.stage, ".vtu");
+    write_vtu(out_dir / vtu, body);
+    series.push_back({double(last.stage), vtu});
+  }
+  write_pvd(out_dir / "stages.pvd", series);
+
+  {
+    std::ofstream h(out_dir / "history.csv");
+    h << "stage,mass_ratio,mean_von_mises,std_von_mises,relative_std,removed,born,ca_radius,solve_iterations,"
+         "residual,wall_seconds,compliance\n";
+    h.precision(10);
+    for (const StageRecord& r : result.history)
+      h << r.stage << ',' << r.mass_ratio << ',' << r.stress.mean << ',' << r.stress.std << ','
+        << r.stress.relative_std() << ',' << r.removed << ',' << r.born << ',' << r.ca_radius << ','
+        << r.solve_iterations << ',' << r.residual << ',' << r.wall_seconds << ',' << r.compliance << '\n';
+    if (!h) throw std::runtime_error((out_dir / "history.csv").string() + ": write failed");
+  }
+  write_particles_csv(out_dir / "final_particles.csv", body);
+  {
+    PlotSeries rel{"relative std", {}, {}, series_colour(0)}, mass{"mass ratio", {}, {}, series_colour(1)};
+    for (const StageRecord& r : result.history) {
+      rel.x.push_back(r.stage), rel.y.push_back(r.stress.relative_std());
+      mass.x.push_back(r.stage), mass.y.push_back(r.mass_ratio);
+    }
+    PlotOptions po;
+    po.title = scene.name + ": relative standard deviation of the von Mises stress";
+    po.x_label = "stage";
+    po.y_label = "std / mean, mass ratio";
+    write_plot(out_dir / "relative_std.png", {rel, mass}, po);
+  }
+  write_topology_picture(out_dir / "topology.png", body, scene,
+                         "final design, mass ratio " + std::to_string(last.mass_ratio).substr(0, 5));
+
+  const auto reached = connected_to_supports(body);
+  const bool connected = std::all_of(reached.begin(), reached.end(), [](bool b) { return b; });
+  nlohmann::json j;
+  j["name"] = scene.name;
+  j["scene"] = scene.source;
+  j["stages"] = result.history.size();
+  j["mass_ratio"] = last.mass_ratio;
+  j["target_mass_ratio"] = settings.rule.target_mass_ratio;
+  j["relative_std_initial"] = result.history.front().stress.relative_std();
+  j["relative_std_final"] = last.stress.relative_std();
+  j["stop_reason"] = result.stop_reason;
+  j["converged"] = result.converged;
+  j["rejected_steps"] = result.rejected_steps;
+  j["wall_seconds"] = result.wall_seconds;
+  j["particles"] = body.size();
+  j["compliance"] = last.compliance;
+  j["connected"] = connected;
+  nlohmann::json probe_json = nlohmann::json::object();
+  for (const auto& probe : probes) {
+    // A probe's particles may have been removed; the probe then averages the survivors.
+    ProbeSelection live{probe.name, {}};
+    for (std::size_t q = 0; q < body.size(); ++q)
+      for (const Probe& sp : scene.probes)
+        if (sp.name == probe.name && sp.box.contains(body.x0(q), body.y0(q), 1e-9 * body.spacing()))
+          live.particles.push_back(q);
+    if (live.particles.empty()) continue;
+    const auto d = probe_displacement(body, live);
+    probe_json[probe.name] = {{"displacement", {d[0], d[1]}}, {"particles", live.particles.size()}};
+  }
+  j["probes"] = probe_json;
+  OptimizationOutcome outcome;
+  outcome.valid =
+      result.converged && std::abs(last.mass_ratio - settings.rule.target_mass_ratio) <= 0.01 && connected;
+  j["valid"] = outcome.valid;
+  write_json(out_dir / "summary.json", j);
+  if (log)
+    *log << "mpstopo optimize: stopped (" << result.stop_reason << ") after " << result.history.size()
+         << " stages, mass ratio " << last.mass_ratio << ", relative std "
+         << result.history.front().stress.relative_std() << " -> " << last.stress.relative_std() << ", "
+         << result.wall_seconds << " s\n";
+  outcome.summary = std::move(j);
+  return outcome;
+}
+
+}  // namespace
+
+OptimizationOutcome run_optimization(const Scene& scene, const std::filesystem::path& out_dir,
+                                     const OptimizationOptions& options, std::ostream* log) {
+  return scene.solver.precision == Precision::single_precision ? run_as<float>(scene, out_dir, options, log)
+                                                               : run_as<double>(scene, out_dir, options, log);
+}
+
+}  // namespace mpstopo

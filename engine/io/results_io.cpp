@@ -1,0 +1,123 @@
+#include "engine/io/results_io.h"
+
+#include <cstdio>
+#include <fstream>
+#include <stdexcept>
+
+namespace mpstopo {
+namespace {
+
+std::ofstream open_for_writing(const std::filesystem::path& file) {
+  std::ofstream out(file, std::ios::binary);
+  if (!out) throw std::runtime_error(file.string() + ": cannot open for writing");
+  return out;
+}
+
+void finish(std::ofstream& out, const std::filesystem::path& file) {
+  out.flush();
+  if (!out) throw std::runtime_error(file.string() + ": write failed");
+}
+
+// Shortest text that reads back to the same double.
+std::string number(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.17g", v);
+  double back = 0;
+  for (int digits = 9; digits <= 17; ++digits) {
+    std::snprintf(buf, sizeof buf, "%.*g", digits, v);
+    std::sscanf(buf, "%lf", &back);
+    if (back == v) break;
+  }
+  return buf;
+}
+
+}  // namespace
+
+void ensure_directory(const std::filesystem::path& dir) {
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec || !std::filesystem::is_directory(dir))
+    throw std::runtime_error(dir.string() + ": cannot create the output directory" +
+                             (ec ? " (" + ec.message() + ")" : ""));
+}
+
+template <class Real>
+void write_particles_csv(const std::filesystem::path& file, const Body<Real>& body) {
+  auto out = open_for_writing(file);
+  const auto& p = body.particles;
+  out << "i,j,x0,y0,ux,uy,rotation,von_mises,hydrostatic\n";
+  for (std::size_t q = 0; q < body.size(); ++q)
+    out << p.i[q] << ',' << p.j[q] << ',' << number(body.x0(q)) << ',' << number(body.y0(q)) << ','
+        << number(p.ux[q]) << ',' << number(p.uy[q]) << ',' << number(p.theta[q]) << ','
+        << number(p.von_mises[q]) << ',' << number(p.sigma_m[q]) << '\n';
+  finish(out, file);
+}
+
+void write_probes_csv(const std::filesystem::path& file, const std::vector<ProbeSelection>& probes,
+                      const ProbeHistory& history) {
+  auto out = open_for_writing(file);
+  out << "time";
+  for (const auto& probe : probes) out << ',' << probe.name << "_ux," << probe.name << "_uy";
+  out << '\n';
+  for (std::size_t s = 0; s < history.time.size(); ++s) {
+    out << number(history.time[s]);
+    for (const auto& d : history.displacement[s]) out << ',' << number(d[0]) << ',' << number(d[1]);
+    out << '\n';
+  }
+  finish(out, file);
+}
+
+template <class Real>
+void write_vtu(const std::filesystem::path& file, const Body<Real>& body) {
+  auto out = open_for_writing(file);
+  const auto& p = body.particles;
+  const std::size_t n = body.size();
+  out << "<?xml version=\"1.0\"?>\n"
+         "<VTKFile type=\"UnstructuredGrid\" version=\"0.1\" byte_order=\"LittleEndian\">\n"
+         "<UnstructuredGrid>\n"
+      << "<Piece NumberOfPoints=\"" << n << "\" NumberOfCells=\"" << n << "\">\n"
+      << "<Points>\n<DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">\n";
+  for (std::size_t q = 0; q < n; ++q) out << number(body.x0(q)) << ' ' << number(body.y0(q)) << " 0\n";
+  out << "</DataArray>\n</Points>\n<Cells>\n"
+         "<DataArray type=\"Int64\" Name=\"connectivity\" format=\"ascii\">\n";
+  for (std::size_t q = 0; q < n; ++q) out << q << '\n';
+  out << "</DataArray>\n<DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">\n";
+  for (std::size_t q = 0; q < n; ++q) out << q + 1 << '\n';
+  out << "</DataArray>\n<DataArray type=\"UInt8\" Name=\"types\" format=\"ascii\">\n";
+  for (std::size_t q = 0; q < n; ++q) out << "1\n";  // VTK_VERTEX
+  out << "</DataArray>\n</Cells>\n<PointData Vectors=\"displacement\" Scalars=\"von_mises\">\n"
+         "<DataArray type=\"Float64\" Name=\"displacement\" NumberOfComponents=\"3\" format=\"ascii\">\n";
+  for (std::size_t q = 0; q < n; ++q) out << number(p.ux[q]) << ' ' << number(p.uy[q]) << " 0\n";
+  const auto scalar = [&](const char* name, const Column<Real>& column) {
+    out << "</DataArray>\n<DataArray type=\"Float64\" Name=\"" << name << "\" format=\"ascii\">\n";
+    for (std::size_t q = 0; q < n; ++q) out << number(column[q]) << '\n';
+  };
+  scalar("rotation", p.theta);
+  scalar("von_mises", p.von_mises);
+  scalar("hydrostatic", p.sigma_m);
+  out << "</DataArray>\n</PointData>\n</Piece>\n</UnstructuredGrid>\n</VTKFile>\n";
+  finish(out, file);
+}
+
+void write_pvd(const std::filesystem::path& file,
+               const std::vector<std::pair<double, std::string>>& entries) {
+  auto out = open_for_writing(file);
+  out << "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\">\n<Collection>\n";
+  for (const auto& [t, name] : entries)
+    out << "<DataSet timestep=\"" << number(t) << "\" file=\"" << name << "\"/>\n";
+  out << "</Collection>\n</VTKFile>\n";
+  finish(out, file);
+}
+
+void write_json(const std::filesystem::path& file, const nlohmann::json& value) {
+  auto out = open_for_writing(file);
+  out << value.dump(2) << '\n';
+  finish(out, file);
+}
+
+template void write_particles_csv(const std::filesystem::path&, const Body<float>&);
+template void write_particles_csv(const std::filesystem::path&, const Body<double>&);
+template void write_vtu(const std::filesystem::path&, const Body<float>&);
+template void write_vtu(const std::filesystem::path&, const Body<double>&);
+
+}  // namespace mpstopo

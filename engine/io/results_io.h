@@ -1,0 +1,37 @@
+// Files a run writes: particle tables (CSV), probe histories (CSV), ParaView files (VTU, PVD)
+// and JSON summaries.
+#pragma once
+
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "engine/io/scene_setup.h"
+#include "engine/model/body.h"
+#include "engine/solve/dynamic_solver.h"
+
+namespace mpstopo {
+
+// Creates the directory if missing; throws std::runtime_error naming it when it cannot.
+void ensure_directory(const std::filesystem::path& dir);
+
+// i,j,x0,y0,ux,uy,rotation,von_mises,hydrostatic: one row per particle.
+template <class Real>
+void write_particles_csv(const std::filesystem::path& file, const Body<Real>& body);
+
+// time, then NAME_ux,NAME_uy for every probe.
+void write_probes_csv(const std::filesystem::path& file, const std::vector<ProbeSelection>& probes,
+                      const ProbeHistory& history);
+
+// The state as a VTK unstructured grid: a vertex per particle at its reference position with
+// point data displacement, rotation, von_mises, hydrostatic (ParaView: Warp By Vector).
+template <class Real>
+void write_vtu(const std::filesystem::path& file, const Body<Real>& body);
+
+// A ParaView collection of (time or stage, file) pairs.
+void write_pvd(const std::filesystem::path& file, const std::vector<std::pair<double, std::string>>& entries);
+
+void write_json(const std::filesystem::path& file, const nlohmann::json& value);
+
+}  // namespace mpstopo

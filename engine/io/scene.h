@@ -1,0 +1,84 @@
+// A scene: what to simulate, as read from a TOML file (see README, "The scene file").
+#pragma once
+
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "engine/model/box.h"
+#include "engine/model/material.h"
+#include "engine/model/surface_correction.h"
+#include "engine/optimize/optimize_settings.h"
+#include "engine/solve/static_solver.h"
+
+namespace mpstopo {
+
+// An error in the input: the message names the file, the key, the value and what was expected.
+class InputError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+enum class Analysis { static_equilibrium, dynamic };
+enum class Precision { double_precision, single_precision };
+
+struct LatticeSettings {
+  double spacing = 0;           // l0, m
+  double influence_radius = 2;  // re / l0
+  SurfaceCorrection surface_correction = SurfaceCorrection::directional;
+};
+
+struct Support {
+  Box box;
+  bool fix_x = true, fix_y = true, fix_rotation = true;
+};
+
+struct Load {
+  Box box;
+  enum class Kind { force, traction } kind = Kind::force;
+  // force: N in total, shared equally; traction: Pa on each selected particle's face.
+  double x = 0, y = 0;
+};
+
+struct Probe {
+  std::string name;
+  Box box;
+};
+
+struct SolverSettings {
+  Kinematics kinematics = Kinematics::finite;
+  Analysis analysis = Analysis::static_equilibrium;
+  StaticMethod method = StaticMethod::newton;
+  Precision precision = Precision::double_precision;
+  LinearSolver linear_solver = LinearSolver::automatic;
+  double tolerance = 1e-6;
+  long long max_iterations = 1000000;
+  double end_time = 0;
+  double output_interval = 0;
+  double time_step_factor = 0.5;
+  double damping = 0;
+};
+
+struct Scene {
+  std::string name;
+  std::string source;  // the file it came from, for messages
+  Material material;
+  LatticeSettings lattice;
+  std::vector<Box> domain;
+  std::vector<Support> supports;
+  std::vector<Load> loads;
+  std::vector<Probe> probes;
+  SolverSettings solver;
+  std::optional<OptimizeSettings> optimize;  // the [optimize] table, when the scene has one
+};
+
+// Reads and checks a scene. Throws InputError naming the file, key and problem.
+Scene load_scene(const std::string& path);
+// The same from text already in memory; `source` names it in messages.
+Scene parse_scene(const std::string& text, const std::string& source);
+
+// The scene's [optimize] settings. Throws InputError naming the file when it has none.
+const OptimizeSettings& optimize_settings_of(const Scene& scene);
+
+}  // namespace mpstopo

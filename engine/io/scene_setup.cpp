@@ -1,0 +1,110 @@
+#include "engine/io/scene_setup.h"
+
+#include <array>
+#include <sstream>
+
+namespace mpstopo {
+namespace {
+
+std::string describe(const Box& b) {
+  std::ostringstream out;
+  out << "box = [" << b.xmin << ", " << b.ymin << ", " << b.xmax << ", " << b.ymax << "]";
+  return out.str();
+}
+
+}  // namespace
+
+template <class Real>
+Body<Real> build_body(const Scene& scene) {
+  Body<Real> body(scene.material, scene.lattice.spacing, scene.lattice.influence_radius,
+                  scene.lattice.surface_correction);
+  body.fill(scene.domain);
+  if (body.size() == 0)
+    throw InputError(scene.source +
+                     ": [domain] boxes: expected boxes that contain at least one "
+                     "cell centre at spacing " +
+                     std::to_string(scene.lattice.spacing));
+  if (body.size() > std::size_t(2'000'000'000))
+    throw InputError(scene.source + ": [domain] boxes: too many particles (more than 2e9)");
+  body.rebuild_bonds();
+  apply_conditions(scene, body);
+  return body;
+}
+
+template <class Real>
+void apply_conditions(const Scene& scene, Body<Real>& body) {
+  auto& p = body.particles;
+  const std::uint8_t keep = frozen;
+  for (std::size_t q = 0; q < body.size(); ++q) {
+    p.flags[q] &= keep;
+    p.load_x[q] = p.load_y[q] = Real(0);
+  }
+  for (std::size_t s = 0; s < scene.supports.size(); ++s) {
+    const Support& sup = scene.supports[s];
+    const auto chosen = particles_in(body, sup.box);
+    if (chosen.empty())
+      throw InputError(scene.source + ": [[support]] #" + std::to_string(s + 1) + " " + describe(sup.box) +
+                       ": expected a box that contains particle centres");
+    const std::uint8_t f = std::uint8_t((sup.fix_x ? fixed_x : 0) | (sup.fix_y ? fixed_y : 0) |
+                                        (sup.fix_rotation ? fixed_rotation : 0));
+    for (std::size_t q : chosen) p.flags[q] |= f;
+  }
+  for (std::size_t l = 0; l < scene.loads.size(); ++l) {
+    const Load& load = scene.loads[l];
+    const auto chosen = particles_in(body, load.box);
+    if (chosen.empty())
+      throw InputError(scene.source + ": [[load]] #" + std::to_string(l + 1) + " " + describe(load.box) +
+                       ": expected a box that contains particle centres");
+    // A force is shared equally; a traction acts on each particle's face of l0 x t.
+    const double share = load.kind == Load::Kind::force ? 1.0 / double(chosen.size())
+                                                        : body.spacing() * body.material().thickness;
+    for (std::size_t q : chosen) {
+      p.load_x[q] += Real(load.x * share);
+      p.load_y[q] += Real(load.y * share);
+      p.flags[q] |= loaded;
+    }
+  }
+}
+
+template <class Real>
+std::vector<ProbeSelection> select_probes(const Scene& scene, const Body<Real>& body) {
+  std::vector<ProbeSelection> out;
+  for (const Probe& probe : scene.probes) {
+    auto chosen = particles_in(body, probe.box);
+    if (chosen.empty())
+      throw InputError(scene.source + ": [[probe]] name = \"" + probe.name + "\" " + describe(probe.box) +
+                       ": expected a box that contains particle centres");
+    out.push_back({probe.name, std::move(chosen)});
+  }
+  return out;
+}
+
+StaticSettings static_settings(const SolverSettings& solver) {
+  StaticSettings s;
+  s.kinematics = solver.kinematics;
+  s.method = solver.method;
+  s.tolerance = solver.tolerance;
+  s.max_iterations = solver.max_iterations;
+  s.time_step_factor = solver.time_step_factor;
+  s.linear_solver = solver.linear_solver;
+  return s;
+}
+
+DynamicSettings dynamic_settings(const SolverSettings& solver) {
+  DynamicSettings d;
+  d.kinematics = solver.kinematics;
+  d.end_time = solver.end_time;
+  d.output_interval = solver.output_interval;
+  d.time_step_factor = solver.time_step_factor;
+  d.damping_ratio = solver.damping;
+  return d;
+}
+
+template Body<float> build_body(const Scene&);
+template Body<double> build_body(const Scene&);
+template void apply_conditions(const Scene&, Body<float>&);
+template void apply_conditions(const Scene&, Body<double>&);
+template std::vector<ProbeSelection> select_probes(const Scene&, const Body<float>&);
+template std::vector<ProbeSelection> select_probes(const Scene&, const Body<double>&);
+
+}  // namespace mpstopo

@@ -1,0 +1,34 @@
+// From a scene to what the engine takes: a body ready to solve (particles in the domain, bonds,
+// supports, loads), the particles each probe averages, and the solvers' settings.
+#pragma once
+
+#include <array>
+#include <string>
+#include <vector>
+
+#include "engine/io/scene.h"
+#include "engine/model/body.h"
+#include "engine/model/probe.h"
+#include "engine/solve/dynamic_solver.h"
+#include "engine/solve/static_solver.h"
+
+namespace mpstopo {
+
+// Throws InputError when a support, load or probe selects no particle, naming it.
+template <class Real>
+Body<Real> build_body(const Scene& scene);
+
+// Fixed dofs from the supports and dead loads from the loads; clears the previous ones.
+// `extra_flags` (e.g. frozen) are kept.
+template <class Real>
+void apply_conditions(const Scene& scene, Body<Real>& body);
+
+template <class Real>
+std::vector<ProbeSelection> select_probes(const Scene& scene, const Body<Real>& body);
+
+// The [solver] table as the static and the dynamic solver take it: the one place where a
+// scene's settings become the solvers'.
+StaticSettings static_settings(const SolverSettings& solver);
+DynamicSettings dynamic_settings(const SolverSettings& solver);
+
+}  // namespace mpstopo

@@ -1,0 +1,396 @@
+// Reading a scene from TOML with messages that name the file, line, key and what was expected.
+#include <toml++/toml.h>
+
+#include <cctype>
+#include <charconv>
+#include <cmath>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+#include "engine/io/scene.h"
+
+namespace mpstopo {
+namespace {
+
+std::string describe(const toml::node& node) {
+  std::ostringstream out;
+  if (node.is_floating_point()) {
+    // The shortest text that reads back as the same number: what the user most likely wrote.
+    char buf[32];
+    const double v = *node.value<double>();
+    const auto end = std::to_chars(buf, buf + sizeof buf, v).ptr;
+    return std::string(buf, end);
+  }
+  if (node.is_string())
+    out << '"' << node.value<std::string>().value_or("") << '"';
+  else if (node.is_table())
+    out << "a table";
+  else if (node.is_array())
+    out << "an array";
+  else
+    node.visit([&out](const auto& value) { out << value; });
+  return out.str();
+}
+
+// Reads the keys of one table and remembers which it read, so that a misspelt key is an error
+// rather than a silently ignored setting.
+class TableReader {
+ public:
+  TableReader(const toml::table& table, std::string where, const std::string& file)
+      : table_(table), where_(std::move(where)), file_(file) {}
+
+  [[noreturn]] void fail(const toml::node* node, const std::string& key, const std::string& expected) const {
+    std::ostringstream out;
+    out << file_;
+    const auto& src = node ? node->source() : table_.source();
+    if (src.begin.line > 0) out << ':' << src.begin.line;
+    out << ": " << qualified(key);
+    if (node) out << " = " << describe(*node);
+    out << ": expected " << expected;
+    throw InputError(out.str());
+  }
+
+  const toml::node* find(const std::string& key) {
+    seen_.insert(key);
+    return table_.get(key);
+  }
+
+  double number(const std::string& key, std::optional<double> fallback, const std::string& expected) {
+    const toml::node* node = find(key);
+    if (!node) {
+      if (!fallback) fail(nullptr, key, expected + " (this key is required)");
+      return *fallback;
+    }
+    const auto v = node->value<double>();
+    if (!node->is_number() || !v || !std::isfinite(*v)) fail(node, key, expected);
+    return *v;
+  }
+
+  double positive(const std::string& key, std::optional<double> fallback, const std::string& unit) {
+    const double v = number(key, fallback, "a positive number" + unit);
+    if (!(v > 0)) fail(find(key), key, "a positive number" + unit);
+    return v;
+  }
+
+  std::string string(const std::string& key, std::optional<std::string> fallback,
+                     const std::string& expected) {
+    const toml::node* node = find(key);
+    if (!node) {
+      if (!fallback) fail(nullptr, key, expected + " (this key is required)");
+      return *fallback;
+    }
+    if (!node->is_string()) fail(node, key, expected);
+    return *node->value<std::string>();
+  }
+
+  // One of a fixed set of words.
+  template <class E>
+  E choice(const std::string& key, E fallback, const std::vector<std::pair<std::string, E>>& options) {
+    std::string expected;
+    for (const auto& [word, value] : options)
+      expected += (expected.empty() ? "" : " | ") + ('"' + word + '"');
+    const toml::node* node = find(key);
+    if (!node) return fallback;
+    if (node->is_string())
+      for (const auto& [word, value] : options)
+        if (*node->value<std::string>() == word) return value;
+    fail(node, key, "one of " + expected);
+  }
+
+  std::vector<double> numbers(const toml::node* node, const std::string& key, std::size_t count,
+                              const std::string& expected) const {
+    const toml::array* arr = node ? node->as_array() : nullptr;
+    if (!arr || arr->size() != count) fail(node, key, expected);
+    std::vector<double> out;
+    for (const auto& item : *arr) {
+      const auto v = item.value<double>();
+      if (!item.is_number() || !v || !std::isfinite(*v)) fail(node, key, expected);
+      out.push_back(*v);
+    }
+    return out;
+  }
+
+  Box box_value(const toml::node* node, const std::string& key) const {
+    const auto v = numbers(node, key, 4, "[xmin, ymin, xmax, ymax] with xmin <= xmax, ymin <= ymax");
+    if (v[0] > v[2] || v[1] > v[3])
+      fail(node, key, "[xmin, ymin, xmax, ymax] with xmin <= xmax, ymin <= ymax");
+    return {v[0], v[1], v[2], v[3]};
+  }
+
+  Box box(const std::string& key) {
+    const toml::node* node = find(key);
+    if (!node) fail(nullptr, key, "a box [xmin, ymin, xmax, ymax] (this key is required)");
+    return box_value(node, key);
+  }
+
+  // Rejects every key that no reader asked for.
+  void finish() const {
+    for (const auto& [k, node] : table_) {
+      const std::string key(k.str());
+      if (!seen_.count(key)) fail(&node, key, "no such key here (misspelt?)");
+    }
+  }
+
+  std::string qualified(const std::string& key) const {
+    return where_.empty() ? key : "[" + where_ + "] " + key;
+  }
+
+  const std::string& file() const { return file_; }
+
+ private:
+  const toml::table& table_;
+  std::string where_;
+  const std::string& file_;
+  std::set<std::string> seen_;
+};
+
+const toml::table& subtable(TableReader& top, const std::string& key, bool required) {
+  static const toml::table empty;
+  const toml::node* node = top.find(key);
+  if (!node) {
+    if (required) top.fail(nullptr, "[" + key + "]", "a table (this table is required)");
+    return empty;
+  }
+  if (!node->is_table()) top.fail(node, key, "a table");
+  return *node->as_table();
+}
+
+// [[name]]: an array of tables (zero or more).
+std::vector<const toml::table*> table_array(TableReader& top, const std::string& key) {
+  std::vector<const toml::table*> out;
+  const toml::node* node = top.find(key);
+  if (!node) return out;
+  const toml::array* arr = node->as_array();
+  if (!arr) top.fail(node, key, "an array of tables, written [[" + key + "]]");
+  for (const auto& item : *arr) {
+    if (!item.is_table()) top.fail(node, key, "an array of tables, written [[" + key + "]]");
+    out.push_back(item.as_table());
+  }
+  return out;
+}
+
+void read_material(TableReader& top, Scene& scene) {
+  TableReader t(subtable(top, "material", true), "material", top.file());
+  Material& m = scene.material;
+  m.young_modulus = t.positive("young_modulus", std::nullopt, " (Pa)");
+  m.poisson_ratio = t.number("poisson_ratio", std::nullopt, "a number in (-1, 0.5)");
+  if (!(m.poisson_ratio > -1 && m.poisson_ratio < 0.5))
+    t.fail(t.find("poisson_ratio"), "poisson_ratio", "a number in (-1, 0.5)");
+  m.density = t.positive("density", std::nullopt, " (kg/m^3)");
+  m.thickness = t.positive("thickness", 1.0, " (m)");
+  m.plane = t.choice<PlaneModel>("plane", PlaneModel::strain,
+                                 {{"strain", PlaneModel::strain}, {"stress", PlaneModel::stress}});
+  t.finish();
+}
+
+void read_lattice(TableReader& top, Scene& scene) {
+  TableReader t(subtable(top, "lattice", true), "lattice", top.file());
+  LatticeSettings& l = scene.lattice;
+  l.spacing = t.positive("spacing", std::nullopt, " (l0, m)");
+  l.influence_radius = t.number("influence_radius", 2.0, "a number re / l0 in (1, 6]");
+  if (!(l.influence_radius > 1 && l.influence_radius <= 6))
+    t.fail(t.find("influence_radius"), "influence_radius", "a number re / l0 in (1, 6]");
+  l.surface_correction = t.choice<SurfaceCorrection>(
+      "surface_correction", SurfaceCorrection::directional,
+      {{"directional", SurfaceCorrection::directional}, {"none", SurfaceCorrection::none}});
+  t.finish();
+}
+
+void read_domain(TableReader& top, Scene& scene) {
+  TableReader t(subtable(top, "domain", true), "domain", top.file());
+  const toml::node* node = t.find("boxes");
+  const toml::array* arr = node ? node->as_array() : nullptr;
+  if (!arr || arr->empty())
+    t.fail(node, "boxes", "a non-empty list of boxes [[xmin, ymin, xmax, ymax], ...]");
+  for (const auto& item : *arr) scene.domain.push_back(t.box_value(&item, "boxes"));
+  t.finish();
+}
+
+void read_supports(TableReader& top, Scene& scene) {
+  for (const toml::table* table : table_array(top, "support")) {
+    TableReader t(*table, "[support]", top.file());
+    Support s;
+    s.box = t.box("box");
+    if (const toml::node* fix = t.find("fix")) {
+      const toml::array* arr = fix->as_array();
+      const std::string expected = R"(a list of "x", "y", "rotation")";
+      if (!arr || arr->empty()) t.fail(fix, "fix", expected);
+      s.fix_x = s.fix_y = s.fix_rotation = false;
+      for (const auto& item : *arr) {
+        const auto word = item.value<std::string>();
+        if (!item.is_string() || !word) t.fail(fix, "fix", expected);
+        if (*word == "x")
+          s.fix_x = true;
+        else if (*word == "y")
+          s.fix_y = true;
+        else if (*word == "rotation")
+          s.fix_rotation = true;
+        else
+          t.fail(fix, "fix", expected);
+      }
+    }
+    t.finish();
+    scene.supports.push_back(s);
+  }
+}
+
+void read_loads(TableReader& top, Scene& scene) {
+  for (const toml::table* table : table_array(top, "load")) {
+    TableReader t(*table, "[load]", top.file());
+    Load load;
+    load.box = t.box("box");
+    const toml::node* force = t.find("force");
+    const toml::node* traction = t.find("traction");
+    if ((force != nullptr) == (traction != nullptr))
+      t.fail(force ? force : traction, force ? "force" : "force / traction",
+             "exactly one of force = [fx, fy] (N) or traction = [tx, ty] (Pa)");
+    const toml::node* node = force ? force : traction;
+    const auto v = t.numbers(node, force ? "force" : "traction", 2, "two numbers [x, y]");
+    load.kind = force ? Load::Kind::force : Load::Kind::traction;
+    load.x = v[0];
+    load.y = v[1];
+    t.finish();
+    scene.loads.push_back(load);
+  }
+}
+
+void read_probes(TableReader& top, Scene& scene) {
+  std::set<std::string> names;
+  for (const toml::table* table : table_array(top, "probe")) {
+    TableReader t(*table, "[probe]", top.file());
+    Probe p;
+    p.name = t.string("name", std::nullopt, "a name of letters, digits and _");
+    bool ok = !p.name.empty();
+    for (char ch : p.name) ok = ok && (std::isalnum(static_cast<unsigned char>(ch)) || ch == '_');
+    if (!ok) t.fail(t.find("name"), "name", "a name of letters, digits and _");
+    if (!names.insert(p.name).second) t.fail(t.find("name"), "name", "a name not used before");
+    p.box = t.box("box");
+    t.finish();
+    scene.probes.push_back(p);
+  }
+}
+
+void read_solver(TableReader& top, Scene& scene) {
+  TableReader t(subtable(top, "solver", false), "solver", top.file());
+  SolverSettings& s = scene.solver;
+  s.kinematics = t.choice<Kinematics>("kinematics", Kinematics::finite,
+                                      {{"finite", Kinematics::finite}, {"small", Kinematics::small}});
+  s.analysis = t.choice<Analysis>("analysis", Analysis::static_equilibrium,
+                                  {{"static", Analysis::static_equilibrium}, {"dynamic", Analysis::dynamic}});
+  s.method = t.choice<StaticMethod>(
+      "method", StaticMethod::newton,
+      {{"newton", StaticMethod::newton}, {"dynamic_relaxation", StaticMethod::dynamic_relaxation}});
+  s.precision =
+      t.choice<Precision>("precision", Precision::double_precision,
+                          {{"double", Precision::double_precision}, {"float", Precision::single_precision}});
+  s.linear_solver = t.choice<LinearSolver>("linear_solver", LinearSolver::automatic,
+                                           {{"auto", LinearSolver::automatic},
+                                            {"direct", LinearSolver::direct},
+                                            {"matrix_free", LinearSolver::matrix_free}});
+  s.tolerance = t.number("tolerance", 1e-6, "a number in (0, 1)");
+  if (!(s.tolerance > 0 && s.tolerance < 1)) t.fail(t.find("tolerance"), "tolerance", "a number in (0, 1)");
+  const double iterations = t.number("max_iterations", 1e6, "a whole number >= 1");
+  if (!(iterations >= 1 && iterations <= 1e15 && std::floor(iterations) == iterations))
+    t.fail(t.find("max_iterations"), "max_iterations", "a whole number >= 1");
+  s.max_iterations = static_cast<long long>(iterations);
+  s.time_step_factor = t.number("time_step_factor", 0.5, "a number in (0, 1]");
+  if (!(s.time_step_factor > 0 && s.time_step_factor <= 1))
+    t.fail(t.find("time_step_factor"), "time_step_factor", "a number in (0, 1]");
+  s.damping = t.number("damping", 0.0, "a damping ratio >= 0");
+  if (!(s.damping >= 0)) t.fail(t.find("damping"), "damping", "a damping ratio >= 0");
+  const bool dynamic = s.analysis == Analysis::dynamic;
+  s.end_time =
+      dynamic ? t.positive("end_time", std::nullopt, " (s)") : t.number("end_time", 0.0, "a number (s)");
+  s.output_interval = t.number("output_interval", 0.0, "a positive number (s)");
+  if (dynamic && !t.find("output_interval")) s.output_interval = s.end_time / 1000;
+  if (dynamic && !(s.output_interval > 0))
+    t.fail(t.find("output_interval"), "output_interval", "a positive number (s)");
+  t.finish();
+}
+
+// [optimize], read with the rest of the scene when it is there.
+void read_optimize(TableReader& top, Scene& scene) {
+  const toml::node* node = top.find("optimize");
+  if (!node) return;
+  if (!node->is_table()) top.fail(node, "optimize", "a table");
+  TableReader t(*node->as_table(), "optimize", top.file());
+  OptimizeSettings o;
+  RuleSettings& r = o.rule;
+  r.target_mass_ratio = t.number("target_mass_ratio", std::nullopt, "a number in (0, 1)");
+  if (!(r.target_mass_ratio > 0 && r.target_mass_ratio < 1))
+    t.fail(t.find("target_mass_ratio"), "target_mass_ratio", "a number in (0, 1)");
+  r.initial_ca_radius = t.number("initial_ca_radius", 3.0, "a number >= 1 (in units of l0)");
+  if (!(r.initial_ca_radius >= 1 && r.initial_ca_radius <= 20))
+    t.fail(t.find("initial_ca_radius"), "initial_ca_radius", "a number in [1, 20] (in units of l0)");
+  r.threshold = t.choice<ThresholdForm>(
+      "threshold", ThresholdForm::standard_deviation,
+      {{"std", ThresholdForm::standard_deviation}, {"printed", ThresholdForm::printed}});
+  r.mass_control =
+      t.choice<MassControl>("mass_control", MassControl::evolution_rate,
+                            {{"evolution_rate", MassControl::evolution_rate}, {"none", MassControl::none}});
+  r.evolution_rate = t.number("evolution_rate", 0.02, "a number in (0, 1]");
+  if (!(r.evolution_rate > 0 && r.evolution_rate <= 1))
+    t.fail(t.find("evolution_rate"), "evolution_rate", "a number in (0, 1]");
+  r.stress_average =
+      t.choice<StressAverage>("stress_average", StressAverage::paper,
+                              {{"local", StressAverage::local}, {"paper", StressAverage::paper}});
+  const double stages = t.number("max_stages", 200.0, "a whole number from 1 to 100000");
+  if (!(stages >= 1 && stages <= 100000 && std::floor(stages) == stages))
+    t.fail(t.find("max_stages"), "max_stages", "a whole number from 1 to 100000");
+  o.max_stages = int(stages);
+  o.compliance_tolerance = t.number("compliance_tolerance", 1e-3, "a number in [0, 1)");
+  if (!(o.compliance_tolerance >= 0 && o.compliance_tolerance < 1))
+    t.fail(t.find("compliance_tolerance"), "compliance_tolerance", "a number in [0, 1)");
+  if (const toml::node* f = t.find("frozen")) {
+    const toml::array* arr = f->as_array();
+    if (!arr) t.fail(f, "frozen", "a list of boxes [[xmin, ymin, xmax, ymax], ...]");
+    for (const auto& item : *arr) o.frozen.push_back(t.box_value(&item, "frozen"));
+  }
+  t.finish();
+  scene.optimize = std::move(o);
+}
+
+}  // namespace
+
+Scene parse_scene(const std::string& text, const std::string& source) {
+  toml::table root;
+  try {
+    root = toml::parse(text, source);
+  } catch (const toml::parse_error& e) {
+    std::ostringstream out;
+    out << source << ':' << e.source().begin.line << ": not valid TOML: " << e.description();
+    throw InputError(out.str());
+  }
+  Scene scene;
+  scene.source = source;
+  TableReader top(root, "", scene.source);
+  scene.name = top.string("name", std::string("scene"), "a string");
+  read_material(top, scene);
+  read_lattice(top, scene);
+  read_domain(top, scene);
+  read_supports(top, scene);
+  read_loads(top, scene);
+  read_probes(top, scene);
+  read_solver(top, scene);
+  read_optimize(top, scene);
+  top.finish();
+  return scene;
+}
+
+const OptimizeSettings& optimize_settings_of(const Scene& scene) {
+  if (!scene.optimize)
+    throw InputError(scene.source +
+                     ": [optimize]: expected a table (the optimiser needs at least target_mass_ratio)");
+  return *scene.optimize;
+}
+
+Scene load_scene(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path + ": cannot open the scene file");
+  std::ostringstream text;
+  text << in.rdbuf();
+  return parse_scene(text.str(), path);
+}
+
+}  // namespace mpstopo

@@ -1,0 +1,120 @@
+#include "engine/io/simulation.h"
+
+#include <chrono>
+#include <ostream>
+
+#include "engine/io/picture.h"
+#include "engine/io/results_io.h"
+#include "engine/io/scene_setup.h"
+#include "engine/model/force_evaluator.h"
+#include "engine/solve/dynamic_solver.h"
+#include "engine/solve/frequencies.h"
+#include "engine/solve/static_solver.h"
+
+namespace mpstopo {
+namespace {
+
+const char* name_of(Kinematics k) { return k == Kinematics::finite ? "finite" : "small"; }
+
+template <class Real>
+SimulationOutcome simulate_as(const Scene& scene, const std::filesystem::path& out_dir, std::ostream* log) {
+  const auto start = std::chrono::steady_clock::now();
+  ensure_directory(out_dir);
+  Body<Real> body = build_body<Real>(scene);
+  const auto probes = select_probes(scene, body);
+  const SolverSettings& s = scene.solver;
+  nlohmann::json j;
+  j["name"] = scene.name;
+  j["scene"] = scene.source;
+  j["particles"] = body.size();
+  j["bonds"] = body.bonds.count();
+  j["kinematics"] = name_of(s.kinematics);
+  j["precision"] = std::is_same_v<Real, float> ? "float" : "double";
+  j["surface_correction"] =
+      scene.lattice.surface_correction == SurfaceCorrection::none ? "none" : "directional";
+  if (log)
+    *log << "mpstopo: " << scene.name << ": " << body.size() << " particles, " << body.bonds.count()
+         << " bonds, " << name_of(s.kinematics) << " kinematics\n";
+  SimulationOutcome outcome;
+  if (s.analysis == Analysis::static_equilibrium) {
+    const StaticSettings ss = static_settings(s);
+    const double limit = stable_time_step(body);
+    const StaticResult r = solve_static(body, ss);
+    j["analysis"] = "static";
+    j["method"] = s.method == StaticMethod::newton ? "newton" : "dynamic_relaxation";
+    j["stability_limit"] = limit;
+    j["time_step"] = s.time_step_factor * limit;
+    j["steps"] = r.iterations;
+    j["iterations"] = r.iterations;
+    j["load_steps"] = r.load_steps;
+    j["converged"] = r.converged;
+    j["residual"] = r.residual;
+    if (r.at_working_precision) j["at_working_precision"] = true;
+    j["solve_seconds"] = r.wall_seconds;
+    if (!r.converged) j["failure"] = r.failure;
+    outcome.valid = r.converged;
+    if (log)
+      *log << "mpstopo: static " << (r.converged ? "converged" : "did NOT converge") << " in " << r.iterations
+           << " iterations, residual " << r.residual << " (tolerance " << s.tolerance << ")"
+           << (r.at_working_precision
+                   ? ", at the working precision of float (the correction below its resolution)"
+                   : "")
+           << (r.converged ? "" : ": " + r.failure) << '\n';
+  } else {
+    const DynamicResult r = solve_dynamic(body, dynamic_settings(s), probes);
+    j["analysis"] = "dynamic";
+    j["time_step"] = r.time_step;
+    j["stability_limit"] = r.stability_limit;
+    j["highest_frequency"] = r.highest_frequency;
+    if (s.damping > 0) {
+      j["lowest_frequency"] = r.lowest_frequency;
+      j["damping_coefficient"] = r.damping_coefficient;
+    }
+    j["steps"] = r.steps;
+    j["end_time"] = r.history.time.empty() ? 0.0 : r.history.time.back();
+    j["finished"] = r.finished;
+    j["solve_seconds"] = r.wall_seconds;
+    if (!r.finished) j["failure"] = r.failure;
+    outcome.valid = r.finished;
+    write_probes_csv(out_dir / "probes.csv", probes, r.history);
+    if (log)
+      *log << "mpstopo: dynamic " << (r.finished ? "finished" : "FAILED") << ": " << r.steps << " steps of "
+           << r.time_step << " s" << (r.finished ? "" : ": " + r.failure) << '\n';
+  }
+  evaluate_von_mises(body, s.kinematics);
+  nlohmann::json probe_json = nlohmann::json::object();
+  for (const auto& probe : probes) {
+    const auto d = probe_displacement(body, probe);
+    probe_json[probe.name] = {{"displacement", {d[0], d[1]}}, {"particles", probe.particles.size()}};
+  }
+  j["probes"] = probe_json;
+  double vm_max = 0;
+  for (std::size_t q = 0; q < body.size(); ++q)
+    vm_max = std::max(vm_max, double(body.particles.von_mises[q]));
+  j["max_von_mises"] = vm_max;
+  write_particles_csv(out_dir / "particles.csv", body);
+  write_vtu(out_dir / "state.vtu", body);
+  std::vector<ParticleSquare> squares;
+  for (std::size_t q = 0; q < body.size(); ++q)
+    squares.push_back({body.x0(q) + body.particles.ux[q], body.y0(q) + body.particles.uy[q],
+                       double(body.particles.von_mises[q])});
+  PictureOptions picture;
+  picture.title = scene.name + ": von Mises stress, deformed shape at true scale";
+  picture.unit = "Pa";
+  picture.spacing = body.spacing();
+  write_picture(out_dir / "von_mises.png", squares, picture);
+  j["valid"] = outcome.valid;
+  j["wall_seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  write_json(out_dir / "summary.json", j);
+  outcome.summary = std::move(j);
+  return outcome;
+}
+
+}  // namespace
+
+SimulationOutcome simulate(const Scene& scene, const std::filesystem::path& out_dir, std::ostream* log) {
+  return scene.solver.precision == Precision::single_precision ? simulate_as<float>(scene, out_dir, log)
+                                                               : simulate_as<double>(scene, out_dir, log);
+}
+
+}  // namespace mpstopo

@@ -1,0 +1,108 @@
+#include "engine/model/body.h"
+
+#include <algorithm>
+#include <cmath>
+#include <iterator>
+#include <utility>
+
+#include "engine/model/surface_correction.h"
+
+namespace mpstopo {
+
+template <class Real>
+std::vector<kernels::SlotConstants<Real>> make_slot_constants(const LatticeStencil& stencil,
+                                                              const Material& material, double spacing) {
+  const double d = 2;  // dimensions
+  const double n0 = stencil.n0();
+  const double mu = material.shear_modulus();
+  const double lambda = material.lame_lambda();
+  const double volume = spacing * spacing * material.thickness;
+  std::vector<kernels::SlotConstants<Real>> slots;
+  for (int k = 0; k < stencil.size(); ++k) {
+    const double len = stencil.distance(k) * spacing;
+    const double w = stencil.weight(k);
+    kernels::SlotConstants<Real> c;
+    c.r0x = Real(stencil.offset(k).di * spacing);
+    c.r0y = Real(stencil.offset(k).dj * spacing);
+    c.inv_len0 = Real(1 / len);
+    c.len0_2 = Real(len * len);
+    c.inv_len0_2 = Real(1 / (len * len));
+    c.strain_weight = Real(lambda * d / n0 * w);
+    c.dev_stiffness = Real(4 * mu * d * volume * w / (n0 * len * len));
+    c.hydro_weight = Real(d * volume * w / n0);
+    c.bond_stress = Real(2 * mu / len);
+    c.vm_weight = Real(d / n0 * w);
+    slots.push_back(c);
+  }
+  return slots;
+}
+
+template <class Real>
+Body<Real>::Body(const Material& material, double spacing, double influence_radius,
+                 SurfaceCorrection correction)
+    : material_(material),
+      stencil_(influence_radius),
+      spacing_(spacing),
+      correction_(correction),
+      mass_(material.density * spacing * spacing * material.thickness),
+      spin_inertia_(mass_ * spacing * spacing / 6),
+      slots_(make_slot_constants<Real>(stencil_, material, spacing)) {}
+
+template <class Real>
+void Body<Real>::fill(const std::vector<Box>& boxes) {
+  // The new cells, row-major and without repeats, counted before any column grows: every
+  // column is resized once, to its final length.
+  std::vector<std::pair<int, int>> cells;  // (j, i)
+  const double tol = 1e-9 * spacing_;
+  for (const Box& b : boxes) {
+    // Cell centres (i + 1/2) l0 inside [xmin, xmax]: i from ceil(xmin/l0 - 1/2) on.
+    const int i0 = int(std::ceil((b.xmin - tol) / spacing_ - 0.5));
+    const int i1 = int(std::floor((b.xmax + tol) / spacing_ - 0.5));
+    const int j0 = int(std::ceil((b.ymin - tol) / spacing_ - 0.5));
+    const int j1 = int(std::floor((b.ymax + tol) / spacing_ - 0.5));
+    for (int j = j0; j <= j1; ++j)
+      for (int i = i0; i <= i1; ++i) cells.push_back({j, i});
+  }
+  std::vector<std::pair<int, int>> existing;
+  for (std::size_t p = 0; p < size(); ++p) existing.push_back({particles.j[p], particles.i[p]});
+  std::sort(existing.begin(), existing.end());
+  std::sort(cells.begin(), cells.end());
+  cells.erase(std::unique(cells.begin(), cells.end()), cells.end());
+  std::vector<std::pair<int, int>> fresh;
+  std::set_difference(cells.begin(), cells.end(), existing.begin(), existing.end(),
+                      std::back_inserter(fresh));
+  const std::size_t first = size();
+  particles.resize(first + fresh.size());
+  for (std::size_t k = 0; k < fresh.size(); ++k) {
+    particles.i[first + k] = fresh[k].second;
+    particles.j[first + k] = fresh[k].first;
+  }
+}
+
+template <class Real>
+void Body<Real>::rebuild_bonds() {
+  index.build(particles.i.data(), particles.j.data(), size(), stencil_.reach());
+  bonds.build(stencil_, particles, index);
+  update_surface_correction();
+}
+
+template <class Real>
+void Body<Real>::update_surface_correction() {
+  apply_surface_correction(correction_, stencil_, particles, bonds);
+  bonds.find_runs();
+}
+
+template <class Real>
+kernels::StateView<Real> Body<Real>::state_view() const {
+  const auto& p = particles;
+  return {p.ux.data(), p.uy.data(), p.theta.data(), p.half_sin.data(), p.half_vers.data()};
+}
+
+template std::vector<kernels::SlotConstants<float>> make_slot_constants(const LatticeStencil&,
+                                                                        const Material&, double);
+template std::vector<kernels::SlotConstants<double>> make_slot_constants(const LatticeStencil&,
+                                                                         const Material&, double);
+template class Body<float>;
+template class Body<double>;
+
+}  // namespace mpstopo

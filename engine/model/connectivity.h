@@ -1,0 +1,30 @@
+// Which particles carry load in principle.
+//
+// A particle in no triangle of bonds is a mechanism: hanging on one bond it can swing while its
+// rotation cancels the shear, and a chain one particle wide has an alternating-rotation mode.
+// More generally a triangle of bonds is rigid and so is a cluster of triangles that share
+// bonds, but two clusters that meet at one particle, or through one bond in no triangle, form a
+// hinge. None of these carries load, and each makes the static stiffness singular. The parts
+// that stay are those reached from the supports through triangles that share bonds.
+#pragma once
+
+#include <vector>
+
+#include "engine/model/body.h"
+
+namespace mpstopo {
+
+// reached[p]: p is joined to a supported particle through bonds.
+template <class Real>
+std::vector<bool> connected_to_supports(const Body<Real>& body);
+
+// in[p]: p and two of its bonded neighbours are bonded to each other.
+template <class Real>
+std::vector<bool> in_a_triangle(const Body<Real>& body);
+
+// attached[p]: p is supported, or a vertex of a triangle reached from a triangle with a
+// supported vertex through a chain of triangles each sharing a bond with the next.
+template <class Real>
+std::vector<bool> rigidly_attached(const Body<Real>& body);
+
+}  // namespace mpstopo

@@ -1,0 +1,83 @@
+#include "engine/model/surface_correction.h"
+
+#include <cmath>
+
+namespace mpstopo {
+namespace {
+
+struct Density {  // N_i = sum w e (x) e
+  double xx = 0, xy = 0, yy = 0;
+  int bonds = 0;
+  double along(double ex, double ey) const { return ex * ex * xx + 2 * ex * ey * xy + ey * ey * yy; }
+};
+
+}  // namespace
+
+template <class Real>
+void apply_surface_correction(const CorrectionRecipe& recipe, const LatticeStencil& stencil,
+                              Particles<Real>& particles, BondTable<Real>& bonds) {
+  const std::size_t n = particles.size();
+  std::vector<Density> density(n);
+  std::vector<double> ex(std::size_t(stencil.size())), ey(ex.size());
+  for (int k = 0; k < stencil.size(); ++k) {
+    ex[std::size_t(k)] = stencil.offset(k).di / stencil.distance(k);
+    ey[std::size_t(k)] = stencil.offset(k).dj / stencil.distance(k);
+  }
+  for (std::size_t p = 0; p < n; ++p)
+    for (int k = 0; k < stencil.size(); ++k) {
+      if (!bonds.has(k, p)) continue;
+      const double w = stencil.weight(k), x = ex[std::size_t(k)], y = ey[std::size_t(k)];
+      Density& d = density[p];
+      d.xx += w * x * x;
+      d.xy += w * x * y;
+      d.yy += w * y * y;
+      ++d.bonds;
+    }
+  const double bulk = stencil.n0() / 2;
+  // A particle with every bond is bulk by definition: its factor is exactly 1, so the bulk is
+  // exactly the seed model rather than the seed model to rounding.
+  const auto factor = [&](std::size_t p, double x, double y) {
+    return density[p].bonds == stencil.size() ? 1.0 : bulk / density[p].along(x, y);
+  };
+  for (int k = 0; k < stencil.size(); ++k)
+    for (std::size_t p = 0; p < n; ++p) {
+      if (!bonds.has(k, p)) continue;
+      const std::size_t q = std::size_t(bonds.at(k, p));
+      double g = 1;
+      if (recipe.pair_factor) {
+        const double x = ex[std::size_t(k)], y = ey[std::size_t(k)];
+        const double fp = factor(p, x, y), fq = factor(q, x, y);
+        switch (recipe.mean) {
+          case PairMean::arithmetic:
+            g = 0.5 * (fp + fq);
+            break;
+          case PairMean::harmonic:
+            g = 2 / (1 / fp + 1 / fq);
+            break;
+          case PairMean::geometric:
+            g = std::sqrt(fp * fq);
+            break;
+        }
+      }
+      bonds.pair_factor[std::size_t(k) * bonds.stride + p] = float(g);
+    }
+}
+
+template <class Real>
+void apply_surface_correction(SurfaceCorrection correction, const LatticeStencil& stencil,
+                              Particles<Real>& particles, BondTable<Real>& bonds) {
+  CorrectionRecipe recipe;
+  if (correction == SurfaceCorrection::none) recipe.pair_factor = false;
+  apply_surface_correction(recipe, stencil, particles, bonds);
+}
+
+template void apply_surface_correction(const CorrectionRecipe&, const LatticeStencil&, Particles<float>&,
+                                       BondTable<float>&);
+template void apply_surface_correction(const CorrectionRecipe&, const LatticeStencil&, Particles<double>&,
+                                       BondTable<double>&);
+template void apply_surface_correction(SurfaceCorrection, const LatticeStencil&, Particles<float>&,
+                                       BondTable<float>&);
+template void apply_surface_correction(SurfaceCorrection, const LatticeStencil&, Particles<double>&,
+                                       BondTable<double>&);
+
+}  // namespace mpstopo

@@ -1,0 +1,86 @@
+// The CA-ESO rule of MODEL.md section 4, (17)-(22), with a mass control.
+//
+// Per stage: the von Mises stress s_i of every particle; over the live design particles the
+// mean s_mean and the spread phi (the standard deviation, or the printed (20), std / sqrt(N));
+// the threshold X_cr = s_mean - phi (21). A design particle with s_i < X_cr is a removal
+// candidate; a particle with s_i > s_mean makes the empty design cells within rc l0 of it birth
+// candidates, rc = rc0^psi, psi = sqrt((MR - MR_end) / (1 - MR_end)) (22), and rc = 1 (the von
+// Neumann neighbourhood) once MR <= MR_end.
+//
+// Mass control. The local rule does not control the mass by itself: it overshoots the target
+// and then flips between designs, and once the relative standard deviation exceeds 1 its
+// threshold is negative and nothing is removed at all (measured, README "Optimisation"). With
+// mass_control = "evolution_rate" (default), as in BESO:
+//   - births: the rule's candidates, next to the highest-stressed parents first, at most
+//     ER N_full per stage (BESO's admission cap);
+//   - removals: as many as bring the mass to N_next, lowest stress first: the rule's candidates
+//     (s < X_cr) when they suffice, the next-lowest particles when they do not;
+//   - N_next = max(N_target, N - ER N_full) above the target, N_target once there, so the mass
+//     falls at the evolution rate and then stays on the target while births and removals swap.
+// Ties at a cut are kept together, so a symmetric problem keeps a symmetric design.
+// mass_control = "none" applies every candidate of the rule, as printed.
+#pragma once
+
+#include <cstddef>
+#include <vector>
+
+#include "engine/model/body.h"
+#include "engine/optimize/design_domain.h"
+
+namespace mpstopo {
+
+enum class ThresholdForm { standard_deviation, printed };
+enum class MassControl { evolution_rate, none };
+// (19) divides by the bulk number density n0, which makes a surface particle (fewer bonds) look
+// less stressed than it is; "local" divides by the particle's own number density instead.
+enum class StressAverage { paper, local };
+
+struct RuleSettings {
+  double target_mass_ratio = 0.5;
+  double initial_ca_radius = 3;
+  ThresholdForm threshold = ThresholdForm::standard_deviation;
+  MassControl mass_control = MassControl::evolution_rate;
+  double evolution_rate = 0.02;  // of the structural cells, per stage
+  StressAverage stress_average = StressAverage::paper;
+};
+
+struct StressStatistics {
+  std::size_t count = 0;  // live design particles
+  double mean = 0, std = 0;
+  double phi = 0;        // the spread used in (21)
+  double threshold = 0;  // X_cr
+  double relative_std() const { return mean > 0 ? std / mean : 0; }
+};
+
+// (20)-(21) over the particles with design[p].
+StressStatistics stress_statistics(const std::vector<double>& stress, const std::vector<bool>& design,
+                                   ThresholdForm form);
+
+// (22).
+double ca_radius(double initial_radius, double mass_ratio, double target_mass_ratio);
+
+// The design stress of every particle: von Mises (18)-(19), with the chosen average. Needs the
+// particles' von_mises column evaluated (evaluate_von_mises).
+template <class Real>
+std::vector<double> design_stress(const Body<Real>& body, StressAverage average);
+
+struct StageChanges {
+  std::vector<bool> keep;         // per particle
+  std::vector<LatticeCell> born;  // cells to fill
+  std::size_t removal_candidates = 0, birth_candidates = 0;
+  std::size_t removed() const;
+};
+
+// Counts of the mass control: the structural particles now, the target, the next aim, and the
+// most births a stage may have.
+struct MassPlan {
+  std::size_t current = 0, target = 0, next = 0, admission = 0;
+};
+MassPlan plan_mass(std::size_t current, std::size_t structural_cells, const RuleSettings& rule);
+
+template <class Real>
+StageChanges apply_rule(const Body<Real>& body, const DesignDomain& domain, const std::vector<double>& stress,
+                        const StressStatistics& stats, double radius, const MassPlan& plan,
+                        const RuleSettings& rule);
+
+}  // namespace mpstopo

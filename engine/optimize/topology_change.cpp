@@ -1,0 +1,121 @@
+#include "engine/optimize/topology_change.h"
+
+#include <algorithm>
+#include <stdexcept>
+
+namespace mpstopo {
+namespace {
+
+template <class Real>
+bool row_major(const Particles<Real>& p, const std::vector<bool>& keep) {
+  bool first = true;
+  LatticeCell last;
+  for (std::size_t q = 0; q < p.size(); ++q) {
+    if (!keep[q]) continue;
+    const LatticeCell c{p.i[q], p.j[q]};
+    if (!first && !(last < c)) return false;
+    last = c;
+    first = false;
+  }
+  return true;
+}
+
+}  // namespace
+
+template <class Real>
+TopologyChange change_topology(Body<Real>& body, const std::vector<bool>& keep,
+                               std::vector<LatticeCell> born) {
+  auto& p = body.particles;
+  const std::size_t old_n = body.size();
+  if (keep.size() != old_n) throw std::invalid_argument("change_topology: keep has the wrong size");
+  std::sort(born.begin(), born.end());
+  for (const LatticeCell& c : born)
+    if (body.index.find(c.i, c.j) >= 0)
+      throw std::invalid_argument("change_topology: a birth at an occupied cell");
+
+  // The new order: source[n] is the old index of new particle n, or -1 for a born one.
+  std::vector<std::int64_t> source;
+  source.reserve(old_n + born.size());
+  std::vector<LatticeCell> born_order;  // the cell of each born particle, in new order
+  if (row_major(p, keep)) {
+    std::size_t b = 0;
+    for (std::size_t q = 0; q < old_n; ++q) {
+      if (!keep[q]) continue;
+      const LatticeCell c{p.i[q], p.j[q]};
+      for (; b < born.size() && born[b] < c; ++b) source.push_back(-1), born_order.push_back(born[b]);
+      source.push_back(std::int64_t(q));
+    }
+    for (; b < born.size(); ++b) source.push_back(-1), born_order.push_back(born[b]);
+  } else {
+    for (std::size_t q = 0; q < old_n; ++q)
+      if (keep[q]) source.push_back(std::int64_t(q));
+    for (const LatticeCell& c : born) source.push_back(-1), born_order.push_back(c);
+  }
+  const std::size_t n = source.size();
+  TopologyChange change;
+  change.old_to_new.assign(old_n, -1);
+  for (std::size_t k = 0; k < n; ++k)
+    if (source[k] >= 0)
+      change.old_to_new[std::size_t(source[k])] = std::int32_t(k);
+    else
+      change.born.push_back(k);
+
+  // Every column, through the one visitor: survivors copied, born particles zero.
+  p.for_each_column([&](auto& column) {
+    std::remove_reference_t<decltype(column)> moved(n);
+    for (std::size_t k = 0; k < n; ++k)
+      if (source[k] >= 0) moved[k] = column[std::size_t(source[k])];
+    column.swap(moved);
+  });
+  for (std::size_t b = 0; b < change.born.size(); ++b) {
+    p.i[change.born[b]] = born_order[b].i;
+    p.j[change.born[b]] = born_order[b].j;
+  }
+
+  // Bonds: renumber the survivors', look the empty slots up in the new lattice index.
+  const BondTable<Real> old = body.bonds;
+  body.index.build(p.i.data(), p.j.data(), n, body.stencil().reach());
+  BondTable<Real>& bonds = body.bonds;
+  bonds.stride = n;
+  bonds.neighbour.assign(std::size_t(bonds.slots) * n, 0);
+  bonds.pair_factor.assign(std::size_t(bonds.slots) * n, 0.0f);
+  for (int k = 0; k < bonds.slots; ++k) {
+    const LatticeOffset o = body.stencil().offset(k);
+    for (std::size_t q = 0; q < n; ++q) {
+      std::int32_t to = -1;
+      const std::int64_t was = source[q];
+      if (was >= 0 && old.has(k, std::size_t(was)))
+        to = change.old_to_new[std::size_t(old.at(k, std::size_t(was)))];
+      else
+        to = body.index.find(p.i[q] + o.di, p.j[q] + o.dj);  // empty before, or born itself
+      const std::size_t at = std::size_t(k) * n + q;
+      bonds.neighbour[at] = to >= 0 ? to : std::int32_t(q);
+      bonds.pair_factor[at] = to >= 0 ? 1.0f : 0.0f;
+    }
+  }
+  body.update_surface_correction();
+
+  // Born particles start from their surviving neighbours' mean state.
+  for (std::size_t b : change.born) {
+    double ux = 0, uy = 0, theta = 0;
+    int count = 0;
+    for (int k = 0; k < bonds.slots; ++k) {
+      if (!bonds.has(k, b)) continue;
+      const std::size_t q = std::size_t(bonds.at(k, b));
+      if (source[q] < 0) continue;  // born too
+      ux += p.ux[q], uy += p.uy[q], theta += p.theta[q];
+      ++count;
+    }
+    if (count > 0) {
+      p.ux[b] = Real(ux / count);
+      p.uy[b] = Real(uy / count);
+      p.theta[b] = Real(theta / count);
+    }
+  }
+  return change;
+}
+
+template TopologyChange change_topology(Body<float>&, const std::vector<bool>&, std::vector<LatticeCell>);
+template TopologyChange change_topology(Body<double>&, const std::vector<bool>&, std::vector<LatticeCell>);
+
+}  // namespace mpstopo

@@ -1,0 +1,52 @@
+// Dynamic analysis (MODEL.md section 3): symplectic Euler from the current state to end_time,
+// sampling the probes every output_interval.
+//
+// The time step is time_step_factor x the stability limit 2 / omega_max of the body
+// (engine/solve/frequencies.h), shortened so that output_interval is a whole number of steps.
+// Viscous damping: c = 2 zeta omega_1 on every dof (zeta = the scene's damping ratio,
+// omega_1 the body's first natural frequency), which damps the first mode at ratio zeta.
+#pragma once
+
+#include <array>
+#include <string>
+#include <vector>
+
+#include "engine/model/body.h"
+#include "engine/model/force_evaluator.h"
+#include "engine/model/probe.h"
+
+namespace mpstopo {
+
+struct DynamicSettings {
+  Kinematics kinematics = Kinematics::finite;
+  double end_time = 0;
+  double output_interval = 0;
+  double time_step_factor = 0.5;
+  double damping_ratio = 0;
+  KernelPath kernel = KernelPath::simd;
+};
+
+struct ProbeHistory {
+  std::vector<double> time;
+  // displacement[sample][probe] = {ux, uy}
+  std::vector<std::vector<std::array<double, 2>>> displacement;
+};
+
+struct DynamicResult {
+  bool finished = false;  // reached end_time with a finite state
+  long long steps = 0;
+  double time_step = 0;
+  double stability_limit = 0;  // 2 / omega_max
+  double highest_frequency = 0;
+  double lowest_frequency = 0;  // only computed when damping is asked for
+  double damping_coefficient = 0;
+  double wall_seconds = 0;
+  std::string failure;
+  ProbeHistory history;
+};
+
+template <class Real>
+DynamicResult solve_dynamic(Body<Real>& body, const DynamicSettings& settings,
+                            const std::vector<ProbeSelection>& probes);
+
+}  // namespace mpstopo

@@ -1,0 +1,84 @@
+// The linear solve of a Newton step, K dq = R, with K the tangent at the Newton iterate.
+//
+// Strategies ([solver] linear_solver):
+// - "direct": K assembled (engine/model/tangent.h) and factorised: CHOLMOD for small kinematics
+//   (symmetric), UMFPACK for finite kinematics.
+// - "auto" (default): Krylov solves preconditioned by the two-level preconditioner
+//   (engine/solve/two_level_preconditioner.h) of the body's linear stiffness: conjugate gradients with
+//   products of the linear model's force kernel for small kinematics; GMRES on Jacobian-vector
+//   products of the force kernel (central differences: two force evaluations, no assembly) for
+//   finite kinematics. There the preconditioner is rebuilt from the tangent of the current iterate
+//   (its probes are Jacobian-vector products too) when a solve needs twice the iterations of the
+//   first it served, or fails; a step that still fails falls back to "direct". Bodies above
+//   `matrix_free_above` particles use "matrix_free".
+// - "matrix_free": the Krylov solve (conjugate gradients for small kinematics, GMRES for finite)
+//   with the block-Jacobi preconditioner of the tangent's diagonal blocks: nothing of the size of a
+//   factorisation is stored, for bodies too large to factorise.
+#pragma once
+
+#include <Eigen/Core>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "engine/model/body.h"
+#include "engine/model/force_evaluator.h"
+#include "engine/model/tangent.h"
+#include "engine/solve/dof_vectors.h"
+#include "engine/solve/sparse_solver.h"
+#include "engine/solve/two_level_preconditioner.h"
+
+namespace mpstopo {
+
+// [solver] linear_solver: how the step is solved (above).
+enum class LinearSolver { automatic, direct, matrix_free };
+
+template <class Real>
+class NewtonStep {
+ public:
+  NewtonStep(Kinematics kinematics, LinearSolver choice, KernelPath kernel, const DofMap& dofs,
+             std::size_t matrix_free_above);
+
+  // At a new Newton iterate (the body's current state). False, with a reason, if the tangent cannot
+  // be factorised (a mechanism).
+  bool prepare(Body<Real>& body, std::string& failure);
+  // x = K^-1 rhs with K of the prepared iterate, accurate enough that |rhs - K x| <= target (a
+  // Krylov solve stops there; the Newton tolerance in force units). The body's state and forces are
+  // left as they were (its state may have moved since prepare, as in a line search).
+  bool solve(Body<Real>& body, Eigen::VectorXd rhs, Eigen::VectorXd& x, double target);
+
+  long long krylov_iterations() const { return krylov_iterations_; }
+  int direct_fallbacks() const { return fallbacks_; }
+
+ private:
+  enum class Mode { direct, krylov_two_level, krylov_jacobi };
+  bool factor_direct(Body<Real>& body, std::string& failure);
+  void apply_tangent(Body<Real>& body, const Eigen::VectorXd& v, Eigen::VectorXd& out);
+  void apply_linear(Body<Real>& body, const Eigen::VectorXd& v, Eigen::VectorXd& out);
+  bool build_two_level_linear(Body<Real>& body);
+  // From the tangent at the prepared iterate (finite kinematics); leaves the state moved.
+  bool build_two_level_at_iterate(Body<Real>& body);
+  void apply_preconditioner(const Eigen::VectorXd& v, Eigen::VectorXd& out) const;
+
+  Kinematics kinematics_;
+  KernelPath kernel_;
+  const DofMap& dofs_;
+  Mode mode_;
+  SparseSolver direct_;
+  bool direct_ready_ = false;         // the direct factors belong to the prepared iterate
+  bool direct_ready_once_ = false;    // small kinematics: the constant K is factorised
+  TwoLevelPreconditioner two_level_;  // krylov_two_level
+  bool two_level_ready_ = false;
+  bool two_level_of_iterate_ = false;  // built from the tangent of the prepared iterate
+  bool two_level_stale_ = false;       // rebuild at the next iterate
+  int two_level_baseline_ = -1;        // Krylov iterations of the first solve it served
+  std::vector<float> jacobi_;          // inverted diagonal blocks (krylov_jacobi), 9 per particle
+  SavedState<Real> base_;              // the prepared iterate
+  long long krylov_iterations_ = 0;
+  int fallbacks_ = 0;
+};
+
+extern template class NewtonStep<float>;
+extern template class NewtonStep<double>;
+
+}  // namespace mpstopo

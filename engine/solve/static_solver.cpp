@@ -1,0 +1,231 @@
+#include "engine/solve/static_solver.h"
+
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <type_traits>
+
+#include "engine/model/residual.h"
+#include "engine/model/support_check.h"
+#include "engine/solve/dof_vectors.h"
+#include "engine/solve/frequencies.h"
+#include "engine/solve/newton_step.h"
+#include "engine/solve/time_integration.h"
+
+namespace mpstopo {
+namespace {
+
+// In single precision the residual has a floor that can lie above the tolerance: the state
+// rounded to float carries forces of ~eps_f K u (measured: 1e-2 of the load on a steel cantilever,
+// whose displacements are right to 1e-7). Once a Newton correction is below a few ulps of the
+// state, float holds the state as well as it can: converged at working precision, with the
+// residual reported as it is. Always false in double.
+template <class Real>
+bool below_float_resolution(const Body<Real>& body, const DofMap& dofs, const Eigen::VectorXd& correction) {
+  if constexpr (std::is_same_v<Real, float>)
+    return scaled_norm(body, dofs, correction, true) <=
+           4 * std::numeric_limits<float>::epsilon() * state_max_norm(body, dofs);
+  else
+    return false;
+}
+
+// Newton at one load factor from the current state. Returns true on convergence.
+template <class Real>
+bool newton_at(Body<Real>& body, const StaticSettings& s, const DofMap& dofs, NewtonStep<Real>& step,
+               double load_scale, double target, int max_iterations, long long& iterations,
+               std::string& failure, bool& at_working_precision) {
+  const bool linear = s.kinematics == Kinematics::small;
+  SavedState<Real> start;
+  evaluate_forces(body, s.kinematics, s.kernel);
+  double r = residual_norm(body, load_scale);
+  for (int it = 0; it < max_iterations; ++it) {
+    if (r <= target) return true;
+    if (iterations >= s.max_iterations) {
+      failure = "reached max_iterations";
+      return false;
+    }
+    ++iterations;
+    if (!step.prepare(body, failure)) return false;
+    Eigen::VectorXd dq;
+    if (!step.solve(body, residual_vector(body, dofs, load_scale), dq, target)) {
+      failure =
+          "the linear solve of the Newton step failed (a mechanism: a part that can move without "
+          "resistance)";
+      return false;
+    }
+    if (below_float_resolution(body, dofs, dq)) {
+      at_working_precision = true;
+      return true;
+    }
+    // The linear model needs no line search: its state moves by dq in place.
+    if (linear) {
+      auto& p = body.particles;
+      for (std::size_t q = 0; q < body.size(); ++q) {
+        if (const int e = dofs.at(q, 0); e >= 0) p.ux[q] += Real(dq[e]);
+        if (const int e = dofs.at(q, 1); e >= 0) p.uy[q] += Real(dq[e]);
+        if (const int e = dofs.at(q, 2); e >= 0) p.theta[q] += Real(dq[e]);
+      }
+      evaluate_forces(body, s.kinematics, s.kernel);
+      r = residual_norm(body, load_scale);
+      continue;
+    }
+    start.save(body.particles);
+    // Globalisation by Deuflhard's natural monotonicity test: a step of length alpha is
+    // accepted when the simplified Newton correction K^-1 R(q + alpha dq), with the same
+    // tangent, is shorter than (1 - alpha/4) |dq|. The residual itself is a poor guide:
+    // it is a small difference of large internal bond forces, so a step that lands close to the
+    // solution can still raise it for one iteration.
+    const double dq_norm = scaled_norm(body, dofs, dq);
+    double alpha = 1;
+    for (;;) {
+      set_state(body, dofs, start, dq, alpha);
+      evaluate_forces(body, s.kinematics, s.kernel);
+      const double trial = residual_norm(body, load_scale);
+      bool accept = std::isfinite(trial);
+      if (accept && !linear && trial > target) {
+        Eigen::VectorXd simplified;
+        const bool solved = step.solve(body, residual_vector(body, dofs, load_scale), simplified, target);
+        // In float, near the residual's floor the simplified correction is rounding noise of the
+        // size of dq, and the test would reject every step: a trial whose own correction is below
+        // float's resolution is converged at working precision.
+        if (solved && below_float_resolution(body, dofs, simplified)) {
+          at_working_precision = true;
+          return true;
+        }
+        accept = solved && scaled_norm(body, dofs, simplified) <= (1 - alpha / 4) * dq_norm;
+      }
+      if (accept) {
+        r = trial;
+        break;
+      }
+      alpha *= 0.5;
+      if (alpha < 1.0 / 64) {
+        start.restore(body.particles);
+        evaluate_forces(body, s.kinematics, s.kernel);
+        failure = "Newton's steps do not converge (the natural monotonicity test failed)";
+        return false;
+      }
+    }
+  }
+  if (r <= target) return true;
+  failure = "Newton did not converge in " + std::to_string(max_iterations) + " iterations";
+  return false;
+}
+
+template <class Real>
+StaticResult newton(Body<Real>& body, const StaticSettings& s) {
+  StaticResult result;
+  const DofMap dofs = DofMap::of(body.particles);
+  NewtonStep<Real> step(s.kinematics, s.linear_solver, s.kernel, dofs, s.matrix_free_above);
+  const double f_ext = load_norm(body);
+  const int per_step = s.kinematics == Kinematics::small ? 4 : 25;
+  std::string failure;
+  // First the whole load from the current state (a warm start converges here).
+  const auto try_step = [&](double scale) {
+    return newton_at(body, s, dofs, step, scale, s.tolerance * scale * f_ext, per_step, result.iterations,
+                     failure, result.at_working_precision);
+  };
+  SavedState<Real> accepted;
+  accepted.save(body.particles);
+  if (try_step(1.0)) {
+    result.load_steps = 1;
+    result.converged = true;
+  } else if (s.kinematics == Kinematics::finite && result.iterations < s.max_iterations) {
+    // Load increments from the unloaded reference state, halved when one fails.
+    body.particles.ux.assign(body.size(), Real(0));
+    body.particles.uy.assign(body.size(), Real(0));
+    body.particles.theta.assign(body.size(), Real(0));
+    accepted.save(body.particles);
+    double done = 0, step_size = 0.25;
+    while (done < 1) {
+      const double next = std::min(1.0, done + step_size);
+      if (try_step(next)) {
+        done = next;
+        ++result.load_steps;
+        accepted.save(body.particles);
+        step_size *= 1.5;
+      } else {
+        accepted.restore(body.particles);
+        step_size *= 0.5;
+        if (step_size < 1e-4 || result.iterations >= s.max_iterations) break;
+      }
+    }
+    result.converged = done >= 1;
+    if (!result.converged) evaluate_forces(body, s.kinematics, s.kernel);
+  }
+  if (!result.converged) result.failure = failure;
+  result.krylov_iterations = step.krylov_iterations();
+  result.direct_fallbacks = step.direct_fallbacks();
+  result.residual = f_ext > 0 ? residual_norm(body, 1.0) / f_ext : residual_norm(body, 1.0);
+  return result;
+}
+
+template <class Real>
+StaticResult dynamic_relaxation(Body<Real>& body, const StaticSettings& s) {
+  StaticResult result;
+  auto& p = body.particles;
+  const std::size_t n = body.size();
+  const double f_ext = load_norm(body);
+  const double dt = s.time_step_factor * stable_time_step(body);
+  const double m = body.mass(), inertia = body.spin_inertia();
+  p.vx.assign(n, Real(0));
+  p.vy.assign(n, Real(0));
+  p.omega.assign(n, Real(0));
+  const long long check_every = 50;
+  for (long long step = 0;; ++step) {
+    evaluate_forces(body, s.kinematics, s.kernel);
+    if (step % check_every == 0) {
+      const double r = residual_norm(body, 1.0);
+      result.residual = f_ext > 0 ? r / f_ext : r;
+      if (!std::isfinite(r)) {
+        result.failure = "the state became non-finite";
+        break;
+      }
+      if (r <= s.tolerance * f_ext) {
+        result.converged = true;
+        break;
+      }
+    }
+    if (step >= s.max_iterations) {
+      result.failure = "reached max_iterations";
+      break;
+    }
+    // Damping close to critical for the slowest mode: omega^2 from the Rayleigh quotient of the
+    // current displacement, -q.F_int(q) / q.M q.
+    const double qkq = -deterministic_sum(n, [&](std::size_t q) {
+      return double(p.ux[q]) * p.fx[q] + double(p.uy[q]) * p.fy[q] + double(p.theta[q]) * p.torque[q];
+    });
+    const double qmq = deterministic_sum(n, [&](std::size_t q) {
+      return m * (double(p.ux[q]) * p.ux[q] + double(p.uy[q]) * p.uy[q]) +
+             inertia * double(p.theta[q]) * p.theta[q];
+    });
+    const double omega = qmq > 0 && qkq > 0 ? std::sqrt(qkq / qmq) : 0;
+    integrate_step(body, {dt, 2 * omega, 1.0, s.kernel});
+    result.iterations = step + 1;
+  }
+  return result;
+}
+
+}  // namespace
+
+template <class Real>
+StaticResult solve_static(Body<Real>& body, const StaticSettings& settings) {
+  const auto start = std::chrono::steady_clock::now();
+  StaticResult result;
+  if (std::string why = unsupported_piece(body); !why.empty()) {
+    evaluate_forces(body, settings.kinematics, settings.kernel);
+    const double f_ext = load_norm(body);
+    result.residual = f_ext > 0 ? residual_norm(body, 1.0) / f_ext : 0;
+    result.failure = std::move(why);
+    return result;
+  }
+  result =
+      settings.method == StaticMethod::newton ? newton(body, settings) : dynamic_relaxation(body, settings);
+  result.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return result;
+}
+
+template StaticResult solve_static(Body<float>&, const StaticSettings&);
+template StaticResult solve_static(Body<double>&, const StaticSettings&);
+
+}  // namespace mpstopo

@@ -1,0 +1,57 @@
+// Static equilibrium of a body under its dead loads: find q with F_int(q) + F_ext = 0 on the
+// free dofs, to |residual| <= tolerance * |external force| (engine/model/residual.h).
+//
+// Methods ([solver] method):
+// - "newton" (default): Newton's method on the exact tangent (its step solved as
+//   engine/solve/newton_step.h says: a direct factorisation, or GMRES on Jacobian-vector products of
+//   the kernel), globalised by the natural monotonicity test, with load increments that halve
+//   when an increment does not converge (finite kinematics; for small kinematics the model is
+//   linear and one step solves it). Independent of the lowest frequency.
+// - "dynamic_relaxation": the baseline. The explicit solver of section 3 with viscous damping
+//   c = 2 omega, omega^2 the Rayleigh quotient -q.F_int(q) / q.M q of the current displacement
+//   (which tends to the lowest mode's frequency as the solve settles), so the damping is close to
+//   critical for the slowest mode without knowing it in advance (Underwood's adaptive DR).
+//
+// The solve starts from the body's current state (a warm start) and leaves the equilibrium in
+// it, with fx, fy, torque, sigma_m of that state evaluated.
+#pragma once
+
+#include <string>
+
+#include "engine/model/body.h"
+#include "engine/model/force_evaluator.h"
+#include "engine/solve/newton_step.h"
+
+namespace mpstopo {
+
+enum class StaticMethod { newton, dynamic_relaxation };
+
+struct StaticSettings {
+  Kinematics kinematics = Kinematics::finite;
+  StaticMethod method = StaticMethod::newton;
+  double tolerance = 1e-6;
+  long long max_iterations = 1000000;
+  double time_step_factor = 0.5;  // dynamic relaxation
+  KernelPath kernel = KernelPath::simd;
+  LinearSolver linear_solver = LinearSolver::automatic;  // Newton's step solve (engine/solve/newton_step.h)
+  std::size_t matrix_free_above = 300000;                // particles: "auto" turns matrix-free above
+};
+
+struct StaticResult {
+  bool converged = false;
+  long long iterations = 0;  // Newton iterations, or time steps of dynamic relaxation
+  int load_steps = 0;        // Newton: accepted load increments
+  double residual = 0;       // |residual| / |external force| at the end
+  // Newton in float: converged with the correction below the float resolution of the state,
+  // the residual above the tolerance (its floor in float, see static_solver.cpp).
+  bool at_working_precision = false;
+  long long krylov_iterations = 0;  // Newton: inner Krylov iterations, if any
+  int direct_fallbacks = 0;         // Newton: Krylov steps that fell back to a factorisation
+  double wall_seconds = 0;
+  std::string failure;  // why it did not converge, if it did not
+};
+
+template <class Real>
+StaticResult solve_static(Body<Real>& body, const StaticSettings& settings);
+
+}  // namespace mpstopo

@@ -1,0 +1,70 @@
+// A two-level preconditioner for the Krylov solves of the static stiffness:
+//
+//   M^-1 r = D^-1 r + P A_c^-1 P^T r,   A_c = P^T K P
+//
+// D: the 3 x 3 diagonal blocks of K (block Jacobi, which smooths the short wavelengths); P: the
+// coarse space, three rigid-body modes (two translations, one rotation about the centroid) of every
+// aggregate of B x B lattice cells, which carries the long wavelengths that block Jacobi cannot (a
+// cantilever's bending). Additive, so symmetric positive definite when K is, for conjugate
+// gradients.
+//
+// A_c is found without assembling K, by probing: K couples particles at most two bonds apart, so
+// with B >= 2 an aggregate meets only its 8 neighbour aggregates, and colouring the aggregates by
+// (ai mod 3, aj mod 3) leaves at most one aggregate of each colour around any other. One product
+// K v per colour and mode (27 in all) then gives every entry of A_c, which is factorised by CHOLMOD
+// (symmetric K) or UMFPACK: about 3 / B^2 of the fine dofs.
+//
+// The products are the caller's: the linear model's force kernel for the linear stiffness, or
+// Jacobian-vector products of the finite-kinematics forces for the tangent at a Newton iterate
+// far from the reference configuration (not symmetric).
+#pragma once
+
+#include <Eigen/Core>
+#include <vector>
+
+#include "engine/model/body.h"
+#include "engine/model/force_evaluator.h"
+#include "engine/model/tangent.h"
+#include "engine/solve/krylov.h"
+#include "engine/solve/sparse_solver.h"
+
+namespace mpstopo {
+
+class TwoLevelPreconditioner {
+ public:
+  // jacobi: the inverted diagonal blocks of K (inverted_diagonal_blocks below); stiffness: products
+  // K v over the free dofs; symmetric: whether K is; deformed: whether K is the tangent at the
+  // body's current state (the rigid modes then turn about current positions), not the linear
+  // stiffness of the reference. False if the coarse matrix is singular.
+  template <class Real>
+  bool build(const Body<Real>& body, const DofMap& dofs, int block, std::vector<float> jacobi,
+             const LinearOperator& stiffness, bool symmetric, bool deformed);
+
+  void apply(const Eigen::VectorXd& r, Eigen::VectorXd& z) const;
+
+  std::size_t coarse_size() const { return std::size_t(coarse_dofs_); }
+
+ private:
+  const DofMap* dofs_ = nullptr;
+  std::vector<float> jacobi_;            // inverted diagonal blocks, 9 per particle
+  std::vector<std::int32_t> aggregate_;  // per particle
+  std::vector<float> arm_x_,
+      arm_y_;  // per particle: x - xc, y - yc to its aggregate's centroid
+  int coarse_dofs_ = 0;
+  SparseSolver coarse_;
+};
+
+// The inverted 3 x 3 diagonal blocks of K over the free dofs (identity for fixed ones), in single
+// precision, 9 per particle: the block-Jacobi part of the preconditioners. For small kinematics
+// they are probed with the linear model's force kernel (particles coloured by (i mod m, j mod m), m
+// = 2 reach + 1, so that no two of a colour couple: 3 m^2 products; the velocity columns are
+// scratch); for finite kinematics they come from the tangent's bond-by-bond derivatives
+// (engine/model/tangent.h).
+template <class Real>
+std::vector<float> inverted_diagonal_blocks(Body<Real>& body, Kinematics kinematics, const DofMap& dofs);
+
+// out = D^-1 v with the blocks above.
+void apply_block_jacobi(const std::vector<float>& blocks, const DofMap& dofs, const Eigen::VectorXd& v,
+                        Eigen::VectorXd& out);
+
+}  // namespace mpstopo
