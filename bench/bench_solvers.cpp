@@ -10,7 +10,6 @@
 #include "engine/model/force_evaluator.h"
 #include "engine/optimize/design_domain.h"
 #include "engine/optimize/optimizer.h"
-#include "engine/optimize/topology_change.h"
 #include "engine/solve/static_solver.h"
 
 using namespace mpstopo;
@@ -47,26 +46,14 @@ void report(benchmark::State& state, const Body<double>& body, const Scene& s, c
   if (!r.converged) state.SkipWithError(("not converged: " + r.failure).c_str());
 }
 
-// The design after one optimisation stage, at the previous equilibrium (the warm start).
+// The design after one optimisation stage of the optimiser itself (its plan, applied and cleaned
+// up), at the previous equilibrium (the warm start).
 Body<double> after_one_stage(const Scene& s) {
   Body<double> body = build_body<double>(s);
-  const OptimizeSettings o = optimize_settings_of(s);
+  const OptimizeSettings& o = optimize_settings_of(s);
   const DesignDomain domain(body, o.frozen);
-  StaticSettings ss = settings(s, StaticMethod::newton, LinearSolver::automatic);
-  solve_static(body, ss);
-  evaluate_von_mises(body, ss.kinematics);
-  const auto stress = design_stress(body, o.rule.stress_average);
-  std::vector<bool> design(body.size());
-  for (std::size_t p = 0; p < body.size(); ++p)
-    design[p] = domain.removable(body.particles.i[p], body.particles.j[p]);
-  const StressStatistics stats = stress_statistics(stress, design, o.rule.threshold);
-  std::size_t structural = 0;
-  for (std::size_t p = 0; p < body.size(); ++p)
-    structural += (body.particles.flags[p] & (fixed_x | fixed_y | fixed_rotation)) ? 0 : 1;
-  const StageChanges changes = apply_rule(body, domain, stress, stats, o.rule.initial_ca_radius,
-                                          plan_mass(structural, domain.structural_cells(), o.rule), o.rule);
-  change_topology(body, changes.keep, changes.born);
-  return body;
+  Optimizer<double> run(body, domain, o, settings(s, StaticMethod::newton, LinearSolver::automatic));
+  return run.next_design(run.plan(), 1.0);
 }
 
 void static_solve(benchmark::State& state, Kinematics kin, StaticMethod method, LinearSolver linear,
@@ -84,16 +71,18 @@ void static_solve(benchmark::State& state, Kinematics kin, StaticMethod method, 
   }
 }
 
+// One whole stage from the full domain: the solve from rest, the rule's plan, and the next design
+// compacted, cleaned up and solved from the previous equilibrium.
 void one_stage(benchmark::State& state, Kinematics kin) {
   const Scene s = scene("cantilever_160x100.toml", kin);
   for (auto _ : state) {
     Body<double> body = build_body<double>(s);
-    OptimizeSettings o = optimize_settings_of(s);
-    o.max_stages = 1;
+    const OptimizeSettings& o = optimize_settings_of(s);
     const DesignDomain domain(body, o.frozen);
-    const OptimizeResult r =
-        optimize(body, domain, o, settings(s, StaticMethod::newton, LinearSolver::automatic));
-    state.counters["stages"] = double(r.history.size());
+    Optimizer<double> run(body, domain, o, settings(s, StaticMethod::newton, LinearSolver::automatic));
+    run.apply(run.plan());
+    state.counters["stages"] = double(run.result().history.size());
+    state.counters["particles"] = double(body.size());
   }
 }
 
@@ -101,7 +90,7 @@ void whole_design(benchmark::State& state, Kinematics kin) {
   const Scene s = scene("cantilever_160x100.toml", kin);
   for (auto _ : state) {
     Body<double> body = build_body<double>(s);
-    const OptimizeSettings o = optimize_settings_of(s);
+    const OptimizeSettings& o = optimize_settings_of(s);
     const DesignDomain domain(body, o.frozen);
     const OptimizeResult r =
         optimize(body, domain, o, settings(s, StaticMethod::newton, LinearSolver::automatic));

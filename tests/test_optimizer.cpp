@@ -275,6 +275,38 @@ TEST_CASE("a whole optimisation lands on the target mass, in one connected piece
   for (const StageRecord& s : r.history) CHECK(s.converged);
 }
 
+TEST_CASE("stage by stage: plan and apply give the design of optimize, and planning does not change it") {
+  const Scene scene = small_cantilever(-1e5);
+  OptimizeResult whole;
+  const Body<double> reference = optimise(scene, whole);
+
+  Body<double> body = build_body<double>(scene);
+  const OptimizeSettings& settings = optimize_settings_of(scene);
+  const DesignDomain domain(body, settings.frozen);
+  StaticSettings solver;
+  solver.kinematics = scene.solver.kinematics;
+  int observed = 0;
+  Optimizer<double> run(body, domain, settings, solver,
+                        [&](const StageRecord& r, const Body<double>&) { CHECK(r.stage == observed++); });
+  while (!run.finished()) {
+    const StagePlan first = run.plan();
+    const StagePlan again = run.plan();  // a plan reads the design; it does not move it
+    CHECK(first.stop == again.stop);
+    CHECK(first.changes.keep == again.changes.keep);
+    CHECK(first.changes.born == again.changes.born);
+    if (first.stop.empty()) {
+      // The next design the stage would solve: the plan's removals gone, its births there.
+      const Body<double> next = run.next_design(first, 1.0);
+      CHECK(next.size() <= body.size() - first.changes.removed() + first.changes.born.size());
+    }
+    run.apply(first);
+  }
+  CHECK(run.result().stop_reason == whole.stop_reason);
+  CHECK(run.result().history.size() == whole.history.size());
+  CHECK(observed == int(whole.history.size()));
+  CHECK(cells_of(body) == cells_of(reference));
+}
+
 TEST_CASE("small kinematics is scale-free: a load 100 times larger gives the same topology") {
   OptimizeResult a, b;
   const Body<double> small = optimise(small_cantilever(-1e5), a);

@@ -112,100 +112,126 @@ StageChanges scaled(const StageChanges& all, const std::vector<double>& stress, 
 }
 
 template <class Real>
-OptimizeResult optimize(Body<Real>& body, const DesignDomain& domain, const OptimizeSettings& settings,
-                        const StaticSettings& solver, const StageObserver<Real>& observer) {
-  const auto start = std::chrono::steady_clock::now();
-  const auto seconds = [&] {
-    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  };
-  const RuleSettings& rule = settings.rule;
-  const std::size_t full = domain.structural_cells();
-  const std::size_t target = std::size_t(std::llround(rule.target_mass_ratio * double(full)));
-  const std::size_t tolerance = std::max<std::size_t>(1, std::size_t(0.002 * double(full)));
-  std::set<std::uint64_t> seen_at_target;
-  OptimizeResult result;
-  result.converged = true;
-  remove_unsupported_and_mechanisms(body, domain);
-  StaticResult solve = solve_static(body, solver);
-  for (int stage = 0;; ++stage) {
-    StageRecord rec;
-    rec.stage = stage;
-    rec.solve_iterations = solve.iterations;
-    rec.residual = solve.residual;
-    rec.converged = solve.converged;
-    const std::size_t current = structural_count(body);
-    rec.mass_ratio = double(current) / double(full);
-    rec.compliance = load_work(body);
-    evaluate_von_mises(body, solver.kinematics);
-    const std::vector<double> stress = design_stress(body, rule.stress_average);
-    std::vector<bool> design(body.size());
-    for (std::size_t p = 0; p < body.size(); ++p)
-      design[p] = domain.removable(body.particles.i[p], body.particles.j[p]);
-    rec.stress = stress_statistics(stress, design, rule.threshold);
-    rec.ca_radius = ca_radius(rule.initial_ca_radius, rec.mass_ratio, rule.target_mass_ratio);
-
-    std::string stop;
-    StageChanges changes;
-    const bool at_target = (current > target ? current - target : target - current) <= tolerance;
-    if (!solve.converged) {
-      result.converged = false;
-      stop = "solve failed: " + solve.failure;
-    } else if (at_target && !seen_at_target.insert(design_hash(body)).second) {
-      stop = "repeated";
-    } else if (rec.stress.count == 0) {
-      stop = "empty";
-    } else {
-      changes =
-          apply_rule(body, domain, stress, rec.stress, rec.ca_radius, plan_mass(current, full, rule), rule);
-      keep_loads_attached(body, domain, stress, changes);
-      if (at_target && ((changes.removed() == 0 && changes.born.empty()) ||
-                        compliance_settled(result.history, rec, settings)))
-        stop = "settled";
-      else if (stage + 1 >= settings.max_stages)
-        stop = "max_stages";
-    }
-    rec.wall_seconds = seconds();
-    if (!stop.empty()) {
-      result.history.push_back(rec);
-      if (observer) observer(rec, body);
-      result.stop_reason = stop;
-      break;
-    }
-    // The next design, solved. If its solve fails (an unstable design under finite kinematics,
-    // say), the last solved design is kept and half the changes tried, down to an eighth.
-    bool accepted = false;
-    std::string failure;
-    for (double fraction = 1; fraction >= 0.125 && !accepted; fraction *= 0.5) {
-      const StageChanges step = scaled(changes, stress, fraction);
-      Body<Real> trial = body;
-      change_topology(trial, step.keep, step.born);
-      const std::size_t cleaned = remove_unsupported_and_mechanisms(trial, domain);
-      const StaticResult trial_solve = solve_static(trial, solver);
-      if (trial_solve.converged) {
-        rec.removed = step.removed() + cleaned;
-        rec.born = step.born.size();
-        result.history.push_back(rec);
-        if (observer) observer(rec, body);
-        body = std::move(trial);
-        solve = trial_solve;
-        accepted = true;
-      } else {
-        failure = trial_solve.failure;
-        ++result.rejected_steps;
-      }
-    }
-    if (!accepted) {
-      result.history.push_back(rec);
-      if (observer) observer(rec, body);
-      result.stop_reason = "solve failed for every fraction of the next changes (" + failure +
-                           "); the last solved design is kept";
-      break;
-    }
-  }
-  result.wall_seconds = seconds();
-  return result;
+Optimizer<Real>::Optimizer(Body<Real>& body, const DesignDomain& domain, const OptimizeSettings& settings,
+                           const StaticSettings& solver, StageObserver<Real> observer)
+    : body_(body),
+      domain_(domain),
+      settings_(settings),
+      solver_(solver),
+      observer_(std::move(observer)),
+      start_(std::chrono::steady_clock::now()) {
+  full_ = domain.structural_cells();
+  target_ = std::size_t(std::llround(settings.rule.target_mass_ratio * double(full_)));
+  tolerance_ = std::max<std::size_t>(1, std::size_t(0.002 * double(full_)));
+  result_.converged = true;
+  remove_unsupported_and_mechanisms(body_, domain_);
+  solve_ = solve_static(body_, solver_);
 }
 
+template <class Real>
+StagePlan Optimizer<Real>::plan() {
+  const RuleSettings& rule = settings_.rule;
+  StagePlan plan;
+  StageRecord& rec = plan.record;
+  rec.stage = stage_;
+  rec.solve_iterations = solve_.iterations;
+  rec.residual = solve_.residual;
+  rec.converged = solve_.converged;
+  const std::size_t current = structural_count(body_);
+  rec.mass_ratio = double(current) / double(full_);
+  rec.compliance = load_work(body_);
+  evaluate_von_mises(body_, solver_.kinematics);
+  plan.stress = design_stress(body_, rule.stress_average);
+  std::vector<bool> design(body_.size());
+  for (std::size_t p = 0; p < body_.size(); ++p)
+    design[p] = domain_.removable(body_.particles.i[p], body_.particles.j[p]);
+  rec.stress = stress_statistics(plan.stress, design, rule.threshold);
+  rec.ca_radius = ca_radius(rule.initial_ca_radius, rec.mass_ratio, rule.target_mass_ratio);
+
+  const bool at_target = (current > target_ ? current - target_ : target_ - current) <= tolerance_;
+  if (!solve_.converged) {
+    plan.stop = "solve failed: " + solve_.failure;
+  } else if (at_target && seen_at_target_.count(design_hash(body_))) {
+    plan.stop = "repeated";
+  } else if (rec.stress.count == 0) {
+    plan.stop = "empty";
+  } else {
+    plan.changes = apply_rule(body_, domain_, plan.stress, rec.stress, rec.ca_radius,
+                              plan_mass(current, full_, rule), rule);
+    keep_loads_attached(body_, domain_, plan.stress, plan.changes);
+    if (at_target && ((plan.changes.removed() == 0 && plan.changes.born.empty()) ||
+                      compliance_settled(result_.history, rec, settings_)))
+      plan.stop = "settled";
+    else if (stage_ + 1 >= settings_.max_stages)
+      plan.stop = "max_stages";
+  }
+  rec.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+  return plan;
+}
+
+template <class Real>
+Body<Real> Optimizer<Real>::next_design(const StagePlan& plan, double fraction, std::size_t* cleaned) const {
+  const StageChanges step = scaled(plan.changes, plan.stress, fraction);
+  Body<Real> next = body_;
+  change_topology(next, step.keep, step.born);
+  const std::size_t removed = remove_unsupported_and_mechanisms(next, domain_);
+  if (cleaned) *cleaned = removed;
+  return next;
+}
+
+template <class Real>
+void Optimizer<Real>::apply(const StagePlan& plan) {
+  if (finished_) return;
+  StageRecord rec = plan.record;
+  const auto finish = [&](std::string reason) {
+    result_.history.push_back(rec);
+    if (observer_) observer_(rec, body_);
+    result_.stop_reason = std::move(reason);
+    result_.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+    finished_ = true;
+  };
+  if (!rec.converged) result_.converged = false;
+  // A design seen at the target is remembered when its stage is applied, so that planning the
+  // same stage twice gives the same plan.
+  const std::size_t current = structural_count(body_);
+  if ((current > target_ ? current - target_ : target_ - current) <= tolerance_)
+    seen_at_target_.insert(design_hash(body_));
+  if (!plan.stop.empty()) return finish(plan.stop);
+  // The next design, solved. If its solve fails (an unstable design under finite kinematics,
+  // say), the last solved design is kept and half the changes tried, down to an eighth.
+  std::string failure;
+  for (double fraction = 1; fraction >= 0.125; fraction *= 0.5) {
+    std::size_t cleaned = 0;
+    Body<Real> trial = next_design(plan, fraction, &cleaned);
+    const StaticResult trial_solve = solve_static(trial, solver_);
+    if (trial_solve.converged) {
+      const StageChanges step = scaled(plan.changes, plan.stress, fraction);
+      rec.removed = step.removed() + cleaned;
+      rec.born = step.born.size();
+      result_.history.push_back(rec);
+      if (observer_) observer_(rec, body_);
+      body_ = std::move(trial);
+      solve_ = trial_solve;
+      ++stage_;
+      return;
+    }
+    failure = trial_solve.failure;
+    ++result_.rejected_steps;
+  }
+  finish("solve failed for every fraction of the next changes (" + failure +
+         "); the last solved design is kept");
+}
+
+template <class Real>
+OptimizeResult optimize(Body<Real>& body, const DesignDomain& domain, const OptimizeSettings& settings,
+                        const StaticSettings& solver, const StageObserver<Real>& observer) {
+  Optimizer<Real> run(body, domain, settings, solver, observer);
+  while (!run.finished()) run.apply(run.plan());
+  return run.result();
+}
+
+template class Optimizer<float>;
+template class Optimizer<double>;
 template OptimizeResult optimize(Body<float>&, const DesignDomain&, const OptimizeSettings&,
                                  const StaticSettings&, const StageObserver<float>&);
 template OptimizeResult optimize(Body<double>&, const DesignDomain&, const OptimizeSettings&,

@@ -20,7 +20,10 @@
 // "At the target" means within max(1, 0.002 N_full) particles of round(target N_full).
 #pragma once
 
+#include <chrono>
+#include <cstdint>
 #include <functional>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -52,9 +55,68 @@ struct OptimizeResult {
   double wall_seconds = 0;
 };
 
-// Called after each stage's solve, with the solved design (before its changes are applied).
+// Called once per stage, with the stage's record and the solved design it was planned on
+// (before its changes are applied).
 template <class Real>
 using StageObserver = std::function<void(const StageRecord&, const Body<Real>&)>;
+
+// The first half of a stage: what the rule makes of the solved current design.
+struct StagePlan {
+  StageRecord record;          // the design's statistics (removed and born are filled by apply)
+  std::vector<double> stress;  // design stress per particle, (18)-(19)
+  StageChanges changes;        // removals and births under the mass control (none if stopping)
+  std::string stop;            // why the optimisation stops at this stage; empty if it goes on
+};
+
+// The optimiser, stage by stage, for a caller that wants to see or time the halves of a stage
+// (the benchmark, the tests, an embedding code):
+//
+//   Optimizer<double> run(body, domain, settings, solver, observer);
+//   while (!run.finished()) run.apply(run.plan());
+//
+// is what optimize() does. The body is optimised in place: it always holds the last solved
+// design, and on return from the last apply() the final design with its von Mises stress.
+template <class Real>
+class Optimizer {
+ public:
+  // `body`: the full domain with supports and loads applied. Removes what is not rigidly
+  // attached to the supports and solves the first design.
+  Optimizer(Body<Real>& body, const DesignDomain& domain, const OptimizeSettings& settings,
+            const StaticSettings& solver, StageObserver<Real> observer = {});
+
+  // The statistics of the current (solved) design, the CA radius, the rule's changes and the
+  // stopping test. Leaves the design as it is (evaluates its von Mises stress).
+  StagePlan plan();
+  // The design of the next stage without solving it: the plan's changes cut to `fraction` (the
+  // lowest-stressed removals, the first births), compacted, and cleaned up. `cleaned` receives
+  // how many particles the clean-up removed.
+  Body<Real> next_design(const StagePlan& plan, double fraction, std::size_t* cleaned = nullptr) const;
+  // Ends the stage: records it and, unless the plan stops, moves to the next design, solved. If
+  // that solve fails, the current design is kept and half the changes tried, down to an eighth;
+  // if every fraction fails the optimisation stops. Calls the observer once.
+  void apply(const StagePlan& plan);
+
+  bool finished() const { return finished_; }
+  const OptimizeResult& result() const { return result_; }
+  const Body<Real>& body() const { return body_; }
+
+ private:
+  Body<Real>& body_;
+  const DesignDomain& domain_;
+  OptimizeSettings settings_;
+  StaticSettings solver_;
+  StageObserver<Real> observer_;
+  std::size_t full_ = 0, target_ = 0, tolerance_ = 0;
+  std::set<std::uint64_t> seen_at_target_;
+  StaticResult solve_;  // of the current design
+  OptimizeResult result_;
+  int stage_ = 0;
+  bool finished_ = false;
+  std::chrono::steady_clock::time_point start_;
+};
+
+extern template class Optimizer<float>;
+extern template class Optimizer<double>;
 
 // Optimises `body` (the full domain, supports and loads applied) in place: on return it holds
 // the final design, solved, with its von Mises stress evaluated.
