@@ -95,4 +95,33 @@ inline T shear_times_length(const BondKinematics<T>& b) {
   return b.rx * b.uy - b.ry * b.ux;
 }
 
+// How a kernel adds products to a sum: plain arithmetic, in this order, for scalars and dual
+// numbers; kernels/simd_ops.h specialises it for batches with fused multiply-adds. Each kernel
+// keeps its own rounding, and every kernel and the tangent share the expressions below.
+template <class T>
+struct Accumulate {
+  static T product(const T& a, const T& b, const T& sum) { return sum + a * b; }
+  static T two_products(const T& a1, const T& b1, const T& a2, const T& b2, const T& sum) {
+    return sum + (a1 * b1 + a2 * b2);
+  }
+};
+
+// Force and torque on particle i, summed over its bonds.
+template <class T>
+struct BondForce {
+  T x{}, y{}, torque{};
+};
+
+// (8)-(14): what bond i -> j adds to the force and torque on i. kd = g K_dev, the deviatoric
+// bond stiffness with its pair factor; hyd = (sig_m_i + sig_m_j) H / |r|^2, the hydrostatic
+// force per unit of the bond vector r (r_ij, or r0_ij for small kinematics).
+//   F_i += kd u_ij + hyd r,   tau_i += 1/2 kd (r x u_ij)
+template <class T>
+inline void add_bond_force(const BondKinematics<T>& b, const T& kd, const T& hyd, BondForce<T>& sum) {
+  using A = Accumulate<T>;
+  sum.x = A::two_products(kd, b.ux, hyd, b.rx, sum.x);
+  sum.y = A::two_products(kd, b.uy, hyd, b.ry, sum.y);
+  sum.torque = A::product(T(0.5) * kd, shear_times_length(b), sum.torque);
+}
+
 }  // namespace mpstopo::kernels

@@ -80,7 +80,7 @@ void force_pass(const StateView<Real>& s, const BondView<Real>& bonds, const Rea
                 std::size_t end, Real* fx, Real* fy, Real* torque) {
   for (std::size_t i = begin; i < end; ++i) {
     const Real p_i = sigma_m[i];
-    Real sx = 0, sy = 0, st = 0;
+    BondForce<Real> sum;
     for (int k = 0; k < bonds.slots; ++k) {
       const std::size_t at = std::size_t(k) * bonds.stride + i;
       const Real g = Real(bonds.pair_factor[at]);
@@ -90,13 +90,11 @@ void force_pass(const StateView<Real>& s, const BondView<Real>& bonds, const Rea
       const auto b = bond_at<K>(s, c, i, j);
       const Real kd = g * c.dev_stiffness;
       const Real hyd = (p_i + sigma_m[j]) * c.hydro_weight * inverse_length2<K>(b, c);
-      sx += kd * b.ux + hyd * b.rx;
-      sy += kd * b.uy + hyd * b.ry;
-      st += Real(0.5) * kd * shear_times_length(b);
+      add_bond_force(b, kd, hyd, sum);
     }
-    fx[i] = sx;
-    fy[i] = sy;
-    torque[i] = st;
+    fx[i] = sum.x;
+    fy[i] = sum.y;
+    torque[i] = sum.torque;
   }
 }
 

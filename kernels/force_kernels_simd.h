@@ -123,12 +123,12 @@ template <Kinematics K, class Real>
 void force_pass(const StateView<Real>& s, const BondView<Real>& bonds, const Real* sigma_m, std::size_t begin,
                 std::size_t end, Real* fx, Real* fy, Real* torque) {
   constexpr std::size_t W = lanes<Real>;
-  const Batch<Real> zero(Real(0)), half(Real(0.5));
+  const Batch<Real> zero(Real(0));
   std::size_t i = begin;
   for (; i + W <= end; i += W) {
     const Own<Real> own = load_own<K>(s, i);
     const Batch<Real> p_i = load(sigma_m + i);
-    Batch<Real> sx = zero, sy = zero, st = zero;
+    BondForce<Batch<Real>> sum{zero, zero, zero};
     for (int k = 0; k < bonds.slots; ++k) {
       const std::size_t at = std::size_t(k) * bonds.stride + i;
       const SlotConstants<Real>& c = bonds.slot[k];
@@ -140,13 +140,11 @@ void force_pass(const StateView<Real>& s, const BondView<Real>& bonds, const Rea
       // A missing bond has g = 0: kd vanishes, and the hydrostatic term is masked.
       Batch<Real> hyd = (p_i + p_j) * Batch<Real>(c.hydro_weight) * inverse_length2<K>(b, c);
       if (!a.present) hyd = xsimd::select(g != zero, hyd, zero);
-      sx = xsimd::fma(kd, b.ux, xsimd::fma(hyd, b.rx, sx));
-      sy = xsimd::fma(kd, b.uy, xsimd::fma(hyd, b.ry, sy));
-      st = xsimd::fma(half * kd, shear_times_length(b), st);
+      add_bond_force(b, kd, hyd, sum);
     }
-    store(fx + i, sx);
-    store(fy + i, sy);
-    store(torque + i, st);
+    store(fx + i, sum.x);
+    store(fy + i, sum.y);
+    store(torque + i, sum.torque);
   }
   scalar::force_pass<K>(s, bonds, sigma_m, i, end, fx, fy, torque);
 }

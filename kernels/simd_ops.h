@@ -8,9 +8,26 @@
 #include <type_traits>
 #include <xsimd/xsimd.hpp>
 
+#include "kernels/bond_model.h"
+
 #if defined(__AVX2__) || defined(__AVX512F__)
 #include <immintrin.h>
 #endif
+
+namespace mpstopo::kernels {
+
+// Sums of products as fused multiply-adds: sum + a b, and sum + a1 b1 + a2 b2 with the second
+// product added first (kernels/bond_model.h).
+template <class Real, class A>
+struct Accumulate<xsimd::batch<Real, A>> {
+  using B = xsimd::batch<Real, A>;
+  static B product(const B& a, const B& b, const B& sum) { return xsimd::fma(a, b, sum); }
+  static B two_products(const B& a1, const B& b1, const B& a2, const B& b2, const B& sum) {
+    return xsimd::fma(a1, b1, xsimd::fma(a2, b2, sum));
+  }
+};
+
+}  // namespace mpstopo::kernels
 
 namespace mpstopo::kernels::simd {
 

@@ -152,17 +152,16 @@ SparseTransposed assemble(const Body<Real>& body, const DofMap& dofs) {
             double(body.bonds.pair_factor[std::size_t(k) * body.bonds.stride + i]) * c.dev_stiffness;
         const D h =
             c.hydro_weight * kernels::inverse(b.len2);  // hydrostatic force per unit (p_i + p_j), per r
-        const D fx = kd * b.ux + (p_i + sigma.value[j]) * h * b.rx;
-        const D fy = kd * b.uy + (p_i + sigma.value[j]) * h * b.ry;
-        const D tz = 0.5 * kd * kernels::shear_times_length(b);
+        kernels::BondForce<D> f;
+        kernels::add_bond_force(b, D(kd), (p_i + sigma.value[j]) * h, f);
         auto& self = touch(0, 0, std::int32_t(i));
-        add_row(self, 0, fx.d.data(), 1);
-        add_row(self, 1, fy.d.data(), 1);
-        add_row(self, 2, tz.d.data(), 1);
+        add_row(self, 0, f.x.d.data(), 1);
+        add_row(self, 1, f.y.d.data(), 1);
+        add_row(self, 2, f.torque.d.data(), 1);
         auto& other = touch(ok.di, ok.dj, std::int32_t(j));
-        add_row(other, 0, fx.d.data() + 3, 1);
-        add_row(other, 1, fy.d.data() + 3, 1);
-        add_row(other, 2, tz.d.data() + 3, 1);
+        add_row(other, 0, f.x.d.data() + 3, 1);
+        add_row(other, 1, f.y.d.data() + 3, 1);
+        add_row(other, 2, f.torque.d.data() + 3, 1);
         // Through sigma_m_j: h r (x) d sigma_m_j / dq over j and j's neighbours.
         const double vx = h.v * b.rx.v, vy = h.v * b.ry.v;
         v_sum[0] += vx;
@@ -279,16 +278,15 @@ void diagonal_blocks(const Body<Real>& body, const std::function<void(std::size_
         const double kd =
             double(body.bonds.pair_factor[std::size_t(k) * body.bonds.stride + i]) * c.dev_stiffness;
         const D h = c.hydro_weight * kernels::inverse(bond.len2);
-        const D fx = kd * bond.ux + (p_i + sigma_j) * h * bond.rx;
-        const D fy = kd * bond.uy + (p_i + sigma_j) * h * bond.ry;
-        const D tz = 0.5 * kd * kernels::shear_times_length(bond);
+        kernels::BondForce<D> f;
+        kernels::add_bond_force(bond, D(kd), (p_i + sigma_j) * h, f);
         const double vx = h.v * bond.rx.v, vy = h.v * bond.ry.v;
         v_sum[0] += vx;
         v_sum[1] += vy;
         for (int col = 0; col < 3; ++col) {  // K = -dF/dq
-          b[col] -= fx.d[std::size_t(col)] + vx * dsigma_j_dqi[col];
-          b[3 + col] -= fy.d[std::size_t(col)] + vy * dsigma_j_dqi[col];
-          b[6 + col] -= tz.d[std::size_t(col)];
+          b[col] -= f.x.d[std::size_t(col)] + vx * dsigma_j_dqi[col];
+          b[3 + col] -= f.y.d[std::size_t(col)] + vy * dsigma_j_dqi[col];
+          b[6 + col] -= f.torque.d[std::size_t(col)];
         }
       }
       for (int col = 0; col < 3; ++col) {
