@@ -22,6 +22,7 @@ add_library(mpstopo_engine STATIC
   model/material.cpp
   model/probe.cpp
   model/residual.cpp
+  model/simd_dispatch.cpp
   model/support_check.cpp
   model/surface_correction.cpp
   model/tangent.cpp
@@ -39,6 +40,18 @@ add_library(mpstopo_engine STATIC
   optimize/topology_change.cpp
 )
 add_library(mpstopo::engine ALIAS mpstopo_engine)
+# The SIMD kernels: once for the building machine in a native build (or off x86-64), else once
+# per instruction set with its own flags, and the widest the processor runs is picked at run time
+# (model/simd_dispatch.h).
+if(MPSTOPO_NATIVE OR NOT CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
+  target_sources(mpstopo_engine PRIVATE model/simd_kernels_native.cpp)
+else()
+  target_sources(mpstopo_engine PRIVATE model/simd_kernels_avx512bw.cpp model/simd_kernels_avx2.cpp
+                                        model/simd_kernels_sse2.cpp)
+  set_source_files_properties(model/simd_kernels_avx512bw.cpp PROPERTIES COMPILE_OPTIONS -march=x86-64-v4)
+  set_source_files_properties(model/simd_kernels_avx2.cpp PROPERTIES COMPILE_OPTIONS -march=x86-64-v3)
+  target_compile_definitions(mpstopo_engine PRIVATE MPSTOPO_PORTABLE_SIMD)
+endif()
 set_target_properties(mpstopo_engine PROPERTIES EXPORT_NAME engine OUTPUT_NAME mpstopo_engine)
 target_link_libraries(mpstopo_engine
   PUBLIC mpstopo_kernels Eigen3::Eigen TBB::tbb

@@ -31,6 +31,8 @@
 
 #include <cmath>
 
+#include "kernels/kernel_abi.h"
+
 namespace mpstopo::kernels {
 
 enum class Kinematics { finite, small };
@@ -42,6 +44,14 @@ struct BondKinematics {
   T rx, ry;  // bond vector used for directions: r_ij (finite) or r0_ij (small)
   T len2;    // |r|^2 of that vector; the callers invert it as they need (see below)
 };
+
+// Force and torque on particle i, summed over its bonds.
+template <class T>
+struct BondForce {
+  T x{}, y{}, torque{};
+};
+
+inline namespace MPSTOPO_KERNEL_ABI {
 
 // 1 / x and 1 / sqrt(x). Exact here; the SIMD kernels overload them for batches with the
 // instruction set's reciprocal estimates refined to full precision (kernels/simd_ops.h).
@@ -106,12 +116,6 @@ struct Accumulate {
   }
 };
 
-// Force and torque on particle i, summed over its bonds.
-template <class T>
-struct BondForce {
-  T x{}, y{}, torque{};
-};
-
 // (8)-(14): what bond i -> j adds to the force and torque on i. kd = g K_dev, the deviatoric
 // bond stiffness with its pair factor; hyd = (sig_m_i + sig_m_j) H / |r|^2, the hydrostatic
 // force per unit of the bond vector r (r_ij, or r0_ij for small kinematics).
@@ -124,4 +128,5 @@ inline void add_bond_force(const BondKinematics<T>& b, const T& kd, const T& hyd
   sum.torque = A::product(T(0.5) * kd, shear_times_length(b), sum.torque);
 }
 
+}  // namespace MPSTOPO_KERNEL_ABI
 }  // namespace mpstopo::kernels

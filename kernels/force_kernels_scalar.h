@@ -14,7 +14,7 @@
 #include "kernels/bond_model.h"
 #include "kernels/kernel_views.h"
 
-namespace mpstopo::kernels::scalar {
+namespace mpstopo::kernels::inline MPSTOPO_KERNEL_ABI::scalar {
 
 // sin(theta/2) and 1 - cos(theta/2) = 2 sin^2(theta/4) per particle (finite kinematics).
 template <class Real>
@@ -124,4 +124,4 @@ void von_mises_pass(const StateView<Real>& s, const BondView<Real>& bonds, std::
   }
 }
 
-}  // namespace mpstopo::kernels::scalar
+}  // namespace mpstopo::kernels::inline MPSTOPO_KERNEL_ABI::scalar

@@ -13,7 +13,7 @@
 #include "kernels/force_kernels_scalar.h"
 #include "kernels/simd_ops.h"
 
-namespace mpstopo::kernels::simd {
+namespace mpstopo::kernels::inline MPSTOPO_KERNEL_ABI::simd {
 
 template <class Real>
 void half_angles(const Real* theta, std::size_t begin, std::size_t end, Real* half_sin, Real* half_vers) {
@@ -82,6 +82,13 @@ inline SlotAccess slot_access(const BondView<Real>& bonds, std::size_t i, int k,
           bool((bonds.unit[b] >> k) & 1u)};
 }
 
+// Batch masks found for another lane count say nothing about these batches: test each batch.
+template <class Real>
+inline BondView<Real> masks_for_this_width(BondView<Real> bonds) {
+  if (bonds.run_lanes != lanes<Real>) bonds.runs = nullptr, bonds.unit = nullptr, bonds.run_start = nullptr;
+  return bonds;
+}
+
 template <Kinematics K, class Real>
 inline Batch<Real> inverse_length2(const BondKinematics<Batch<Real>>& b, const SlotConstants<Real>& c) {
   if constexpr (K == Kinematics::finite)
@@ -92,9 +99,10 @@ inline Batch<Real> inverse_length2(const BondKinematics<Batch<Real>>& b, const S
 
 // Pass 1, (7).
 template <Kinematics K, class Real>
-void hydrostatic_pass(const StateView<Real>& s, const BondView<Real>& bonds, std::size_t begin,
+void hydrostatic_pass(const StateView<Real>& s, const BondView<Real>& table, std::size_t begin,
                       std::size_t end, Real* sigma_m) {
   constexpr std::size_t W = lanes<Real>;
+  const BondView<Real> bonds = masks_for_this_width(table);
   const Batch<Real> zero(Real(0));
   std::size_t i = begin;
   for (; i + W <= end; i += W) {
@@ -120,9 +128,10 @@ void hydrostatic_pass(const StateView<Real>& s, const BondView<Real>& bonds, std
 
 // Pass 2, (8)-(14).
 template <Kinematics K, class Real>
-void force_pass(const StateView<Real>& s, const BondView<Real>& bonds, const Real* sigma_m, std::size_t begin,
+void force_pass(const StateView<Real>& s, const BondView<Real>& table, const Real* sigma_m, std::size_t begin,
                 std::size_t end, Real* fx, Real* fy, Real* torque) {
   constexpr std::size_t W = lanes<Real>;
+  const BondView<Real> bonds = masks_for_this_width(table);
   const Batch<Real> zero(Real(0));
   std::size_t i = begin;
   for (; i + W <= end; i += W) {
@@ -151,9 +160,10 @@ void force_pass(const StateView<Real>& s, const BondView<Real>& bonds, const Rea
 
 // (18)-(19), von Mises stress.
 template <Kinematics K, class Real>
-void von_mises_pass(const StateView<Real>& s, const BondView<Real>& bonds, std::size_t begin, std::size_t end,
+void von_mises_pass(const StateView<Real>& s, const BondView<Real>& table, std::size_t begin, std::size_t end,
                     Real* von_mises) {
   constexpr std::size_t W = lanes<Real>;
+  const BondView<Real> bonds = masks_for_this_width(table);
   const Batch<Real> zero(Real(0)), three(Real(3));
   std::size_t i = begin;
   for (; i + W <= end; i += W) {
@@ -177,4 +187,4 @@ void von_mises_pass(const StateView<Real>& s, const BondView<Real>& bonds, std::
   scalar::von_mises_pass<K>(s, bonds, i, end, von_mises);
 }
 
-}  // namespace mpstopo::kernels::simd
+}  // namespace mpstopo::kernels::inline MPSTOPO_KERNEL_ABI::simd

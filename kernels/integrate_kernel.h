@@ -26,6 +26,7 @@ struct IntegrateConstants {
   Real damping;     // c, 1/s
 };
 
+inline namespace MPSTOPO_KERNEL_ABI {
 namespace scalar {
 
 template <class Real>
@@ -92,5 +93,6 @@ void integrate(const IntegrateView<Real>& s, const IntegrateConstants<Real>& c, 
 }
 
 }  // namespace simd
+}  // namespace MPSTOPO_KERNEL_ABI
 
 }  // namespace mpstopo::kernels

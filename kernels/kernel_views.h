@@ -38,11 +38,12 @@ struct BondView {
   // batch b (particles [b W, (b + 1) W), W the lane count) are one contiguous run of present
   // bonds, so that a plain load replaces a gather; bit k of unit[b] when, besides, every pair
   // factor of the slot is exactly 1 (the bulk), so that neither the neighbours nor the factors
-  // need loading: the run starts at particle run_start[b * slots + k]. Null: the kernels test
-  // each batch and load everything.
+  // need loading: the run starts at particle run_start[b * slots + k]. Null, or found for another
+  // lane count than the kernel's (run_lanes): the kernels test each batch and load everything.
   const std::uint32_t* runs = nullptr;
   const std::uint32_t* unit = nullptr;
   const std::int32_t* run_start = nullptr;
+  std::size_t run_lanes = 0;
 };
 
 // Particle state the force passes read.

@@ -3,8 +3,10 @@
 #include <tbb/global_control.h>
 
 #include <cmath>
+#include <string>
 
 #include "engine/model/force_evaluator.h"
+#include "engine/model/simd_dispatch.h"
 #include "engine/solve/time_integration.h"
 #include "kernels/force_kernels_simd.h"
 #include "tests/test_support.h"
@@ -112,6 +114,69 @@ TEST_CASE("SIMD integration and von Mises agree with the scalar twins") {
     }
     CHECK(vm_worst < 1e-12 * vm_scale);
   }
+}
+
+namespace {
+
+// The passes of one instruction set's table over a whole body, into the body's columns.
+template <class Real>
+void evaluate_with(const SimdKernels<Real>& k, Body<Real>& body, Kinematics kin) {
+  auto& p = body.particles;
+  const std::size_t n = body.size();
+  const int kk = int(kin);
+  if (kin == Kinematics::finite) k.half_angles(p.theta.data(), 0, n, p.half_sin.data(), p.half_vers.data());
+  k.hydrostatic[kk](body.state_view(), body.bond_view(), 0, n, p.sigma_m.data());
+  k.force[kk](body.state_view(), body.bond_view(), p.sigma_m.data(), 0, n, p.fx.data(), p.fy.data(),
+              p.torque.data());
+  k.von_mises[kk](body.state_view(), body.bond_view(), 0, n, p.von_mises.data());
+}
+
+template <class Real>
+void compare_every_instruction_set(double tolerance) {
+  const auto tables = runnable_simd_kernels<Real>();
+  REQUIRE(!tables.empty());
+  CHECK(tables.front() == &simd_kernels<Real>());  // the engine runs the widest
+  for (const SimdKernels<Real>* k : tables)
+    for (Kinematics kin : {Kinematics::finite, Kinematics::small}) {
+      Body<Real> a = holey_body<Real>();
+      // The bond table's batch masks are for the widest kernel's lanes; a narrower one must
+      // notice and test each batch itself.
+      Body<Real> b = a;
+      evaluate_forces(a, kin, KernelPath::scalar);  // also the half angles of the state
+      kin == Kinematics::finite
+          ? kernels::scalar::von_mises_pass<Kinematics::finite>(a.state_view(), a.bond_view(), 0, a.size(),
+                                                                a.particles.von_mises.data())
+          : kernels::scalar::von_mises_pass<Kinematics::small>(a.state_view(), a.bond_view(), 0, a.size(),
+                                                               a.particles.von_mises.data());
+      evaluate_with(*k, b, kin);
+      const double force_scale = a.slots()[0].dev_stiffness * 0.02 * a.spacing();
+      const double stress_scale = a.material().lame_lambda() * 0.02;
+      double worst_f = 0, worst_s = 0, worst_vm = 0, vm_scale = 0;
+      for (std::size_t p = 0; p < a.size(); ++p) {
+        worst_f = std::max({worst_f, std::abs(double(a.particles.fx[p]) - b.particles.fx[p]),
+                            std::abs(double(a.particles.fy[p]) - b.particles.fy[p]),
+                            std::abs(double(a.particles.torque[p]) - b.particles.torque[p]) / a.spacing()});
+        worst_s = std::max(worst_s, std::abs(double(a.particles.sigma_m[p]) - b.particles.sigma_m[p]));
+        worst_vm = std::max(worst_vm, std::abs(double(a.particles.von_mises[p]) - b.particles.von_mises[p]));
+        vm_scale = std::max(vm_scale, double(a.particles.von_mises[p]));
+      }
+      const std::string what = std::string(k->instruction_set) + " (" + std::to_string(k->lanes) +
+                               " lanes), " + (kin == Kinematics::finite ? "finite" : "small");
+      MESSAGE(what << ": force " << worst_f / force_scale << ", stress " << worst_s / stress_scale
+                   << ", von Mises " << worst_vm / vm_scale << " (relative)");
+      CHECK(worst_f < tolerance * force_scale);
+      CHECK(worst_s < tolerance * stress_scale);
+      CHECK(worst_vm < tolerance * vm_scale);
+    }
+}
+
+}  // namespace
+
+TEST_CASE("the kernels of every instruction set this processor runs agree with the scalar twins") {
+  // The same tolerances as above: the instruction sets differ from the scalar twins only in
+  // fused multiply-adds, refined reciprocal estimates and the order of sin evaluations.
+  compare_every_instruction_set<double>(1e-12);
+  compare_every_instruction_set<float>(1e-4);
 }
 
 TEST_CASE("forces are identical for 1 and 2 threads") {

@@ -1,6 +1,6 @@
 #include "engine/model/bond_table.h"
 
-#include "kernels/simd_ops.h"
+#include "engine/model/simd_dispatch.h"
 
 namespace mpstopo {
 
@@ -25,7 +25,8 @@ void BondTable<Real>::build(const LatticeStencil& stencil, const Particles<Real>
 
 template <class Real>
 void BondTable<Real>::find_runs() {
-  constexpr std::size_t w = kernels::simd::lanes<Real>;
+  const std::size_t w = simd_kernels<Real>().lanes;
+  run_lanes = w;
   runs.clear();
   unit.clear();
   run_start.clear();

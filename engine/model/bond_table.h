@@ -21,6 +21,7 @@ struct BondTable {
   // all pair factor 1 (kernels::BondView::runs, unit).
   std::vector<std::uint32_t> runs, unit;
   std::vector<std::int32_t> run_start;  // [batch * slots + k]
+  std::size_t run_lanes = 0;            // the lane count of the batches: the dispatched kernels'
 
   // From scratch, all pair factors 1.
   void build(const LatticeStencil& stencil, const Particles<Real>& particles, const LatticeIndex& index);
@@ -31,7 +32,8 @@ struct BondTable {
   // Undirected bonds (each stored once per end).
   std::size_t count() const;
 
-  // Recomputes `runs` and `unit`; called whenever the neighbours or pair factors change.
+  // Recomputes `runs` and `unit` for the lane count of the SIMD kernels the engine runs
+  // (engine/model/simd_dispatch.h); called whenever the neighbours or pair factors change.
   void find_runs();
 
   kernels::BondView<Real> view(const kernels::SlotConstants<Real>* slot) const {
@@ -42,7 +44,8 @@ struct BondTable {
             slot,
             runs.empty() ? nullptr : runs.data(),
             unit.empty() ? nullptr : unit.data(),
-            run_start.empty() ? nullptr : run_start.data()};
+            run_start.empty() ? nullptr : run_start.data(),
+            run_lanes};
   }
 };
 

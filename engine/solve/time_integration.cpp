@@ -1,5 +1,6 @@
 #include "engine/solve/time_integration.h"
 
+#include "engine/model/simd_dispatch.h"
 #include "kernels/integrate_kernel.h"
 
 namespace mpstopo {
@@ -13,10 +14,9 @@ void integrate_step(Body<Real>& body, const StepSettings& step) {
   const kernels::IntegrateConstants<Real> c{Real(step.dt), Real(1 / body.mass()),
                                             Real(1 / body.spin_inertia()), Real(step.load_scale),
                                             Real(step.damping)};
-  const bool simd = step.kernel == KernelPath::simd;
-  for_each_chunk(body.size(), [&](std::size_t b, std::size_t e) {
-    simd ? kernels::simd::integrate(view, c, b, e) : kernels::scalar::integrate(view, c, b, e);
-  });
+  const auto integrate =
+      step.kernel == KernelPath::simd ? simd_kernels<Real>().integrate : &kernels::scalar::integrate<Real>;
+  for_each_chunk(body.size(), [&](std::size_t b, std::size_t e) { integrate(view, c, b, e); });
 }
 
 template void integrate_step(Body<float>&, const StepSettings&);

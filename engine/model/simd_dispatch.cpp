@@ -1,0 +1,71 @@
+#include "engine/model/simd_dispatch.h"
+
+#include <xsimd/xsimd.hpp>
+
+namespace mpstopo {
+
+// Each defined in the translation unit of its instruction set.
+#if defined(MPSTOPO_PORTABLE_SIMD)
+template <>
+SimdKernelTables SimdKernelsOf::operator()<xsimd::avx512bw>(xsimd::avx512bw) const;
+template <>
+SimdKernelTables SimdKernelsOf::operator()<xsimd::fma3<xsimd::avx2>>(xsimd::fma3<xsimd::avx2>) const;
+template <>
+SimdKernelTables SimdKernelsOf::operator()<xsimd::sse2>(xsimd::sse2) const;
+#else
+template <>
+SimdKernelTables SimdKernelsOf::operator()<xsimd::default_arch>(xsimd::default_arch) const;
+#endif
+
+namespace {
+
+// The instruction sets this build has kernels for, widest first (engine/CMakeLists.txt defines
+// MPSTOPO_PORTABLE_SIMD for a portable build).
+#if defined(MPSTOPO_PORTABLE_SIMD)
+using Compiled = xsimd::arch_list<xsimd::avx512bw, xsimd::fma3<xsimd::avx2>, xsimd::sse2>;
+#else
+using Compiled = xsimd::arch_list<xsimd::default_arch>;
+#endif
+
+SimdKernelTables best_tables() { return xsimd::dispatch<Compiled>(SimdKernelsOf{})(); }
+
+template <class Real>
+const SimdKernels<Real>* of(const SimdKernelTables& t) {
+  if constexpr (std::is_same_v<Real, float>)
+    return t.single_precision;
+  else
+    return t.double_precision;
+}
+
+// Appends the tables of every listed instruction set the processor runs.
+template <class Real, class... Archs>
+void append_runnable(xsimd::arch_list<Archs...>, std::vector<const SimdKernels<Real>*>& out) {
+  const auto available = xsimd::available_architectures();
+  (
+      [&] {
+        if (Archs::version() <= available.best) out.push_back(of<Real>(SimdKernelsOf{}(Archs{})));
+      }(),
+      ...);
+}
+
+}  // namespace
+
+template <class Real>
+const SimdKernels<Real>& simd_kernels() {
+  static const SimdKernels<Real>* const chosen = of<Real>(best_tables());
+  return *chosen;
+}
+
+template <class Real>
+std::vector<const SimdKernels<Real>*> runnable_simd_kernels() {
+  std::vector<const SimdKernels<Real>*> out;
+  append_runnable<Real>(Compiled{}, out);
+  return out;
+}
+
+template const SimdKernels<float>& simd_kernels();
+template const SimdKernels<double>& simd_kernels();
+template std::vector<const SimdKernels<float>*> runnable_simd_kernels();
+template std::vector<const SimdKernels<double>*> runnable_simd_kernels();
+
+}  // namespace mpstopo

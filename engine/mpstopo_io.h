@@ -1,0 +1,3 @@
+// placeholder
+#pragma once
+#include "engine/io/scene.h"
