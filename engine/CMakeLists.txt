@@ -17,6 +17,7 @@ add_library(mpstopo_engine STATIC
   model/connectivity.cpp
   model/energy.cpp
   model/force_evaluator.cpp
+  model/force_operator.cpp
   model/lattice_index.cpp
   model/lattice_stencil.cpp
   model/material.cpp

@@ -6,6 +6,9 @@
 #include <string>
 
 #include "engine/io/scene_setup.h"
+#include "engine/model/residual.h"
+#include "engine/solve/dof_vectors.h"
+#include "engine/solve/newton_step.h"
 #include "engine/solve/static_solver.h"
 #include "tests/test_support.h"
 
@@ -65,6 +68,31 @@ TEST_CASE("the Newton step solved matrix-free reaches the equilibrium of the dir
     CHECK(test::mean_displacement(b.body, b.tip)[1] == doctest::Approx(ref).epsilon(1e-6));
     CHECK(test::mean_displacement(c.body, c.tip)[1] == doctest::Approx(ref).epsilon(1e-6));
   }
+}
+
+TEST_CASE("a Newton step leaves the body as it was: products and probes run in work columns") {
+  for (Kinematics kin : {Kinematics::small, Kinematics::finite})
+    for (LinearSolver linear : {LinearSolver::automatic, LinearSolver::matrix_free}) {
+      test::Cantilever beam = test::cantilever(0.3, 0.1, 6, -1e6);
+      test::randomise_state(beam.body, 0.01, 0.1);  // an iterate away from the reference
+      evaluate_forces(beam.body, kin);
+      for (std::size_t q = 0; q < beam.body.size(); ++q) beam.body.particles.vx[q] = double(q);
+      const Body<double> before = beam.body;
+      const DofMap dofs = DofMap::of(beam.body.particles);
+      // NewtonStep takes the body as const: this loop also checks that every column survives.
+      NewtonStep<double> step(beam.body, kin, linear, KernelPath::simd, dofs, 300000);
+      std::string failure;
+      REQUIRE(step.prepare(failure));
+      Eigen::VectorXd x;
+      REQUIRE(step.solve(residual_vector(beam.body, dofs, 1.0), x, 1e-6 * load_norm(beam.body)));
+      CHECK(x.allFinite());
+      const auto& a = before.particles;
+      const auto& b = beam.body.particles;
+      CHECK((a.ux == b.ux && a.uy == b.uy && a.theta == b.theta));
+      CHECK((a.vx == b.vx && a.vy == b.vy && a.omega == b.omega));
+      CHECK((a.fx == b.fx && a.fy == b.fy && a.torque == b.torque && a.sigma_m == b.sigma_m));
+      CHECK((a.half_sin == b.half_sin && a.half_vers == b.half_vers));
+    }
 }
 
 TEST_CASE("a body without supports is reported as not converged, naming the reason") {

@@ -25,7 +25,8 @@ TEST_CASE("probed diagonal blocks invert the assembled stiffness's blocks") {
   test::Cantilever beam = test::cantilever(0.18, 0.06, 6, -1e5);
   const DofMap dofs = DofMap::of(beam.body.particles);
   const Eigen::MatrixXd k = dense_stiffness(beam.body, dofs);
-  const std::vector<float> inverse = inverted_diagonal_blocks(beam.body, Kinematics::small, dofs);
+  ForceOperator<double> work(beam.body);
+  const std::vector<float> inverse = inverted_diagonal_blocks(work, Kinematics::small, dofs);
   double worst = 0;
   int checked = 0;
   for (std::size_t q = 0; q < beam.body.size(); ++q) {
@@ -84,11 +85,13 @@ void check_coarse_correction(Kinematics kinematics) {
   }
   const Eigen::VectorXd r = k * pc;
 
-  const std::vector<float> jacobi = inverted_diagonal_blocks(body, kinematics, dofs);
+  ForceOperator<double> work(body);
+  const std::vector<float> jacobi = inverted_diagonal_blocks(work, kinematics, dofs);
   TwoLevelPreconditioner m;
   const LinearOperator product = [&](const Eigen::VectorXd& v, Eigen::VectorXd& out) { out = k * v; };
   const bool linear = kinematics == Kinematics::small;
-  REQUIRE(m.build(body, dofs, block, jacobi, product, linear, !linear));
+  const kernels::StateView<double> state = body.state_view();
+  REQUIRE(m.build(body, dofs, block, jacobi, product, linear, linear ? nullptr : &state));
   CHECK(m.coarse_size() == 3 * centroid.size());
   Eigen::VectorXd z, jacobi_part;
   m.apply(r, z);

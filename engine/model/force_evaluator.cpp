@@ -29,21 +29,15 @@ const SimdKernels<Real>& kernels_for(KernelPath path) {
 }
 
 template <class Real>
-void run_passes(Body<Real>& body, Kinematics kinematics, const SimdKernels<Real>& k,
-                const kernels::StateView<Real>* other = nullptr) {
-  auto& p = body.particles;
+void run_passes(const Body<Real>& body, Kinematics kinematics, const SimdKernels<Real>& k,
+                const kernels::StateView<Real>& state, const kernels::ForceView<Real>& out) {
   const std::size_t n = body.size();
   const int kin = int(kinematics);
-  if (kinematics == Kinematics::finite)
-    for_each_chunk(n, [&](std::size_t b, std::size_t e) {
-      k.half_angles(p.theta.data(), b, e, p.half_sin.data(), p.half_vers.data());
-    });
-  const auto state = other ? *other : body.state_view();
   const auto bonds = body.bond_view();
-  for_each_chunk(
-      n, [&](std::size_t b, std::size_t e) { k.hydrostatic[kin](state, bonds, b, e, p.sigma_m.data()); });
+  for_each_chunk(n,
+                 [&](std::size_t b, std::size_t e) { k.hydrostatic[kin](state, bonds, b, e, out.sigma_m); });
   for_each_chunk(n, [&](std::size_t b, std::size_t e) {
-    k.force[kin](state, bonds, p.sigma_m.data(), b, e, p.fx.data(), p.fy.data(), p.torque.data());
+    k.force[kin](state, bonds, out.sigma_m, b, e, out.fx, out.fy, out.torque);
   });
 }
 
@@ -51,7 +45,24 @@ void run_passes(Body<Real>& body, Kinematics kinematics, const SimdKernels<Real>
 
 template <class Real>
 void evaluate_forces(Body<Real>& body, Kinematics kinematics, KernelPath path) {
-  run_passes(body, kinematics, kernels_for<Real>(path));
+  auto& p = body.particles;
+  if (kinematics == Kinematics::finite)
+    evaluate_half_angles(body.size(), p.theta.data(), p.half_sin.data(), p.half_vers.data(), path);
+  run_passes(body, kinematics, kernels_for<Real>(path), body.state_view(),
+             {p.sigma_m.data(), p.fx.data(), p.fy.data(), p.torque.data()});
+}
+
+template <class Real>
+void evaluate_forces(const Body<Real>& body, Kinematics kinematics, const kernels::StateView<Real>& state,
+                     const kernels::ForceView<Real>& out, KernelPath path) {
+  run_passes(body, kinematics, kernels_for<Real>(path), state, out);
+}
+
+template <class Real>
+void evaluate_half_angles(std::size_t n, const Real* theta, Real* half_sin, Real* half_vers,
+                          KernelPath path) {
+  const auto f = kernels_for<Real>(path).half_angles;
+  for_each_chunk(n, [&](std::size_t b, std::size_t e) { f(theta, b, e, half_sin, half_vers); });
 }
 
 template <class Real>
@@ -68,13 +79,12 @@ void evaluate_von_mises(Body<Real>& body, Kinematics kinematics) {
                  [&](std::size_t b, std::size_t e) { pass(state, bonds, b, e, p.von_mises.data()); });
 }
 
-template <class Real>
-void evaluate_forces_of(Body<Real>& body, const kernels::StateView<Real>& state, KernelPath path) {
-  run_passes(body, Kinematics::small, kernels_for<Real>(path), &state);
-}
-
-template void evaluate_forces_of(Body<float>&, const kernels::StateView<float>&, KernelPath);
-template void evaluate_forces_of(Body<double>&, const kernels::StateView<double>&, KernelPath);
+template void evaluate_forces(const Body<float>&, Kinematics, const kernels::StateView<float>&,
+                              const kernels::ForceView<float>&, KernelPath);
+template void evaluate_forces(const Body<double>&, Kinematics, const kernels::StateView<double>&,
+                              const kernels::ForceView<double>&, KernelPath);
+template void evaluate_half_angles(std::size_t, const float*, float*, float*, KernelPath);
+template void evaluate_half_angles(std::size_t, const double*, double*, double*, KernelPath);
 template void evaluate_forces(Body<float>&, Kinematics, KernelPath);
 template void evaluate_forces(Body<double>&, Kinematics, KernelPath);
 template void evaluate_von_mises(Body<float>&, Kinematics);

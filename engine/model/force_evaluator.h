@@ -20,12 +20,17 @@ inline constexpr std::size_t parallel_chunk = 1024;
 template <class Real>
 void evaluate_forces(Body<Real>& body, Kinematics kinematics, KernelPath path = KernelPath::simd);
 
-// The same for another state than the body's own, e.g. a search direction held in spare
-// columns (small kinematics only: the linear model's forces are K times any vector). The
-// results go to the body's force columns.
+// The same passes for any state over the body's particles (for finite kinematics with its half
+// angles filled, evaluate_half_angles) into any columns, with the body's bonds: the body is
+// not touched (engine/model/force_operator.h owns such columns).
 template <class Real>
-void evaluate_forces_of(Body<Real>& body, const kernels::StateView<Real>& state,
-                        KernelPath path = KernelPath::simd);
+void evaluate_forces(const Body<Real>& body, Kinematics kinematics, const kernels::StateView<Real>& state,
+                     const kernels::ForceView<Real>& out, KernelPath path = KernelPath::simd);
+
+// sin(theta/2) and 1 - cos(theta/2) of n rotations, under TBB.
+template <class Real>
+void evaluate_half_angles(std::size_t n, const Real* theta, Real* half_sin, Real* half_vers,
+                          KernelPath path = KernelPath::simd);
 
 // Von Mises stress (18)-(19) of every particle from the current state.
 template <class Real>

@@ -29,7 +29,7 @@ struct LocalState {
 };
 
 template <class Real>
-LocalState local_state(const Particles<Real>& p, std::size_t q, int first) {
+LocalState local_state(const kernels::StateView<Real>& p, std::size_t q, int first) {
   LocalState s;
   s.ux = D::variable(double(p.ux[q]), first);
   s.uy = D::variable(double(p.uy[q]), first + 1);
@@ -64,8 +64,8 @@ struct SigmaGradient {
 };
 
 template <Kinematics K, class Real>
-SigmaGradient sigma_gradients(const Body<Real>& body, const std::vector<Slot>& slots) {
-  const auto& p = body.particles;
+SigmaGradient sigma_gradients(const Body<Real>& body, const kernels::StateView<Real>& p,
+                              const std::vector<Slot>& slots) {
   const int slot_count = body.stencil().size();
   const std::size_t width = 3 * std::size_t(slot_count + 1);
   SigmaGradient out;
@@ -100,12 +100,11 @@ struct ChunkRows {
 };
 
 template <Kinematics K, class Real>
-SparseTransposed assemble(const Body<Real>& body, const DofMap& dofs) {
-  const auto& p = body.particles;
+SparseTransposed assemble(const Body<Real>& body, const kernels::StateView<Real>& p, const DofMap& dofs) {
   const auto& stencil = body.stencil();
   const int slot_count = stencil.size();
   const auto slots = make_slot_constants<double>(stencil, body.material(), body.spacing());
-  const SigmaGradient sigma = sigma_gradients<K>(body, slots);
+  const SigmaGradient sigma = sigma_gradients<K>(body, p, slots);
   const std::size_t width = 3 * std::size_t(slot_count + 1);
 
   // Local grid of 3x3 blocks by lattice offset from the row particle: two bonds reach 2R.
@@ -230,16 +229,16 @@ SparseTransposed assemble(const Body<Real>& body, const DofMap& dofs) {
 
 // sigma_m_i of (7) as a dual number of (q_i, q_j) for one neighbour j, and its value alone.
 template <Kinematics K, class Real>
-D sigma_term(const Body<Real>& body, const std::vector<Slot>& slots, const LocalState& si, int k,
-             std::size_t j) {
-  const LocalState sj = local_state(body.particles, j, 3);
+D sigma_term(const kernels::StateView<Real>& state, const std::vector<Slot>& slots, const LocalState& si,
+             int k, std::size_t j) {
+  const LocalState sj = local_state(state, j, 3);
   const Slot& c = slots[std::size_t(k)];
   return c.strain_weight * dual_strain<K>(dual_bond<K>(c, si, sj), c);
 }
 
 template <Kinematics K, class Real>
-void diagonal_blocks(const Body<Real>& body, const std::function<void(std::size_t, const double*)>& sink) {
-  const auto& p = body.particles;
+void diagonal_blocks(const Body<Real>& body, const kernels::StateView<Real>& p,
+                     const std::function<void(std::size_t, const double*)>& sink) {
   const auto& stencil = body.stencil();
   const int slot_count = stencil.size();
   const auto slots = make_slot_constants<double>(stencil, body.material(), body.spacing());
@@ -252,7 +251,7 @@ void diagonal_blocks(const Body<Real>& body, const std::function<void(std::size_
       double sigma_i = 0, dsigma_i[3] = {0, 0, 0};
       for (int k = 0; k < slot_count; ++k) {
         if (!body.bonds.has(k, i)) continue;
-        const D t = sigma_term<K>(body, slots, si, k, std::size_t(body.bonds.at(k, i)));
+        const D t = sigma_term<K>(p, slots, si, k, std::size_t(body.bonds.at(k, i)));
         sigma_i += t.v;
         for (int d = 0; d < 3; ++d) dsigma_i[d] += t.d[std::size_t(d)];
       }
@@ -269,7 +268,7 @@ void diagonal_blocks(const Body<Real>& body, const std::function<void(std::size_
         for (int l = 0; l < slot_count; ++l) {
           if (!body.bonds.has(l, j)) continue;
           const std::size_t m = std::size_t(body.bonds.at(l, j));
-          const D t = sigma_term<K>(body, slots, sj_own, l, m);
+          const D t = sigma_term<K>(p, slots, sj_own, l, m);
           sigma_j += t.v;
           if (m == i)
             for (int d = 0; d < 3; ++d) dsigma_j_dqi[d] = t.d[std::size_t(3 + d)];
@@ -302,24 +301,32 @@ void diagonal_blocks(const Body<Real>& body, const std::function<void(std::size_
 
 template <class Real>
 void tangent_diagonal_blocks(const Body<Real>& body, Kinematics kinematics,
-                             const std::function<void(std::size_t, const double*)>& sink) {
-  kinematics == Kinematics::finite ? diagonal_blocks<Kinematics::finite>(body, sink)
-                                   : diagonal_blocks<Kinematics::small>(body, sink);
+                             const std::function<void(std::size_t, const double*)>& sink,
+                             const kernels::StateView<Real>* state) {
+  const kernels::StateView<Real> at = state ? *state : body.state_view();
+  kinematics == Kinematics::finite ? diagonal_blocks<Kinematics::finite>(body, at, sink)
+                                   : diagonal_blocks<Kinematics::small>(body, at, sink);
 }
 
 template <class Real>
-SparseTransposed assemble_tangent(const Body<Real>& body, Kinematics kinematics, const DofMap& dofs) {
-  return kinematics == Kinematics::finite ? assemble<Kinematics::finite>(body, dofs)
-                                          : assemble<Kinematics::small>(body, dofs);
+SparseTransposed assemble_tangent(const Body<Real>& body, Kinematics kinematics, const DofMap& dofs,
+                                  const kernels::StateView<Real>* state) {
+  const kernels::StateView<Real> at = state ? *state : body.state_view();
+  return kinematics == Kinematics::finite ? assemble<Kinematics::finite>(body, at, dofs)
+                                          : assemble<Kinematics::small>(body, at, dofs);
 }
 
 template DofMap DofMap::of(const Particles<float>&);
 template DofMap DofMap::of(const Particles<double>&);
-template SparseTransposed assemble_tangent(const Body<float>&, Kinematics, const DofMap&);
+template SparseTransposed assemble_tangent(const Body<float>&, Kinematics, const DofMap&,
+                                           const kernels::StateView<float>*);
+template SparseTransposed assemble_tangent(const Body<double>&, Kinematics, const DofMap&,
+                                           const kernels::StateView<double>*);
 template void tangent_diagonal_blocks(const Body<float>&, Kinematics,
-                                      const std::function<void(std::size_t, const double*)>&);
+                                      const std::function<void(std::size_t, const double*)>&,
+                                      const kernels::StateView<float>*);
 template void tangent_diagonal_blocks(const Body<double>&, Kinematics,
-                                      const std::function<void(std::size_t, const double*)>&);
-template SparseTransposed assemble_tangent(const Body<double>&, Kinematics, const DofMap&);
+                                      const std::function<void(std::size_t, const double*)>&,
+                                      const kernels::StateView<double>*);
 
 }  // namespace mpstopo

@@ -33,14 +33,17 @@ struct DofMap {
 // solve otherwise.
 using SparseTransposed = Eigen::SparseMatrix<double, Eigen::ColMajor, int>;
 
+// About `state` (displacement and rotation per particle), or the body's own state if null.
 template <class Real>
-SparseTransposed assemble_tangent(const Body<Real>& body, Kinematics kinematics, const DofMap& dofs);
+SparseTransposed assemble_tangent(const Body<Real>& body, Kinematics kinematics, const DofMap& dofs,
+                                  const kernels::StateView<Real>* state = nullptr);
 
 // The 3 x 3 diagonal blocks of K, computed bond by bond without assembling K (the
 // block-Jacobi preconditioner of the matrix-free solves): sink(p, block) is called once per
 // particle, from parallel tasks, with block[3 row + col], rows and columns x, y, theta.
 template <class Real>
 void tangent_diagonal_blocks(const Body<Real>& body, Kinematics kinematics,
-                             const std::function<void(std::size_t, const double*)>& sink);
+                             const std::function<void(std::size_t, const double*)>& sink,
+                             const kernels::StateView<Real>* state = nullptr);
 
 }  // namespace mpstopo

@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "engine/model/body.h"
+#include "engine/model/force_operator.h"
 #include "engine/model/tangent.h"
 
 namespace mpstopo {
@@ -14,6 +15,7 @@ namespace mpstopo {
 template <class Real>
 struct SavedState {
   Column<Real> ux, uy, theta;
+  kernels::StateView<Real> view() const { return {ux.data(), uy.data(), theta.data(), nullptr, nullptr}; }
   void save(const Particles<Real>& p) {
     ux = p.ux;
     uy = p.uy;
@@ -39,24 +41,25 @@ Eigen::VectorXd residual_vector(const Body<Real>& body, const DofMap& dofs, doub
   return r;
 }
 
-// out = scale x internal force (and torque) on the free dofs, into out's own storage.
+// out = scale x the internal force (and torque) of a ForceOperator's evaluation on the free dofs,
+// into out's own storage.
 template <class Real>
-void internal_force_into(const Body<Real>& body, const DofMap& dofs, double scale, Eigen::VectorXd& out) {
-  const auto& p = body.particles;
+void internal_force_into(const ForceOperator<Real>& p, const DofMap& dofs, double scale,
+                         Eigen::VectorXd& out) {
   out.resize(dofs.count);
-  for (std::size_t q = 0; q < body.size(); ++q) {
+  for (std::size_t q = 0; q < p.body().size(); ++q) {
     if (const int e = dofs.at(q, 0); e >= 0) out[e] = scale * p.fx[q];
     if (const int e = dofs.at(q, 1); e >= 0) out[e] = scale * p.fy[q];
     if (const int e = dofs.at(q, 2); e >= 0) out[e] = scale * p.torque[q];
   }
 }
 
-// state = from + alpha dq on the free dofs, from elsewhere.
-template <class Real>
-void set_state(Body<Real>& body, const DofMap& dofs, const SavedState<Real>& from, const Eigen::VectorXd& dq,
+// state = from + alpha dq on the free dofs, from elsewhere; of a body's particles or of a
+// ForceOperator.
+template <class Columns, class Real>
+void set_state(Columns& p, const DofMap& dofs, const SavedState<Real>& from, const Eigen::VectorXd& dq,
                double alpha) {
-  auto& p = body.particles;
-  for (std::size_t q = 0; q < body.size(); ++q) {
+  for (std::size_t q = 0; q < from.ux.size(); ++q) {
     const int ex = dofs.at(q, 0), ey = dofs.at(q, 1), et = dofs.at(q, 2);
     p.ux[q] = Real(from.ux[q] + (ex >= 0 ? alpha * dq[ex] : 0.0));
     p.uy[q] = Real(from.uy[q] + (ey >= 0 ? alpha * dq[ey] : 0.0));

@@ -4,6 +4,7 @@
 #include <vector>
 
 #include "engine/model/force_evaluator.h"
+#include "engine/model/force_operator.h"
 #include "engine/model/residual.h"
 #include "engine/model/tangent.h"
 #include "engine/solve/dof_vectors.h"
@@ -12,16 +13,11 @@
 namespace mpstopo {
 
 template <class Real>
-FrequencyEstimate highest_frequency(Body<Real>& body, int iterations) {
-  // The iteration runs in the body's own columns (the state is saved and restored), so that it
-  // costs no copy of the body: it must fit beside the largest solves.
-  auto& p = body.particles;
+FrequencyEstimate highest_frequency(const Body<Real>& body, int iterations) {
+  // The iterate q and the forces F = -K q live in work columns, not in the body.
+  ForceOperator<Real> work(body);
+  const auto& p = body.particles;
   const std::size_t n = body.size();
-  const SavedState<Real> saved = [&] {
-    SavedState<Real> s;
-    s.save(p);
-    return s;
-  }();
   const double m = body.mass(), inertia = body.spin_inertia(), l0 = body.spacing();
   // A fixed pseudo-random start (a linear congruential sequence), so the estimate is
   // reproducible; every mode has a component in it.
@@ -34,39 +30,38 @@ FrequencyEstimate highest_frequency(Body<Real>& body, int iterations) {
   const auto free_y = [&](std::size_t q) { return p.is_fixed(q, 1) ? 0.0 : 1.0; };
   const auto free_t = [&](std::size_t q) { return p.is_fixed(q, 2) ? 0.0 : 1.0; };
   for (std::size_t q = 0; q < n; ++q) {
-    p.ux[q] = Real(1e-3 * l0 * next() * free_x(q));
-    p.uy[q] = Real(1e-3 * l0 * next() * free_y(q));
-    p.theta[q] = Real(1e-3 * next() * free_t(q));
+    work.ux[q] = Real(1e-3 * l0 * next() * free_x(q));
+    work.uy[q] = Real(1e-3 * l0 * next() * free_y(q));
+    work.theta[q] = Real(1e-3 * next() * free_t(q));
   }
   FrequencyEstimate est;
   double lambda = 0;
   for (int it = 0; it < iterations; ++it) {
-    evaluate_forces(body, Kinematics::small);  // F = -K q, exactly linear
+    work.evaluate(Kinematics::small);  // F = -K q, exactly linear
     const double qkq = -deterministic_sum(n, [&](std::size_t q) {
-      return free_x(q) * p.ux[q] * p.fx[q] + free_y(q) * p.uy[q] * p.fy[q] +
-             free_t(q) * p.theta[q] * p.torque[q];
+      return free_x(q) * work.ux[q] * work.fx[q] + free_y(q) * work.uy[q] * work.fy[q] +
+             free_t(q) * work.theta[q] * work.torque[q];
     });
     const double qmq = deterministic_sum(n, [&](std::size_t q) {
-      return m * (double(p.ux[q]) * p.ux[q] + double(p.uy[q]) * p.uy[q]) +
-             inertia * double(p.theta[q]) * p.theta[q];
+      return m * (double(work.ux[q]) * work.ux[q] + double(work.uy[q]) * work.uy[q]) +
+             inertia * double(work.theta[q]) * work.theta[q];
     });
     if (!(qmq > 0)) break;  // every dof fixed
     lambda = qkq / qmq;
     est.iterations = it + 1;
     // q <- M^-1 K q, scaled back to a small amplitude.
     const double norm = deterministic_sum(n, [&](std::size_t q) {
-      const double ax = p.fx[q] / m, ay = p.fy[q] / m, at = p.torque[q] * l0 / inertia;
+      const double ax = work.fx[q] / m, ay = work.fy[q] / m, at = work.torque[q] * l0 / inertia;
       return free_x(q) * ax * ax + free_y(q) * ay * ay + free_t(q) * at * at;
     });
     if (!(norm > 0)) break;
     const double scale = 1e-3 * l0 * std::sqrt(double(3 * n) / norm);
     for (std::size_t q = 0; q < n; ++q) {
-      p.ux[q] = Real(-scale * free_x(q) * p.fx[q] / m);
-      p.uy[q] = Real(-scale * free_y(q) * p.fy[q] / m);
-      p.theta[q] = Real(-scale * free_t(q) * p.torque[q] / inertia);
+      work.ux[q] = Real(-scale * free_x(q) * work.fx[q] / m);
+      work.uy[q] = Real(-scale * free_y(q) * work.fy[q] / m);
+      work.theta[q] = Real(-scale * free_t(q) * work.torque[q] / inertia);
     }
   }
-  saved.restore(p);
   est.omega = std::sqrt(std::max(lambda, 0.0));
   return est;
 }
@@ -104,15 +99,15 @@ double stability_limit(const FrequencyEstimate& highest) {
 }
 
 template <class Real>
-double stable_time_step(Body<Real>& body) {
+double stable_time_step(const Body<Real>& body) {
   return stability_limit(highest_frequency(body));
 }
 
-template FrequencyEstimate highest_frequency(Body<float>&, int);
-template FrequencyEstimate highest_frequency(Body<double>&, int);
+template FrequencyEstimate highest_frequency(const Body<float>&, int);
+template FrequencyEstimate highest_frequency(const Body<double>&, int);
 template FrequencyEstimate lowest_frequency(const Body<float>&, double, int);
 template FrequencyEstimate lowest_frequency(const Body<double>&, double, int);
-template double stable_time_step(Body<float>&);
-template double stable_time_step(Body<double>&);
+template double stable_time_step(const Body<float>&);
+template double stable_time_step(const Body<double>&);
 
 }  // namespace mpstopo

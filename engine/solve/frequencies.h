@@ -4,8 +4,8 @@
 // - highest_frequency: sets the stable time step of symplectic Euler, dt < 2 / omega_max
 //   (MODEL.md section 3). Found by power iteration on M^-1 K with the force kernel itself, so it
 //   includes the spin dofs (I = m l0^2 / 6), the stencil, the surface correction and the actual
-//   surfaces of the body, not only the bulk. It works in the body's own columns: the state is
-//   left as it was, the force columns are overwritten (evaluate the forces before using them).
+//   surfaces of the body, not only the bulk. It works in columns of its own: the body is only
+//   read.
 // - lowest_frequency: the first mode, by inverse iteration with a sparse factorisation of K; it
 //   scales the viscous damping ratio of a dynamic analysis. Needs supports against rigid motion.
 #pragma once
@@ -20,7 +20,7 @@ struct FrequencyEstimate {
 };
 
 template <class Real>
-FrequencyEstimate highest_frequency(Body<Real>& body, int iterations = 60);
+FrequencyEstimate highest_frequency(const Body<Real>& body, int iterations = 60);
 
 // omega = 0 if the body has no supports that stop rigid motion.
 template <class Real>
@@ -30,7 +30,7 @@ FrequencyEstimate lowest_frequency(const Body<Real>& body, double relative_toler
 // The stability limit 2 / omega_max with a margin for the power iteration, which approaches
 // omega_max from below: the returned limit is 2 / (1.02 omega_estimate).
 template <class Real>
-double stable_time_step(Body<Real>& body);
+double stable_time_step(const Body<Real>& body);
 
 // The same from an estimate already made.
 double stability_limit(const FrequencyEstimate& highest);

@@ -9,23 +9,6 @@
 namespace mpstopo {
 namespace {
 
-// Everything a force evaluation overwrites, so that a Krylov solve leaves the body as it was.
-template <class Real>
-struct SavedEvaluation {
-  SavedState<Real> state;
-  Column<Real> fx, fy, torque, sigma_m, half_sin, half_vers;
-  void save(const Particles<Real>& p) {
-    state.save(p);
-    fx = p.fx, fy = p.fy, torque = p.torque, sigma_m = p.sigma_m, half_sin = p.half_sin,
-    half_vers = p.half_vers;
-  }
-  void restore(Particles<Real>& p) const {
-    state.restore(p);
-    p.fx = fx, p.fy = fy, p.torque = torque, p.sigma_m = sigma_m, p.half_sin = half_sin,
-    p.half_vers = half_vers;
-  }
-};
-
 // Krylov tolerance of an inexact Newton step: the residual of the linear solve need only be small
 // next to the nonlinear residual it is reducing. Measured against 1e-4 (one run each): the same
 // Newton iterations, 20 % fewer GMRES iterations on the 160 x 100 cantilever and 35 % less time on
@@ -43,9 +26,9 @@ constexpr int aggregate_block = 4;
 }  // namespace
 
 template <class Real>
-NewtonStep<Real>::NewtonStep(Kinematics kinematics, LinearSolver choice, KernelPath kernel,
-                             const DofMap& dofs, std::size_t matrix_free_above)
-    : kinematics_(kinematics), kernel_(kernel), dofs_(dofs) {
+NewtonStep<Real>::NewtonStep(const Body<Real>& body, Kinematics kinematics, LinearSolver choice,
+                             KernelPath kernel, const DofMap& dofs, std::size_t matrix_free_above)
+    : body_(body), work_(body), kinematics_(kinematics), kernel_(kernel), dofs_(dofs) {
   const std::size_t particles = dofs.equation.size() / 3;
   const bool huge = particles > matrix_free_above;
   if (choice == LinearSolver::direct)
@@ -59,8 +42,14 @@ NewtonStep<Real>::NewtonStep(Kinematics kinematics, LinearSolver choice, KernelP
 }
 
 template <class Real>
-bool NewtonStep<Real>::factor_direct(Body<Real>& body, std::string& failure) {
-  if (!direct_.factor(assemble_tangent(body, kinematics_, dofs_), kinematics_ == Kinematics::small)) {
+const kernels::StateView<Real>* NewtonStep<Real>::iterate() const {
+  return kinematics_ == Kinematics::finite ? &base_view_ : nullptr;
+}
+
+template <class Real>
+bool NewtonStep<Real>::factor_direct(std::string& failure) {
+  if (!direct_.factor(assemble_tangent(body_, kinematics_, dofs_, iterate()),
+                      kinematics_ == Kinematics::small)) {
     failure = "the tangent stiffness is singular: a mechanism, a part that can move without resistance";
     return false;
   }
@@ -69,91 +58,76 @@ bool NewtonStep<Real>::factor_direct(Body<Real>& body, std::string& failure) {
 }
 
 template <class Real>
-bool NewtonStep<Real>::prepare(Body<Real>& body, std::string& failure) {
+bool NewtonStep<Real>::prepare(std::string& failure) {
   // The finite-difference products need the iterate; the small model is linear and does not.
-  if (kinematics_ == Kinematics::finite) base_.save(body.particles);
+  if (kinematics_ == Kinematics::finite) {
+    base_.save(body_.particles);
+    base_view_ = base_.view();
+  }
   direct_ready_ = false;
   if (mode_ == Mode::direct) {
     // The small model is linear: one factorisation serves every iterate.
     if (kinematics_ == Kinematics::small && direct_ready_once_) return direct_ready_ = true;
     direct_ready_once_ = kinematics_ == Kinematics::small;
-    return factor_direct(body, failure);
+    return factor_direct(failure);
   }
-  // The probes of the preconditioners overwrite the force columns (and the state, for
-  // finite-difference products), which the caller reads the residual from: those are evaluated
-  // again after.
-  bool probed = false;
   two_level_of_iterate_ = false;
   if (mode_ == Mode::krylov_two_level && (!two_level_ready_ || two_level_stale_)) {
-    probed = true;
     // First from the linear stiffness; rebuilt from the tangent at the iterate when the Krylov
     // iterations show that the iterate has moved too far from what it was built of.
-    const bool ok = (two_level_ready_ && build_two_level_at_iterate(body)) || build_two_level_linear(body);
+    const bool ok = (two_level_ready_ && build_two_level_at_iterate()) || build_two_level_linear();
     if (!ok) {
       // The linear stiffness of a prestressed design may be singular where its tangent is not.
       mode_ = Mode::direct;
-      if (kinematics_ == Kinematics::finite) base_.restore(body.particles);
-      evaluate_forces(body, kinematics_, kernel_);
-      return factor_direct(body, failure);
+      return factor_direct(failure);
     }
     two_level_ready_ = true;
-    if (kinematics_ == Kinematics::finite) base_.restore(body.particles);
   }
   // The small model's blocks are constant: found once.
-  if (mode_ == Mode::krylov_jacobi && (kinematics_ == Kinematics::finite || jacobi_.empty())) {
-    probed = kinematics_ == Kinematics::small;
-    jacobi_ = inverted_diagonal_blocks(body, kinematics_, dofs_);
-  }
-  if (probed) evaluate_forces(body, kinematics_, kernel_);
+  if (mode_ == Mode::krylov_jacobi && (kinematics_ == Kinematics::finite || jacobi_.empty()))
+    jacobi_ = inverted_diagonal_blocks(work_, kinematics_, dofs_, iterate());
   return true;
 }
 
 template <class Real>
-bool NewtonStep<Real>::build_two_level_linear(Body<Real>& body) {
+bool NewtonStep<Real>::build_two_level_linear() {
   two_level_stale_ = false;
   two_level_baseline_ = -1;
-  const LinearOperator k = [&](const Eigen::VectorXd& v, Eigen::VectorXd& out) {
-    apply_linear(body, v, out);
-  };
-  return two_level_.build(body, dofs_, aggregate_block,
-                          inverted_diagonal_blocks(body, Kinematics::small, dofs_), k, true, false);
+  const LinearOperator k = [&](const Eigen::VectorXd& v, Eigen::VectorXd& out) { apply_linear(v, out); };
+  return two_level_.build(body_, dofs_, aggregate_block,
+                          inverted_diagonal_blocks(work_, Kinematics::small, dofs_), k, true,
+                          static_cast<const kernels::StateView<Real>*>(nullptr));
 }
 
 template <class Real>
-bool NewtonStep<Real>::build_two_level_at_iterate(Body<Real>& body) {
+bool NewtonStep<Real>::build_two_level_at_iterate() {
   two_level_stale_ = false;
   two_level_baseline_ = -1;
   if (kinematics_ != Kinematics::finite) return false;
-  base_.restore(body.particles);
-  evaluate_forces(body, kinematics_, kernel_);  // the tangent's blocks read the evaluation's columns
-  std::vector<float> blocks = inverted_diagonal_blocks(body, kinematics_, dofs_);
-  const LinearOperator k = [&](const Eigen::VectorXd& v, Eigen::VectorXd& out) {
-    apply_tangent(body, v, out);
-  };
-  two_level_of_iterate_ = two_level_.build(body, dofs_, aggregate_block, std::move(blocks), k, false, true);
+  std::vector<float> blocks = inverted_diagonal_blocks(work_, kinematics_, dofs_, iterate());
+  const LinearOperator k = [&](const Eigen::VectorXd& v, Eigen::VectorXd& out) { apply_tangent(v, out); };
+  two_level_of_iterate_ =
+      two_level_.build(body_, dofs_, aggregate_block, std::move(blocks), k, false, iterate());
   return two_level_of_iterate_;
 }
 
 template <class Real>
-void NewtonStep<Real>::apply_linear(Body<Real>& body, const Eigen::VectorXd& v, Eigen::VectorXd& out) {
-  // The small model is linear: K v = -F_int(v), exactly. v goes into the velocity columns, which
-  // a static solve does not use, so the state itself is never touched.
-  auto& p = body.particles;
-  for (std::size_t q = 0; q < body.size(); ++q) {
+void NewtonStep<Real>::apply_linear(const Eigen::VectorXd& v, Eigen::VectorXd& out) {
+  // The small model is linear: K v = -F_int(v), exactly.
+  for (std::size_t q = 0; q < body_.size(); ++q) {
     const int ex = dofs_.at(q, 0), ey = dofs_.at(q, 1), et = dofs_.at(q, 2);
-    p.vx[q] = Real(ex >= 0 ? v[ex] : 0.0);
-    p.vy[q] = Real(ey >= 0 ? v[ey] : 0.0);
-    p.omega[q] = Real(et >= 0 ? v[et] : 0.0);
+    work_.ux[q] = Real(ex >= 0 ? v[ex] : 0.0);
+    work_.uy[q] = Real(ey >= 0 ? v[ey] : 0.0);
+    work_.theta[q] = Real(et >= 0 ? v[et] : 0.0);
   }
-  const kernels::StateView<Real> direction{p.vx.data(), p.vy.data(), p.omega.data(), nullptr, nullptr};
-  evaluate_forces_of(body, direction, kernel_);
-  internal_force_into(body, dofs_, -1.0, out);
+  work_.evaluate(Kinematics::small, kernel_);
+  internal_force_into(work_, dofs_, -1.0, out);
 }
 
 template <class Real>
-void NewtonStep<Real>::apply_tangent(Body<Real>& body, const Eigen::VectorXd& v, Eigen::VectorXd& out) {
+void NewtonStep<Real>::apply_tangent(const Eigen::VectorXd& v, Eigen::VectorXd& out) {
   if (kinematics_ == Kinematics::small) {
-    apply_linear(body, v, out);
+    apply_linear(v, out);
     return;
   }
   // Central differences about the prepared iterate, with a step of 1e-6 l0 on the largest
@@ -161,21 +135,22 @@ void NewtonStep<Real>::apply_tangent(Body<Real>& body, const Eigen::VectorXd& v,
   // one evaluation instead of two, err by ~1e-6 of a product; measured, that breaks GMRES under
   // block Jacobi, whose long recurrences amplify it to ~1e-3 of the residual, and saves little
   // under the two-level preconditioner, where orthogonalisation and setup dominate.)
-  const double largest = scaled_norm(body, dofs_, v, true);
+  const double largest = scaled_norm(body_, dofs_, v, true);
   if (!(largest > 0)) {
     out = Eigen::VectorXd::Zero(v.size());
     return;
   }
-  const double h = 1e-6 * body.spacing() / largest;
-  set_state(body, dofs_, base_, v, h);
-  evaluate_forces(body, kinematics_, kernel_);
+  const double h = 1e-6 * body_.spacing() / largest;
+  set_state(work_, dofs_, base_, v, h);
+  work_.evaluate(kinematics_, kernel_);
   Eigen::VectorXd plus;
-  internal_force_into(body, dofs_, 1.0, plus);
-  set_state(body, dofs_, base_, v, -h);
-  evaluate_forces(body, kinematics_, kernel_);
-  internal_force_into(body, dofs_, 1.0, out);
+  internal_force_into(work_, dofs_, 1.0, plus);
+  set_state(work_, dofs_, base_, v, -h);
+  work_.evaluate(kinematics_, kernel_);
+  internal_force_into(work_, dofs_, 1.0, out);
   out = (out - plus) / (2 * h);
 }
+
 template <class Real>
 void NewtonStep<Real>::apply_preconditioner(const Eigen::VectorXd& v, Eigen::VectorXd& out) const {
   if (mode_ == Mode::krylov_two_level)
@@ -185,7 +160,7 @@ void NewtonStep<Real>::apply_preconditioner(const Eigen::VectorXd& v, Eigen::Vec
 }
 
 template <class Real>
-bool NewtonStep<Real>::solve(Body<Real>& body, Eigen::VectorXd rhs, Eigen::VectorXd& x, double target) {
+bool NewtonStep<Real>::solve(Eigen::VectorXd rhs, Eigen::VectorXd& x, double target) {
   if (mode_ == Mode::direct || direct_ready_) return direct_.solve(rhs, x);
   const double rhs_norm = rhs.norm();
   const bool linear_cg = kinematics_ == Kinematics::small;
@@ -193,32 +168,25 @@ bool NewtonStep<Real>::solve(Body<Real>& body, Eigen::VectorXd rhs, Eigen::Vecto
   // The linear model is solved to the Newton target at once: the Newton norm weighs torques by 1 /
   // l0, so the plain norm here must be below target min(1, l0); a tenth of that, for the drift of
   // the recursive residual. The nonlinear model is solved inexactly, Newton refines.
-  const double weight = std::min(1.0, body.spacing());
+  const double weight = std::min(1.0, body_.spacing());
   ks.relative_tolerance =
       linear_cg ? std::max(1e-15, 0.1 * weight * target / std::max(rhs_norm, 1e-300)) : forcing_term;
   ks.max_iterations = mode_ == Mode::krylov_two_level && !linear_cg ? 400 : 50000;
   ks.restart = 80;
-  const LinearOperator a = [&](const Eigen::VectorXd& v, Eigen::VectorXd& out) {
-    apply_tangent(body, v, out);
-  };
+  const LinearOperator a = [&](const Eigen::VectorXd& v, Eigen::VectorXd& out) { apply_tangent(v, out); };
   const LinearOperator m = [&](const Eigen::VectorXd& v, Eigen::VectorXd& out) {
     apply_preconditioner(v, out);
   };
   x = Eigen::VectorXd::Zero(rhs.size());
   if (linear_cg) {
-    // The largest solves: the products leave the state alone (apply_tangent), so nothing is saved;
-    // the forces of the state are evaluated again after.
     const KrylovResult r = conjugate_gradients(a, m, std::move(rhs), x, ks);
     krylov_iterations_ += r.iterations;
-    evaluate_forces(body, kinematics_, kernel_);
     return r.converged && x.allFinite();
   }
-  SavedEvaluation<Real> current;
-  current.save(body.particles);
   KrylovResult r = gmres(a, m, rhs, x, ks);
   krylov_iterations_ += r.iterations;
   if (!(r.converged && x.allFinite()) && mode_ == Mode::krylov_two_level && !two_level_of_iterate_ &&
-      build_two_level_at_iterate(body)) {
+      build_two_level_at_iterate()) {
     // A preconditioner of an earlier state, or of the linear stiffness, that no longer serves:
     // once more with the tangent of this iterate, before a factorisation.
     x.setZero();
@@ -227,10 +195,9 @@ bool NewtonStep<Real>::solve(Body<Real>& body, Eigen::VectorXd rhs, Eigen::Vecto
   }
   if (!r.converged && !r.residual_is_true && x.allFinite()) {
     Eigen::VectorXd ax;
-    apply_tangent(body, x, ax);
+    apply_tangent(x, ax);
     r.relative_residual = (rhs - ax).norm() / rhs_norm;
   }
-  current.restore(body.particles);
   if (mode_ == Mode::krylov_two_level && kinematics_ == Kinematics::finite) {
     // Stale once a solve needs twice the iterations of the first one it served (and more than a
     // handful): the next iterate rebuilds it.
@@ -241,11 +208,8 @@ bool NewtonStep<Real>::solve(Body<Real>& body, Eigen::VectorXd rhs, Eigen::Vecto
   if (mode_ == Mode::krylov_jacobi) return false;  // too large to factorise: report
   // The step falls back to the assembled tangent of the prepared iterate.
   ++fallbacks_;
-  base_.restore(body.particles);
   std::string failure;
-  const bool factored = factor_direct(body, failure);
-  current.restore(body.particles);
-  return factored && direct_.solve(rhs, x);
+  return factor_direct(failure) && direct_.solve(rhs, x);
 }
 
 template class NewtonStep<float>;

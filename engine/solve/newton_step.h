@@ -23,6 +23,7 @@
 
 #include "engine/model/body.h"
 #include "engine/model/force_evaluator.h"
+#include "engine/model/force_operator.h"
 #include "engine/model/tangent.h"
 #include "engine/solve/dof_vectors.h"
 #include "engine/solve/sparse_solver.h"
@@ -36,30 +37,37 @@ enum class LinearSolver { automatic, direct, matrix_free };
 template <class Real>
 class NewtonStep {
  public:
-  NewtonStep(Kinematics kinematics, LinearSolver choice, KernelPath kernel, const DofMap& dofs,
-             std::size_t matrix_free_above);
+  // For the Newton solve of `body`, which it only reads: its products and probes run in work
+  // columns of its own (engine/model/force_operator.h).
+  NewtonStep(const Body<Real>& body, Kinematics kinematics, LinearSolver choice, KernelPath kernel,
+             const DofMap& dofs, std::size_t matrix_free_above);
 
   // At a new Newton iterate (the body's current state). False, with a reason, if the tangent cannot
   // be factorised (a mechanism).
-  bool prepare(Body<Real>& body, std::string& failure);
+  bool prepare(std::string& failure);
   // x = K^-1 rhs with K of the prepared iterate, accurate enough that |rhs - K x| <= target (a
-  // Krylov solve stops there; the Newton tolerance in force units). The body's state and forces are
-  // left as they were (its state may have moved since prepare, as in a line search).
-  bool solve(Body<Real>& body, Eigen::VectorXd rhs, Eigen::VectorXd& x, double target);
+  // Krylov solve stops there; the Newton tolerance in force units). The body's state may have
+  // moved since prepare, as in a line search; K stays that of the prepared iterate.
+  bool solve(Eigen::VectorXd rhs, Eigen::VectorXd& x, double target);
 
   long long krylov_iterations() const { return krylov_iterations_; }
   int direct_fallbacks() const { return fallbacks_; }
 
  private:
   enum class Mode { direct, krylov_two_level, krylov_jacobi };
-  bool factor_direct(Body<Real>& body, std::string& failure);
-  void apply_tangent(Body<Real>& body, const Eigen::VectorXd& v, Eigen::VectorXd& out);
-  void apply_linear(Body<Real>& body, const Eigen::VectorXd& v, Eigen::VectorXd& out);
-  bool build_two_level_linear(Body<Real>& body);
-  // From the tangent at the prepared iterate (finite kinematics); leaves the state moved.
-  bool build_two_level_at_iterate(Body<Real>& body);
+  // The state K is the tangent at: the prepared iterate (finite kinematics), or null (the body's
+  // own; the small model's K does not depend on the state).
+  const kernels::StateView<Real>* iterate() const;
+  bool factor_direct(std::string& failure);
+  void apply_tangent(const Eigen::VectorXd& v, Eigen::VectorXd& out);
+  void apply_linear(const Eigen::VectorXd& v, Eigen::VectorXd& out);
+  bool build_two_level_linear();
+  // From the tangent at the prepared iterate (finite kinematics).
+  bool build_two_level_at_iterate();
   void apply_preconditioner(const Eigen::VectorXd& v, Eigen::VectorXd& out) const;
 
+  const Body<Real>& body_;
+  ForceOperator<Real> work_;
   Kinematics kinematics_;
   KernelPath kernel_;
   const DofMap& dofs_;
@@ -73,7 +81,8 @@ class NewtonStep {
   bool two_level_stale_ = false;       // rebuild at the next iterate
   int two_level_baseline_ = -1;        // Krylov iterations of the first solve it served
   std::vector<float> jacobi_;          // inverted diagonal blocks (krylov_jacobi), 9 per particle
-  SavedState<Real> base_;              // the prepared iterate
+  SavedState<Real> base_;              // the prepared iterate (finite kinematics)
+  kernels::StateView<Real> base_view_;
   long long krylov_iterations_ = 0;
   int fallbacks_ = 0;
 };

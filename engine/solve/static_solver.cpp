@@ -45,9 +45,9 @@ bool newton_at(Body<Real>& body, const StaticSettings& s, const DofMap& dofs, Ne
       return false;
     }
     ++iterations;
-    if (!step.prepare(body, failure)) return false;
+    if (!step.prepare(failure)) return false;
     Eigen::VectorXd dq;
-    if (!step.solve(body, residual_vector(body, dofs, load_scale), dq, target)) {
+    if (!step.solve(residual_vector(body, dofs, load_scale), dq, target)) {
       failure =
           "the linear solve of the Newton step failed (a mechanism: a part that can move without "
           "resistance)";
@@ -78,13 +78,13 @@ bool newton_at(Body<Real>& body, const StaticSettings& s, const DofMap& dofs, Ne
     const double dq_norm = scaled_norm(body, dofs, dq);
     double alpha = 1;
     for (;;) {
-      set_state(body, dofs, start, dq, alpha);
+      set_state(body.particles, dofs, start, dq, alpha);
       evaluate_forces(body, s.kinematics, s.kernel);
       const double trial = residual_norm(body, load_scale);
       bool accept = std::isfinite(trial);
       if (accept && !linear && trial > target) {
         Eigen::VectorXd simplified;
-        const bool solved = step.solve(body, residual_vector(body, dofs, load_scale), simplified, target);
+        const bool solved = step.solve(residual_vector(body, dofs, load_scale), simplified, target);
         // In float, near the residual's floor the simplified correction is rounding noise of the
         // size of dq, and the test would reject every step: a trial whose own correction is below
         // float's resolution is converged at working precision.
@@ -116,7 +116,7 @@ template <class Real>
 StaticResult newton(Body<Real>& body, const StaticSettings& s) {
   StaticResult result;
   const DofMap dofs = DofMap::of(body.particles);
-  NewtonStep<Real> step(s.kinematics, s.linear_solver, s.kernel, dofs, s.matrix_free_above);
+  NewtonStep<Real> step(body, s.kinematics, s.linear_solver, s.kernel, dofs, s.matrix_free_above);
   const double f_ext = load_norm(body);
   const int per_step = s.kinematics == Kinematics::small ? 4 : 25;
   std::string failure;

@@ -11,8 +11,9 @@ namespace {
 
 // The diagonal blocks of the linear stiffness by probing (see the header), 9 per particle.
 template <class Real>
-std::vector<double> probed_diagonal_blocks(Body<Real>& body, const DofMap& dofs) {
-  auto& p = body.particles;
+std::vector<double> probed_diagonal_blocks(ForceOperator<Real>& work, const DofMap& dofs) {
+  const Body<Real>& body = work.body();
+  const auto& p = body.particles;
   const std::size_t n = body.size();
   const int m = 2 * body.stencil().reach() + 1;
   const auto colour = [m](int i, int j) { return ((j % m + m) % m) * m + ((i % m + m) % m); };
@@ -21,18 +22,17 @@ std::vector<double> probed_diagonal_blocks(Body<Real>& body, const DofMap& dofs)
     for (int dof = 0; dof < 3; ++dof) {
       for (std::size_t q = 0; q < n; ++q) {
         const bool on = colour(p.i[q], p.j[q]) == c && dofs.at(q, dof) >= 0;
-        p.vx[q] = Real(on && dof == 0 ? 1 : 0);
-        p.vy[q] = Real(on && dof == 1 ? 1 : 0);
-        p.omega[q] = Real(on && dof == 2 ? 1 : 0);
+        work.ux[q] = Real(on && dof == 0 ? 1 : 0);
+        work.uy[q] = Real(on && dof == 1 ? 1 : 0);
+        work.theta[q] = Real(on && dof == 2 ? 1 : 0);
       }
-      const kernels::StateView<Real> v{p.vx.data(), p.vy.data(), p.omega.data(), nullptr, nullptr};
-      evaluate_forces_of(body, v, KernelPath::simd);
+      work.evaluate(Kinematics::small, KernelPath::simd);
       for (std::size_t q = 0; q < n; ++q) {
         if (colour(p.i[q], p.j[q]) != c) continue;
         // Column dof of particle q's block: K e = -F(e).
-        blocks[9 * q + std::size_t(dof)] = -double(p.fx[q]);
-        blocks[9 * q + std::size_t(3 + dof)] = -double(p.fy[q]);
-        blocks[9 * q + std::size_t(6 + dof)] = -double(p.torque[q]);
+        blocks[9 * q + std::size_t(dof)] = -double(work.fx[q]);
+        blocks[9 * q + std::size_t(3 + dof)] = -double(work.fy[q]);
+        blocks[9 * q + std::size_t(6 + dof)] = -double(work.torque[q]);
       }
     }
   return blocks;
@@ -41,7 +41,9 @@ std::vector<double> probed_diagonal_blocks(Body<Real>& body, const DofMap& dofs)
 }  // namespace
 
 template <class Real>
-std::vector<float> inverted_diagonal_blocks(Body<Real>& body, Kinematics kinematics, const DofMap& dofs) {
+std::vector<float> inverted_diagonal_blocks(ForceOperator<Real>& work, Kinematics kinematics,
+                                            const DofMap& dofs, const kernels::StateView<Real>* state) {
+  const Body<Real>& body = work.body();
   std::vector<float> out(9 * body.size(), 0.0f);
   const auto invert = [&](std::size_t q, const double* block) {
     Eigen::Matrix3d b = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(block);
@@ -55,10 +57,10 @@ std::vector<float> inverted_diagonal_blocks(Body<Real>& body, Kinematics kinemat
       for (int c = 0; c < 3; ++c) out[9 * q + std::size_t(3 * r + c)] = float(inv(r, c));
   };
   if (kinematics == Kinematics::small) {
-    const std::vector<double> blocks = probed_diagonal_blocks(body, dofs);
+    const std::vector<double> blocks = probed_diagonal_blocks(work, dofs);
     for (std::size_t q = 0; q < body.size(); ++q) invert(q, &blocks[9 * q]);
   } else {
-    tangent_diagonal_blocks(body, kinematics, invert);
+    tangent_diagonal_blocks(body, kinematics, invert, state);
   }
   return out;
 }
@@ -81,14 +83,14 @@ void apply_block_jacobi(const std::vector<float>& blocks, const DofMap& dofs, co
 template <class Real>
 bool TwoLevelPreconditioner::build(const Body<Real>& body, const DofMap& dofs, int block,
                                    std::vector<float> jacobi, const LinearOperator& stiffness, bool symmetric,
-                                   bool deformed) {
+                                   const kernels::StateView<Real>* deformed) {
   dofs_ = &dofs;
   const std::size_t n = body.size();
   const auto& p = body.particles;
   // The rotation modes turn about the aggregates' centroids in the configuration K belongs to: a
   // rotation about reference arms is no rigid motion of a body that has turned.
-  const auto x = [&](std::size_t q) { return body.x0(q) + (deformed ? double(p.ux[q]) : 0.0); };
-  const auto y = [&](std::size_t q) { return body.y0(q) + (deformed ? double(p.uy[q]) : 0.0); };
+  const auto x = [&](std::size_t q) { return body.x0(q) + (deformed ? double(deformed->ux[q]) : 0.0); };
+  const auto y = [&](std::size_t q) { return body.y0(q) + (deformed ? double(deformed->uy[q]) : 0.0); };
   jacobi_ = std::move(jacobi);
 
   // Aggregates: B x B lattice cells, numbered by first appearance.
@@ -199,10 +201,12 @@ void TwoLevelPreconditioner::apply(const Eigen::VectorXd& r, Eigen::VectorXd& z)
 }
 
 template bool TwoLevelPreconditioner::build(const Body<float>&, const DofMap&, int, std::vector<float>,
-                                            const LinearOperator&, bool, bool);
+                                            const LinearOperator&, bool, const kernels::StateView<float>*);
 template bool TwoLevelPreconditioner::build(const Body<double>&, const DofMap&, int, std::vector<float>,
-                                            const LinearOperator&, bool, bool);
-template std::vector<float> inverted_diagonal_blocks(Body<float>&, Kinematics, const DofMap&);
-template std::vector<float> inverted_diagonal_blocks(Body<double>&, Kinematics, const DofMap&);
+                                            const LinearOperator&, bool, const kernels::StateView<double>*);
+template std::vector<float> inverted_diagonal_blocks(ForceOperator<float>&, Kinematics, const DofMap&,
+                                                     const kernels::StateView<float>*);
+template std::vector<float> inverted_diagonal_blocks(ForceOperator<double>&, Kinematics, const DofMap&,
+                                                     const kernels::StateView<double>*);
 
 }  // namespace mpstopo

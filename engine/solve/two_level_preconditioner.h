@@ -23,7 +23,7 @@
 #include <vector>
 
 #include "engine/model/body.h"
-#include "engine/model/force_evaluator.h"
+#include "engine/model/force_operator.h"
 #include "engine/model/tangent.h"
 #include "engine/solve/krylov.h"
 #include "engine/solve/sparse_solver.h"
@@ -33,12 +33,12 @@ namespace mpstopo {
 class TwoLevelPreconditioner {
  public:
   // jacobi: the inverted diagonal blocks of K (inverted_diagonal_blocks below); stiffness: products
-  // K v over the free dofs; symmetric: whether K is; deformed: whether K is the tangent at the
-  // body's current state (the rigid modes then turn about current positions), not the linear
-  // stiffness of the reference. False if the coarse matrix is singular.
+  // K v over the free dofs; symmetric: whether K is; deformed: the state K is the tangent at (the
+  // rigid modes then turn about its positions), or null for the linear stiffness of the
+  // reference. False if the coarse matrix is singular.
   template <class Real>
   bool build(const Body<Real>& body, const DofMap& dofs, int block, std::vector<float> jacobi,
-             const LinearOperator& stiffness, bool symmetric, bool deformed);
+             const LinearOperator& stiffness, bool symmetric, const kernels::StateView<Real>* deformed);
 
   void apply(const Eigen::VectorXd& r, Eigen::VectorXd& z) const;
 
@@ -56,12 +56,14 @@ class TwoLevelPreconditioner {
 
 // The inverted 3 x 3 diagonal blocks of K over the free dofs (identity for fixed ones), in single
 // precision, 9 per particle: the block-Jacobi part of the preconditioners. For small kinematics
-// they are probed with the linear model's force kernel (particles coloured by (i mod m, j mod m), m
-// = 2 reach + 1, so that no two of a colour couple: 3 m^2 products; the velocity columns are
-// scratch); for finite kinematics they come from the tangent's bond-by-bond derivatives
-// (engine/model/tangent.h).
+// they are probed with the linear model's force kernel in the columns of `work` (particles
+// coloured by (i mod m, j mod m), m = 2 reach + 1, so that no two of a colour couple: 3 m^2
+// products); for finite kinematics they come from the tangent's bond-by-bond derivatives
+// (engine/model/tangent.h) about `state`, or the body's own state if null. The body is only read.
 template <class Real>
-std::vector<float> inverted_diagonal_blocks(Body<Real>& body, Kinematics kinematics, const DofMap& dofs);
+std::vector<float> inverted_diagonal_blocks(ForceOperator<Real>& work, Kinematics kinematics,
+                                            const DofMap& dofs,
+                                            const kernels::StateView<Real>* state = nullptr);
 
 // out = D^-1 v with the blocks above.
 void apply_block_jacobi(const std::vector<float>& blocks, const DofMap& dofs, const Eigen::VectorXd& v,
