@@ -24,6 +24,7 @@ option(MPSTOPO_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSaniti
 option(MPSTOPO_TOOLS "Build the mpstopo program, the file formats and the studies" ON)
 option(MPSTOPO_TESTS "Build the tests" ${PROJECT_IS_TOP_LEVEL})
 option(MPSTOPO_BENCH "Build the benchmarks (needs Google Benchmark)" ${PROJECT_IS_TOP_LEVEL})
+option(MPSTOPO_EXAMPLES "Build the examples (examples/)" ${PROJECT_IS_TOP_LEVEL})
 option(MPSTOPO_INSTALL "Install the library and its CMake package" ${PROJECT_IS_TOP_LEVEL})
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
@@ -86,6 +87,9 @@ add_subdirectory(engine)
 if(MPSTOPO_TOOLS)
   add_subdirectory(tools)
 endif()
+if(MPSTOPO_EXAMPLES)
+  add_subdirectory(examples)
+endif()
 
 if(PROJECT_IS_TOP_LEVEL)
   include(CTest)
@@ -96,6 +100,7 @@ endif()
 if(MPSTOPO_BENCH AND MPSTOPO_TOOLS)
   add_subdirectory(bench)
 endif()
+
 
 if(MPSTOPO_INSTALL)
   include(GNUInstallDirs)

@@ -14,6 +14,7 @@ target_link_libraries(mpstopo_suitesparse INTERFACE ${CHOLMOD_LIBRARY} ${UMFPACK
 add_library(mpstopo_engine STATIC
   model/body.cpp
   model/bond_table.cpp
+  model/conditions.cpp
   model/connectivity.cpp
   model/energy.cpp
   model/force_evaluator.cpp

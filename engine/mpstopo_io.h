@@ -1,3 +1,35 @@
-// placeholder
+// mpstopo's file formats: scene files in, result files and pictures out.
+//
+//   #include <mpstopo/mpstopo_io.h>     // link mpstopo::io (which brings mpstopo::engine)
+//
+// 1. A scene file (engine/io/scene.h, engine/io/scene_setup.h; the format: README, "The scene
+//    file")
+//
+//      const mpstopo::Scene scene = mpstopo::load_scene("scenes/cantilever.toml");
+//      mpstopo::Body<double> body = mpstopo::build_body<double>(scene);   // supports, loads applied
+//      const auto probes = mpstopo::select_probes(scene, body);
+//      const mpstopo::StaticSettings s = mpstopo::static_settings(scene.solver);
+//      const mpstopo::OptimizeSettings& o = mpstopo::optimize_settings_of(scene);  // [optimize]
+//
+//    Each throws mpstopo::InputError with a message that names the file, the line, the key, the
+//    value and what was expected.
+//
+// 2. Result files (engine/io/results_io.h): write_particles_csv, write_vtu (ParaView), write_pvd,
+//    write_probes_csv, write_json; pictures (engine/io/picture.h, engine/io/plot.h): write_picture
+//    (one square per particle, coloured by a value), write_plot (line plots). Each throws
+//    std::runtime_error naming the file when it cannot write.
+//
+// 3. The runs of the mpstopo program (engine/io/simulation.h, engine/io/optimization_run.h):
+//    simulate(scene, dir, log) and run_optimization(scene, dir, options, log) write every file
+//    of `mpstopo simulate` and `mpstopo optimize` and return the summary as JSON.
 #pragma once
+
+#include <mpstopo/mpstopo.h>
+
+#include "engine/io/optimization_run.h"
+#include "engine/io/picture.h"
+#include "engine/io/plot.h"
+#include "engine/io/results_io.h"
 #include "engine/io/scene.h"
+#include "engine/io/scene_setup.h"
+#include "engine/io/simulation.h"

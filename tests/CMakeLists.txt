@@ -27,3 +27,9 @@ doctest_discover_tests(mpstopo_tests TEST_PREFIX "unit: " ADD_LABELS 1)
 add_test(NAME mpstopo_cli
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:mpstopo>
                  ${PROJECT_SOURCE_DIR}/scenes ${CMAKE_CURRENT_BINARY_DIR}/cli_work)
+if(TARGET embed_cantilever)
+  add_test(NAME examples
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/examples_test.sh $<TARGET_FILE:embed_cantilever>
+                   $<TARGET_FILE:optimize_stages> $<TARGET_FILE:mpstopo> ${PROJECT_SOURCE_DIR}/scenes
+                   ${CMAKE_CURRENT_BINARY_DIR}/examples_work)
+endif()

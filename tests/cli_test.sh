@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# The command-line contract of `mpstopo simulate`: files, exit status, messages, and results
-# that do not depend on the number of threads.
+# The command-line contract of `mpstopo`: files, exit status, messages, usage and version, and
+# results that do not depend on the number of threads.
 # usage: cli_test.sh MPSTOPO_BINARY SCENES_DIR WORK_DIR
 set -u
 bin=$1 scenes=$2 work=$3
@@ -51,6 +51,23 @@ expect_in "$work/err.txt" "cannot open the scene file" "missing scene message"
 expect_status 2 "unknown option" "$bin" simulate "$scenes/cantilever.toml" -o "$work/x" --fast
 expect_in "$work/err.txt" "unknown option --fast" "unknown option message"
 expect_status 2 "no command" "$bin"
+
+# The version, each command's own usage, and an unknown command named before anything else.
+expect_status 0 "version" "$bin" --version
+grep -Eq '^mpstopo [0-9]+\.[0-9]+\.[0-9]+$' "$work/out.txt" || fail "--version printed '$(cat "$work/out.txt")'"
+version=$(cut -d' ' -f2 "$work/out.txt")
+expect_in "$work/static/summary.json" "\"version\": \"$version\"" "summary names the version"
+expect_status 0 "simulate --help" "$bin" simulate --help
+expect_in "$work/out.txt" "usage: mpstopo simulate" "simulate usage"
+grep -q "pictures-every" "$work/out.txt" && fail "simulate --help lists an optimize option"
+expect_status 0 "optimize --help" "$bin" optimize --help
+expect_in "$work/out.txt" "usage: mpstopo optimize" "optimize usage"
+expect_in "$work/out.txt" "--pictures-every" "optimize usage lists its option"
+expect_status 2 "unknown command" "$bin" simulat "$scenes/cantilever.toml"
+expect_in "$work/err.txt" "unknown command 'simulat'" "unknown command message"
+grep -q "no output directory" "$work/err.txt" && fail "an unknown command was not reported first"
+expect_status 2 "optimize option for simulate" "$bin" simulate "$scenes/cantilever.toml" -o "$work/x" --pictures-every 2
+expect_in "$work/err.txt" "unknown option --pictures-every for simulate" "simulate rejects --pictures-every"
 
 # optimize: the files of the issue, a valid design, progress lines unless --quiet.
 cat > "$work/opt.toml" <<'TOML'

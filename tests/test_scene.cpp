@@ -84,9 +84,9 @@ target_mass_ratio = 0.5
 )";
   const Scene s = parse_scene(text, "scene.toml");
   REQUIRE(s.supports.size() == 1);
-  CHECK(!s.supports[0].fix_x);
-  CHECK(s.supports[0].fix_y);
-  CHECK(!s.supports[0].fix_rotation);
+  CHECK(!s.supports[0].fix.x);
+  CHECK(s.supports[0].fix.y);
+  CHECK(!s.supports[0].fix.rotation);
   REQUIRE(s.loads.size() == 1);
   CHECK(s.loads[0].kind == Load::Kind::traction);
   CHECK(s.loads[0].y == -2.0);

@@ -1,5 +1,7 @@
 #include "engine/io/optimization_run.h"
 
+#include <mpstopo/version.h>
+
 #include <cstdio>
 #include <fstream>
 #include <ostream>
@@ -111,6 +113,7 @@ OptimizationOutcome run_as(const Scene& scene, const std::filesystem::path& out_
   const auto reached = connected_to_supports(body);
   const bool connected = std::all_of(reached.begin(), reached.end(), [](bool b) { return b; });
   nlohmann::json j;
+  j["version"] = version;
   j["name"] = scene.name;
   j["scene"] = scene.source;
   j["stages"] = result.history.size();

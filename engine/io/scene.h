@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "engine/model/box.h"
+#include "engine/model/conditions.h"
 #include "engine/model/material.h"
 #include "engine/model/surface_correction.h"
 #include "engine/optimize/optimize_settings.h"
@@ -31,7 +32,7 @@ struct LatticeSettings {
 
 struct Support {
   Box box;
-  bool fix_x = true, fix_y = true, fix_rotation = true;
+  Fixity fix;  // default: all three dofs
 };
 
 struct Load {

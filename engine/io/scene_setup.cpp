@@ -33,36 +33,21 @@ Body<Real> build_body(const Scene& scene) {
 
 template <class Real>
 void apply_conditions(const Scene& scene, Body<Real>& body) {
-  auto& p = body.particles;
-  const std::uint8_t keep = frozen;
-  for (std::size_t q = 0; q < body.size(); ++q) {
-    p.flags[q] &= keep;
-    p.load_x[q] = p.load_y[q] = Real(0);
-  }
+  clear_conditions(body);
   for (std::size_t s = 0; s < scene.supports.size(); ++s) {
     const Support& sup = scene.supports[s];
-    const auto chosen = particles_in(body, sup.box);
-    if (chosen.empty())
+    if (fix(body, sup.box, sup.fix) == 0)
       throw InputError(scene.source + ": [[support]] #" + std::to_string(s + 1) + " " + describe(sup.box) +
                        ": expected a box that contains particle centres");
-    const std::uint8_t f = std::uint8_t((sup.fix_x ? fixed_x : 0) | (sup.fix_y ? fixed_y : 0) |
-                                        (sup.fix_rotation ? fixed_rotation : 0));
-    for (std::size_t q : chosen) p.flags[q] |= f;
   }
   for (std::size_t l = 0; l < scene.loads.size(); ++l) {
     const Load& load = scene.loads[l];
-    const auto chosen = particles_in(body, load.box);
-    if (chosen.empty())
+    const std::size_t chosen = load.kind == Load::Kind::force
+                                   ? apply_force(body, load.box, load.x, load.y)
+                                   : apply_traction(body, load.box, load.x, load.y);
+    if (chosen == 0)
       throw InputError(scene.source + ": [[load]] #" + std::to_string(l + 1) + " " + describe(load.box) +
                        ": expected a box that contains particle centres");
-    // A force is shared equally; a traction acts on each particle's face of l0 x t.
-    const double share = load.kind == Load::Kind::force ? 1.0 / double(chosen.size())
-                                                        : body.spacing() * body.material().thickness;
-    for (std::size_t q : chosen) {
-      p.load_x[q] += Real(load.x * share);
-      p.load_y[q] += Real(load.y * share);
-      p.flags[q] |= loaded;
-    }
   }
 }
 

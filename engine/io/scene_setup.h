@@ -19,7 +19,7 @@ template <class Real>
 Body<Real> build_body(const Scene& scene);
 
 // Fixed dofs from the supports and dead loads from the loads; clears the previous ones.
-// `extra_flags` (e.g. frozen) are kept.
+// The frozen flags of an optimisation are kept.
 template <class Real>
 void apply_conditions(const Scene& scene, Body<Real>& body);
 

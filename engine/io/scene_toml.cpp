@@ -216,16 +216,16 @@ void read_supports(TableReader& top, Scene& scene) {
       const toml::array* arr = fix->as_array();
       const std::string expected = R"(a list of "x", "y", "rotation")";
       if (!arr || arr->empty()) t.fail(fix, "fix", expected);
-      s.fix_x = s.fix_y = s.fix_rotation = false;
+      s.fix = {false, false, false};
       for (const auto& item : *arr) {
         const auto word = item.value<std::string>();
         if (!item.is_string() || !word) t.fail(fix, "fix", expected);
         if (*word == "x")
-          s.fix_x = true;
+          s.fix.x = true;
         else if (*word == "y")
-          s.fix_y = true;
+          s.fix.y = true;
         else if (*word == "rotation")
-          s.fix_rotation = true;
+          s.fix.rotation = true;
         else
           t.fail(fix, "fix", expected);
       }

@@ -1,5 +1,7 @@
 #include "engine/io/simulation.h"
 
+#include <mpstopo/version.h>
+
 #include <chrono>
 #include <ostream>
 
@@ -24,6 +26,7 @@ SimulationOutcome simulate_as(const Scene& scene, const std::filesystem::path& o
   const auto probes = select_probes(scene, body);
   const SolverSettings& s = scene.solver;
   nlohmann::json j;
+  j["version"] = version;
   j["name"] = scene.name;
   j["scene"] = scene.source;
   j["particles"] = body.size();

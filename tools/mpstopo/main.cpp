@@ -1,6 +1,6 @@
-// mpstopo: the command-line program.
-//   mpstopo simulate SCENE.toml -o DIR [--threads N] [--quiet]
+// mpstopo: the command-line program (usage below; README "Running a scene").
 #include <malloc.h>
+#include <mpstopo/version.h>
 #include <tbb/global_control.h>
 
 #include <cstdlib>
@@ -16,17 +16,33 @@
 
 namespace {
 
-const char* usage =
+const char* general_usage =
     "usage: mpstopo simulate SCENE.toml -o DIR [--threads N] [--quiet]\n"
     "       mpstopo optimize SCENE.toml -o DIR [--pictures-every N] [--threads N] [--quiet]\n"
-    "  simulate   run the scene's static or dynamic analysis and write summary.json,\n"
-    "             particles.csv, state.vtu, von_mises.png (and probes.csv for a dynamic\n"
-    "             analysis) into DIR\n"
-    "  optimize   optimise the design of the scene's [optimize] table; write history.csv,\n"
-    "             summary.json, final_particles.csv, topology.png and stage pictures into DIR\n"
-    "  --pictures-every N  optimize: a picture and .vtu of every Nth stage (default 10, 0: none)\n"
-    "  --threads  worker threads (default: all cores); results do not depend on it\n"
-    "  --quiet    no progress lines\n";
+    "       mpstopo COMMAND --help | mpstopo --help | mpstopo --version\n"
+    "  simulate   run the scene's static or dynamic analysis\n"
+    "  optimize   optimise the design of the scene's [optimize] table\n";
+
+const char* simulate_usage =
+    "usage: mpstopo simulate SCENE.toml -o DIR [--threads N] [--quiet]\n"
+    "  Runs the scene's static or dynamic analysis ([solver] analysis) and writes summary.json,\n"
+    "  particles.csv, state.vtu, von_mises.png (and probes.csv for a dynamic analysis) into DIR,\n"
+    "  created if missing.\n"
+    "  -o, --output DIR  where the files go\n"
+    "  --threads N       worker threads (default: all cores); results do not depend on it\n"
+    "  --quiet           no progress lines\n"
+    "  Exit status: 0 valid result, 1 not valid (summary.json says why), 2 bad input or usage.\n";
+
+const char* optimize_usage =
+    "usage: mpstopo optimize SCENE.toml -o DIR [--pictures-every N] [--threads N] [--quiet]\n"
+    "  Optimises the design of the scene's [optimize] table and writes history.csv,\n"
+    "  summary.json, final_particles.csv, topology.png, relative_std.png, stage pictures,\n"
+    "  stage_NNNN.vtu and stages.pvd into DIR, created if missing.\n"
+    "  -o, --output DIR    where the files go\n"
+    "  --pictures-every N  a picture and .vtu of every Nth stage (default 10; 0: the final only)\n"
+    "  --threads N         worker threads (default: all cores); results do not depend on it\n"
+    "  --quiet             no progress lines\n"
+    "  Exit status: 0 valid design, 1 not valid (summary.json says why), 2 bad input or usage.\n";
 
 struct Arguments {
   std::string command, scene, out_dir;
@@ -35,7 +51,7 @@ struct Arguments {
   bool quiet = false;
 };
 
-[[noreturn]] void bad_usage(const std::string& what) {
+[[noreturn]] void bad_usage(const std::string& what, const char* usage = general_usage) {
   std::cerr << "mpstopo: " << what << "\n" << usage;
   std::exit(2);
 }
@@ -44,15 +60,29 @@ Arguments parse(int argc, char** argv) {
   Arguments a;
   std::vector<std::string> args(argv + 1, argv + argc);
   if (args.empty()) bad_usage("no command given");
-  if (args[0] == "--help" || args[0] == "-h") {
-    std::cout << usage;
+  if (args[0] == "--help" || args[0] == "-h" || args[0] == "help") {
+    std::cout << general_usage;
     std::exit(0);
   }
+  if (args[0] == "--version" || args[0] == "version") {
+    std::cout << "mpstopo " << mpstopo::version << '\n';
+    std::exit(0);
+  }
+  // The command first: an unknown one is reported as such, before its options are read.
   a.command = args[0];
+  if (a.command != "simulate" && a.command != "optimize")
+    bad_usage(a.command[0] == '-' ? "expected a command before the option " + a.command
+                                  : "unknown command '" + a.command + "' (expected simulate or optimize)");
+  const char* usage = a.command == "simulate" ? simulate_usage : optimize_usage;
+  for (std::size_t k = 1; k < args.size(); ++k)
+    if (args[k] == "--help" || args[k] == "-h") {
+      std::cout << usage;
+      std::exit(0);
+    }
   for (std::size_t k = 1; k < args.size(); ++k) {
     const std::string& arg = args[k];
     const auto value = [&]() -> const std::string& {
-      if (k + 1 >= args.size()) bad_usage(arg + " needs a value");
+      if (k + 1 >= args.size()) bad_usage(arg + " needs a value", usage);
       return args[++k];
     };
     if (arg == "-o" || arg == "--output") {
@@ -62,27 +92,27 @@ Arguments parse(int argc, char** argv) {
       char* end = nullptr;
       const long n = std::strtol(v.c_str(), &end, 10);
       if (*end != '\0' || n < 1 || n > 1024)
-        bad_usage("--threads " + v + ": expected a whole number from 1 to 1024");
+        bad_usage("--threads " + v + ": expected a whole number from 1 to 1024", usage);
       a.threads = int(n);
-    } else if (arg == "--pictures-every") {
+    } else if (arg == "--pictures-every" && a.command == "optimize") {
       const std::string& v = value();
       char* end = nullptr;
       const long n = std::strtol(v.c_str(), &end, 10);
       if (*end != '\0' || n < 0 || n > 1000000)
-        bad_usage("--pictures-every " + v + ": expected a whole number >= 0");
+        bad_usage("--pictures-every " + v + ": expected a whole number >= 0", usage);
       a.pictures_every = int(n);
     } else if (arg == "--quiet") {
       a.quiet = true;
     } else if (!arg.empty() && arg[0] == '-') {
-      bad_usage("unknown option " + arg);
+      bad_usage("unknown option " + arg + " for " + a.command, usage);
     } else if (a.scene.empty()) {
       a.scene = arg;
     } else {
-      bad_usage("unexpected argument " + arg);
+      bad_usage("unexpected argument " + arg, usage);
     }
   }
-  if (a.scene.empty()) bad_usage("no scene file given");
-  if (a.out_dir.empty()) bad_usage("no output directory given (-o DIR)");
+  if (a.scene.empty()) bad_usage("no scene file given", usage);
+  if (a.out_dir.empty()) bad_usage("no output directory given (-o DIR)", usage);
   return a;
 }
 
@@ -98,20 +128,12 @@ int main(int argc, char** argv) {
   std::optional<tbb::global_control> threads;
   if (args.threads) threads.emplace(tbb::global_control::max_allowed_parallelism, *args.threads);
   try {
-    if (args.command == "simulate") {
-      const mpstopo::Scene scene = mpstopo::load_scene(args.scene);
-      const auto outcome = mpstopo::simulate(scene, args.out_dir, args.quiet ? nullptr : &std::cerr);
-      return outcome.valid ? 0 : 1;
-    }
-    if (args.command == "optimize") {
-      const mpstopo::Scene scene = mpstopo::load_scene(args.scene);
-      mpstopo::OptimizationOptions options;
-      options.picture_every = args.pictures_every;
-      const auto outcome =
-          mpstopo::run_optimization(scene, args.out_dir, options, args.quiet ? nullptr : &std::cerr);
-      return outcome.valid ? 0 : 1;
-    }
-    bad_usage("unknown command " + args.command);
+    const mpstopo::Scene scene = mpstopo::load_scene(args.scene);
+    std::ostream* log = args.quiet ? nullptr : &std::cerr;
+    if (args.command == "simulate") return mpstopo::simulate(scene, args.out_dir, log).valid ? 0 : 1;
+    mpstopo::OptimizationOptions options;
+    options.picture_every = args.pictures_every;
+    return mpstopo::run_optimization(scene, args.out_dir, options, log).valid ? 0 : 1;
   } catch (const mpstopo::InputError& e) {
     std::cerr << "mpstopo: error: " << e.what() << '\n';
     return 2;
