@@ -1,4 +1,4 @@
-// The MPS elastic bond model of MODEL.md sections 1-2, one bond at a time.
+// The MPS elastic bond model of docs/MODEL.md sections 1-2, one bond at a time.
 //
 // Everything here is generic over the value type T, so the same equations are instantiated
 // by the scalar kernels (T = float or double), the SIMD kernels (T = xsimd::batch) and the

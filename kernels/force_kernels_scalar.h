@@ -1,4 +1,4 @@
-// Scalar reference kernels: one force evaluation is two passes over the bonds (MODEL.md (7),
+// Scalar reference kernels: one force evaluation is two passes over the bonds (docs/MODEL.md (7),
 // then (8)-(14)). They are the twins the SIMD kernels (force_kernels_simd.h) are tested
 // against, and the path for any lane count the SIMD kernels do not cover.
 //
@@ -14,7 +14,9 @@
 #include "kernels/bond_model.h"
 #include "kernels/kernel_views.h"
 
-namespace mpstopo::kernels::inline MPSTOPO_KERNEL_ABI::scalar {
+namespace mpstopo::kernels {
+inline namespace MPSTOPO_KERNEL_ABI {
+namespace scalar {
 
 // sin(theta/2) and 1 - cos(theta/2) = 2 sin^2(theta/4) per particle (finite kinematics).
 template <class Real>
@@ -124,4 +126,6 @@ void von_mises_pass(const StateView<Real>& s, const BondView<Real>& bonds, std::
   }
 }
 
-}  // namespace mpstopo::kernels::inline MPSTOPO_KERNEL_ABI::scalar
+}  // namespace scalar
+}  // namespace MPSTOPO_KERNEL_ABI
+}  // namespace mpstopo::kernels

@@ -13,7 +13,9 @@
 #include "kernels/force_kernels_scalar.h"
 #include "kernels/simd_ops.h"
 
-namespace mpstopo::kernels::inline MPSTOPO_KERNEL_ABI::simd {
+namespace mpstopo::kernels {
+inline namespace MPSTOPO_KERNEL_ABI {
+namespace simd {
 
 template <class Real>
 void half_angles(const Real* theta, std::size_t begin, std::size_t end, Real* half_sin, Real* half_vers) {
@@ -187,4 +189,6 @@ void von_mises_pass(const StateView<Real>& s, const BondView<Real>& table, std::
   scalar::von_mises_pass<K>(s, bonds, i, end, von_mises);
 }
 
-}  // namespace mpstopo::kernels::inline MPSTOPO_KERNEL_ABI::simd
+}  // namespace simd
+}  // namespace MPSTOPO_KERNEL_ABI
+}  // namespace mpstopo::kernels

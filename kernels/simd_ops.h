@@ -14,7 +14,8 @@
 #include <immintrin.h>
 #endif
 
-namespace mpstopo::kernels::inline MPSTOPO_KERNEL_ABI {
+namespace mpstopo::kernels {
+inline namespace MPSTOPO_KERNEL_ABI {
 
 // Sums of products as fused multiply-adds: sum + a b, and sum + a1 b1 + a2 b2 with the second
 // product added first (kernels/bond_model.h).
@@ -27,9 +28,12 @@ struct Accumulate<xsimd::batch<Real, A>> {
   }
 };
 
-}  // namespace mpstopo::kernels::inline MPSTOPO_KERNEL_ABI
+}  // namespace MPSTOPO_KERNEL_ABI
+}  // namespace mpstopo::kernels
 
-namespace mpstopo::kernels::inline MPSTOPO_KERNEL_ABI::simd {
+namespace mpstopo::kernels {
+inline namespace MPSTOPO_KERNEL_ABI {
+namespace simd {
 
 using Arch = xsimd::default_arch;
 template <class Real>
@@ -160,4 +164,6 @@ inline Batch<Real> fast_inverse_sqrt(const Batch<Real>& x) {
   return Batch<Real>(Real(1)) / xsimd::sqrt(x);
 }
 
-}  // namespace mpstopo::kernels::inline MPSTOPO_KERNEL_ABI::simd
+}  // namespace simd
+}  // namespace MPSTOPO_KERNEL_ABI
+}  // namespace mpstopo::kernels

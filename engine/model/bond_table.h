@@ -1,4 +1,4 @@
-// The fixed bond list, built from the reference lattice (MODEL.md section 1): slot k of
+// The fixed bond list, built from the reference lattice (docs/MODEL.md section 1): slot k of
 // particle p bonds to the particle at cell (i_p + di_k, j_p + dj_k), if there is one.
 #pragma once
 

@@ -1,4 +1,4 @@
-// One force evaluation of a body: the two passes of MODEL.md section 2, run by TBB over fixed
+// One force evaluation of a body: the two passes of docs/MODEL.md section 2, run by TBB over fixed
 // chunks of particles, with the kinematics and the kernel chosen once per call (not per bond).
 #pragma once
 

@@ -23,7 +23,7 @@ class ForceOperator {
   // What evaluate() leaves: internal force, torque and hydrostatic stress of that state.
   Column<Real> fx, fy, torque, sigma_m;
 
-  // The two passes of MODEL.md section 2 on (ux, uy, theta) with the body's bonds.
+  // The two passes of docs/MODEL.md section 2 on (ux, uy, theta) with the body's bonds.
   void evaluate(Kinematics kinematics, KernelPath path = KernelPath::simd);
 
   const Body<Real>& body() const { return body_; }

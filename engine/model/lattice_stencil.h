@@ -1,4 +1,4 @@
-// The bond directions of the square lattice within the influence radius (MODEL.md section 1).
+// The bond directions of the square lattice within the influence radius (docs/MODEL.md section 1).
 //
 // Weight (1): w(r) = re / r - 1 for 0 < r <= re, 0 beyond. w(re) = 0, so only offsets with
 // |r| < re are bonds. For re = 2 l0 these are the 8 neighbours at l0 and sqrt(2) l0.

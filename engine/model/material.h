@@ -1,4 +1,4 @@
-// Isotropic linear elastic material in 2D (MODEL.md (4)).
+// Isotropic linear elastic material in 2D (docs/MODEL.md (4)).
 #pragma once
 
 namespace mpstopo {

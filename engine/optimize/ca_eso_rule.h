@@ -1,4 +1,4 @@
-// The CA-ESO rule of MODEL.md section 4, (17)-(22), with a mass control.
+// The CA-ESO rule of docs/MODEL.md section 4, (17)-(22), with a mass control.
 //
 // Per stage: the von Mises stress s_i of every particle; over the live design particles the
 // mean s_mean and the spread phi (the standard deviation, or the printed (20), std / sqrt(N));

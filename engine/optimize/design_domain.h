@@ -1,4 +1,4 @@
-// The design domain of an optimisation (MODEL.md section 4): every lattice cell of the scene's
+// The design domain of an optimisation (docs/MODEL.md section 4): every lattice cell of the scene's
 // domain and its role. Supports, loaded particles and frozen boxes are never removed; the other
 // cells may be emptied and refilled. The design is the set of cells that hold a particle now.
 #pragma once

@@ -1,4 +1,4 @@
-// Dynamic analysis (MODEL.md section 3): symplectic Euler from the current state to end_time,
+// Dynamic analysis (docs/MODEL.md section 3): symplectic Euler from the current state to end_time,
 // sampling the probes every output_interval.
 //
 // The time step is time_step_factor x the stability limit 2 / omega_max of the body

@@ -2,7 +2,7 @@
 // configuration, K q = omega^2 M q with M = diag(m, m, I) over the free dofs.
 //
 // - highest_frequency: sets the stable time step of symplectic Euler, dt < 2 / omega_max
-//   (MODEL.md section 3). Found by power iteration on M^-1 K with the force kernel itself, so it
+//   (docs/MODEL.md section 3). Found by power iteration on M^-1 K with the force kernel itself, so it
 //   includes the spin dofs (I = m l0^2 / 6), the stencil, the surface correction and the actual
 //   surfaces of the body, not only the bulk. It works in columns of its own: the body is only
 //   read.
