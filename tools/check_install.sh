@@ -1,0 +1,74 @@
+#!/usr/bin/env bash
+# The package as a consumer sees it. Installs a build (default build/portable) into a temporary
+# prefix; builds examples/ there as an outside project with find_package(mpstopo 0.2) and runs
+# them (tests/examples_test.sh); checks that the package refuses a version it is not; and
+# configures a parent project that add_subdirectory()s mpstopo, which must keep its own build type
+# and flags. Exits non-zero naming the first check that fails.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+source_dir=$PWD
+build=${1:-build/portable}
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+fail() { echo "check_install: FAIL: $*" >&2; exit 1; }
+
+prefix=$tmp/prefix
+cmake --install "$build" --prefix "$prefix" > "$tmp/install.log" || fail "cmake --install $build"
+for f in include/mpstopo/mpstopo.h include/mpstopo/mpstopo_io.h include/mpstopo/version.h \
+         include/mpstopo/kernels/force_kernels_simd.h include/mpstopo/engine/model/body.h \
+         include/mpstopo/engine/io/scene.h bin/mpstopo share/doc/mpstopo/LICENSE share/doc/mpstopo/MODEL.md; do
+  [ -e "$prefix/$f" ] || fail "the install has no $f"
+done
+config=$(find "$prefix" -name mpstopoConfig.cmake) || true
+[ -n "$config" ] || fail "the install has no mpstopoConfig.cmake"
+[ -e "$(dirname "$config")/mpstopoConfigVersion.cmake" ] || fail "the install has no version file"
+[ -e "$prefix/include/mpstopo/tests" ] && fail "the install exposes tests/"
+[ -e "$prefix/include/mpstopo/tools" ] && fail "the install exposes tools/"
+echo "check_install: installed into a temporary prefix: $(find "$prefix" -type f | wc -l) files"
+
+# The examples as an outside project against the installed package, in their default build type.
+cmake -S examples -B "$tmp/examples" -G Ninja -DCMAKE_PREFIX_PATH="$prefix" > "$tmp/examples.log" ||
+  { cat "$tmp/examples.log"; fail "configuring examples/ against the installed package"; }
+cmake --build "$tmp/examples" > "$tmp/examples_build.log" ||
+  { cat "$tmp/examples_build.log"; fail "building examples/ against the installed package"; }
+tests/examples_test.sh "$tmp/examples/embed_cantilever" "$tmp/examples/optimize_stages" "$prefix/bin/mpstopo" \
+  "$source_dir/scenes" "$tmp/work" || fail "the examples built against the package"
+
+# A version the package is not: 0.2.x does not satisfy a request for 0.3.
+mkdir -p "$tmp/too_new"
+cat > "$tmp/too_new/CMakeLists.txt" <<'CMAKE'
+cmake_minimum_required(VERSION 3.25)
+project(too_new LANGUAGES CXX)
+find_package(mpstopo 0.3 REQUIRED)
+CMAKE
+if cmake -S "$tmp/too_new" -B "$tmp/too_new/build" -DCMAKE_PREFIX_PATH="$prefix" > "$tmp/too_new.log" 2>&1; then
+  fail "find_package(mpstopo 0.3) accepted the installed $(grep -o 'PACKAGE_VERSION "[^"]*"' "$(dirname "$config")/mpstopoConfigVersion.cmake")"
+fi
+
+# add_subdirectory from a parent with no build type: mpstopo sets none, and its flags
+# (-march=native, -Werror, the warnings) stay off the parent's own targets.
+mkdir -p "$tmp/parent"
+cat > "$tmp/parent/CMakeLists.txt" <<CMAKE
+cmake_minimum_required(VERSION 3.25)
+project(parent LANGUAGES CXX)
+add_subdirectory("$source_dir" mpstopo)
+add_executable(app "$source_dir/examples/embed_cantilever.cpp")
+target_link_libraries(app PRIVATE mpstopo::engine)
+CMAKE
+cmake -S "$tmp/parent" -B "$tmp/parent/build" -G Ninja -DCMAKE_EXPORT_COMPILE_COMMANDS=ON \
+  -DMPSTOPO_TOOLS=OFF > "$tmp/parent.log" || { cat "$tmp/parent.log"; fail "configuring a parent project"; }
+build_type=$(grep '^CMAKE_BUILD_TYPE:' "$tmp/parent/build/CMakeCache.txt" | cut -d= -f2)
+[ -z "$build_type" ] || fail "add_subdirectory set the parent's build type to '$build_type'"
+app=$(python3 -c "
+import json
+for e in json.load(open('$tmp/parent/build/compile_commands.json')):
+    if e['file'].endswith('embed_cantilever.cpp'): print(e['command'])")
+[ -n "$app" ] || fail "no compile command for the parent's own target"
+for flag in -march=native -Werror -Wall; do
+  case " $app " in *" $flag "*) fail "the parent's target is compiled with $flag: $app" ;; esac
+done
+for header in tests tools; do
+  case "$app" in *"-I$source_dir "* | *"-I$source_dir/$header"*) fail "the parent sees the source root: $app" ;; esac
+done
+echo "check_install: the parent's own target compiles as: $app"
+echo "check_install: the package, the examples against it, and add_subdirectory: ok"
