@@ -4,8 +4,8 @@
 // differences, the probes of the preconditioners, the power iteration of the highest frequency)
 // evaluate the force kernel on states that are not the body's. A ForceOperator holds the state
 // to evaluate and the results, so that the body is only read: a solve leaves it as it was,
-// without saving and restoring it. Seven columns (eight in all, nine for finite kinematics, whose
-// half angles are allocated on first use) of the body's precision.
+// without saving and restoring it. Seven columns of the body's precision, and two more for finite
+// kinematics (the half angles, allocated on its first evaluation).
 #pragma once
 
 #include "engine/model/body.h"

@@ -95,8 +95,7 @@ bool NewtonStep<Real>::build_two_level_linear() {
   two_level_baseline_ = -1;
   const LinearOperator k = [&](const Eigen::VectorXd& v, Eigen::VectorXd& out) { apply_linear(v, out); };
   return two_level_.build(body_, dofs_, aggregate_block,
-                          inverted_diagonal_blocks(work_, Kinematics::small, dofs_), k, true,
-                          static_cast<const kernels::StateView<Real>*>(nullptr));
+                          inverted_diagonal_blocks(work_, Kinematics::small, dofs_), k, true, nullptr);
 }
 
 template <class Real>

@@ -83,7 +83,7 @@ void apply_block_jacobi(const std::vector<float>& blocks, const DofMap& dofs, co
 template <class Real>
 bool TwoLevelPreconditioner::build(const Body<Real>& body, const DofMap& dofs, int block,
                                    std::vector<float> jacobi, const LinearOperator& stiffness, bool symmetric,
-                                   const kernels::StateView<Real>* deformed) {
+                                   const std::type_identity_t<kernels::StateView<Real>>* deformed) {
   dofs_ = &dofs;
   const std::size_t n = body.size();
   const auto& p = body.particles;

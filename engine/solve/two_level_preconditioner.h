@@ -20,6 +20,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <type_traits>
 #include <vector>
 
 #include "engine/model/body.h"
@@ -38,7 +39,8 @@ class TwoLevelPreconditioner {
   // reference. False if the coarse matrix is singular.
   template <class Real>
   bool build(const Body<Real>& body, const DofMap& dofs, int block, std::vector<float> jacobi,
-             const LinearOperator& stiffness, bool symmetric, const kernels::StateView<Real>* deformed);
+             const LinearOperator& stiffness, bool symmetric,
+             const std::type_identity_t<kernels::StateView<Real>>* deformed);
 
   void apply(const Eigen::VectorXd& r, Eigen::VectorXd& z) const;
 
