@@ -45,12 +45,16 @@ add_library(mpstopo::engine ALIAS mpstopo_engine)
 # The SIMD kernels: once for the building machine in a native build (or off x86-64), else once
 # per instruction set with its own flags, and the widest the processor runs is picked at run time
 # (model/simd_dispatch.h).
+# GCC 12 reports the _mm512_undefined_* of its own AVX-512 headers as uninitialised in these
+# files at -O1 (GCC bug 105593), hence -Wno-uninitialized on them alone.
 if(MPSTOPO_NATIVE OR NOT CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
   target_sources(mpstopo_engine PRIVATE model/simd_kernels_native.cpp)
+  set_source_files_properties(model/simd_kernels_native.cpp PROPERTIES COMPILE_OPTIONS -Wno-uninitialized)
 else()
   target_sources(mpstopo_engine PRIVATE model/simd_kernels_avx512bw.cpp model/simd_kernels_avx2.cpp
                                         model/simd_kernels_sse2.cpp)
-  set_source_files_properties(model/simd_kernels_avx512bw.cpp PROPERTIES COMPILE_OPTIONS -march=x86-64-v4)
+  set_source_files_properties(model/simd_kernels_avx512bw.cpp
+                              PROPERTIES COMPILE_OPTIONS "-march=x86-64-v4;-Wno-uninitialized")
   set_source_files_properties(model/simd_kernels_avx2.cpp PROPERTIES COMPILE_OPTIONS -march=x86-64-v3)
   target_compile_definitions(mpstopo_engine PRIVATE MPSTOPO_PORTABLE_SIMD)
 endif()

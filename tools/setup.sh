@@ -10,6 +10,7 @@ packages=(
   libbenchmark-dev doctest-dev
   libtomlplusplus-dev nlohmann-json3-dev libpng-dev
   calculix-ccx            # independent finite-element reference in the validation tests
+  python3                 # the shell checks of the tests read JSON summaries with it
 )
 
 sudo_cmd=()
