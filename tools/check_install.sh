@@ -34,6 +34,33 @@ cmake --build "$tmp/examples" > "$tmp/examples_build.log" ||
 tests/examples_test.sh "$tmp/examples/embed_cantilever" "$tmp/examples/optimize_stages" "$prefix/bin/mpstopo" \
   "$source_dir/scenes" "$tmp/work" || fail "the examples built against the package"
 
+# mpstopo::io from the package: a scene file read, built and solved by an outside program.
+mkdir -p "$tmp/io_consumer"
+cat > "$tmp/io_consumer/CMakeLists.txt" <<'CMAKE'
+cmake_minimum_required(VERSION 3.25)
+project(io_consumer LANGUAGES CXX)
+find_package(mpstopo 0.2 REQUIRED)
+add_executable(read_scene read_scene.cpp)
+target_link_libraries(read_scene PRIVATE mpstopo::io)
+CMAKE
+cat > "$tmp/io_consumer/read_scene.cpp" <<'CPP'
+#include <mpstopo/mpstopo_io.h>
+#include <cstdio>
+int main(int, char** argv) {
+  const mpstopo::Scene scene = mpstopo::load_scene(argv[1]);
+  mpstopo::Body<double> body = mpstopo::build_body<double>(scene);
+  const auto probes = mpstopo::select_probes(scene, body);
+  const mpstopo::StaticResult r = mpstopo::solve_static(body, mpstopo::static_settings(scene.solver));
+  std::printf("%s %zu particles, converged %d, %s uy = %.9g m\n", mpstopo::version, body.size(), r.converged,
+              probes[0].name.c_str(), mpstopo::probe_displacement(body, probes[0])[1]);
+  return r.converged ? 0 : 1;
+}
+CPP
+cmake -S "$tmp/io_consumer" -B "$tmp/io_consumer/build" -G Ninja -DCMAKE_PREFIX_PATH="$prefix" \
+  > "$tmp/io_consumer.log" 2>&1 && cmake --build "$tmp/io_consumer/build" >> "$tmp/io_consumer.log" 2>&1 ||
+  { cat "$tmp/io_consumer.log"; fail "an outside program linking mpstopo::io"; }
+"$tmp/io_consumer/build/read_scene" "$source_dir/scenes/cantilever.toml" || fail "the mpstopo::io program"
+
 # A version the package is not: 0.2.x does not satisfy a request for 0.3.
 mkdir -p "$tmp/too_new"
 cat > "$tmp/too_new/CMakeLists.txt" <<'CMAKE'

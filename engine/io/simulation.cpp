@@ -41,8 +41,10 @@ SimulationOutcome simulate_as(const Scene& scene, const std::filesystem::path& o
   SimulationOutcome outcome;
   if (s.analysis == Analysis::static_equilibrium) {
     const StaticSettings ss = static_settings(s);
-    const double limit = stable_time_step(body);
     const StaticResult r = solve_static(body, ss);
+    // After the solve, so that the power iteration's work columns reuse the solve's freed memory
+    // instead of adding to its peak (the body is only read: the order changes no result).
+    const double limit = stable_time_step(body);
     j["analysis"] = "static";
     j["method"] = s.method == StaticMethod::newton ? "newton" : "dynamic_relaxation";
     j["stability_limit"] = limit;
