@@ -2,7 +2,7 @@
 # The package as a consumer sees it. Installs a build (default build/portable) into a temporary
 # prefix; builds examples/ there as an outside project with find_package(mpstopo 0.2) and runs
 # them (tests/examples_test.sh); checks that the package refuses a version it is not; and
-# configures a parent project that add_subdirectory()s mpstopo, which must keep its own build type
+# builds and runs a parent project that add_subdirectory()s mpstopo, which must keep its own build type
 # and flags. Exits non-zero naming the first check that fails.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -97,5 +97,8 @@ done
 for header in tests tools; do
   case "$app" in *"-I$source_dir "* | *"-I$source_dir/$header"*) fail "the parent sees the source root: $app" ;; esac
 done
+cmake --build "$tmp/parent/build" --target app > "$tmp/parent_build.log" 2>&1 ||
+  { tail -30 "$tmp/parent_build.log"; fail "building the parent project"; }
+"$tmp/parent/build/app" | grep -q '^tip uy = ' || fail "the parent's program"
 echo "check_install: the parent's own target compiles as: $app"
 echo "check_install: the package, the examples against it, and add_subdirectory: ok"
