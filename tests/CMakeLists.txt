@@ -33,3 +33,13 @@ if(TARGET embed_cantilever)
                    $<TARGET_FILE:optimize_stages> $<TARGET_FILE:mpstopo> ${PROJECT_SOURCE_DIR}/scenes
                    ${CMAKE_CURRENT_BINARY_DIR}/examples_work)
 endif()
+# A portable build runs the widest instruction set this processor has; the same unit tests (but the
+# slow ones) again with the narrower ones forced (MPSTOPO_SIMD), so that every dispatched kernel
+# table drives whole solves and designs, not only the kernel comparisons.
+if(TARGET mpstopo_engine AND NOT MPSTOPO_NATIVE AND CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
+  foreach(isa fma3+avx2 sse2)
+    add_test(NAME "unit tests with the ${isa} kernels"
+             COMMAND mpstopo_tests --test-suite-exclude=slow,optimised_only --no-intro)
+    set_tests_properties("unit tests with the ${isa} kernels" PROPERTIES ENVIRONMENT MPSTOPO_SIMD=${isa})
+  endforeach()
+endif()

@@ -6,6 +6,7 @@
 // x_c loaded at its tip (Timoshenko, kappa = 5/6), and a finite-element model of the same cells
 // with the same load spread over the last cell.
 #include <doctest/doctest.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <filesystem>
@@ -94,11 +95,15 @@ TEST_CASE("cantilever against CalculiX (8-node plane elements on the same cells)
       fe.loads.push_back({c, 0.0, force / double(beam.tip.size())});
       fe.probes.push_back(c);
     }
-    const auto dir = std::filesystem::temp_directory_path() / "mpstopo_test_calculix";
+    // One folder per process: test runs at the same time (two builds' suites) must not share
+    // CalculiX's files.
+    const auto dir =
+        std::filesystem::temp_directory_path() / ("mpstopo_test_calculix_" + std::to_string(::getpid()));
     const calculix::Result ref =
         calculix::solve(fe, dir, plane == PlaneModel::strain ? "cantilever_e" : "cantilever_s");
     double fe_tip = 0;
     for (const auto& u : ref.probe_displacement) fe_tip += u[1] / double(ref.probe_displacement.size());
+    std::filesystem::remove_all(dir);
     const double model = model_deflection(n, SurfaceCorrection::directional, plane);
     const double tim = timoshenko(n, plane);
     MESSAGE("plane " << (plane == PlaneModel::strain ? "strain" : "stress") << ", 10 particles: "

@@ -3,6 +3,7 @@
 #include <tbb/global_control.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <string>
 
 #include "engine/model/force_evaluator.h"
@@ -135,7 +136,12 @@ template <class Real>
 void compare_every_instruction_set(double tolerance) {
   const auto tables = runnable_simd_kernels<Real>();
   REQUIRE(!tables.empty());
-  CHECK(tables.front() == &simd_kernels<Real>());  // the engine runs the widest
+  // The engine runs the widest, unless MPSTOPO_SIMD names another.
+  const char* forced = std::getenv("MPSTOPO_SIMD");
+  if (forced && *forced)
+    CHECK(std::string(simd_kernels<Real>().instruction_set) == forced);
+  else
+    CHECK(tables.front() == &simd_kernels<Real>());
   for (const SimdKernels<Real>* k : tables)
     for (Kinematics kin : {Kinematics::finite, Kinematics::small}) {
       Body<Real> a = holey_body<Real>();

@@ -1,5 +1,9 @@
 #include "engine/model/simd_dispatch.h"
 
+#include <cstdlib>
+#include <cstring>
+#include <stdexcept>
+#include <string>
 #include <xsimd/xsimd.hpp>
 
 namespace mpstopo {
@@ -51,16 +55,27 @@ void append_runnable(xsimd::arch_list<Archs...>, std::vector<const SimdKernels<R
 }  // namespace
 
 template <class Real>
-const SimdKernels<Real>& simd_kernels() {
-  static const SimdKernels<Real>* const chosen = of<Real>(best_tables());
-  return *chosen;
-}
-
-template <class Real>
 std::vector<const SimdKernels<Real>*> runnable_simd_kernels() {
   std::vector<const SimdKernels<Real>*> out;
   append_runnable<Real>(Compiled{}, out);
   return out;
+}
+
+template <class Real>
+const SimdKernels<Real>& simd_kernels() {
+  static const SimdKernels<Real>* const chosen = [] {
+    const char* wanted = std::getenv("MPSTOPO_SIMD");
+    if (!wanted || !*wanted) return of<Real>(best_tables());
+    std::string choices;
+    for (const SimdKernels<Real>* k : runnable_simd_kernels<Real>()) {
+      if (std::strcmp(k->instruction_set, wanted) == 0) return k;
+      choices += (choices.empty() ? "" : ", ") + std::string(k->instruction_set);
+    }
+    throw std::invalid_argument(
+        std::string("MPSTOPO_SIMD=") + wanted +
+        ": expected an instruction set this build has and this processor runs: " + choices);
+  }();
+  return *chosen;
 }
 
 template const SimdKernels<float>& simd_kernels();

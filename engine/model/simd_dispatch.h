@@ -37,7 +37,10 @@ struct SimdKernels {
                     std::size_t begin, std::size_t end) = nullptr;
 };
 
-// The kernels of the widest instruction set that this build has and this processor runs.
+// The kernels of the widest instruction set that this build has and this processor runs, or of
+// the one the environment variable MPSTOPO_SIMD names (xsimd's name: "avx512bw", "fma3+avx2",
+// "sse2"), to compare instruction sets in one build. Chosen at the first call; throws
+// std::invalid_argument, naming the choices, if MPSTOPO_SIMD names none of them.
 template <class Real>
 const SimdKernels<Real>& simd_kernels();
 
