@@ -171,7 +171,11 @@ StagePlan Optimizer<Real>::plan() {
 
 template <class Real>
 Body<Real> Optimizer<Real>::next_design(const StagePlan& plan, double fraction, std::size_t* cleaned) const {
-  const StageChanges step = scaled(plan.changes, plan.stress, fraction);
+  return changed(scaled(plan.changes, plan.stress, fraction), cleaned);
+}
+
+template <class Real>
+Body<Real> Optimizer<Real>::changed(const StageChanges& step, std::size_t* cleaned) const {
   Body<Real> next = body_;
   change_topology(next, step.keep, step.born);
   const std::size_t removed = remove_unsupported_and_mechanisms(next, domain_);
@@ -201,11 +205,11 @@ void Optimizer<Real>::apply(const StagePlan& plan) {
   // say), the last solved design is kept and half the changes tried, down to an eighth.
   std::string failure;
   for (double fraction = 1; fraction >= 0.125; fraction *= 0.5) {
+    const StageChanges step = scaled(plan.changes, plan.stress, fraction);
     std::size_t cleaned = 0;
-    Body<Real> trial = next_design(plan, fraction, &cleaned);
+    Body<Real> trial = changed(step, &cleaned);
     const StaticResult trial_solve = solve_static(trial, solver_);
     if (trial_solve.converged) {
-      const StageChanges step = scaled(plan.changes, plan.stress, fraction);
       rec.removed = step.removed() + cleaned;
       rec.born = step.born.size();
       result_.history.push_back(rec);

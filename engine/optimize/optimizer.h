@@ -107,6 +107,10 @@ class Optimizer {
   StaticSettings solver_;
   StageObserver<Real> observer_;
   std::size_t full_ = 0, target_ = 0, tolerance_ = 0;
+  // The current design with `step` applied, compacted and cleaned up; `cleaned` receives how
+  // many particles the clean-up removed.
+  Body<Real> changed(const StageChanges& step, std::size_t* cleaned) const;
+
   std::set<std::uint64_t> seen_at_target_;
   StaticResult solve_;  // of the current design
   OptimizeResult result_;
