@@ -48,7 +48,7 @@ OptimizationOutcome run_as(const Scene& scene, const std::filesystem::path& out_
     if (!domain.removable(body.particles.i[p], body.particles.j[p]) &&
         !(body.particles.flags[p] & (fixed_x | fixed_y | fixed_rotation)))
       body.particles.flags[p] |= frozen;
-  const auto probes = select_probes(scene, body);
+  select_probes(scene, body);  // every probe must select particles of the full domain
   const StaticSettings solver = static_settings(scene.solver);
   if (log)
     *log << "mpstopo optimize: " << scene.name << ": " << body.size() << " particles, target mass ratio "
@@ -129,13 +129,9 @@ OptimizationOutcome run_as(const Scene& scene, const std::filesystem::path& out_
   j["compliance"] = last.compliance;
   j["connected"] = connected;
   nlohmann::json probe_json = nlohmann::json::object();
-  for (const auto& probe : probes) {
+  for (const Probe& probe : scene.probes) {
     // A probe's particles may have been removed; the probe then averages the survivors.
-    ProbeSelection live{probe.name, {}};
-    for (std::size_t q = 0; q < body.size(); ++q)
-      for (const Probe& sp : scene.probes)
-        if (sp.name == probe.name && sp.box.contains(body.x0(q), body.y0(q), 1e-9 * body.spacing()))
-          live.particles.push_back(q);
+    const ProbeSelection live{probe.name, particles_in(body, probe.box)};
     if (live.particles.empty()) continue;
     const auto d = probe_displacement(body, live);
     probe_json[probe.name] = {{"displacement", {d[0], d[1]}}, {"particles", live.particles.size()}};
