@@ -1,32 +1,9 @@
 #include "engine/model/force_evaluator.h"
 
 #include "engine/model/simd_dispatch.h"
-#include "kernels/force_kernels_scalar.h"
 
 namespace mpstopo {
 namespace {
-
-// The scalar twins in the same shape as the dispatched SIMD kernels.
-template <class Real>
-SimdKernels<Real> scalar_kernels() {
-  namespace scalar = kernels::scalar;
-  SimdKernels<Real> k;
-  k.instruction_set = "scalar";
-  k.half_angles = &scalar::half_angles<Real>;
-  k.hydrostatic[0] = &scalar::hydrostatic_pass<Kinematics::finite, Real>;
-  k.hydrostatic[1] = &scalar::hydrostatic_pass<Kinematics::small, Real>;
-  k.force[0] = &scalar::force_pass<Kinematics::finite, Real>;
-  k.force[1] = &scalar::force_pass<Kinematics::small, Real>;
-  k.von_mises[0] = &scalar::von_mises_pass<Kinematics::finite, Real>;
-  k.von_mises[1] = &scalar::von_mises_pass<Kinematics::small, Real>;
-  return k;
-}
-
-template <class Real>
-const SimdKernels<Real>& kernels_for(KernelPath path) {
-  static const SimdKernels<Real> scalar = scalar_kernels<Real>();
-  return path == KernelPath::simd ? simd_kernels<Real>() : scalar;
-}
 
 template <class Real>
 void run_passes(const Body<Real>& body, Kinematics kinematics, const SimdKernels<Real>& k,
@@ -48,20 +25,20 @@ void evaluate_forces(Body<Real>& body, Kinematics kinematics, KernelPath path) {
   auto& p = body.particles;
   if (kinematics == Kinematics::finite)
     evaluate_half_angles(body.size(), p.theta.data(), p.half_sin.data(), p.half_vers.data(), path);
-  run_passes(body, kinematics, kernels_for<Real>(path), body.state_view(),
+  run_passes(body, kinematics, kernel_table<Real>(path), body.state_view(),
              {p.sigma_m.data(), p.fx.data(), p.fy.data(), p.torque.data()});
 }
 
 template <class Real>
 void evaluate_forces(const Body<Real>& body, Kinematics kinematics, const kernels::StateView<Real>& state,
                      const kernels::ForceView<Real>& out, KernelPath path) {
-  run_passes(body, kinematics, kernels_for<Real>(path), state, out);
+  run_passes(body, kinematics, kernel_table<Real>(path), state, out);
 }
 
 template <class Real>
 void evaluate_half_angles(std::size_t n, const Real* theta, Real* half_sin, Real* half_vers,
                           KernelPath path) {
-  const auto f = kernels_for<Real>(path).half_angles;
+  const auto f = kernel_table<Real>(path).half_angles;
   for_each_chunk(n, [&](std::size_t b, std::size_t e) { f(theta, b, e, half_sin, half_vers); });
 }
 
@@ -69,9 +46,8 @@ template <class Real>
 void evaluate_von_mises(Body<Real>& body, Kinematics kinematics) {
   auto& p = body.particles;
   if (kinematics == Kinematics::finite)
-    for_each_chunk(body.size(), [&](std::size_t b, std::size_t e) {
-      kernels::scalar::half_angles(p.theta.data(), b, e, p.half_sin.data(), p.half_vers.data());
-    });
+    evaluate_half_angles(body.size(), p.theta.data(), p.half_sin.data(), p.half_vers.data(),
+                         KernelPath::scalar);
   const auto state = body.state_view();
   const auto bonds = body.bond_view();
   const auto pass = simd_kernels<Real>().von_mises[int(kinematics)];

@@ -6,6 +6,8 @@
 #include <string>
 #include <xsimd/xsimd.hpp>
 
+#include "kernels/force_kernels_scalar.h"
+
 namespace mpstopo {
 
 // Each defined in the translation unit of its instruction set.
@@ -78,6 +80,27 @@ const SimdKernels<Real>& simd_kernels() {
   return *chosen;
 }
 
+template <class Real>
+const SimdKernels<Real>& kernel_table(KernelPath path) {
+  static const SimdKernels<Real> scalar = [] {
+    namespace scalar = kernels::scalar;
+    SimdKernels<Real> k;
+    k.instruction_set = "scalar";
+    k.half_angles = &scalar::half_angles<Real>;
+    k.hydrostatic[0] = &scalar::hydrostatic_pass<Kinematics::finite, Real>;
+    k.hydrostatic[1] = &scalar::hydrostatic_pass<Kinematics::small, Real>;
+    k.force[0] = &scalar::force_pass<Kinematics::finite, Real>;
+    k.force[1] = &scalar::force_pass<Kinematics::small, Real>;
+    k.von_mises[0] = &scalar::von_mises_pass<Kinematics::finite, Real>;
+    k.von_mises[1] = &scalar::von_mises_pass<Kinematics::small, Real>;
+    k.integrate = &scalar::integrate<Real>;
+    return k;
+  }();
+  return path == KernelPath::simd ? simd_kernels<Real>() : scalar;
+}
+
+template const SimdKernels<float>& kernel_table(KernelPath);
+template const SimdKernels<double>& kernel_table(KernelPath);
 template const SimdKernels<float>& simd_kernels();
 template const SimdKernels<double>& simd_kernels();
 template std::vector<const SimdKernels<float>*> runnable_simd_kernels();

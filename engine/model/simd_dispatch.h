@@ -12,6 +12,7 @@
 #include <cstddef>
 #include <vector>
 
+#include "engine/model/force_evaluator.h"
 #include "kernels/bond_model.h"
 #include "kernels/integrate_kernel.h"
 #include "kernels/kernel_views.h"
@@ -43,6 +44,10 @@ struct SimdKernels {
 // std::invalid_argument, naming the choices, if MPSTOPO_SIMD names none of them.
 template <class Real>
 const SimdKernels<Real>& simd_kernels();
+
+// The kernels of a path: simd_kernels(), or the scalar twins in the same table.
+template <class Real>
+const SimdKernels<Real>& kernel_table(KernelPath path);
 
 // Every instruction set this build has kernels for and this processor runs, widest first (the
 // first is simd_kernels()): for the tests that hold each against the scalar twins.

@@ -14,8 +14,7 @@ void integrate_step(Body<Real>& body, const StepSettings& step) {
   const kernels::IntegrateConstants<Real> c{Real(step.dt), Real(1 / body.mass()),
                                             Real(1 / body.spin_inertia()), Real(step.load_scale),
                                             Real(step.damping)};
-  const auto integrate =
-      step.kernel == KernelPath::simd ? simd_kernels<Real>().integrate : &kernels::scalar::integrate<Real>;
+  const auto integrate = kernel_table<Real>(step.kernel).integrate;
   for_each_chunk(body.size(), [&](std::size_t b, std::size_t e) { integrate(view, c, b, e); });
 }
 
