@@ -21,9 +21,11 @@ target_link_libraries(mpstopo_tests PRIVATE mpstopo::io mpstopo_calculix mpstopo
 # parallel. Cases in the doctest test suite "slow" (decorator `* doctest::test_suite("slow")`) take
 # minutes under the sanitizers, and those in "optimised_only" assert what only the optimised build
 # reaches; their labels let the sanitizer run leave them out (no comma in such a test's name: the
-# label discovery splits at it).
+# label discovery splits at it; no semicolon in any name: CTest splits the case in two). A
+# discovered test that runs no doctest case (its name filter matched nothing) fails.
 include(doctest)
-doctest_discover_tests(mpstopo_tests TEST_PREFIX "unit: " ADD_LABELS 1)
+doctest_discover_tests(mpstopo_tests TEST_PREFIX "unit: " ADD_LABELS 1
+                       PROPERTIES FAIL_REGULAR_EXPRESSION "test cases: 0 [|]")
 add_test(NAME mpstopo_cli
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:mpstopo>
                  ${PROJECT_SOURCE_DIR}/scenes ${CMAKE_CURRENT_BINARY_DIR}/cli_work)

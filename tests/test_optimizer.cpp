@@ -143,7 +143,7 @@ TEST_CASE("mass control: the evolution rate, lowest stresses removed first, ties
   CHECK(!ch.keep[index_of(body, 3, 2)]);
 }
 
-TEST_CASE("compaction: every column moves with its particle; bonds equal a fresh build") {
+TEST_CASE("compaction: every column moves with its particle, and the bonds equal a fresh build") {
   Body<double> body = test::rectangle(12, 9, 0.01);
   // Tag every column with the particle's cell.
   auto& p = body.particles;
