@@ -25,7 +25,7 @@ target_link_libraries(mpstopo_tests PRIVATE mpstopo::io mpstopo_calculix mpstopo
 # discovered test that runs no doctest case (its name filter matched nothing) fails.
 include(doctest)
 doctest_discover_tests(mpstopo_tests TEST_PREFIX "unit: " ADD_LABELS 1
-                       PROPERTIES FAIL_REGULAR_EXPRESSION "test cases: 0 [|]")
+                       PROPERTIES FAIL_REGULAR_EXPRESSION "test cases: *0 [|]")
 add_test(NAME mpstopo_cli
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:mpstopo>
                  ${PROJECT_SOURCE_DIR}/scenes ${CMAKE_CURRENT_BINARY_DIR}/cli_work)
