@@ -19,6 +19,7 @@ add_library(mpstopo_engine STATIC
   model/energy.cpp
   model/force_evaluator.cpp
   model/force_operator.cpp
+  model/lattice_extent.cpp
   model/lattice_index.cpp
   model/lattice_stencil.cpp
   model/material.cpp
@@ -68,6 +69,7 @@ if(MPSTOPO_TOOLS)
     io/bitmap_font.cpp
     io/canvas.cpp
     io/optimization_run.cpp
+    io/output_file.cpp
     io/picture.cpp
     io/plot.cpp
     io/results_io.cpp

@@ -9,6 +9,7 @@
 #include <stdexcept>
 
 #include "engine/io/bitmap_font.h"
+#include "engine/io/output_file.h"
 
 namespace mpstopo {
 
@@ -57,17 +58,39 @@ void Canvas::text(int x, int y, const std::string& s, int scale, Rgb c) {
 
 int Canvas::text_width(const std::string& s, int scale) { return int(s.size()) * (glyph_width + 1) * scale; }
 
+std::string Canvas::fitted_text(const std::string& s, int scale, int width) {
+  if (text_width(s, scale) <= width) return s;
+  const int room = width / text_width(".", scale) - 3;
+  return room > 0 ? s.substr(0, std::size_t(room)) + "..." : std::string();
+}
+
+namespace {
+
+void append_png_bytes(png_structp png, png_bytep data, png_size_t length) {
+  auto* bytes = static_cast<std::string*>(png_get_io_ptr(png));
+  bytes->append(reinterpret_cast<const char*>(data), length);
+}
+
+void ignore_png_flush(png_structp) {}
+
+// libpng reports through longjmp; its default handler would also print to stderr.
+[[noreturn]] void png_failure(png_structp png, png_const_charp message) {
+  *static_cast<std::string*>(png_get_error_ptr(png)) = message;
+  png_longjmp(png, 1);
+}
+
+}  // namespace
+
 void Canvas::write_png(const std::filesystem::path& file) const {
-  FILE* f = std::fopen(file.c_str(), "wb");
-  if (!f) throw std::runtime_error(file.string() + ": cannot open for writing");
-  png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, nullptr);
+  // Encoded in memory and written through an OutputFile: the file is whole or absent.
+  std::string bytes, error;
+  png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, &error, png_failure, nullptr);
   png_infop info = png ? png_create_info_struct(png) : nullptr;
   if (!png || !info || setjmp(png_jmpbuf(png))) {
     png_destroy_write_struct(&png, &info);
-    std::fclose(f);
-    throw std::runtime_error(file.string() + ": PNG encoding failed");
+    throw std::runtime_error(file.string() + ": PNG encoding failed" + (error.empty() ? "" : ": " + error));
   }
-  png_init_io(png, f);
+  png_set_write_fn(png, &bytes, append_png_bytes, ignore_png_flush);
   png_set_IHDR(png, info, png_uint_32(w_), png_uint_32(h_), 8, PNG_COLOR_TYPE_RGB, PNG_INTERLACE_NONE,
                PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
   png_write_info(png, info);
@@ -75,7 +98,7 @@ void Canvas::write_png(const std::filesystem::path& file) const {
     png_write_row(png, reinterpret_cast<png_const_bytep>(&pixels_[std::size_t(y) * std::size_t(w_)]));
   png_write_end(png, nullptr);
   png_destroy_write_struct(&png, &info);
-  if (std::fclose(f) != 0) throw std::runtime_error(file.string() + ": write failed");
+  write_file(file, bytes);
 }
 
 }  // namespace mpstopo

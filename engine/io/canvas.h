@@ -25,7 +25,9 @@ class Canvas {
   void line(int x0, int y0, int x1, int y1, Rgb c, int thickness = 1);
   void text(int x, int y, const std::string& s, int scale, Rgb c = {0, 0, 0});
   static int text_width(const std::string& s, int scale);
-  // Throws std::runtime_error naming the file when it cannot write.
+  // `s`, cut and ended with "..." where it would be wider than `width` pixels.
+  static std::string fitted_text(const std::string& s, int scale, int width);
+  // Throws EnvironmentError naming the file when it cannot write it.
   void write_png(const std::filesystem::path& file) const;
 
  private:

@@ -43,11 +43,13 @@ void write_picture(const std::filesystem::path& file, const std::vector<Particle
   const std::string top = format_value(vmax) + " " + o.unit, bottom = format_value(vmin) + " " + o.unit;
   const int label_w = std::max(Canvas::text_width(top, 2), Canvas::text_width(bottom, 2));
   const int bar_h = std::max(draw_h, 160);
+  // A long title is cut to the picture, never the picture widened to the title: a cosmetic input
+  // cannot make the picture too large to encode after the work is done.
   const int width = std::max(margin + draw_w + 2 * margin + bar_w + 8 + label_w + margin,
-                             Canvas::text_width(o.title, 2) + 2 * margin);
+                             std::min(Canvas::text_width(o.title, 2), o.max_width) + 2 * margin);
   const int height = title_h + bar_h + margin;
   Canvas canvas(width, height);
-  canvas.text(margin, margin, o.title, 2);
+  canvas.text(margin, margin, Canvas::fitted_text(o.title, 2, width - 2 * margin), 2);
   const int ox = margin, oy = title_h + (bar_h - draw_h) / 2;
   const double px = per_cell / o.spacing;
   for (const auto& s : squares) {

@@ -95,7 +95,7 @@ void write_plot(const std::filesystem::path& file, const std::vector<PlotSeries>
   c.line(left, top + ph, left + pw, top + ph, ink);
   c.line(left + pw, top, left + pw, top + ph, ink);
   c.line(left, top, left + pw, top, ink);
-  c.text(left, 6, o.title, 2);
+  c.text(left, 6, Canvas::fitted_text(o.title, 2, o.width - left), 2);
   c.text(left + pw / 2 - Canvas::text_width(o.x_label, 2) / 2, o.height - 24, o.x_label, 2);
   c.text(8, top - 12, o.y_label, 1);
   for (const auto& s : series) {

@@ -1,22 +1,12 @@
 #include "engine/io/results_io.h"
 
 #include <cstdio>
-#include <fstream>
 #include <stdexcept>
+
+#include "engine/io/output_file.h"
 
 namespace mpstopo {
 namespace {
-
-std::ofstream open_for_writing(const std::filesystem::path& file) {
-  std::ofstream out(file, std::ios::binary);
-  if (!out) throw std::runtime_error(file.string() + ": cannot open for writing");
-  return out;
-}
-
-void finish(std::ofstream& out, const std::filesystem::path& file) {
-  out.flush();
-  if (!out) throw std::runtime_error(file.string() + ": write failed");
-}
 
 // Shortest text that reads back to the same double.
 std::string number(double v) {
@@ -37,25 +27,27 @@ void ensure_directory(const std::filesystem::path& dir) {
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
   if (ec || !std::filesystem::is_directory(dir))
-    throw std::runtime_error(dir.string() + ": cannot create the output directory" +
+    throw EnvironmentError(dir.string() + ": cannot create the output directory" +
                              (ec ? " (" + ec.message() + ")" : ""));
 }
 
 template <class Real>
 void write_particles_csv(const std::filesystem::path& file, const Body<Real>& body) {
-  auto out = open_for_writing(file);
+  OutputFile file_out(file);
+  std::ostream& out = file_out.stream();
   const auto& p = body.particles;
   out << "i,j,x0,y0,ux,uy,rotation,von_mises,hydrostatic\n";
   for (std::size_t q = 0; q < body.size(); ++q)
     out << p.i[q] << ',' << p.j[q] << ',' << number(body.x0(q)) << ',' << number(body.y0(q)) << ','
         << number(p.ux[q]) << ',' << number(p.uy[q]) << ',' << number(p.theta[q]) << ','
         << number(p.von_mises[q]) << ',' << number(p.sigma_m[q]) << '\n';
-  finish(out, file);
+  file_out.commit();
 }
 
 void write_probes_csv(const std::filesystem::path& file, const std::vector<ProbeSelection>& probes,
                       const ProbeHistory& history) {
-  auto out = open_for_writing(file);
+  OutputFile file_out(file);
+  std::ostream& out = file_out.stream();
   out << "time";
   for (const auto& probe : probes) out << ',' << probe.name << "_ux," << probe.name << "_uy";
   out << '\n';
@@ -64,12 +56,13 @@ void write_probes_csv(const std::filesystem::path& file, const std::vector<Probe
     for (const auto& d : history.displacement[s]) out << ',' << number(d[0]) << ',' << number(d[1]);
     out << '\n';
   }
-  finish(out, file);
+  file_out.commit();
 }
 
 template <class Real>
 void write_vtu(const std::filesystem::path& file, const Body<Real>& body) {
-  auto out = open_for_writing(file);
+  OutputFile file_out(file);
+  std::ostream& out = file_out.stream();
   const auto& p = body.particles;
   const std::size_t n = body.size();
   out << "<?xml version=\"1.0\"?>\n"
@@ -96,23 +89,25 @@ void write_vtu(const std::filesystem::path& file, const Body<Real>& body) {
   scalar("von_mises", p.von_mises);
   scalar("hydrostatic", p.sigma_m);
   out << "</DataArray>\n</PointData>\n</Piece>\n</UnstructuredGrid>\n</VTKFile>\n";
-  finish(out, file);
+  file_out.commit();
 }
 
 void write_pvd(const std::filesystem::path& file,
                const std::vector<std::pair<double, std::string>>& entries) {
-  auto out = open_for_writing(file);
+  OutputFile file_out(file);
+  std::ostream& out = file_out.stream();
   out << "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\">\n<Collection>\n";
   for (const auto& [t, name] : entries)
     out << "<DataSet timestep=\"" << number(t) << "\" file=\"" << name << "\"/>\n";
   out << "</Collection>\n</VTKFile>\n";
-  finish(out, file);
+  file_out.commit();
 }
 
 void write_json(const std::filesystem::path& file, const nlohmann::json& value) {
-  auto out = open_for_writing(file);
+  OutputFile file_out(file);
+  std::ostream& out = file_out.stream();
   out << value.dump(2) << '\n';
-  finish(out, file);
+  file_out.commit();
 }
 
 template void write_particles_csv(const std::filesystem::path&, const Body<float>&);

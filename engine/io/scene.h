@@ -1,6 +1,7 @@
 // A scene: what to simulate, as read from a TOML file (see README, "The scene file").
 #pragma once
 
+#include <cstdint>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -63,7 +64,8 @@ struct SolverSettings {
 
 struct Scene {
   std::string name;
-  std::string source;  // the file it came from, for messages
+  std::string source;            // the file it came from, for messages
+  std::uint64_t fingerprint = 0;  // of the file's text: a checkpoint belongs to one scene
   Material material;
   LatticeSettings lattice;
   std::vector<Box> domain;
@@ -74,10 +76,16 @@ struct Scene {
   std::optional<OptimizeSettings> optimize;  // the [optimize] table, when the scene has one
 };
 
+// A scene file above this size is refused before it is read further.
+inline constexpr std::size_t max_scene_bytes = std::size_t(16) << 20;
+
 // Reads and checks a scene. Throws InputError naming the file, key and problem.
 Scene load_scene(const std::string& path);
 // The same from text already in memory; `source` names it in messages.
 Scene parse_scene(const std::string& text, const std::string& source);
+
+// FNV-1a of a scene's text (Scene::fingerprint).
+std::uint64_t text_fingerprint(const std::string& text);
 
 // The scene's [optimize] settings. Throws InputError naming the file when it has none.
 const OptimizeSettings& optimize_settings_of(const Scene& scene);

@@ -1,7 +1,12 @@
 #include "engine/io/scene_setup.h"
 
+#include <unistd.h>
+
 #include <array>
+#include <cstdio>
 #include <sstream>
+
+#include "engine/model/lattice_extent.h"
 
 namespace mpstopo {
 namespace {
@@ -12,10 +17,49 @@ std::string describe(const Box& b) {
   return out.str();
 }
 
+// Peak resident memory of a static solve, bytes a particle (measured for the 10^6-particle plate,
+// README "Performance"); an optimisation needs more. A lower bound: a domain that needs more
+// than the machine has can only fail later.
+constexpr double bytes_per_particle = 430;
+
+double physical_memory_bytes() {
+  const long pages = ::sysconf(_SC_PHYS_PAGES), page = ::sysconf(_SC_PAGE_SIZE);
+  return pages > 0 && page > 0 ? double(pages) * double(page) : 0;
+}
+
+std::string gigabytes(double bytes) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.3g GB", bytes / 1e9);
+  return buf;
+}
+
+// Refuses, before anything is allocated, a domain whose cell indices do not fit or whose
+// particles (or lattice index) need more memory than the machine has.
+void check_domain_fits(const Scene& scene) {
+  const LatticeExtent e = lattice_extent(scene.domain, scene.lattice.spacing);
+  std::ostringstream where;
+  where << scene.source << ": [domain] boxes at [lattice] spacing = " << scene.lattice.spacing << " m";
+  if (!e.indices_fit)
+    throw InputError(where.str() +
+                     ": expected a domain within 2^30 cells of the origin in each direction (a cell "
+                     "index does not fit a 32-bit integer: a spacing far too small, or a box far from "
+                     "the origin)");
+  char count[64];
+  std::snprintf(count, sizeof count, "%.3g", e.cells);
+  const double need = e.cells * bytes_per_particle + e.bounding_cells * 4;
+  const double have = physical_memory_bytes();
+  if (e.cells > 2e9 || e.bounding_cells > 4e9 || (have > 0 && need > have))
+    throw InputError(where.str() + ": about " + count + " particles, needing at least " + gigabytes(need) +
+                     " (" + std::to_string(int(bytes_per_particle)) +
+                     " bytes a particle, and 4 a cell of the domain's bounding box), where this machine has " +
+                     gigabytes(have) + ": expected a coarser spacing or a smaller domain");
+}
+
 }  // namespace
 
 template <class Real>
 Body<Real> build_body(const Scene& scene) {
+  check_domain_fits(scene);
   Body<Real> body(scene.material, scene.lattice.spacing, scene.lattice.influence_radius,
                   scene.lattice.surface_correction);
   body.fill(scene.domain);
@@ -24,8 +68,6 @@ Body<Real> build_body(const Scene& scene) {
                      ": [domain] boxes: expected boxes that contain at least one "
                      "cell centre at spacing " +
                      std::to_string(scene.lattice.spacing));
-  if (body.size() > std::size_t(2'000'000'000))
-    throw InputError(scene.source + ": [domain] boxes: too many particles (more than 2e9)");
   body.rebuild_bonds();
   apply_conditions(scene, body);
   return body;

@@ -4,6 +4,7 @@
 #include <cctype>
 #include <charconv>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <set>
 #include <sstream>
@@ -33,6 +34,27 @@ std::string describe(const toml::node& node) {
   return out.str();
 }
 
+// Edit distance with adjacent transpositions (optimal string alignment): "poison" is 1 from
+// "poisson", "tolerence" 1 from "tolerance".
+std::size_t edit_distance(const std::string& a, const std::string& b) {
+  std::vector<std::vector<std::size_t>> d(a.size() + 1, std::vector<std::size_t>(b.size() + 1));
+  for (std::size_t i = 0; i <= a.size(); ++i) d[i][0] = i;
+  for (std::size_t j = 0; j <= b.size(); ++j) d[0][j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i)
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      d[i][j] = std::min({d[i - 1][j] + 1, d[i][j - 1] + 1, d[i - 1][j - 1] + (a[i - 1] != b[j - 1])});
+      if (i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1])
+        d[i][j] = std::min(d[i][j], d[i - 2][j - 2] + 1);
+    }
+  return d[a.size()][b.size()];
+}
+
+// Whether `written` is close enough to `meant` to be its misspelling.
+bool near(const std::string& written, const std::string& meant) {
+  const std::size_t allowed = meant.size() <= 4 ? 1 : meant.size() <= 8 ? 2 : 3;
+  return edit_distance(written, meant) <= allowed;
+}
+
 // Reads the keys of one table and remembers which it read, so that a misspelt key is an error
 // rather than a silently ignored setting.
 class TableReader {
@@ -56,10 +78,42 @@ class TableReader {
     return table_.get(key);
   }
 
+  // A required key is missing: if the table has an unknown key that looks like it, that key is
+  // the error (misspelt), else the missing one.
+  // `shown` is how the message writes the key ("[domain]" for a table), if not as itself.
+  [[noreturn]] void fail_missing(const std::string& key, const std::string& expected,
+                                 const std::string& shown = "") const {
+    for (const auto& [k, node] : table_) {
+      const std::string written(k.str());
+      if (!seen_.count(written) && near(written, key)) fail_unknown(node, written, key);
+    }
+    fail(nullptr, shown.empty() ? key : shown,
+         expected + (shown.empty() ? " (this key is required)" : " (this table is required)"));
+  }
+
+  [[noreturn]] void fail_unknown(const toml::node& node, const std::string& key,
+                                 const std::string& suggestion) const {
+    std::ostringstream out;
+    out << file_;
+    if (node.source().begin.line > 0) out << ':' << node.source().begin.line;
+    const bool table = node.is_table() || (node.is_array() && node.as_array()->is_array_of_tables());
+    const bool tables = node.is_array() && table;
+    const auto spelt = [&](const std::string& k) {
+      if (!where_.empty()) return "[" + where_ + "] " + k;
+      return tables ? "[[" + k + "]]" : table ? "[" + k + "]" : k;
+    };
+    out << ": " << spelt(key) << ": no such " << (table && where_.empty() ? "table" : "key") << " here";
+    if (!suggestion.empty())
+      out << " (did you mean " << (where_.empty() ? spelt(suggestion) : suggestion) << "?)";
+    else
+      out << " (misspelt?)";
+    throw InputError(out.str());
+  }
+
   double number(const std::string& key, std::optional<double> fallback, const std::string& expected) {
     const toml::node* node = find(key);
     if (!node) {
-      if (!fallback) fail(nullptr, key, expected + " (this key is required)");
+      if (!fallback) fail_missing(key, expected);
       return *fallback;
     }
     const auto v = node->value<double>();
@@ -77,7 +131,7 @@ class TableReader {
                      const std::string& expected) {
     const toml::node* node = find(key);
     if (!node) {
-      if (!fallback) fail(nullptr, key, expected + " (this key is required)");
+      if (!fallback) fail_missing(key, expected);
       return *fallback;
     }
     if (!node->is_string()) fail(node, key, expected);
@@ -120,15 +174,22 @@ class TableReader {
 
   Box box(const std::string& key) {
     const toml::node* node = find(key);
-    if (!node) fail(nullptr, key, "a box [xmin, ymin, xmax, ymax] (this key is required)");
+    if (!node) fail_missing(key, "a box [xmin, ymin, xmax, ymax]");
     return box_value(node, key);
   }
 
-  // Rejects every key that no reader asked for.
+  // Rejects every key that no reader asked for, suggesting the nearest key that one did.
   void finish() const {
     for (const auto& [k, node] : table_) {
       const std::string key(k.str());
-      if (!seen_.count(key)) fail(&node, key, "no such key here (misspelt?)");
+      if (seen_.count(key)) continue;
+      std::string best;
+      std::size_t best_distance = 0;
+      for (const std::string& known : seen_) {
+        const std::size_t d = edit_distance(key, known);
+        if (near(key, known) && (best.empty() || d < best_distance)) best = known, best_distance = d;
+      }
+      fail_unknown(node, key, best);
     }
   }
 
@@ -149,7 +210,7 @@ const toml::table& subtable(TableReader& top, const std::string& key, bool requi
   static const toml::table empty;
   const toml::node* node = top.find(key);
   if (!node) {
-    if (required) top.fail(nullptr, "[" + key + "]", "a table (this table is required)");
+    if (required) top.fail_missing(key, "a table", "[" + key + "]");
     return empty;
   }
   if (!node->is_table()) top.fail(node, key, "a table");
@@ -306,6 +367,9 @@ void read_solver(TableReader& top, Scene& scene) {
   if (dynamic && !t.find("output_interval")) s.output_interval = s.end_time / 1000;
   if (dynamic && !(s.output_interval > 0))
     t.fail(t.find("output_interval"), "output_interval", "a positive number (s)");
+  if (dynamic && s.output_interval > s.end_time)
+    t.fail(t.find("output_interval"), "output_interval",
+           "an interval no longer than end_time = " + describe(*t.find("end_time")) + " s");
   t.finish();
 }
 
@@ -345,7 +409,13 @@ void read_optimize(TableReader& top, Scene& scene) {
   if (const toml::node* f = t.find("frozen")) {
     const toml::array* arr = f->as_array();
     if (!arr) t.fail(f, "frozen", "a list of boxes [[xmin, ymin, xmax, ymax], ...]");
-    for (const auto& item : *arr) o.frozen.push_back(t.box_value(&item, "frozen"));
+    for (const auto& item : *arr) {
+      const Box b = t.box_value(&item, "frozen");
+      // An empty box freezes nothing: most likely a typing error (README: an error).
+      if (!(b.xmax > b.xmin && b.ymax > b.ymin))
+        t.fail(&item, "frozen", "a box [xmin, ymin, xmax, ymax] with xmin < xmax and ymin < ymax (not empty)");
+      o.frozen.push_back(b);
+    }
   }
   t.finish();
   scene.optimize = std::move(o);
@@ -364,6 +434,7 @@ Scene parse_scene(const std::string& text, const std::string& source) {
   }
   Scene scene;
   scene.source = source;
+  scene.fingerprint = text_fingerprint(text);
   TableReader top(root, "", scene.source);
   scene.name = top.string("name", std::string("scene"), "a string");
   read_material(top, scene);
@@ -378,6 +449,12 @@ Scene parse_scene(const std::string& text, const std::string& source) {
   return scene;
 }
 
+std::uint64_t text_fingerprint(const std::string& text) {
+  std::uint64_t h = 1469598103934665603ull;  // FNV-1a, 64 bits
+  for (const unsigned char c : text) h = (h ^ c) * 1099511628211ull;
+  return h;
+}
+
 const OptimizeSettings& optimize_settings_of(const Scene& scene) {
   if (!scene.optimize)
     throw InputError(scene.source +
@@ -386,11 +463,23 @@ const OptimizeSettings& optimize_settings_of(const Scene& scene) {
 }
 
 Scene load_scene(const std::string& path) {
+  std::error_code ec;
+  const auto status = std::filesystem::status(path, ec);
+  if (std::filesystem::is_directory(status))
+    throw InputError(path + ": is a directory, not a scene file (expected a .toml file)");
+  if (!std::filesystem::exists(status)) throw InputError(path + ": no such scene file");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path + ": cannot open the scene file");
-  std::ostringstream text;
-  text << in.rdbuf();
-  return parse_scene(text.str(), path);
+  // Read at most one byte beyond the limit, so that /dev/zero or a huge file costs nothing.
+  std::string text;
+  char chunk[65536];
+  while (text.size() <= max_scene_bytes && in.read(chunk, sizeof chunk).gcount() > 0)
+    text.append(chunk, std::size_t(in.gcount()));
+  if (text.size() > max_scene_bytes)
+    throw InputError(path + ": larger than " + std::to_string(max_scene_bytes / (1024 * 1024)) +
+                     " MiB: not a scene file (a scene is a few kB of TOML)");
+  if (text.find('\0') != std::string::npos) throw InputError(path + ": a binary file, not a TOML scene");
+  return parse_scene(text, path);
 }
 
 }  // namespace mpstopo

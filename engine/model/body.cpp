@@ -3,8 +3,10 @@
 #include <algorithm>
 #include <cmath>
 #include <iterator>
+#include <stdexcept>
 #include <utility>
 
+#include "engine/model/lattice_extent.h"
 #include "engine/model/surface_correction.h"
 
 namespace mpstopo {
@@ -52,14 +54,15 @@ template <class Real>
 void Body<Real>::fill(const std::vector<Box>& boxes) {
   // The new cells, row-major and without repeats, counted before any column grows: every
   // column is resized once, to its final length.
+  const LatticeExtent extent = lattice_extent(boxes, spacing_);
+  if (!extent.indices_fit) throw std::length_error("Body::fill: a cell index does not fit a 32-bit integer");
+  if (extent.cells > 2e9 || extent.bounding_cells > 4e9)
+    throw std::length_error("Body::fill: more cells than the lattice index can hold");
   std::vector<std::pair<int, int>> cells;  // (j, i)
-  const double tol = 1e-9 * spacing_;
   for (const Box& b : boxes) {
     // Cell centres (i + 1/2) l0 inside [xmin, xmax]: i from ceil(xmin/l0 - 1/2) on.
-    const int i0 = int(std::ceil((b.xmin - tol) / spacing_ - 0.5));
-    const int i1 = int(std::floor((b.xmax + tol) / spacing_ - 0.5));
-    const int j0 = int(std::ceil((b.ymin - tol) / spacing_ - 0.5));
-    const int j1 = int(std::floor((b.ymax + tol) / spacing_ - 0.5));
+    const CellRange x = cell_range(b.xmin, b.xmax, spacing_), y = cell_range(b.ymin, b.ymax, spacing_);
+    const int i0 = int(x.first), i1 = int(x.last), j0 = int(y.first), j1 = int(y.last);
     for (int j = j0; j <= j1; ++j)
       for (int i = i0; i <= i1; ++i) cells.push_back({j, i});
   }

@@ -120,12 +120,47 @@ Optimizer<Real>::Optimizer(Body<Real>& body, const DesignDomain& domain, const O
       solver_(solver),
       observer_(std::move(observer)),
       start_(std::chrono::steady_clock::now()) {
-  full_ = domain.structural_cells();
-  target_ = std::size_t(std::llround(settings.rule.target_mass_ratio * double(full_)));
-  tolerance_ = std::max<std::size_t>(1, std::size_t(0.002 * double(full_)));
+  set_target();
   result_.converged = true;
   remove_unsupported_and_mechanisms(body_, domain_);
   solve_ = solve_static(body_, solver_);
+}
+
+template <class Real>
+Optimizer<Real>::Optimizer(Body<Real>& body, const DesignDomain& domain, const OptimizeSettings& settings,
+                           const StaticSettings& solver, const OptimizerState& resume,
+                           StageObserver<Real> observer)
+    : body_(body),
+      domain_(domain),
+      settings_(settings),
+      solver_(solver),
+      observer_(std::move(observer)),
+      seen_at_target_(resume.seen_at_target.begin(), resume.seen_at_target.end()),
+      solve_(resume.solve),
+      result_(resume.result),
+      stage_(resume.stage),
+      start_(std::chrono::steady_clock::now() -
+             std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                 std::chrono::duration<double>(resume.result.wall_seconds))) {
+  set_target();
+}
+
+template <class Real>
+void Optimizer<Real>::set_target() {
+  full_ = domain_.structural_cells();
+  target_ = std::size_t(std::llround(settings_.rule.target_mass_ratio * double(full_)));
+  tolerance_ = std::max<std::size_t>(1, std::size_t(0.002 * double(full_)));
+}
+
+template <class Real>
+OptimizerState Optimizer<Real>::state() const {
+  OptimizerState s;
+  s.stage = stage_;
+  s.seen_at_target.assign(seen_at_target_.begin(), seen_at_target_.end());
+  s.solve = solve_;
+  s.result = result_;
+  s.result.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+  return s;
 }
 
 template <class Real>
@@ -149,7 +184,9 @@ StagePlan Optimizer<Real>::plan() {
   rec.ca_radius = ca_radius(rule.initial_ca_radius, rec.mass_ratio, rule.target_mass_ratio);
 
   const bool at_target = (current > target_ ? current - target_ : target_ - current) <= tolerance_;
-  if (!solve_.converged) {
+  if (solve_.interrupted) {
+    plan.stop = "interrupted";
+  } else if (!solve_.converged) {
     plan.stop = "solve failed: " + solve_.failure;
   } else if (at_target && seen_at_target_.count(design_hash(body_))) {
     plan.stop = "repeated";
@@ -209,6 +246,7 @@ void Optimizer<Real>::apply(const StagePlan& plan) {
     std::size_t cleaned = 0;
     Body<Real> trial = changed(step, &cleaned);
     const StaticResult trial_solve = solve_static(trial, solver_);
+    if (trial_solve.interrupted) return finish("interrupted");
     if (trial_solve.converged) {
       rec.removed = step.removed() + cleaned;
       rec.born = step.born.size();

@@ -17,6 +17,8 @@
 //     the stage's changes (each failure first retries with half the changes from the last
 //     solved design, which is what is kept and reported); or the first solve failed.
 //   - "empty": nothing is left to remove or bear (no design particle remains).
+//   - "interrupted": the solver settings' interrupt flag was set during a solve (the last
+//     solved design is kept; a run resumed from the last state() goes on as if never stopped).
 // "At the target" means within max(1, 0.002 N_full) particles of round(target N_full).
 #pragma once
 
@@ -55,6 +57,15 @@ struct OptimizeResult {
   double wall_seconds = 0;
 };
 
+// Everything an optimisation carries from one stage to the next besides its design (the body):
+// with the body it resumes the run exactly where state() was taken, to the bit.
+struct OptimizerState {
+  int stage = 0;                             // the next stage to plan
+  std::vector<std::uint64_t> seen_at_target;  // designs met at the target mass (sorted hashes)
+  StaticResult solve;                        // of the current design
+  OptimizeResult result;                     // the stages so far
+};
+
 // Called once per stage, with the stage's record and the solved design it was planned on
 // (before its changes are applied).
 template <class Real>
@@ -83,6 +94,11 @@ class Optimizer {
   // attached to the supports and solves the first design.
   Optimizer(Body<Real>& body, const DesignDomain& domain, const OptimizeSettings& settings,
             const StaticSettings& solver, StageObserver<Real> observer = {});
+  // Resumes a run of the same domain and settings from its state(): `body` holds the design it
+  // had then (all its columns, bonds rebuilt). Nothing is solved: the run goes on as if it had
+  // never stopped.
+  Optimizer(Body<Real>& body, const DesignDomain& domain, const OptimizeSettings& settings,
+            const StaticSettings& solver, const OptimizerState& resume, StageObserver<Real> observer = {});
 
   // The statistics of the current (solved) design, the CA radius, the rule's changes and the
   // stopping test. Leaves the design as it is (evaluates its von Mises stress).
@@ -96,6 +112,10 @@ class Optimizer {
   // if every fraction fails the optimisation stops. Calls the observer once.
   void apply(const StagePlan& plan);
 
+  // What resumes the run between stages (after an apply that did not finish it). Its result's
+  // wall_seconds is the time spent so far, which a resumed run goes on from.
+  OptimizerState state() const;
+
   bool finished() const { return finished_; }
   const OptimizeResult& result() const { return result_; }
   const Body<Real>& body() const { return body_; }
@@ -107,6 +127,7 @@ class Optimizer {
   StaticSettings solver_;
   StageObserver<Real> observer_;
   std::size_t full_ = 0, target_ = 0, tolerance_ = 0;
+  void set_target();  // full_, target_ and tolerance_ from the domain and the settings
   // The current design with `step` applied, compacted and cleaned up; `cleaned` receives how
   // many particles the clean-up removed.
   Body<Real> changed(const StageChanges& step, std::size_t* cleaned) const;

@@ -31,14 +31,18 @@ DynamicResult solve_dynamic(Body<Real>& body, const DynamicSettings& s,
     }
     result.damping_coefficient = 2 * s.damping_ratio * result.lowest_frequency;
   }
-  // A whole number of steps per output interval.
+  // A whole number of steps per output interval; an end time that is not a whole number of
+  // intervals ends with a shorter last interval (its own whole number of steps, no longer than
+  // dt), so that the run stops at end_time exactly and samples it.
   const double target = s.time_step_factor * result.stability_limit;
   const long long per_sample = std::max(1LL, (long long)std::ceil(s.output_interval / target));
   const double dt = s.output_interval / double(per_sample);
-  const long long samples = (long long)std::floor(s.end_time / s.output_interval + 1e-9);
+  const long long whole = (long long)std::floor(s.end_time / s.output_interval + 1e-9);
+  const double rest = s.end_time - double(whole) * s.output_interval;
+  const bool partial = rest > 1e-9 * s.output_interval;
+  const long long samples = whole + (partial ? 1 : 0);
   result.time_step = dt;
 
-  const StepSettings step{dt, result.damping_coefficient, 1.0, s.kernel};
   const auto sample = [&](double t) {
     result.history.time.push_back(t);
     auto& row = result.history.displacement.emplace_back();
@@ -57,14 +61,24 @@ DynamicResult solve_dynamic(Body<Real>& body, const DynamicSettings& s,
   };
   sample(0);
   for (long long k = 1; k <= samples; ++k) {
-    for (long long n = 0; n < per_sample; ++n) {
+    const bool last_partial = partial && k == samples;
+    const long long steps = last_partial ? std::max(1LL, (long long)std::ceil(rest / dt)) : per_sample;
+    const StepSettings step{last_partial ? rest / double(steps) : dt, result.damping_coefficient, 1.0,
+                            s.kernel};
+    for (long long n = 0; n < steps; ++n) {
       evaluate_forces(body, s.kinematics, s.kernel);
       integrate_step(body, step);
       ++result.steps;
     }
-    if (!sample(double(k) * s.output_interval) || !state_finite()) {
-      result.failure = "the state became non-finite at t = " + std::to_string(double(k) * s.output_interval) +
+    const double t = last_partial ? s.end_time : double(k) * s.output_interval;
+    if (!sample(t) || !state_finite()) {
+      result.failure = "the state became non-finite at t = " + std::to_string(t) +
                        " s: the motion is unstable at this time step";
+      break;
+    }
+    if (s.interrupt && s.interrupt->load(std::memory_order_relaxed)) {
+      result.failure = "interrupted at t = " + std::to_string(t) + " s";
+      result.interrupted = true;
       break;
     }
   }

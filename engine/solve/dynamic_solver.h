@@ -8,6 +8,7 @@
 #pragma once
 
 #include <array>
+#include <atomic>
 #include <string>
 #include <vector>
 
@@ -24,6 +25,8 @@ struct DynamicSettings {
   double time_step_factor = 0.5;
   double damping_ratio = 0;
   KernelPath kernel = KernelPath::simd;
+  // Ends the run at the next step when set (a signal handler's, say); may be null.
+  const std::atomic<bool>* interrupt = nullptr;
 };
 
 struct ProbeHistory {
@@ -33,7 +36,8 @@ struct ProbeHistory {
 };
 
 struct DynamicResult {
-  bool finished = false;  // reached end_time with a finite state
+  bool finished = false;     // reached end_time with a finite state
+  bool interrupted = false;  // the interrupt flag ended it
   long long steps = 0;
   double time_step = 0;
   double stability_limit = 0;  // 2 / omega_max

@@ -20,20 +20,32 @@ KrylovResult gmres(const LinearOperator& a, const LinearOperator& m, const Eigen
   std::vector<Eigen::VectorXd> v(std::size_t(k + 1));
   Eigen::MatrixXd h = Eigen::MatrixXd::Zero(k + 1, k);
   Eigen::VectorXd cs(k), sn(k), g(k + 1), w, z, ax;
+  double cycle_start = 0;  // the relative residual at the start of the last cycle
   while (res.iterations < s.max_iterations) {
     a(x, ax);
     Eigen::VectorXd r = b - ax;
     double beta = r.norm();
     res.relative_residual = beta / bnorm;
+    res.residual_is_true = true;
     if (res.relative_residual <= s.relative_tolerance) {
       res.converged = true;
       return res;
     }
+    if (res.iterations > 0 && res.relative_residual > (1 - s.stagnation) * cycle_start) {
+      res.stagnated = true;
+      return res;
+    }
+    cycle_start = res.relative_residual;
+    res.residual_is_true = false;
     v[0] = r / beta;
     g.setZero();
     g[0] = beta;
     int j = 0;
     for (; j < k && res.iterations < s.max_iterations; ++j) {
+      if (s.stop && s.stop()) {
+        res.stopped = true;
+        break;
+      }
       ++res.iterations;
       m(v[std::size_t(j)], z);  // right preconditioning: A M^-1
       a(z, w);
@@ -67,7 +79,7 @@ KrylovResult gmres(const LinearOperator& a, const LinearOperator& m, const Eigen
     for (int i = 0; i < j; ++i) update += y[i] * v[std::size_t(i)];
     m(update, z);
     x += z;
-    if (!x.allFinite()) return res;
+    if (!x.allFinite() || res.stopped) return res;
     if (res.relative_residual <= s.relative_tolerance) {
       a(x, ax);  // the true residual, not the recurrence's
       res.relative_residual = (b - ax).norm() / bnorm;
@@ -101,6 +113,10 @@ KrylovResult conjugate_gradients(const LinearOperator& a, const LinearOperator& 
     res.relative_residual = r.norm() / bnorm;
     if (res.relative_residual <= s.relative_tolerance) {
       res.converged = true;
+      return res;
+    }
+    if (s.stop && s.stop()) {
+      res.stopped = true;
       return res;
     }
     a(p, w);

@@ -15,10 +15,18 @@ struct KrylovSettings {
   double relative_tolerance = 1e-3;  // |b - A x| <= tolerance |b|
   int max_iterations = 200;
   int restart = 40;  // GMRES
+  // GMRES gives up when a whole restart cycle lowers the residual by less than this fraction: a
+  // preconditioner that does not serve (a nearly incompressible body, say) is then found out in
+  // one cycle instead of max_iterations.
+  double stagnation = 0.1;
+  // Polled every iteration: true ends the solve at once (a deadline passed, an interruption).
+  std::function<bool()> stop;
 };
 
 struct KrylovResult {
   bool converged = false;
+  bool stagnated = false;  // GMRES: a restart cycle made no progress
+  bool stopped = false;    // `stop` returned true
   int iterations = 0;
   double relative_residual = 0;
   bool residual_is_true = false;  // |b - A x| / |b| evaluated, not the recurrence's estimate

@@ -172,6 +172,7 @@ bool NewtonStep<Real>::solve(Eigen::VectorXd rhs, Eigen::VectorXd& x, double tar
       linear_cg ? std::max(1e-15, 0.1 * weight * target / std::max(rhs_norm, 1e-300)) : forcing_term;
   ks.max_iterations = mode_ == Mode::krylov_two_level && !linear_cg ? 400 : 50000;
   ks.restart = 80;
+  ks.stop = stop_;
   const LinearOperator a = [&](const Eigen::VectorXd& v, Eigen::VectorXd& out) { apply_tangent(v, out); };
   const LinearOperator m = [&](const Eigen::VectorXd& v, Eigen::VectorXd& out) {
     apply_preconditioner(v, out);
@@ -204,9 +205,11 @@ bool NewtonStep<Real>::solve(Eigen::VectorXd rhs, Eigen::VectorXd& x, double tar
     if (!r.converged || r.iterations > std::max(30, 2 * two_level_baseline_)) two_level_stale_ = true;
   }
   if (x.allFinite() && (r.converged || r.relative_residual <= acceptable_forcing)) return true;
-  if (mode_ == Mode::krylov_jacobi) return false;  // too large to factorise: report
-  // The step falls back to the assembled tangent of the prepared iterate.
-  ++fallbacks_;
+  if (mode_ == Mode::krylov_jacobi || r.stopped) return false;  // too large to factorise, or told to stop
+  // The step falls back to the assembled tangent of the prepared iterate. After two such steps
+  // the preconditioner does not serve this body (measured: a body at Poisson's ratio 0.49999,
+  // where it stalls at 0.99 of the residual) and the rest of the solve is direct.
+  if (++fallbacks_ >= 2) mode_ = Mode::direct;
   std::string failure;
   return factor_direct(failure) && direct_.solve(rhs, x);
 }

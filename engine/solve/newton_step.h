@@ -17,6 +17,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -49,6 +50,9 @@ class NewtonStep {
   // Krylov solve stops there; the Newton tolerance in force units). The body's state may have
   // moved since prepare, as in a line search; K stays that of the prepared iterate.
   bool solve(Eigen::VectorXd rhs, Eigen::VectorXd& x, double target);
+
+  // Polled by the Krylov solves: true ends a solve at once, failed (engine/solve/solve_budget.h).
+  void set_stop(std::function<bool()> stop) { stop_ = std::move(stop); }
 
   long long krylov_iterations() const { return krylov_iterations_; }
   int direct_fallbacks() const { return fallbacks_; }
@@ -85,6 +89,7 @@ class NewtonStep {
   kernels::StateView<Real> base_view_;
   long long krylov_iterations_ = 0;
   int fallbacks_ = 0;
+  std::function<bool()> stop_;
 };
 
 extern template class NewtonStep<float>;

@@ -10,6 +10,7 @@
 #include "engine/solve/dof_vectors.h"
 #include "engine/solve/frequencies.h"
 #include "engine/solve/newton_step.h"
+#include "engine/solve/solve_budget.h"
 #include "engine/solve/time_integration.h"
 
 namespace mpstopo {
@@ -31,9 +32,9 @@ bool below_float_resolution(const Body<Real>& body, const DofMap& dofs, const Ei
 
 // Newton at one load factor from the current state. Returns true on convergence.
 template <class Real>
-bool newton_at(Body<Real>& body, const StaticSettings& s, const DofMap& dofs, NewtonStep<Real>& step,
-               double load_scale, double target, int max_iterations, long long& iterations,
-               std::string& failure, bool& at_working_precision) {
+bool newton_at(Body<Real>& body, const StaticSettings& s, const SolveBudget& budget, const DofMap& dofs,
+               NewtonStep<Real>& step, double load_scale, double target, int max_iterations,
+               long long& iterations, std::string& failure, bool& at_working_precision) {
   const bool linear = s.kinematics == Kinematics::small;
   SavedState<Real> start;
   evaluate_forces(body, s.kinematics, s.kernel);
@@ -41,16 +42,20 @@ bool newton_at(Body<Real>& body, const StaticSettings& s, const DofMap& dofs, Ne
   for (int it = 0; it < max_iterations; ++it) {
     if (r <= target) return true;
     if (iterations >= s.max_iterations) {
-      failure = "reached max_iterations";
+      failure = "reached max_iterations (" + std::to_string(s.max_iterations) + ")";
+      return false;
+    }
+    if (budget.exhausted()) {
+      failure = budget.reason();
       return false;
     }
     ++iterations;
     if (!step.prepare(failure)) return false;
     Eigen::VectorXd dq;
     if (!step.solve(residual_vector(body, dofs, load_scale), dq, target)) {
-      failure =
-          "the linear solve of the Newton step failed (a mechanism: a part that can move without "
-          "resistance)";
+      failure = budget.exhausted() ? budget.reason()
+                                   : "the linear solve of the Newton step failed (a mechanism: a part that "
+                                     "can move without resistance)";
       return false;
     }
     if (below_float_resolution(body, dofs, dq)) {
@@ -99,10 +104,11 @@ bool newton_at(Body<Real>& body, const StaticSettings& s, const DofMap& dofs, Ne
         break;
       }
       alpha *= 0.5;
-      if (alpha < 1.0 / 64) {
+      if (alpha < 1.0 / 64 || budget.exhausted()) {
         start.restore(body.particles);
         evaluate_forces(body, s.kinematics, s.kernel);
-        failure = "Newton's steps do not converge (the natural monotonicity test failed)";
+        failure = budget.exhausted() ? budget.reason()
+                                     : "Newton's steps do not converge (the natural monotonicity test failed)";
         return false;
       }
     }
@@ -113,17 +119,18 @@ bool newton_at(Body<Real>& body, const StaticSettings& s, const DofMap& dofs, Ne
 }
 
 template <class Real>
-StaticResult newton(Body<Real>& body, const StaticSettings& s) {
+StaticResult newton(Body<Real>& body, const StaticSettings& s, const SolveBudget& budget) {
   StaticResult result;
   const DofMap dofs = DofMap::of(body.particles);
   NewtonStep<Real> step(body, s.kinematics, s.linear_solver, s.kernel, dofs, s.matrix_free_above);
+  step.set_stop([&budget] { return budget.exhausted(); });
   const double f_ext = load_norm(body);
   const int per_step = s.kinematics == Kinematics::small ? 4 : 25;
   std::string failure;
   // First the whole load from the current state (a warm start converges here).
   const auto try_step = [&](double scale) {
-    return newton_at(body, s, dofs, step, scale, s.tolerance * scale * f_ext, per_step, result.iterations,
-                     failure, result.at_working_precision);
+    return newton_at(body, s, budget, dofs, step, scale, s.tolerance * scale * f_ext, per_step,
+                     result.iterations, failure, result.at_working_precision);
   };
   SavedState<Real> accepted;
   accepted.save(body.particles);
@@ -147,7 +154,7 @@ StaticResult newton(Body<Real>& body, const StaticSettings& s) {
       } else {
         accepted.restore(body.particles);
         step_size *= 0.5;
-        if (step_size < 1e-4 || result.iterations >= s.max_iterations) break;
+        if (step_size < 1e-4 || result.iterations >= s.max_iterations || budget.exhausted()) break;
       }
     }
     result.converged = done >= 1;
@@ -161,7 +168,7 @@ StaticResult newton(Body<Real>& body, const StaticSettings& s) {
 }
 
 template <class Real>
-StaticResult dynamic_relaxation(Body<Real>& body, const StaticSettings& s) {
+StaticResult dynamic_relaxation(Body<Real>& body, const StaticSettings& s, const SolveBudget& budget) {
   StaticResult result;
   auto& p = body.particles;
   const std::size_t n = body.size();
@@ -187,7 +194,11 @@ StaticResult dynamic_relaxation(Body<Real>& body, const StaticSettings& s) {
       }
     }
     if (step >= s.max_iterations) {
-      result.failure = "reached max_iterations";
+      result.failure = "reached max_iterations (" + std::to_string(s.max_iterations) + ")";
+      break;
+    }
+    if (step % check_every == 0 && budget.exhausted()) {
+      result.failure = budget.reason();
       break;
     }
     // Damping close to critical for the slowest mode: omega^2 from the Rayleigh quotient of the
@@ -219,8 +230,10 @@ StaticResult solve_static(Body<Real>& body, const StaticSettings& settings) {
     result.failure = std::move(why);
     return result;
   }
-  result =
-      settings.method == StaticMethod::newton ? newton(body, settings) : dynamic_relaxation(body, settings);
+  const SolveBudget budget(settings.max_seconds, settings.interrupt);
+  result = settings.method == StaticMethod::newton ? newton(body, settings, budget)
+                                                   : dynamic_relaxation(body, settings, budget);
+  result.interrupted = !result.converged && budget.interrupted();
   result.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return result;
 }

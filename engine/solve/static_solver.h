@@ -16,6 +16,7 @@
 // it, with fx, fy, torque, sigma_m of that state evaluated.
 #pragma once
 
+#include <atomic>
 #include <string>
 
 #include "engine/model/body.h"
@@ -35,6 +36,11 @@ struct StaticSettings {
   KernelPath kernel = KernelPath::simd;
   LinearSolver linear_solver = LinearSolver::automatic;  // Newton's step solve (engine/solve/newton_step.h)
   std::size_t matrix_free_above = 300000;                // particles: "auto" turns matrix-free above
+  // A wall-clock bound of the solve, s (<= 0: none), and a flag that interrupts it when set (a
+  // signal handler's, say; may be null). Either ends the solve within one iteration, not
+  // converged, with the reason in `failure`.
+  double max_seconds = 3600;
+  const std::atomic<bool>* interrupt = nullptr;
 };
 
 struct StaticResult {
@@ -49,6 +55,7 @@ struct StaticResult {
   int direct_fallbacks = 0;         // Newton: Krylov steps that fell back to a factorisation
   double wall_seconds = 0;
   std::string failure;  // why it did not converge, if it did not
+  bool interrupted = false;  // the interrupt flag ended it
 };
 
 template <class Real>
