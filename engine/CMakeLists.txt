@@ -68,7 +68,9 @@ if(MPSTOPO_TOOLS)
   add_library(mpstopo_io STATIC
     io/bitmap_font.cpp
     io/canvas.cpp
+    io/checkpoint.cpp
     io/optimization_run.cpp
+    io/output_folder.cpp
     io/output_file.cpp
     io/picture.cpp
     io/plot.cpp

@@ -47,7 +47,7 @@ expect_status 2 "bad poisson ratio" "$bin" simulate "$work/bad.toml" -o "$work/b
 expect_in "$work/err.txt" "bad.toml:" "bad input names the file"
 expect_in "$work/err.txt" "[material] poisson_ratio = 0.7: expected a number in (-1, 0.5)" "bad input names key and range"
 expect_status 2 "missing scene" "$bin" simulate "$work/nowhere.toml" -o "$work/x"
-expect_in "$work/err.txt" "cannot open the scene file" "missing scene message"
+expect_in "$work/err.txt" "no such scene file" "missing scene message"
 expect_status 2 "unknown option" "$bin" simulate "$scenes/cantilever.toml" -o "$work/x" --fast
 expect_in "$work/err.txt" "unknown option --fast" "unknown option message"
 expect_status 2 "no command" "$bin"

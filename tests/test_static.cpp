@@ -115,7 +115,7 @@ TEST_CASE("dynamic relaxation that runs out of steps is reported as not converge
   s.max_iterations = 100;
   const StaticResult r = solve_static(beam.body, s);
   CHECK_FALSE(r.converged);
-  CHECK(r.failure == "reached max_iterations");
+  CHECK(r.failure == "reached max_iterations (100)");
   CHECK(r.residual > s.tolerance);
 }
 

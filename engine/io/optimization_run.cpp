@@ -3,9 +3,12 @@
 #include <mpstopo/version.h>
 
 #include <cstdio>
-#include <fstream>
+#include <optional>
 #include <ostream>
 
+#include "engine/io/checkpoint.h"
+#include "engine/io/output_file.h"
+#include "engine/io/output_folder.h"
 #include "engine/io/picture.h"
 #include "engine/io/plot.h"
 #include "engine/io/results_io.h"
@@ -37,11 +40,42 @@ std::string stage_name(const char* prefix, int stage, const char* suffix) {
   return buf;
 }
 
+void write_history(const std::filesystem::path& file, const std::vector<StageRecord>& history) {
+  OutputFile out(file);
+  std::ostream& h = out.stream();
+  h << "stage,mass_ratio,mean_von_mises,std_von_mises,relative_std,removed,born,ca_radius,solve_iterations,"
+       "residual,wall_seconds,compliance\n";
+  h.precision(10);
+  for (const StageRecord& r : history)
+    h << r.stage << ',' << r.mass_ratio << ',' << r.stress.mean << ',' << r.stress.std << ','
+      << r.stress.relative_std() << ',' << r.removed << ',' << r.born << ',' << r.ca_radius << ','
+      << r.solve_iterations << ',' << r.residual << ',' << r.wall_seconds << ',' << r.compliance << '\n';
+  out.commit();
+}
+
+nlohmann::json summary_head(const Scene& scene, const std::string& status) {
+  nlohmann::json j;
+  j["version"] = version;
+  j["status"] = status;
+  j["name"] = scene.name;
+  j["scene"] = scene.source;
+  return j;
+}
+
+// The stage files already in the folder of a resumed run, below `stage`: the .pvd lists them.
+std::vector<std::pair<double, std::string>> stage_files_before(const std::filesystem::path& dir, int stage) {
+  std::vector<std::pair<double, std::string>> series;
+  for (int k = 0; k < stage; ++k) {
+    const std::string name = stage_name("stage_", k, ".vtu");
+    if (std::filesystem::exists(dir / name)) series.push_back({double(k), name});
+  }
+  return series;
+}
+
 template <class Real>
 OptimizationOutcome run_as(const Scene& scene, const std::filesystem::path& out_dir,
                            const OptimizationOptions& options, std::ostream* log) {
   const OptimizeSettings& settings = optimize_settings_of(scene);
-  ensure_directory(out_dir);
   Body<Real> body = build_body<Real>(scene);
   const DesignDomain domain(body, settings.frozen);
   for (std::size_t p = 0; p < body.size(); ++p)
@@ -49,12 +83,26 @@ OptimizationOutcome run_as(const Scene& scene, const std::filesystem::path& out_
         !(body.particles.flags[p] & (fixed_x | fixed_y | fixed_rotation)))
       body.particles.flags[p] |= frozen;
   select_probes(scene, body);  // every probe must select particles of the full domain
-  const StaticSettings solver = static_settings(scene.solver);
+  StaticSettings solver = static_settings(scene.solver);
+  solver.interrupt = options.interrupt;
+  OptimizerState resumed;
+  if (options.resume) read_checkpoint(out_dir / checkpoint_file_name, scene, body, resumed);
+  // The scene (and the checkpoint) are good: only now is the folder created or cleared.
+  prepare_output_folder(out_dir, options.resume);
+  const std::vector<std::string> warnings = scene_warnings(scene, body);
   if (log)
-    *log << "mpstopo optimize: " << scene.name << ": " << body.size() << " particles, target mass ratio "
+    for (const std::string& w : warnings) *log << "mpstopo: warning: " << w << '\n';
+  nlohmann::json head = summary_head(scene, "running");
+  head["warnings"] = warnings;
+  write_json(out_dir / "summary.json", head);
+  if (log)
+    *log << "mpstopo optimize: " << scene.name << ": " << domain.structural_cells() << " design cells, target mass ratio "
          << settings.rule.target_mass_ratio << ", "
-         << (scene.solver.kinematics == Kinematics::finite ? "finite" : "small") << " kinematics\n";
-  std::vector<std::pair<double, std::string>> series;
+         << (scene.solver.kinematics == Kinematics::finite ? "finite" : "small") << " kinematics"
+         << (options.resume ? ", resumed at stage " + std::to_string(resumed.stage) : std::string()) << "\n";
+  std::vector<std::pair<double, std::string>> series =
+      options.resume ? stage_files_before(out_dir, resumed.stage) : std::vector<std::pair<double, std::string>>{};
+  std::vector<StageRecord> history = resumed.result.history;
   const auto observer = [&](const StageRecord& r, const Body<Real>& design) {
     if (log) {
       char line[256];
@@ -72,9 +120,31 @@ OptimizationOutcome run_as(const Scene& scene, const std::filesystem::path& out_
       const std::string vtu = stage_name("stage_", r.stage, ".vtu");
       write_vtu(out_dir / vtu, design);
       series.push_back({double(r.stage), vtu});
+      write_pvd(out_dir / "stages.pvd", series);
     }
+    history.push_back(r);
+    write_history(out_dir / "history.csv", history);
   };
-  const OptimizeResult result = optimize<Real>(body, domain, settings, solver, StageObserver<Real>(observer));
+  std::optional<Optimizer<Real>> run;
+  if (options.resume)
+    run.emplace(body, domain, settings, solver, resumed, StageObserver<Real>(observer));
+  else
+    run.emplace(body, domain, settings, solver, StageObserver<Real>(observer));
+  const auto interrupted = [&] { return options.interrupt && options.interrupt->load(); };
+  while (!run->finished() && !interrupted()) {
+    run->apply(run->plan());
+    // Between stages: what a resumed run goes on from.
+    if (!run->finished()) write_checkpoint(out_dir / checkpoint_file_name, scene, body, run->state());
+  }
+  OptimizeResult result = run->finished() ? run->result() : run->state().result;
+  if (!run->finished()) result.stop_reason = "interrupted";
+  OptimizationOutcome outcome;
+  outcome.interrupted = result.stop_reason == "interrupted";
+  if (result.history.empty()) {
+    // Interrupted before the first stage was planned: the design is the full domain.
+    StagePlan first = run->plan();
+    result.history.push_back(first.record);
+  }
   const StageRecord& last = result.history.back();
   if (series.empty() || series.back().first != double(last.stage)) {
     const std::string vtu = stage_name("stage_", last.stage, ".vtu");
@@ -82,18 +152,7 @@ OptimizationOutcome run_as(const Scene& scene, const std::filesystem::path& out_
     series.push_back({double(last.stage), vtu});
   }
   write_pvd(out_dir / "stages.pvd", series);
-
-  {
-    std::ofstream h(out_dir / "history.csv");
-    h << "stage,mass_ratio,mean_von_mises,std_von_mises,relative_std,removed,born,ca_radius,solve_iterations,"
-         "residual,wall_seconds,compliance\n";
-    h.precision(10);
-    for (const StageRecord& r : result.history)
-      h << r.stage << ',' << r.mass_ratio << ',' << r.stress.mean << ',' << r.stress.std << ','
-        << r.stress.relative_std() << ',' << r.removed << ',' << r.born << ',' << r.ca_radius << ','
-        << r.solve_iterations << ',' << r.residual << ',' << r.wall_seconds << ',' << r.compliance << '\n';
-    if (!h) throw std::runtime_error((out_dir / "history.csv").string() + ": write failed");
-  }
+  write_history(out_dir / "history.csv", result.history);
   write_particles_csv(out_dir / "final_particles.csv", body);
   {
     PlotSeries rel{"relative std", {}, {}, series_colour(0)}, mass{"mass ratio", {}, {}, series_colour(1)};
@@ -110,12 +169,9 @@ OptimizationOutcome run_as(const Scene& scene, const std::filesystem::path& out_
   write_topology_picture(out_dir / "topology.png", body, scene,
                          "final design, mass ratio " + std::to_string(last.mass_ratio).substr(0, 5));
 
-  const auto reached = connected_to_supports(body);
-  const bool connected = std::all_of(reached.begin(), reached.end(), [](bool b) { return b; });
-  nlohmann::json j;
-  j["version"] = version;
-  j["name"] = scene.name;
-  j["scene"] = scene.source;
+  const DesignConnectivity connectivity = design_connectivity(body);
+  nlohmann::json j = summary_head(scene, outcome.interrupted ? "interrupted" : "finished");
+  j["warnings"] = warnings;
   j["stages"] = result.history.size();
   j["mass_ratio"] = last.mass_ratio;
   j["target_mass_ratio"] = settings.rule.target_mass_ratio;
@@ -127,7 +183,8 @@ OptimizationOutcome run_as(const Scene& scene, const std::filesystem::path& out_
   j["wall_seconds"] = result.wall_seconds;
   j["particles"] = body.size();
   j["compliance"] = last.compliance;
-  j["connected"] = connected;
+  j["connected"] = connectivity.connected;
+  if (!connectivity.connected) j["not_connected"] = connectivity.why;
   nlohmann::json probe_json = nlohmann::json::object();
   for (const Probe& probe : scene.probes) {
     // A probe's particles may have been removed; the probe then averages the survivors.
@@ -137,9 +194,8 @@ OptimizationOutcome run_as(const Scene& scene, const std::filesystem::path& out_
     probe_json[probe.name] = {{"displacement", {d[0], d[1]}}, {"particles", live.particles.size()}};
   }
   j["probes"] = probe_json;
-  OptimizationOutcome outcome;
-  outcome.valid =
-      result.converged && std::abs(last.mass_ratio - settings.rule.target_mass_ratio) <= 0.01 && connected;
+  outcome.valid = !outcome.interrupted && result.converged &&
+                  std::abs(last.mass_ratio - settings.rule.target_mass_ratio) <= 0.01 && connectivity.connected;
   j["valid"] = outcome.valid;
   write_json(out_dir / "summary.json", j);
   if (log)

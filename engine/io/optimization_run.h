@@ -1,6 +1,7 @@
 // `mpstopo optimize`: optimise a scene's design and write its history, design and pictures.
 #pragma once
 
+#include <atomic>
 #include <filesystem>
 #include <iosfwd>
 #include <nlohmann/json.hpp>
@@ -11,17 +12,27 @@ namespace mpstopo {
 
 struct OptimizationOptions {
   int picture_every = 10;  // also write the picture and .vtu of every Nth stage (0: final only)
+  // Go on from the folder's checkpoint.bin (engine/io/checkpoint.h) instead of starting anew.
+  bool resume = false;
+  // Set (by a signal handler, say) to end the run: the current solve stops, the files of the
+  // last solved design are written with stop_reason "interrupted". May be null.
+  const std::atomic<bool>* interrupt = nullptr;
 };
 
 struct OptimizationOutcome {
-  bool valid = false;  // every stage converged and the design is at the target mass
+  bool valid = false;        // every stage converged and the design is at the target mass
+  bool interrupted = false;  // the interrupt flag ended the run
   nlohmann::json summary;
 };
 
-// Writes history.csv, summary.json, final_particles.csv, topology.png, relative_std.png (the
-// history of the relative standard deviation and the mass ratio), stage pictures
-// topology_stage_NNNN.png, stage_NNNN.vtu and stages.pvd into out_dir. A line per stage goes
-// to `log` unless it is null.
+// Writes into out_dir (created once the scene is checked; a previous run's files there are
+// removed unless resuming): summary.json ("status": "running" until the run ends), history.csv
+// (rewritten as each stage ends), checkpoint.bin (each stage), stage pictures
+// topology_stage_NNNN.png with stage_NNNN.vtu and stages.pvd, and at the end
+// final_particles.csv, topology.png and relative_std.png (the history of the relative standard
+// deviation and the mass ratio). Every file is written whole (engine/io/output_file.h). A line
+// per stage goes to `log` unless it is null. Throws InputError for a bad scene or checkpoint,
+// EnvironmentError when a file cannot be written.
 OptimizationOutcome run_optimization(const Scene& scene, const std::filesystem::path& out_dir,
                                      const OptimizationOptions& options, std::ostream* log);
 

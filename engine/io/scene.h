@@ -74,6 +74,9 @@ struct Scene {
   std::vector<Probe> probes;
   SolverSettings solver;
   std::optional<OptimizeSettings> optimize;  // the [optimize] table, when the scene has one
+  // What the reader accepted that most likely is not what was meant (a key the analysis does
+  // not read, say), each a sentence naming the file and key.
+  std::vector<std::string> warnings;
 };
 
 // A scene file above this size is refused before it is read further.

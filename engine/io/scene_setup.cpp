@@ -106,6 +106,27 @@ std::vector<ProbeSelection> select_probes(const Scene& scene, const Body<Real>& 
   return out;
 }
 
+template <class Real>
+std::vector<std::string> scene_warnings(const Scene& scene, const Body<Real>& body) {
+  std::vector<std::string> out = scene.warnings;
+  const auto& p = body.particles;
+  for (std::size_t l = 0; l < scene.loads.size(); ++l) {
+    const Load& load = scene.loads[l];
+    bool all_held = true;
+    for (const std::size_t q : particles_in(body, load.box))
+      all_held = all_held && (load.x == 0 || p.is_fixed(q, 0)) && (load.y == 0 || p.is_fixed(q, 1));
+    if (all_held)
+      out.push_back(scene.source + ": [[load]] #" + std::to_string(l + 1) + " " + describe(load.box) +
+                    ": every particle it loads is fixed in its direction, so the supports take it and "
+                    "nothing deforms");
+  }
+  if (scene.solver.analysis == Analysis::dynamic && scene.solver.damping > 0 && scene.supports.empty())
+    out.push_back(scene.source +
+                  ": [solver] damping on a body without supports: a free body has no lowest "
+                  "frequency to set the damping by, and the run will report that it cannot damp");
+  return out;
+}
+
 StaticSettings static_settings(const SolverSettings& solver) {
   StaticSettings s;
   s.kinematics = solver.kinematics;
@@ -132,6 +153,8 @@ template Body<double> build_body(const Scene&);
 template void apply_conditions(const Scene&, Body<float>&);
 template void apply_conditions(const Scene&, Body<double>&);
 template std::vector<ProbeSelection> select_probes(const Scene&, const Body<float>&);
+template std::vector<std::string> scene_warnings(const Scene&, const Body<float>&);
+template std::vector<std::string> scene_warnings(const Scene&, const Body<double>&);
 template std::vector<ProbeSelection> select_probes(const Scene&, const Body<double>&);
 
 }  // namespace mpstopo

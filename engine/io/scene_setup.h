@@ -26,6 +26,12 @@ void apply_conditions(const Scene& scene, Body<Real>& body);
 template <class Real>
 std::vector<ProbeSelection> select_probes(const Scene& scene, const Body<Real>& body);
 
+// The scene's warnings (Scene::warnings) and those its body shows: a load whose every particle
+// is fixed in the load's directions (the supports take it, nothing deforms), damping on a body
+// without supports (a free body has no lowest frequency to damp).
+template <class Real>
+std::vector<std::string> scene_warnings(const Scene& scene, const Body<Real>& body);
+
 // The [solver] table as the static and the dynamic solver take it: the one place where a
 // scene's settings become the solvers'.
 StaticSettings static_settings(const SolverSettings& solver);

@@ -367,6 +367,11 @@ void read_solver(TableReader& top, Scene& scene) {
   if (dynamic && !t.find("output_interval")) s.output_interval = s.end_time / 1000;
   if (dynamic && !(s.output_interval > 0))
     t.fail(t.find("output_interval"), "output_interval", "a positive number (s)");
+  for (const char* key : {"end_time", "output_interval", "damping"})
+    if (!dynamic && t.find(key))
+      scene.warnings.push_back(scene.source + ": [solver] " + key +
+                               " is read only by a dynamic analysis, and this one is static (analysis = "
+                               "\"static\"): it has no effect");
   if (dynamic && s.output_interval > s.end_time)
     t.fail(t.find("output_interval"), "output_interval",
            "an interval no longer than end_time = " + describe(*t.find("end_time")) + " s");

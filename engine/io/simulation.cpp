@@ -5,6 +5,7 @@
 #include <chrono>
 #include <ostream>
 
+#include "engine/io/output_folder.h"
 #include "engine/io/picture.h"
 #include "engine/io/results_io.h"
 #include "engine/io/scene_setup.h"
@@ -19,16 +20,20 @@ namespace {
 const char* name_of(Kinematics k) { return k == Kinematics::finite ? "finite" : "small"; }
 
 template <class Real>
-SimulationOutcome simulate_as(const Scene& scene, const std::filesystem::path& out_dir, std::ostream* log) {
+SimulationOutcome simulate_as(const Scene& scene, const std::filesystem::path& out_dir, std::ostream* log,
+                              const std::atomic<bool>* interrupt) {
   const auto start = std::chrono::steady_clock::now();
-  ensure_directory(out_dir);
   Body<Real> body = build_body<Real>(scene);
   const auto probes = select_probes(scene, body);
   const SolverSettings& s = scene.solver;
+  // The scene is good: only now is the folder created or cleared.
+  prepare_output_folder(out_dir, false);
   nlohmann::json j;
   j["version"] = version;
+  j["status"] = "running";
   j["name"] = scene.name;
   j["scene"] = scene.source;
+  write_json(out_dir / "summary.json", j);
   j["particles"] = body.size();
   j["bonds"] = body.bonds.count();
   j["kinematics"] = name_of(s.kinematics);
@@ -40,8 +45,10 @@ SimulationOutcome simulate_as(const Scene& scene, const std::filesystem::path& o
          << " bonds, " << name_of(s.kinematics) << " kinematics\n";
   SimulationOutcome outcome;
   if (s.analysis == Analysis::static_equilibrium) {
-    const StaticSettings ss = static_settings(s);
+    StaticSettings ss = static_settings(s);
+    ss.interrupt = interrupt;
     const StaticResult r = solve_static(body, ss);
+    outcome.interrupted = r.interrupted;
     // After the solve, so that the power iteration's work columns reuse the solve's freed memory
     // instead of adding to its peak (the body is only read: the order changes no result).
     const double limit = stable_time_step(body);
@@ -66,7 +73,10 @@ SimulationOutcome simulate_as(const Scene& scene, const std::filesystem::path& o
                    : "")
            << (r.converged ? "" : ": " + r.failure) << '\n';
   } else {
-    const DynamicResult r = solve_dynamic(body, dynamic_settings(s), probes);
+    DynamicSettings ds = dynamic_settings(s);
+    ds.interrupt = interrupt;
+    const DynamicResult r = solve_dynamic(body, ds, probes);
+    outcome.interrupted = r.interrupted;
     j["analysis"] = "dynamic";
     j["time_step"] = r.time_step;
     j["stability_limit"] = r.stability_limit;
@@ -108,6 +118,7 @@ SimulationOutcome simulate_as(const Scene& scene, const std::filesystem::path& o
   picture.unit = "Pa";
   picture.spacing = body.spacing();
   write_picture(out_dir / "von_mises.png", squares, picture);
+  j["status"] = outcome.interrupted ? "interrupted" : "finished";
   j["valid"] = outcome.valid;
   j["wall_seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   write_json(out_dir / "summary.json", j);
@@ -117,9 +128,11 @@ SimulationOutcome simulate_as(const Scene& scene, const std::filesystem::path& o
 
 }  // namespace
 
-SimulationOutcome simulate(const Scene& scene, const std::filesystem::path& out_dir, std::ostream* log) {
-  return scene.solver.precision == Precision::single_precision ? simulate_as<float>(scene, out_dir, log)
-                                                               : simulate_as<double>(scene, out_dir, log);
+SimulationOutcome simulate(const Scene& scene, const std::filesystem::path& out_dir, std::ostream* log,
+                           const std::atomic<bool>* interrupt) {
+  return scene.solver.precision == Precision::single_precision
+             ? simulate_as<float>(scene, out_dir, log, interrupt)
+             : simulate_as<double>(scene, out_dir, log, interrupt);
 }
 
 }  // namespace mpstopo

@@ -1,6 +1,7 @@
 // `mpstopo simulate`: run one scene (static or dynamic) and write its results.
 #pragma once
 
+#include <atomic>
 #include <filesystem>
 #include <iosfwd>
 #include <nlohmann/json.hpp>
@@ -10,13 +11,17 @@
 namespace mpstopo {
 
 struct SimulationOutcome {
-  bool valid = false;  // static: converged; dynamic: reached end_time with a finite state
+  bool valid = false;        // static: converged; dynamic: reached end_time with a finite state
+  bool interrupted = false;  // the interrupt flag ended the solve
   nlohmann::json summary;
 };
 
-// Writes summary.json, particles.csv, state.vtu, von_mises.png and (dynamic) probes.csv into
-// out_dir.
-// Progress lines go to `log` unless it is null.
-SimulationOutcome simulate(const Scene& scene, const std::filesystem::path& out_dir, std::ostream* log);
+// Writes summary.json ("status": "running" until the run ends), particles.csv, state.vtu,
+// von_mises.png and (dynamic) probes.csv into out_dir, created once the scene is checked (a
+// previous run's files there are removed first); every file whole (engine/io/output_file.h).
+// Progress lines go to `log` unless it is null. `interrupt`, when set (a signal handler's, say),
+// ends the solve: the state reached is written, "status": "interrupted".
+SimulationOutcome simulate(const Scene& scene, const std::filesystem::path& out_dir, std::ostream* log,
+                           const std::atomic<bool>* interrupt = nullptr);
 
 }  // namespace mpstopo

@@ -22,6 +22,43 @@ std::vector<bool> connected_to_supports(const Body<Real>& body) {
 }
 
 template <class Real>
+std::vector<bool> joined_through_faces(const Body<Real>& body) {
+  const std::size_t n = body.size();
+  const auto& p = body.particles;
+  std::vector<bool> reached(n, false);
+  std::vector<std::size_t> stack;
+  for (std::size_t q = 0; q < n; ++q)
+    if (p.flags[q] & (fixed_x | fixed_y | fixed_rotation)) reached[q] = true, stack.push_back(q);
+  constexpr int faces[4][2] = {{1, 0}, {-1, 0}, {0, 1}, {0, -1}};
+  while (!stack.empty()) {
+    const std::size_t q = stack.back();
+    stack.pop_back();
+    for (const auto& f : faces) {
+      const std::int32_t r = body.index.find(p.i[q] + f[0], p.j[q] + f[1]);
+      if (r >= 0 && !reached[std::size_t(r)]) reached[std::size_t(r)] = true, stack.push_back(std::size_t(r));
+    }
+  }
+  return reached;
+}
+
+template <class Real>
+DesignConnectivity design_connectivity(const Body<Real>& body) {
+  DesignConnectivity c;
+  const auto joined = joined_through_faces(body);
+  for (std::size_t q = 0; q < body.size(); ++q) {
+    if (joined[q]) continue;
+    ++c.apart;
+    if (body.particles.flags[q] & frozen) ++c.frozen_apart;
+    if (body.particles.flags[q] & loaded) ++c.loaded_apart;
+  }
+  c.connected = c.apart == 0;
+  if (!c.connected)
+    c.why = std::to_string(c.apart) + " particles (" + std::to_string(c.frozen_apart) + " frozen, " +
+            std::to_string(c.loaded_apart) + " loaded) share no chain of faces with a support";
+  return c;
+}
+
+template <class Real>
 std::vector<bool> in_a_triangle(const Body<Real>& body) {
   const std::size_t n = body.size();
   const auto& stencil = body.stencil();
@@ -103,6 +140,10 @@ template std::vector<bool> rigidly_attached(const Body<float>&);
 template std::vector<bool> rigidly_attached(const Body<double>&);
 template std::vector<bool> connected_to_supports(const Body<float>&);
 template std::vector<bool> connected_to_supports(const Body<double>&);
+template std::vector<bool> joined_through_faces(const Body<float>&);
+template std::vector<bool> joined_through_faces(const Body<double>&);
+template DesignConnectivity design_connectivity(const Body<float>&);
+template DesignConnectivity design_connectivity(const Body<double>&);
 template std::vector<bool> in_a_triangle(const Body<float>&);
 template std::vector<bool> in_a_triangle(const Body<double>&);
 

@@ -8,6 +8,7 @@
 // that stay are those reached from the supports through triangles that share bonds.
 #pragma once
 
+#include <string>
 #include <vector>
 
 #include "engine/model/body.h"
@@ -17,6 +18,23 @@ namespace mpstopo {
 // reached[p]: p is joined to a supported particle through bonds.
 template <class Real>
 std::vector<bool> connected_to_supports(const Body<Real>& body);
+
+// reached[p]: p is joined to a supported particle through a chain of cells that share a face:
+// the material is one piece, as a drawing of the cells shows it (bonds reach further, across a
+// gap of one cell, which connected_to_supports counts as joined).
+template <class Real>
+std::vector<bool> joined_through_faces(const Body<Real>& body);
+
+// Whether a design is one piece with its supports, and what is not.
+struct DesignConnectivity {
+  bool connected = true;
+  std::size_t apart = 0;         // particles not joined through faces to a support
+  std::size_t frozen_apart = 0;  // of which frozen (an island of non-design material)
+  std::size_t loaded_apart = 0;  // of which loaded
+  std::string why;               // empty if connected
+};
+template <class Real>
+DesignConnectivity design_connectivity(const Body<Real>& body);
 
 // in[p]: p and two of its bonded neighbours are bonded to each other.
 template <class Real>

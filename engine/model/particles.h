@@ -40,10 +40,11 @@ struct Particles {
 
   template <class F>
   void for_each_column(F&& f) {
-    f(i), f(j), f(flags);
-    f(ux), f(uy), f(theta), f(vx), f(vy), f(omega);
-    f(fx), f(fy), f(torque), f(sigma_m), f(von_mises);
-    f(load_x), f(load_y), f(half_sin), f(half_vers);
+    visit_columns(*this, f);
+  }
+  template <class F>
+  void for_each_column(F&& f) const {
+    visit_columns(*this, f);
   }
 
   // Every column to n particles, with no spare capacity: the largest bodies fill the memory.
@@ -71,6 +72,16 @@ struct Particles {
   }
 
   bool is_fixed(std::size_t p, int dof) const { return flags[p] & (1u << dof); }
+
+ private:
+  // The one list of every column, for both constnesses.
+  template <class Self, class F>
+  static void visit_columns(Self& s, F& f) {
+    f(s.i), f(s.j), f(s.flags);
+    f(s.ux), f(s.uy), f(s.theta), f(s.vx), f(s.vy), f(s.omega);
+    f(s.fx), f(s.fy), f(s.torque), f(s.sigma_m), f(s.von_mises);
+    f(s.load_x), f(s.load_y), f(s.half_sin), f(s.half_vers);
+  }
 };
 
 }  // namespace mpstopo

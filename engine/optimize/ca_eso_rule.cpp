@@ -79,7 +79,7 @@ std::size_t cut_keeping_ties(const std::vector<T>& sorted, std::size_t count, Ke
 template <class Real>
 StageChanges apply_rule(const Body<Real>& body, const DesignDomain& domain, const std::vector<double>& stress,
                         const StressStatistics& stats, double radius, const MassPlan& plan,
-                        const RuleSettings& rule) {
+                        const RuleSettings& rule, const std::vector<bool>* kept) {
   const auto& p = body.particles;
   const std::size_t n = body.size();
   StageChanges out;
@@ -88,7 +88,7 @@ StageChanges apply_rule(const Body<Real>& body, const DesignDomain& domain, cons
   // the threshold.
   std::vector<std::pair<double, std::size_t>> removals;
   for (std::size_t q = 0; q < n; ++q)
-    if (domain.removable(p.i[q], p.j[q])) removals.push_back({stress[q], q});
+    if (domain.removable(p.i[q], p.j[q]) && !(kept && (*kept)[q])) removals.push_back({stress[q], q});
   std::sort(removals.begin(), removals.end());
   for (const auto& [s, q] : removals) out.removal_candidates += s < stats.threshold;
   // Birth candidates: empty design cells within rc of a particle above the mean; a cell's
@@ -128,8 +128,10 @@ StageChanges apply_rule(const Body<Real>& body, const DesignDomain& domain, cons
 template std::vector<double> design_stress(const Body<float>&, StressAverage);
 template std::vector<double> design_stress(const Body<double>&, StressAverage);
 template StageChanges apply_rule(const Body<float>&, const DesignDomain&, const std::vector<double>&,
-                                 const StressStatistics&, double, const MassPlan&, const RuleSettings&);
+                                 const StressStatistics&, double, const MassPlan&, const RuleSettings&,
+                                 const std::vector<bool>*);
 template StageChanges apply_rule(const Body<double>&, const DesignDomain&, const std::vector<double>&,
-                                 const StressStatistics&, double, const MassPlan&, const RuleSettings&);
+                                 const StressStatistics&, double, const MassPlan&, const RuleSettings&,
+                                 const std::vector<bool>*);
 
 }  // namespace mpstopo

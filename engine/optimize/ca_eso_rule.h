@@ -78,9 +78,12 @@ struct MassPlan {
 };
 MassPlan plan_mass(std::size_t current, std::size_t structural_cells, const RuleSettings& rule);
 
+// `kept`, if given, marks particles that may not be removed at this stage (the optimiser's
+// guard of the load paths, engine/optimize/optimizer.cpp): the rule passes over them as if they
+// were not design particles, and the mass control takes the next lowest stresses instead.
 template <class Real>
 StageChanges apply_rule(const Body<Real>& body, const DesignDomain& domain, const std::vector<double>& stress,
                         const StressStatistics& stats, double radius, const MassPlan& plan,
-                        const RuleSettings& rule);
+                        const RuleSettings& rule, const std::vector<bool>* kept = nullptr);
 
 }  // namespace mpstopo

@@ -32,32 +32,72 @@ std::uint64_t design_hash(const Body<Real>& body) {
   return h;
 }
 
-// If the changes would cut a particle that may not be removed (a load, frozen material) off
-// every support, fewer removals are tried: the lowest-stressed half, then a quarter, ... then
-// none.
+// The protected particles (those the rule may not remove: loads, frozen material) that a change
+// would leave without a rigid path to the supports, once the clean-up after it has run; and the
+// particles of `body` that the clean-up would take. Empty both if the change is safe.
+struct Detachment {
+  std::vector<LatticeCell> protected_cut, cleaned;
+  bool safe() const { return protected_cut.empty(); }
+};
+
 template <class Real>
-void keep_loads_attached(const Body<Real>& body, const DesignDomain& domain,
-                         const std::vector<double>& stress, StageChanges& changes) {
+Detachment detachment(const Body<Real>& body, const DesignDomain& domain, const std::vector<bool>& keep,
+                            const std::vector<LatticeCell>& born) {
+  Body<Real> trial = body;
+  change_topology(trial, keep, born);
+  remove_unsupported_and_mechanisms(trial, domain);
+  Detachment d;
+  const auto attached = rigidly_attached(trial);
+  for (std::size_t q = 0; q < trial.size(); ++q)
+    if (!attached[q] && !domain.removable(trial.particles.i[q], trial.particles.j[q]))
+      d.protected_cut.push_back({trial.particles.i[q], trial.particles.j[q]});
+  if (!d.safe())
+    for (std::size_t p = 0; p < body.size(); ++p)
+      if (keep[p] && trial.index.find(body.particles.i[p], body.particles.j[p]) < 0)
+        d.cleaned.push_back({body.particles.i[p], body.particles.j[p]});
+  return d;
+}
+
+// The rule's changes, made so that they never leave a load or frozen material without a rigid
+// path to the supports (decided here, before any solve: a hinge makes the static stiffness
+// singular, and a solve that fails on it costs the stage). A cut is mended where it is: the
+// particles within the stencil's reach of what the cut would detach (the protected particles and
+// the part the clean-up would take with them) are kept at this stage and the rule asked again, so
+// that the mass control takes its removals elsewhere; as long as that keeps more each time. If
+// the design is still cut, the highest-stressed half of the remaining removals is cancelled, then
+// half again, down to none.
+template <class Real>
+StageChanges safe_changes(const Body<Real>& body, const DesignDomain& domain, const std::vector<double>& stress,
+                          const StressStatistics& stats, double radius, const MassPlan& mass,
+                          const RuleSettings& rule) {
+  std::vector<bool> kept(body.size(), false);
+  const int reach = body.stencil().reach();
+  StageChanges changes;
+  for (;;) {
+    changes = apply_rule(body, domain, stress, stats, radius, mass, rule, &kept);
+    const Detachment cut = detachment(body, domain, changes.keep, changes.born);
+    if (cut.safe()) return changes;
+    std::size_t more = 0;
+    for (const auto* cells : {&cut.protected_cut, &cut.cleaned})
+      for (const LatticeCell& c : *cells)
+        for (int dj = -reach; dj <= reach; ++dj)
+          for (int di = -reach; di <= reach; ++di) {
+            const std::int32_t q = body.index.find(c.i + di, c.j + dj);
+            if (q >= 0 && !kept[std::size_t(q)]) kept[std::size_t(q)] = true, ++more;
+          }
+    if (more == 0) break;
+  }
   std::vector<std::size_t> removed;
   for (std::size_t p = 0; p < body.size(); ++p)
     if (!changes.keep[p]) removed.push_back(p);
   std::sort(removed.begin(), removed.end(),
             [&](std::size_t a, std::size_t b) { return stress[a] < stress[b]; });
-  for (std::size_t allowed = removed.size();; allowed /= 2) {
-    std::vector<bool> keep(body.size(), true);
-    for (std::size_t k = 0; k < allowed; ++k) keep[removed[k]] = false;
-    Body<Real> trial = body;
-    change_topology(trial, keep, changes.born);
-    // Connected, not necessarily rigidly: under finite kinematics a prestressed tie may hold a
-    // load that a rigidity count calls a hinge. A change that makes a real mechanism fails its
-    // solve and is retried with fewer changes.
-    const auto reached = connected_to_supports(trial);
-    bool attached = true;
-    for (std::size_t p = 0; p < trial.size() && attached; ++p)
-      attached = reached[p] || domain.removable(trial.particles.i[p], trial.particles.j[p]);
-    if (attached || allowed == 0) {
-      changes.keep = keep;
-      return;
+  for (std::size_t allowed = removed.size() / 2;; allowed /= 2) {
+    std::vector<bool> fewer(body.size(), true);
+    for (std::size_t k = 0; k < allowed; ++k) fewer[removed[k]] = false;
+    if (allowed == 0 || detachment(body, domain, fewer, changes.born).safe()) {
+      changes.keep = fewer;
+      return changes;
     }
   }
 }
@@ -193,9 +233,8 @@ StagePlan Optimizer<Real>::plan() {
   } else if (rec.stress.count == 0) {
     plan.stop = "empty";
   } else {
-    plan.changes = apply_rule(body_, domain_, plan.stress, rec.stress, rec.ca_radius,
-                              plan_mass(current, full_, rule), rule);
-    keep_loads_attached(body_, domain_, plan.stress, plan.changes);
+    plan.changes = safe_changes(body_, domain_, plan.stress, rec.stress, rec.ca_radius,
+                                plan_mass(current, full_, rule), rule);
     if (at_target && ((plan.changes.removed() == 0 && plan.changes.born.empty()) ||
                       compliance_settled(result_.history, rec, settings_)))
       plan.stop = "settled";

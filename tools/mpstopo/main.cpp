@@ -3,7 +3,11 @@
 #include <mpstopo/version.h>
 #include <tbb/global_control.h>
 
+#include <atomic>
+#include <csignal>
 #include <cstdlib>
+#include <cstring>
+#include <new>
 #include <exception>
 #include <iostream>
 #include <optional>
@@ -11,14 +15,28 @@
 #include <vector>
 
 #include "engine/io/optimization_run.h"
+#include "engine/io/output_file.h"
 #include "engine/io/scene.h"
 #include "engine/io/simulation.h"
 
 namespace {
 
+// Exit statuses: what a script can tell apart.
+enum ExitStatus : int {
+  exit_valid = 0,        // the result is valid
+  exit_not_valid = 1,    // a result that is not valid (summary.json says why), or an internal error
+  exit_bad_input = 2,    // bad input or usage: nothing was written
+  exit_environment = 3,  // the machine stopped the run: a write failed, memory ran out, interrupted
+};
+
+const char* exit_statuses =
+    "  Exit status: 0 valid; 1 not valid (summary.json says why); 2 bad input or usage (no\n"
+    "  folder is created); 3 the environment stopped the run: a file could not be written, memory\n"
+    "  ran out, or SIGINT/SIGTERM (the files of the last finished stage are written).\n";
+
 const char* general_usage =
     "usage: mpstopo simulate SCENE.toml -o DIR [--threads N] [--quiet]\n"
-    "       mpstopo optimize SCENE.toml -o DIR [--pictures-every N] [--threads N] [--quiet]\n"
+    "       mpstopo optimize SCENE.toml -o DIR [--resume] [--pictures-every N] [--threads N] [--quiet]\n"
     "       mpstopo COMMAND --help | mpstopo --help | mpstopo --version\n"
     "  simulate   run the scene's static or dynamic analysis\n"
     "  optimize   optimise the design of the scene's [optimize] table\n";
@@ -30,30 +48,53 @@ const char* simulate_usage =
     "  created if missing.\n"
     "  -o, --output DIR  where the files go\n"
     "  --threads N       worker threads (default: all cores); results do not depend on it\n"
-    "  --quiet           no progress lines\n"
-    "  Exit status: 0 valid result, 1 not valid (summary.json says why), 2 bad input or usage.\n";
+    "  --quiet           no progress lines\n";
 
 const char* optimize_usage =
-    "usage: mpstopo optimize SCENE.toml -o DIR [--pictures-every N] [--threads N] [--quiet]\n"
+    "usage: mpstopo optimize SCENE.toml -o DIR [--resume] [--pictures-every N] [--threads N] [--quiet]\n"
     "  Optimises the design of the scene's [optimize] table and writes history.csv,\n"
     "  summary.json, final_particles.csv, topology.png, relative_std.png, stage pictures,\n"
-    "  stage_NNNN.vtu and stages.pvd into DIR, created if missing.\n"
+    "  stage_NNNN.vtu, stages.pvd and checkpoint.bin into DIR, created if missing (a previous\n"
+    "  run's files there are removed first).\n"
     "  -o, --output DIR    where the files go\n"
+    "  --resume            go on from DIR's checkpoint.bin (the last finished stage of an\n"
+    "                      interrupted run of the same scene): the same final design, bit for bit\n"
     "  --pictures-every N  a picture and .vtu of every Nth stage (default 10; 0: the final only)\n"
     "  --threads N         worker threads (default: all cores); results do not depend on it\n"
-    "  --quiet             no progress lines\n"
-    "  Exit status: 0 valid design, 1 not valid (summary.json says why), 2 bad input or usage.\n";
+    "  --quiet             no progress lines\n";
 
 struct Arguments {
   std::string command, scene, out_dir;
   std::optional<int> threads;
   int pictures_every = 10;
-  bool quiet = false;
+  bool quiet = false, resume = false;
 };
 
 [[noreturn]] void bad_usage(const std::string& what, const char* usage = general_usage) {
   std::cerr << "mpstopo: " << what << "\n" << usage;
-  std::exit(2);
+  std::exit(exit_bad_input);
+}
+
+void print_usage(const char* usage) { std::cout << usage << exit_statuses; }
+
+// SIGINT and SIGTERM: the first sets the flag the solvers and the optimiser poll, and the run
+// ends with its files written; a second one ends the process at once (default action).
+std::atomic<bool> interrupt_requested{false};
+volatile std::sig_atomic_t interrupt_signal = 0;
+static_assert(std::atomic<bool>::is_always_lock_free, "the flag is set in a signal handler");
+
+extern "C" void on_interrupt(int signal) {
+  interrupt_signal = signal;
+  interrupt_requested.store(true);
+  std::signal(signal, SIG_DFL);
+}
+
+void catch_interruptions() {
+  struct sigaction action {};
+  action.sa_handler = on_interrupt;
+  sigemptyset(&action.sa_mask);
+  sigaction(SIGINT, &action, nullptr);
+  sigaction(SIGTERM, &action, nullptr);
 }
 
 Arguments parse(int argc, char** argv) {
@@ -61,8 +102,8 @@ Arguments parse(int argc, char** argv) {
   std::vector<std::string> args(argv + 1, argv + argc);
   if (args.empty()) bad_usage("no command given");
   if (args[0] == "--help" || args[0] == "-h" || args[0] == "help") {
-    std::cout << general_usage;
-    std::exit(0);
+    print_usage(general_usage);
+    std::exit(exit_valid);
   }
   if (args[0] == "--version" || args[0] == "version") {
     std::cout << "mpstopo " << mpstopo::version << '\n';
@@ -76,8 +117,8 @@ Arguments parse(int argc, char** argv) {
   const char* usage = a.command == "simulate" ? simulate_usage : optimize_usage;
   for (std::size_t k = 1; k < args.size(); ++k)
     if (args[k] == "--help" || args[k] == "-h") {
-      std::cout << usage;
-      std::exit(0);
+      print_usage(usage);
+      std::exit(exit_valid);
     }
   for (std::size_t k = 1; k < args.size(); ++k) {
     const std::string& arg = args[k];
@@ -101,6 +142,8 @@ Arguments parse(int argc, char** argv) {
       if (*end != '\0' || n < 0 || n > 1000000)
         bad_usage("--pictures-every " + v + ": expected a whole number >= 0", usage);
       a.pictures_every = int(n);
+    } else if (arg == "--resume" && a.command == "optimize") {
+      a.resume = true;
     } else if (arg == "--quiet") {
       a.quiet = true;
     } else if (!arg.empty() && arg[0] == '-') {
@@ -127,18 +170,38 @@ int main(int argc, char** argv) {
   const Arguments args = parse(argc, argv);
   std::optional<tbb::global_control> threads;
   if (args.threads) threads.emplace(tbb::global_control::max_allowed_parallelism, *args.threads);
+  catch_interruptions();
+  const auto interrupted = [] {
+    std::cerr << "mpstopo: interrupted by " << (interrupt_signal == SIGTERM ? "SIGTERM" : "SIGINT")
+              << ": the files of the last solved design are written, summary.json says \"interrupted\"\n";
+    return exit_environment;
+  };
   try {
     const mpstopo::Scene scene = mpstopo::load_scene(args.scene);
     std::ostream* log = args.quiet ? nullptr : &std::cerr;
-    if (args.command == "simulate") return mpstopo::simulate(scene, args.out_dir, log).valid ? 0 : 1;
+    if (args.command == "simulate") {
+      const auto outcome = mpstopo::simulate(scene, args.out_dir, log, &interrupt_requested);
+      if (outcome.interrupted) return interrupted();
+      return outcome.valid ? exit_valid : exit_not_valid;
+    }
     mpstopo::OptimizationOptions options;
     options.picture_every = args.pictures_every;
-    return mpstopo::run_optimization(scene, args.out_dir, options, log).valid ? 0 : 1;
+    options.resume = args.resume;
+    options.interrupt = &interrupt_requested;
+    const auto outcome = mpstopo::run_optimization(scene, args.out_dir, options, log);
+    if (outcome.interrupted) return interrupted();
+    return outcome.valid ? exit_valid : exit_not_valid;
   } catch (const mpstopo::InputError& e) {
     std::cerr << "mpstopo: error: " << e.what() << '\n';
-    return 2;
-  } catch (const std::exception& e) {
+    return exit_bad_input;
+  } catch (const mpstopo::EnvironmentError& e) {
     std::cerr << "mpstopo: error: " << e.what() << '\n';
-    return 1;
+    return exit_environment;
+  } catch (const std::bad_alloc&) {
+    std::cerr << "mpstopo: error: out of memory (try a coarser [lattice] spacing or a smaller domain)\n";
+    return exit_environment;
+  } catch (const std::exception& e) {
+    std::cerr << "mpstopo: internal error: " << e.what() << '\n';
+    return exit_not_valid;
   }
 }
