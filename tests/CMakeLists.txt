@@ -8,6 +8,7 @@ add_executable(mpstopo_tests
   test_main.cpp
   test_optimizer.cpp
   test_patch.cpp
+  test_robustness.cpp
   test_scene.cpp
   test_static.cpp
   test_surface_correction.cpp
@@ -29,6 +30,18 @@ doctest_discover_tests(mpstopo_tests TEST_PREFIX "unit: " ADD_LABELS 1
 add_test(NAME mpstopo_cli
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:mpstopo>
                  ${PROJECT_SOURCE_DIR}/scenes ${CMAKE_CURRENT_BINARY_DIR}/cli_work)
+# Interrupted, killed and resumed runs, used folders, bad input (issue 9); and every output file
+# against a full device (a tmpfs mount: root or a user namespace, else skipped). Whole runs of the
+# program, many of them: labelled slow, so that the sanitizer build leaves them out (its unit
+# tests cover the checkpoint and the output files).
+add_test(NAME robustness
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/robustness_test.sh $<TARGET_FILE:mpstopo>
+                 ${PROJECT_SOURCE_DIR}/scenes ${CMAKE_CURRENT_BINARY_DIR}/robustness_work)
+add_test(NAME full_device
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/full_device_test.sh $<TARGET_FILE:mpstopo>
+                 ${CMAKE_CURRENT_BINARY_DIR}/full_device_work)
+set_tests_properties(robustness full_device PROPERTIES LABELS slow)
+set_tests_properties(full_device PROPERTIES SKIP_RETURN_CODE 77)
 if(TARGET embed_cantilever)
   add_test(NAME examples
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/examples_test.sh $<TARGET_FILE:embed_cantilever>

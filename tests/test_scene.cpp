@@ -115,7 +115,32 @@ TEST_CASE("bad input: the message names file, line, key, value and what was expe
   SUBCASE("a misspelt key") {
     const std::string e = error_of(minimal + "[solver]\ntolerence = 1e-6\n");
     CHECK(contains(e, "[solver] tolerence"));
-    CHECK(contains(e, "no such key"));
+    CHECK(contains(e, "no such key here (did you mean tolerance?)"));
+  }
+  SUBCASE("a misspelt required key is named as misspelt, not as missing") {
+    std::string text = minimal;
+    text.replace(text.find("poisson_ratio"), 13, "poison_ratio");
+    const std::string e = error_of(text);
+    CHECK(
+        contains(e, "scene.toml:5: [material] poison_ratio: no such key here (did you mean poisson_ratio?)"));
+  }
+  SUBCASE("a misspelt table and array of tables") {
+    CHECK(contains(error_of(minimal + "[solvr]\ntolerance = 1e-6\n"),
+                   "[solvr]: no such table here (did you mean [solver]?)"));
+    CHECK(contains(error_of(minimal + "[[supports]]\nbox = [0, 0, 1, 1]\n"),
+                   "[[supports]]: no such table here (did you mean [[support]]?)"));
+    CHECK(contains(error_of(minimal + "[colour]\nred = 1\n"), "[colour]: no such table here (misspelt?)"));
+  }
+  SUBCASE("an output interval longer than the run") {
+    const std::string e =
+        error_of(minimal + "[solver]\nanalysis = \"dynamic\"\nend_time = 0.1\noutput_interval = 0.5\n");
+    CHECK(contains(e, "output_interval = 0.5: expected an interval no longer than end_time = 0.1 s"));
+  }
+  SUBCASE("an empty frozen box") {
+    const std::string e =
+        error_of(minimal + "[optimize]\ntarget_mass_ratio = 0.5\nfrozen = [[0.2, 0, 0.2, 0.5]]\n");
+    CHECK(contains(e, "[optimize] frozen"));
+    CHECK(contains(e, "(not empty)"));
   }
   SUBCASE("a word that is not one of the choices") {
     const std::string e = error_of(minimal + "[solver]\nkinematics = \"large\"\n");
@@ -157,6 +182,30 @@ TEST_CASE("bad input: the message names file, line, key, value and what was expe
   SUBCASE("a string where a number belongs") {
     CHECK(contains(error_of(minimal + "[solver]\ntolerance = \"small\"\n"), "tolerance = \"small\""));
   }
+}
+
+TEST_CASE(
+    "a domain too large for the machine, or beyond 32-bit cell indices, is refused before it is built") {
+  const auto refusal = [](const std::string& spacing) {
+    std::string text = minimal;
+    const std::size_t at = text.find("spacing = ");
+    text.replace(at, text.find('\n', at) - at, "spacing = " + spacing);
+    try {
+      build_body<double>(parse_scene(text, "scene.toml"));
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("built");
+  };
+  CHECK(contains(refusal("1e-6"), "about 5e+11 particles, needing at least"));
+  CHECK(contains(refusal("1e-12"), "a cell index does not fit a 32-bit integer"));
+}
+
+TEST_CASE("warnings: keys a static analysis does not read") {
+  const Scene s = parse_scene(minimal + "[solver]\nend_time = 1.0\n", "scene.toml");
+  REQUIRE(s.warnings.size() == 1);
+  CHECK(contains(s.warnings[0], "scene.toml: [solver] end_time is read only by a dynamic analysis"));
+  CHECK(parse_scene(minimal, "scene.toml").warnings.empty());
 }
 
 TEST_CASE("a support that selects no particle is an error naming it") {

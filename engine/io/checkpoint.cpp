@@ -87,7 +87,8 @@ void put_record(Writer& w, const StageRecord& r) {
   w.put(std::uint64_t(r.stress.count)), w.put(r.stress.mean), w.put(r.stress.std), w.put(r.stress.phi);
   w.put(r.stress.threshold);
   w.put(std::uint64_t(r.removed)), w.put(std::uint64_t(r.born)), w.put(r.ca_radius);
-  w.put(r.solve_iterations), w.put(r.residual), w.put(r.converged), w.put(r.wall_seconds), w.put(r.compliance);
+  w.put(r.solve_iterations), w.put(r.residual), w.put(r.converged), w.put(r.wall_seconds),
+      w.put(r.compliance);
 }
 
 StageRecord get_record(Reader& in) {

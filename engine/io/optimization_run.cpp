@@ -96,12 +96,13 @@ OptimizationOutcome run_as(const Scene& scene, const std::filesystem::path& out_
   head["warnings"] = warnings;
   write_json(out_dir / "summary.json", head);
   if (log)
-    *log << "mpstopo optimize: " << scene.name << ": " << domain.structural_cells() << " design cells, target mass ratio "
-         << settings.rule.target_mass_ratio << ", "
+    *log << "mpstopo optimize: " << scene.name << ": " << domain.structural_cells()
+         << " design cells, target mass ratio " << settings.rule.target_mass_ratio << ", "
          << (scene.solver.kinematics == Kinematics::finite ? "finite" : "small") << " kinematics"
          << (options.resume ? ", resumed at stage " + std::to_string(resumed.stage) : std::string()) << "\n";
-  std::vector<std::pair<double, std::string>> series =
-      options.resume ? stage_files_before(out_dir, resumed.stage) : std::vector<std::pair<double, std::string>>{};
+  std::vector<std::pair<double, std::string>> series = options.resume
+                                                           ? stage_files_before(out_dir, resumed.stage)
+                                                           : std::vector<std::pair<double, std::string>>{};
   std::vector<StageRecord> history = resumed.result.history;
   const auto observer = [&](const StageRecord& r, const Body<Real>& design) {
     if (log) {
@@ -195,7 +196,8 @@ OptimizationOutcome run_as(const Scene& scene, const std::filesystem::path& out_
   }
   j["probes"] = probe_json;
   outcome.valid = !outcome.interrupted && result.converged &&
-                  std::abs(last.mass_ratio - settings.rule.target_mass_ratio) <= 0.01 && connectivity.connected;
+                  std::abs(last.mass_ratio - settings.rule.target_mass_ratio) <= 0.01 &&
+                  connectivity.connected;
   j["valid"] = outcome.valid;
   write_json(out_dir / "summary.json", j);
   if (log)

@@ -28,7 +28,7 @@ void ensure_directory(const std::filesystem::path& dir) {
   std::filesystem::create_directories(dir, ec);
   if (ec || !std::filesystem::is_directory(dir))
     throw EnvironmentError(dir.string() + ": cannot create the output directory" +
-                             (ec ? " (" + ec.message() + ")" : ""));
+                           (ec ? " (" + ec.message() + ")" : ""));
 }
 
 template <class Real>

@@ -56,6 +56,7 @@ struct SolverSettings {
   LinearSolver linear_solver = LinearSolver::automatic;
   double tolerance = 1e-6;
   long long max_iterations = 1000000;
+  double max_seconds = 3600;  // wall-clock bound of a static solve
   double end_time = 0;
   double output_interval = 0;
   double time_step_factor = 0.5;
@@ -64,7 +65,7 @@ struct SolverSettings {
 
 struct Scene {
   std::string name;
-  std::string source;            // the file it came from, for messages
+  std::string source;             // the file it came from, for messages
   std::uint64_t fingerprint = 0;  // of the file's text: a checkpoint belongs to one scene
   Material material;
   LatticeSettings lattice;

@@ -49,10 +49,11 @@ void check_domain_fits(const Scene& scene) {
   const double need = e.cells * bytes_per_particle + e.bounding_cells * 4;
   const double have = physical_memory_bytes();
   if (e.cells > 2e9 || e.bounding_cells > 4e9 || (have > 0 && need > have))
-    throw InputError(where.str() + ": about " + count + " particles, needing at least " + gigabytes(need) +
-                     " (" + std::to_string(int(bytes_per_particle)) +
-                     " bytes a particle, and 4 a cell of the domain's bounding box), where this machine has " +
-                     gigabytes(have) + ": expected a coarser spacing or a smaller domain");
+    throw InputError(
+        where.str() + ": about " + count + " particles, needing at least " + gigabytes(need) + " (" +
+        std::to_string(int(bytes_per_particle)) +
+        " bytes a particle, and 4 a cell of the domain's bounding box), where this machine has " +
+        gigabytes(have) + ": expected a coarser spacing or a smaller domain");
 }
 
 }  // namespace
@@ -133,6 +134,7 @@ StaticSettings static_settings(const SolverSettings& solver) {
   s.method = solver.method;
   s.tolerance = solver.tolerance;
   s.max_iterations = solver.max_iterations;
+  s.max_seconds = solver.max_seconds;
   s.time_step_factor = solver.time_step_factor;
   s.linear_solver = solver.linear_solver;
   return s;

@@ -355,6 +355,7 @@ void read_solver(TableReader& top, Scene& scene) {
   if (!(iterations >= 1 && iterations <= 1e15 && std::floor(iterations) == iterations))
     t.fail(t.find("max_iterations"), "max_iterations", "a whole number >= 1");
   s.max_iterations = static_cast<long long>(iterations);
+  s.max_seconds = t.positive("max_seconds", 3600.0, " (s, the wall-clock bound of a static solve)");
   s.time_step_factor = t.number("time_step_factor", 0.5, "a number in (0, 1]");
   if (!(s.time_step_factor > 0 && s.time_step_factor <= 1))
     t.fail(t.find("time_step_factor"), "time_step_factor", "a number in (0, 1]");
@@ -418,7 +419,8 @@ void read_optimize(TableReader& top, Scene& scene) {
       const Box b = t.box_value(&item, "frozen");
       // An empty box freezes nothing: most likely a typing error (README: an error).
       if (!(b.xmax > b.xmin && b.ymax > b.ymin))
-        t.fail(&item, "frozen", "a box [xmin, ymin, xmax, ymax] with xmin < xmax and ymin < ymax (not empty)");
+        t.fail(&item, "frozen",
+               "a box [xmin, ymin, xmax, ymax] with xmin < xmax and ymin < ymax (not empty)");
       o.frozen.push_back(b);
     }
   }

@@ -33,7 +33,11 @@ SimulationOutcome simulate_as(const Scene& scene, const std::filesystem::path& o
   j["status"] = "running";
   j["name"] = scene.name;
   j["scene"] = scene.source;
+  const std::vector<std::string> warnings = scene_warnings(scene, body);
+  j["warnings"] = warnings;
   write_json(out_dir / "summary.json", j);
+  if (log)
+    for (const std::string& w : warnings) *log << "mpstopo: warning: " << w << '\n';
   j["particles"] = body.size();
   j["bonds"] = body.bonds.count();
   j["kinematics"] = name_of(s.kinematics);

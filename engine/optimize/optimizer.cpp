@@ -42,7 +42,7 @@ struct Detachment {
 
 template <class Real>
 Detachment detachment(const Body<Real>& body, const DesignDomain& domain, const std::vector<bool>& keep,
-                            const std::vector<LatticeCell>& born) {
+                      const std::vector<LatticeCell>& born) {
   Body<Real> trial = body;
   change_topology(trial, keep, born);
   remove_unsupported_and_mechanisms(trial, domain);
@@ -67,9 +67,9 @@ Detachment detachment(const Body<Real>& body, const DesignDomain& domain, const 
 // the design is still cut, the highest-stressed half of the remaining removals is cancelled, then
 // half again, down to none.
 template <class Real>
-StageChanges safe_changes(const Body<Real>& body, const DesignDomain& domain, const std::vector<double>& stress,
-                          const StressStatistics& stats, double radius, const MassPlan& mass,
-                          const RuleSettings& rule) {
+StageChanges safe_changes(const Body<Real>& body, const DesignDomain& domain,
+                          const std::vector<double>& stress, const StressStatistics& stats, double radius,
+                          const MassPlan& mass, const RuleSettings& rule) {
   std::vector<bool> kept(body.size(), false);
   const int reach = body.stencil().reach();
   StageChanges changes;

@@ -60,10 +60,10 @@ struct OptimizeResult {
 // Everything an optimisation carries from one stage to the next besides its design (the body):
 // with the body it resumes the run exactly where state() was taken, to the bit.
 struct OptimizerState {
-  int stage = 0;                             // the next stage to plan
+  int stage = 0;                              // the next stage to plan
   std::vector<std::uint64_t> seen_at_target;  // designs met at the target mass (sorted hashes)
-  StaticResult solve;                        // of the current design
-  OptimizeResult result;                     // the stages so far
+  StaticResult solve;                         // of the current design
+  OptimizeResult result;                      // the stages so far
 };
 
 // Called once per stage, with the stage's record and the solved design it was planned on

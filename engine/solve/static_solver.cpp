@@ -107,8 +107,9 @@ bool newton_at(Body<Real>& body, const StaticSettings& s, const SolveBudget& bud
       if (alpha < 1.0 / 64 || budget.exhausted()) {
         start.restore(body.particles);
         evaluate_forces(body, s.kinematics, s.kernel);
-        failure = budget.exhausted() ? budget.reason()
-                                     : "Newton's steps do not converge (the natural monotonicity test failed)";
+        failure = budget.exhausted()
+                      ? budget.reason()
+                      : "Newton's steps do not converge (the natural monotonicity test failed)";
         return false;
       }
     }

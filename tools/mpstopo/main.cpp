@@ -7,9 +7,9 @@
 #include <csignal>
 #include <cstdlib>
 #include <cstring>
-#include <new>
 #include <exception>
 #include <iostream>
+#include <new>
 #include <optional>
 #include <string>
 #include <vector>

@@ -1,0 +1,179 @@
+#!/usr/bin/env bash
+# Nothing lost, nothing hangs (issue 9): interrupted and killed runs, resumed runs that reach the
+# design of an uninterrupted one bit for bit, files that are always whole, folders of older runs,
+# checkpoints of other scenes, and bad input refused with its exit status and message.
+# usage: robustness_test.sh MPSTOPO_BINARY SCENES_DIR WORK_DIR
+set -u
+bin=$1 scenes=$2 work=$3
+rm -rf "$work" && mkdir -p "$work"
+failures=0
+fail() { echo "FAIL: $*"; failures=$((failures + 1)); }
+expect_status() {  # expected, description, command...
+  local want=$1 what=$2; shift 2
+  "$@" > "$work/out.txt" 2> "$work/err.txt"
+  local got=$?
+  [ "$got" -eq "$want" ] || fail "$what: exit status $got, expected $want ($(head -c 400 "$work/err.txt"))"
+}
+expect_in() {  # file, text, description
+  grep -qF -- "$2" "$1" || fail "$3: '$2' not in $1: $(head -c 400 "$1")"
+}
+# The design and the history of two runs agree, but for the wall-clock column.
+same_design() {  # dir_a, dir_b, description
+  cmp -s "$1/final_particles.csv" "$2/final_particles.csv" || fail "$3: final designs differ"
+  cmp -s <(cut -d, -f1-10,12 "$1/history.csv") <(cut -d, -f1-10,12 "$2/history.csv") ||
+    fail "$3: histories differ"
+}
+# Every file a run left is whole: JSON parses, VTU and PVD end their XML, CSV rows are complete,
+# PNG has its end chunk; no temporary file is left but by a killed process.
+all_whole() {  # dir, description
+  local f
+  for f in "$1"/*; do
+    case "$f" in
+      *.json) python3 -c 'import json,sys; json.load(open(sys.argv[1]))' "$f" 2> /dev/null ||
+                fail "$2: $f is not whole JSON" ;;
+      *.vtu | *.pvd) [ "$(tail -c 11 "$f")" = "</VTKFile>" ] || fail "$2: $f is cut short" ;;
+      *.csv) awk -F, 'NR == 1 { n = NF } NF != n { bad = 1 } END { exit bad }' "$f" ||
+               fail "$2: $f has a cut row" ;;
+      *.png) [ "$(tail -c 8 "$f" | head -c 4)" = "IEND" ] || fail "$2: $f is cut short" ;;
+    esac
+  done
+}
+scene=$scenes/cantilever_80x50.toml
+
+# The uninterrupted reference.
+expect_status 0 "reference run" "$bin" optimize "$scene" -o "$work/reference" --quiet
+expect_in "$work/reference/summary.json" '"status": "finished"' "a finished run says so"
+all_whole "$work/reference" "reference run"
+
+# SIGINT and SIGTERM: the files of the last solved design, "interrupted", status 3; --resume
+# then reaches the reference design.
+for signal in INT TERM; do
+  dir=$work/signal_$signal
+  "$bin" optimize "$scene" -o "$dir" --quiet 2> "$work/err.txt" &
+  pid=$!
+  while [ ! -s "$dir/checkpoint.bin" ] && kill -0 $pid 2> /dev/null; do sleep 0.02; done
+  kill -$signal $pid 2> /dev/null
+  wait $pid
+  status=$?
+  if [ $status -eq 0 ]; then
+    echo "note: the run finished before SIG$signal reached it"
+  else
+    [ $status -eq 3 ] || fail "SIG$signal: exit status $status, expected 3"
+    expect_in "$dir/summary.json" '"status": "interrupted"' "SIG$signal summary"
+    expect_in "$dir/summary.json" '"stop_reason": "interrupted"' "SIG$signal stop reason"
+    expect_in "$work/err.txt" "interrupted by SIG$signal" "SIG$signal message"
+    all_whole "$dir" "SIG$signal"
+  fi
+  expect_status 0 "resume after SIG$signal" "$bin" optimize "$scene" -o "$dir" --resume --quiet
+  same_design "$dir" "$work/reference" "resumed after SIG$signal"
+done
+
+# SIGKILL at a random moment after the first checkpoint: whatever is in the folder is whole, and
+# --resume reaches the reference design. Three kills, at random times of this run's own.
+seed=${ROBUSTNESS_SEED:-$RANDOM}
+echo "SIGKILL times from seed $seed"
+RANDOM=$seed
+for k in 1 2 3; do
+  dir=$work/killed_$k
+  "$bin" optimize "$scene" -o "$dir" --quiet 2> /dev/null &
+  pid=$!
+  while [ ! -s "$dir/checkpoint.bin" ] && kill -0 $pid 2> /dev/null; do sleep 0.01; done
+  delay=$(printf '0.%03d' $((RANDOM % 900)))
+  sleep "$delay"
+  kill -KILL $pid 2> /dev/null
+  wait $pid 2> /dev/null
+  stage=$(($(wc -l < "$dir/history.csv") - 1))
+  echo "killed $k after ${delay} s more, at stage $stage"
+  all_whole "$dir" "killed run $k"
+  expect_status 0 "resume after SIGKILL $k" "$bin" optimize "$scene" -o "$dir" --resume --quiet
+  same_design "$dir" "$work/reference" "resumed after SIGKILL $k"
+done
+
+# A checkpoint of another scene is refused, and the folder is left as it was.
+sed 's/target_mass_ratio = 0.5/target_mass_ratio = 0.6/' "$scene" > "$work/other.toml"
+cp "$work/reference/summary.json" "$work/summary_before.json"
+expect_status 2 "resume with another scene" "$bin" optimize "$work/other.toml" -o "$work/reference" --resume
+expect_in "$work/err.txt" "checkpoint.bin: a checkpoint of another scene" "another scene's checkpoint"
+cmp -s "$work/summary_before.json" "$work/reference/summary.json" || fail "a refused resume changed the folder"
+printf 'not a checkpoint' > "$work/fake.bin"
+mkdir -p "$work/fake" && cp "$work/fake.bin" "$work/fake/checkpoint.bin"
+expect_status 2 "resume from a damaged checkpoint" "$bin" optimize "$scene" -o "$work/fake" --resume
+expect_in "$work/err.txt" "not an mpstopo checkpoint" "damaged checkpoint"
+expect_status 2 "resume without a checkpoint" "$bin" optimize "$scene" -o "$work/empty_dir" --resume
+expect_in "$work/err.txt" "no checkpoint to resume from" "no checkpoint"
+
+# A folder used before: the old run's files go, a bad scene creates and touches nothing.
+mkdir -p "$work/reused"
+echo '{"valid": true}' > "$work/reused/summary.json"
+echo 'old' > "$work/reused/stage_0999.vtu"
+echo 'mine' > "$work/reused/notes.txt"
+expect_status 0 "run into a used folder" "$bin" simulate "$scenes/cantilever.toml" -o "$work/reused" --quiet
+[ -e "$work/reused/stage_0999.vtu" ] && fail "an old run's stage file survived a new run"
+[ -e "$work/reused/notes.txt" ] || fail "a user's own file was removed"
+expect_in "$work/reused/summary.json" '"status": "finished"' "the new summary replaced the old"
+sed 's/poisson_ratio = 0.3/poisson_ratio = 0.7/' "$scenes/cantilever.toml" > "$work/bad.toml"
+expect_status 2 "bad scene" "$bin" simulate "$work/bad.toml" -o "$work/never_made"
+[ -e "$work/never_made" ] && fail "a bad scene created its output folder"
+
+# Bad input: refused at once (status 2), with the problem named.
+c=$scenes/cantilever.toml
+refused() {  # description, expected text, scene file
+  local start=$SECONDS
+  expect_status 2 "$1" timeout 20 "$bin" simulate "$3" -o "$work/refused"
+  expect_in "$work/err.txt" "$2" "$1"
+  [ $((SECONDS - start)) -le 5 ] || fail "$1: took $((SECONDS - start)) s to refuse"
+}
+sed 's/poisson_ratio/poison_ratio/' "$c" > "$work/s1.toml"
+refused "misspelt key" "poison_ratio: no such key here (did you mean poisson_ratio?)" "$work/s1.toml"
+sed 's/^\[solver\]/[solvr]/' "$c" > "$work/s2.toml"
+refused "misspelt table" "[solvr]: no such table here (did you mean [solver]?)" "$work/s2.toml"
+sed 's/^\[\[support\]\]/[[supports]]/' "$c" > "$work/s3.toml"
+refused "misspelt array of tables" "[[supports]]: no such table here (did you mean [[support]]?)" "$work/s3.toml"
+sed 's/^spacing = 0.01 /spacing = 1e-5 /' "$c" > "$work/s4.toml"
+refused "domain too large for the machine" "about 1.02e+09 particles, needing at least" "$work/s4.toml"
+sed 's/^spacing = 0.01 /spacing = 1e-12 /' "$c" > "$work/s5.toml"
+refused "cell index overflow" "a cell index does not fit a 32-bit integer" "$work/s5.toml"
+sed 's/^boxes = .*/boxes = [[-0.02, 0.0, 1.0, 0.1], [1e7, 0.0, 1.00001e7, 0.1]]/' "$c" > "$work/s6.toml"
+refused "domain far from the origin" "needing at least" "$work/s6.toml"
+refused "/dev/zero as the scene" "larger than 16 MiB" /dev/zero
+refused "a directory as the scene" "is a directory, not a scene file" "$scenes"
+{ sed 's/^analysis = .*/analysis = "dynamic"/' "$c"; printf 'end_time = 0.001\noutput_interval = 0.01\n'; } > "$work/s7.toml"
+refused "output interval above end_time" "output_interval = 0.01: expected an interval no longer than end_time = 0.001 s" "$work/s7.toml"
+sed 's/^kinematics = .*/kinematics = "small"/' "$c" > "$work/s8.toml"
+printf '[optimize]\ntarget_mass_ratio = 0.5\nfrozen = [[0.5, 0.0, 0.5, 0.1]]\n' >> "$work/s8.toml"
+expect_status 2 "empty frozen box" "$bin" optimize "$work/s8.toml" -o "$work/refused"
+expect_in "$work/err.txt" "[optimize] frozen = an array: expected a box [xmin, ymin, xmax, ymax] with xmin < xmax and ymin < ymax (not empty)" "empty frozen box"
+
+# Warnings: accepted, and said.
+{ cat "$c"; printf 'end_time = 1.0\n'; } > "$work/w1.toml"
+expect_status 0 "end_time in a static analysis" "$bin" simulate "$work/w1.toml" -o "$work/w1"
+expect_in "$work/err.txt" "warning: $work/w1.toml: [solver] end_time is read only by a dynamic analysis" "static end_time warning"
+expect_in "$work/w1/summary.json" "end_time is read only by a dynamic analysis" "the summary keeps the warning"
+awk '/^\[\[load\]\]/ { inload = 1 } inload && /^box/ { print "box = [-0.02, 0.0, 0.0, 0.1]"; inload = 0; next } { print }' "$c" > "$work/w2.toml"
+expect_status 0 "a load the supports take" "$bin" simulate "$work/w2.toml" -o "$work/w2"
+expect_in "$work/err.txt" "every particle it loads is fixed in its direction" "load on supports warning"
+
+# A dynamic run whose end time is not a whole number of output intervals ends at it exactly.
+{ sed 's/^analysis = .*/analysis = "dynamic"/' "$c"; printf 'end_time = 0.00105\noutput_interval = 0.0001\n'; } |
+  sed 's/^kinematics = .*/kinematics = "small"/' > "$work/d1.toml"
+expect_status 0 "dynamic run to end_time" "$bin" simulate "$work/d1.toml" -o "$work/d1" --quiet
+expect_in "$work/d1/summary.json" '"end_time": 0.00105' "the run ends at end_time"
+[ "$(tail -n 1 "$work/d1/probes.csv" | cut -d, -f1)" = "0.00105" ] || fail "the last sample is not at end_time"
+
+# A picture title far wider than the picture is cut, not an error after the solve.
+long=$(head -c 100000 /dev/zero | tr '\0' 'x')
+sed "s/^name = .*/name = \"$long\"/" "$c" > "$work/title.toml"
+expect_status 0 "a title longer than the picture" "$bin" simulate "$work/title.toml" -o "$work/title" --quiet
+
+# Poisson's ratio 0.49999 (nearly incompressible) converges with the default solver settings.
+sed 's/^poisson_ratio = 0.3 /poisson_ratio = 0.49999 /' "$c" > "$work/nu.toml"
+start=$SECONDS
+expect_status 0 "Poisson's ratio 0.49999" timeout 120 "$bin" simulate "$work/nu.toml" -o "$work/nu" --quiet
+echo "Poisson's ratio 0.49999: $((SECONDS - start)) s"
+# A static solve stopped by its wall-clock bound says so.
+{ cat "$c"; printf 'max_seconds = 1e-9\n'; } > "$work/t.toml"
+expect_status 1 "max_seconds reached" "$bin" simulate "$work/t.toml" -o "$work/t"
+expect_in "$work/t/summary.json" "reached max_seconds" "the bound that stopped it is named"
+
+if [ "$failures" -gt 0 ]; then echo "$failures failure(s)"; exit 1; fi
+echo "all robustness checks passed"
