@@ -21,6 +21,7 @@ set(CMAKE_CXX_EXTENSIONS OFF)
 option(MPSTOPO_NATIVE "Optimise for the machine that builds (-march=native)" OFF)
 option(MPSTOPO_WERROR "Treat warnings as errors" OFF)
 option(MPSTOPO_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(MPSTOPO_FUZZ "Build the scene reader's libFuzzer target (clang; the fuzz preset)" OFF)
 option(MPSTOPO_TOOLS "Build the mpstopo program, the file formats and the studies" ON)
 option(MPSTOPO_TESTS "Build the tests" ${PROJECT_IS_TOP_LEVEL})
 option(MPSTOPO_BENCH "Build the benchmarks (needs Google Benchmark)" ${PROJECT_IS_TOP_LEVEL})
@@ -49,7 +50,7 @@ target_compile_options(mpstopo_options INTERFACE -Wall -Wextra -Wpedantic -Wshad
                                                  -Wnon-virtual-dtor
                                                  # GCC 12 misreads _mm512_undefined_* inside its
                                                  # own AVX-512 headers (GCC bug 105593).
-                                                 -Wno-maybe-uninitialized)
+                                                 $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)
 if(MPSTOPO_WERROR)
   target_compile_options(mpstopo_options INTERFACE -Werror)
 endif()
@@ -58,6 +59,13 @@ if(MPSTOPO_NATIVE)
 endif()
 if(MPSTOPO_SANITIZE)
   target_compile_options(mpstopo_options INTERFACE -fsanitize=address,undefined
+                                                   -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  target_link_options(mpstopo_options INTERFACE -fsanitize=address,undefined)
+endif()
+if(MPSTOPO_FUZZ)
+  # Coverage for libFuzzer in every library the target links, and the sanitizers that make a
+  # defect visible; the target itself adds libFuzzer's main (tests/fuzz).
+  target_compile_options(mpstopo_options INTERFACE -fsanitize=fuzzer-no-link,address,undefined
                                                    -fno-omit-frame-pointer -fno-sanitize-recover=all)
   target_link_options(mpstopo_options INTERFACE -fsanitize=address,undefined)
 endif()
@@ -99,6 +107,9 @@ if(MPSTOPO_TESTS AND BUILD_TESTING AND MPSTOPO_TOOLS)
 endif()
 if(MPSTOPO_BENCH AND MPSTOPO_TOOLS)
   add_subdirectory(bench)
+endif()
+if(MPSTOPO_FUZZ AND MPSTOPO_TOOLS AND BUILD_TESTING)
+  add_subdirectory(tests/fuzz)
 endif()
 
 

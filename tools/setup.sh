@@ -11,6 +11,7 @@ packages=(
   libtomlplusplus-dev nlohmann-json3-dev libpng-dev
   calculix-ccx            # independent finite-element reference in the validation tests
   python3                 # the shell checks of the tests read JSON summaries with it
+  clang-14 libclang-rt-14-dev  # libFuzzer and the sanitizers' runtime for the scene reader's fuzz target
 )
 
 sudo_cmd=()

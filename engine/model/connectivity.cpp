@@ -122,7 +122,7 @@ std::vector<bool> rigidly_attached(const Body<Real>& body) {
     }
   }
   for (std::size_t head = 0; head < queue.size(); ++head) {
-    const auto [p, q] = queue[head];
+    const std::size_t p = queue[head].first, q = queue[head].second;  // clang 14 captures no bindings
     for_each_apex(p, q, [&](std::size_t w) {
       reach(p, w);
       reach(q, w);

@@ -1,0 +1,28 @@
+// libFuzzer target of the scene reader: any bytes given as a scene file either read as a scene
+// or throw InputError. Anything else (another exception, a crash, undefined behaviour, a leak,
+// a hang, a huge allocation) is a defect that libFuzzer and the sanitizers report. A scene that
+// reads is also built into a body when its domain is small, so that the checks of supports, loads
+// and probes against the particles run too.
+#include <cstddef>
+#include <cstdint>
+#include <string>
+
+#include "engine/io/scene.h"
+#include "engine/io/scene_setup.h"
+#include "engine/model/lattice_extent.h"
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  const std::string text(reinterpret_cast<const char*>(data), size);
+  try {
+    const mpstopo::Scene scene = mpstopo::parse_scene(text, "fuzz.toml");
+    const mpstopo::LatticeExtent extent = mpstopo::lattice_extent(scene.domain, scene.lattice.spacing);
+    if (extent.indices_fit && extent.cells <= 20000 && extent.bounding_cells <= 200000) {
+      const auto body = mpstopo::build_body<double>(scene);
+      (void)mpstopo::select_probes(scene, body);
+      (void)mpstopo::scene_warnings(scene, body);
+    }
+  } catch (const mpstopo::InputError&) {
+    // The one way a bad scene may end.
+  }
+  return 0;
+}
