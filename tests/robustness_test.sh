@@ -166,7 +166,8 @@ sed "s/^name = .*/name = \"$long\"/" "$c" > "$work/title.toml"
 expect_status 0 "a title longer than the picture" "$bin" simulate "$work/title.toml" -o "$work/title" --quiet
 
 # Poisson's ratio 0.49999 (nearly incompressible) converges with the default solver settings.
-sed 's/^poisson_ratio = 0.3 /poisson_ratio = 0.49999 /' "$c" > "$work/nu.toml"
+sed 's/^poisson_ratio = 0.3/poisson_ratio = 0.49999/' "$c" > "$work/nu.toml"
+grep -q "^poisson_ratio = 0.49999$" "$work/nu.toml" || fail "the scene of the incompressible case was not made"
 start=$SECONDS
 expect_status 0 "Poisson's ratio 0.49999" timeout 120 "$bin" simulate "$work/nu.toml" -o "$work/nu" --quiet
 echo "Poisson's ratio 0.49999: $((SECONDS - start)) s"

@@ -272,7 +272,7 @@ TEST_CASE("a frozen block that is an island is reported as not connected") {
   CHECK(design_connectivity(whole).connected);
 }
 
-TEST_CASE("hard scenes reach the target mass in one connected piece, every solve converged" *
+TEST_CASE("hard scenes reach the target mass in one connected piece with every solve converged" *
           doctest::test_suite("slow")) {
   // Issue 9's cases (a loaded column left on a hinge, a frozen tip cut off, a frozen block left
   // floating beside a hole) and harder ones: a corner load, several loads on an edge, holes with

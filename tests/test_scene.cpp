@@ -208,6 +208,20 @@ TEST_CASE("warnings: keys a static analysis does not read") {
   CHECK(parse_scene(minimal, "scene.toml").warnings.empty());
 }
 
+TEST_CASE("warnings: a load the supports take, damping on a body without supports") {
+  const Scene held = parse_scene(
+      minimal + "[[support]]\nbox = [0, 0, 0.1, 0.5]\n[[load]]\nbox = [0, 0, 0.1, 0.5]\nforce = [0, -1]\n",
+      "scene.toml");
+  const auto w = scene_warnings(held, build_body<double>(held));
+  REQUIRE(w.size() == 1);
+  CHECK(contains(w[0], "[[load]] #1 box = [0, 0, 0.1, 0.5]: every particle it loads is fixed"));
+  const Scene free_body = parse_scene(
+      minimal + "[solver]\nanalysis = \"dynamic\"\nend_time = 1.0\ndamping = 0.05\n", "scene.toml");
+  const auto d = scene_warnings(free_body, build_body<double>(free_body));
+  REQUIRE(d.size() == 1);
+  CHECK(contains(d[0], "[solver] damping on a body without supports"));
+}
+
 TEST_CASE("a support that selects no particle is an error naming it") {
   const Scene s = parse_scene(minimal + "[[support]]\nbox = [5, 5, 6, 6]\n", "scene.toml");
   try {

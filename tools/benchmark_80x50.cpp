@@ -8,6 +8,8 @@
 // carry nothing, and CalculiX cannot solve a floating part).
 //
 //   benchmark_80x50 [--design final_particles.csv]... [--work DIR] [--json FILE]
+#include <unistd.h>
+
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -90,7 +92,7 @@ double calculix_compliance(const std::vector<bool>& solid, const std::filesystem
 
 int main(int argc, char** argv) {
   std::vector<std::string> designs;
-  std::filesystem::path work = std::filesystem::temp_directory_path() / "mpstopo_benchmark_80x50";
+  std::filesystem::path work = std::filesystem::temp_directory_path() / ("mpstopo_benchmark_80x50_" + std::to_string(::getpid()));
   std::string json_file;
   for (int k = 1; k < argc; ++k) {
     const std::string a = argv[k];

@@ -5,6 +5,8 @@
 // kinematics). Prints the probes' mean displacements and the external work F.u as JSON.
 //
 //   evaluate_design SCENE.toml DESIGN.csv [--kinematics small|finite] [--calculix] [--work DIR]
+#include <unistd.h>
+
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -50,7 +52,7 @@ int main(int argc, char** argv) {
     Scene scene = load_scene(argv[1]);
     const auto cells = read_cells(argv[2]);
     bool use_calculix = false;
-    std::filesystem::path work = std::filesystem::temp_directory_path() / "mpstopo_evaluate_design";
+    std::filesystem::path work = std::filesystem::temp_directory_path() / ("mpstopo_evaluate_design_" + std::to_string(::getpid()));
     for (int k = 3; k < argc; ++k) {
       const std::string a = argv[k];
       if (a == "--calculix")
