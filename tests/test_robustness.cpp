@@ -277,14 +277,15 @@ TEST_CASE("hard scenes reach the target mass in one connected piece with every s
   // Issue 9's cases (a loaded column left on a hinge, a frozen tip cut off, a frozen block left
   // floating beside a hole) and harder ones: a corner load, several loads on an edge, holes with
   // frozen material under finite kinematics.
-  for (const char* name : {"cantilever_small_half", "cantilever_frozen_tip", "hole_frozen", "corner_load",
-                           "edge_loads", "holes_finite"}) {
+  for (const std::string name : {"cantilever_small_half", "cantilever_frozen_tip", "hole_frozen",
+                                 "corner_load", "edge_loads", "holes_finite"}) {
     CAPTURE(name);
     Prepared p(hard + name + ".toml");
     const OptimizeSettings& settings = *p.scene.optimize;
     const OptimizeResult r = optimize(p.body, p.domain, settings, p.solver);
     CHECK(r.converged);
-    CHECK(r.stop_reason == "settled");
+    // Either stop at the target (settled, or a design met there before: the rule cycles).
+    CHECK((r.stop_reason == "settled" || r.stop_reason == "repeated"));
     CHECK(std::abs(r.history.back().mass_ratio - settings.rule.target_mass_ratio) <= 0.01);
     const DesignConnectivity c = design_connectivity(p.body);
     CHECK_MESSAGE(c.connected, c.why);

@@ -1,5 +1,6 @@
 #include "engine/optimize/optimizer.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <set>
@@ -33,8 +34,8 @@ std::uint64_t design_hash(const Body<Real>& body) {
 }
 
 // The protected particles (those the rule may not remove: loads, frozen material) that a change
-// would leave without a rigid path to the supports, once the clean-up after it has run; and the
-// particles of `body` that the clean-up would take. Empty both if the change is safe.
+// would leave without a rigid path to the supports, and the particles the clean-up after it would
+// take. Both empty if the change is safe.
 struct Detachment {
   std::vector<LatticeCell> protected_cut, cleaned;
   bool safe() const { return protected_cut.empty(); }
@@ -43,18 +44,17 @@ struct Detachment {
 template <class Real>
 Detachment detachment(const Body<Real>& body, const DesignDomain& domain, const std::vector<bool>& keep,
                       const std::vector<LatticeCell>& born) {
+  Detachment d;
+  if (std::all_of(keep.begin(), keep.end(), [](bool k) { return k; })) return d;  // births cut nothing
   Body<Real> trial = body;
   change_topology(trial, keep, born);
-  remove_unsupported_and_mechanisms(trial, domain);
-  Detachment d;
+  // One pass of the rigidity test is the clean-up's outcome: what the clean-up removes was not
+  // reached from the supports, and removing it takes no triangle from what was.
   const auto attached = rigidly_attached(trial);
   for (std::size_t q = 0; q < trial.size(); ++q)
-    if (!attached[q] && !domain.removable(trial.particles.i[q], trial.particles.j[q]))
-      d.protected_cut.push_back({trial.particles.i[q], trial.particles.j[q]});
-  if (!d.safe())
-    for (std::size_t p = 0; p < body.size(); ++p)
-      if (keep[p] && trial.index.find(body.particles.i[p], body.particles.j[p]) < 0)
-        d.cleaned.push_back({body.particles.i[p], body.particles.j[p]});
+    if (!attached[q])
+      (domain.removable(trial.particles.i[q], trial.particles.j[q]) ? d.cleaned : d.protected_cut)
+          .push_back({trial.particles.i[q], trial.particles.j[q]});
   return d;
 }
 
