@@ -47,6 +47,9 @@ all_whole "$work/reference" "reference run"
 
 # SIGINT and SIGTERM: the files of the last solved design, "interrupted", status 3; --resume
 # then reaches the reference design.
+# Job control on, so that the runs started with & keep SIGINT (a shell without it starts them
+# with SIGINT ignored, and mpstopo leaves an ignored signal ignored).
+set -m
 for signal in INT TERM; do
   dir=$work/signal_$signal
   "$bin" optimize "$scene" -o "$dir" --quiet 2> "$work/err.txt" &
@@ -67,6 +70,7 @@ for signal in INT TERM; do
   expect_status 0 "resume after SIG$signal" "$bin" optimize "$scene" -o "$dir" --resume --quiet
   same_design "$dir" "$work/reference" "resumed after SIG$signal"
 done
+set +m
 
 # SIGKILL at a random moment after the first checkpoint: whatever is in the folder is whole, and
 # --resume reaches the reference design. Three kills, at random times of this run's own.
