@@ -52,6 +52,8 @@ std::size_t edit_distance(const std::string& a, const std::string& b) {
 // Whether `written` is close enough to `meant` to be its misspelling.
 bool near(const std::string& written, const std::string& meant) {
   const std::size_t allowed = meant.size() <= 4 ? 1 : meant.size() <= 8 ? 2 : 3;
+  // The lengths alone rule out most keys, and a megabyte-long key costs nothing.
+  if (written.size() > meant.size() + allowed || meant.size() > written.size() + allowed) return false;
   return edit_distance(written, meant) <= allowed;
 }
 
@@ -186,8 +188,9 @@ class TableReader {
       std::string best;
       std::size_t best_distance = 0;
       for (const std::string& known : seen_) {
+        if (!near(key, known)) continue;
         const std::size_t d = edit_distance(key, known);
-        if (near(key, known) && (best.empty() || d < best_distance)) best = known, best_distance = d;
+        if (best.empty() || d < best_distance) best = known, best_distance = d;
       }
       fail_unknown(node, key, best);
     }
@@ -477,7 +480,7 @@ Scene load_scene(const std::string& path) {
   if (!std::filesystem::exists(status)) throw InputError(path + ": no such scene file");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path + ": cannot open the scene file");
-  // Read at most one byte beyond the limit, so that /dev/zero or a huge file costs nothing.
+  // Read no more than one chunk beyond the limit, so that /dev/zero or a huge file costs nothing.
   std::string text;
   char chunk[65536];
   while (text.size() <= max_scene_bytes && in.read(chunk, sizeof chunk).gcount() > 0)
