@@ -25,7 +25,8 @@ struct DynamicSettings {
   double time_step_factor = 0.5;
   double damping_ratio = 0;
   KernelPath kernel = KernelPath::simd;
-  // Ends the run at the next step when set (a signal handler's, say); may be null.
+  // Ends the run at the end of the output interval in which it is set (a signal handler's, say);
+  // may be null.
   const std::atomic<bool>* interrupt = nullptr;
 };
 

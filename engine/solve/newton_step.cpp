@@ -173,6 +173,9 @@ bool NewtonStep<Real>::solve(Eigen::VectorXd rhs, Eigen::VectorXd& x, double tar
   ks.max_iterations = mode_ == Mode::krylov_two_level && !linear_cg ? 400 : 50000;
   ks.restart = 80;
   ks.stop = stop_;
+  // Block Jacobi has no fallback (the body is too large to factorise): its slow but steady
+  // cycles go on, and only a cycle that lowers nothing ends the solve.
+  if (mode_ == Mode::krylov_jacobi) ks.stagnation = 0;
   const LinearOperator a = [&](const Eigen::VectorXd& v, Eigen::VectorXd& out) { apply_tangent(v, out); };
   const LinearOperator m = [&](const Eigen::VectorXd& v, Eigen::VectorXd& out) {
     apply_preconditioner(v, out);
