@@ -5,17 +5,7 @@
 set -u
 bin=$1 scenes=$2 work=$3
 rm -rf "$work" && mkdir -p "$work"
-failures=0
-fail() { echo "FAIL: $*"; failures=$((failures + 1)); }
-expect_status() {  # expected, description, command...
-  local want=$1 what=$2; shift 2
-  "$@" > "$work/out.txt" 2> "$work/err.txt"
-  local got=$?
-  [ "$got" -eq "$want" ] || fail "$what: exit status $got, expected $want ($(head -c 400 "$work/err.txt"))"
-}
-expect_in() {  # file, text, description
-  grep -qF -- "$2" "$1" || fail "$3: '$2' not in $1: $(head -c 400 "$1")"
-}
+source "$(dirname "$0")/test_helpers.sh"
 
 # A static run writes its files and exits 0.
 expect_status 0 "static cantilever" "$bin" simulate "$scenes/cantilever.toml" -o "$work/static"
@@ -70,27 +60,7 @@ expect_status 2 "optimize option for simulate" "$bin" simulate "$scenes/cantilev
 expect_in "$work/err.txt" "unknown option --pictures-every for simulate" "simulate rejects --pictures-every"
 
 # optimize: the files of the issue, a valid design, progress lines unless --quiet.
-cat > "$work/opt.toml" <<'TOML'
-name = "small_opt"
-[material]
-young_modulus = 100e9
-poisson_ratio = 0.3
-density = 5000
-[lattice]
-spacing = 0.01
-[domain]
-boxes = [[-0.02, 0, 0.2, 0.1]]
-[[support]]
-box = [-0.02, 0, 0, 0.1]
-[[load]]
-box = [0.19, 0.04, 0.2, 0.06]
-force = [0, -1e5]
-[solver]
-kinematics = "small"
-[optimize]
-target_mass_ratio = 0.5
-TOML
-expect_status 0 "optimize" "$bin" optimize "$work/opt.toml" -o "$work/opt" --pictures-every 5
+expect_status 0 "optimize" "$bin" optimize "$(dirname "$0")/data/small_optimize.toml" -o "$work/opt" --pictures-every 5
 for f in history.csv summary.json final_particles.csv topology.png relative_std.png topology_stage_0000.png stage_0000.vtu stages.pvd; do
   [ -s "$work/opt/$f" ] || fail "optimize: $f missing"
 done
@@ -99,12 +69,11 @@ for key in '"stages"' '"mass_ratio"' '"relative_std_initial"' '"relative_std_fin
   expect_in "$work/opt/summary.json" "$key" "optimize summary"
 done
 expect_in "$work/err.txt" "stage    0  mass ratio 1.0000" "optimize progress"
-expect_status 0 "optimize quietly" "$bin" optimize "$work/opt.toml" -o "$work/opt_quiet" --quiet --pictures-every 0
+expect_status 0 "optimize quietly" "$bin" optimize "$(dirname "$0")/data/small_optimize.toml" -o "$work/opt_quiet" --quiet --pictures-every 0
 [ -s "$work/err.txt" ] && fail "optimize --quiet printed: $(head -c 200 "$work/err.txt")"
 cmp -s "$work/opt/final_particles.csv" "$work/opt_quiet/final_particles.csv" || fail "the design depends on the output options"
 # A scene without [optimize] cannot be optimised, and says so.
 expect_status 2 "optimize without [optimize]" "$bin" optimize "$scenes/cantilever.toml" -o "$work/x"
 expect_in "$work/err.txt" "[optimize]" "missing [optimize] message"
 
-if [ "$failures" -gt 0 ]; then echo "$failures failure(s)"; exit 1; fi
-echo "all CLI checks passed"
+finish CLI

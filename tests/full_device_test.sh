@@ -15,39 +15,16 @@ if [ "${3:-}" != "--inside" ]; then
   echo "SKIP: no tmpfs mount here (not root, no user namespaces)"
   exit 77
 fi
-failures=0
-fail() { echo "FAIL: $*"; failures=$((failures + 1)); }
+source "$(dirname "$0")/test_helpers.sh"
+scene=$(cd "$(dirname "$0")" && pwd)/data/small_optimize.toml
 mnt=$work/mnt
 mkdir -p "$mnt"
-cat > "$work/opt.toml" <<'TOML'
-name = "full_device"
-[material]
-young_modulus = 100e9
-poisson_ratio = 0.3
-density = 5000
-[lattice]
-spacing = 0.01
-[domain]
-boxes = [[-0.02, 0, 0.2, 0.1]]
-[[support]]
-box = [-0.02, 0, 0, 0.1]
-[[load]]
-box = [0.19, 0.04, 0.2, 0.06]
-force = [0, -1e5]
-[[probe]]
-name = "tip"
-box = [0.19, 0.04, 0.2, 0.06]
-[solver]
-kinematics = "small"
-[optimize]
-target_mass_ratio = 0.5
-TOML
 # What each command writes, on a disk with room.
 run() {  # command, dir
   if [ "$1" = optimize ]; then
-    "$bin" optimize "$work/opt.toml" -o "$2" --pictures-every 4 --quiet
+    "$bin" optimize "$scene" -o "$2" --pictures-every 4 --quiet
   else
-    "$bin" simulate "$work/opt.toml" -o "$2" --quiet
+    "$bin" simulate "$scene" -o "$2" --quiet
   fi
 }
 declare -A failed_file
@@ -89,5 +66,4 @@ for kind in summary.json history.csv checkpoint.bin stages.pvd stage_NNNN.vtu to
   final_particles.csv topology.png relative_std.png particles.csv state.vtu von_mises.png; do
   [ -n "${failed_file[$kind]:-}" ] || fail "no size made $kind the file that failed"
 done
-if [ "$failures" -gt 0 ]; then echo "$failures failure(s)"; exit 1; fi
-echo "all full-device checks passed"
+finish full-device

@@ -6,17 +6,7 @@
 set -u
 bin=$1 scenes=$2 work=$3
 rm -rf "$work" && mkdir -p "$work"
-failures=0
-fail() { echo "FAIL: $*"; failures=$((failures + 1)); }
-expect_status() {  # expected, description, command...
-  local want=$1 what=$2; shift 2
-  "$@" > "$work/out.txt" 2> "$work/err.txt"
-  local got=$?
-  [ "$got" -eq "$want" ] || fail "$what: exit status $got, expected $want ($(head -c 400 "$work/err.txt"))"
-}
-expect_in() {  # file, text, description
-  grep -qF -- "$2" "$1" || fail "$3: '$2' not in $1: $(head -c 400 "$1")"
-}
+source "$(dirname "$0")/test_helpers.sh"
 # The design and the history of two runs agree, but for the wall-clock column.
 same_design() {  # dir_a, dir_b, description
   cmp -s "$1/final_particles.csv" "$2/final_particles.csv" || fail "$3: final designs differ"
@@ -180,5 +170,4 @@ echo "Poisson's ratio 0.49999: $((SECONDS - start)) s"
 expect_status 1 "max_seconds reached" "$bin" simulate "$work/t.toml" -o "$work/t"
 expect_in "$work/t/summary.json" "reached max_seconds" "the bound that stopped it is named"
 
-if [ "$failures" -gt 0 ]; then echo "$failures failure(s)"; exit 1; fi
-echo "all robustness checks passed"
+finish robustness
