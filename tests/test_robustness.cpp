@@ -49,10 +49,7 @@ struct Prepared {
         body(build_body<double>(scene)),
         domain(body, optimize_settings_of(scene).frozen),
         solver(static_settings(scene.solver)) {
-    for (std::size_t p = 0; p < body.size(); ++p)
-      if (!domain.removable(body.particles.i[p], body.particles.j[p]) &&
-          !(body.particles.flags[p] & (fixed_x | fixed_y | fixed_rotation)))
-        body.particles.flags[p] |= frozen;
+    domain.mark_frozen(body);
   }
 };
 

@@ -78,10 +78,7 @@ OptimizationOutcome run_as(const Scene& scene, const std::filesystem::path& out_
   const OptimizeSettings& settings = optimize_settings_of(scene);
   Body<Real> body = build_body<Real>(scene);
   const DesignDomain domain(body, settings.frozen);
-  for (std::size_t p = 0; p < body.size(); ++p)
-    if (!domain.removable(body.particles.i[p], body.particles.j[p]) &&
-        !(body.particles.flags[p] & (fixed_x | fixed_y | fixed_rotation)))
-      body.particles.flags[p] |= frozen;
+  domain.mark_frozen(body);
   select_probes(scene, body);  // every probe must select particles of the full domain
   StaticSettings solver = static_settings(scene.solver);
   solver.interrupt = options.interrupt;

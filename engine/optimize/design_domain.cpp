@@ -35,6 +35,15 @@ DesignDomain::DesignDomain(const Body<Real>& full, const std::vector<Box>& froze
   }
 }
 
+template <class Real>
+void DesignDomain::mark_frozen(Body<Real>& body) const {
+  auto& p = body.particles;
+  for (std::size_t q = 0; q < body.size(); ++q)
+    if (role(p.i[q], p.j[q]) == CellRole::fixed_material) p.flags[q] |= frozen;
+}
+
+template void DesignDomain::mark_frozen(Body<float>&) const;
+template void DesignDomain::mark_frozen(Body<double>&) const;
 template DesignDomain::DesignDomain(const Body<float>&, const std::vector<Box>&);
 template DesignDomain::DesignDomain(const Body<double>&, const std::vector<Box>&);
 

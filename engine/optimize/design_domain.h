@@ -36,6 +36,10 @@ class DesignDomain {
   std::size_t structural_cells() const { return structural_; }
   // Whether the particle of a cell may be removed, and one may be born there.
   bool removable(int i, int j) const { return role(i, j) == CellRole::design; }
+  // Flags every particle of role fixed_material (loaded, or in a frozen box) `frozen`, so that
+  // the body itself tells which of its particles the optimiser keeps.
+  template <class Real>
+  void mark_frozen(Body<Real>& body) const;
 
  private:
   int imin_ = 0, jmin_ = 0;
