@@ -48,7 +48,7 @@ void check_domain_fits(const Scene& scene) {
   std::snprintf(count, sizeof count, "%.3g", e.cells);
   const double need = e.cells * bytes_per_particle + e.bounding_cells * 4;
   const double have = physical_memory_bytes();
-  if (e.cells > 2e9 || e.bounding_cells > 4e9 || (have > 0 && need > have))
+  if (!e.indexable() || (have > 0 && need > have))
     throw InputError(
         where.str() + ": about " + count + " particles, needing at least " + gigabytes(need) + " (" +
         std::to_string(int(bytes_per_particle)) +

@@ -55,9 +55,9 @@ void Body<Real>::fill(const std::vector<Box>& boxes) {
   // The new cells, row-major and without repeats, counted before any column grows: every
   // column is resized once, to its final length.
   const LatticeExtent extent = lattice_extent(boxes, spacing_);
-  if (!extent.indices_fit) throw std::length_error("Body::fill: a cell index does not fit a 32-bit integer");
-  if (extent.cells > 2e9 || extent.bounding_cells > 4e9)
-    throw std::length_error("Body::fill: more cells than the lattice index can hold");
+  if (!extent.indexable())
+    throw std::length_error(extent.indices_fit ? "Body::fill: more cells than the lattice index can hold"
+                                               : "Body::fill: a cell index does not fit a 32-bit integer");
   std::vector<std::pair<int, int>> cells;  // (j, i)
   for (const Box& b : boxes) {
     // Cell centres (i + 1/2) l0 inside [xmin, xmax]: i from ceil(xmin/l0 - 1/2) on.

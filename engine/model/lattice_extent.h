@@ -16,6 +16,9 @@ struct LatticeExtent {
   bool indices_fit = true;
   double cells = 0;           // cell centres inside the boxes (overlaps counted twice)
   double bounding_cells = 0;  // cells of the boxes' bounding box: the lattice index's size
+
+  // Whether a body of these cells fits the 32-bit particle indices and the lattice index.
+  bool indexable() const { return indices_fit && cells <= 2e9 && bounding_cells <= 4e9; }
 };
 
 LatticeExtent lattice_extent(const std::vector<Box>& boxes, double spacing);
