@@ -7,6 +7,7 @@
 #include <sstream>
 #include <type_traits>
 
+#include "engine/io/checksum.h"
 #include "engine/io/output_file.h"
 
 namespace mpstopo {
@@ -14,20 +15,6 @@ namespace {
 
 constexpr const char* magic = "mpstopo checkpoint\n";
 constexpr std::uint32_t format = 1;
-
-// FNV-1a over 8-byte words (then the last bytes one by one): a checksum that finds a damaged or
-// cut file, eight times faster than byte by byte on the megabytes of a large design's columns.
-std::uint64_t checksum(const char* data, std::size_t n) {
-  std::uint64_t h = 1469598103934665603ull;
-  std::size_t k = 0;
-  for (; k + 8 <= n; k += 8) {
-    std::uint64_t word;
-    std::memcpy(&word, data + k, 8);
-    h = (h ^ word) * 1099511628211ull;
-  }
-  for (; k < n; ++k) h = (h ^ static_cast<unsigned char>(data[k])) * 1099511628211ull;
-  return h;
-}
 
 class Writer {
  public:

@@ -6,8 +6,9 @@
 //
 // Format (little-endian, as the machine writes it): the magic line, a format number, the program
 // version, the fingerprint of the scene's text, the size of Real; then the state and the columns;
-// then a checksum (FNV-1a over 8-byte words) of everything before it. A checkpoint of another scene (any change to
-// its text), another version or precision, or a damaged file is refused with a message.
+// then a checksum (engine/io/checksum.h) of everything before it. A checkpoint of another scene
+// (any change to its text), another version or precision, or a damaged file is refused with a
+// message.
 #pragma once
 
 #include <filesystem>

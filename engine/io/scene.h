@@ -88,7 +88,7 @@ Scene load_scene(const std::string& path);
 // The same from text already in memory; `source` names it in messages.
 Scene parse_scene(const std::string& text, const std::string& source);
 
-// FNV-1a of a scene's text (Scene::fingerprint).
+// The checksum of a scene's text (Scene::fingerprint, engine/io/checksum.h).
 std::uint64_t text_fingerprint(const std::string& text);
 
 // The scene's [optimize] settings. Throws InputError naming the file when it has none.

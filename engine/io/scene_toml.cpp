@@ -9,6 +9,7 @@
 #include <set>
 #include <sstream>
 
+#include "engine/io/checksum.h"
 #include "engine/io/scene.h"
 
 namespace mpstopo {
@@ -459,11 +460,7 @@ Scene parse_scene(const std::string& text, const std::string& source) {
   return scene;
 }
 
-std::uint64_t text_fingerprint(const std::string& text) {
-  std::uint64_t h = 1469598103934665603ull;  // FNV-1a, 64 bits
-  for (const unsigned char c : text) h = (h ^ c) * 1099511628211ull;
-  return h;
-}
+std::uint64_t text_fingerprint(const std::string& text) { return checksum(text.data(), text.size()); }
 
 const OptimizeSettings& optimize_settings_of(const Scene& scene) {
   if (!scene.optimize)
