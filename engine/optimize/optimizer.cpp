@@ -33,6 +33,17 @@ std::uint64_t design_hash(const Body<Real>& body) {
   return h;
 }
 
+// The particles a change removes (keep[p] false), lowest design stress first, ties in index order.
+std::vector<std::size_t> removals_by_stress(const std::vector<bool>& keep,
+                                            const std::vector<double>& stress) {
+  std::vector<std::size_t> removed;
+  for (std::size_t p = 0; p < keep.size(); ++p)
+    if (!keep[p]) removed.push_back(p);
+  std::stable_sort(removed.begin(), removed.end(),
+                   [&](std::size_t a, std::size_t b) { return stress[a] < stress[b]; });
+  return removed;
+}
+
 // The protected particles (those the rule may not remove: loads, frozen material) that a change
 // would leave without a rigid path to the supports, and the particles the clean-up after it would
 // take. Both empty if the change is safe.
@@ -87,11 +98,7 @@ StageChanges safe_changes(const Body<Real>& body, const DesignDomain& domain,
           }
     if (more == 0) break;
   }
-  std::vector<std::size_t> removed;
-  for (std::size_t p = 0; p < body.size(); ++p)
-    if (!changes.keep[p]) removed.push_back(p);
-  std::sort(removed.begin(), removed.end(),
-            [&](std::size_t a, std::size_t b) { return stress[a] < stress[b]; });
+  const std::vector<std::size_t> removed = removals_by_stress(changes.keep, stress);
   for (std::size_t allowed = removed.size() / 2;; allowed /= 2) {
     std::vector<bool> fewer(body.size(), true);
     for (std::size_t k = 0; k < allowed; ++k) fewer[removed[k]] = false;
@@ -140,11 +147,7 @@ std::size_t remove_unsupported_and_mechanisms(Body<Real>& body, const DesignDoma
 StageChanges scaled(const StageChanges& all, const std::vector<double>& stress, double fraction) {
   if (fraction >= 1) return all;
   StageChanges out = all;
-  std::vector<std::size_t> removed;
-  for (std::size_t p = 0; p < all.keep.size(); ++p)
-    if (!all.keep[p]) removed.push_back(p);
-  std::stable_sort(removed.begin(), removed.end(),
-                   [&](std::size_t a, std::size_t b) { return stress[a] < stress[b]; });
+  const std::vector<std::size_t> removed = removals_by_stress(all.keep, stress);
   const std::size_t keep_removed = std::size_t(double(removed.size()) * fraction);
   for (std::size_t k = keep_removed; k < removed.size(); ++k) out.keep[removed[k]] = true;
   out.born.resize(std::size_t(double(all.born.size()) * fraction));
