@@ -14,7 +14,7 @@ namespace mpstopo {
 namespace {
 
 constexpr const char* magic = "mpstopo checkpoint\n";
-constexpr std::uint32_t format = 1;
+constexpr std::uint32_t format = 2;  // 2: the birth_stage column, the stage records' solver detail
 
 class Writer {
  public:
@@ -82,8 +82,8 @@ void put_record(Writer& w, const StageRecord& r) {
   w.put(std::uint64_t(r.stress.count)), w.put(r.stress.mean), w.put(r.stress.std), w.put(r.stress.phi);
   w.put(r.stress.threshold);
   w.put(std::uint64_t(r.removed)), w.put(std::uint64_t(r.born)), w.put(r.ca_radius);
-  w.put(r.solve_iterations), w.put(r.residual), w.put(r.converged), w.put(r.wall_seconds),
-      w.put(r.compliance);
+  w.put(r.solve_iterations), w.put(r.krylov_iterations), w.put(r.load_steps), w.put(r.solve_seconds),
+      w.put(r.residual), w.put(r.converged), w.put(r.wall_seconds), w.put(r.compliance);
 }
 
 StageRecord get_record(Reader& in) {
@@ -94,7 +94,9 @@ StageRecord get_record(Reader& in) {
   r.stress.threshold = in.get<double>();
   r.removed = std::size_t(in.get<std::uint64_t>()), r.born = std::size_t(in.get<std::uint64_t>());
   r.ca_radius = in.get<double>();
-  r.solve_iterations = in.get<long long>(), r.residual = in.get<double>(), r.converged = in.get<bool>();
+  r.solve_iterations = in.get<long long>(), r.krylov_iterations = in.get<long long>();
+  r.load_steps = in.get<int>(), r.solve_seconds = in.get<double>();
+  r.residual = in.get<double>(), r.converged = in.get<bool>();
   r.wall_seconds = in.get<double>(), r.compliance = in.get<double>();
   return r;
 }

@@ -35,6 +35,9 @@ struct Particles {
   Column<Real> load_x, load_y;
   // Scratch of the finite kinematics: sin(theta/2) and 1 - cos(theta/2).
   Column<Real> half_sin, half_vers;
+  // The optimisation stage whose design first held the particle (0: the initial design), so the
+  // result files can show where material grew.
+  Column<std::int32_t> birth_stage;
 
   std::size_t size() const { return i.size(); }
 
@@ -80,7 +83,7 @@ struct Particles {
     f(s.i), f(s.j), f(s.flags);
     f(s.ux), f(s.uy), f(s.theta), f(s.vx), f(s.vy), f(s.omega);
     f(s.fx), f(s.fy), f(s.torque), f(s.sigma_m), f(s.von_mises);
-    f(s.load_x), f(s.load_y), f(s.half_sin), f(s.half_vers);
+    f(s.load_x), f(s.load_y), f(s.half_sin), f(s.half_vers), f(s.birth_stage);
   }
 };
 

@@ -213,6 +213,9 @@ StagePlan Optimizer<Real>::plan() {
   StageRecord& rec = plan.record;
   rec.stage = stage_;
   rec.solve_iterations = solve_.iterations;
+  rec.krylov_iterations = solve_.krylov_iterations;
+  rec.load_steps = solve_.load_steps;
+  rec.solve_seconds = solve_.wall_seconds;
   rec.residual = solve_.residual;
   rec.converged = solve_.converged;
   const std::size_t current = structural_count(body_);
@@ -256,7 +259,8 @@ Body<Real> Optimizer<Real>::next_design(const StagePlan& plan, double fraction, 
 template <class Real>
 Body<Real> Optimizer<Real>::changed(const StageChanges& step, std::size_t* cleaned) const {
   Body<Real> next = body_;
-  change_topology(next, step.keep, step.born);
+  const TopologyChange change = change_topology(next, step.keep, step.born);
+  for (const std::size_t q : change.born) next.particles.birth_stage[q] = std::int32_t(stage_ + 1);
   const std::size_t removed = remove_unsupported_and_mechanisms(next, domain_);
   if (cleaned) *cleaned = removed;
   return next;

@@ -42,7 +42,10 @@ struct StageRecord {
   StressStatistics stress;
   std::size_t removed = 0, born = 0;  // changes decided at this stage (clean-up included)
   double ca_radius = 0;
-  long long solve_iterations = 0;
+  long long solve_iterations = 0;  // of the design's solve: Newton iterations (or relaxation steps)
+  long long krylov_iterations = 0;
+  int load_steps = 0;
+  double solve_seconds = 0;
   double residual = 0;
   bool converged = false;
   double wall_seconds = 0;  // since the optimisation started
