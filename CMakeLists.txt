@@ -42,6 +42,7 @@ if(MPSTOPO_TOOLS)
   find_package(tomlplusplus REQUIRED)
   find_package(nlohmann_json REQUIRED)
   find_package(PNG REQUIRED)
+  find_package(ZLIB REQUIRED)  # the compressed binary arrays of the .vtu files
 endif()
 
 # Settings every target of the project shares, never passed on to a consumer.

@@ -15,6 +15,7 @@ add_library(mpstopo_engine STATIC
   model/body.cpp
   model/bond_table.cpp
   model/conditions.cpp
+  model/cell_outline.cpp
   model/connectivity.cpp
   model/energy.cpp
   model/force_evaluator.cpp
@@ -69,7 +70,10 @@ if(MPSTOPO_TOOLS)
     io/bitmap_font.cpp
     io/canvas.cpp
     io/checkpoint.cpp
+    io/design_files.cpp
+    io/finished_design.cpp
     io/optimization_run.cpp
+    io/progress.cpp
     io/output_folder.cpp
     io/output_file.cpp
     io/picture.cpp
@@ -78,10 +82,11 @@ if(MPSTOPO_TOOLS)
     io/scene_setup.cpp
     io/scene_toml.cpp
     io/simulation.cpp
+    io/vtk_files.cpp
   )
   add_library(mpstopo::io ALIAS mpstopo_io)
   set_target_properties(mpstopo_io PROPERTIES EXPORT_NAME io)
   target_link_libraries(mpstopo_io
     PUBLIC mpstopo_engine nlohmann_json::nlohmann_json
-    PRIVATE $<BUILD_INTERFACE:mpstopo_options> tomlplusplus::tomlplusplus PNG::PNG)
+    PRIVATE $<BUILD_INTERFACE:mpstopo_options> tomlplusplus::tomlplusplus PNG::PNG ZLIB::ZLIB)
 endif()

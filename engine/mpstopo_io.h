@@ -14,8 +14,8 @@
 //    Each throws mpstopo::InputError with a message that names the file, the line, the key, the
 //    value and what was expected.
 //
-// 2. Result files (engine/io/results_io.h): write_particles_csv, write_vtu (ParaView), write_pvd,
-//    write_probes_csv, write_json; pictures (engine/io/picture.h, engine/io/plot.h): write_picture
+// 2. Result files (engine/io/results_io.h, engine/io/vtk_files.h): write_particles_csv,
+//    write_probes_csv, write_json, write_vtu and write_pvd (ParaView); pictures (engine/io/picture.h, engine/io/plot.h): write_picture
 //    (one square per particle, coloured by a value), write_plot (line plots). Each throws
 //    std::runtime_error naming the file when it cannot write.
 //
@@ -33,3 +33,4 @@
 #include "engine/io/scene.h"
 #include "engine/io/scene_setup.h"
 #include "engine/io/simulation.h"
+#include "engine/io/vtk_files.h"

@@ -59,50 +59,6 @@ void write_probes_csv(const std::filesystem::path& file, const std::vector<Probe
   file_out.commit();
 }
 
-template <class Real>
-void write_vtu(const std::filesystem::path& file, const Body<Real>& body) {
-  OutputFile file_out(file);
-  std::ostream& out = file_out.stream();
-  const auto& p = body.particles;
-  const std::size_t n = body.size();
-  out << "<?xml version=\"1.0\"?>\n"
-         "<VTKFile type=\"UnstructuredGrid\" version=\"0.1\" byte_order=\"LittleEndian\">\n"
-         "<UnstructuredGrid>\n"
-      << "<Piece NumberOfPoints=\"" << n << "\" NumberOfCells=\"" << n << "\">\n"
-      << "<Points>\n<DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">\n";
-  for (std::size_t q = 0; q < n; ++q) out << number(body.x0(q)) << ' ' << number(body.y0(q)) << " 0\n";
-  out << "</DataArray>\n</Points>\n<Cells>\n"
-         "<DataArray type=\"Int64\" Name=\"connectivity\" format=\"ascii\">\n";
-  for (std::size_t q = 0; q < n; ++q) out << q << '\n';
-  out << "</DataArray>\n<DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">\n";
-  for (std::size_t q = 0; q < n; ++q) out << q + 1 << '\n';
-  out << "</DataArray>\n<DataArray type=\"UInt8\" Name=\"types\" format=\"ascii\">\n";
-  for (std::size_t q = 0; q < n; ++q) out << "1\n";  // VTK_VERTEX
-  out << "</DataArray>\n</Cells>\n<PointData Vectors=\"displacement\" Scalars=\"von_mises\">\n"
-         "<DataArray type=\"Float64\" Name=\"displacement\" NumberOfComponents=\"3\" format=\"ascii\">\n";
-  for (std::size_t q = 0; q < n; ++q) out << number(p.ux[q]) << ' ' << number(p.uy[q]) << " 0\n";
-  const auto scalar = [&](const char* name, const Column<Real>& column) {
-    out << "</DataArray>\n<DataArray type=\"Float64\" Name=\"" << name << "\" format=\"ascii\">\n";
-    for (std::size_t q = 0; q < n; ++q) out << number(column[q]) << '\n';
-  };
-  scalar("rotation", p.theta);
-  scalar("von_mises", p.von_mises);
-  scalar("hydrostatic", p.sigma_m);
-  out << "</DataArray>\n</PointData>\n</Piece>\n</UnstructuredGrid>\n</VTKFile>\n";
-  file_out.commit();
-}
-
-void write_pvd(const std::filesystem::path& file,
-               const std::vector<std::pair<double, std::string>>& entries) {
-  OutputFile file_out(file);
-  std::ostream& out = file_out.stream();
-  out << "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\">\n<Collection>\n";
-  for (const auto& [t, name] : entries)
-    out << "<DataSet timestep=\"" << number(t) << "\" file=\"" << name << "\"/>\n";
-  out << "</Collection>\n</VTKFile>\n";
-  file_out.commit();
-}
-
 void write_json(const std::filesystem::path& file, const nlohmann::json& value) {
   OutputFile file_out(file);
   std::ostream& out = file_out.stream();
@@ -112,7 +68,5 @@ void write_json(const std::filesystem::path& file, const nlohmann::json& value) 
 
 template void write_particles_csv(const std::filesystem::path&, const Body<float>&);
 template void write_particles_csv(const std::filesystem::path&, const Body<double>&);
-template void write_vtu(const std::filesystem::path&, const Body<float>&);
-template void write_vtu(const std::filesystem::path&, const Body<double>&);
 
 }  // namespace mpstopo

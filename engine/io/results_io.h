@@ -1,5 +1,5 @@
-// Files a run writes: particle tables (CSV), probe histories (CSV), ParaView files (VTU, PVD)
-// and JSON summaries.
+// Files a run writes: particle tables (CSV), probe histories (CSV) and JSON summaries (the
+// ParaView files: engine/io/vtk_files.h).
 #pragma once
 
 #include <filesystem>
@@ -23,14 +23,6 @@ void write_particles_csv(const std::filesystem::path& file, const Body<Real>& bo
 // time, then NAME_ux,NAME_uy for every probe.
 void write_probes_csv(const std::filesystem::path& file, const std::vector<ProbeSelection>& probes,
                       const ProbeHistory& history);
-
-// The state as a VTK unstructured grid: a vertex per particle at its reference position with
-// point data displacement, rotation, von_mises, hydrostatic (ParaView: Warp By Vector).
-template <class Real>
-void write_vtu(const std::filesystem::path& file, const Body<Real>& body);
-
-// A ParaView collection of (time or stage, file) pairs.
-void write_pvd(const std::filesystem::path& file, const std::vector<std::pair<double, std::string>>& entries);
 
 void write_json(const std::filesystem::path& file, const nlohmann::json& value);
 

@@ -9,6 +9,7 @@
 #include "engine/io/picture.h"
 #include "engine/io/results_io.h"
 #include "engine/io/scene_setup.h"
+#include "engine/io/vtk_files.h"
 #include "engine/model/force_evaluator.h"
 #include "engine/solve/dynamic_solver.h"
 #include "engine/solve/frequencies.h"

@@ -1,0 +1,184 @@
+#include "engine/io/vtk_files.h"
+
+#include <zlib.h>
+
+#include <cstdint>
+#include <cstdio>
+#include <cstring>
+#include <string>
+#include <unordered_map>
+
+#include "engine/io/output_file.h"
+
+namespace mpstopo {
+namespace {
+
+std::string number(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.17g", v);
+  return buf;
+}
+
+template <class T>
+const char* vtk_type();
+template <>
+const char* vtk_type<double>() {
+  return "Float64";
+}
+template <>
+const char* vtk_type<std::int64_t>() {
+  return "Int64";
+}
+template <>
+const char* vtk_type<std::int32_t>() {
+  return "Int32";
+}
+template <>
+const char* vtk_type<std::uint8_t>() {
+  return "UInt8";
+}
+
+// The arrays of one piece in VTK's appended "raw" encoding, compressed as vtkZLibDataCompressor
+// reads it: per array a UInt64 header (number of blocks, block size, size of the last block,
+// then each block's compressed size) followed by the compressed blocks. The XML names each
+// array with its offset into the appended section.
+class AppendedArrays {
+ public:
+  template <class T>
+  std::string add(const std::string& name, int components, const std::vector<T>& values) {
+    const std::size_t offset = data_.size();
+    compress(reinterpret_cast<const unsigned char*>(values.data()), values.size() * sizeof(T));
+    return "<DataArray type=\"" + std::string(vtk_type<T>()) + "\" Name=\"" + name +
+           "\" NumberOfComponents=\"" + std::to_string(components) + "\" format=\"appended\" offset=\"" +
+           std::to_string(offset) + "\"/>\n";
+  }
+  const std::string& data() const { return data_; }
+
+ private:
+  static constexpr std::size_t block = std::size_t(1) << 16;
+
+  void compress(const unsigned char* bytes, std::size_t size) {
+    const std::size_t blocks = size == 0 ? 0 : (size + block - 1) / block;
+    std::vector<std::uint64_t> header{blocks, block, size == 0 ? 0 : size - (blocks - 1) * block};
+    std::string compressed;
+    std::vector<unsigned char> buffer(compressBound(block));
+    for (std::size_t b = 0; b < blocks; ++b) {
+      const std::size_t length = std::min(block, size - b * block);
+      uLongf out = uLongf(buffer.size());
+      // Level 1: the files are written while the optimiser waits; the higher levels gained
+      // little on these arrays.
+      if (compress2(buffer.data(), &out, bytes + b * block, uLong(length), 1) != Z_OK)
+        throw std::runtime_error("zlib compress2 failed");
+      header.push_back(out);
+      compressed.append(reinterpret_cast<const char*>(buffer.data()), out);
+    }
+    data_.append(reinterpret_cast<const char*>(header.data()), header.size() * sizeof(std::uint64_t));
+    data_ += compressed;
+  }
+
+  std::string data_;
+};
+
+}  // namespace
+
+ParticleRole particle_role(std::uint8_t flags) {
+  if (flags & (fixed_x | fixed_y | fixed_rotation)) return ParticleRole::support;
+  if (flags & loaded) return ParticleRole::load;
+  if (flags & frozen) return ParticleRole::frozen;
+  return ParticleRole::design;
+}
+
+template <class Real>
+void write_vtu(const std::filesystem::path& file, const Body<Real>& body) {
+  const auto& p = body.particles;
+  const std::size_t n = body.size();
+  const double l0 = body.spacing();
+
+  // Corners numbered in the order the cells first reach them: the file does not depend on a
+  // hash table's order.
+  std::unordered_map<std::uint64_t, std::int64_t> corner_id;
+  corner_id.reserve(2 * n + 16);
+  std::vector<std::int32_t> corner_i, corner_j;
+  std::vector<std::int64_t> connectivity(4 * n), offsets(n);
+  const auto corner = [&](std::int32_t i, std::int32_t j) {
+    const std::uint64_t key = (std::uint64_t(std::uint32_t(i)) << 32) | std::uint32_t(j);
+    const auto [it, inserted] = corner_id.try_emplace(key, std::int64_t(corner_i.size()));
+    if (inserted) corner_i.push_back(i), corner_j.push_back(j);
+    return it->second;
+  };
+  for (std::size_t q = 0; q < n; ++q) {
+    // VTK_PIXEL's order: (x0, y0), (x1, y0), (x0, y1), (x1, y1).
+    connectivity[4 * q + 0] = corner(p.i[q], p.j[q]);
+    connectivity[4 * q + 1] = corner(p.i[q] + 1, p.j[q]);
+    connectivity[4 * q + 2] = corner(p.i[q], p.j[q] + 1);
+    connectivity[4 * q + 3] = corner(p.i[q] + 1, p.j[q] + 1);
+    offsets[q] = std::int64_t(4 * (q + 1));
+  }
+  const std::size_t corners = corner_i.size();
+  std::vector<double> points(3 * corners), corner_u(3 * corners, 0.0);
+  std::vector<int> cells_at(corners, 0);
+  for (std::size_t c = 0; c < corners; ++c)
+    points[3 * c] = corner_i[c] * l0, points[3 * c + 1] = corner_j[c] * l0;
+  std::vector<double> u(3 * n), rotation(n), von_mises(n), hydrostatic(n);
+  std::vector<std::uint8_t> role(n), types(n, 8);  // VTK_PIXEL
+  std::vector<std::int32_t> birth(p.birth_stage.begin(), p.birth_stage.end());
+  for (std::size_t q = 0; q < n; ++q) {
+    u[3 * q] = double(p.ux[q]), u[3 * q + 1] = double(p.uy[q]), u[3 * q + 2] = 0;
+    rotation[q] = double(p.theta[q]), von_mises[q] = double(p.von_mises[q]),
+    hydrostatic[q] = double(p.sigma_m[q]);
+    role[q] = std::uint8_t(particle_role(p.flags[q]));
+    for (int k = 0; k < 4; ++k) {
+      const std::size_t c = std::size_t(connectivity[4 * q + k]);
+      corner_u[3 * c] += u[3 * q], corner_u[3 * c + 1] += u[3 * q + 1], ++cells_at[c];
+    }
+  }
+  for (std::size_t c = 0; c < corners; ++c)
+    corner_u[3 * c] /= cells_at[c], corner_u[3 * c + 1] /= cells_at[c];
+
+  AppendedArrays arrays;
+  std::string xml =
+      "<?xml version=\"1.0\"?>\n"
+      "<VTKFile type=\"UnstructuredGrid\" version=\"1.0\" byte_order=\"LittleEndian\" header_type=\"UInt64\" "
+      "compressor=\"vtkZLibDataCompressor\">\n<UnstructuredGrid>\n<FieldData>\n"
+      "<DataArray type=\"Float64\" Name=\"spacing\" NumberOfTuples=\"1\" format=\"ascii\">" +
+      number(l0) + "</DataArray>\n</FieldData>\n";
+  xml += "<Piece NumberOfPoints=\"" + std::to_string(corners) + "\" NumberOfCells=\"" + std::to_string(n) +
+         "\">\n";
+  xml +=
+      "<PointData Vectors=\"displacement\">\n" + arrays.add("displacement", 3, corner_u) + "</PointData>\n";
+  xml += "<CellData Vectors=\"displacement\" Scalars=\"von_mises\">\n";
+  xml += arrays.add("displacement", 3, u);
+  xml += arrays.add("rotation", 1, rotation);
+  xml += arrays.add("von_mises", 1, von_mises);
+  xml += arrays.add("hydrostatic", 1, hydrostatic);
+  xml += arrays.add("role", 1, role);
+  xml += arrays.add("birth_stage", 1, birth);
+  xml += "</CellData>\n<Points>\n" + arrays.add("points", 3, points) + "</Points>\n<Cells>\n";
+  xml += arrays.add("connectivity", 1, connectivity);
+  xml += arrays.add("offsets", 1, offsets);
+  xml += arrays.add("types", 1, types);
+  xml += "</Cells>\n</Piece>\n</UnstructuredGrid>\n<AppendedData encoding=\"raw\">\n_";
+
+  OutputFile file_out(file);
+  std::ostream& out = file_out.stream();
+  out << xml;
+  out.write(arrays.data().data(), std::streamsize(arrays.data().size()));
+  out << "\n</AppendedData>\n</VTKFile>\n";
+  file_out.commit();
+}
+
+void write_pvd(const std::filesystem::path& file,
+               const std::vector<std::pair<double, std::string>>& entries) {
+  OutputFile file_out(file);
+  std::ostream& out = file_out.stream();
+  out << "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\">\n<Collection>\n";
+  for (const auto& [t, name] : entries)
+    out << "<DataSet timestep=\"" << number(t) << "\" file=\"" << name << "\"/>\n";
+  out << "</Collection>\n</VTKFile>\n";
+  file_out.commit();
+}
+
+template void write_vtu(const std::filesystem::path&, const Body<float>&);
+template void write_vtu(const std::filesystem::path&, const Body<double>&);
+
+}  // namespace mpstopo
