@@ -7,6 +7,7 @@ add_executable(mpstopo_tests
   test_kernels.cpp
   test_main.cpp
   test_optimizer.cpp
+  test_outline.cpp
   test_patch.cpp
   test_robustness.cpp
   test_scene.cpp
@@ -40,6 +41,9 @@ add_test(NAME robustness
 add_test(NAME full_device
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/full_device_test.sh $<TARGET_FILE:mpstopo>
                  ${CMAKE_CURRENT_BINARY_DIR}/full_device_work)
+# The output files opened with readers mpstopo did not write (VTK, ezdxf): skipped without them.
+add_test(NAME outputs COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/outputs_test.sh $<TARGET_FILE:mpstopo> ${PROJECT_SOURCE_DIR})
+set_tests_properties(outputs PROPERTIES SKIP_RETURN_CODE 77)
 set_tests_properties(robustness full_device PROPERTIES LABELS slow)
 set_tests_properties(full_device PROPERTIES SKIP_RETURN_CODE 77)
 if(TARGET embed_cantilever)

@@ -8,9 +8,11 @@ packages=(
   libeigen3-dev libxsimd-dev libtbb-dev
   libsuitesparse-dev libopenblas-dev  # supernodal sparse Cholesky and LU, optimised BLAS
   libbenchmark-dev doctest-dev
-  libtomlplusplus-dev nlohmann-json3-dev libpng-dev
+  libtomlplusplus-dev nlohmann-json3-dev libpng-dev zlib1g-dev
   calculix-ccx            # independent finite-element reference in the validation tests
   python3                 # the shell checks of the tests read JSON summaries with it
+  python3-vtk9            # VTK's own reader opens the .vtu files in the tests
+  python3-ezdxf admesh    # independent readers of the design's DXF outline and STL solid in the tests
   clang-14 libclang-rt-14-dev  # libFuzzer and the sanitizers' runtime for the scene reader's fuzz target
 )
 

@@ -2,17 +2,20 @@
 
 #include <mpstopo/version.h>
 
+#include <chrono>
 #include <cstdio>
 #include <optional>
 #include <ostream>
 
 #include "engine/io/checkpoint.h"
+#include "engine/io/design_files.h"
 #include "engine/io/output_file.h"
 #include "engine/io/output_folder.h"
 #include "engine/io/picture.h"
 #include "engine/io/plot.h"
 #include "engine/io/results_io.h"
 #include "engine/io/scene_setup.h"
+#include "engine/io/vtk_files.h"
 #include "engine/model/connectivity.h"
 #include "engine/model/force_evaluator.h"
 #include "engine/optimize/design_domain.h"
@@ -29,7 +32,7 @@ void write_topology_picture(const std::filesystem::path& file, const Body<Real>&
     squares.push_back({body.x0(q), body.y0(q), double(body.particles.von_mises[q])});
   PictureOptions o;
   o.title = scene.name + ": " + what;
-  o.unit = "Pa";
+  o.unit = unit_of(scene, "Pa");
   o.spacing = body.spacing();
   write_picture(file, squares, o);
 }
@@ -59,6 +62,7 @@ nlohmann::json summary_head(const Scene& scene, const std::string& status) {
   j["status"] = status;
   j["name"] = scene.name;
   j["scene"] = scene.source;
+  j["units"] = scene.units == Units::si ? "SI (m, N, Pa)" : "none";
   return j;
 }
 
@@ -75,6 +79,11 @@ std::vector<std::pair<double, std::string>> stage_files_before(const std::filesy
 template <class Real>
 OptimizationOutcome run_as(const Scene& scene, const std::filesystem::path& out_dir,
                            const OptimizationOptions& options, std::ostream* log) {
+  using Clock = std::chrono::steady_clock;
+  const auto seconds_since = [](Clock::time_point t) {
+    return std::chrono::duration<double>(Clock::now() - t).count();
+  };
+  const Clock::time_point setup_start = Clock::now();
   const OptimizeSettings& settings = optimize_settings_of(scene);
   Body<Real> body = build_body<Real>(scene);
   const DesignDomain domain(body, settings.frozen);
@@ -101,16 +110,11 @@ OptimizationOutcome run_as(const Scene& scene, const std::filesystem::path& out_
                                                            ? stage_files_before(out_dir, resumed.stage)
                                                            : std::vector<std::pair<double, std::string>>{};
   std::vector<StageRecord> history = resumed.result.history;
+  StageProgress progress(log, options.terminal, options.verbosity, settings.rule.target_mass_ratio);
+  double stage_file_seconds = 0;
   const auto observer = [&](const StageRecord& r, const Body<Real>& design) {
-    if (log) {
-      char line[256];
-      std::snprintf(
-          line, sizeof line,
-          "stage %4d  mass ratio %.4f  relative std %.4f  removed %5zu  born %5zu  rc %.2f  solve %lld it%s\n",
-          r.stage, r.mass_ratio, r.stress.relative_std(), r.removed, r.born, r.ca_radius, r.solve_iterations,
-          r.converged ? "" : "  NOT CONVERGED");
-      *log << line << std::flush;
-    }
+    progress.stage(r);
+    const Clock::time_point files_start = Clock::now();
     if (options.picture_every > 0 && r.stage % options.picture_every == 0) {
       write_topology_picture(
           out_dir / stage_name("topology_stage_", r.stage, ".png"), design, scene,
@@ -122,6 +126,7 @@ OptimizationOutcome run_as(const Scene& scene, const std::filesystem::path& out_
     }
     history.push_back(r);
     write_history(out_dir / "history.csv", history);
+    stage_file_seconds += seconds_since(files_start);
   };
   std::optional<Optimizer<Real>> run;
   if (options.resume)
@@ -129,11 +134,21 @@ OptimizationOutcome run_as(const Scene& scene, const std::filesystem::path& out_
   else
     run.emplace(body, domain, settings, solver, StageObserver<Real>(observer));
   const auto interrupted = [&] { return options.interrupt && options.interrupt->load(); };
+  const double setup_seconds = seconds_since(setup_start);
+  const Clock::time_point stages_start = Clock::now();
+  double checkpoint_seconds = 0;
   while (!run->finished() && !interrupted()) {
     run->apply(run->plan());
     // Between stages: what a resumed run goes on from.
-    if (!run->finished()) write_checkpoint(out_dir / checkpoint_file_name, scene, body, run->state());
+    if (!run->finished()) {
+      const Clock::time_point checkpoint_start = Clock::now();
+      write_checkpoint(out_dir / checkpoint_file_name, scene, body, run->state());
+      checkpoint_seconds += seconds_since(checkpoint_start);
+    }
   }
+  progress.finish();
+  const double stages_seconds = seconds_since(stages_start);
+  const Clock::time_point final_start = Clock::now();
   OptimizeResult result = run->finished() ? run->result() : run->state().result;
   if (!run->finished()) result.stop_reason = "interrupted";
   OptimizationOutcome outcome;
@@ -150,6 +165,7 @@ OptimizationOutcome run_as(const Scene& scene, const std::filesystem::path& out_
     series.push_back({double(last.stage), vtu});
   }
   write_pvd(out_dir / "stages.pvd", series);
+  write_vtu(out_dir / "final.vtu", body);
   write_history(out_dir / "history.csv", result.history);
   write_particles_csv(out_dir / "final_particles.csv", body);
   {
@@ -166,6 +182,13 @@ OptimizationOutcome run_as(const Scene& scene, const std::filesystem::path& out_
   }
   write_topology_picture(out_dir / "topology.png", body, scene,
                          "final design, mass ratio " + std::to_string(last.mass_ratio).substr(0, 5));
+  DesignCells cells;
+  cells.i.assign(body.particles.i.begin(), body.particles.i.end());
+  cells.j.assign(body.particles.j.begin(), body.particles.j.end());
+  cells.spacing = body.spacing();
+  cells.thickness = scene.material.thickness;
+  for (const GeometryFormat format : {GeometryFormat::svg, GeometryFormat::dxf, GeometryFormat::stl})
+    write_design_file(out_dir, cells, format, false, scene.name + ": final design");
 
   const DesignConnectivity connectivity = design_connectivity(body);
   nlohmann::json j = summary_head(scene, outcome.interrupted ? "interrupted" : "finished");
@@ -180,6 +203,8 @@ OptimizationOutcome run_as(const Scene& scene, const std::filesystem::path& out_
   j["rejected_steps"] = result.rejected_steps;
   j["wall_seconds"] = result.wall_seconds;
   j["particles"] = body.size();
+  j["spacing"] = body.spacing();
+  j["thickness"] = scene.material.thickness;
   j["compliance"] = last.compliance;
   j["connected"] = connectivity.connected;
   if (!connectivity.connected) j["not_connected"] = connectivity.why;
@@ -196,6 +221,13 @@ OptimizationOutcome run_as(const Scene& scene, const std::filesystem::path& out_
                   std::abs(last.mass_ratio - settings.rule.target_mass_ratio) <= 0.01 &&
                   connectivity.connected;
   j["valid"] = outcome.valid;
+  // Where the time went, s: reading the scene and building the body; the stages (solves, rule,
+  // compaction) without their files; the stage files; the checkpoints; the final files.
+  j["phase_seconds"] = {{"setup", setup_seconds},
+                        {"stages", stages_seconds - stage_file_seconds - checkpoint_seconds},
+                        {"stage_files", stage_file_seconds},
+                        {"checkpoints", checkpoint_seconds},
+                        {"final_files", seconds_since(final_start)}};
   write_json(out_dir / "summary.json", j);
   if (log)
     *log << "mpstopo optimize: stopped (" << result.stop_reason << ") after " << result.history.size()

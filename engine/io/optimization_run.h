@@ -6,6 +6,7 @@
 #include <iosfwd>
 #include <nlohmann/json.hpp>
 
+#include "engine/io/progress.h"
 #include "engine/io/scene.h"
 
 namespace mpstopo {
@@ -17,6 +18,8 @@ struct OptimizationOptions {
   // Set (by a signal handler, say) to end the run: the current solve stops, the files of the
   // last solved design are written with stop_reason "interrupted". May be null.
   const std::atomic<bool>* interrupt = nullptr;
+  Verbosity verbosity = Verbosity::normal;
+  bool terminal = false;  // the log is a terminal: the stage line is rewritten in place
 };
 
 struct OptimizationOutcome {
@@ -29,10 +32,11 @@ struct OptimizationOutcome {
 // removed unless resuming): summary.json ("status": "running" until the run ends), history.csv
 // (rewritten as each stage ends), checkpoint.bin (each stage), stage pictures
 // topology_stage_NNNN.png with stage_NNNN.vtu and stages.pvd, and at the end
-// final_particles.csv, topology.png and relative_std.png (the history of the relative standard
-// deviation and the mass ratio). Every file is written whole (engine/io/output_file.h). A line
-// per stage goes to `log` unless it is null. Throws InputError for a bad scene or checkpoint,
-// EnvironmentError when a file cannot be written.
+// final_particles.csv, final.vtu, topology.png, relative_std.png (the history of the relative
+// standard deviation and the mass ratio) and the design's geometry: design.svg, design.dxf
+// (outline) and design.stl (solid), engine/io/design_files.h. Every file is written whole
+// (engine/io/output_file.h). Progress (engine/io/progress.h) goes to `log` unless it is null. Throws
+// InputError for a bad scene or checkpoint, EnvironmentError when a file cannot be written.
 OptimizationOutcome run_optimization(const Scene& scene, const std::filesystem::path& out_dir,
                                      const OptimizationOptions& options, std::ostream* log);
 

@@ -23,10 +23,11 @@ bool stage_file(std::string_view name, std::string_view prefix, std::string_view
 }
 
 bool written_by_a_run(const std::string& name) {
-  static const std::array<std::string_view, 13> fixed = {
-      "summary.json", "history.csv",    "final_particles.csv", "topology.png", "relative_std.png",
-      "stages.pvd",   "checkpoint.bin", "particles.csv",       "state.vtu",    "von_mises.png",
-      "probes.csv",   "final.vtu",      "topology_final.png"};
+  static const std::array<std::string_view, 16> fixed = {
+      "summary.json",       "history.csv",   "final_particles.csv", "topology.png",
+      "relative_std.png",   "stages.pvd",    "checkpoint.bin",      "particles.csv",
+      "state.vtu",          "von_mises.png", "probes.csv",          "final.vtu",
+      "topology_final.png", "design.svg",    "design.dxf",          "design.stl"};
   for (const std::string_view f : fixed)
     if (name == f) return true;
   // A temporary file of a write that did not finish (engine/io/output_file.h).

@@ -24,6 +24,9 @@ class InputError : public std::runtime_error {
 
 enum class Analysis { static_equilibrium, dynamic };
 enum class Precision { double_precision, single_precision };
+// What the scene's numbers are in: SI (m, N, Pa, kg/m^3, s), or none (a dimensionless scene
+// such as the paper's E = 1 benchmark: pictures and summaries print no units).
+enum class Units { si, none };
 
 struct LatticeSettings {
   double spacing = 0;           // l0, m
@@ -65,6 +68,7 @@ struct SolverSettings {
 
 struct Scene {
   std::string name;
+  Units units = Units::si;
   std::string source;             // the file it came from, for messages
   std::uint64_t fingerprint = 0;  // of the file's text: a checkpoint belongs to one scene
   Material material;
@@ -82,6 +86,9 @@ struct Scene {
 
 // A scene file above this size is refused before it is read further.
 inline constexpr std::size_t max_scene_bytes = std::size_t(16) << 20;
+
+// The unit of a quantity in the scene's units: "m", "N", "Pa", ... for SI, "" for none.
+std::string unit_of(const Scene& scene, const char* si_unit);
 
 // Reads and checks a scene. Throws InputError naming the file, key and problem.
 Scene load_scene(const std::string& path);

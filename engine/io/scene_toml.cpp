@@ -448,6 +448,7 @@ Scene parse_scene(const std::string& text, const std::string& source) {
   scene.fingerprint = text_fingerprint(text);
   TableReader top(root, "", scene.source);
   scene.name = top.string("name", std::string("scene"), "a string");
+  scene.units = top.choice<Units>("units", Units::si, {{"SI", Units::si}, {"none", Units::none}});
   read_material(top, scene);
   read_lattice(top, scene);
   read_domain(top, scene);
@@ -458,6 +459,10 @@ Scene parse_scene(const std::string& text, const std::string& source) {
   read_optimize(top, scene);
   top.finish();
   return scene;
+}
+
+std::string unit_of(const Scene& scene, const char* si_unit) {
+  return scene.units == Units::si ? si_unit : "";
 }
 
 std::uint64_t text_fingerprint(const std::string& text) { return checksum(text.data(), text.size()); }

@@ -2,18 +2,22 @@
 #include <malloc.h>
 #include <mpstopo/version.h>
 #include <tbb/global_control.h>
+#include <unistd.h>
 
 #include <atomic>
 #include <csignal>
 #include <cstdlib>
 #include <cstring>
 #include <exception>
+#include <filesystem>
 #include <iostream>
 #include <new>
 #include <optional>
 #include <string>
 #include <vector>
 
+#include "engine/io/design_files.h"
+#include "engine/io/finished_design.h"
 #include "engine/io/optimization_run.h"
 #include "engine/io/output_file.h"
 #include "engine/io/scene.h"
@@ -36,10 +40,13 @@ const char* exit_statuses =
 
 const char* general_usage =
     "usage: mpstopo simulate SCENE.toml -o DIR [--threads N] [--quiet]\n"
-    "       mpstopo optimize SCENE.toml -o DIR [--resume] [--pictures-every N] [--threads N] [--quiet]\n"
+    "       mpstopo optimize SCENE.toml -o DIR [--resume] [--pictures-every N] [--threads N]\n"
+    "                        [--quiet | --verbose]\n"
+    "       mpstopo export DIR --format svg|dxf|stl [--smooth] [-o OUT]\n"
     "       mpstopo COMMAND --help | mpstopo --help | mpstopo --version\n"
     "  simulate   run the scene's static or dynamic analysis\n"
-    "  optimize   optimise the design of the scene's [optimize] table\n";
+    "  optimize   optimise the design of the scene's [optimize] table\n"
+    "  export     write the design of an optimisation's folder as an outline or a solid\n";
 
 const char* simulate_usage =
     "usage: mpstopo simulate SCENE.toml -o DIR [--threads N] [--quiet]\n"
@@ -51,23 +58,37 @@ const char* simulate_usage =
     "  --quiet           no progress lines\n";
 
 const char* optimize_usage =
-    "usage: mpstopo optimize SCENE.toml -o DIR [--resume] [--pictures-every N] [--threads N] [--quiet]\n"
+    "usage: mpstopo optimize SCENE.toml -o DIR [--resume] [--pictures-every N] [--threads N]\n"
+    "                        [--quiet | --verbose]\n"
     "  Optimises the design of the scene's [optimize] table and writes history.csv,\n"
-    "  summary.json, final_particles.csv, topology.png, relative_std.png, stage pictures,\n"
+    "  summary.json, final_particles.csv, final.vtu, topology.png, relative_std.png, the\n"
+    "  design's outline (design.svg, design.dxf) and solid (design.stl), stage pictures,\n"
     "  stage_NNNN.vtu, stages.pvd and checkpoint.bin into DIR, created if missing (a previous\n"
-    "  run's files there are removed first).\n"
+    "  run's files there are removed first). A progress line a stage goes to the standard error.\n"
     "  -o, --output DIR    where the files go\n"
     "  --resume            go on from DIR's checkpoint.bin (the last finished stage of an\n"
     "                      interrupted run of the same scene): the same final design, bit for bit\n"
     "  --pictures-every N  a picture and .vtu of every Nth stage (default 10; 0: the final only)\n"
     "  --threads N         worker threads (default: all cores); results do not depend on it\n"
-    "  --quiet             no progress lines\n";
+    "  --quiet             no progress lines\n"
+    "  --verbose           every stage on its own line, with its solve's detail\n";
+
+const char* export_usage =
+    "usage: mpstopo export DIR --format svg|dxf|stl [--smooth] [-o OUT]\n"
+    "  Writes the final design of the `mpstopo optimize` run in DIR (finished, interrupted or\n"
+    "  resumed; read from its summary.json and final_particles.csv) as design.svg or design.dxf\n"
+    "  (the outline: closed polygons, holes as inner loops, metres in DXF, millimetres in SVG)\n"
+    "  or design.stl (the cells extruded by the thickness, metres).\n"
+    "  --format F   svg, dxf or stl\n"
+    "  --smooth     cut the staircase's corners (the outline through the midpoints of the cells'\n"
+    "               edges; the area changes by (holes - pieces) / 2 cells); not for stl\n"
+    "  -o OUT       the folder to write into (default DIR)\n";
 
 struct Arguments {
-  std::string command, scene, out_dir;
+  std::string command, scene, out_dir, format;
   std::optional<int> threads;
   int pictures_every = 10;
-  bool quiet = false, resume = false;
+  bool quiet = false, verbose = false, resume = false, smooth = false;
 };
 
 [[noreturn]] void bad_usage(const std::string& what, const char* usage = general_usage) {
@@ -116,10 +137,13 @@ Arguments parse(int argc, char** argv) {
   }
   // The command first: an unknown one is reported as such, before its options are read.
   a.command = args[0];
-  if (a.command != "simulate" && a.command != "optimize")
-    bad_usage(a.command[0] == '-' ? "expected a command before the option " + a.command
-                                  : "unknown command '" + a.command + "' (expected simulate or optimize)");
-  const char* usage = a.command == "simulate" ? simulate_usage : optimize_usage;
+  if (a.command != "simulate" && a.command != "optimize" && a.command != "export")
+    bad_usage(a.command[0] == '-'
+                  ? "expected a command before the option " + a.command
+                  : "unknown command '" + a.command + "' (expected simulate, optimize or export)");
+  const char* usage = a.command == "simulate"   ? simulate_usage
+                      : a.command == "optimize" ? optimize_usage
+                                                : export_usage;
   for (std::size_t k = 1; k < args.size(); ++k)
     if (args[k] == "--help" || args[k] == "-h") {
       print_usage(usage);
@@ -149,8 +173,16 @@ Arguments parse(int argc, char** argv) {
       a.pictures_every = int(n);
     } else if (arg == "--resume" && a.command == "optimize") {
       a.resume = true;
-    } else if (arg == "--quiet") {
+    } else if (arg == "--quiet" && a.command != "export") {
       a.quiet = true;
+    } else if (arg == "--verbose" && a.command == "optimize") {
+      a.verbose = true;
+    } else if (arg == "--format" && a.command == "export") {
+      a.format = value();
+      if (a.format != "svg" && a.format != "dxf" && a.format != "stl")
+        bad_usage("--format " + a.format + ": expected svg, dxf or stl", usage);
+    } else if (arg == "--smooth" && a.command == "export") {
+      a.smooth = true;
     } else if (!arg.empty() && arg[0] == '-') {
       bad_usage("unknown option " + arg + " for " + a.command, usage);
     } else if (a.scene.empty()) {
@@ -159,8 +191,17 @@ Arguments parse(int argc, char** argv) {
       bad_usage("unexpected argument " + arg, usage);
     }
   }
+  if (a.command == "export") {
+    // The run's folder is the positional argument; the files go there unless -o says otherwise.
+    if (a.scene.empty()) bad_usage("no run folder given", usage);
+    if (a.format.empty()) bad_usage("no --format given (svg, dxf or stl)", usage);
+    if (a.smooth && a.format == "stl") bad_usage("--smooth is for the outline (svg, dxf), not stl", usage);
+    if (a.out_dir.empty()) a.out_dir = a.scene;
+    return a;
+  }
   if (a.scene.empty()) bad_usage("no scene file given", usage);
   if (a.out_dir.empty()) bad_usage("no output directory given (-o DIR)", usage);
+  if (a.quiet && a.verbose) bad_usage("--quiet and --verbose together", usage);
   return a;
 }
 
@@ -182,6 +223,16 @@ int main(int argc, char** argv) {
     return exit_environment;
   };
   try {
+    if (args.command == "export") {
+      const mpstopo::FinishedDesign design = mpstopo::read_finished_design(args.scene);
+      if (!std::filesystem::is_directory(args.out_dir))
+        throw mpstopo::InputError(args.out_dir + ": no such folder (expected an existing folder for -o)");
+      const auto file =
+          mpstopo::write_design_file(args.out_dir, design.cells, mpstopo::geometry_format(args.format),
+                                     args.smooth, design.name + ": final design");
+      std::cerr << "mpstopo export: " << design.cells.i.size() << " cells -> " << file.string() << '\n';
+      return exit_valid;
+    }
     const mpstopo::Scene scene = mpstopo::load_scene(args.scene);
     std::ostream* log = args.quiet ? nullptr : &std::cerr;
     if (args.command == "simulate") {
@@ -193,6 +244,10 @@ int main(int argc, char** argv) {
     options.picture_every = args.pictures_every;
     options.resume = args.resume;
     options.interrupt = &interrupt_requested;
+    options.verbosity = args.quiet     ? mpstopo::Verbosity::quiet
+                        : args.verbose ? mpstopo::Verbosity::verbose
+                                       : mpstopo::Verbosity::normal;
+    options.terminal = isatty(STDERR_FILENO) == 1;
     const auto outcome = mpstopo::run_optimization(scene, args.out_dir, options, log);
     if (outcome.interrupted) return interrupted();
     return outcome.valid ? exit_valid : exit_not_valid;

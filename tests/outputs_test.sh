@@ -1,0 +1,53 @@
+#!/usr/bin/env bash
+# What a user takes from an optimisation into other programs: the .vtu files opened with VTK's
+# reader, the DXF outline with ezdxf, the SVG with an XML parser and the STL solid read plainly
+# (tests/check_outputs.py), `mpstopo export`, and the progress lines.
+# Usage: outputs_test.sh MPSTOPO_BINARY SOURCE_DIR
+set -u
+mpstopo=$1
+src=$2
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+source "$src/tests/test_helpers.sh"
+python=/usr/bin/python3  # Debian's, with python3-vtk9 and python3-ezdxf (tools/setup.sh)
+if ! "$python" -c "import vtkmodules.vtkIOXML, ezdxf" 2> /dev/null; then
+  echo "SKIP: $python has no vtk or ezdxf module (tools/setup.sh installs python3-vtk9, python3-ezdxf)"
+  exit 77
+fi
+
+scene=$src/tests/data/small_optimize.toml
+expect_status 0 "optimize" "$mpstopo" optimize "$scene" -o "$work/run" --pictures-every 5
+# Not a terminal: one plain line a stage, with the time and, while the mass falls, an estimate.
+grep -q "^stage    3  mass ratio .* s, about [0-9]* s to the target$" "$work/err.txt" ||
+  fail "progress: no line for stage 3 with an estimate: $(head -c 600 "$work/err.txt")"
+grep -q $'\r' "$work/err.txt" && fail "progress: carriage returns in a log that is not a terminal"
+for f in final.vtu design.svg design.dxf design.stl; do [ -s "$work/run/$f" ] || fail "optimize wrote no $f"; done
+
+expect_status 0 "export --smooth" "$mpstopo" export "$work/run" --format dxf --smooth -o "$work"
+expect_in "$work/err.txt" "cells -> $work/design.dxf" "export names its file"
+# Supports: the two columns at x < 0 (20 cells); the load: one column, two rows (2 cells).
+"$python" "$src/tests/check_outputs.py" "$work/run" "$work/design.dxf" '{"1": 0, "2": 2, "3": 20}' \
+  > "$work/check.txt" 2>&1 || fail "check_outputs.py: $(grep -v '^ok' "$work/check.txt")"
+cat "$work/check.txt"
+
+# An export rewrites the run's own files the same way the run wrote them.
+cp "$work/run/design.stl" "$work/before.stl"
+expect_status 0 "export stl" "$mpstopo" export "$work/run" --format stl
+cmp -s "$work/before.stl" "$work/run/design.stl" || fail "export --format stl differs from the run's design.stl"
+
+expect_status 0 "optimize --verbose" "$mpstopo" optimize "$scene" -o "$work/verbose" --verbose
+expect_in "$work/err.txt" "Krylov iterations" "--verbose prints the solve's detail"
+expect_status 0 "optimize --quiet" "$mpstopo" optimize "$scene" -o "$work/quiet" --quiet
+[ -s "$work/err.txt" ] && fail "--quiet printed: $(head -c 300 "$work/err.txt")"
+
+expect_status 2 "export of a folder without a run" "$mpstopo" export "$work/nothing" --format svg
+expect_in "$work/err.txt" "summary.json: cannot open it" "export names the missing summary"
+expect_status 2 "export --format pdf" "$mpstopo" export "$work/run" --format pdf
+expect_in "$work/err.txt" "--format pdf: expected svg, dxf or stl" "export names the bad format"
+expect_status 2 "export stl --smooth" "$mpstopo" export "$work/run" --format stl --smooth
+echo "i,j,x0" > "$work/run/final_particles.csv.bad"
+mv "$work/run/final_particles.csv.bad" "$work/run/final_particles.csv"
+echo "x" >> "$work/run/final_particles.csv"
+expect_status 2 "export of a damaged final_particles.csv" "$mpstopo" export "$work/run" --format svg
+expect_in "$work/err.txt" "final_particles.csv:2: expected a row starting with the cell indices" "export names the damaged file and line"
+finish outputs
