@@ -25,6 +25,7 @@ add_library(mpstopo_engine STATIC
   model/lattice_stencil.cpp
   model/material.cpp
   model/probe.cpp
+  model/region.cpp
   model/residual.cpp
   model/simd_dispatch.cpp
   model/support_check.cpp
@@ -71,6 +72,7 @@ if(MPSTOPO_TOOLS)
     io/canvas.cpp
     io/checkpoint.cpp
     io/design_files.cpp
+    io/domain_image.cpp
     io/finished_design.cpp
     io/optimization_run.cpp
     io/progress.cpp

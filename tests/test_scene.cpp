@@ -53,8 +53,8 @@ TEST_CASE("a minimal scene takes the documented defaults") {
   CHECK(s.solver.max_iterations == 1000000);
   CHECK(s.solver.time_step_factor == 0.5);
   CHECK(s.solver.damping == 0.0);
-  REQUIRE(s.domain.size() == 1);
-  CHECK(s.domain[0].xmax == 1.0);
+  REQUIRE(s.domain.shapes.size() == 1);
+  CHECK(std::get<mpstopo::Box>(s.domain.shapes[0]).xmax == 1.0);
 }
 
 TEST_CASE("every key of the issue's example is read") {

@@ -44,7 +44,7 @@ Scene make_scene(const Case& c, int n, SurfaceCorrection correction, Precision p
   s.source = s.name + ".toml";
   s.material = {100e9, 0.3, 5000, 1.0, PlaneModel::strain};
   s.lattice = {l0, 2.0, correction};
-  s.domain = {{-2 * l0, 0, c.length, c.depth}};
+  s.domain.shapes = {Box{-2 * l0, 0, c.length, c.depth}};
   s.supports = {{{-2 * l0, 0, 0, c.depth}, true, true, true}};
   const Box last{c.length - l0, 0, c.length, c.depth};
   const double xc = c.length - 0.5 * l0;
@@ -85,7 +85,7 @@ std::string toml_of(const Scene& s, const std::string& comment) {
     << "\nplane = \"strain\"\n\n"
     << "[lattice]\nspacing = " << s.lattice.spacing << "\nsurface_correction = \""
     << (s.lattice.surface_correction == SurfaceCorrection::none ? "none" : "directional") << "\"\n\n"
-    << "[domain]\nboxes = [" << box(s.domain[0]) << "]\n\n"
+    << "[domain]\nboxes = [" << box(std::get<Box>(s.domain.shapes[0])) << "]\n\n"
     << "[[support]]\nbox = " << box(s.supports[0].box) << "\n\n"
     << "[[load]]\nbox = " << box(s.loads[0].box) << "\nforce = [0.0, " << s.loads[0].y << "]\n\n"
     << "[[probe]]\nname = \"tip\"\nbox = " << box(s.probes[0].box) << "\n\n"

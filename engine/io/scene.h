@@ -10,6 +10,7 @@
 #include "engine/model/box.h"
 #include "engine/model/conditions.h"
 #include "engine/model/material.h"
+#include "engine/model/region.h"
 #include "engine/model/surface_correction.h"
 #include "engine/optimize/optimize_settings.h"
 #include "engine/solve/static_solver.h"
@@ -73,7 +74,9 @@ struct Scene {
   std::uint64_t fingerprint = 0;  // of the file's text: a checkpoint belongs to one scene
   Material material;
   LatticeSettings lattice;
-  std::vector<Box> domain;
+  // [domain]: boxes, circles, polygons and a picture's cells, less the void shapes.
+  Region domain;
+  std::vector<CellIndex> domain_frozen_cells;  // the picture's red cells, [optimize] frozen too
   std::vector<Support> supports;
   std::vector<Load> loads;
   std::vector<Probe> probes;

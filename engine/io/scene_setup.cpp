@@ -36,9 +36,9 @@ std::string gigabytes(double bytes) {
 // Refuses, before anything is allocated, a domain whose cell indices do not fit or whose
 // particles (or lattice index) need more memory than the machine has.
 void check_domain_fits(const Scene& scene) {
-  const LatticeExtent e = lattice_extent(scene.domain, scene.lattice.spacing);
+  const LatticeExtent e = lattice_extent(scene.domain.bounds(scene.lattice.spacing), scene.lattice.spacing);
   std::ostringstream where;
-  where << scene.source << ": [domain] boxes at [lattice] spacing = " << scene.lattice.spacing << " m";
+  where << scene.source << ": [domain] at [lattice] spacing = " << scene.lattice.spacing << " m";
   if (!e.indices_fit)
     throw InputError(where.str() +
                      ": expected a domain within 2^30 cells of the origin in each direction (a cell "
@@ -66,7 +66,7 @@ Body<Real> build_body(const Scene& scene) {
   body.fill(scene.domain);
   if (body.size() == 0)
     throw InputError(scene.source +
-                     ": [domain] boxes: expected boxes that contain at least one "
+                     ": [domain]: expected shapes that contain at least one "
                      "cell centre at spacing " +
                      std::to_string(scene.lattice.spacing));
   body.rebuild_bonds();

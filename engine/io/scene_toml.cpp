@@ -1,6 +1,8 @@
 // Reading a scene from TOML with messages that name the file, line, key and what was expected.
 #include <toml++/toml.h>
 
+#include <algorithm>
+#include <array>
 #include <cctype>
 #include <charconv>
 #include <cmath>
@@ -10,6 +12,7 @@
 #include <sstream>
 
 #include "engine/io/checksum.h"
+#include "engine/io/domain_image.h"
 #include "engine/io/scene.h"
 
 namespace mpstopo {
@@ -262,13 +265,110 @@ void read_lattice(TableReader& top, Scene& scene) {
   t.finish();
 }
 
+// Whether two segments cross or touch, other than at a shared end of consecutive edges.
+bool segments_meet(const std::array<double, 2>& a, const std::array<double, 2>& b,
+                   const std::array<double, 2>& c, const std::array<double, 2>& d) {
+  const auto side = [](const std::array<double, 2>& p, const std::array<double, 2>& q,
+                       const std::array<double, 2>& r) {
+    const double v = (q[0] - p[0]) * (r[1] - p[1]) - (q[1] - p[1]) * (r[0] - p[0]);
+    return (v > 0) - (v < 0);
+  };
+  const auto within = [](const std::array<double, 2>& p, const std::array<double, 2>& q,
+                         const std::array<double, 2>& r) {
+    return std::min(p[0], q[0]) <= r[0] && r[0] <= std::max(p[0], q[0]) && std::min(p[1], q[1]) <= r[1] &&
+           r[1] <= std::max(p[1], q[1]);
+  };
+  const int s1 = side(a, b, c), s2 = side(a, b, d), s3 = side(c, d, a), s4 = side(c, d, b);
+  if (s1 != s2 && s3 != s4) return true;
+  return (s1 == 0 && within(a, b, c)) || (s2 == 0 && within(a, b, d)) || (s3 == 0 && within(c, d, a)) ||
+         (s4 == 0 && within(c, d, b));
+}
+
+// KEY = [[x, y, r], ...] (circles), [[[x, y], [x, y], [x, y], ...], ...] (polygons) or
+// [[xmin, ymin, xmax, ymax], ...] (boxes), each optional (an empty name: not read); appended to `out`.
+void read_shapes(TableReader& t, const std::string& boxes, const std::string& circles,
+                 const std::string& polygons, std::vector<Shape>& out) {
+  const auto list = [&](const std::string& key, const std::string& expected) -> const toml::array* {
+    const toml::node* node = key.empty() ? nullptr : t.find(key);
+    if (!node) return nullptr;
+    const toml::array* arr = node->as_array();
+    if (!arr || arr->empty()) t.fail(node, key, expected);
+    return arr;
+  };
+  if (const toml::array* arr = list(boxes, "a non-empty list of boxes [[xmin, ymin, xmax, ymax], ...]"))
+    for (const auto& item : *arr) out.push_back(t.box_value(&item, boxes));
+  if (const toml::array* arr = list(circles, "a non-empty list of circles [[x, y, radius], ...]"))
+    for (const auto& item : *arr) {
+      const auto v = t.numbers(&item, circles, 3, "a circle [x, y, radius] with radius > 0");
+      if (!(v[2] > 0)) t.fail(&item, circles, "a circle [x, y, radius] with radius > 0");
+      out.push_back(Circle{v[0], v[1], v[2]});
+    }
+  const std::string expected =
+      "a polygon [[x, y], [x, y], [x, y], ...] of at least 3 points whose edges do not cross";
+  if (const toml::array* arr =
+          list(polygons, "a non-empty list of polygons [[[x, y], [x, y], [x, y], ...], ...]"))
+    for (const auto& item : *arr) {
+      const toml::array* points = item.as_array();
+      if (!points || points->size() < 3 || points->size() > 100000) t.fail(&item, polygons, expected);
+      Polygon poly;
+      for (const auto& point : *points) {
+        const auto v = t.numbers(&point, polygons, 2, expected);
+        poly.points.push_back({v[0], v[1]});
+      }
+      const std::size_t n = poly.points.size();
+      double twice_area = 0;
+      for (std::size_t k = 0; k < n; ++k) {
+        const auto &a = poly.points[k], &b = poly.points[(k + 1) % n];
+        twice_area += a[0] * b[1] - b[0] * a[1];
+      }
+      if (!(std::abs(twice_area) > 0)) t.fail(&item, polygons, expected + " (this one has no area)");
+      for (std::size_t e = 0; e < n; ++e)
+        for (std::size_t f = e + 2; f < n; ++f) {
+          if (e == 0 && f == n - 1) continue;  // consecutive through the closing edge
+          if (segments_meet(poly.points[e], poly.points[(e + 1) % n], poly.points[f],
+                            poly.points[(f + 1) % n]))
+            t.fail(
+                &item, polygons,
+                expected + " (edges " + std::to_string(e + 1) + " and " + std::to_string(f + 1) + " cross)");
+        }
+      out.push_back(std::move(poly));
+    }
+}
+
 void read_domain(TableReader& top, Scene& scene) {
   TableReader t(subtable(top, "domain", true), "domain", top.file());
-  const toml::node* node = t.find("boxes");
-  const toml::array* arr = node ? node->as_array() : nullptr;
-  if (!arr || arr->empty())
-    t.fail(node, "boxes", "a non-empty list of boxes [[xmin, ymin, xmax, ymax], ...]");
-  for (const auto& item : *arr) scene.domain.push_back(t.box_value(&item, "boxes"));
+  read_shapes(t, "boxes", "circles", "polygons", scene.domain.shapes);
+  read_shapes(t, "void_boxes", "void_circles", "void_polygons", scene.domain.cut);
+  if (const toml::node* image = t.find("image")) {
+    const std::string name = t.string("image", std::nullopt, "the file name of a PNG picture of the domain");
+    const double l0 = scene.lattice.spacing;
+    std::array<std::int32_t, 2> corner{0, 0};
+    if (const toml::node* origin = t.find("image_origin")) {
+      const std::string expected = "[x, y], a corner of the lattice (multiples of [lattice] spacing), m";
+      const auto v = t.numbers(origin, "image_origin", 2, expected);
+      for (int k = 0; k < 2; ++k) {
+        const double cells = std::round(v[std::size_t(k)] / l0);
+        if (!(std::abs(v[std::size_t(k)] / l0 - cells) < 1e-6) || std::abs(cells) > 1e9)
+          t.fail(origin, "image_origin", expected);
+        corner[std::size_t(k)] = std::int32_t(cells);
+      }
+    }
+    // A relative name is the scene file's neighbour.
+    std::filesystem::path file(name);
+    if (file.is_relative()) file = std::filesystem::path(top.file()).parent_path() / file;
+    DomainImage picture;
+    try {
+      picture = read_domain_image(file, corner[0], corner[1]);
+    } catch (const InputError& e) {
+      t.fail(image, "image", std::string("a PNG picture of the domain: ") + e.what());
+    }
+    if (picture.solid.cells.empty())
+      t.fail(image, "image",
+             "a picture with material (dark or red pixels) in it: " + file.string() + " has none");
+    scene.domain.cells = std::move(picture.solid.cells);
+    scene.domain_frozen_cells = std::move(picture.frozen.cells);
+  }
+  if (scene.domain.empty()) t.fail_missing("boxes", "at least one of boxes, circles, polygons or image");
   t.finish();
 }
 
@@ -425,9 +525,11 @@ void read_optimize(TableReader& top, Scene& scene) {
       if (!(b.xmax > b.xmin && b.ymax > b.ymin))
         t.fail(&item, "frozen",
                "a box [xmin, ymin, xmax, ymax] with xmin < xmax and ymin < ymax (not empty)");
-      o.frozen.push_back(b);
+      o.frozen.shapes.push_back(b);
     }
   }
+  read_shapes(t, "", "frozen_circles", "frozen_polygons", o.frozen.shapes);
+  o.frozen.cells = scene.domain_frozen_cells;
   t.finish();
   scene.optimize = std::move(o);
 }

@@ -51,34 +51,25 @@ Body<Real>::Body(const Material& material, double spacing, double influence_radi
       slots_(make_slot_constants<Real>(stencil_, material, spacing)) {}
 
 template <class Real>
-void Body<Real>::fill(const std::vector<Box>& boxes) {
+void Body<Real>::fill(const Region& region) {
   // The new cells, row-major and without repeats, counted before any column grows: every
   // column is resized once, to its final length.
-  const LatticeExtent extent = lattice_extent(boxes, spacing_);
+  const LatticeExtent extent = lattice_extent(region.bounds(spacing_), spacing_);
   if (!extent.indexable())
     throw std::length_error(extent.indices_fit ? "Body::fill: more cells than the lattice index can hold"
                                                : "Body::fill: a cell index does not fit a 32-bit integer");
-  std::vector<std::pair<int, int>> cells;  // (j, i)
-  for (const Box& b : boxes) {
-    // Cell centres (i + 1/2) l0 inside [xmin, xmax]: i from ceil(xmin/l0 - 1/2) on.
-    const CellRange x = cell_range(b.xmin, b.xmax, spacing_), y = cell_range(b.ymin, b.ymax, spacing_);
-    const int i0 = int(x.first), i1 = int(x.last), j0 = int(y.first), j1 = int(y.last);
-    for (int j = j0; j <= j1; ++j)
-      for (int i = i0; i <= i1; ++i) cells.push_back({j, i});
-  }
-  std::vector<std::pair<int, int>> existing;
-  for (std::size_t p = 0; p < size(); ++p) existing.push_back({particles.j[p], particles.i[p]});
+  const std::vector<CellIndex> cells = region_cells(region, spacing_);
+  std::vector<CellIndex> existing;
+  for (std::size_t p = 0; p < size(); ++p) existing.push_back({particles.i[p], particles.j[p]});
   std::sort(existing.begin(), existing.end());
-  std::sort(cells.begin(), cells.end());
-  cells.erase(std::unique(cells.begin(), cells.end()), cells.end());
-  std::vector<std::pair<int, int>> fresh;
+  std::vector<CellIndex> fresh;
   std::set_difference(cells.begin(), cells.end(), existing.begin(), existing.end(),
                       std::back_inserter(fresh));
   const std::size_t first = size();
   particles.resize(first + fresh.size());
   for (std::size_t k = 0; k < fresh.size(); ++k) {
-    particles.i[first + k] = fresh[k].second;
-    particles.j[first + k] = fresh[k].first;
+    particles.i[first + k] = fresh[k].i;
+    particles.j[first + k] = fresh[k].j;
   }
 }
 

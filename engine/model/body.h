@@ -10,6 +10,7 @@
 #include "engine/model/lattice_stencil.h"
 #include "engine/model/material.h"
 #include "engine/model/particles.h"
+#include "engine/model/region.h"
 #include "engine/model/surface_correction.h"
 #include "kernels/bond_model.h"
 #include "kernels/kernel_views.h"
@@ -28,9 +29,10 @@ class Body {
  public:
   Body(const Material& material, double spacing, double influence_radius, SurfaceCorrection correction);
 
-  // Adds a particle at every empty cell whose centre lies in one of the boxes, in row-major
-  // (j, then i) order. Bonds are not built: call rebuild_bonds() once the cells are placed.
-  void fill(const std::vector<Box>& boxes);
+  // Adds a particle at every empty cell whose centre lies in the region (engine/model/region.h;
+  // body.fill({{xmin, ymin, xmax, ymax}, ...}) for a union of boxes), in row-major (j, then i)
+  // order. Bonds are not built: call rebuild_bonds() once the cells are placed.
+  void fill(const Region& region);
   // Rebuilds the lattice index, the bond table and the surface correction from the cells.
   void rebuild_bonds();
   // Recomputes the surface correction of the current bonds.

@@ -6,7 +6,7 @@
 namespace mpstopo {
 
 template <class Real>
-DesignDomain::DesignDomain(const Body<Real>& full, const std::vector<Box>& frozen) {
+DesignDomain::DesignDomain(const Body<Real>& full, const Region& frozen) {
   const auto& p = full.particles;
   if (full.size() == 0) return;
   int imax = std::numeric_limits<int>::min(), jmax = imax;
@@ -27,9 +27,8 @@ DesignDomain::DesignDomain(const Body<Real>& full, const std::vector<Box>& froze
       role = CellRole::support;
     else if (p.flags[q] & loaded)
       role = CellRole::fixed_material;
-    for (const Box& b : frozen)
-      if (role == CellRole::design && b.contains(full.x0(q), full.y0(q), tol))
-        role = CellRole::fixed_material;
+    if (role == CellRole::design && frozen.contains_cell(p.i[q], p.j[q], full.x0(q), full.y0(q), tol))
+      role = CellRole::fixed_material;
     roles_[std::size_t((p.j[q] - jmin_) * width_ + (p.i[q] - imin_))] = role;
     if (role != CellRole::support) ++structural_;
   }
@@ -44,7 +43,7 @@ void DesignDomain::mark_frozen(Body<Real>& body) const {
 
 template void DesignDomain::mark_frozen(Body<float>&) const;
 template void DesignDomain::mark_frozen(Body<double>&) const;
-template DesignDomain::DesignDomain(const Body<float>&, const std::vector<Box>&);
-template DesignDomain::DesignDomain(const Body<double>&, const std::vector<Box>&);
+template DesignDomain::DesignDomain(const Body<float>&, const Region&);
+template DesignDomain::DesignDomain(const Body<double>&, const Region&);
 
 }  // namespace mpstopo

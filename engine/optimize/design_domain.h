@@ -24,7 +24,7 @@ class DesignDomain {
   // From the full body (every domain cell filled, supports and loads applied) and the frozen
   // boxes: supports get role `support`, loaded and frozen particles `fixed_material`.
   template <class Real>
-  DesignDomain(const Body<Real>& full, const std::vector<Box>& frozen);
+  DesignDomain(const Body<Real>& full, const Region& frozen);
 
   CellRole role(int i, int j) const {
     const long long ci = (long long)i - imin_, cj = (long long)j - jmin_;

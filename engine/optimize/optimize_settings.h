@@ -4,7 +4,7 @@
 
 #include <vector>
 
-#include "engine/model/box.h"
+#include "engine/model/region.h"
 #include "engine/optimize/ca_eso_rule.h"
 
 namespace mpstopo {
@@ -13,7 +13,7 @@ struct OptimizeSettings {
   RuleSettings rule;
   int max_stages = 200;
   double compliance_tolerance = 1e-3;
-  std::vector<Box> frozen;
+  Region frozen;  // never removed: boxes, circles, polygons, and the red cells of a domain picture
 };
 
 }  // namespace mpstopo
