@@ -6,6 +6,7 @@ add_executable(mpstopo_tests
   test_dynamic.cpp
   test_elastica.cpp
   test_kernels.cpp
+  test_load_cases.cpp
   test_main.cpp
   test_optimizer.cpp
   test_outline.cpp

@@ -50,7 +50,7 @@ Scene make_scene(const Case& c, int n, SurfaceCorrection correction, Precision p
   const double xc = c.length - 0.5 * l0;
   double force = -1e5;
   if (c.alpha > 0) force = -c.alpha * s.material.bending_modulus() * std::pow(c.depth, 3) / 12 / (xc * xc);
-  s.loads = {{last, Load::Kind::force, 0.0, force}};
+  s.loads = {{last, Load::Kind::force, 0.0, force, ""}};
   s.probes = {{"tip", last}};
   s.solver.kinematics = c.kinematics;
   s.solver.precision = precision;

@@ -84,6 +84,8 @@ void put_record(Writer& w, const StageRecord& r) {
   w.put(std::uint64_t(r.removed)), w.put(std::uint64_t(r.born)), w.put(r.ca_radius);
   w.put(r.solve_iterations), w.put(r.krylov_iterations), w.put(r.load_steps), w.put(r.solve_seconds),
       w.put(r.residual), w.put(r.converged), w.put(r.wall_seconds), w.put(r.compliance);
+  w.put(std::uint64_t(r.case_compliance.size()));
+  for (const double c : r.case_compliance) w.put(c);
 }
 
 StageRecord get_record(Reader& in) {
@@ -98,6 +100,9 @@ StageRecord get_record(Reader& in) {
   r.load_steps = in.get<int>(), r.solve_seconds = in.get<double>();
   r.residual = in.get<double>(), r.converged = in.get<bool>();
   r.wall_seconds = in.get<double>(), r.compliance = in.get<double>();
+  const auto cases = in.get<std::uint64_t>();
+  if (cases > 1000) in.fail("a stage record of more than 1000 load cases: a damaged checkpoint");
+  for (std::uint64_t c = 0; c < cases; ++c) r.case_compliance.push_back(in.get<double>());
   return r;
 }
 

@@ -43,16 +43,23 @@ std::string stage_name(const char* prefix, int stage, const char* suffix) {
   return buf;
 }
 
-void write_history(const std::filesystem::path& file, const std::vector<StageRecord>& history) {
+// With several load cases, compliance is the largest of theirs, and a column a case follows.
+void write_history(const std::filesystem::path& file, const std::vector<StageRecord>& history,
+                   const std::vector<LoadCase>& cases) {
   OutputFile out(file);
   std::ostream& h = out.stream();
   h << "stage,mass_ratio,mean_von_mises,std_von_mises,relative_std,removed,born,ca_radius,solve_iterations,"
-       "residual,wall_seconds,compliance\n";
+       "residual,wall_seconds,compliance";
+  for (const LoadCase& c : cases) h << ",compliance_" << c.name;
+  h << '\n';
   h.precision(10);
-  for (const StageRecord& r : history)
+  for (const StageRecord& r : history) {
     h << r.stage << ',' << r.mass_ratio << ',' << r.stress.mean << ',' << r.stress.std << ','
       << r.stress.relative_std() << ',' << r.removed << ',' << r.born << ',' << r.ca_radius << ','
-      << r.solve_iterations << ',' << r.residual << ',' << r.wall_seconds << ',' << r.compliance << '\n';
+      << r.solve_iterations << ',' << r.residual << ',' << r.wall_seconds << ',' << r.compliance;
+    for (const double c : r.case_compliance) h << ',' << c;
+    h << '\n';
+  }
   out.commit();
 }
 
@@ -84,8 +91,13 @@ OptimizationOutcome run_as(const Scene& scene, const std::filesystem::path& out_
     return std::chrono::duration<double>(Clock::now() - t).count();
   };
   const Clock::time_point setup_start = Clock::now();
-  const OptimizeSettings& settings = optimize_settings_of(scene);
+  OptimizeSettings settings = optimize_settings_of(scene);
   Body<Real> body = build_body<Real>(scene);
+  settings.load_cases = load_cases(scene, body);
+  if (options.resume && settings.load_cases.size() >= 2)
+    throw InputError(scene.source +
+                     ": [[load]] case: --resume is not available for a scene with several load "
+                     "cases (their equilibria are not in the checkpoint): run it again without --resume");
   const DesignDomain domain(body, settings.frozen);
   domain.mark_frozen(body);
   select_probes(scene, body);  // every probe must select particles of the full domain
@@ -125,7 +137,7 @@ OptimizationOutcome run_as(const Scene& scene, const std::filesystem::path& out_
       write_pvd(out_dir / "stages.pvd", series);
     }
     history.push_back(r);
-    write_history(out_dir / "history.csv", history);
+    write_history(out_dir / "history.csv", history, settings.load_cases);
     stage_file_seconds += seconds_since(files_start);
   };
   std::optional<Optimizer<Real>> run;
@@ -166,7 +178,7 @@ OptimizationOutcome run_as(const Scene& scene, const std::filesystem::path& out_
   }
   write_pvd(out_dir / "stages.pvd", series);
   write_vtu(out_dir / "final.vtu", body);
-  write_history(out_dir / "history.csv", result.history);
+  write_history(out_dir / "history.csv", result.history, settings.load_cases);
   write_particles_csv(out_dir / "final_particles.csv", body);
   {
     PlotSeries rel{"relative std", {}, {}, series_colour(0)}, mass{"mass ratio", {}, {}, series_colour(1)};
@@ -206,6 +218,12 @@ OptimizationOutcome run_as(const Scene& scene, const std::filesystem::path& out_
   j["spacing"] = body.spacing();
   j["thickness"] = scene.material.thickness;
   j["compliance"] = last.compliance;
+  if (!settings.load_cases.empty()) {
+    nlohmann::json cases = nlohmann::json::object();
+    for (std::size_t c = 0; c < settings.load_cases.size() && c < last.case_compliance.size(); ++c)
+      cases[settings.load_cases[c].name] = last.case_compliance[c];
+    j["case_compliance"] = cases;  // compliance is their largest
+  }
   j["connected"] = connectivity.connected;
   if (!connectivity.connected) j["not_connected"] = connectivity.why;
   nlohmann::json probe_json = nlohmann::json::object();

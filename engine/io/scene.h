@@ -45,6 +45,7 @@ struct Load {
   enum class Kind { force, traction } kind = Kind::force;
   // force: N in total, shared equally; traction: Pa on each selected particle's face.
   double x = 0, y = 0;
+  std::string load_case;  // the load case it belongs to ([[load]] case); empty: the only one
 };
 
 struct Probe {

@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <array>
 #include <cstdio>
 #include <sstream>
@@ -95,6 +96,34 @@ void apply_conditions(const Scene& scene, Body<Real>& body) {
 }
 
 template <class Real>
+std::vector<LoadCase> load_cases(const Scene& scene, const Body<Real>& full) {
+  std::vector<LoadCase> cases;
+  for (const Load& load : scene.loads) {
+    if (load.load_case.empty()) return {};
+    const auto named = [&](const LoadCase& c) { return c.name == load.load_case; };
+    if (std::find_if(cases.begin(), cases.end(), named) == cases.end()) cases.push_back({load.load_case, {}});
+  }
+  for (LoadCase& c : cases) {
+    // The case's loads alone, through the same functions that load the body.
+    Body<Real> alone = full;
+    std::fill(alone.particles.load_x.begin(), alone.particles.load_x.end(), Real(0));
+    std::fill(alone.particles.load_y.begin(), alone.particles.load_y.end(), Real(0));
+    for (const Load& load : scene.loads)
+      if (load.load_case == c.name) {
+        if (load.kind == Load::Kind::force)
+          apply_force(alone, load.box, load.x, load.y);
+        else
+          apply_traction(alone, load.box, load.x, load.y);
+      }
+    const auto& p = alone.particles;
+    for (std::size_t q = 0; q < alone.size(); ++q)
+      if (p.load_x[q] != 0 || p.load_y[q] != 0)
+        c.loads.push_back({p.i[q], p.j[q], double(p.load_x[q]), double(p.load_y[q])});
+  }
+  return cases;
+}
+
+template <class Real>
 std::vector<ProbeSelection> select_probes(const Scene& scene, const Body<Real>& body) {
   std::vector<ProbeSelection> out;
   for (const Probe& probe : scene.probes) {
@@ -155,6 +184,8 @@ template Body<double> build_body(const Scene&);
 template void apply_conditions(const Scene&, Body<float>&);
 template void apply_conditions(const Scene&, Body<double>&);
 template std::vector<ProbeSelection> select_probes(const Scene&, const Body<float>&);
+template std::vector<LoadCase> load_cases(const Scene&, const Body<float>&);
+template std::vector<LoadCase> load_cases(const Scene&, const Body<double>&);
 template std::vector<std::string> scene_warnings(const Scene&, const Body<float>&);
 template std::vector<std::string> scene_warnings(const Scene&, const Body<double>&);
 template std::vector<ProbeSelection> select_probes(const Scene&, const Body<double>&);

@@ -23,6 +23,12 @@ Body<Real> build_body(const Scene& scene);
 template <class Real>
 void apply_conditions(const Scene& scene, Body<Real>& body);
 
+// The scene's load cases ([[load]] case) on the full body, in the order their names first
+// appear; empty when the loads name no case. A body built from the scene carries every case's
+// loads at once (what `mpstopo simulate` solves).
+template <class Real>
+std::vector<LoadCase> load_cases(const Scene& scene, const Body<Real>& full);
+
 template <class Real>
 std::vector<ProbeSelection> select_probes(const Scene& scene, const Body<Real>& body);
 

@@ -415,6 +415,18 @@ void read_loads(TableReader& top, Scene& scene) {
     load.kind = force ? Load::Kind::force : Load::Kind::traction;
     load.x = v[0];
     load.y = v[1];
+    if (t.find("case")) {
+      load.load_case = t.string("case", std::nullopt, "the name of a load case, letters, digits and _");
+      bool ok = !load.load_case.empty() && load.load_case.size() <= 64;
+      for (const char ch : load.load_case)
+        ok = ok && (std::isalnum(static_cast<unsigned char>(ch)) || ch == '_');
+      if (!ok) t.fail(t.find("case"), "case", "the name of a load case, letters, digits and _");
+    }
+    // Either every load names its case or none does: a load without one would belong nowhere.
+    if (!scene.loads.empty() && scene.loads.front().load_case.empty() != load.load_case.empty())
+      t.fail(t.find("case") ? t.find("case") : t.find(force ? "force" : "traction"), "case",
+             "a case on every [[load]] or on none (the first load " +
+                 std::string(scene.loads.front().load_case.empty() ? "has none" : "has one") + ")");
     t.finish();
     scene.loads.push_back(load);
   }

@@ -34,7 +34,11 @@ SimulationOutcome simulate_as(const Scene& scene, const std::filesystem::path& o
   j["status"] = "running";
   j["name"] = scene.name;
   j["scene"] = scene.source;
-  const std::vector<std::string> warnings = scene_warnings(scene, body);
+  std::vector<std::string> warnings = scene_warnings(scene, body);
+  if (!scene.loads.empty() && !scene.loads.front().load_case.empty())
+    warnings.push_back(scene.source +
+                       ": [[load]] case: the analysis applies the loads of every case together "
+                       "(only `mpstopo optimize` solves the cases one at a time)");
   j["warnings"] = warnings;
   write_json(out_dir / "summary.json", j);
   if (log)

@@ -2,6 +2,8 @@
 // test and the boxes that are never removed (a scene's [optimize] table, README "Optimisation").
 #pragma once
 
+#include <cstdint>
+#include <string>
 #include <vector>
 
 #include "engine/model/region.h"
@@ -9,11 +11,29 @@
 
 namespace mpstopo {
 
+// One load of a load case: the force on the particle of a cell, N.
+struct CellLoad {
+  std::int32_t i = 0, j = 0;
+  double x = 0, y = 0;
+};
+
+// Loads that act together. The cases of an optimisation act one at a time: each is solved at every
+// stage, and the rule ranks each particle's von Mises stresses of the cases combined as
+// sqrt(sum_k (C_k / C_max) sigma_k^2), C_k the compliance of case k (engine/optimize/optimizer.cpp).
+struct LoadCase {
+  std::string name;
+  std::vector<CellLoad> loads;
+};
+
 struct OptimizeSettings {
   RuleSettings rule;
   int max_stages = 200;
   double compliance_tolerance = 1e-3;
-  Region frozen;  // never removed: boxes, circles, polygons, and the red cells of a domain picture
+  Region frozen;
+  // Two or more: the design is optimised for them all, each acting alone; none or one: for the
+  // body's own loads. Every loaded particle of every case must be flagged `loaded` in the body.
+  std::vector<LoadCase>
+      load_cases;  // never removed: boxes, circles, polygons, and the red cells of a domain picture
 };
 
 }  // namespace mpstopo

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <set>
+#include <stdexcept>
 
 #include "engine/model/connectivity.h"
 #include "engine/model/energy.h"
@@ -125,6 +126,22 @@ bool compliance_settled(const std::vector<StageRecord>& history, const StageReco
   return std::abs(recent - before) <= s.compliance_tolerance * std::abs(recent);
 }
 
+// The loads of a case on the body's particles, replacing those it had.
+template <class Real>
+void set_case_loads(Body<Real>& body, const LoadCase& load_case) {
+  auto& p = body.particles;
+  std::fill(p.load_x.begin(), p.load_x.end(), Real(0));
+  std::fill(p.load_y.begin(), p.load_y.end(), Real(0));
+  for (const CellLoad& l : load_case.loads) {
+    const std::int32_t q = body.index.find(l.i, l.j);
+    if (q < 0 || !(p.flags[std::size_t(q)] & loaded))
+      throw std::invalid_argument("load case " + load_case.name +
+                                  ": a load on a cell without a loaded particle");
+    p.load_x[std::size_t(q)] += Real(l.x);
+    p.load_y[std::size_t(q)] += Real(l.y);
+  }
+}
+
 }  // namespace
 
 template <class Real>
@@ -166,7 +183,31 @@ Optimizer<Real>::Optimizer(Body<Real>& body, const DesignDomain& domain, const O
   set_target();
   result_.converged = true;
   remove_unsupported_and_mechanisms(body_, domain_);
-  solve_ = solve_static(body_, solver_);
+  if (settings_.load_cases.size() >= 2) {
+    set_case_loads(body_, settings_.load_cases[0]);
+    for (std::size_t c = 1; c < settings_.load_cases.size(); ++c) {
+      other_cases_.push_back(body_);
+      set_case_loads(other_cases_.back(), settings_.load_cases[c]);
+    }
+  }
+  solve_ = solve_cases(body_, other_cases_);
+}
+
+template <class Real>
+StaticResult Optimizer<Real>::solve_cases(Body<Real>& main, std::vector<Body<Real>>& others) const {
+  StaticResult all = solve_static(main, solver_);
+  for (Body<Real>& other : others) {
+    if (!all.converged || all.interrupted) break;
+    const StaticResult r = solve_static(other, solver_);
+    all.iterations += r.iterations, all.krylov_iterations += r.krylov_iterations;
+    all.load_steps += r.load_steps, all.direct_fallbacks += r.direct_fallbacks;
+    all.wall_seconds += r.wall_seconds;
+    all.residual = std::max(all.residual, r.residual);
+    all.at_working_precision = all.at_working_precision || r.at_working_precision;
+    all.interrupted = r.interrupted;
+    if (!r.converged) all.converged = false, all.failure = r.failure;
+  }
+  return all;
 }
 
 template <class Real>
@@ -186,6 +227,8 @@ Optimizer<Real>::Optimizer(Body<Real>& body, const DesignDomain& domain, const O
              std::chrono::duration_cast<std::chrono::steady_clock::duration>(
                  std::chrono::duration<double>(resume.result.wall_seconds))) {
   set_target();
+  if (settings_.load_cases.size() >= 2)
+    throw std::invalid_argument("Optimizer: a run with several load cases cannot be resumed");
 }
 
 template <class Real>
@@ -222,6 +265,29 @@ StagePlan Optimizer<Real>::plan() {
   rec.mass_ratio = double(current) / double(full_);
   rec.compliance = load_work(body_);
   evaluate_von_mises(body_, solver_.kinematics);
+  if (!other_cases_.empty()) {
+    // The cases' stresses combined: sigma^2 = sum_k (C_k / C_max) sigma_k^2, where C_k is case k's
+    // compliance. sigma^2 is proportional to the distortion energy density, so this is the
+    // energy-weighted sum of the cases' sensitivities that BESO uses for several load cases,
+    // leaning to the worse cases. (The plain maximum over the cases, tried first, gave a design
+    // worse in its worst case than the one for the loads together: tests/test_load_cases.cpp.)
+    rec.case_compliance.push_back(rec.compliance);
+    for (Body<Real>& other : other_cases_) {
+      evaluate_von_mises(other, solver_.kinematics);
+      rec.case_compliance.push_back(load_work(other));
+    }
+    rec.compliance = *std::max_element(rec.case_compliance.begin(), rec.case_compliance.end());
+    auto& von_mises = body_.particles.von_mises;
+    const double w0 = rec.case_compliance[0] / rec.compliance;
+    for (std::size_t p = 0; p < body_.size(); ++p) {
+      double sum = w0 * double(von_mises[p]) * double(von_mises[p]);
+      for (std::size_t c = 1; c < rec.case_compliance.size(); ++c) {
+        const double s = double(other_cases_[c - 1].particles.von_mises[p]);
+        sum += rec.case_compliance[c] / rec.compliance * s * s;
+      }
+      von_mises[p] = Real(std::sqrt(sum));
+    }
+  }
   plan.stress = design_stress(body_, rule.stress_average);
   std::vector<bool> design(body_.size());
   for (std::size_t p = 0; p < body_.size(); ++p)
@@ -257,8 +323,9 @@ Body<Real> Optimizer<Real>::next_design(const StagePlan& plan, double fraction, 
 }
 
 template <class Real>
-Body<Real> Optimizer<Real>::changed(const StageChanges& step, std::size_t* cleaned) const {
-  Body<Real> next = body_;
+Body<Real> Optimizer<Real>::changed(const Body<Real>& from, const StageChanges& step,
+                                    std::size_t* cleaned) const {
+  Body<Real> next = from;
   const TopologyChange change = change_topology(next, step.keep, step.born);
   for (const std::size_t q : change.born) next.particles.birth_stage[q] = std::int32_t(stage_ + 1);
   const std::size_t removed = remove_unsupported_and_mechanisms(next, domain_);
@@ -291,7 +358,9 @@ void Optimizer<Real>::apply(const StagePlan& plan) {
     const StageChanges step = scaled(plan.changes, plan.stress, fraction);
     std::size_t cleaned = 0;
     Body<Real> trial = changed(step, &cleaned);
-    const StaticResult trial_solve = solve_static(trial, solver_);
+    std::vector<Body<Real>> trial_cases;
+    for (const Body<Real>& other : other_cases_) trial_cases.push_back(changed(other, step, nullptr));
+    const StaticResult trial_solve = solve_cases(trial, trial_cases);
     if (trial_solve.interrupted) return finish("interrupted");
     if (trial_solve.converged) {
       rec.removed = step.removed() + cleaned;
@@ -299,6 +368,7 @@ void Optimizer<Real>::apply(const StagePlan& plan) {
       result_.history.push_back(rec);
       if (observer_) observer_(rec, body_);
       body_ = std::move(trial);
+      other_cases_ = std::move(trial_cases);
       solve_ = trial_solve;
       ++stage_;
       return;

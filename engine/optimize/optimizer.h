@@ -49,7 +49,8 @@ struct StageRecord {
   double residual = 0;
   bool converged = false;
   double wall_seconds = 0;  // since the optimisation started
-  double compliance = 0;    // sum of load . u of the solved design
+  double compliance = 0;    // sum of load . u of the solved design; the largest over the load cases
+  std::vector<double> case_compliance;  // of each load case, when there are several
 };
 
 struct OptimizeResult {
@@ -99,7 +100,8 @@ class Optimizer {
             const StaticSettings& solver, StageObserver<Real> observer = {});
   // Resumes a run of the same domain and settings from its state(): `body` holds the design it
   // had then (all its columns, bonds rebuilt). Nothing is solved: the run goes on as if it had
-  // never stopped.
+  // never stopped. Not for several load cases (their equilibria are not in the state): throws
+  // std::invalid_argument.
   Optimizer(Body<Real>& body, const DesignDomain& domain, const OptimizeSettings& settings,
             const StaticSettings& solver, const OptimizerState& resume, StageObserver<Real> observer = {});
 
@@ -133,7 +135,17 @@ class Optimizer {
   void set_target();  // full_, target_ and tolerance_ from the domain and the settings
   // The current design with `step` applied, compacted and cleaned up; `cleaned` receives how
   // many particles the clean-up removed.
-  Body<Real> changed(const StageChanges& step, std::size_t* cleaned) const;
+  Body<Real> changed(const StageChanges& step, std::size_t* cleaned) const {
+    return changed(body_, step, cleaned);
+  }
+  // The same of another copy of the design (a load case's).
+  Body<Real> changed(const Body<Real>& from, const StageChanges& step, std::size_t* cleaned) const;
+
+  // The load cases after the first (whose loads body_ carries), each a copy of the design with
+  // its own loads and equilibrium; changed with body_ at every stage. Empty for one case.
+  std::vector<Body<Real>> other_cases_;
+  // Solves `main` and `others` (the next design of every case); the result of all of them.
+  StaticResult solve_cases(Body<Real>& main, std::vector<Body<Real>>& others) const;
 
   std::set<std::uint64_t> seen_at_target_;
   StaticResult solve_;  // of the current design

@@ -1,0 +1,134 @@
+// Several load cases (issue 10): a cantilever with a downward load at the top corner of its free
+// end and one at the bottom corner, each acting alone. The design optimised for both cases must
+// be better in its worst case than the design for the two loads applied together and than either
+// single-load design, each design evaluated the same way: every case solved alone on it.
+#include <doctest/doctest.h>
+
+#include <algorithm>
+#include <string>
+
+#include "engine/io/scene.h"
+#include "engine/io/scene_setup.h"
+#include "engine/model/energy.h"
+#include "engine/optimize/optimizer.h"
+#include "engine/solve/static_solver.h"
+
+using namespace mpstopo;
+
+namespace {
+
+const std::string scene_file = std::string(MPSTOPO_SOURCE_DIR) + "/scenes/cantilever_two_cases.toml";
+
+struct Design {
+  Body<double> body;
+  double mass_ratio = 0;
+};
+
+// Optimises the scene's design: for its load cases if `with_cases`, else for its loads together.
+Design optimised(const Scene& scene, bool with_cases) {
+  Body<double> body = build_body<double>(scene);
+  OptimizeSettings settings = optimize_settings_of(scene);
+  if (with_cases) settings.load_cases = load_cases(scene, body);
+  const DesignDomain domain(body, settings.frozen);
+  domain.mark_frozen(body);
+  const OptimizeResult r = optimize(body, domain, settings, static_settings(scene.solver));
+  REQUIRE(r.converged);
+  return {std::move(body), r.history.back().mass_ratio};
+}
+
+// The compliance of each case acting alone on the design, solved from rest.
+std::vector<double> case_compliances(const Design& design, const std::vector<LoadCase>& cases,
+                                     const StaticSettings& solver) {
+  std::vector<double> out;
+  for (const LoadCase& c : cases) {
+    Body<double> b = design.body;
+    auto& p = b.particles;
+    for (auto* column : {&p.load_x, &p.load_y, &p.ux, &p.uy, &p.theta})
+      std::fill(column->begin(), column->end(), 0.0);
+    for (const CellLoad& l : c.loads) {
+      const std::int32_t q = b.index.find(l.i, l.j);
+      REQUIRE(q >= 0);
+      p.load_x[std::size_t(q)] += l.x, p.load_y[std::size_t(q)] += l.y;
+    }
+    REQUIRE(solve_static(b, solver).converged);
+    out.push_back(load_work(b));
+  }
+  return out;
+}
+
+// The scene with only the loads of one case (as a scene with no cases). The other loads' cells
+// stay material (frozen): every design has both load points, so that every case can act on it.
+Scene with_only(const Scene& scene, const std::string& name) {
+  Scene s = scene;
+  for (const Load& l : scene.loads)
+    if (l.load_case != name) s.optimize->frozen.shapes.push_back(l.box);
+  s.loads.erase(
+      std::remove_if(s.loads.begin(), s.loads.end(), [&](const Load& l) { return l.load_case != name; }),
+      s.loads.end());
+  for (Load& l : s.loads) l.load_case.clear();
+  return s;
+}
+
+}  // namespace
+
+TEST_CASE(
+    "load cases: the design for two cases beats, in its worst case, the designs for the loads together or alone" *
+    doctest::test_suite("slow")) {
+  const Scene scene = load_scene(scene_file);
+  const Body<double> full = build_body<double>(scene);
+  const std::vector<LoadCase> cases = load_cases(scene, full);
+  REQUIRE(cases.size() == 2);
+  CHECK(cases[0].name == "top");
+  CHECK(cases[1].name == "bottom");
+  const StaticSettings solver = static_settings(scene.solver);
+
+  const Design both_cases = optimised(scene, true);
+  const Design together = optimised(scene, false);
+  const Design top_only = optimised(with_only(scene, "top"), false);
+  const Design bottom_only = optimised(with_only(scene, "bottom"), false);
+  // Equal mass: each within the optimiser's tolerance of the target (0.2 % of the cells).
+  for (const Design* d : {&both_cases, &together, &top_only, &bottom_only})
+    CHECK(d->mass_ratio == doctest::Approx(0.5).epsilon(0.005));
+
+  const auto worst = [&](const Design& d) {
+    const std::vector<double> c = case_compliances(d, cases, solver);
+    MESSAGE("compliance top " << c[0] << ", bottom " << c[1]);
+    return *std::max_element(c.begin(), c.end());
+  };
+  const double w_cases = worst(both_cases), w_together = worst(together), w_top = worst(top_only),
+               w_bottom = worst(bottom_only);
+  MESSAGE("worst-case compliance: two cases " << w_cases << ", together " << w_together << ", top only "
+                                              << w_top << ", bottom only " << w_bottom);
+  CHECK(w_cases < w_together);
+  CHECK(w_cases < w_top);
+  CHECK(w_cases < w_bottom);
+}
+
+TEST_CASE("load cases: every load names its case or none does") {
+  const std::string head = R"(
+[material]
+young_modulus = 1e9
+poisson_ratio = 0.25
+density = 1000
+[lattice]
+spacing = 0.1
+[domain]
+boxes = [[0, 0, 1, 0.5]]
+[[load]]
+box = [0.9, 0, 1, 0.5]
+force = [0, -1]
+[[load]]
+case = "b"
+box = [0.9, 0, 1, 0.5]
+force = [0, -1]
+)";
+  std::string message;
+  try {
+    parse_scene(head, "scene.toml");
+  } catch (const InputError& e) {
+    message = e.what();
+  }
+  CHECK_MESSAGE(
+      message.find("case = \"b\": expected a case on every [[load]] or on none") != std::string::npos,
+      message);
+}
