@@ -41,6 +41,7 @@ add_library(mpstopo_engine STATIC
   solve/two_level_preconditioner.cpp
   optimize/ca_eso_rule.cpp
   optimize/design_domain.cpp
+  optimize/design_symmetry.cpp
   optimize/optimizer.cpp
   optimize/topology_change.cpp
 )

@@ -15,6 +15,7 @@ add_executable(mpstopo_tests
   test_scene.cpp
   test_static.cpp
   test_surface_correction.cpp
+  test_symmetry.cpp
   test_tangent.cpp
   test_two_level_preconditioner.cpp
 )

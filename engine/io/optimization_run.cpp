@@ -107,7 +107,11 @@ OptimizationOutcome run_as(const Scene& scene, const std::filesystem::path& out_
   if (options.resume) read_checkpoint(out_dir / checkpoint_file_name, scene, body, resumed);
   // The scene (and the checkpoint) are good: only now is the folder created or cleared.
   prepare_output_folder(out_dir, options.resume);
-  const std::vector<std::string> warnings = scene_warnings(scene, body);
+  std::vector<std::string> warnings = scene_warnings(scene, body);
+  if (const std::size_t odd = DesignSymmetry(settings.symmetry, domain).unmatched_cells())
+    warnings.push_back(scene.source + ": [optimize] symmetry: " + std::to_string(odd) +
+                       " cells of the domain have a mirror image of another kind (outside the domain, a "
+                       "support, a load or frozen): the design is symmetric only where the domain is");
   if (log)
     for (const std::string& w : warnings) *log << "mpstopo: warning: " << w << '\n';
   nlohmann::json head = summary_head(scene, "running");

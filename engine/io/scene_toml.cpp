@@ -540,6 +540,9 @@ void read_optimize(TableReader& top, Scene& scene) {
       o.frozen.shapes.push_back(b);
     }
   }
+  o.symmetry = t.choice<Symmetry>(
+      "symmetry", Symmetry::none,
+      {{"none", Symmetry::none}, {"x", Symmetry::x}, {"y", Symmetry::y}, {"xy", Symmetry::xy}});
   read_shapes(t, "", "frozen_circles", "frozen_polygons", o.frozen.shapes);
   o.frozen.cells = scene.domain_frozen_cells;
   t.finish();

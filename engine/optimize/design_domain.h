@@ -31,6 +31,11 @@ class DesignDomain {
     if (ci < 0 || cj < 0 || ci >= width_ || cj >= height_) return CellRole::outside;
     return roles_[std::size_t(cj * width_ + ci)];
   }
+  // The bounding box of the domain's cells, inclusive.
+  int imin() const { return imin_; }
+  int jmin() const { return jmin_; }
+  int imax() const { return int(imin_ + width_ - 1); }
+  int jmax() const { return int(jmin_ + height_ - 1); }
   // Cells that count in the mass ratio: every domain cell but the supports, which stand for the
   // ground the structure is attached to.
   std::size_t structural_cells() const { return structural_; }

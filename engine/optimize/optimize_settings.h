@@ -25,15 +25,19 @@ struct LoadCase {
   std::vector<CellLoad> loads;
 };
 
+// x: the design is the same on both sides of the domain's vertical mid-line (x mirrored about
+// it); y: about the horizontal mid-line; xy: both (engine/optimize/design_symmetry.h).
+enum class Symmetry { none, x, y, xy };
+
 struct OptimizeSettings {
   RuleSettings rule;
   int max_stages = 200;
   double compliance_tolerance = 1e-3;
-  Region frozen;
+  Region frozen;  // never removed: boxes, circles, polygons, and the red cells of a domain picture
   // Two or more: the design is optimised for them all, each acting alone; none or one: for the
   // body's own loads. Every loaded particle of every case must be flagged `loaded` in the body.
-  std::vector<LoadCase>
-      load_cases;  // never removed: boxes, circles, polygons, and the red cells of a domain picture
+  std::vector<LoadCase> load_cases;
+  Symmetry symmetry = Symmetry::none;
 };
 
 }  // namespace mpstopo

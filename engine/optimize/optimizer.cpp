@@ -81,12 +81,13 @@ Detachment detachment(const Body<Real>& body, const DesignDomain& domain, const 
 template <class Real>
 StageChanges safe_changes(const Body<Real>& body, const DesignDomain& domain,
                           const std::vector<double>& stress, const StressStatistics& stats, double radius,
-                          const MassPlan& mass, const RuleSettings& rule) {
+                          const MassPlan& mass, const RuleSettings& rule, const DesignSymmetry& symmetry) {
   std::vector<bool> kept(body.size(), false);
   const int reach = body.stencil().reach();
   StageChanges changes;
   for (;;) {
     changes = apply_rule(body, domain, stress, stats, radius, mass, rule, &kept);
+    symmetry.close(body, domain, changes, &kept);
     const Detachment cut = detachment(body, domain, changes.keep, changes.born);
     if (cut.safe()) return changes;
     std::size_t more = 0;
@@ -101,12 +102,12 @@ StageChanges safe_changes(const Body<Real>& body, const DesignDomain& domain,
   }
   const std::vector<std::size_t> removed = removals_by_stress(changes.keep, stress);
   for (std::size_t allowed = removed.size() / 2;; allowed /= 2) {
-    std::vector<bool> fewer(body.size(), true);
-    for (std::size_t k = 0; k < allowed; ++k) fewer[removed[k]] = false;
-    if (allowed == 0 || detachment(body, domain, fewer, changes.born).safe()) {
-      changes.keep = fewer;
-      return changes;
-    }
+    StageChanges fewer = changes;
+    fewer.keep.assign(body.size(), true);
+    for (std::size_t k = 0; k < allowed; ++k) fewer.keep[removed[k]] = false;
+    if (allowed == 0) return fewer;  // no removal at all: nothing to close, nothing cut
+    symmetry.close(body, domain, fewer, &kept);
+    if (detachment(body, domain, fewer.keep, fewer.born).safe()) return fewer;
   }
 }
 
@@ -235,6 +236,7 @@ template <class Real>
 void Optimizer<Real>::set_target() {
   full_ = domain_.structural_cells();
   target_ = std::size_t(std::llround(settings_.rule.target_mass_ratio * double(full_)));
+  symmetry_ = DesignSymmetry(settings_.symmetry, domain_);
   tolerance_ = std::max<std::size_t>(1, std::size_t(0.002 * double(full_)));
 }
 
@@ -289,6 +291,7 @@ StagePlan Optimizer<Real>::plan() {
     }
   }
   plan.stress = design_stress(body_, rule.stress_average);
+  symmetry_.average(body_, plan.stress);
   std::vector<bool> design(body_.size());
   for (std::size_t p = 0; p < body_.size(); ++p)
     design[p] = domain_.removable(body_.particles.i[p], body_.particles.j[p]);
@@ -306,7 +309,7 @@ StagePlan Optimizer<Real>::plan() {
     plan.stop = "empty";
   } else {
     plan.changes = safe_changes(body_, domain_, plan.stress, rec.stress, rec.ca_radius,
-                                plan_mass(current, full_, rule), rule);
+                                plan_mass(current, full_, rule), rule, symmetry_);
     if (at_target && ((plan.changes.removed() == 0 && plan.changes.born.empty()) ||
                       compliance_settled(result_.history, rec, settings_)))
       plan.stop = "settled";

@@ -31,6 +31,7 @@
 
 #include "engine/model/body.h"
 #include "engine/optimize/design_domain.h"
+#include "engine/optimize/design_symmetry.h"
 #include "engine/optimize/optimize_settings.h"
 #include "engine/solve/static_solver.h"
 
@@ -132,6 +133,7 @@ class Optimizer {
   StaticSettings solver_;
   StageObserver<Real> observer_;
   std::size_t full_ = 0, target_ = 0, tolerance_ = 0;
+  DesignSymmetry symmetry_;
   void set_target();  // full_, target_ and tolerance_ from the domain and the settings
   // The current design with `step` applied, compacted and cleaned up; `cleaned` receives how
   // many particles the clean-up removed.

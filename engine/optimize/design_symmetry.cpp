@@ -1,0 +1,98 @@
+#include "engine/optimize/design_symmetry.h"
+
+#include <algorithm>
+#include <set>
+
+namespace mpstopo {
+
+DesignSymmetry::DesignSymmetry(Symmetry symmetry, const DesignDomain& domain)
+    : symmetry_(symmetry),
+      mirror_i_((long long)domain.imin() + domain.imax()),
+      mirror_j_((long long)domain.jmin() + domain.jmax()) {
+  if (!active()) return;
+  for (int j = domain.jmin(); j <= domain.jmax(); ++j)
+    for (int i = domain.imin(); i <= domain.imax(); ++i) {
+      const CellRole role = domain.role(i, j);
+      if (role == CellRole::outside) continue;
+      for (const LatticeCell& m : images(i, j))
+        if (domain.role(m.i, m.j) != role) {
+          ++unmatched_;
+          break;
+        }
+    }
+}
+
+std::vector<LatticeCell> DesignSymmetry::images(int i, int j) const {
+  std::vector<LatticeCell> out;
+  const int mi = int(mirror_i_ - i), mj = int(mirror_j_ - j);
+  const auto add = [&](int a, int b) {
+    const LatticeCell c{a, b};
+    if (!(c == LatticeCell{i, j}) && std::find(out.begin(), out.end(), c) == out.end()) out.push_back(c);
+  };
+  if (symmetry_ == Symmetry::x || symmetry_ == Symmetry::xy) add(mi, j);
+  if (symmetry_ == Symmetry::y || symmetry_ == Symmetry::xy) add(i, mj);
+  if (symmetry_ == Symmetry::xy) add(mi, mj);
+  return out;
+}
+
+template <class Real>
+void DesignSymmetry::average(const Body<Real>& body, std::vector<double>& stress) const {
+  if (!active()) return;
+  const std::vector<double> original = stress;
+  for (std::size_t p = 0; p < body.size(); ++p) {
+    double sum = original[p];
+    int count = 1;
+    for (const LatticeCell& m : images(body.particles.i[p], body.particles.j[p])) {
+      const std::int32_t q = body.index.find(m.i, m.j);
+      if (q >= 0) sum += original[std::size_t(q)], ++count;
+    }
+    stress[p] = sum / count;
+  }
+}
+
+template <class Real>
+void DesignSymmetry::close(const Body<Real>& body, const DesignDomain& domain, StageChanges& changes,
+                           const std::vector<bool>* kept) const {
+  if (!active()) return;
+  const std::vector<bool> keep = changes.keep;
+  const std::set<LatticeCell> born_cells(changes.born.begin(), changes.born.end());
+  std::vector<LatticeCell> images_to_grow;
+  for (std::size_t p = 0; p < body.size(); ++p) {
+    if (!keep[p] || !domain.removable(body.particles.i[p], body.particles.j[p])) continue;
+    for (const LatticeCell& m : images(body.particles.i[p], body.particles.j[p])) {
+      if (!domain.removable(m.i, m.j)) continue;  // a protected image (load, frozen) or none
+      const std::int32_t q = body.index.find(m.i, m.j);
+      if (q >= 0) {
+        if (!keep[std::size_t(q)]) changes.keep[p] = false;  // goes with its removed image
+      } else if (!born_cells.count(m)) {
+        // The image is missing (an earlier stage's asymmetry): the particle goes too, unless the
+        // load-path guard keeps it, and then its image grows.
+        if (kept && (*kept)[p])
+          images_to_grow.push_back(m);
+        else
+          changes.keep[p] = false;
+      }
+    }
+  }
+  changes.born.insert(changes.born.end(), images_to_grow.begin(), images_to_grow.end());
+  std::vector<LatticeCell> born;
+  std::set<LatticeCell> chosen;
+  const auto add = [&](const LatticeCell& c) {
+    if (domain.removable(c.i, c.j) && body.index.find(c.i, c.j) < 0 && chosen.insert(c).second)
+      born.push_back(c);
+  };
+  for (const LatticeCell& c : changes.born) {
+    add(c);
+    for (const LatticeCell& m : images(c.i, c.j)) add(m);
+  }
+  changes.born = std::move(born);
+}
+
+template void DesignSymmetry::average(const Body<float>&, std::vector<double>&) const;
+template void DesignSymmetry::average(const Body<double>&, std::vector<double>&) const;
+template void DesignSymmetry::close(const Body<float>&, const DesignDomain&, StageChanges&,
+                                    const std::vector<bool>*) const;
+template void DesignSymmetry::close(const Body<double>&, const DesignDomain&, StageChanges&,
+                                    const std::vector<bool>*) const;
+
+}  // namespace mpstopo

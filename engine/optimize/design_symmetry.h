@@ -1,0 +1,48 @@
+// A design kept mirror-symmetric about the domain's mid-lines: the rule's stresses are averaged
+// over each cell's mirror images, and its changes closed under the mirrors (a cell removed or born
+// takes its images with it), so that a symmetric design stays symmetric under any loads.
+#pragma once
+
+#include <vector>
+
+#include "engine/model/body.h"
+#include "engine/optimize/ca_eso_rule.h"
+#include "engine/optimize/design_domain.h"
+#include "engine/optimize/optimize_settings.h"
+
+namespace mpstopo {
+
+class DesignSymmetry {
+ public:
+  DesignSymmetry() = default;
+  // Mid-lines of the domain's cells (supports included: the ground is part of the picture).
+  DesignSymmetry(Symmetry symmetry, const DesignDomain& domain);
+
+  bool active() const { return symmetry_ != Symmetry::none; }
+  // The other cells of (i, j)'s orbit: one image for x or y, three for xy (fewer where images coincide).
+  std::vector<LatticeCell> images(int i, int j) const;
+
+  // Each particle's stress replaced by the mean over the particles of its orbit.
+  template <class Real>
+  void average(const Body<Real>& body, std::vector<double>& stress) const;
+
+  // The changes closed under the mirrors: a design particle is removed if a design image of it
+  // is removed, or is missing and not born (unless `kept` holds it: then the image is born); a
+  // cell is born if any cell of its orbit is (and it is an empty design cell). Births keep their
+  // order, each followed by its images. Protected cells (supports, loads, frozen) are never
+  // changed and do not change their images.
+  template <class Real>
+  void close(const Body<Real>& body, const DesignDomain& domain, StageChanges& changes,
+             const std::vector<bool>* kept = nullptr) const;
+
+  // The cells whose mirror image is not a cell of the same role: where the domain itself is
+  // not symmetric (such cells are decided with the images they have).
+  std::size_t unmatched_cells() const { return unmatched_; }
+
+ private:
+  Symmetry symmetry_ = Symmetry::none;
+  long long mirror_i_ = 0, mirror_j_ = 0;  // i -> mirror_i_ - i, j -> mirror_j_ - j
+  std::size_t unmatched_ = 0;
+};
+
+}  // namespace mpstopo
