@@ -43,6 +43,8 @@ if(MPSTOPO_TOOLS)
   find_package(nlohmann_json REQUIRED)
   find_package(PNG REQUIRED)
   find_package(ZLIB REQUIRED)  # the compressed binary arrays of the .vtu files
+  find_package(PkgConfig REQUIRED)
+  pkg_check_modules(cairo REQUIRED IMPORTED_TARGET cairo)  # figures: PNG, SVG and PDF with real text
 endif()
 
 # Settings every target of the project shares, never passed on to a consumer.

@@ -69,11 +69,12 @@ target_link_libraries(mpstopo_engine
 
 if(MPSTOPO_TOOLS)
   add_library(mpstopo_io STATIC
-    io/bitmap_font.cpp
-    io/canvas.cpp
+    io/animation.cpp
+    io/body_pictures.cpp
     io/checkpoint.cpp
     io/design_files.cpp
     io/domain_image.cpp
+    io/figure.cpp
     io/finished_design.cpp
     io/optimization_run.cpp
     io/progress.cpp
@@ -91,5 +92,5 @@ if(MPSTOPO_TOOLS)
   set_target_properties(mpstopo_io PROPERTIES EXPORT_NAME io)
   target_link_libraries(mpstopo_io
     PUBLIC mpstopo_engine nlohmann_json::nlohmann_json
-    PRIVATE $<BUILD_INTERFACE:mpstopo_options> tomlplusplus::tomlplusplus PNG::PNG ZLIB::ZLIB)
+    PRIVATE $<BUILD_INTERFACE:mpstopo_options> tomlplusplus::tomlplusplus PNG::PNG ZLIB::ZLIB PkgConfig::cairo)
 endif()

@@ -171,5 +171,35 @@ if len(sys.argv) > 2 and sys.argv[2] != "-":
     check(abs(s_area / (n * l0 * l0) - 1) < 0.01, f"smoothed DXF: area within 1 % of the cells' ({s_area / (n * l0 * l0) - 1:+.2e})")
     check(sum(len(p) for _, p in smooth) < sum(len(p) for _, p in loops) * 4, "smoothed DXF: vertices")
 
+# ---- Figures: each format's own header, and the animation's chunks as the APNG specification has them.
+for name in ("topology", "deformed", "relative_std"):
+    check((run / f"{name}.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n", f"{name}.png is a PNG")
+    if (run / f"{name}.svg").exists():
+        root = ET.parse(run / f"{name}.svg").getroot()
+        check(root.tag == "{http://www.w3.org/2000/svg}svg", f"{name}.svg is an SVG document")
+    if (run / f"{name}.pdf").exists():
+        pdf = (run / f"{name}.pdf").read_bytes()
+        check(pdf.startswith(b"%PDF-") and b"%%EOF" in pdf[-32:], f"{name}.pdf is a whole PDF")
+
+frames = sorted(run.glob("topology_stage_*.png"))
+if len(frames) >= 2:
+    import zlib
+    data = (run / "evolution.png").read_bytes()
+    at, chunks = 8, []
+    while at < len(data):
+        length = struct.unpack_from(">I", data, at)[0]
+        kind, body = data[at + 4:at + 8], data[at + 8:at + 8 + length]
+        crc_ok = struct.unpack_from(">I", data, at + 8 + length)[0] == zlib.crc32(kind + body)
+        chunks.append((kind, body, crc_ok))
+        at += 12 + length
+    kinds = [k for k, _, _ in chunks]
+    check(all(ok for _, _, ok in chunks), f"evolution.png: every chunk's CRC ({len(chunks)} chunks)")
+    check(kinds[0] == b"IHDR" and kinds[1] == b"acTL" and kinds[-1] == b"IEND", "evolution.png: IHDR, acTL ... IEND")
+    num_frames = struct.unpack_from(">I", chunks[1][1], 0)[0]
+    check(num_frames == len(frames) == kinds.count(b"fcTL"),
+          f"evolution.png: {num_frames} frames, {len(frames)} stage pictures, {kinds.count(b'fcTL')} fcTL")
+    sequence = [struct.unpack_from(">I", b, 0)[0] for k, b, _ in chunks if k in (b"fcTL", b"fdAT")]
+    check(sequence == list(range(len(sequence))), "evolution.png: fcTL and fdAT sequence numbers 0, 1, 2, ...")
+
 print(f"{failures} failure(s)")
 sys.exit(1 if failures else 0)

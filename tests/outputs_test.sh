@@ -16,12 +16,12 @@ if ! "$python" -c "import vtkmodules.vtkIOXML, ezdxf" 2> /dev/null; then
 fi
 
 scene=$src/tests/data/small_optimize.toml
-expect_status 0 "optimize" "$mpstopo" optimize "$scene" -o "$work/run" --pictures-every 5
+expect_status 0 "optimize" "$mpstopo" optimize "$scene" -o "$work/run" --pictures-every 5 --figures png,svg,pdf
 # Not a terminal: one plain line a stage, with the time and, while the mass falls, an estimate.
 grep -q "^stage    3  mass ratio .* s, about [0-9]* s to the target$" "$work/err.txt" ||
   fail "progress: no line for stage 3 with an estimate: $(head -c 600 "$work/err.txt")"
 grep -q $'\r' "$work/err.txt" && fail "progress: carriage returns in a log that is not a terminal"
-for f in final.vtu design.svg design.dxf design.stl; do [ -s "$work/run/$f" ] || fail "optimize wrote no $f"; done
+for f in final.vtu design.svg design.dxf design.stl deformed.png deformed.svg deformed.pdf evolution.png; do [ -s "$work/run/$f" ] || fail "optimize wrote no $f"; done
 
 expect_status 0 "export --smooth" "$mpstopo" export "$work/run" --format dxf --smooth -o "$work"
 expect_in "$work/err.txt" "cells -> $work/design.dxf" "export names its file"
@@ -40,6 +40,8 @@ expect_in "$work/err.txt" "Krylov iterations" "--verbose prints the solve's deta
 expect_status 0 "optimize --quiet" "$mpstopo" optimize "$scene" -o "$work/quiet" --quiet
 [ -s "$work/err.txt" ] && fail "--quiet printed: $(head -c 300 "$work/err.txt")"
 
+expect_status 2 "--figures gif" "$mpstopo" optimize "$scene" -o "$work/gif" --figures png,gif
+expect_in "$work/err.txt" "--figures png,gif: expected a comma-separated list of png, svg, pdf" "names the bad format"
 expect_status 2 "export of a folder without a run" "$mpstopo" export "$work/nothing" --format svg
 expect_in "$work/err.txt" "summary.json: cannot open it" "export names the missing summary"
 expect_status 2 "export --format pdf" "$mpstopo" export "$work/run" --format pdf

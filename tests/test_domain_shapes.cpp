@@ -2,13 +2,13 @@
 // frozen shapes and red pixels (engine/model/region.h, engine/io/domain_image.h), each
 // against a count made independently, cell by cell.
 #include <doctest/doctest.h>
+#include <png.h>
 
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <string>
 
-#include "engine/io/canvas.h"
 #include "engine/io/scene.h"
 #include "engine/io/scene_setup.h"
 #include "engine/optimize/design_domain.h"
@@ -124,11 +124,18 @@ TEST_CASE("domain picture: one pixel a cell, dark material, red frozen, the rest
   // 6 x 4 pixels: a dark frame with a white hole in it, and a red pixel at the top right.
   const auto dir = std::filesystem::temp_directory_path() / "mpstopo_domain_picture";
   std::filesystem::create_directories(dir);
-  Canvas picture(6, 4);
-  picture.fill(0, 0, 6, 4, {20, 20, 20});
-  picture.fill(2, 1, 4, 3, {255, 255, 255});  // columns 2, 3 of rows 1, 2 (from the top)
-  picture.set(5, 0, {230, 10, 10});
-  picture.write_png(dir / "domain.png");
+  std::vector<png_byte> rgb(6 * 4 * 3, 20);
+  const auto set = [&](int c, int r, png_byte red, png_byte green, png_byte blue) {
+    rgb[std::size_t((r * 6 + c) * 3)] = red, rgb[std::size_t((r * 6 + c) * 3 + 1)] = green,
+                                  rgb[std::size_t((r * 6 + c) * 3 + 2)] = blue;
+  };
+  for (int r = 1; r <= 2; ++r)
+    for (int c = 2; c <= 3; ++c) set(c, r, 255, 255, 255);  // columns 2, 3 of rows 1, 2 (from the top)
+  set(5, 0, 230, 10, 10);
+  png_image image{};
+  image.version = PNG_IMAGE_VERSION;
+  image.width = 6, image.height = 4, image.format = PNG_FORMAT_RGB;
+  REQUIRE(png_image_write_to_file(&image, (dir / "domain.png").c_str(), 0, rgb.data(), 0, nullptr));
   std::ofstream(dir / "scene.toml") << scene_with("image = \"domain.png\"\nimage_origin = [0.1, -0.02]",
                                                   "[optimize]\ntarget_mass_ratio = 0.5");
   const Scene s = load_scene((dir / "scene.toml").string());

@@ -9,6 +9,7 @@ packages=(
   libsuitesparse-dev libopenblas-dev  # supernodal sparse Cholesky and LU, optimised BLAS
   libbenchmark-dev doctest-dev
   libtomlplusplus-dev nlohmann-json3-dev libpng-dev zlib1g-dev
+  libcairo2-dev fonts-dejavu-core  # figures (PNG, SVG, PDF) with real text
   calculix-ccx            # independent finite-element reference in the validation tests
   python3                 # the shell checks of the tests read JSON summaries with it
   python3-vtk9            # VTK's own reader opens the .vtu files in the tests

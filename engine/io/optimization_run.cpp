@@ -7,6 +7,8 @@
 #include <optional>
 #include <ostream>
 
+#include "engine/io/animation.h"
+#include "engine/io/body_pictures.h"
 #include "engine/io/checkpoint.h"
 #include "engine/io/design_files.h"
 #include "engine/io/output_file.h"
@@ -23,19 +25,6 @@
 
 namespace mpstopo {
 namespace {
-
-template <class Real>
-void write_topology_picture(const std::filesystem::path& file, const Body<Real>& body, const Scene& scene,
-                            const std::string& what) {
-  std::vector<ParticleSquare> squares;
-  for (std::size_t q = 0; q < body.size(); ++q)
-    squares.push_back({body.x0(q), body.y0(q), double(body.particles.von_mises[q])});
-  PictureOptions o;
-  o.title = scene.name + ": " + what;
-  o.unit = unit_of(scene, "Pa");
-  o.spacing = body.spacing();
-  write_picture(file, squares, o);
-}
 
 std::string stage_name(const char* prefix, int stage, const char* suffix) {
   char buf[64];
@@ -94,6 +83,7 @@ OptimizationOutcome run_as(const Scene& scene, const std::filesystem::path& out_
   OptimizeSettings settings = optimize_settings_of(scene);
   Body<Real> body = build_body<Real>(scene);
   settings.load_cases = load_cases(scene, body);
+  const SceneMarks marks = scene_marks(scene, body);
   if (options.resume && settings.load_cases.size() >= 2)
     throw InputError(scene.source +
                      ": [[load]] case: --resume is not available for a scene with several load "
@@ -133,7 +123,7 @@ OptimizationOutcome run_as(const Scene& scene, const std::filesystem::path& out_
     const Clock::time_point files_start = Clock::now();
     if (options.picture_every > 0 && r.stage % options.picture_every == 0) {
       write_topology_picture(
-          out_dir / stage_name("topology_stage_", r.stage, ".png"), design, scene,
+          out_dir / stage_name("topology_stage_", r.stage, ".png"), design, scene, marks,
           "stage " + std::to_string(r.stage) + ", mass ratio " + std::to_string(r.mass_ratio).substr(0, 5));
       const std::string vtu = stage_name("stage_", r.stage, ".vtu");
       write_vtu(out_dir / vtu, design);
@@ -179,6 +169,10 @@ OptimizationOutcome run_as(const Scene& scene, const std::filesystem::path& out_
     const std::string vtu = stage_name("stage_", last.stage, ".vtu");
     write_vtu(out_dir / vtu, body);
     series.push_back({double(last.stage), vtu});
+    if (options.picture_every > 0)  // the animation's last frame
+      write_topology_picture(out_dir / stage_name("topology_stage_", last.stage, ".png"), body, scene, marks,
+                             "stage " + std::to_string(last.stage) + ", mass ratio " +
+                                 std::to_string(last.mass_ratio).substr(0, 5));
   }
   write_pvd(out_dir / "stages.pvd", series);
   write_vtu(out_dir / "final.vtu", body);
@@ -191,13 +185,27 @@ OptimizationOutcome run_as(const Scene& scene, const std::filesystem::path& out_
       mass.x.push_back(r.stage), mass.y.push_back(r.mass_ratio);
     }
     PlotOptions po;
-    po.title = scene.name + ": relative standard deviation of the von Mises stress";
+    po.title = scene.name + ": relative standard deviation of the von Mises stress, and the mass ratio";
     po.x_label = "stage";
     po.y_label = "std / mean, mass ratio";
-    write_plot(out_dir / "relative_std.png", {rel, mass}, po);
+    for (const std::string& ext : options.figure_formats)
+      write_plot(out_dir / ("relative_std." + ext), {rel, mass}, po);
   }
-  write_topology_picture(out_dir / "topology.png", body, scene,
-                         "final design, mass ratio " + std::to_string(last.mass_ratio).substr(0, 5));
+  const std::string mass_text = "mass ratio " + std::to_string(last.mass_ratio).substr(0, 5);
+  const std::string first_case =
+      settings.load_cases.size() >= 2 ? ", load case " + settings.load_cases.front().name : std::string();
+  for (const std::string& ext : options.figure_formats) {
+    write_topology_picture(out_dir / ("topology." + ext), body, scene, marks, "final design, " + mass_text);
+    write_deformed_picture(out_dir / ("deformed." + ext), body, scene, marks,
+                           "final design deformed" + first_case, options.magnification);
+  }
+  // The stage pictures as one animation, the final design held for two seconds.
+  std::vector<std::filesystem::path> frames;
+  for (const auto& [stage, vtu] : series) {
+    const auto frame = out_dir / stage_name("topology_stage_", int(stage), ".png");
+    if (std::filesystem::exists(frame)) frames.push_back(frame);
+  }
+  if (frames.size() >= 2) write_animation(out_dir / "evolution.png", frames, 400, 2000);
   DesignCells cells;
   cells.i.assign(body.particles.i.begin(), body.particles.i.end());
   cells.j.assign(body.particles.j.begin(), body.particles.j.end());

@@ -5,6 +5,8 @@
 #include <filesystem>
 #include <iosfwd>
 #include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
 
 #include "engine/io/progress.h"
 #include "engine/io/scene.h"
@@ -19,7 +21,10 @@ struct OptimizationOptions {
   // last solved design are written with stop_reason "interrupted". May be null.
   const std::atomic<bool>* interrupt = nullptr;
   Verbosity verbosity = Verbosity::normal;
-  bool terminal = false;  // the log is a terminal: the stage line is rewritten in place
+  // The final figures (topology, deformed, relative_std) in each of these: "png", "svg", "pdf".
+  std::vector<std::string> figure_formats{"png"};
+  double magnification = 0;  // of the deformed picture; 0: automatic (engine/io/body_pictures.h)
+  bool terminal = false;     // the log is a terminal: the stage line is rewritten in place
 };
 
 struct OptimizationOutcome {

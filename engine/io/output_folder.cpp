@@ -23,11 +23,12 @@ bool stage_file(std::string_view name, std::string_view prefix, std::string_view
 }
 
 bool written_by_a_run(const std::string& name) {
-  static const std::array<std::string_view, 16> fixed = {
-      "summary.json",       "history.csv",   "final_particles.csv", "topology.png",
-      "relative_std.png",   "stages.pvd",    "checkpoint.bin",      "particles.csv",
-      "state.vtu",          "von_mises.png", "probes.csv",          "final.vtu",
-      "topology_final.png", "design.svg",    "design.dxf",          "design.stl"};
+  static const std::array<std::string_view, 25> fixed = {
+      "summary.json", "history.csv",      "final_particles.csv", "topology.png",  "relative_std.png",
+      "stages.pvd",   "checkpoint.bin",   "particles.csv",       "state.vtu",     "von_mises.png",
+      "probes.csv",   "final.vtu",        "topology_final.png",  "design.svg",    "design.dxf",
+      "design.stl",   "deformed.png",     "deformed.svg",        "deformed.pdf",  "topology.svg",
+      "topology.pdf", "relative_std.svg", "relative_std.pdf",    "evolution.png", "von_mises.svg"};
   for (const std::string_view f : fixed)
     if (name == f) return true;
   // A temporary file of a write that did not finish (engine/io/output_file.h).

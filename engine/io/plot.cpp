@@ -2,40 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 
-#include "engine/io/bitmap_font.h"
+#include "engine/io/figure.h"
 
 namespace mpstopo {
-namespace {
-
-std::string tick_label(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.3g", v);
-  return buf;
-}
-
-// Tick values: decades for a log axis, a 1-2-5 step for a linear one.
-std::vector<double> ticks(double lo, double hi, bool log) {
-  std::vector<double> t;
-  if (log) {
-    for (double d = std::floor(std::log10(lo)); d <= std::ceil(std::log10(hi)); ++d) {
-      const double v = std::pow(10.0, d);
-      if (v >= lo * (1 - 1e-9) && v <= hi * (1 + 1e-9)) t.push_back(v);
-    }
-    return t;
-  }
-  const double raw = (hi - lo) / 5, mag = std::pow(10.0, std::floor(std::log10(raw)));
-  const double step = raw / mag < 1.5   ? mag
-                      : raw / mag < 3.5 ? 2 * mag
-                      : raw / mag < 7.5 ? 5 * mag
-                                        : 10 * mag;
-  for (double v = std::ceil(lo / step) * step; v <= hi + 1e-9 * step; v += step)
-    t.push_back(std::abs(v) < 1e-12 * step ? 0 : v);
-  return t;
-}
-
-}  // namespace
 
 Rgb series_colour(std::size_t k) {
   static const Rgb palette[] = {{31, 119, 180}, {214, 39, 40}, {44, 160, 44},   {148, 103, 189},
@@ -45,13 +15,15 @@ Rgb series_colour(std::size_t k) {
 
 void write_plot(const std::filesystem::path& file, const std::vector<PlotSeries>& series,
                 const PlotOptions& o) {
+  const auto usable = [&](double x, double y) {
+    return std::isfinite(x) && std::isfinite(y) && !(o.log_x && x <= 0) && !(o.log_y && y <= 0);
+  };
   double xlo = HUGE_VAL, xhi = -HUGE_VAL, ylo = HUGE_VAL, yhi = -HUGE_VAL;
   for (const auto& s : series)
-    for (std::size_t k = 0; k < s.x.size(); ++k) {
-      const double x = s.x[k], y = s.y[k];
-      if (!std::isfinite(x) || !std::isfinite(y) || (o.log_x && x <= 0) || (o.log_y && y <= 0)) continue;
-      xlo = std::min(xlo, x), xhi = std::max(xhi, x), ylo = std::min(ylo, y), yhi = std::max(yhi, y);
-    }
+    for (std::size_t k = 0; k < s.x.size(); ++k)
+      if (usable(s.x[k], s.y[k]))
+        xlo = std::min(xlo, s.x[k]), xhi = std::max(xhi, s.x[k]), ylo = std::min(ylo, s.y[k]),
+        yhi = std::max(yhi, s.y[k]);
   if (!(xhi >= xlo)) xlo = 0, xhi = 1;
   if (!(yhi >= ylo)) ylo = 0, yhi = 1;
   const auto widen = [](double& lo, double& hi, bool log) {
@@ -67,61 +39,85 @@ void write_plot(const std::filesystem::path& file, const std::vector<PlotSeries>
   };
   widen(xlo, xhi, o.log_x);
   widen(ylo, yhi, o.log_y);
-  Canvas c(o.width, o.height);
-  const int left = 90, right = 20, top = 40, bottom = 60;
-  const int pw = o.width - left - right, ph = o.height - top - bottom;
+  Figure f(o.width, o.height);
+  cairo_t* cr = f.context();
+  const double left = 84, right = 20, top = 44, bottom = 58;
+  const double pw = o.width - left - right, ph = o.height - top - bottom;
   const auto fx = [&](double x) {
     const double t = o.log_x ? (std::log10(x) - std::log10(xlo)) / (std::log10(xhi) - std::log10(xlo))
                              : (x - xlo) / (xhi - xlo);
-    return left + int(std::lround(t * pw));
+    return left + t * pw;
   };
   const auto fy = [&](double y) {
     const double t = o.log_y ? (std::log10(y) - std::log10(ylo)) / (std::log10(yhi) - std::log10(ylo))
                              : (y - ylo) / (yhi - ylo);
-    return top + ph - int(std::lround(t * ph));
+    return top + ph - t * ph;
   };
-  const Rgb grid{225, 225, 225}, ink{0, 0, 0};
-  for (double t : ticks(xlo, xhi, o.log_x)) {
-    c.line(fx(t), top, fx(t), top + ph, grid);
-    const std::string s = tick_label(t);
-    c.text(fx(t) - Canvas::text_width(s, 1), top + ph + 8, s, 2);
+  cairo_set_line_width(cr, 1);
+  for (const double t : axis_ticks(xlo, xhi, 6, o.log_x)) {
+    f.colour({225, 225, 225});
+    cairo_move_to(cr, std::round(fx(t)) + 0.5, top);
+    cairo_line_to(cr, std::round(fx(t)) + 0.5, top + ph);
+    cairo_stroke(cr);
+    f.colour({0, 0, 0});
+    f.text(fx(t), top + ph + 18, tick_label(t), 12, TextAlign::centre);
   }
-  for (double t : ticks(ylo, yhi, o.log_y)) {
-    c.line(left, fy(t), left + pw, fy(t), grid);
-    const std::string s = tick_label(t);
-    c.text(left - 8 - Canvas::text_width(s, 2), fy(t) - glyph_height, s, 2);
+  for (const double t : axis_ticks(ylo, yhi, 6, o.log_y)) {
+    f.colour({225, 225, 225});
+    cairo_move_to(cr, left, std::round(fy(t)) + 0.5);
+    cairo_line_to(cr, left + pw, std::round(fy(t)) + 0.5);
+    cairo_stroke(cr);
+    f.colour({0, 0, 0});
+    f.text(left - 8, fy(t) + 4, tick_label(t), 12, TextAlign::right);
   }
-  c.line(left, top, left, top + ph, ink);
-  c.line(left, top + ph, left + pw, top + ph, ink);
-  c.line(left + pw, top, left + pw, top + ph, ink);
-  c.line(left, top, left + pw, top, ink);
-  c.text(left, 6, Canvas::fitted_text(o.title, 2, o.width - left), 2);
-  c.text(left + pw / 2 - Canvas::text_width(o.x_label, 2) / 2, o.height - 24, o.x_label, 2);
-  c.text(8, top - 12, o.y_label, 1);
+  f.colour({0, 0, 0});
+  cairo_rectangle(cr, left + 0.5, top + 0.5, pw, ph);
+  cairo_stroke(cr);
+  f.text(left, 26, f.fitted(o.title, 15, o.width - left - right, true), 15, TextAlign::left, true);
+  f.text(left + pw / 2, o.height - 16, o.x_label, 13, TextAlign::centre);
+  cairo_save(cr);
+  cairo_translate(cr, 20, top + ph / 2);
+  cairo_rotate(cr, -M_PI / 2);
+  f.text(0, 0, o.y_label, 13, TextAlign::centre);
+  cairo_restore(cr);
+  // The series, clipped to the plot area.
+  cairo_save(cr);
+  cairo_rectangle(cr, left, top, pw, ph);
+  cairo_clip(cr);
   for (const auto& s : series) {
-    int px = 0, py = 0;
+    f.colour(s.colour);
+    cairo_set_line_width(cr, 2);
     bool have = false;
     for (std::size_t k = 0; k < s.x.size(); ++k) {
-      const double x = s.x[k], y = s.y[k];
-      if (!std::isfinite(x) || !std::isfinite(y) || (o.log_x && x <= 0) || (o.log_y && y <= 0)) {
+      if (!usable(s.x[k], s.y[k])) {
         have = false;
         continue;
       }
-      const int qx = fx(x), qy = fy(y);
-      if (have && s.lines) c.line(px, py, qx, qy, s.colour, 2);
-      if (s.markers) c.fill(qx - 3, qy - 3, qx + 4, qy + 4, s.colour);
-      px = qx, py = qy, have = true;
+      if (s.lines)
+        have ? cairo_line_to(cr, fx(s.x[k]), fy(s.y[k])) : cairo_move_to(cr, fx(s.x[k]), fy(s.y[k]));
+      have = true;
     }
+    if (s.lines) cairo_stroke(cr);
+    if (s.markers)
+      for (std::size_t k = 0; k < s.x.size(); ++k)
+        if (usable(s.x[k], s.y[k])) {
+          cairo_arc(cr, fx(s.x[k]), fy(s.y[k]), 3, 0, 2 * M_PI);
+          cairo_fill(cr);
+        }
   }
-  int ly = top + 10;
+  cairo_restore(cr);
+  double ly = top + 22;
   for (const auto& s : series) {
     if (s.label.empty()) continue;
-    const int lx = left + pw - 20 - Canvas::text_width(s.label, 2) - 30;
-    c.fill(lx, ly + 4, lx + 20, ly + 10, s.colour);
-    c.text(lx + 28, ly, s.label, 2);
-    ly += 22;
+    const double lx = left + pw - 16 - f.text_width(s.label, 12) - 30;
+    f.colour(s.colour);
+    cairo_rectangle(cr, lx, ly - 8, 22, 4);
+    cairo_fill(cr);
+    f.colour({0, 0, 0});
+    f.text(lx + 30, ly - 2, s.label, 12);
+    ly += 20;
   }
-  c.write_png(file);
+  f.write(file);
 }
 
 }  // namespace mpstopo

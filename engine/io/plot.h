@@ -1,11 +1,12 @@
-// Line plots as PNG: one or more series of (x, y), linear or logarithmic axes, a legend.
+// Line plots (PNG, SVG or PDF by the file's extension): one or more series of (x, y), linear or
+// logarithmic axes, a legend.
 #pragma once
 
 #include <filesystem>
 #include <string>
 #include <vector>
 
-#include "engine/io/canvas.h"
+#include "engine/io/colour.h"
 
 namespace mpstopo {
 
@@ -23,7 +24,7 @@ struct PlotOptions {
   int width = 960, height = 600;
 };
 
-// Throws std::runtime_error naming the file when it cannot write.
+// Throws EnvironmentError naming the file when it cannot write.
 void write_plot(const std::filesystem::path& file, const std::vector<PlotSeries>& series,
                 const PlotOptions& options);
 

@@ -5,8 +5,8 @@
 #include <chrono>
 #include <ostream>
 
+#include "engine/io/body_pictures.h"
 #include "engine/io/output_folder.h"
-#include "engine/io/picture.h"
 #include "engine/io/results_io.h"
 #include "engine/io/scene_setup.h"
 #include "engine/io/vtk_files.h"
@@ -118,15 +118,8 @@ SimulationOutcome simulate_as(const Scene& scene, const std::filesystem::path& o
   j["max_von_mises"] = vm_max;
   write_particles_csv(out_dir / "particles.csv", body);
   write_vtu(out_dir / "state.vtu", body);
-  std::vector<ParticleSquare> squares;
-  for (std::size_t q = 0; q < body.size(); ++q)
-    squares.push_back({body.x0(q) + body.particles.ux[q], body.y0(q) + body.particles.uy[q],
-                       double(body.particles.von_mises[q])});
-  PictureOptions picture;
-  picture.title = scene.name + ": von Mises stress, deformed shape at true scale";
-  picture.unit = "Pa";
-  picture.spacing = body.spacing();
-  write_picture(out_dir / "von_mises.png", squares, picture);
+  write_deformed_picture(out_dir / "von_mises.png", body, scene, scene_marks(scene, body),
+                         "von Mises stress, deformed");
   j["status"] = outcome.interrupted ? "interrupted" : "finished";
   j["valid"] = outcome.valid;
   j["wall_seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

@@ -4,6 +4,7 @@
 #include <tbb/global_control.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <csignal>
 #include <cstdlib>
@@ -59,19 +60,24 @@ const char* simulate_usage =
 
 const char* optimize_usage =
     "usage: mpstopo optimize SCENE.toml -o DIR [--resume] [--pictures-every N] [--threads N]\n"
-    "                        [--quiet | --verbose]\n"
+    "                        [--quiet | --verbose] [--figures png,svg,pdf] [--magnification M]\n"
     "  Optimises the design of the scene's [optimize] table and writes history.csv,\n"
-    "  summary.json, final_particles.csv, final.vtu, topology.png, relative_std.png, the\n"
-    "  design's outline (design.svg, design.dxf) and solid (design.stl), stage pictures,\n"
-    "  stage_NNNN.vtu, stages.pvd and checkpoint.bin into DIR, created if missing (a previous\n"
-    "  run's files there are removed first). A progress line a stage goes to the standard error.\n"
+    "  summary.json, final_particles.csv, final.vtu, topology.png, deformed.png,\n"
+    "  relative_std.png, the design's outline (design.svg, design.dxf) and solid (design.stl),\n"
+    "  stage pictures and their animation (evolution.png), stage_NNNN.vtu, stages.pvd and\n"
+    "  checkpoint.bin into DIR, created if missing (a previous run's files there are removed\n"
+    "  first). A progress line a stage goes to the standard error.\n"
     "  -o, --output DIR    where the files go\n"
     "  --resume            go on from DIR's checkpoint.bin (the last finished stage of an\n"
     "                      interrupted run of the same scene): the same final design, bit for bit\n"
     "  --pictures-every N  a picture and .vtu of every Nth stage (default 10; 0: the final only)\n"
     "  --threads N         worker threads (default: all cores); results do not depend on it\n"
     "  --quiet             no progress lines\n"
-    "  --verbose           every stage on its own line, with its solve's detail\n";
+    "  --verbose           every stage on its own line, with its solve's detail\n"
+    "  --figures LIST      the final figures (topology, deformed, relative_std) in these formats,\n"
+    "                      comma-separated: png (default), svg, pdf\n"
+    "  --magnification M   of the deformed picture (default: the largest displacement shown as\n"
+    "                      5 % of the domain, or true scale if it is more)\n";
 
 const char* export_usage =
     "usage: mpstopo export DIR --format svg|dxf|stl [--smooth] [-o OUT]\n"
@@ -88,6 +94,8 @@ struct Arguments {
   std::string command, scene, out_dir, format;
   std::optional<int> threads;
   int pictures_every = 10;
+  std::vector<std::string> figures{"png"};
+  double magnification = 0;
   bool quiet = false, verbose = false, resume = false, smooth = false;
 };
 
@@ -177,6 +185,25 @@ Arguments parse(int argc, char** argv) {
       a.quiet = true;
     } else if (arg == "--verbose" && a.command == "optimize") {
       a.verbose = true;
+    } else if (arg == "--figures" && a.command == "optimize") {
+      const std::string& v = value();
+      a.figures.clear();
+      for (std::size_t start = 0; start <= v.size();) {
+        const std::size_t end = std::min(v.find(',', start), v.size());
+        const std::string format = v.substr(start, end - start);
+        if (format != "png" && format != "svg" && format != "pdf")
+          bad_usage("--figures " + v + ": expected a comma-separated list of png, svg, pdf", usage);
+        if (std::find(a.figures.begin(), a.figures.end(), format) == a.figures.end())
+          a.figures.push_back(format);
+        start = end + 1;
+      }
+    } else if (arg == "--magnification" && a.command == "optimize") {
+      const std::string& v = value();
+      char* end = nullptr;
+      const double m = std::strtod(v.c_str(), &end);
+      if (*end != '\0' || !(m > 0) || !(m < 1e12))
+        bad_usage("--magnification " + v + ": expected a positive number", usage);
+      a.magnification = m;
     } else if (arg == "--format" && a.command == "export") {
       a.format = value();
       if (a.format != "svg" && a.format != "dxf" && a.format != "stl")
@@ -248,6 +275,8 @@ int main(int argc, char** argv) {
                         : args.verbose ? mpstopo::Verbosity::verbose
                                        : mpstopo::Verbosity::normal;
     options.terminal = isatty(STDERR_FILENO) == 1;
+    options.figure_formats = args.figures;
+    options.magnification = args.magnification;
     const auto outcome = mpstopo::run_optimization(scene, args.out_dir, options, log);
     if (outcome.interrupted) return interrupted();
     return outcome.valid ? exit_valid : exit_not_valid;

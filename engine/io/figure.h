@@ -1,0 +1,56 @@
+// One drawing code for PNG, SVG and PDF (cairo): a figure is drawn once on a recording surface,
+// then written in the format its file name asks for, with real text (DejaVu Sans).
+#pragma once
+
+// Internal to the io library: its public headers do not include it (cairo's headers are not a
+// dependency of the package's users).
+#include <cairo.h>
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "engine/io/colour.h"
+
+namespace mpstopo {
+
+enum class FigureFormat { png, svg, pdf };
+// By the file's extension: .svg, .pdf, else PNG.
+FigureFormat figure_format(const std::filesystem::path& file);
+
+enum class TextAlign { left, centre, right };
+
+class Figure {
+ public:
+  // Width and height in pixels (PNG) or points (SVG, PDF); a white background.
+  Figure(double width, double height);
+  Figure(const Figure&) = delete;
+  Figure& operator=(const Figure&) = delete;
+  ~Figure();
+
+  cairo_t* context() const { return cr_; }
+  double width() const { return width_; }
+  double height() const { return height_; }
+
+  void colour(Rgb c, double alpha = 1) const;
+  // Text with its baseline at y; returns its width.
+  double text(double x, double y, const std::string& s, double size, TextAlign align = TextAlign::left,
+              bool bold = false) const;
+  double text_width(const std::string& s, double size, bool bold = false) const;
+  // `s`, cut and ended with "..." where it would be wider than `width`.
+  std::string fitted(const std::string& s, double size, double width, bool bold = false) const;
+
+  // Writes the figure whole (engine/io/output_file.h); throws EnvironmentError naming the file.
+  void write(const std::filesystem::path& file) const;
+
+ private:
+  double width_, height_;
+  cairo_surface_t* recording_;
+  cairo_t* cr_;
+};
+
+// Tick values between lo and hi: a 1-2-5 step giving about `count` ticks, or decades (log).
+std::vector<double> axis_ticks(double lo, double hi, int count, bool log = false);
+std::string tick_label(double v);
+
+}  // namespace mpstopo
