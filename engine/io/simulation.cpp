@@ -3,6 +3,7 @@
 #include <mpstopo/version.h>
 
 #include <chrono>
+#include <cstdio>
 #include <ostream>
 
 #include "engine/io/body_pictures.h"
@@ -53,9 +54,32 @@ SimulationOutcome simulate_as(const Scene& scene, const std::filesystem::path& o
     *log << "mpstopo: " << scene.name << ": " << body.size() << " particles, " << body.bonds.count()
          << " bonds, " << name_of(s.kinematics) << " kinematics\n";
   SimulationOutcome outcome;
+  // A progress line at most once a second (none for a solve that takes less).
+  auto last_line = std::chrono::steady_clock::now();
+  const auto due = [&] {
+    const auto now = std::chrono::steady_clock::now();
+    if (!log || now - last_line < std::chrono::seconds(1)) return false;
+    last_line = now;
+    return true;
+  };
+  const auto elapsed = [&] {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  };
   if (s.analysis == Analysis::static_equilibrium) {
     StaticSettings ss = static_settings(s);
     ss.interrupt = interrupt;
+    ss.progress = [&](const SolveProgress& p) {
+      if (!due()) return;
+      char line[160];
+      std::snprintf(line, sizeof line,
+                    "mpstopo: static: iteration %lld, residual %.2e of the load (tolerance %.0e)%s, %.0f s\n",
+                    p.iterations, p.residual, s.tolerance,
+                    p.load_factor < 1
+                        ? (", load step at " + std::to_string(int(100 * p.load_factor)) + " %").c_str()
+                        : "",
+                    elapsed());
+      *log << line << std::flush;
+    };
     const StaticResult r = solve_static(body, ss);
     outcome.interrupted = r.interrupted;
     // After the solve, so that the power iteration's work columns reuse the solve's freed memory
@@ -84,6 +108,17 @@ SimulationOutcome simulate_as(const Scene& scene, const std::filesystem::path& o
   } else {
     DynamicSettings ds = dynamic_settings(s);
     ds.interrupt = interrupt;
+    const auto dynamic_start = std::chrono::steady_clock::now();
+    ds.progress = [&](double t, long long steps) {
+      if (!due()) return;
+      const double wall =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - dynamic_start).count();
+      char line[160];
+      std::snprintf(line, sizeof line,
+                    "mpstopo: dynamic: t = %.4g of %.4g s, %lld steps, %.0f steps/s, %.0f s\n", t, s.end_time,
+                    steps, wall > 0 ? double(steps) / wall : 0.0, elapsed());
+      *log << line << std::flush;
+    };
     const DynamicResult r = solve_dynamic(body, ds, probes);
     outcome.interrupted = r.interrupted;
     j["analysis"] = "dynamic";

@@ -76,6 +76,7 @@ DynamicResult solve_dynamic(Body<Real>& body, const DynamicSettings& s,
                        " s: the motion is unstable at this time step";
       break;
     }
+    if (s.progress) s.progress(t, result.steps);
     if (s.interrupt && s.interrupt->load(std::memory_order_relaxed)) {
       result.failure = "interrupted at t = " + std::to_string(t) + " s";
       result.interrupted = true;

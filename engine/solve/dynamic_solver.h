@@ -9,6 +9,7 @@
 
 #include <array>
 #include <atomic>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -28,6 +29,8 @@ struct DynamicSettings {
   // Ends the run at the end of the output interval in which it is set (a signal handler's, say);
   // may be null.
   const std::atomic<bool>* interrupt = nullptr;
+  // Called after each output interval with the simulated time and the steps so far, if set.
+  std::function<void(double time, long long steps)> progress;
 };
 
 struct ProbeHistory {

@@ -40,6 +40,7 @@ bool newton_at(Body<Real>& body, const StaticSettings& s, const SolveBudget& bud
   evaluate_forces(body, s.kinematics, s.kernel);
   double r = residual_norm(body, load_scale);
   for (int it = 0; it < max_iterations; ++it) {
+    if (s.progress) s.progress({iterations, target > 0 ? r * s.tolerance / target : r, load_scale});
     if (r <= target) return true;
     if (iterations >= s.max_iterations) {
       failure = "reached max_iterations (" + std::to_string(s.max_iterations) + ")";
@@ -185,6 +186,7 @@ StaticResult dynamic_relaxation(Body<Real>& body, const StaticSettings& s, const
     if (step % check_every == 0) {
       const double r = residual_norm(body, 1.0);
       result.residual = f_ext > 0 ? r / f_ext : r;
+      if (s.progress) s.progress({step, result.residual, 1.0});
       if (!std::isfinite(r)) {
         result.failure = "the state became non-finite";
         break;

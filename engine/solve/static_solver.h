@@ -17,6 +17,7 @@
 #pragma once
 
 #include <atomic>
+#include <functional>
 #include <string>
 
 #include "engine/model/body.h"
@@ -26,6 +27,14 @@
 namespace mpstopo {
 
 enum class StaticMethod { newton, dynamic_relaxation };
+
+// Where a static solve is, for a progress line: at each Newton iteration, or every 50 steps of
+// dynamic relaxation.
+struct SolveProgress {
+  long long iterations = 0;  // so far
+  double residual = 0;       // |residual| / |external force|
+  double load_factor = 1;    // Newton: of the current load step
+};
 
 struct StaticSettings {
   Kinematics kinematics = Kinematics::finite;
@@ -41,6 +50,8 @@ struct StaticSettings {
   // converged, with the reason in `failure`.
   double max_seconds = 3600;
   const std::atomic<bool>* interrupt = nullptr;
+  // Called as the solve goes (SolveProgress), if set. It must not touch the body.
+  std::function<void(const SolveProgress&)> progress;
 };
 
 struct StaticResult {
