@@ -114,6 +114,10 @@ TEST_CASE("symmetry: images about the domain's mid-lines") {
   CHECK(xy.images(3, 5) == std::vector<LatticeCell>{{36, 5}, {3, 14}, {36, 14}});
   CHECK(DesignSymmetry(Symmetry::x, domain).images(3, 5) == std::vector<LatticeCell>{{36, 5}});
   CHECK(DesignSymmetry(Symmetry::y, domain).images(3, 5) == std::vector<LatticeCell>{{3, 14}});
-  // The off-centre load's cells and their images differ in kind: the domain is not symmetric there.
-  CHECK(xy.unmatched_cells() > 0);
+  // The beam's box is symmetric; with one more box on the right it is not: cells without images.
+  CHECK(xy.unmatched_cells() == 0);
+  Body<double> wider = build_body<double>(scene);
+  wider.fill({{40, 0, 42, 3}});
+  wider.rebuild_bonds();
+  CHECK(DesignSymmetry(Symmetry::x, DesignDomain(wider, {})).unmatched_cells() > 0);
 }

@@ -32,7 +32,8 @@ void write_picture(const std::filesystem::path& file, const std::vector<Particle
   const double cells_x = (xmax - xmin) / o.spacing, cells_y = (ymax - ymin) / o.spacing;
   const double per_cell = std::max(1.0, std::floor(std::min(o.max_width / cells_x, o.max_height / cells_y)));
   const double draw_w = std::ceil(cells_x * per_cell), draw_h = std::ceil(cells_y * per_cell);
-  const double left = 70, top = 46, bottom = 52, bar_gap = 24, bar_w = 18, bar_labels = 90;
+  // The top margin leaves room for a load arrow at the top edge below the title.
+  const double left = 70, top = 72, bottom = 52, bar_gap = 24, bar_w = 18, bar_labels = 90;
   const double bar_h = std::max(draw_h, 160.0);
   const double width = left + draw_w + bar_gap + bar_w + bar_labels, height = top + bar_h + bottom;
   Figure f(width, height);

@@ -12,10 +12,9 @@ DesignSymmetry::DesignSymmetry(Symmetry symmetry, const DesignDomain& domain)
   if (!active()) return;
   for (int j = domain.jmin(); j <= domain.jmax(); ++j)
     for (int i = domain.imin(); i <= domain.imax(); ++i) {
-      const CellRole role = domain.role(i, j);
-      if (role == CellRole::outside) continue;
+      if (domain.role(i, j) == CellRole::outside) continue;
       for (const LatticeCell& m : images(i, j))
-        if (domain.role(m.i, m.j) != role) {
+        if (domain.role(m.i, m.j) == CellRole::outside) {
           ++unmatched_;
           break;
         }

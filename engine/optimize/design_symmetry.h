@@ -35,8 +35,9 @@ class DesignSymmetry {
   void close(const Body<Real>& body, const DesignDomain& domain, StageChanges& changes,
              const std::vector<bool>* kept = nullptr) const;
 
-  // The cells whose mirror image is not a cell of the same role: where the domain itself is
-  // not symmetric (such cells are decided with the images they have).
+  // The domain's cells with a mirror image outside the domain: where the domain itself is not
+  // symmetric (such cells are decided with the images they have). Supports, loads and frozen
+  // cells whose images are design cells are not counted: an asymmetric load is what symmetry is for.
   std::size_t unmatched_cells() const { return unmatched_; }
 
  private:
