@@ -99,9 +99,10 @@ OptimizationOutcome run_as(const Scene& scene, const std::filesystem::path& out_
   prepare_output_folder(out_dir, options.resume);
   std::vector<std::string> warnings = scene_warnings(scene, body);
   if (const std::size_t odd = DesignSymmetry(settings.symmetry, domain).unmatched_cells())
-    warnings.push_back(scene.source + ": [optimize] symmetry: " + std::to_string(odd) +
-                       " cells of the domain have a mirror image outside it: the design is symmetric only where "
-                       "the domain is");
+    warnings.push_back(
+        scene.source + ": [optimize] symmetry: " + std::to_string(odd) +
+        " cells of the domain have a mirror image outside it: the design is symmetric only where "
+        "the domain is");
   if (log)
     for (const std::string& w : warnings) *log << "mpstopo: warning: " << w << '\n';
   nlohmann::json head = summary_head(scene, "running");
