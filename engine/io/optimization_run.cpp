@@ -83,6 +83,7 @@ OptimizationOutcome run_as(const Scene& scene, const std::filesystem::path& out_
   OptimizeSettings settings = optimize_settings_of(scene);
   Body<Real> body = build_body<Real>(scene);
   settings.load_cases = load_cases(scene, body);
+  if (settings.load_cases.size() < 2) settings.load_cases.clear();  // one named case is the body's own loads
   const SceneMarks marks = scene_marks(scene, body);
   if (options.resume && settings.load_cases.size() >= 2)
     throw InputError(scene.source +

@@ -303,13 +303,14 @@ void read_shapes(TableReader& t, const std::string& boxes, const std::string& ci
       if (!(v[2] > 0)) t.fail(&item, circles, "a circle [x, y, radius] with radius > 0");
       out.push_back(Circle{v[0], v[1], v[2]});
     }
+  // At most 10 000 points: the crossing test compares every pair of edges (0.2 s at the limit).
   const std::string expected =
-      "a polygon [[x, y], [x, y], [x, y], ...] of at least 3 points whose edges do not cross";
+      "a polygon [[x, y], [x, y], [x, y], ...] of 3 to 10000 points whose edges do not cross";
   if (const toml::array* arr =
           list(polygons, "a non-empty list of polygons [[[x, y], [x, y], [x, y], ...], ...]"))
     for (const auto& item : *arr) {
       const toml::array* points = item.as_array();
-      if (!points || points->size() < 3 || points->size() > 100000) t.fail(&item, polygons, expected);
+      if (!points || points->size() < 3 || points->size() > 10000) t.fail(&item, polygons, expected);
       Polygon poly;
       for (const auto& point : *points) {
         const auto v = t.numbers(&point, polygons, 2, expected);

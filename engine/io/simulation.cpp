@@ -35,6 +35,7 @@ SimulationOutcome simulate_as(const Scene& scene, const std::filesystem::path& o
   j["status"] = "running";
   j["name"] = scene.name;
   j["scene"] = scene.source;
+  j["units"] = scene.units == Units::si ? "SI (m, N, Pa)" : "none";
   std::vector<std::string> warnings = scene_warnings(scene, body);
   if (!scene.loads.empty() && !scene.loads.front().load_case.empty())
     warnings.push_back(scene.source +
@@ -151,13 +152,22 @@ SimulationOutcome simulate_as(const Scene& scene, const std::filesystem::path& o
   for (std::size_t q = 0; q < body.size(); ++q)
     vm_max = std::max(vm_max, double(body.particles.von_mises[q]));
   j["max_von_mises"] = vm_max;
+  const auto files_start = std::chrono::steady_clock::now();
   write_particles_csv(out_dir / "particles.csv", body);
   write_vtu(out_dir / "state.vtu", body);
   write_deformed_picture(out_dir / "von_mises.png", body, scene, scene_marks(scene, body),
                          "von Mises stress, deformed");
   j["status"] = outcome.interrupted ? "interrupted" : "finished";
   j["valid"] = outcome.valid;
-  j["wall_seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  j["wall_seconds"] = elapsed();
+  // Where the time went, s: the solve, the files, and the rest (the body and its checks, the
+  // stability limit).
+  const double solve_seconds = j.value("solve_seconds", 0.0);
+  const double files_seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - files_start).count();
+  j["phase_seconds"] = {{"solve", solve_seconds},
+                        {"files", files_seconds},
+                        {"other", elapsed() - solve_seconds - files_seconds}};
   write_json(out_dir / "summary.json", j);
   outcome.summary = std::move(j);
   return outcome;

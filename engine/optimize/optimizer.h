@@ -107,7 +107,8 @@ class Optimizer {
             const StaticSettings& solver, const OptimizerState& resume, StageObserver<Real> observer = {});
 
   // The statistics of the current (solved) design, the CA radius, the rule's changes and the
-  // stopping test. Leaves the design as it is (evaluates its von Mises stress).
+  // stopping test. Leaves the design as it is (evaluates its von Mises stress; with several load
+  // cases, the cases' combination that drives the rule).
   StagePlan plan();
   // The design of the next stage without solving it: the plan's changes cut to `fraction` (the
   // lowest-stressed removals, the first births), compacted, and cleaned up. `cleaned` receives
