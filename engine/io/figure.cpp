@@ -45,11 +45,21 @@ FigureFormat figure_format(const std::filesystem::path& file) {
   return FigureFormat::png;
 }
 
-Figure::Figure(double width, double height)
-    : width_(width),
-      height_(height),
-      recording_(cairo_recording_surface_create(CAIRO_CONTENT_COLOR_ALPHA, nullptr)),
-      cr_(cairo_create(recording_)) {
+Figure::Figure(double width, double height, const std::filesystem::path& file)
+    : width_(width), height_(height), file_(file) {
+  switch (figure_format(file)) {
+    case FigureFormat::png:
+      surface_ =
+          cairo_image_surface_create(CAIRO_FORMAT_RGB24, int(std::ceil(width)), int(std::ceil(height)));
+      break;
+    case FigureFormat::svg:
+      surface_ = cairo_svg_surface_create_for_stream(append, &bytes_, width, height);
+      break;
+    case FigureFormat::pdf:
+      surface_ = cairo_pdf_surface_create_for_stream(append, &bytes_, width, height);
+      break;
+  }
+  cr_ = cairo_create(surface_);
   cairo_set_source_rgb(cr_, 1, 1, 1);
   cairo_rectangle(cr_, 0, 0, width, height);
   cairo_fill(cr_);
@@ -57,7 +67,7 @@ Figure::Figure(double width, double height)
 
 Figure::~Figure() {
   cairo_destroy(cr_);
-  cairo_surface_destroy(recording_);
+  cairo_surface_destroy(surface_);
 }
 
 void Figure::colour(Rgb c, double alpha) const {
@@ -93,29 +103,14 @@ std::string Figure::fitted(const std::string& s, double size, double width, bool
   return s.substr(0, n) + "...";
 }
 
-void Figure::write(const std::filesystem::path& file) const {
-  std::string bytes;
-  const FigureFormat format = figure_format(file);
-  cairo_surface_t* target = nullptr;
-  if (format == FigureFormat::png)
-    target = cairo_image_surface_create(CAIRO_FORMAT_RGB24, int(std::ceil(width_)), int(std::ceil(height_)));
-  else if (format == FigureFormat::svg)
-    target = cairo_svg_surface_create_for_stream(append, &bytes, width_, height_);
-  else
-    target = cairo_pdf_surface_create_for_stream(append, &bytes, width_, height_);
-  cairo_t* cr = cairo_create(target);
-  cairo_set_source_surface(cr, recording_, 0, 0);
-  cairo_paint(cr);
-  const cairo_status_t drawn = cairo_status(cr);
-  cairo_destroy(cr);
-  if (format == FigureFormat::png && drawn == CAIRO_STATUS_SUCCESS)
-    check(cairo_surface_write_to_png_stream(target, append, &bytes), file);
-  cairo_surface_finish(target);
-  const cairo_status_t finished = cairo_surface_status(target);
-  cairo_surface_destroy(target);
-  check(drawn, file);
-  check(finished, file);
-  write_file(file, bytes);
+void Figure::write() {
+  const cairo_status_t drawn = cairo_status(cr_);
+  if (drawn == CAIRO_STATUS_SUCCESS && figure_format(file_) == FigureFormat::png)
+    check(cairo_surface_write_to_png_stream(surface_, append, &bytes_), file_);
+  cairo_surface_finish(surface_);  // an SVG or PDF surface writes its end now
+  check(drawn, file_);
+  check(cairo_surface_status(surface_), file_);
+  write_file(file_, bytes_);
 }
 
 std::vector<double> axis_ticks(double lo, double hi, int count, bool log) {

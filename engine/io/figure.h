@@ -1,5 +1,6 @@
-// One drawing code for PNG, SVG and PDF (cairo): a figure is drawn once on a recording surface,
-// then written in the format its file name asks for, with real text (DejaVu Sans).
+// One drawing code for PNG, SVG and PDF (cairo): a figure is drawn on a surface of the format
+// its file name asks for, with real text (DejaVu Sans). (Not on a recording surface replayed
+// into the format: cairo 1.16 leaks the SVG and PDF surfaces' snapshots of one.)
 #pragma once
 
 // Internal to the io library: its public headers do not include it (cairo's headers are not a
@@ -22,8 +23,9 @@ enum class TextAlign { left, centre, right };
 
 class Figure {
  public:
-  // Width and height in pixels (PNG) or points (SVG, PDF); a white background.
-  Figure(double width, double height);
+  // Width and height in pixels (PNG) or points (SVG, PDF); a white background. The format is
+  // the file's (figure_format), and write() must be given that file.
+  Figure(double width, double height, const std::filesystem::path& file);
   Figure(const Figure&) = delete;
   Figure& operator=(const Figure&) = delete;
   ~Figure();
@@ -40,12 +42,15 @@ class Figure {
   // `s`, cut and ended with "..." where it would be wider than `width`.
   std::string fitted(const std::string& s, double size, double width, bool bold = false) const;
 
-  // Writes the figure whole (engine/io/output_file.h); throws EnvironmentError naming the file.
-  void write(const std::filesystem::path& file) const;
+  // Writes the figure whole to its file (engine/io/output_file.h); throws EnvironmentError naming
+  // the file. Once: the surface is finished.
+  void write();
 
  private:
   double width_, height_;
-  cairo_surface_t* recording_;
+  std::filesystem::path file_;
+  std::string bytes_;  // what the SVG or PDF surface streams out
+  cairo_surface_t* surface_;
   cairo_t* cr_;
 };
 

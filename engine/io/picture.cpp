@@ -36,7 +36,7 @@ void write_picture(const std::filesystem::path& file, const std::vector<Particle
   const double left = 70, top = 72, bottom = 52, bar_gap = 24, bar_w = 18, bar_labels = 90;
   const double bar_h = std::max(draw_h, 160.0);
   const double width = left + draw_w + bar_gap + bar_w + bar_labels, height = top + bar_h + bottom;
-  Figure f(width, height);
+  Figure f(width, height, file);
   cairo_t* cr = f.context();
   const double px = per_cell / o.spacing;  // pixels a metre
   const double oy = top + (bar_h - draw_h) / 2;
@@ -145,7 +145,7 @@ void write_picture(const std::filesystem::path& file, const std::vector<Particle
   cairo_rotate(cr, -M_PI / 2);
   f.text(0, 0, o.quantity + (o.unit.empty() ? "" : " (" + o.unit + ")"), 12, TextAlign::centre);
   cairo_restore(cr);
-  f.write(file);
+  f.write();
 }
 
 }  // namespace mpstopo

@@ -39,7 +39,7 @@ void write_plot(const std::filesystem::path& file, const std::vector<PlotSeries>
   };
   widen(xlo, xhi, o.log_x);
   widen(ylo, yhi, o.log_y);
-  Figure f(o.width, o.height);
+  Figure f(o.width, o.height, file);
   cairo_t* cr = f.context();
   const double left = 84, right = 20, top = 44, bottom = 58;
   const double pw = o.width - left - right, ph = o.height - top - bottom;
@@ -117,7 +117,7 @@ void write_plot(const std::filesystem::path& file, const std::vector<PlotSeries>
     f.text(lx + 30, ly - 2, s.label, 12);
     ly += 20;
   }
-  f.write(file);
+  f.write();
 }
 
 }  // namespace mpstopo
