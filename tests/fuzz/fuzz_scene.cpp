@@ -15,11 +15,13 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const std::string text(reinterpret_cast<const char*>(data), size);
   try {
     const mpstopo::Scene scene = mpstopo::parse_scene(text, "fuzz.toml");
-    const mpstopo::LatticeExtent extent = mpstopo::lattice_extent(scene.domain.bounds(scene.lattice.spacing), scene.lattice.spacing);
+    const mpstopo::LatticeExtent extent =
+        mpstopo::lattice_extent(scene.domain.bounds(scene.lattice.spacing), scene.lattice.spacing);
     if (extent.indices_fit && extent.cells <= 20000 && extent.bounding_cells <= 200000) {
       const auto body = mpstopo::build_body<double>(scene);
       (void)mpstopo::select_probes(scene, body);
       (void)mpstopo::scene_warnings(scene, body);
+      (void)mpstopo::load_cases(scene, body);
     }
   } catch (const mpstopo::InputError&) {
     // The one way a bad scene may end.
