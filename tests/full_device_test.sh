@@ -22,7 +22,7 @@ mkdir -p "$mnt"
 # What each command writes, on a disk with room.
 run() {  # command, dir
   if [ "$1" = optimize ]; then
-    "$bin" optimize "$scene" -o "$2" --pictures-every 4 --quiet
+    "$bin" optimize "$scene" -o "$2" --pictures-every 10 --quiet  # 5 stage files: fewer sizes to try
   else
     "$bin" simulate "$scene" -o "$2" --quiet
   fi
@@ -63,7 +63,8 @@ for command in optimize simulate; do
 done
 echo "files that failed at some size: ${!failed_file[*]}"
 for kind in summary.json history.csv checkpoint.bin stages.pvd stage_NNNN.vtu topology_stage_NNNN.png \
-  final_particles.csv topology.png relative_std.png particles.csv state.vtu von_mises.png; do
+  final_particles.csv topology.png relative_std.png particles.csv state.vtu von_mises.png final.vtu \
+  deformed.png evolution.png design.svg design.dxf design.stl; do
   [ -n "${failed_file[$kind]:-}" ] || fail "no size made $kind the file that failed"
 done
 finish full-device
