@@ -2,9 +2,9 @@
 #   model/     particles, bonds, surface correction, force evaluation, tangent, energies
 #   solve/     static and dynamic solvers, Krylov, preconditioners, frequencies
 #   optimize/  the CA-ESO optimiser
-#   io/        scene files (TOML), result files (CSV, VTU, JSON), pictures (PNG), the runs of
-#              the mpstopo program
-# mpstopo::engine is model + solve + optimize and links no TOML, JSON or PNG library;
+#   io/        scene files (TOML, PNG domains), result files (CSV, VTU, JSON, SVG, DXF, STL),
+#              figures (cairo), the runs of the mpstopo program
+# mpstopo::engine is model + solve + optimize and links no TOML, JSON, PNG, zlib or cairo library;
 # mpstopo::io is io/.
 
 add_library(mpstopo_suitesparse INTERFACE)

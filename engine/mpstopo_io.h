@@ -15,9 +15,13 @@
 //    value and what was expected.
 //
 // 2. Result files (engine/io/results_io.h, engine/io/vtk_files.h): write_particles_csv,
-//    write_probes_csv, write_json, write_vtu and write_pvd (ParaView); pictures (engine/io/picture.h, engine/io/plot.h): write_picture
-//    (one square per particle, coloured by a value), write_plot (line plots). Each throws
-//    std::runtime_error naming the file when it cannot write.
+//    write_probes_csv, write_json, write_vtu and write_pvd (ParaView); the design as geometry
+//    (engine/io/design_files.h): write_outline_svg, write_outline_dxf, write_design_stl, of
+//    cell_outline (engine/model/cell_outline.h); pictures (engine/io/picture.h,
+//    engine/io/plot.h, engine/io/body_pictures.h): write_picture (one square per particle,
+//    coloured by a value), write_plot (line plots), write_topology_picture and
+//    write_deformed_picture; PNG, SVG or PDF by the file's extension. Each throws
+//    std::runtime_error (EnvironmentError) naming the file when it cannot write.
 //
 // 3. The runs of the mpstopo program (engine/io/simulation.h, engine/io/optimization_run.h):
 //    simulate(scene, dir, log) and run_optimization(scene, dir, options, log) write every file
@@ -26,6 +30,8 @@
 
 #include <mpstopo/mpstopo.h>
 
+#include "engine/io/body_pictures.h"
+#include "engine/io/design_files.h"
 #include "engine/io/optimization_run.h"
 #include "engine/io/picture.h"
 #include "engine/io/plot.h"
