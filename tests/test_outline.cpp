@@ -147,7 +147,7 @@ void check_outline(const Grid& g) {
       twice_area += mpstopo::twice_signed_area(loop);
       CHECK((mpstopo::twice_signed_area(loop) < 0) == loop.hole);
     }
-    // A cell is 4 square half cells. Smoothing cuts a quarter cell off each convex corner and
+    // A cell is 4 square half cells. Smoothing cuts an eighth of a cell off each convex corner and
     // adds one at each concave corner: (holes - pieces) / 2 cells in all.
     CHECK(twice_area == 8 * cells + (smooth ? 4 * (std::int64_t(holes) - pieces) : 0));
     if (!smooth) {

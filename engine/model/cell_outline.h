@@ -39,7 +39,7 @@ std::int64_t twice_signed_area(const OutlineLoop& loop);
 // loop may touch another, or itself, at such a corner but never crosses.
 //
 // Smoothed, each loop joins the midpoints of its unit edges instead: each corner of the
-// staircase is cut off by a triangle of a quarter of a cell's area (a convex corner loses
+// staircase is cut off by a triangle of an eighth of a cell's area (a convex corner loses
 // it, a concave one gains it), so a staircase at 45 degrees becomes a straight line. A
 // rectilinear loop has four more convex corners than concave ones (a hole four fewer), so the
 // area changes by exactly (holes - pieces) / 2 cells, and since the cut triangles lie within
