@@ -303,7 +303,7 @@ void read_shapes(TableReader& t, const std::string& boxes, const std::string& ci
       if (!(v[2] > 0)) t.fail(&item, circles, "a circle [x, y, radius] with radius > 0");
       out.push_back(Circle{v[0], v[1], v[2]});
     }
-  // At most 10 000 points: the crossing test compares every pair of edges (0.2 s at the limit).
+  // At most 10 000 points: the crossing test compares every pair of edges (0.45 s at the limit).
   const std::string expected =
       "a polygon [[x, y], [x, y], [x, y], ...] of 3 to 10000 points whose edges do not cross";
   if (const toml::array* arr =
