@@ -72,7 +72,7 @@ void BM_design_file_1M(benchmark::State& state) {
   const auto format = GeometryFormat(state.range(0));
   const auto dir = std::filesystem::temp_directory_path();
   std::filesystem::path file;
-  for (auto _ : state) file = write_design_file(dir, cells, format, false, "bench");
+  for (auto _ : state) file = write_design_files(dir, cells, {format}, false, "bench").front();
   state.counters["MB"] = double(std::filesystem::file_size(file)) / 1e6;
   std::filesystem::remove(file);
 }

@@ -108,12 +108,12 @@ void write_outline_dxf(const std::filesystem::path& file, const CellOutline& out
   file_out.commit();
 }
 
-void write_design_stl(const std::filesystem::path& file, const DesignCells& cells) {
+void write_design_stl(const std::filesystem::path& file, const DesignCells& cells,
+                      const CellOutline& outline) {
   const std::size_t n = cells.i.size();
   const float l0 = float(cells.spacing), t = float(cells.thickness);
   // The walls follow the unsmoothed outline's unit edges: walk each loop's long edges in steps
   // of a cell, so the walls' vertices are the cells' corners.
-  const CellOutline outline = cell_outline(cells.i.data(), cells.j.data(), n, false);
   std::string body;
   std::uint32_t triangles = 0;
   const auto corner = [&](std::int64_t x2, std::int64_t y2, float z) {
@@ -162,27 +162,38 @@ GeometryFormat geometry_format(const std::string& text) {
   throw std::invalid_argument("--format " + text + ": expected svg, dxf or stl");
 }
 
-std::filesystem::path write_design_file(const std::filesystem::path& dir, const DesignCells& cells,
-                                        GeometryFormat format, bool smooth, const std::string& title) {
-  switch (format) {
-    case GeometryFormat::svg: {
-      const auto file = dir / "design.svg";
-      write_outline_svg(file, cell_outline(cells.i.data(), cells.j.data(), cells.i.size(), smooth),
-                        cells.spacing, title);
-      return file;
+std::vector<std::filesystem::path> write_design_files(const std::filesystem::path& dir,
+                                                      const DesignCells& cells,
+                                                      const std::vector<GeometryFormat>& formats, bool smooth,
+                                                      const std::string& title) {
+  const bool solid = std::find(formats.begin(), formats.end(), GeometryFormat::stl) != formats.end();
+  const bool drawn =
+      std::any_of(formats.begin(), formats.end(), [](GeometryFormat f) { return f != GeometryFormat::stl; });
+  const auto outline_of = [&](bool smoothed) {
+    return cell_outline(cells.i.data(), cells.j.data(), cells.i.size(), smoothed);
+  };
+  // The cells' own outline (the STL's walls, and the drawing unless smoothed), and the smoothed one.
+  const CellOutline exact = solid || (drawn && !smooth) ? outline_of(false) : CellOutline{};
+  const CellOutline smoothed = drawn && smooth ? outline_of(true) : CellOutline{};
+  const CellOutline& outline = smooth ? smoothed : exact;
+  std::vector<std::filesystem::path> files;
+  for (const GeometryFormat format : formats) {
+    switch (format) {
+      case GeometryFormat::svg:
+        files.push_back(dir / "design.svg");
+        write_outline_svg(files.back(), outline, cells.spacing, title);
+        break;
+      case GeometryFormat::dxf:
+        files.push_back(dir / "design.dxf");
+        write_outline_dxf(files.back(), outline, cells.spacing);
+        break;
+      case GeometryFormat::stl:
+        files.push_back(dir / "design.stl");
+        write_design_stl(files.back(), cells, exact);
+        break;
     }
-    case GeometryFormat::dxf: {
-      const auto file = dir / "design.dxf";
-      write_outline_dxf(file, cell_outline(cells.i.data(), cells.j.data(), cells.i.size(), smooth),
-                        cells.spacing);
-      return file;
-    }
-    case GeometryFormat::stl:
-      break;
   }
-  const auto file = dir / "design.stl";
-  write_design_stl(file, cells);
-  return file;
+  return files;
 }
 
 }  // namespace mpstopo

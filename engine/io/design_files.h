@@ -30,15 +30,20 @@ void write_outline_dxf(const std::filesystem::path& file, const CellOutline& out
 // Binary STL of the cells extruded from z = 0 to the thickness, in metres: two triangles for
 // each cell's top and bottom and for each boundary edge's wall, outward normals. Every edge is
 // shared by two triangles, except where cells meet only at a corner: the vertical edge there
-// belongs to both cells' walls, four triangles, as the cells do.
-void write_design_stl(const std::filesystem::path& file, const DesignCells& cells);
+// belongs to both cells' walls, four triangles, as the cells do. `outline`: the cells'
+// unsmoothed outline (cell_outline(..., false)), whose edges the walls follow.
+void write_design_stl(const std::filesystem::path& file, const DesignCells& cells,
+                      const CellOutline& outline);
 
 enum class GeometryFormat { svg, dxf, stl };
 // "svg", "dxf", "stl"; throws std::invalid_argument naming the text otherwise.
 GeometryFormat geometry_format(const std::string& text);
 
-// design.svg, design.dxf or design.stl in `dir`, of the outline smoothed or not; returns the file.
-std::filesystem::path write_design_file(const std::filesystem::path& dir, const DesignCells& cells,
-                                        GeometryFormat format, bool smooth, const std::string& title);
+// design.svg, design.dxf and design.stl in `dir`, those of `formats`, the outline smoothed or
+// not (the STL follows the cells); each outline is found once for all of them. Returns the files.
+std::vector<std::filesystem::path> write_design_files(const std::filesystem::path& dir,
+                                                      const DesignCells& cells,
+                                                      const std::vector<GeometryFormat>& formats, bool smooth,
+                                                      const std::string& title);
 
 }  // namespace mpstopo

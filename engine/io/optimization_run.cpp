@@ -213,8 +213,8 @@ OptimizationOutcome run_as(const Scene& scene, const std::filesystem::path& out_
   cells.j.assign(body.particles.j.begin(), body.particles.j.end());
   cells.spacing = body.spacing();
   cells.thickness = scene.material.thickness;
-  for (const GeometryFormat format : {GeometryFormat::svg, GeometryFormat::dxf, GeometryFormat::stl})
-    write_design_file(out_dir, cells, format, false, scene.name + ": final design");
+  write_design_files(out_dir, cells, {GeometryFormat::svg, GeometryFormat::dxf, GeometryFormat::stl}, false,
+                     scene.name + ": final design");
 
   const DesignConnectivity connectivity = design_connectivity(body);
   nlohmann::json j = summary_head(scene, outcome.interrupted ? "interrupted" : "finished");

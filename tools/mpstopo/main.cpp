@@ -14,6 +14,7 @@
 #include <iostream>
 #include <new>
 #include <optional>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -206,8 +207,11 @@ Arguments parse(int argc, char** argv) {
       a.magnification = m;
     } else if (arg == "--format" && a.command == "export") {
       a.format = value();
-      if (a.format != "svg" && a.format != "dxf" && a.format != "stl")
-        bad_usage("--format " + a.format + ": expected svg, dxf or stl", usage);
+      try {
+        mpstopo::geometry_format(a.format);  // the one list of formats, and its message
+      } catch (const std::invalid_argument& e) {
+        bad_usage(e.what(), usage);
+      }
     } else if (arg == "--smooth" && a.command == "export") {
       a.smooth = true;
     } else if (!arg.empty() && arg[0] == '-') {
@@ -254,10 +258,11 @@ int main(int argc, char** argv) {
       const mpstopo::FinishedDesign design = mpstopo::read_finished_design(args.scene);
       if (!std::filesystem::is_directory(args.out_dir))
         throw mpstopo::InputError(args.out_dir + ": no such folder (expected an existing folder for -o)");
-      const auto file =
-          mpstopo::write_design_file(args.out_dir, design.cells, mpstopo::geometry_format(args.format),
-                                     args.smooth, design.name + ": final design");
-      std::cerr << "mpstopo export: " << design.cells.i.size() << " cells -> " << file.string() << '\n';
+      const auto files =
+          mpstopo::write_design_files(args.out_dir, design.cells, {mpstopo::geometry_format(args.format)},
+                                      args.smooth, design.name + ": final design");
+      std::cerr << "mpstopo export: " << design.cells.i.size() << " cells -> " << files.front().string()
+                << '\n';
       return exit_valid;
     }
     const mpstopo::Scene scene = mpstopo::load_scene(args.scene);
