@@ -13,7 +13,9 @@
 namespace mpstopo {
 namespace {
 
-std::string number(double v) {
+// Twelve digits, not the shortest exact text: the coordinates are multiples of l0 / 2, and
+// 35 x 0.0025 should reach a CAD program as 0.0875, not as the 0.08750000000000001 the double is.
+std::string cad_number(double v) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%.12g", v);
   return buf;
@@ -61,15 +63,16 @@ void write_outline_svg(const std::filesystem::path& file, const CellOutline& out
   OutputFile file_out(file);
   std::ostream& out = file_out.stream();
   out << "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"
-      << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << number(width) << "mm\" height=\""
-      << number(height) << "mm\" viewBox=\"" << number(xmin * mm) << ' ' << number(-ymax * mm) << ' '
-      << number(width) << ' ' << number(height) << "\">\n<title>" << xml_escaped(title) << "</title>\n"
+      << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << cad_number(width) << "mm\" height=\""
+      << cad_number(height) << "mm\" viewBox=\"" << cad_number(xmin * mm) << ' ' << cad_number(-ymax * mm)
+      << ' ' << cad_number(width) << ' ' << cad_number(height) << "\">\n<title>" << xml_escaped(title)
+      << "</title>\n"
       << "<path fill=\"#3b528b\" fill-rule=\"evenodd\" stroke=\"none\" d=\"";
   // y up: the SVG's y is the scene's -y.
   for (const OutlineLoop& loop : outline.loops) {
     char command = 'M';
     for (const OutlinePoint& p : loop.points) {
-      out << command << number(p.x * mm) << ',' << number(-p.y * mm) << ' ';
+      out << command << cad_number(p.x * mm) << ',' << cad_number(-p.y * mm) << ' ';
       command = 'L';
     }
     out << "Z ";
@@ -100,7 +103,7 @@ void write_outline_dxf(const std::filesystem::path& file, const CellOutline& out
     group(0, "POLYLINE"), group(8, layer), group(66, "1"), group(70, "1");  // closed
     group(10, "0"), group(20, "0"), group(30, "0");
     for (const OutlinePoint& p : loop.points)
-      group(0, "VERTEX"), group(8, layer), group(10, number(p.x * m)), group(20, number(p.y * m)),
+      group(0, "VERTEX"), group(8, layer), group(10, cad_number(p.x * m)), group(20, cad_number(p.y * m)),
           group(30, "0");
     group(0, "SEQEND"), group(8, layer);
   }

@@ -6,10 +6,9 @@
 #include "engine/io/output_file.h"
 
 namespace mpstopo {
-namespace {
 
-// Shortest text that reads back to the same double.
-std::string number(double v) {
+// The fewest significant digits (9 to 17) that read back to the same double.
+std::string shortest_text(double v) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%.17g", v);
   double back = 0;
@@ -20,8 +19,6 @@ std::string number(double v) {
   }
   return buf;
 }
-
-}  // namespace
 
 void ensure_directory(const std::filesystem::path& dir) {
   std::error_code ec;
@@ -38,9 +35,9 @@ void write_particles_csv(const std::filesystem::path& file, const Body<Real>& bo
   const auto& p = body.particles;
   out << "i,j,x0,y0,ux,uy,rotation,von_mises,hydrostatic\n";
   for (std::size_t q = 0; q < body.size(); ++q)
-    out << p.i[q] << ',' << p.j[q] << ',' << number(body.x0(q)) << ',' << number(body.y0(q)) << ','
-        << number(p.ux[q]) << ',' << number(p.uy[q]) << ',' << number(p.theta[q]) << ','
-        << number(p.von_mises[q]) << ',' << number(p.sigma_m[q]) << '\n';
+    out << p.i[q] << ',' << p.j[q] << ',' << shortest_text(body.x0(q)) << ',' << shortest_text(body.y0(q))
+        << ',' << shortest_text(p.ux[q]) << ',' << shortest_text(p.uy[q]) << ',' << shortest_text(p.theta[q])
+        << ',' << shortest_text(p.von_mises[q]) << ',' << shortest_text(p.sigma_m[q]) << '\n';
   file_out.commit();
 }
 
@@ -52,8 +49,9 @@ void write_probes_csv(const std::filesystem::path& file, const std::vector<Probe
   for (const auto& probe : probes) out << ',' << probe.name << "_ux," << probe.name << "_uy";
   out << '\n';
   for (std::size_t s = 0; s < history.time.size(); ++s) {
-    out << number(history.time[s]);
-    for (const auto& d : history.displacement[s]) out << ',' << number(d[0]) << ',' << number(d[1]);
+    out << shortest_text(history.time[s]);
+    for (const auto& d : history.displacement[s])
+      out << ',' << shortest_text(d[0]) << ',' << shortest_text(d[1]);
     out << '\n';
   }
   file_out.commit();

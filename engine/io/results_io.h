@@ -13,6 +13,10 @@
 
 namespace mpstopo {
 
+// The shortest text that reads back to the same double: the CSV and ParaView files keep every
+// bit of a value without printing 17 digits of each.
+std::string shortest_text(double v);
+
 // Creates the directory if missing; throws std::runtime_error naming it when it cannot.
 void ensure_directory(const std::filesystem::path& dir);
 

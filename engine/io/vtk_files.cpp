@@ -9,15 +9,10 @@
 #include <unordered_map>
 
 #include "engine/io/output_file.h"
+#include "engine/io/results_io.h"
 
 namespace mpstopo {
 namespace {
-
-std::string number(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.17g", v);
-  return buf;
-}
 
 template <class T>
 const char* vtk_type();
@@ -141,7 +136,7 @@ void write_vtu(const std::filesystem::path& file, const Body<Real>& body) {
       "<VTKFile type=\"UnstructuredGrid\" version=\"1.0\" byte_order=\"LittleEndian\" header_type=\"UInt64\" "
       "compressor=\"vtkZLibDataCompressor\">\n<UnstructuredGrid>\n<FieldData>\n"
       "<DataArray type=\"Float64\" Name=\"spacing\" NumberOfTuples=\"1\" format=\"ascii\">" +
-      number(l0) + "</DataArray>\n</FieldData>\n";
+      shortest_text(l0) + "</DataArray>\n</FieldData>\n";
   xml += "<Piece NumberOfPoints=\"" + std::to_string(corners) + "\" NumberOfCells=\"" + std::to_string(n) +
          "\">\n";
   xml +=
@@ -173,7 +168,7 @@ void write_pvd(const std::filesystem::path& file,
   std::ostream& out = file_out.stream();
   out << "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\">\n<Collection>\n";
   for (const auto& [t, name] : entries)
-    out << "<DataSet timestep=\"" << number(t) << "\" file=\"" << name << "\"/>\n";
+    out << "<DataSet timestep=\"" << shortest_text(t) << "\" file=\"" << name << "\"/>\n";
   out << "</Collection>\n</VTKFile>\n";
   file_out.commit();
 }
