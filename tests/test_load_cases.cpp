@@ -12,6 +12,7 @@
 #include "engine/model/energy.h"
 #include "engine/optimize/optimizer.h"
 #include "engine/solve/static_solver.h"
+#include "tests/test_support.h"
 
 using namespace mpstopo;
 
@@ -105,15 +106,7 @@ TEST_CASE(
 }
 
 TEST_CASE("load cases: every load names its case or none does") {
-  const std::string head = R"(
-[material]
-young_modulus = 1e9
-poisson_ratio = 0.25
-density = 1000
-[lattice]
-spacing = 0.1
-[domain]
-boxes = [[0, 0, 1, 0.5]]
+  const std::string head = test::minimal_scene + R"(
 [[load]]
 box = [0.9, 0, 1, 0.5]
 force = [0, -1]

@@ -5,22 +5,13 @@
 
 #include "engine/io/scene.h"
 #include "engine/io/scene_setup.h"
+#include "tests/test_support.h"
 
 using namespace mpstopo;
 
 namespace {
 
-const std::string minimal = R"(
-name = "t"
-[material]
-young_modulus = 1e9
-poisson_ratio = 0.25
-density = 1000
-[lattice]
-spacing = 0.1
-[domain]
-boxes = [[0, 0, 1, 0.5]]
-)";
+const std::string& minimal = test::minimal_scene;
 
 // The message of the InputError that parsing `text` throws ("" if it does not throw).
 std::string error_of(const std::string& text) {

@@ -4,11 +4,26 @@
 #include <array>
 #include <cstdint>
 #include <random>
+#include <string>
 #include <vector>
 
 #include "engine/model/body.h"
 
 namespace mpstopo::test {
+
+// The smallest complete scene file: a material, a lattice and a 10 x 5 domain, the rest defaults.
+// Tests append the tables they are about.
+inline const std::string minimal_scene = R"(
+name = "t"
+[material]
+young_modulus = 1e9
+poisson_ratio = 0.25
+density = 1000
+[lattice]
+spacing = 0.1
+[domain]
+boxes = [[0, 0, 1, 0.5]]
+)";
 
 inline Material steel_like(PlaneModel plane = PlaneModel::strain) {
   Material m;
