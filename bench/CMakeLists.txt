@@ -2,6 +2,7 @@ find_package(benchmark REQUIRED)
 add_executable(mpstopo_bench
   bench_kernels.cpp
   bench_outputs.cpp
+  bench_scaling.cpp
   bench_solvers.cpp
 )
 target_include_directories(mpstopo_bench PRIVATE ${PROJECT_SOURCE_DIR})

@@ -38,7 +38,8 @@ add_library(mpstopo_engine STATIC
   solve/sparse_solver.cpp
   solve/static_solver.cpp
   solve/time_integration.cpp
-  solve/two_level_preconditioner.cpp
+  solve/aggregation_hierarchy.cpp
+  solve/multilevel_preconditioner.cpp
   optimize/ca_eso_rule.cpp
   optimize/design_domain.cpp
   optimize/design_symmetry.cpp

@@ -17,7 +17,7 @@ add_executable(mpstopo_tests
   test_surface_correction.cpp
   test_symmetry.cpp
   test_tangent.cpp
-  test_two_level_preconditioner.cpp
+  test_multilevel_preconditioner.cpp
 )
 target_include_directories(mpstopo_tests PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(mpstopo_tests PRIVATE MPSTOPO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -80,7 +80,7 @@ TEST_CASE("a Newton step leaves the body as it was: products and probes run in w
       const Body<double> before = beam.body;
       const DofMap dofs = DofMap::of(beam.body.particles);
       // NewtonStep takes the body as const: this loop also checks that every column survives.
-      NewtonStep<double> step(beam.body, kin, linear, KernelPath::simd, dofs, 300000);
+      NewtonStep<double> step(beam.body, kin, linear, KernelPath::simd, dofs);
       std::string failure;
       REQUIRE(step.prepare(failure));
       Eigen::VectorXd x;

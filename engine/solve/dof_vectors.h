@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "engine/model/body.h"
+#include "engine/model/force_evaluator.h"
 #include "engine/model/force_operator.h"
 #include "engine/model/tangent.h"
 
@@ -47,11 +48,13 @@ template <class Real>
 void internal_force_into(const ForceOperator<Real>& p, const DofMap& dofs, double scale,
                          Eigen::VectorXd& out) {
   out.resize(dofs.count);
-  for (std::size_t q = 0; q < p.body().size(); ++q) {
-    if (const int e = dofs.at(q, 0); e >= 0) out[e] = scale * p.fx[q];
-    if (const int e = dofs.at(q, 1); e >= 0) out[e] = scale * p.fy[q];
-    if (const int e = dofs.at(q, 2); e >= 0) out[e] = scale * p.torque[q];
-  }
+  for_each_chunk(p.body().size(), [&](std::size_t begin, std::size_t end) {
+    for (std::size_t q = begin; q < end; ++q) {
+      if (const int e = dofs.at(q, 0); e >= 0) out[e] = scale * p.fx[q];
+      if (const int e = dofs.at(q, 1); e >= 0) out[e] = scale * p.fy[q];
+      if (const int e = dofs.at(q, 2); e >= 0) out[e] = scale * p.torque[q];
+    }
+  });
 }
 
 // state = from + alpha dq on the free dofs, from elsewhere; of a body's particles or of a
@@ -59,12 +62,14 @@ void internal_force_into(const ForceOperator<Real>& p, const DofMap& dofs, doubl
 template <class Columns, class Real>
 void set_state(Columns& p, const DofMap& dofs, const SavedState<Real>& from, const Eigen::VectorXd& dq,
                double alpha) {
-  for (std::size_t q = 0; q < from.ux.size(); ++q) {
-    const int ex = dofs.at(q, 0), ey = dofs.at(q, 1), et = dofs.at(q, 2);
-    p.ux[q] = Real(from.ux[q] + (ex >= 0 ? alpha * dq[ex] : 0.0));
-    p.uy[q] = Real(from.uy[q] + (ey >= 0 ? alpha * dq[ey] : 0.0));
-    p.theta[q] = Real(from.theta[q] + (et >= 0 ? alpha * dq[et] : 0.0));
-  }
+  for_each_chunk(from.ux.size(), [&](std::size_t begin, std::size_t end) {
+    for (std::size_t q = begin; q < end; ++q) {
+      const int ex = dofs.at(q, 0), ey = dofs.at(q, 1), et = dofs.at(q, 2);
+      p.ux[q] = Real(from.ux[q] + (ex >= 0 ? alpha * dq[ex] : 0.0));
+      p.uy[q] = Real(from.uy[q] + (ey >= 0 ? alpha * dq[ey] : 0.0));
+      p.theta[q] = Real(from.theta[q] + (et >= 0 ? alpha * dq[et] : 0.0));
+    }
+  });
 }
 
 // |dq| with rotations scaled by l0, so that every component is a length; and the largest such

@@ -4,7 +4,22 @@
 #include <cmath>
 #include <vector>
 
+#include "engine/model/force_evaluator.h"
+
 namespace mpstopo {
+namespace {
+
+// f(begin, count) over fixed chunks of [0, n) in parallel: for the vector updates of the largest
+// solves, whose elements do not depend on each other (so neither on the thread count). The dot
+// products stay serial: a reduction's order is its result.
+template <class F>
+void elementwise(Eigen::Index n, F&& f) {
+  for_each_chunk(std::size_t(n), [&](std::size_t begin, std::size_t end) {
+    f(Eigen::Index(begin), Eigen::Index(end - begin));
+  });
+}
+
+}  // namespace
 
 KrylovResult gmres(const LinearOperator& a, const LinearOperator& m, const Eigen::VectorXd& b,
                    Eigen::VectorXd& x, const KrylovSettings& s) {
@@ -123,11 +138,16 @@ KrylovResult conjugate_gradients(const LinearOperator& a, const LinearOperator& 
     const double pap = p.dot(w);
     if (!(pap > 0)) return res;  // not positive definite
     const double alpha = rz / pap;
-    x += alpha * p;
-    r -= alpha * w;
+    elementwise(x.size(), [&](Eigen::Index at, Eigen::Index n) {
+      x.segment(at, n) += alpha * p.segment(at, n);
+      r.segment(at, n) -= alpha * w.segment(at, n);
+    });
     m(r, w);  // w: the preconditioned residual from here on
     const double next = r.dot(w);
-    p = w + (next / rz) * p;
+    const double beta = next / rz;
+    elementwise(x.size(), [&](Eigen::Index at, Eigen::Index n) {
+      p.segment(at, n) = w.segment(at, n) + beta * p.segment(at, n);
+    });
     rz = next;
   }
   res.relative_residual = r.norm() / bnorm;

@@ -20,24 +20,22 @@ constexpr double forcing_term = 1e-3;
 // relative residual it is taken rather than replaced by a factorisation. Measured on the
 // large-deflection cantilever, where central differences of the kernel stall GMRES at ~2e-3.
 constexpr double acceptable_forcing = 1e-2;
-// Lattice cells per side of the two-level preconditioner's aggregates (measured: see README).
+// Lattice cells per side of the multilevel preconditioner's aggregates (measured: see README).
 constexpr int aggregate_block = 4;
 
 }  // namespace
 
 template <class Real>
 NewtonStep<Real>::NewtonStep(const Body<Real>& body, Kinematics kinematics, LinearSolver choice,
-                             KernelPath kernel, const DofMap& dofs, std::size_t matrix_free_above)
+                             KernelPath kernel, const DofMap& dofs)
     : body_(body), work_(body), kinematics_(kinematics), kernel_(kernel), dofs_(dofs) {
-  const std::size_t particles = dofs.equation.size() / 3;
-  const bool huge = particles > matrix_free_above;
   if (choice == LinearSolver::direct)
     mode_ = Mode::direct;
-  else if (choice == LinearSolver::matrix_free || huge)
+  else if (choice == LinearSolver::matrix_free)
     mode_ = Mode::krylov_jacobi;
   else
     // Finite differences of the kernel need double precision.
-    mode_ = kinematics == Kinematics::small || std::is_same_v<Real, double> ? Mode::krylov_two_level
+    mode_ = kinematics == Kinematics::small || std::is_same_v<Real, double> ? Mode::krylov_multilevel
                                                                             : Mode::direct;
 }
 
@@ -71,17 +69,17 @@ bool NewtonStep<Real>::prepare(std::string& failure) {
     direct_ready_once_ = kinematics_ == Kinematics::small;
     return factor_direct(failure);
   }
-  two_level_of_iterate_ = false;
-  if (mode_ == Mode::krylov_two_level && (!two_level_ready_ || two_level_stale_)) {
+  multilevel_of_iterate_ = false;
+  if (mode_ == Mode::krylov_multilevel && (!multilevel_ready_ || multilevel_stale_)) {
     // First from the linear stiffness; rebuilt from the tangent at the iterate when the Krylov
     // iterations show that the iterate has moved too far from what it was built of.
-    const bool ok = (two_level_ready_ && build_two_level_at_iterate()) || build_two_level_linear();
+    const bool ok = (multilevel_ready_ && build_multilevel_at_iterate()) || build_multilevel_linear();
     if (!ok) {
       // The linear stiffness of a prestressed design may be singular where its tangent is not.
       mode_ = Mode::direct;
       return factor_direct(failure);
     }
-    two_level_ready_ = true;
+    multilevel_ready_ = true;
   }
   // The small model's blocks are constant: found once.
   if (mode_ == Mode::krylov_jacobi && (kinematics_ == Kinematics::finite || jacobi_.empty()))
@@ -90,35 +88,37 @@ bool NewtonStep<Real>::prepare(std::string& failure) {
 }
 
 template <class Real>
-bool NewtonStep<Real>::build_two_level_linear() {
-  two_level_stale_ = false;
-  two_level_baseline_ = -1;
+bool NewtonStep<Real>::build_multilevel_linear() {
+  multilevel_stale_ = false;
+  multilevel_baseline_ = -1;
   const LinearOperator k = [&](const Eigen::VectorXd& v, Eigen::VectorXd& out) { apply_linear(v, out); };
-  return two_level_.build(body_, dofs_, aggregate_block,
-                          inverted_diagonal_blocks(work_, Kinematics::small, dofs_), k, true, nullptr);
+  return multilevel_.build(body_, dofs_, aggregate_block,
+                           inverted_diagonal_blocks(work_, Kinematics::small, dofs_), k, true, nullptr);
 }
 
 template <class Real>
-bool NewtonStep<Real>::build_two_level_at_iterate() {
-  two_level_stale_ = false;
-  two_level_baseline_ = -1;
+bool NewtonStep<Real>::build_multilevel_at_iterate() {
+  multilevel_stale_ = false;
+  multilevel_baseline_ = -1;
   if (kinematics_ != Kinematics::finite) return false;
   std::vector<float> blocks = inverted_diagonal_blocks(work_, kinematics_, dofs_, iterate());
   const LinearOperator k = [&](const Eigen::VectorXd& v, Eigen::VectorXd& out) { apply_tangent(v, out); };
-  two_level_of_iterate_ =
-      two_level_.build(body_, dofs_, aggregate_block, std::move(blocks), k, false, iterate());
-  return two_level_of_iterate_;
+  multilevel_of_iterate_ =
+      multilevel_.build(body_, dofs_, aggregate_block, std::move(blocks), k, false, iterate());
+  return multilevel_of_iterate_;
 }
 
 template <class Real>
 void NewtonStep<Real>::apply_linear(const Eigen::VectorXd& v, Eigen::VectorXd& out) {
   // The small model is linear: K v = -F_int(v), exactly.
-  for (std::size_t q = 0; q < body_.size(); ++q) {
-    const int ex = dofs_.at(q, 0), ey = dofs_.at(q, 1), et = dofs_.at(q, 2);
-    work_.ux[q] = Real(ex >= 0 ? v[ex] : 0.0);
-    work_.uy[q] = Real(ey >= 0 ? v[ey] : 0.0);
-    work_.theta[q] = Real(et >= 0 ? v[et] : 0.0);
-  }
+  for_each_chunk(body_.size(), [&](std::size_t begin, std::size_t end) {
+    for (std::size_t q = begin; q < end; ++q) {
+      const int ex = dofs_.at(q, 0), ey = dofs_.at(q, 1), et = dofs_.at(q, 2);
+      work_.ux[q] = Real(ex >= 0 ? v[ex] : 0.0);
+      work_.uy[q] = Real(ey >= 0 ? v[ey] : 0.0);
+      work_.theta[q] = Real(et >= 0 ? v[et] : 0.0);
+    }
+  });
   work_.evaluate(Kinematics::small, kernel_);
   internal_force_into(work_, dofs_, -1.0, out);
 }
@@ -133,7 +133,7 @@ void NewtonStep<Real>::apply_tangent(const Eigen::VectorXd& v, Eigen::VectorXd& 
   // component: truncation error ~1e-12 and rounding ~1e-10 of the product. (Forward differences,
   // one evaluation instead of two, err by ~1e-6 of a product; measured, that breaks GMRES under
   // block Jacobi, whose long recurrences amplify it to ~1e-3 of the residual, and saves little
-  // under the two-level preconditioner, where orthogonalisation and setup dominate.)
+  // under the multilevel preconditioner, where orthogonalisation and setup dominate.)
   const double largest = scaled_norm(body_, dofs_, v, true);
   if (!(largest > 0)) {
     out = Eigen::VectorXd::Zero(v.size());
@@ -152,8 +152,8 @@ void NewtonStep<Real>::apply_tangent(const Eigen::VectorXd& v, Eigen::VectorXd& 
 
 template <class Real>
 void NewtonStep<Real>::apply_preconditioner(const Eigen::VectorXd& v, Eigen::VectorXd& out) const {
-  if (mode_ == Mode::krylov_two_level)
-    two_level_.apply(v, out);
+  if (mode_ == Mode::krylov_multilevel)
+    multilevel_.apply(v, out);
   else
     apply_block_jacobi(jacobi_, dofs_, v, out);
 }
@@ -170,7 +170,7 @@ bool NewtonStep<Real>::solve(Eigen::VectorXd rhs, Eigen::VectorXd& x, double tar
   const double weight = std::min(1.0, body_.spacing());
   ks.relative_tolerance =
       linear_cg ? std::max(1e-15, 0.1 * weight * target / std::max(rhs_norm, 1e-300)) : forcing_term;
-  ks.max_iterations = mode_ == Mode::krylov_two_level && !linear_cg ? 400 : 50000;
+  ks.max_iterations = mode_ == Mode::krylov_multilevel && !linear_cg ? 400 : 50000;
   ks.restart = 80;
   ks.stop = stop_;
   // Block Jacobi has no fallback (the body is too large to factorise): its slow but steady
@@ -188,8 +188,8 @@ bool NewtonStep<Real>::solve(Eigen::VectorXd rhs, Eigen::VectorXd& x, double tar
   }
   KrylovResult r = gmres(a, m, rhs, x, ks);
   krylov_iterations_ += r.iterations;
-  if (!(r.converged && x.allFinite()) && mode_ == Mode::krylov_two_level && !two_level_of_iterate_ &&
-      build_two_level_at_iterate()) {
+  if (!(r.converged && x.allFinite()) && mode_ == Mode::krylov_multilevel && !multilevel_of_iterate_ &&
+      build_multilevel_at_iterate()) {
     // A preconditioner of an earlier state, or of the linear stiffness, that no longer serves:
     // once more with the tangent of this iterate, before a factorisation.
     x.setZero();
@@ -201,11 +201,11 @@ bool NewtonStep<Real>::solve(Eigen::VectorXd rhs, Eigen::VectorXd& x, double tar
     apply_tangent(x, ax);
     r.relative_residual = (rhs - ax).norm() / rhs_norm;
   }
-  if (mode_ == Mode::krylov_two_level && kinematics_ == Kinematics::finite) {
+  if (mode_ == Mode::krylov_multilevel && kinematics_ == Kinematics::finite) {
     // Stale once a solve needs twice the iterations of the first one it served (and more than a
     // handful): the next iterate rebuilds it.
-    if (two_level_baseline_ < 0) two_level_baseline_ = r.iterations;
-    if (!r.converged || r.iterations > std::max(30, 2 * two_level_baseline_)) two_level_stale_ = true;
+    if (multilevel_baseline_ < 0) multilevel_baseline_ = r.iterations;
+    if (!r.converged || r.iterations > std::max(30, 2 * multilevel_baseline_)) multilevel_stale_ = true;
   }
   if (x.allFinite() && (r.converged || r.relative_residual <= acceptable_forcing)) return true;
   if (mode_ == Mode::krylov_jacobi || r.stopped) return false;  // too large to factorise, or told to stop

@@ -3,17 +3,17 @@
 // Strategies ([solver] linear_solver):
 // - "direct": K assembled (engine/model/tangent.h) and factorised: CHOLMOD for small kinematics
 //   (symmetric), UMFPACK for finite kinematics.
-// - "auto" (default): Krylov solves preconditioned by the two-level preconditioner
-//   (engine/solve/two_level_preconditioner.h) of the body's linear stiffness: conjugate gradients with
+// - "auto" (default): Krylov solves preconditioned by the multilevel preconditioner
+//   (engine/solve/multilevel_preconditioner.h) of the body's linear stiffness: conjugate gradients with
 //   products of the linear model's force kernel for small kinematics; GMRES on Jacobian-vector
 //   products of the force kernel (central differences: two force evaluations, no assembly) for
 //   finite kinematics. There the preconditioner is rebuilt from the tangent of the current iterate
 //   (its probes are Jacobian-vector products too) when a solve needs twice the iterations of the
-//   first it served, or fails; a step that still fails falls back to "direct". Bodies above
-//   `matrix_free_above` particles use "matrix_free".
+//   first it served, or fails; a step that still fails falls back to "direct". The cost of a
+//   solve grows linearly with the particle count.
 // - "matrix_free": the Krylov solve (conjugate gradients for small kinematics, GMRES for finite)
-//   with the block-Jacobi preconditioner of the tangent's diagonal blocks: nothing of the size of a
-//   factorisation is stored, for bodies too large to factorise.
+//   with the block-Jacobi preconditioner of the tangent's diagonal blocks alone: the least memory,
+//   and iterations that grow with the body's size (the baseline of the benchmarks).
 #pragma once
 
 #include <Eigen/Core>
@@ -27,8 +27,8 @@
 #include "engine/model/force_operator.h"
 #include "engine/model/tangent.h"
 #include "engine/solve/dof_vectors.h"
+#include "engine/solve/multilevel_preconditioner.h"
 #include "engine/solve/sparse_solver.h"
-#include "engine/solve/two_level_preconditioner.h"
 
 namespace mpstopo {
 
@@ -41,7 +41,7 @@ class NewtonStep {
   // For the Newton solve of `body`, which it only reads: its products and probes run in work
   // columns of its own (engine/model/force_operator.h).
   NewtonStep(const Body<Real>& body, Kinematics kinematics, LinearSolver choice, KernelPath kernel,
-             const DofMap& dofs, std::size_t matrix_free_above);
+             const DofMap& dofs);
 
   // At a new Newton iterate (the body's current state). False, with a reason, if the tangent cannot
   // be factorised (a mechanism).
@@ -58,16 +58,16 @@ class NewtonStep {
   int direct_fallbacks() const { return fallbacks_; }
 
  private:
-  enum class Mode { direct, krylov_two_level, krylov_jacobi };
+  enum class Mode { direct, krylov_multilevel, krylov_jacobi };
   // The state K is the tangent at: the prepared iterate (finite kinematics), or null (the body's
   // own; the small model's K does not depend on the state).
   const kernels::StateView<Real>* iterate() const;
   bool factor_direct(std::string& failure);
   void apply_tangent(const Eigen::VectorXd& v, Eigen::VectorXd& out);
   void apply_linear(const Eigen::VectorXd& v, Eigen::VectorXd& out);
-  bool build_two_level_linear();
+  bool build_multilevel_linear();
   // From the tangent at the prepared iterate (finite kinematics).
-  bool build_two_level_at_iterate();
+  bool build_multilevel_at_iterate();
   void apply_preconditioner(const Eigen::VectorXd& v, Eigen::VectorXd& out) const;
 
   const Body<Real>& body_;
@@ -77,15 +77,15 @@ class NewtonStep {
   const DofMap& dofs_;
   Mode mode_;
   SparseSolver direct_;
-  bool direct_ready_ = false;         // the direct factors belong to the prepared iterate
-  bool direct_ready_once_ = false;    // small kinematics: the constant K is factorised
-  TwoLevelPreconditioner two_level_;  // krylov_two_level
-  bool two_level_ready_ = false;
-  bool two_level_of_iterate_ = false;  // built from the tangent of the prepared iterate
-  bool two_level_stale_ = false;       // rebuild at the next iterate
-  int two_level_baseline_ = -1;        // Krylov iterations of the first solve it served
-  std::vector<float> jacobi_;          // inverted diagonal blocks (krylov_jacobi), 9 per particle
-  SavedState<Real> base_;              // the prepared iterate (finite kinematics)
+  bool direct_ready_ = false;            // the direct factors belong to the prepared iterate
+  bool direct_ready_once_ = false;       // small kinematics: the constant K is factorised
+  MultilevelPreconditioner multilevel_;  // krylov_multilevel
+  bool multilevel_ready_ = false;
+  bool multilevel_of_iterate_ = false;  // built from the tangent of the prepared iterate
+  bool multilevel_stale_ = false;       // rebuild at the next iterate
+  int multilevel_baseline_ = -1;        // Krylov iterations of the first solve it served
+  std::vector<float> jacobi_;           // inverted diagonal blocks (krylov_jacobi), 9 per particle
+  SavedState<Real> base_;               // the prepared iterate (finite kinematics)
   kernels::StateView<Real> base_view_;
   long long krylov_iterations_ = 0;
   int fallbacks_ = 0;

@@ -124,7 +124,7 @@ template <class Real>
 StaticResult newton(Body<Real>& body, const StaticSettings& s, const SolveBudget& budget) {
   StaticResult result;
   const DofMap dofs = DofMap::of(body.particles);
-  NewtonStep<Real> step(body, s.kinematics, s.linear_solver, s.kernel, dofs, s.matrix_free_above);
+  NewtonStep<Real> step(body, s.kinematics, s.linear_solver, s.kernel, dofs);
   step.set_stop([&budget] { return budget.exhausted(); });
   const double f_ext = load_norm(body);
   const int per_step = s.kinematics == Kinematics::small ? 4 : 25;

@@ -44,7 +44,6 @@ struct StaticSettings {
   double time_step_factor = 0.5;  // dynamic relaxation
   KernelPath kernel = KernelPath::simd;
   LinearSolver linear_solver = LinearSolver::automatic;  // Newton's step solve (engine/solve/newton_step.h)
-  std::size_t matrix_free_above = 300000;                // particles: "auto" turns matrix-free above
   // A wall-clock bound of the solve, s (<= 0: none), and a flag that interrupts it when set (a
   // signal handler's, say; may be null). Either ends the solve within one iteration, not
   // converged, with the reason in `failure`.

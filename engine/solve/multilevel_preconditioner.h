@@ -1,6 +1,6 @@
-// A two-level preconditioner for the Krylov solves of the static stiffness:
+// A multilevel preconditioner for the Krylov solves of the static stiffness:
 //
-//   M^-1 r = D^-1 r + P A_c^-1 P^T r,   A_c = P^T K P
+//   M^-1 r = D^-1 r + P B_c P^T r,   B_c ~ A_c^-1,   A_c = P^T K P
 //
 // D: the 3 x 3 diagonal blocks of K (block Jacobi, which smooths the short wavelengths); P: the
 // coarse space, three rigid-body modes (two translations, one rotation about the centroid) of every
@@ -11,8 +11,11 @@
 // A_c is found without assembling K, by probing: K couples particles at most two bonds apart, so
 // with B >= 2 an aggregate meets only its 8 neighbour aggregates, and colouring the aggregates by
 // (ai mod 3, aj mod 3) leaves at most one aggregate of each colour around any other. One product
-// K v per colour and mode (27 in all) then gives every entry of A_c, which is factorised by CHOLMOD
-// (symmetric K) or UMFPACK: about 3 / B^2 of the fine dofs.
+// K v per colour and mode (27 in all) then gives every entry of A_c: about 3 / B^2 of the fine dofs.
+// B_c is one V-cycle of smoothed aggregation over A_c and coarser levels
+// (engine/solve/aggregation_hierarchy.h), which is A_c's exact inverse when A_c is small enough to
+// factorise (by CHOLMOD for a symmetric K, UMFPACK otherwise): the cost of an application is then
+// linear in the particle count, where a factorisation of A_c at a million particles is not.
 //
 // The products are the caller's: the linear model's force kernel for the linear stiffness, or
 // Jacobian-vector products of the finite-kinematics forces for the tangent at a Newton iterate
@@ -26,12 +29,12 @@
 #include "engine/model/body.h"
 #include "engine/model/force_operator.h"
 #include "engine/model/tangent.h"
+#include "engine/solve/aggregation_hierarchy.h"
 #include "engine/solve/krylov.h"
-#include "engine/solve/sparse_solver.h"
 
 namespace mpstopo {
 
-class TwoLevelPreconditioner {
+class MultilevelPreconditioner {
  public:
   // jacobi: the inverted diagonal blocks of K (inverted_diagonal_blocks below); stiffness: products
   // K v over the free dofs; symmetric: whether K is; deformed: the state K is the tangent at (the
@@ -40,20 +43,23 @@ class TwoLevelPreconditioner {
   template <class Real>
   bool build(const Body<Real>& body, const DofMap& dofs, int block, std::vector<float> jacobi,
              const LinearOperator& stiffness, bool symmetric,
-             const std::type_identity_t<kernels::StateView<Real>>* deformed);
+             const std::type_identity_t<kernels::StateView<Real>>* deformed,
+             const HierarchySettings& hierarchy = {});
 
   void apply(const Eigen::VectorXd& r, Eigen::VectorXd& z) const;
 
   std::size_t coarse_size() const { return std::size_t(coarse_dofs_); }
+  const AggregationHierarchy& hierarchy() const { return coarse_; }
 
  private:
   const DofMap* dofs_ = nullptr;
-  std::vector<float> jacobi_;            // inverted diagonal blocks, 9 per particle
-  std::vector<std::int32_t> aggregate_;  // per particle
+  std::vector<float> jacobi_;                          // inverted diagonal blocks, 9 per particle
+  std::vector<std::int32_t> aggregate_;                // per particle
+  std::vector<std::uint32_t> member_start_, members_;  // each aggregate's particles, ascending
   std::vector<float> arm_x_,
       arm_y_;  // per particle: x - xc, y - yc to its aggregate's centroid
   int coarse_dofs_ = 0;
-  SparseSolver coarse_;
+  AggregationHierarchy coarse_;
 };
 
 // The inverted 3 x 3 diagonal blocks of K over the free dofs (identity for fixed ones), in single

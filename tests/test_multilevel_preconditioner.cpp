@@ -1,13 +1,15 @@
 // The two-level preconditioner's parts are found by probing the force kernel, not from an assembled
 // K; here both are held against the assembled linear stiffness (engine/model/tangent.h).
 #include <doctest/doctest.h>
+#include <tbb/global_control.h>
 
 #include <Eigen/Dense>
 #include <cmath>
 #include <map>
 #include <random>
 
-#include "engine/solve/two_level_preconditioner.h"
+#include "engine/solve/dof_vectors.h"
+#include "engine/solve/multilevel_preconditioner.h"
 #include "tests/test_support.h"
 
 using namespace mpstopo;
@@ -87,7 +89,7 @@ void check_coarse_correction(Kinematics kinematics) {
 
   ForceOperator<double> work(body);
   const std::vector<float> jacobi = inverted_diagonal_blocks(work, kinematics, dofs);
-  TwoLevelPreconditioner m;
+  MultilevelPreconditioner m;
   const LinearOperator product = [&](const Eigen::VectorXd& v, Eigen::VectorXd& out) { out = k * v; };
   const bool linear = kinematics == Kinematics::small;
   const kernels::StateView<double> state = body.state_view();
@@ -115,4 +117,105 @@ TEST_CASE("the two-level coarse correction inverts K on the coarse space: linear
 
 TEST_CASE("the two-level coarse correction inverts K on the coarse space: tangent far from the reference") {
   check_coarse_correction(Kinematics::finite);
+}
+
+namespace {
+
+// A beam whose first coarse level (4 x 4 cell aggregates) has 3 x 31 x 6 dofs, with a hierarchy
+// forced deeper than the default, which factorises anything this small.
+struct ForcedHierarchy {
+  test::Cantilever beam = test::cantilever(0.6, 0.12, 24, -1e5);
+  DofMap dofs = DofMap::of(beam.body.particles);
+  Eigen::MatrixXd k;
+  MultilevelPreconditioner m;
+  std::vector<float> jacobi;
+  explicit ForcedHierarchy(std::size_t coarsest_dofs) {
+    k = Eigen::MatrixXd(assemble_tangent(beam.body, Kinematics::small, dofs)).transpose();
+    ForceOperator<double> work(beam.body);
+    jacobi = inverted_diagonal_blocks(work, Kinematics::small, dofs);
+    const LinearOperator product = [&](const Eigen::VectorXd& v, Eigen::VectorXd& out) { out = k * v; };
+    HierarchySettings settings;
+    settings.coarsest_dofs = coarsest_dofs;
+    REQUIRE(m.build(beam.body, dofs, 4, jacobi, product, true, nullptr, settings));
+  }
+};
+
+Eigen::VectorXd random_vector(Eigen::Index n, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(-1, 1);
+  Eigen::VectorXd v(n);
+  for (Eigen::Index i = 0; i < n; ++i) v[i] = u(rng);
+  return v;
+}
+
+}  // namespace
+
+TEST_CASE("a smoothed-aggregation V-cycle is a symmetric positive definite approximate inverse") {
+  ForcedHierarchy f(20);
+  const AggregationHierarchy& h = f.m.hierarchy();
+  REQUIRE(h.levels() == 3);
+  MESSAGE("levels of " << h.dofs(0) << ", " << h.dofs(1) << " and " << h.dofs(2)
+                       << " dofs, operator complexity " << h.operator_complexity());
+  const Eigen::MatrixXd a = Eigen::MatrixXd(h.matrix(0));
+  const Eigen::Index n = a.rows();
+  // Symmetric: u.B v = v.B u (forward sweeps before, their adjoints after). Round-off of the
+  // cycle's sums (~1e-15 of |B|) separates the two; a cycle with the same sweep order on both
+  // sides differs by ~1e-2.
+  const Eigen::VectorXd u = random_vector(n, 1), v = random_vector(n, 2);
+  Eigen::VectorXd bu, bv;
+  h.apply(u, bu);
+  h.apply(v, bv);
+  CHECK(std::abs(u.dot(bv) - v.dot(bu)) <= 1e-10 * std::abs(u.dot(bv)));
+  CHECK(u.dot(bu) > 0);
+  CHECK(v.dot(bv) > 0);
+  // As a stationary iteration x <- x + B (b - A x) it converges. On this slender beam (coarse
+  // nodes 6 deep, then 2) the error after 10 cycles was measured at 3.7e-2 with these three
+  // levels and 1.1e-2 with two (rates of 0.72 and 0.64 a cycle); the prolongator smoothed with the
+  // wrong sign leaves 1.9, no convergence at all. Held at 0.1, a rate of 0.79.
+  const Eigen::VectorXd exact = random_vector(n, 3);
+  const Eigen::VectorXd b = a * exact;
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(n), z;
+  for (int cycle = 0; cycle < 10; ++cycle) {
+    h.apply(b - a * x, z);
+    x += z;
+  }
+  const double reduction = (x - exact).norm() / exact.norm();
+  MESSAGE("error after 10 cycles " << reduction);
+  CHECK(reduction < 0.1);
+}
+
+TEST_CASE("the multilevel preconditioner does not depend on the number of threads") {
+  ForcedHierarchy f(20);
+  const Eigen::VectorXd r = random_vector(f.dofs.count, 4);
+  Eigen::VectorXd z1, z2;
+  {
+    tbb::global_control one(tbb::global_control::max_allowed_parallelism, 1);
+    f.m.apply(r, z1);
+  }
+  f.m.apply(r, z2);
+  CHECK((z1.array() == z2.array()).all());
+}
+
+TEST_CASE(
+    "conjugate gradients take about as many iterations with the V-cycle as with the exact coarse solve") {
+  std::vector<int> iterations;
+  for (const std::size_t coarsest : {std::size_t(100000), std::size_t(20)}) {
+    ForcedHierarchy f(coarsest);
+    const Eigen::VectorXd b = residual_vector(f.beam.body, f.dofs, 1.0);
+    const LinearOperator a = [&](const Eigen::VectorXd& v, Eigen::VectorXd& out) { out = f.k * v; };
+    const LinearOperator m = [&](const Eigen::VectorXd& v, Eigen::VectorXd& out) { f.m.apply(v, out); };
+    Eigen::VectorXd x;
+    KrylovSettings ks;
+    ks.relative_tolerance = 1e-8;
+    ks.max_iterations = 2000;
+    const KrylovResult result = conjugate_gradients(a, m, b, x, ks);
+    REQUIRE(result.converged);
+    CHECK((f.k * x - b).norm() <= 2e-8 * b.norm());
+    iterations.push_back(result.iterations);
+  }
+  MESSAGE("CG iterations: exact coarse solve " << iterations[0] << ", V-cycle " << iterations[1]);
+  // The V-cycle is an approximate inverse, so it may cost some iterations more than the exact
+  // solve, not many (measured: 56 and 66 with three levels, 62 with two); the prolongator smoothed
+  // with the wrong sign takes 100.
+  CHECK(iterations[1] <= iterations[0] * 3 / 2);
 }

@@ -1,0 +1,231 @@
+#include "engine/solve/aggregation_hierarchy.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "engine/model/force_evaluator.h"
+
+namespace mpstopo {
+namespace {
+
+int floor_div(int a, int b) { return a >= 0 ? a / b : -((-a + b - 1) / b); }
+
+// A node whose rows hold nothing but their diagonal (an aggregate inside a support, whose rows
+// the first level made identity) is solved exactly by the smoother and joins no aggregate.
+std::vector<bool> coupled_nodes(const RowMatrix& a) {
+  std::vector<bool> coupled(std::size_t(a.rows() / 3), false);
+  for (int row = 0; row < a.rows(); ++row)
+    for (RowMatrix::InnerIterator it(a, row); it; ++it)
+      if (it.col() != row && it.value() != 0) coupled[std::size_t(row / 3)] = true;
+  return coupled;
+}
+
+// The next level's nodes: aggregates of factor x factor nodes of this one, numbered by first
+// appearance; aggregate[n] is -1 for a node that joins none.
+AggregateNodes aggregate(const AggregateNodes& nodes, const std::vector<bool>& coupled, int factor,
+                         std::vector<std::int32_t>& aggregate_of) {
+  AggregateNodes next;
+  const std::size_t n = nodes.size();
+  aggregate_of.assign(n, -1);
+  if (n == 0) return next;
+  const auto [imin, imax] = std::minmax_element(nodes.i.begin(), nodes.i.end());
+  const auto [jmin, jmax] = std::minmax_element(nodes.j.begin(), nodes.j.end());
+  const int i0 = floor_div(*imin, factor), j0 = floor_div(*jmin, factor);
+  const int width = floor_div(*imax, factor) - i0 + 1, height = floor_div(*jmax, factor) - j0 + 1;
+  // A dense map from the aggregate lattice to aggregate numbers: lookups in the build are per
+  // node, and a tree map costs seconds at a million particles.
+  std::vector<std::int32_t> number(std::size_t(width) * std::size_t(height), -1);
+  for (std::size_t k = 0; k < n; ++k) {
+    if (!coupled[k]) continue;
+    const int ai = floor_div(nodes.i[k], factor), aj = floor_div(nodes.j[k], factor);
+    std::int32_t& a = number[std::size_t(aj - j0) * std::size_t(width) + std::size_t(ai - i0)];
+    if (a < 0) {
+      a = std::int32_t(next.size());
+      next.i.push_back(ai);
+      next.j.push_back(aj);
+      next.x.push_back(0);
+      next.y.push_back(0);
+      next.weight.push_back(0);
+    }
+    aggregate_of[k] = a;
+    next.x[std::size_t(a)] += nodes.weight[k] * nodes.x[k];
+    next.y[std::size_t(a)] += nodes.weight[k] * nodes.y[k];
+    next.weight[std::size_t(a)] += nodes.weight[k];
+  }
+  for (std::size_t a = 0; a < next.size(); ++a) {
+    next.x[a] /= next.weight[a];
+    next.y[a] /= next.weight[a];
+  }
+  return next;
+}
+
+// T: each node's dofs from its aggregate's rigid motion (see the header).
+RowMatrix tentative_prolongator(const AggregateNodes& nodes, const AggregateNodes& next,
+                                const std::vector<std::int32_t>& aggregate_of) {
+  RowMatrix t(Eigen::Index(3 * nodes.size()), Eigen::Index(3 * next.size()));
+  t.reserve(Eigen::VectorXi::Constant(t.rows(), 2));
+  for (std::size_t k = 0; k < nodes.size(); ++k) {
+    const int a = aggregate_of[k];
+    if (a < 0) continue;
+    const int row = int(3 * k), col = 3 * a;
+    const double arm_x = nodes.x[k] - next.x[std::size_t(a)], arm_y = nodes.y[k] - next.y[std::size_t(a)];
+    t.insert(row, col) = 1;
+    if (arm_y != 0) t.insert(row, col + 2) = -arm_y;
+    t.insert(row + 1, col + 1) = 1;
+    if (arm_x != 0) t.insert(row + 1, col + 2) = arm_x;
+    t.insert(row + 2, col + 2) = 1;
+  }
+  t.makeCompressed();
+  return t;
+}
+
+Eigen::VectorXd inverse_diagonal(const RowMatrix& a) {
+  Eigen::VectorXd d = Eigen::VectorXd::Zero(a.rows());
+  for (int row = 0; row < a.rows(); ++row)
+    for (RowMatrix::InnerIterator it(a, row); it; ++it)
+      if (it.col() == row && it.value() > 0) d[row] = 1 / it.value();
+  return d;
+}
+
+// The largest eigenvalue of D^-1 A by power iteration from a fixed start (the same every run):
+// 20 steps give it to a few percent, enough for the smoothing's damping.
+double largest_eigenvalue(const RowMatrix& a, const Eigen::VectorXd& inv_diag) {
+  Eigen::VectorXd v(a.rows());
+  for (Eigen::Index k = 0; k < v.size(); ++k) v[k] = 1.0 + 0.5 * std::sin(double(k) * 0.7548776662);
+  double lambda = 0;
+  for (int step = 0; step < 20; ++step) {
+    v /= v.norm();
+    const Eigen::VectorXd w = inv_diag.asDiagonal() * (a * v);
+    lambda = w.norm();
+    if (!(lambda > 0)) return 0;
+    v = w;
+  }
+  return lambda;
+}
+
+// out = a x, rows in parallel (each row's sum in its own order: independent of the threads).
+void multiply(const RowMatrix& a, const Eigen::VectorXd& x, Eigen::VectorXd& out) {
+  out.resize(a.rows());
+  for_each_chunk(std::size_t(a.rows()), [&](std::size_t begin, std::size_t end) {
+    for (std::size_t row = begin; row < end; ++row) {
+      double s = 0;
+      for (RowMatrix::InnerIterator it(a, Eigen::Index(row)); it; ++it) s += it.value() * x[it.col()];
+      out[Eigen::Index(row)] = s;
+    }
+  });
+}
+
+}  // namespace
+
+void AggregationHierarchy::colour_nodes(Level& level, const AggregateNodes& nodes) {
+  // The widest coupling on this level's lattice: nodes further apart than it share no entry, so
+  // the nodes of one colour (i mod s, j mod s), s = reach + 1, can be relaxed at once.
+  int reach = 0;
+  for (int row = 0; row < level.a.rows(); ++row)
+    for (RowMatrix::InnerIterator it(level.a, row); it; ++it) {
+      const std::size_t m = std::size_t(row / 3), k = std::size_t(it.col() / 3);
+      reach = std::max({reach, std::abs(nodes.i[m] - nodes.i[k]), std::abs(nodes.j[m] - nodes.j[k])});
+    }
+  const int s = reach + 1;
+  const auto colour = [s](int i, int j) { return ((j % s + s) % s) * s + ((i % s + s) % s); };
+  level.colour_start.assign(std::size_t(s * s) + 1, 0);
+  for (std::size_t k = 0; k < nodes.size(); ++k)
+    ++level.colour_start[std::size_t(colour(nodes.i[k], nodes.j[k])) + 1];
+  for (std::size_t c = 0; c + 1 < level.colour_start.size(); ++c)
+    level.colour_start[c + 1] += level.colour_start[c];
+  level.colour_nodes.resize(nodes.size());
+  std::vector<std::uint32_t> next(level.colour_start.begin(), level.colour_start.end() - 1);
+  for (std::size_t k = 0; k < nodes.size(); ++k)
+    level.colour_nodes[next[std::size_t(colour(nodes.i[k], nodes.j[k]))]++] = std::uint32_t(k);
+}
+
+void AggregationHierarchy::gauss_seidel(const Level& level, const Eigen::VectorXd& b, Eigen::VectorXd& x,
+                                        bool forward) {
+  const RowMatrix& a = level.a;
+  const auto relax = [&](int row) {
+    if (level.inverse_diagonal[row] == 0) return;
+    double s = b[row];
+    for (RowMatrix::InnerIterator it(a, row); it; ++it)
+      if (it.col() != row) s -= it.value() * x[it.col()];
+    x[row] = s * level.inverse_diagonal[row];
+  };
+  const std::size_t colours = level.colour_start.size() - 1;
+  for (std::size_t step = 0; step < colours; ++step) {
+    const std::size_t c = forward ? step : colours - 1 - step;
+    const std::size_t first = level.colour_start[c], count = level.colour_start[c + 1] - first;
+    for_each_chunk(count, [&](std::size_t begin, std::size_t end) {
+      for (std::size_t k = begin; k < end; ++k) {
+        const int node = int(level.colour_nodes[first + k]);
+        for (int d = 0; d < 3; ++d) relax(3 * node + (forward ? d : 2 - d));
+      }
+    });
+  }
+}
+
+bool AggregationHierarchy::build(RowMatrix a, AggregateNodes nodes, bool symmetric,
+                                 const HierarchySettings& settings) {
+  levels_.clear();
+  levels_.emplace_back();
+  levels_.back().a = std::move(a);
+  while (std::size_t(levels_.back().a.rows()) > settings.coarsest_dofs &&
+         int(levels_.size()) < settings.max_levels) {
+    Level& fine = levels_.back();
+    std::vector<std::int32_t> aggregate_of;
+    AggregateNodes next = aggregate(nodes, coupled_nodes(fine.a), settings.factor, aggregate_of);
+    // No coarsening left (every node its own aggregate): this level is the coarsest.
+    if (next.size() == 0 || 2 * next.size() > nodes.size()) break;
+    fine.inverse_diagonal = inverse_diagonal(fine.a);
+    colour_nodes(fine, nodes);
+    const RowMatrix t = tentative_prolongator(nodes, next, aggregate_of);
+    const double lambda = largest_eigenvalue(fine.a, fine.inverse_diagonal);
+    const double omega = lambda > 0 ? 4.0 / (3.0 * lambda) : 0.0;
+    RowMatrix smoothing = fine.inverse_diagonal.asDiagonal() * (fine.a * t);
+    fine.prolongator = t - omega * smoothing;
+    fine.prolongator.makeCompressed();
+    fine.restrictor = fine.prolongator.transpose();
+    RowMatrix coarse = fine.restrictor * (fine.a * fine.prolongator);
+    if (symmetric) coarse = RowMatrix(0.5 * (coarse + RowMatrix(coarse.transpose())));
+    coarse.makeCompressed();
+    nodes = std::move(next);
+    levels_.emplace_back();
+    levels_.back().a = std::move(coarse);
+  }
+  // Coarse rows left empty (a mode with no stiffness below it) become identity, so that the
+  // factorisation stays regular.
+  RowMatrix& last = levels_.back().a;
+  std::vector<bool> has_diagonal(std::size_t(last.rows()), false);
+  for (int row = 0; row < last.rows(); ++row)
+    for (RowMatrix::InnerIterator it(last, row); it; ++it)
+      if (it.col() == row && it.value() != 0) has_diagonal[std::size_t(row)] = true;
+  for (int row = 0; row < last.rows(); ++row)
+    if (!has_diagonal[std::size_t(row)]) last.coeffRef(row, row) = 1;
+  last.makeCompressed();
+  return coarsest_.factor(SparseTransposed(last.transpose()), symmetric);
+}
+
+void AggregationHierarchy::cycle(std::size_t level, const Eigen::VectorXd& b, Eigen::VectorXd& x) const {
+  if (level + 1 == levels_.size()) {
+    coarsest_.solve(b, x);
+    return;
+  }
+  const Level& l = levels_[level];
+  x = Eigen::VectorXd::Zero(b.size());
+  gauss_seidel(l, b, x, true);
+  Eigen::VectorXd ax, coarse_b, coarse_x, correction;
+  multiply(l.a, x, ax);
+  multiply(l.restrictor, b - ax, coarse_b);
+  cycle(level + 1, coarse_b, coarse_x);
+  multiply(l.prolongator, coarse_x, correction);
+  x += correction;
+  gauss_seidel(l, b, x, false);
+}
+
+void AggregationHierarchy::apply(const Eigen::VectorXd& b, Eigen::VectorXd& x) const { cycle(0, b, x); }
+
+double AggregationHierarchy::operator_complexity() const {
+  double total = 0;
+  for (const Level& l : levels_) total += double(l.a.nonZeros());
+  return levels_.empty() ? 0 : total / double(levels_.front().a.nonZeros());
+}
+
+}  // namespace mpstopo

@@ -1,0 +1,88 @@
+// An approximate inverse of the coarse matrix of the multilevel preconditioner
+// (engine/solve/multilevel_preconditioner.h), whose cost is linear in its size: one V-cycle of
+// smoothed aggregation (Vanek, Mandel and Brezina 1996) over assembled matrices, with a direct
+// factorisation only at the coarsest level.
+//
+// The nodes of every level carry three dofs, the two translations and the rotation of a rigid
+// motion about the node's centroid, as the aggregates of particles below them do. Nodes are
+// grouped into aggregates of `factor` x `factor` of their lattice, and the tentative prolongator
+// T takes an aggregate's rigid motion (tx, ty, psi about its centroid C) to each of its nodes n:
+//
+//   u_n = tx - psi (y_n - y_C),  v_n = ty + psi (x_n - x_C),  phi_n = psi,
+//
+// so that the rigid motions of the body lie in every coarse space (the near-null space of
+// elasticity). The prolongator is T smoothed by one damped Jacobi step,
+// P = (I - omega D^-1 A) T with omega = 4 / (3 lambda_max(D^-1 A)), which makes the coarse basis
+// functions overlap and the V-cycle's convergence independent of the number of levels;
+// A_next = P^T A P (Galerkin). Smoother: one forward Gauss-Seidel sweep before the coarse
+// correction and one backward sweep after it, so that the cycle is a symmetric operator for a
+// symmetric A (conjugate gradients need that). The sweeps go colour by colour, the nodes of a
+// colour in parallel (no two of them are coupled), so the result does not depend on the number
+// of threads.
+//
+// When the first level is already small (`coarsest_dofs`) the cycle is its direct solution.
+#pragma once
+
+#include <Eigen/Core>
+#include <Eigen/SparseCore>
+#include <cstdint>
+#include <vector>
+
+#include "engine/solve/sparse_solver.h"
+
+namespace mpstopo {
+
+using RowMatrix = Eigen::SparseMatrix<double, Eigen::RowMajor, int>;
+
+// The nodes of a level, three dofs each (3 n, 3 n + 1, 3 n + 2: x, y, rotation).
+struct AggregateNodes {
+  std::vector<std::int32_t> i, j;  // the node's position on its level's lattice of aggregates
+  std::vector<double> x, y;        // its centroid, about which its rotation turns
+  std::vector<double> weight;      // particles it stands for (the weights of centroids)
+  std::size_t size() const { return i.size(); }
+};
+
+struct HierarchySettings {
+  // A level of at most this many dofs is factorised directly. Measured (README, "Scaling"):
+  // below it, a factorisation is faster than a cycle and keeps the outer iterations of an exact
+  // coarse solve.
+  std::size_t coarsest_dofs = 20000;
+  int factor = 3;  // nodes per aggregate side
+  int max_levels = 12;
+};
+
+class AggregationHierarchy {
+ public:
+  // a: the first level's matrix (symmetric, or not: the tangent at a deformed state), its nodes.
+  // False if the coarsest factorisation fails (a singular matrix).
+  bool build(RowMatrix a, AggregateNodes nodes, bool symmetric, const HierarchySettings& settings = {});
+
+  // x ~ A^-1 b: one V-cycle from x = 0, or the direct solution if there is one level.
+  void apply(const Eigen::VectorXd& b, Eigen::VectorXd& x) const;
+
+  int levels() const { return int(levels_.size()); }
+  std::size_t dofs(int level) const { return std::size_t(levels_[std::size_t(level)].a.rows()); }
+  const RowMatrix& matrix(int level) const { return levels_[std::size_t(level)].a; }
+  // Nonzeros of all levels' matrices over those of the first (the operator complexity).
+  double operator_complexity() const;
+
+ private:
+  struct Level {
+    RowMatrix a;
+    Eigen::VectorXd inverse_diagonal;
+    RowMatrix prolongator;  // to this level from the next coarser one
+    RowMatrix restrictor;   // its transpose
+    // The nodes by colour, colour_start[c] .. colour_start[c + 1]: no two of a colour are coupled.
+    std::vector<std::uint32_t> colour_start, colour_nodes;
+  };
+  static void colour_nodes(Level& level, const AggregateNodes& nodes);
+  // One sweep, the colours in order and each node's rows x, y, rotation (forward), or all in the
+  // reverse order (backward, the forward sweep's adjoint).
+  static void gauss_seidel(const Level& level, const Eigen::VectorXd& b, Eigen::VectorXd& x, bool forward);
+  void cycle(std::size_t level, const Eigen::VectorXd& b, Eigen::VectorXd& x) const;
+
+  std::vector<Level> levels_;
+  SparseSolver coarsest_;
+};
+
+}  // namespace mpstopo

@@ -1,0 +1,269 @@
+#include "engine/solve/multilevel_preconditioner.h"
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+
+#include "engine/model/force_evaluator.h"
+
+namespace mpstopo {
+
+namespace {
+
+// The diagonal blocks of the linear stiffness by probing (see the header), 9 per particle.
+template <class Real>
+std::vector<double> probed_diagonal_blocks(ForceOperator<Real>& work, const DofMap& dofs) {
+  const Body<Real>& body = work.body();
+  const auto& p = body.particles;
+  const std::size_t n = body.size();
+  const int m = 2 * body.stencil().reach() + 1;
+  const auto colour = [m](int i, int j) { return ((j % m + m) % m) * m + ((i % m + m) % m); };
+  std::vector<double> blocks(9 * n, 0.0);
+  for (int c = 0; c < m * m; ++c)
+    for (int dof = 0; dof < 3; ++dof) {
+      for (std::size_t q = 0; q < n; ++q) {
+        const bool on = colour(p.i[q], p.j[q]) == c && dofs.at(q, dof) >= 0;
+        work.ux[q] = Real(on && dof == 0 ? 1 : 0);
+        work.uy[q] = Real(on && dof == 1 ? 1 : 0);
+        work.theta[q] = Real(on && dof == 2 ? 1 : 0);
+      }
+      work.evaluate(Kinematics::small, KernelPath::simd);
+      for (std::size_t q = 0; q < n; ++q) {
+        if (colour(p.i[q], p.j[q]) != c) continue;
+        // Column dof of particle q's block: K e = -F(e).
+        blocks[9 * q + std::size_t(dof)] = -double(work.fx[q]);
+        blocks[9 * q + std::size_t(3 + dof)] = -double(work.fy[q]);
+        blocks[9 * q + std::size_t(6 + dof)] = -double(work.torque[q]);
+      }
+    }
+  return blocks;
+}
+
+}  // namespace
+
+template <class Real>
+std::vector<float> inverted_diagonal_blocks(ForceOperator<Real>& work, Kinematics kinematics,
+                                            const DofMap& dofs, const kernels::StateView<Real>* state) {
+  const Body<Real>& body = work.body();
+  std::vector<float> out(9 * body.size(), 0.0f);
+  const auto invert = [&](std::size_t q, const double* block) {
+    Eigen::Matrix3d b = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(block);
+    for (int d = 0; d < 3; ++d)
+      if (dofs.at(q, d) < 0) b.row(d).setZero(), b.col(d).setZero(), b(d, d) = 1;
+    Eigen::Matrix3d inv;
+    bool invertible = false;
+    b.computeInverseWithCheck(inv, invertible);
+    if (!invertible) inv = b.diagonal().cwiseAbs().cwiseMax(1e-300).cwiseInverse().asDiagonal();
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) out[9 * q + std::size_t(3 * r + c)] = float(inv(r, c));
+  };
+  if (kinematics == Kinematics::small) {
+    const std::vector<double> blocks = probed_diagonal_blocks(work, dofs);
+    for (std::size_t q = 0; q < body.size(); ++q) invert(q, &blocks[9 * q]);
+  } else {
+    tangent_diagonal_blocks(body, kinematics, invert, state);
+  }
+  return out;
+}
+
+void apply_block_jacobi(const std::vector<float>& blocks, const DofMap& dofs, const Eigen::VectorXd& v,
+                        Eigen::VectorXd& out) {
+  out.resize(v.size());
+  for_each_chunk(dofs.equation.size() / 3, [&](std::size_t begin, std::size_t end) {
+    for (std::size_t q = begin; q < end; ++q) {
+      const float* inv = &blocks[9 * q];
+      double in[3] = {0, 0, 0};
+      for (int d = 0; d < 3; ++d)
+        if (const int e = dofs.at(q, d); e >= 0) in[d] = v[e];
+      for (int d = 0; d < 3; ++d)
+        if (const int e = dofs.at(q, d); e >= 0)
+          out[e] = inv[3 * d] * in[0] + inv[3 * d + 1] * in[1] + inv[3 * d + 2] * in[2];
+    }
+  });
+}
+
+template <class Real>
+bool MultilevelPreconditioner::build(const Body<Real>& body, const DofMap& dofs, int block,
+                                     std::vector<float> jacobi, const LinearOperator& stiffness,
+                                     bool symmetric,
+                                     const std::type_identity_t<kernels::StateView<Real>>* deformed,
+                                     const HierarchySettings& hierarchy) {
+  dofs_ = &dofs;
+  const std::size_t n = body.size();
+  const auto& p = body.particles;
+  // The rotation modes turn about the aggregates' centroids in the configuration K belongs to: a
+  // rotation about reference arms is no rigid motion of a body that has turned.
+  const auto x = [&](std::size_t q) { return body.x0(q) + (deformed ? double(deformed->ux[q]) : 0.0); };
+  const auto y = [&](std::size_t q) { return body.y0(q) + (deformed ? double(deformed->uy[q]) : 0.0); };
+  jacobi_ = std::move(jacobi);
+
+  // Aggregates: B x B lattice cells, numbered by first appearance. A dense grid of the aggregate
+  // lattice finds them (and their neighbours below): a tree map costs seconds at 10^6 particles.
+  const auto floor_div = [block](int a) { return a >= 0 ? a / block : -((-a + block - 1) / block); };
+  AggregateNodes nodes;
+  aggregate_.resize(n);
+  int i0 = 0, j0 = 0, width = 0, height = 0;
+  if (n > 0) {
+    const auto [imin, imax] = std::minmax_element(p.i.begin(), p.i.end());
+    const auto [jmin, jmax] = std::minmax_element(p.j.begin(), p.j.end());
+    i0 = floor_div(*imin), j0 = floor_div(*jmin);
+    width = floor_div(*imax) - i0 + 1, height = floor_div(*jmax) - j0 + 1;
+  }
+  std::vector<std::int32_t> number(std::size_t(width) * std::size_t(height), -1);
+  const auto at = [&](int ai, int aj) -> std::int32_t {
+    if (ai < i0 || aj < j0 || ai >= i0 + width || aj >= j0 + height) return -1;
+    return number[std::size_t(aj - j0) * std::size_t(width) + std::size_t(ai - i0)];
+  };
+  for (std::size_t q = 0; q < n; ++q) {
+    const int ai = floor_div(p.i[q]), aj = floor_div(p.j[q]);
+    std::int32_t& a = number[std::size_t(aj - j0) * std::size_t(width) + std::size_t(ai - i0)];
+    if (a < 0) {
+      a = std::int32_t(nodes.size());
+      nodes.i.push_back(ai);
+      nodes.j.push_back(aj);
+      nodes.x.push_back(0);
+      nodes.y.push_back(0);
+      nodes.weight.push_back(0);
+    }
+    aggregate_[q] = a;
+    nodes.x[std::size_t(a)] += x(q);
+    nodes.y[std::size_t(a)] += y(q);
+    nodes.weight[std::size_t(a)] += 1;
+  }
+  const std::size_t aggregates = nodes.size();
+  for (std::size_t a = 0; a < aggregates; ++a) {
+    nodes.x[a] /= nodes.weight[a];
+    nodes.y[a] /= nodes.weight[a];
+  }
+  // Each aggregate's particles in ascending order, for the restriction.
+  member_start_.assign(aggregates + 1, 0);
+  for (std::size_t q = 0; q < n; ++q) ++member_start_[std::size_t(aggregate_[q]) + 1];
+  for (std::size_t a = 0; a < aggregates; ++a) member_start_[a + 1] += member_start_[a];
+  members_.resize(n);
+  {
+    std::vector<std::uint32_t> next(member_start_.begin(), member_start_.end() - 1);
+    for (std::size_t q = 0; q < n; ++q) members_[next[std::size_t(aggregate_[q])]++] = std::uint32_t(q);
+  }
+  arm_x_.resize(n);
+  arm_y_.resize(n);
+  for (std::size_t q = 0; q < n; ++q) {
+    const std::size_t a = std::size_t(aggregate_[q]);
+    arm_x_[q] = float(x(q) - nodes.x[a]);
+    arm_y_[q] = float(y(q) - nodes.y[a]);
+  }
+  // The coarse dofs: mode m of aggregate a is 3 a + m. A mode that touches no free dof (an
+  // aggregate inside a support) is still numbered; its row becomes identity below.
+  coarse_dofs_ = int(3 * aggregates);
+  // Mode values at a particle's dofs (x, y, theta) for modes tx, ty, and the rotation about the
+  // centroid, (-(y - yc), x - xc, 1).
+  const auto mode = [&](std::size_t q, int m, int dof) -> double {
+    if (m == 0) return dof == 0 ? 1 : 0;
+    if (m == 1) return dof == 1 ? 1 : 0;
+    return dof == 0 ? -double(arm_y_[q]) : dof == 1 ? double(arm_x_[q]) : 1.0;
+  };
+  const auto colour = [&](std::size_t a) {
+    const int ci = ((nodes.i[a] % 3) + 3) % 3, cj = ((nodes.j[a] % 3) + 3) % 3;
+    return 3 * cj + ci;
+  };
+  // The 3 x 3 blocks of A_c between each aggregate b and its neighbour k = 3 (dj + 1) + (di + 1):
+  // blocks[81 b + 9 k + 3 r + m] = A_c(3 b + r, 3 a + m).
+  std::vector<double> blocks(81 * aggregates, 0.0);
+  std::vector<double> row(3 * aggregates);
+  Eigen::VectorXd v(dofs.count), kv;
+  for (int c = 0; c < 9; ++c)
+    for (int m = 0; m < 3; ++m) {
+      // v = the mode m of every aggregate of colour c.
+      v.setZero();
+      for (std::size_t q = 0; q < n; ++q)
+        if (colour(std::size_t(aggregate_[q])) == c)
+          for (int dof = 0; dof < 3; ++dof)
+            if (const int e = dofs.at(q, dof); e >= 0) v[e] = mode(q, m, dof);
+      stiffness(v, kv);
+      // Row (b, mode r) of A_c, column (a, m) with a the aggregate of colour c next to b.
+      std::fill(row.begin(), row.end(), 0.0);
+      for (std::size_t q = 0; q < n; ++q) {
+        const std::size_t b = std::size_t(aggregate_[q]);
+        for (int r = 0; r < 3; ++r)
+          for (int dof = 0; dof < 3; ++dof)
+            if (const int e = dofs.at(q, dof); e >= 0) row[3 * b + std::size_t(r)] += mode(q, r, dof) * kv[e];
+      }
+      for (std::size_t b = 0; b < aggregates; ++b)
+        for (int k = 0; k < 9; ++k) {
+          const std::int32_t a = at(nodes.i[b] + k % 3 - 1, nodes.j[b] + k / 3 - 1);
+          if (a < 0 || colour(std::size_t(a)) != c) continue;
+          for (int r = 0; r < 3; ++r)
+            blocks[81 * b + std::size_t(9 * k + 3 * r + m)] = row[3 * b + std::size_t(r)];
+        }
+    }
+  std::vector<double>().swap(row);
+  RowMatrix act(coarse_dofs_, coarse_dofs_);
+  act.reserve(Eigen::VectorXi::Constant(coarse_dofs_, 27));
+  for (std::size_t b = 0; b < aggregates; ++b)
+    for (int r = 0; r < 3; ++r) {
+      const int coarse_row = int(3 * b) + r;
+      bool used = false;
+      for (int k = 0; k < 9; ++k) {
+        const std::int32_t a = at(nodes.i[b] + k % 3 - 1, nodes.j[b] + k / 3 - 1);
+        if (a < 0) continue;
+        for (int m = 0; m < 3; ++m)
+          if (const double value = blocks[81 * b + std::size_t(9 * k + 3 * r + m)]; value != 0) {
+            act.insert(coarse_row, 3 * a + m) = value;
+            used = true;
+          }
+      }
+      // Coarse dofs with no free fine dof get an identity row, so that A_c stays regular.
+      if (!used) act.insert(coarse_row, coarse_row) = 1.0;
+    }
+  std::vector<double>().swap(blocks);
+  act.makeCompressed();
+  // Symmetric K: probing leaves round-off asymmetry, and the Cholesky factorisation reads one
+  // triangle.
+  return coarse_.build(std::move(act), std::move(nodes), symmetric, hierarchy);
+}
+
+void MultilevelPreconditioner::apply(const Eigen::VectorXd& r, Eigen::VectorXd& z) const {
+  apply_block_jacobi(jacobi_, *dofs_, r, z);
+  // The coarse correction P B_c P^T r. P^T r aggregate by aggregate, each over its particles in
+  // ascending order: the sums of a serial loop over the particles, in parallel.
+  const std::size_t aggregates = member_start_.size() - 1;
+  Eigen::VectorXd rc(coarse_dofs_), zc;
+  for_each_chunk(aggregates, [&](std::size_t begin, std::size_t end) {
+    for (std::size_t a = begin; a < end; ++a) {
+      double sx = 0, sy = 0, st = 0;
+      for (std::size_t k = member_start_[a]; k < member_start_[a + 1]; ++k) {
+        const std::size_t q = members_[k];
+        const int ex = dofs_->at(q, 0), ey = dofs_->at(q, 1), et = dofs_->at(q, 2);
+        const double x = ex >= 0 ? r[ex] : 0, y = ey >= 0 ? r[ey] : 0, t = et >= 0 ? r[et] : 0;
+        sx += x;
+        sy += y;
+        st += -double(arm_y_[q]) * x + double(arm_x_[q]) * y + t;
+      }
+      rc[Eigen::Index(3 * a)] = sx;
+      rc[Eigen::Index(3 * a + 1)] = sy;
+      rc[Eigen::Index(3 * a + 2)] = st;
+    }
+  });
+  coarse_.apply(rc, zc);
+  for_each_chunk(aggregate_.size(), [&](std::size_t begin, std::size_t end) {
+    for (std::size_t q = begin; q < end; ++q) {
+      const std::size_t a = 3 * std::size_t(aggregate_[q]);
+      const int ex = dofs_->at(q, 0), ey = dofs_->at(q, 1), et = dofs_->at(q, 2);
+      if (ex >= 0) z[ex] += zc[Eigen::Index(a)] - double(arm_y_[q]) * zc[Eigen::Index(a + 2)];
+      if (ey >= 0) z[ey] += zc[Eigen::Index(a + 1)] + double(arm_x_[q]) * zc[Eigen::Index(a + 2)];
+      if (et >= 0) z[et] += zc[Eigen::Index(a + 2)];
+    }
+  });
+}
+
+template bool MultilevelPreconditioner::build(const Body<float>&, const DofMap&, int, std::vector<float>,
+                                              const LinearOperator&, bool, const kernels::StateView<float>*,
+                                              const HierarchySettings&);
+template bool MultilevelPreconditioner::build(const Body<double>&, const DofMap&, int, std::vector<float>,
+                                              const LinearOperator&, bool, const kernels::StateView<double>*,
+                                              const HierarchySettings&);
+template std::vector<float> inverted_diagonal_blocks(ForceOperator<float>&, Kinematics, const DofMap&,
+                                                     const kernels::StateView<float>*);
+template std::vector<float> inverted_diagonal_blocks(ForceOperator<double>&, Kinematics, const DofMap&,
+                                                     const kernels::StateView<double>*);
+
+}  // namespace mpstopo
