@@ -203,6 +203,7 @@ StaticResult Optimizer<Real>::solve_cases(Body<Real>& main, std::vector<Body<Rea
     all.iterations += r.iterations, all.krylov_iterations += r.krylov_iterations;
     all.load_steps += r.load_steps, all.direct_fallbacks += r.direct_fallbacks;
     all.wall_seconds += r.wall_seconds;
+    all.setup_seconds += r.setup_seconds;
     all.residual = std::max(all.residual, r.residual);
     all.at_working_precision = all.at_working_precision || r.at_working_precision;
     all.interrupted = r.interrupted;
@@ -266,6 +267,10 @@ StagePlan Optimizer<Real>::plan() {
   const std::size_t current = structural_count(body_);
   rec.mass_ratio = double(current) / double(full_);
   rec.compliance = load_work(body_);
+  const auto since = [](std::chrono::steady_clock::time_point t) {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
+  };
+  const auto stresses_start = std::chrono::steady_clock::now();
   evaluate_von_mises(body_, solver_.kinematics);
   if (!other_cases_.empty()) {
     // The cases' stresses combined: sigma^2 = sum_k (C_k / C_max) sigma_k^2, where C_k is case k's
@@ -297,6 +302,8 @@ StagePlan Optimizer<Real>::plan() {
     design[p] = domain_.removable(body_.particles.i[p], body_.particles.j[p]);
   rec.stress = stress_statistics(plan.stress, design, rule.threshold);
   rec.ca_radius = ca_radius(rule.initial_ca_radius, rec.mass_ratio, rule.target_mass_ratio);
+  rec.times.stresses = since(stresses_start);
+  const auto rule_start = std::chrono::steady_clock::now();
 
   const bool at_target = (current > target_ ? current - target_ : target_ - current) <= tolerance_;
   if (solve_.interrupted) {
@@ -316,6 +323,7 @@ StagePlan Optimizer<Real>::plan() {
     else if (stage_ + 1 >= settings_.max_stages)
       plan.stop = "max_stages";
   }
+  rec.times.rule = since(rule_start);
   rec.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
   return plan;
 }
@@ -326,13 +334,19 @@ Body<Real> Optimizer<Real>::next_design(const StagePlan& plan, double fraction, 
 }
 
 template <class Real>
-Body<Real> Optimizer<Real>::changed(const Body<Real>& from, const StageChanges& step,
-                                    std::size_t* cleaned) const {
+Body<Real> Optimizer<Real>::changed(const Body<Real>& from, const StageChanges& step, std::size_t* cleaned,
+                                    StageTimes* times) const {
+  const auto start = std::chrono::steady_clock::now();
   Body<Real> next = from;
   const TopologyChange change = change_topology(next, step.keep, step.born);
   for (const std::size_t q : change.born) next.particles.birth_stage[q] = std::int32_t(stage_ + 1);
+  const auto compacted = std::chrono::steady_clock::now();
   const std::size_t removed = remove_unsupported_and_mechanisms(next, domain_);
   if (cleaned) *cleaned = removed;
+  if (times) {
+    times->compaction += std::chrono::duration<double>(compacted - start).count();
+    times->cleanup += std::chrono::duration<double>(std::chrono::steady_clock::now() - compacted).count();
+  }
   return next;
 }
 
@@ -360,10 +374,13 @@ void Optimizer<Real>::apply(const StagePlan& plan) {
   for (double fraction = 1; fraction >= 0.125; fraction *= 0.5) {
     const StageChanges step = scaled(plan.changes, plan.stress, fraction);
     std::size_t cleaned = 0;
-    Body<Real> trial = changed(step, &cleaned);
+    Body<Real> trial = changed(step, &cleaned, &rec.times);
     std::vector<Body<Real>> trial_cases;
-    for (const Body<Real>& other : other_cases_) trial_cases.push_back(changed(other, step, nullptr));
+    for (const Body<Real>& other : other_cases_)
+      trial_cases.push_back(changed(other, step, nullptr, &rec.times));
     const StaticResult trial_solve = solve_cases(trial, trial_cases);
+    rec.times.solve_setup += trial_solve.setup_seconds;
+    rec.times.solve_rest += trial_solve.wall_seconds - trial_solve.setup_seconds;
     if (trial_solve.interrupted) return finish("interrupted");
     if (trial_solve.converged) {
       rec.removed = step.removed() + cleaned;

@@ -37,6 +37,17 @@
 
 namespace mpstopo {
 
+// Where a stage's time went, s of wall clock: what the optimiser did between one stage's solved
+// design and the next's (the files are the program's, summary.json's phases).
+struct StageTimes {
+  double stresses = 0;     // von Mises, the rule's stress field and its statistics
+  double rule = 0;         // the CA-ESO changes, their safety checks and the stopping test
+  double compaction = 0;   // particles removed and born, bonds rebuilt (change_topology)
+  double cleanup = 0;      // unsupported pieces and mechanisms removed
+  double solve_setup = 0;  // the next design's solve: preconditioners and factorisations
+  double solve_rest = 0;   // ... and the rest of it: Krylov iterations, force evaluations
+};
+
 struct StageRecord {
   int stage = 0;
   double mass_ratio = 0;
@@ -47,6 +58,7 @@ struct StageRecord {
   long long krylov_iterations = 0;
   int load_steps = 0;
   double solve_seconds = 0;
+  StageTimes times;
   double residual = 0;
   bool converged = false;
   double wall_seconds = 0;  // since the optimisation started
@@ -138,11 +150,12 @@ class Optimizer {
   void set_target();  // full_, target_ and tolerance_ from the domain and the settings
   // The current design with `step` applied, compacted and cleaned up; `cleaned` receives how
   // many particles the clean-up removed.
-  Body<Real> changed(const StageChanges& step, std::size_t* cleaned) const {
-    return changed(body_, step, cleaned);
+  Body<Real> changed(const StageChanges& step, std::size_t* cleaned, StageTimes* times = nullptr) const {
+    return changed(body_, step, cleaned, times);
   }
   // The same of another copy of the design (a load case's).
-  Body<Real> changed(const Body<Real>& from, const StageChanges& step, std::size_t* cleaned) const;
+  Body<Real> changed(const Body<Real>& from, const StageChanges& step, std::size_t* cleaned,
+                     StageTimes* times = nullptr) const;
 
   // The load cases after the first (whose loads body_ carries), each a copy of the design with
   // its own loads and equilibrium; changed with body_ at every stage. Empty for one case.

@@ -2,6 +2,7 @@
 
 #include <Eigen/Dense>
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 
 #include "engine/solve/krylov.h"
@@ -55,8 +56,28 @@ bool NewtonStep<Real>::factor_direct(std::string& failure) {
   return true;
 }
 
+namespace {
+
+// Adds the wall time of its scope to `total`.
+class ScopeTimer {
+ public:
+  explicit ScopeTimer(double& total) : total_(total), start_(std::chrono::steady_clock::now()) {}
+  ~ScopeTimer() {
+    total_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+  }
+  ScopeTimer(const ScopeTimer&) = delete;
+  ScopeTimer& operator=(const ScopeTimer&) = delete;
+
+ private:
+  double& total_;
+  std::chrono::steady_clock::time_point start_;
+};
+
+}  // namespace
+
 template <class Real>
 bool NewtonStep<Real>::prepare(std::string& failure) {
+  const ScopeTimer timer(setup_seconds_);
   // The finite-difference products need the iterate; the small model is linear and does not.
   if (kinematics_ == Kinematics::finite) {
     base_.save(body_.particles);
@@ -188,8 +209,12 @@ bool NewtonStep<Real>::solve(Eigen::VectorXd rhs, Eigen::VectorXd& x, double tar
   }
   KrylovResult r = gmres(a, m, rhs, x, ks);
   krylov_iterations_ += r.iterations;
+  const auto rebuilt = [&] {
+    const ScopeTimer timer(setup_seconds_);
+    return build_multilevel_at_iterate();
+  };
   if (!(r.converged && x.allFinite()) && mode_ == Mode::krylov_multilevel && !multilevel_of_iterate_ &&
-      build_multilevel_at_iterate()) {
+      rebuilt()) {
     // A preconditioner of an earlier state, or of the linear stiffness, that no longer serves:
     // once more with the tangent of this iterate, before a factorisation.
     x.setZero();
@@ -214,7 +239,12 @@ bool NewtonStep<Real>::solve(Eigen::VectorXd rhs, Eigen::VectorXd& x, double tar
   // where it stalls at 0.99 of the residual) and the rest of the solve is direct.
   if (++fallbacks_ >= 2) mode_ = Mode::direct;
   std::string failure;
-  return factor_direct(failure) && direct_.solve(rhs, x);
+  bool factored = false;
+  {
+    const ScopeTimer timer(setup_seconds_);
+    factored = factor_direct(failure);
+  }
+  return factored && direct_.solve(rhs, x);
 }
 
 template class NewtonStep<float>;

@@ -56,6 +56,8 @@ class NewtonStep {
 
   long long krylov_iterations() const { return krylov_iterations_; }
   int direct_fallbacks() const { return fallbacks_; }
+  // Wall time spent building preconditioners and factorisations, s: the setup of the solves.
+  double setup_seconds() const { return setup_seconds_; }
 
  private:
   enum class Mode { direct, krylov_multilevel, krylov_jacobi };
@@ -89,6 +91,7 @@ class NewtonStep {
   kernels::StateView<Real> base_view_;
   long long krylov_iterations_ = 0;
   int fallbacks_ = 0;
+  double setup_seconds_ = 0;
   std::function<bool()> stop_;
 };
 

@@ -165,6 +165,7 @@ StaticResult newton(Body<Real>& body, const StaticSettings& s, const SolveBudget
   if (!result.converged) result.failure = failure;
   result.krylov_iterations = step.krylov_iterations();
   result.direct_fallbacks = step.direct_fallbacks();
+  result.setup_seconds = step.setup_seconds();
   result.residual = f_ext > 0 ? residual_norm(body, 1.0) / f_ext : residual_norm(body, 1.0);
   return result;
 }

@@ -64,6 +64,7 @@ struct StaticResult {
   long long krylov_iterations = 0;  // Newton: inner Krylov iterations, if any
   int direct_fallbacks = 0;         // Newton: Krylov steps that fell back to a factorisation
   double wall_seconds = 0;
+  double setup_seconds = 0;  // Newton: of wall_seconds, building preconditioners and factorisations
   std::string failure;       // why it did not converge, if it did not
   bool interrupted = false;  // the interrupt flag ended it
 };
