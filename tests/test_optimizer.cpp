@@ -192,6 +192,29 @@ TEST_CASE("compaction: every column moves with its particle, and the bonds equal
                    fresh.bonds.pair_factor.begin(), fresh.bonds.pair_factor.end()));
 }
 
+TEST_CASE("a cluster of births starts from its neighbours' state, filled from its rim inwards") {
+  // A body in a uniform rigid translation, and a 6 x 6 block of births beside it: most of the
+  // block is beyond a bond's reach (2 l0) of the survivors. Every born particle must take the
+  // translation (the mean of any neighbours in it), not only the rim (until 0.4.0 the inner
+  // ones started at zero: under finite kinematics a strain of order 1 that defeated the warm
+  // start of the next solve, measured on the 320 x 200 cantilever).
+  Body<double> body = test::rectangle(8, 6, 0.01);
+  auto& p = body.particles;
+  for (std::size_t q = 0; q < body.size(); ++q) p.ux[q] = 0.003, p.uy[q] = -0.002, p.theta[q] = 0;
+  std::vector<LatticeCell> born;
+  for (int j = 0; j < 6; ++j)
+    for (int i = 8; i < 14; ++i) born.push_back({i, j});
+  const TopologyChange change = change_topology(body, std::vector<bool>(body.size(), true), born);
+  REQUIRE(change.born.size() == 36);
+  int far = 0;
+  for (std::size_t b : change.born) {
+    CHECK(p.ux[b] == doctest::Approx(0.003).epsilon(1e-12));
+    CHECK(p.uy[b] == doctest::Approx(-0.002).epsilon(1e-12));
+    if (p.i[b] >= 10) ++far;  // no survivor within 2 cells
+  }
+  CHECK(far == 24);
+}
+
 TEST_CASE("clean-up: islands, hinges and chains go, rigid parts stay") {
   // A supported block, a block joined to it at one corner particle (a hinge), a chain one
   // particle wide, and an island.

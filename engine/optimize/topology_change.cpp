@@ -1,6 +1,7 @@
 #include "engine/optimize/topology_change.h"
 
 #include <algorithm>
+#include <array>
 #include <stdexcept>
 
 namespace mpstopo {
@@ -95,22 +96,42 @@ TopologyChange change_topology(Body<Real>& body, const std::vector<bool>& keep,
   }
   body.update_surface_correction();
 
-  // Born particles start from their surviving neighbours' mean state.
-  for (std::size_t b : change.born) {
-    double ux = 0, uy = 0, theta = 0;
-    int count = 0;
-    for (int k = 0; k < bonds.slots; ++k) {
-      if (!bonds.has(k, b)) continue;
-      const std::size_t q = std::size_t(bonds.at(k, b));
-      if (source[q] < 0) continue;  // born too
-      ux += p.ux[q], uy += p.uy[q], theta += p.theta[q];
-      ++count;
+  // Born particles start from the mean state of their bonded neighbours that have one: first the
+  // survivors', then, pass by pass, those born next to them, so that a cluster of births is
+  // filled from its rim inwards. (A born particle left at zero inside a displaced body is a
+  // strain of order displacement / l0 there: under finite kinematics a warm start then fails
+  // and the solve restarts from the reference, measured at 30 s a stage at 320 x 200.) Each pass
+  // reads only what earlier passes set: the result does not depend on the order of the births.
+  std::vector<char> has_state(n, 1);
+  for (std::size_t b : change.born) has_state[b] = 0;
+  std::vector<std::size_t> pending = change.born;
+  while (!pending.empty()) {
+    std::vector<std::size_t> still;
+    std::vector<std::array<double, 3>> value;
+    std::vector<std::size_t> set;
+    for (std::size_t b : pending) {
+      double ux = 0, uy = 0, theta = 0;
+      int count = 0;
+      for (int k = 0; k < bonds.slots; ++k) {
+        if (!bonds.has(k, b)) continue;
+        const std::size_t q = std::size_t(bonds.at(k, b));
+        if (!has_state[q]) continue;
+        ux += p.ux[q], uy += p.uy[q], theta += p.theta[q];
+        ++count;
+      }
+      if (count > 0)
+        set.push_back(b), value.push_back({ux / count, uy / count, theta / count});
+      else
+        still.push_back(b);
     }
-    if (count > 0) {
-      p.ux[b] = Real(ux / count);
-      p.uy[b] = Real(uy / count);
-      p.theta[b] = Real(theta / count);
+    if (set.empty()) break;  // a cluster bonded to nothing with a state: it stays at rest
+    for (std::size_t k = 0; k < set.size(); ++k) {
+      p.ux[set[k]] = Real(value[k][0]);
+      p.uy[set[k]] = Real(value[k][1]);
+      p.theta[set[k]] = Real(value[k][2]);
+      has_state[set[k]] = 1;
     }
+    pending.swap(still);
   }
   return change;
 }
