@@ -109,7 +109,10 @@ KrylovResult gmres(const LinearOperator& a, const LinearOperator& m, const Eigen
 KrylovResult conjugate_gradients(const LinearOperator& a, const LinearOperator& m, Eigen::VectorXd b,
                                  Eigen::VectorXd& x, const KrylovSettings& s) {
   KrylovResult res;
-  const double bnorm = b.norm();
+  const auto norm = [w = s.norm_weights](const Eigen::VectorXd& v) {
+    return w ? v.cwiseProduct(*w).norm() : v.norm();
+  };
+  const double bnorm = norm(b);
   if (x.size() != b.size()) x = Eigen::VectorXd::Zero(b.size());
   if (bnorm == 0) {
     x.setZero();
@@ -125,7 +128,7 @@ KrylovResult conjugate_gradients(const LinearOperator& a, const LinearOperator& 
   m(r, p);
   double rz = r.dot(p);
   for (; res.iterations < s.max_iterations; ++res.iterations) {
-    res.relative_residual = r.norm() / bnorm;
+    res.relative_residual = norm(r) / bnorm;
     if (res.relative_residual <= s.relative_tolerance) {
       res.converged = true;
       return res;
@@ -150,7 +153,7 @@ KrylovResult conjugate_gradients(const LinearOperator& a, const LinearOperator& 
     });
     rz = next;
   }
-  res.relative_residual = r.norm() / bnorm;
+  res.relative_residual = norm(r) / bnorm;
   res.converged = res.relative_residual <= s.relative_tolerance;
   return res;
 }

@@ -185,12 +185,21 @@ bool NewtonStep<Real>::solve(Eigen::VectorXd rhs, Eigen::VectorXd& x, double tar
   const double rhs_norm = rhs.norm();
   const bool linear_cg = kinematics_ == Kinematics::small;
   KrylovSettings ks;
-  // The linear model is solved to the Newton target at once: the Newton norm weighs torques by 1 /
-  // l0, so the plain norm here must be below target min(1, l0); a tenth of that, for the drift of
-  // the recursive residual. The nonlinear model is solved inexactly, Newton refines.
-  const double weight = std::min(1.0, body_.spacing());
-  ks.relative_tolerance =
-      linear_cg ? std::max(1e-15, 0.1 * weight * target / std::max(rhs_norm, 1e-300)) : forcing_term;
+  // The linear model is solved to the Newton target at once, in the Newton norm (torques weighed
+  // by 1 / l0, engine/model/residual.h), to a tenth of it for the drift of the recursive residual.
+  // The nonlinear model is solved inexactly, Newton refines.
+  if (linear_cg) {
+    if (newton_weights_.size() != rhs.size()) {
+      newton_weights_ = Eigen::VectorXd::Ones(rhs.size());
+      for (std::size_t q = 0; q < body_.size(); ++q)
+        if (const int e = dofs_.at(q, 2); e >= 0) newton_weights_[e] = 1 / body_.spacing();
+    }
+    ks.norm_weights = &newton_weights_;
+    ks.relative_tolerance =
+        std::max(1e-15, 0.1 * target / std::max(rhs.cwiseProduct(newton_weights_).norm(), 1e-300));
+  } else {
+    ks.relative_tolerance = forcing_term;
+  }
   ks.max_iterations = mode_ == Mode::krylov_multilevel && !linear_cg ? 400 : 50000;
   ks.restart = 80;
   ks.stop = stop_;
