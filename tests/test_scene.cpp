@@ -133,6 +133,11 @@ TEST_CASE("bad input: the message names file, line, key, value and what was expe
     CHECK(contains(e, "[optimize] frozen"));
     CHECK(contains(e, "(not empty)"));
   }
+  SUBCASE("a stage tolerance out of range") {
+    const std::string e = error_of(minimal + "[optimize]\ntarget_mass_ratio = 0.5\nstage_tolerance = 0\n");
+    CHECK(contains(e, "[optimize] stage_tolerance"));
+    CHECK(contains(e, "a number in (0, 1)"));
+  }
   SUBCASE("a word that is not one of the choices") {
     const std::string e = error_of(minimal + "[solver]\nkinematics = \"large\"\n");
     CHECK(contains(e, "[solver] kinematics = \"large\""));

@@ -529,6 +529,9 @@ void read_optimize(TableReader& top, Scene& scene) {
   o.compliance_tolerance = t.number("compliance_tolerance", 1e-3, "a number in [0, 1)");
   if (!(o.compliance_tolerance >= 0 && o.compliance_tolerance < 1))
     t.fail(t.find("compliance_tolerance"), "compliance_tolerance", "a number in [0, 1)");
+  o.stage_tolerance = t.number("stage_tolerance", 1e-5, "a number in (0, 1)");
+  if (!(o.stage_tolerance > 0 && o.stage_tolerance < 1))
+    t.fail(t.find("stage_tolerance"), "stage_tolerance", "a number in (0, 1)");
   if (const toml::node* f = t.find("frozen")) {
     const toml::array* arr = f->as_array();
     if (!arr) t.fail(f, "frozen", "a list of boxes [[xmin, ymin, xmax, ymax], ...]");

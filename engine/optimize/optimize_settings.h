@@ -33,6 +33,12 @@ struct OptimizeSettings {
   RuleSettings rule;
   int max_stages = 200;
   double compliance_tolerance = 1e-3;
+  // The static solves of the stages stop at this residual, relative to the load (or at the
+  // scene's tolerance if that is looser); the final design is solved again to the scene's. The
+  // rule ranks stresses, which need less accuracy than a deflection: measured on the 160 x 100
+  // and 320 x 200 cantilevers, 1e-5 gives the same designs as 1e-6, cell for cell, and 1e-4
+  // changes 0.5 % of the cells of the 320 x 200 one (README, "Stages that cost little").
+  double stage_tolerance = 1e-5;
   Region frozen;  // never removed: boxes, circles, polygons, and the red cells of a domain picture
   // Two or more: the design is optimised for them all, each acting alone; none or one: for the
   // body's own loads. Every loaded particle of every case must be flagged `loaded` in the body.

@@ -191,15 +191,16 @@ Optimizer<Real>::Optimizer(Body<Real>& body, const DesignDomain& domain, const O
       set_case_loads(other_cases_.back(), settings_.load_cases[c]);
     }
   }
-  solve_ = solve_cases(body_, other_cases_);
+  solve_ = solve_cases(body_, other_cases_, stage_solver_);
 }
 
 template <class Real>
-StaticResult Optimizer<Real>::solve_cases(Body<Real>& main, std::vector<Body<Real>>& others) const {
-  StaticResult all = solve_static(main, solver_);
+StaticResult Optimizer<Real>::solve_cases(Body<Real>& main, std::vector<Body<Real>>& others,
+                                          const StaticSettings& solver) const {
+  StaticResult all = solve_static(main, solver);
   for (Body<Real>& other : others) {
     if (!all.converged || all.interrupted) break;
-    const StaticResult r = solve_static(other, solver_);
+    const StaticResult r = solve_static(other, solver);
     all.iterations += r.iterations, all.krylov_iterations += r.krylov_iterations;
     all.load_steps += r.load_steps, all.direct_fallbacks += r.direct_fallbacks;
     all.wall_seconds += r.wall_seconds;
@@ -235,6 +236,8 @@ Optimizer<Real>::Optimizer(Body<Real>& body, const DesignDomain& domain, const O
 
 template <class Real>
 void Optimizer<Real>::set_target() {
+  stage_solver_ = solver_;
+  stage_solver_.tolerance = std::max(solver_.tolerance, settings_.stage_tolerance);
   full_ = domain_.structural_cells();
   target_ = std::size_t(std::llround(settings_.rule.target_mass_ratio * double(full_)));
   symmetry_ = DesignSymmetry(settings_.symmetry, domain_);
@@ -253,24 +256,8 @@ OptimizerState Optimizer<Real>::state() const {
 }
 
 template <class Real>
-StagePlan Optimizer<Real>::plan() {
-  const RuleSettings& rule = settings_.rule;
-  StagePlan plan;
-  StageRecord& rec = plan.record;
-  rec.stage = stage_;
-  rec.solve_iterations = solve_.iterations;
-  rec.krylov_iterations = solve_.krylov_iterations;
-  rec.load_steps = solve_.load_steps;
-  rec.solve_seconds = solve_.wall_seconds;
-  rec.residual = solve_.residual;
-  rec.converged = solve_.converged;
-  const std::size_t current = structural_count(body_);
-  rec.mass_ratio = double(current) / double(full_);
+void Optimizer<Real>::evaluate_design(StageRecord& rec) {
   rec.compliance = load_work(body_);
-  const auto since = [](std::chrono::steady_clock::time_point t) {
-    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
-  };
-  const auto stresses_start = std::chrono::steady_clock::now();
   evaluate_von_mises(body_, solver_.kinematics);
   if (!other_cases_.empty()) {
     // The cases' stresses combined: sigma^2 = sum_k (C_k / C_max) sigma_k^2, where C_k is case k's
@@ -278,7 +265,7 @@ StagePlan Optimizer<Real>::plan() {
     // energy-weighted sum of the cases' sensitivities that BESO uses for several load cases,
     // leaning to the worse cases. (The plain maximum over the cases, tried first, gave a design
     // worse in its worst case than the one for the loads together: tests/test_load_cases.cpp.)
-    rec.case_compliance.push_back(rec.compliance);
+    rec.case_compliance.assign(1, rec.compliance);
     for (Body<Real>& other : other_cases_) {
       evaluate_von_mises(other, solver_.kinematics);
       rec.case_compliance.push_back(load_work(other));
@@ -295,6 +282,39 @@ StagePlan Optimizer<Real>::plan() {
       von_mises[p] = Real(std::sqrt(sum));
     }
   }
+}
+
+template <class Real>
+void Optimizer<Real>::solve_final_design(StageRecord& rec) {
+  if (!(stage_solver_.tolerance > solver_.tolerance) || !solve_.converged || solve_.interrupted) return;
+  const StaticResult tight = solve_cases(body_, other_cases_, solver_);
+  // A failure here (interrupted, say) keeps the stages' solution, which is converged at their
+  // tolerance; the record says which it is.
+  if (!tight.converged) return;
+  solve_ = tight;
+  rec.residual = tight.residual;
+  evaluate_design(rec);
+}
+
+template <class Real>
+StagePlan Optimizer<Real>::plan() {
+  const RuleSettings& rule = settings_.rule;
+  StagePlan plan;
+  StageRecord& rec = plan.record;
+  rec.stage = stage_;
+  rec.solve_iterations = solve_.iterations;
+  rec.krylov_iterations = solve_.krylov_iterations;
+  rec.load_steps = solve_.load_steps;
+  rec.solve_seconds = solve_.wall_seconds;
+  rec.residual = solve_.residual;
+  rec.converged = solve_.converged;
+  const std::size_t current = structural_count(body_);
+  rec.mass_ratio = double(current) / double(full_);
+  const auto since = [](std::chrono::steady_clock::time_point t) {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
+  };
+  const auto stresses_start = std::chrono::steady_clock::now();
+  evaluate_design(rec);
   plan.stress = design_stress(body_, rule.stress_average);
   symmetry_.average(body_, plan.stress);
   std::vector<bool> design(body_.size());
@@ -355,6 +375,7 @@ void Optimizer<Real>::apply(const StagePlan& plan) {
   if (finished_) return;
   StageRecord rec = plan.record;
   const auto finish = [&](std::string reason) {
+    if (reason != "interrupted") solve_final_design(rec);
     result_.history.push_back(rec);
     if (observer_) observer_(rec, body_);
     result_.stop_reason = std::move(reason);
@@ -378,7 +399,7 @@ void Optimizer<Real>::apply(const StagePlan& plan) {
     std::vector<Body<Real>> trial_cases;
     for (const Body<Real>& other : other_cases_)
       trial_cases.push_back(changed(other, step, nullptr, &rec.times));
-    const StaticResult trial_solve = solve_cases(trial, trial_cases);
+    const StaticResult trial_solve = solve_cases(trial, trial_cases, stage_solver_);
     rec.times.solve_setup += trial_solve.setup_seconds;
     rec.times.solve_rest += trial_solve.wall_seconds - trial_solve.setup_seconds;
     if (trial_solve.interrupted) return finish("interrupted");

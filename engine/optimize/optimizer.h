@@ -144,6 +144,8 @@ class Optimizer {
   const DesignDomain& domain_;
   OptimizeSettings settings_;
   StaticSettings solver_;
+  // solver_ at the stages' tolerance, max(scene's, OptimizeSettings::stage_tolerance).
+  StaticSettings stage_solver_;
   StageObserver<Real> observer_;
   std::size_t full_ = 0, target_ = 0, tolerance_ = 0;
   DesignSymmetry symmetry_;
@@ -161,7 +163,13 @@ class Optimizer {
   // its own loads and equilibrium; changed with body_ at every stage. Empty for one case.
   std::vector<Body<Real>> other_cases_;
   // Solves `main` and `others` (the next design of every case); the result of all of them.
-  StaticResult solve_cases(Body<Real>& main, std::vector<Body<Real>>& others) const;
+  StaticResult solve_cases(Body<Real>& main, std::vector<Body<Real>>& others,
+                           const StaticSettings& solver) const;
+  // The solved design's compliance and von Mises stress into rec and the body (with several load
+  // cases, their combination that drives the rule).
+  void evaluate_design(StageRecord& rec);
+  // The last design solved again to the scene's tolerance, when the stages' was looser.
+  void solve_final_design(StageRecord& rec);
 
   std::set<std::uint64_t> seen_at_target_;
   StaticResult solve_;  // of the current design
