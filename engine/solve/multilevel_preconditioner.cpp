@@ -10,16 +10,41 @@ namespace mpstopo {
 
 namespace {
 
+// The fewest colours (i + step j) mod count such that no two particles of a colour are coupled by
+// K, that is two bonds or fewer apart: no offset o1 + o2 of two stencil offsets (or one) is a
+// nonzero multiple of the colouring's lattice. For the bonds of radius 2 l0 it finds 17 colours
+// ((4, 1) and (-1, 4) apart, 4.12 cells), where the square colouring (i mod 5, j mod 5) needs 25.
+std::pair<int, int> probe_colouring(const LatticeStencil& stencil) {
+  std::vector<std::pair<int, int>> coupled;  // offsets two bonds or fewer apart, except 0
+  for (int a = -1; a < stencil.size(); ++a)
+    for (int b = -1; b < stencil.size(); ++b) {
+      const LatticeOffset oa = a < 0 ? LatticeOffset{0, 0} : stencil.offset(a);
+      const LatticeOffset ob = b < 0 ? LatticeOffset{0, 0} : stencil.offset(b);
+      if (oa.di + ob.di != 0 || oa.dj + ob.dj != 0) coupled.push_back({oa.di + ob.di, oa.dj + ob.dj});
+    }
+  const int m = 2 * stencil.reach() + 1;  // the square colouring's period: always a fallback
+  for (int count = 1; count < m * m; ++count)
+    for (int step = 0; step < count; ++step) {
+      const bool clash = std::any_of(coupled.begin(), coupled.end(), [&](const std::pair<int, int>& o) {
+        return ((o.first + step * o.second) % count + count) % count == 0;
+      });
+      if (!clash) return {count, step};
+    }
+  return {m * m, m};  // (i + m j) mod m^2 for |di|, |dj| < m: the square colouring
+}
+
 // The diagonal blocks of the linear stiffness by probing (see the header), 9 per particle.
 template <class Real>
 std::vector<double> probed_diagonal_blocks(ForceOperator<Real>& work, const DofMap& dofs) {
   const Body<Real>& body = work.body();
   const auto& p = body.particles;
   const std::size_t n = body.size();
-  const int m = 2 * body.stencil().reach() + 1;
-  const auto colour = [m](int i, int j) { return ((j % m + m) % m) * m + ((i % m + m) % m); };
+  const auto [colours, step] = probe_colouring(body.stencil());
+  const auto colour = [colours = colours, step = step](int i, int j) {
+    return ((i + step * j) % colours + colours) % colours;
+  };
   std::vector<double> blocks(9 * n, 0.0);
-  for (int c = 0; c < m * m; ++c)
+  for (int c = 0; c < colours; ++c)
     for (int dof = 0; dof < 3; ++dof) {
       for (std::size_t q = 0; q < n; ++q) {
         const bool on = colour(p.i[q], p.j[q]) == c && dofs.at(q, dof) >= 0;
