@@ -7,6 +7,7 @@
 
 #include <string>
 
+#include "bench/refined_cantilever.h"
 #include "engine/io/scene_setup.h"
 #include "engine/model/force_evaluator.h"
 #include "engine/solve/static_solver.h"
@@ -14,16 +15,6 @@
 using namespace mpstopo;
 
 namespace {
-
-Scene refined_cantilever(int refinement, Kinematics kinematics) {
-  Scene s = load_scene(std::string(MPSTOPO_SOURCE_DIR) + "/scenes/cantilever_160x100.toml");
-  s.lattice.spacing /= refinement;
-  s.solver.kinematics = kinematics;
-  // As in bench_solvers.cpp: a load a hundredth of the scene's keeps the finite-kinematics
-  // deflection at a few per mille of the span.
-  if (kinematics == Kinematics::finite) s.loads[0].y *= 0.01;
-  return s;
-}
 
 void solve_from_rest(benchmark::State& state, Kinematics kinematics, LinearSolver linear) {
   const Scene s = refined_cantilever(int(state.range(0)), kinematics);

@@ -1,4 +1,4 @@
-// Static solves per method, one optimisation stage and whole designs, on the 160 x 100 cantilever
+// Static solves per method and one optimisation stage on the 160 x 100 cantilever
 // (scenes/cantilever_160x100.toml). One iteration each: these are seconds long, and the wall time
 // is what counts. Counters: Newton/relaxation iterations, Krylov iterations, the residual reached,
 // and the load-point displacement (the same equilibrium for every method).
@@ -86,21 +86,6 @@ void one_stage(benchmark::State& state, Kinematics kin) {
   }
 }
 
-void whole_design(benchmark::State& state, Kinematics kin) {
-  const Scene s = scene("cantilever_160x100.toml", kin);
-  for (auto _ : state) {
-    Body<double> body = build_body<double>(s);
-    const OptimizeSettings& o = optimize_settings_of(s);
-    const DesignDomain domain(body, o.frozen);
-    const OptimizeResult r =
-        optimize(body, domain, o, settings(s, StaticMethod::newton, LinearSolver::automatic));
-    state.counters["stages"] = double(r.history.size());
-    state.counters["mass_ratio"] = r.history.back().mass_ratio;
-    state.counters["compliance"] = r.history.back().compliance;
-    if (!r.converged) state.SkipWithError(r.stop_reason.c_str());
-  }
-}
-
 constexpr auto kSmall = Kinematics::small;
 constexpr auto kFinite = Kinematics::finite;
 constexpr auto kNewton = StaticMethod::newton;
@@ -132,14 +117,6 @@ SOLVE(160x100 / finite / warm_after_one_stage / dynamic_relaxation, kFinite, kRe
 
 BENCHMARK_CAPTURE(one_stage, 160x100 / small, kSmall)->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
 BENCHMARK_CAPTURE(one_stage, 160x100 / finite, kFinite)
-    ->Unit(benchmark::kSecond)
-    ->Iterations(1)
-    ->UseRealTime();
-BENCHMARK_CAPTURE(whole_design, 160x100 / small, kSmall)
-    ->Unit(benchmark::kSecond)
-    ->Iterations(1)
-    ->UseRealTime();
-BENCHMARK_CAPTURE(whole_design, 160x100 / finite, kFinite)
     ->Unit(benchmark::kSecond)
     ->Iterations(1)
     ->UseRealTime();

@@ -50,26 +50,6 @@ std::vector<bool> read_design(const std::string& file) {
   return solid;
 }
 
-// Keeps the elements joined to the clamped edge through shared edges.
-std::vector<bool> attached(const std::vector<bool>& solid) {
-  std::vector<bool> seen(solid.size(), false);
-  std::vector<int> stack;
-  for (int j = 0; j < ny; ++j)
-    if (solid[std::size_t(j * nx)]) seen[std::size_t(j * nx)] = true, stack.push_back(j * nx);
-  while (!stack.empty()) {
-    const int e = stack.back();
-    stack.pop_back();
-    const int ex = e % nx, ey = e / nx;
-    const int next[4][2] = {{ex + 1, ey}, {ex - 1, ey}, {ex, ey + 1}, {ex, ey - 1}};
-    for (const auto& n : next) {
-      if (n[0] < 0 || n[0] >= nx || n[1] < 0 || n[1] >= ny) continue;
-      const std::size_t f = std::size_t(n[1] * nx + n[0]);
-      if (solid[f] && !seen[f]) seen[f] = true, stack.push_back(int(f));
-    }
-  }
-  return seen;
-}
-
 double calculix_compliance(const std::vector<bool>& solid, const std::filesystem::path& dir,
                            const std::string& name) {
   calculix::Model m;
@@ -92,7 +72,8 @@ double calculix_compliance(const std::vector<bool>& solid, const std::filesystem
 
 int main(int argc, char** argv) {
   std::vector<std::string> designs;
-  std::filesystem::path work = std::filesystem::temp_directory_path() / ("mpstopo_benchmark_80x50_" + std::to_string(::getpid()));
+  std::filesystem::path work =
+      std::filesystem::temp_directory_path() / ("mpstopo_benchmark_80x50_" + std::to_string(::getpid()));
   std::string json_file;
   for (int k = 1; k < argc; ++k) {
     const std::string a = argv[k];
@@ -112,7 +93,7 @@ int main(int argc, char** argv) {
   nlohmann::json out;
   const reference::SimpResult simp = reference::solve_simp(p);
   const std::vector<bool> rounded =
-      attached(reference::round_to_volume(simp.density, std::size_t(nx * ny / 2)));
+      reference::attached_to_clamp(p, reference::round_to_volume(simp.density, std::size_t(nx * ny / 2)));
   const auto report = [&](const std::string& label, const std::vector<bool>& solid) {
     const std::size_t count = std::size_t(std::count(solid.begin(), solid.end(), true));
     const double own = reference::design_compliance(p, solid);
@@ -126,7 +107,7 @@ int main(int argc, char** argv) {
   std::printf("SIMP, grey (%d iterations)    compliance %.3f\n", simp.iterations, simp.compliance);
   out["simp_grey"] = {{"compliance", simp.compliance}, {"iterations", simp.iterations}};
   report("simp_rounded", rounded);
-  for (const std::string& d : designs) report(d, attached(read_design(d)));
+  for (const std::string& d : designs) report(d, reference::attached_to_clamp(p, read_design(d)));
   if (!json_file.empty()) std::ofstream(json_file) << out.dump(2) << '\n';
   return 0;
 }

@@ -1,6 +1,6 @@
 #include "tools/reference/simp.h"
 
-#include <Eigen/SparseCholesky>
+#include <Eigen/CholmodSupport>
 #include <algorithm>
 #include <cmath>
 #include <numeric>
@@ -76,7 +76,8 @@ std::pair<Eigen::VectorXd, double> solve(const SimpProblem& pr, const Matrix8& k
   for (const auto& [n, force] : pr.point_loads)
     for (int c = 0; c < 2; ++c)
       if (const int e = eq[std::size_t(2 * mesh.node(n[0], n[1]) + c)]; e >= 0) f[e] += force[std::size_t(c)];
-  Eigen::SimplicialLLT<Eigen::SparseMatrix<double>> llt(k);
+  // CHOLMOD's supernodal Cholesky, as the published code's sparse solve in Octave uses.
+  Eigen::CholmodSupernodalLLT<Eigen::SparseMatrix<double>> llt(k);
   const Eigen::VectorXd uf = llt.solve(f);
   Eigen::VectorXd u = Eigen::VectorXd::Zero(dofs);
   for (int d = 0; d < dofs; ++d)
@@ -150,6 +151,34 @@ double design_compliance(const SimpProblem& pr, const std::vector<bool>& solid) 
   std::vector<double> modulus(solid.size());
   for (std::size_t e = 0; e < solid.size(); ++e) modulus[e] = solid[e] ? pr.young_modulus : pr.void_modulus;
   return solve(pr, element_stiffness(pr.poisson_ratio), modulus).second;
+}
+
+std::vector<bool> attached_to_clamp(const SimpProblem& pr, const std::vector<bool>& solid) {
+  const Mesh mesh{pr.nx, pr.ny};
+  std::vector<bool> clamped(std::size_t((pr.nx + 1) * (pr.ny + 1)), false);
+  for (const auto& n : pr.clamped_nodes) clamped[std::size_t(mesh.node(n[0], n[1]))] = true;
+  std::vector<bool> seen(solid.size(), false);
+  std::vector<int> stack;
+  for (int ey = 0; ey < pr.ny; ++ey)
+    for (int ex = 0; ex < pr.nx; ++ex) {
+      const std::size_t e = std::size_t(ey * pr.nx + ex);
+      const bool held =
+          clamped[std::size_t(mesh.node(ex, ey))] || clamped[std::size_t(mesh.node(ex + 1, ey))] ||
+          clamped[std::size_t(mesh.node(ex, ey + 1))] || clamped[std::size_t(mesh.node(ex + 1, ey + 1))];
+      if (solid[e] && held) seen[e] = true, stack.push_back(int(e));
+    }
+  while (!stack.empty()) {
+    const int e = stack.back();
+    stack.pop_back();
+    const int ex = e % pr.nx, ey = e / pr.nx;
+    const int next[4][2] = {{ex + 1, ey}, {ex - 1, ey}, {ex, ey + 1}, {ex, ey - 1}};
+    for (const auto& n : next) {
+      if (n[0] < 0 || n[0] >= pr.nx || n[1] < 0 || n[1] >= pr.ny) continue;
+      const std::size_t f = std::size_t(n[1] * pr.nx + n[0]);
+      if (solid[f] && !seen[f]) seen[f] = true, stack.push_back(int(f));
+    }
+  }
+  return seen;
 }
 
 std::vector<bool> round_to_volume(const std::vector<double>& density, std::size_t count) {

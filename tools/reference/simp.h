@@ -37,6 +37,10 @@ SimpResult solve_simp(const SimpProblem& problem);
 // Compliance F.u of a 0/1 design (solid[e]) on the same mesh, void elements at void_modulus.
 double design_compliance(const SimpProblem& problem, const std::vector<bool>& solid);
 
+// The solid elements joined to a clamped node through elements that share edges: a 0/1 design
+// without the pieces that would float (and make its stiffness singular but for the void modulus).
+std::vector<bool> attached_to_clamp(const SimpProblem& problem, const std::vector<bool>& solid);
+
 // The solid elements of the densest `count` elements (ties broken by index): the rounding of a
 // grey design to a 0/1 design at the same volume.
 std::vector<bool> round_to_volume(const std::vector<double>& density, std::size_t count);

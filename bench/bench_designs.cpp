@@ -1,0 +1,128 @@
+// Whole designs as the resolution grows, and the SIMP reference beside them: the cantilever of
+// scenes/cantilever_160x100.toml at 160 x 100 to 1280 x 800 cells (bench/refined_cantilever.h),
+// to mass ratio 0.5. One iteration each: a design takes seconds to minutes.
+//
+// design/...: the optimiser's own API, as `mpstopo optimize` runs it but without its files.
+//   Counters: stages; the compliance F.u of the final design as the particle model solves it
+//   (`compliance`) and as bilinear elements on the cells solve it (`fe_compliance`, the
+//   reference's own evaluation, tools/reference/simp.h, so that both methods are measured the
+//   same way); and where a stage's time goes, in ms a stage (StageTimes: stresses, rule,
+//   compaction, cleanup, solve_setup, solve_rest). `threads`: TBB's limit.
+// simp/...: the SIMP reference (tools/reference/simp.h, filter radius 3 elements) on the same
+//   mesh, its grey design rounded to 0/1 at the same volume and evaluated by the same elements.
+#include <benchmark/benchmark.h>
+#include <tbb/global_control.h>
+
+#include <string>
+
+#include "bench/refined_cantilever.h"
+#include "engine/io/scene_setup.h"
+#include "engine/optimize/design_domain.h"
+#include "engine/optimize/optimizer.h"
+#include "tools/reference/simp.h"
+
+using namespace mpstopo;
+
+namespace {
+
+// The cells of the cantilever's design domain as elements of unit size: the particle at lattice
+// cell (i, j) is element (i, j), the clamp is the nodes of x = 0 (the particles at i < 0 are the
+// scene's clamp) and the unit load acts at the middle node of the right edge.
+reference::SimpProblem element_problem(int refinement) {
+  reference::SimpProblem p;
+  p.nx = 160 * refinement;
+  p.ny = 100 * refinement;
+  for (int j = 0; j <= p.ny; ++j) p.clamped_nodes.push_back({0, j});
+  p.point_loads.push_back({{p.nx, p.ny / 2}, {0.0, -1.0}});
+  return p;
+}
+
+double element_compliance(const reference::SimpProblem& p, const Body<double>& body) {
+  std::vector<bool> solid(std::size_t(p.nx) * std::size_t(p.ny), false);
+  for (std::size_t q = 0; q < body.size(); ++q) {
+    const int i = body.particles.i[q], j = body.particles.j[q];
+    if (i >= 0 && i < p.nx && j >= 0 && j < p.ny)
+      solid[std::size_t(j) * std::size_t(p.nx) + std::size_t(i)] = true;
+  }
+  return reference::design_compliance(p, reference::attached_to_clamp(p, solid));
+}
+
+void design(benchmark::State& state, Kinematics kinematics) {
+  const int refinement = int(state.range(0));
+  tbb::global_control threads(tbb::global_control::max_allowed_parallelism, std::size_t(state.range(1)));
+  const Scene s = refined_cantilever(refinement, kinematics);
+  const StaticSettings solver = static_settings(s.solver);
+  for (auto _ : state) {
+    Body<double> body = build_body<double>(s);
+    const OptimizeSettings& o = optimize_settings_of(s);
+    const DesignDomain domain(body, o.frozen);
+    StageTimes sum;
+    const StageObserver<double> observer = [&sum](const StageRecord& rec, const Body<double>&) {
+      sum.stresses += rec.times.stresses, sum.rule += rec.times.rule;
+      sum.compaction += rec.times.compaction, sum.cleanup += rec.times.cleanup;
+      sum.solve_setup += rec.times.solve_setup, sum.solve_rest += rec.times.solve_rest;
+    };
+    const OptimizeResult r = optimize(body, domain, o, solver, observer);
+    state.PauseTiming();
+    const double stages = double(r.history.size());
+    state.counters["stages"] = stages;
+    state.counters["particles"] = double(body.size());
+    state.counters["mass_ratio"] = r.history.back().mass_ratio;
+    state.counters["compliance"] = r.history.back().compliance;
+    if (kinematics == Kinematics::small)
+      state.counters["fe_compliance"] = element_compliance(element_problem(refinement), body);
+    const auto per_stage_ms = [&](double seconds) { return 1e3 * seconds / stages; };
+    state.counters["stresses_ms"] = per_stage_ms(sum.stresses);
+    state.counters["rule_ms"] = per_stage_ms(sum.rule);
+    state.counters["compaction_ms"] = per_stage_ms(sum.compaction);
+    state.counters["cleanup_ms"] = per_stage_ms(sum.cleanup);
+    state.counters["solve_setup_ms"] = per_stage_ms(sum.solve_setup);
+    state.counters["solve_rest_ms"] = per_stage_ms(sum.solve_rest);
+    state.counters["stage_ms"] = per_stage_ms(r.wall_seconds);
+    if (!r.converged) state.SkipWithError(r.stop_reason.c_str());
+    state.ResumeTiming();
+  }
+}
+
+void simp(benchmark::State& state) {
+  const reference::SimpProblem p = element_problem(int(state.range(0)));
+  for (auto _ : state) {
+    const reference::SimpResult r = reference::solve_simp(p);
+    state.PauseTiming();
+    const std::size_t half = std::size_t(p.nx) * std::size_t(p.ny) / 2;
+    state.counters["iterations"] = r.iterations;
+    state.counters["grey_compliance"] = r.compliance;
+    state.counters["fe_compliance"] = reference::design_compliance(
+        p, reference::attached_to_clamp(p, reference::round_to_volume(r.density, half)));
+    state.ResumeTiming();
+  }
+}
+
+}  // namespace
+
+// {refinement, threads}
+BENCHMARK_CAPTURE(design, small, Kinematics::small)
+    ->ArgNames({"refinement", "threads"})
+    ->Args({1, 2})
+    ->Args({2, 1})
+    ->Args({2, 2})
+    ->Args({4, 2})
+    ->Args({8, 2})
+    ->Unit(benchmark::kSecond)
+    ->Iterations(1)
+    ->UseRealTime();
+BENCHMARK_CAPTURE(design, finite, Kinematics::finite)
+    ->ArgNames({"refinement", "threads"})
+    ->Args({1, 2})
+    ->Args({2, 2})
+    ->Unit(benchmark::kSecond)
+    ->Iterations(1)
+    ->UseRealTime();
+BENCHMARK(simp)
+    ->ArgName("refinement")
+    ->Arg(1)
+    ->Arg(2)
+    ->Arg(4)
+    ->Unit(benchmark::kSecond)
+    ->Iterations(1)
+    ->UseRealTime();
