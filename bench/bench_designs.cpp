@@ -7,12 +7,15 @@
 //   (`compliance`) and as bilinear elements on the cells solve it (`fe_compliance`, the
 //   reference's own evaluation, tools/reference/simp.h, so that both methods are measured the
 //   same way); and where a stage's time goes, in ms a stage (StageTimes: stresses, rule,
-//   compaction, cleanup, solve_setup, solve_rest). `threads`: TBB's limit.
+//   compaction, cleanup, solve_setup, solve_rest) and the Krylov iterations of a stage's solve.
+//   `threads`: TBB's limit.
 // simp/...: the SIMP reference (tools/reference/simp.h, filter radius 3 elements) on the same
 //   mesh, its grey design rounded to 0/1 at the same volume and evaluated by the same elements.
+// The longest runs only with MPSTOPO_BENCH_LONG=1 (below).
 #include <benchmark/benchmark.h>
 #include <tbb/global_control.h>
 
+#include <cstdlib>
 #include <string>
 
 #include "bench/refined_cantilever.h"
@@ -57,7 +60,9 @@ void design(benchmark::State& state, Kinematics kinematics) {
     const OptimizeSettings& o = optimize_settings_of(s);
     const DesignDomain domain(body, o.frozen);
     StageTimes sum;
-    const StageObserver<double> observer = [&sum](const StageRecord& rec, const Body<double>&) {
+    long long krylov = 0;
+    const StageObserver<double> observer = [&sum, &krylov](const StageRecord& rec, const Body<double>&) {
+      krylov += rec.krylov_iterations;
       sum.stresses += rec.times.stresses, sum.rule += rec.times.rule;
       sum.compaction += rec.times.compaction, sum.cleanup += rec.times.cleanup;
       sum.solve_setup += rec.times.solve_setup, sum.solve_rest += rec.times.solve_rest;
@@ -79,6 +84,7 @@ void design(benchmark::State& state, Kinematics kinematics) {
     state.counters["solve_setup_ms"] = per_stage_ms(sum.solve_setup);
     state.counters["solve_rest_ms"] = per_stage_ms(sum.solve_rest);
     state.counters["stage_ms"] = per_stage_ms(r.wall_seconds);
+    state.counters["krylov_per_stage"] = double(krylov) / stages;
     if (!r.converged) state.SkipWithError(r.stop_reason.c_str());
     state.ResumeTiming();
   }
@@ -98,31 +104,31 @@ void simp(benchmark::State& state) {
   }
 }
 
-}  // namespace
+// Minutes to an hour each (the 1280 x 800 design, SIMP above 160 x 100, the finite-kinematics
+// design at 320 x 200) only with MPSTOPO_BENCH_LONG=1, so that a plain run stays a few minutes.
+bool long_runs() {
+  const char* v = std::getenv("MPSTOPO_BENCH_LONG");
+  return v && std::string(v) == "1";
+}
 
-// {refinement, threads}
-BENCHMARK_CAPTURE(design, small, Kinematics::small)
-    ->ArgNames({"refinement", "threads"})
-    ->Args({1, 2})
-    ->Args({2, 1})
-    ->Args({2, 2})
-    ->Args({4, 2})
-    ->Args({8, 2})
-    ->Unit(benchmark::kSecond)
-    ->Iterations(1)
-    ->UseRealTime();
-BENCHMARK_CAPTURE(design, finite, Kinematics::finite)
-    ->ArgNames({"refinement", "threads"})
-    ->Args({1, 2})
-    ->Args({2, 2})
-    ->Unit(benchmark::kSecond)
-    ->Iterations(1)
-    ->UseRealTime();
-BENCHMARK(simp)
-    ->ArgName("refinement")
-    ->Arg(1)
-    ->Arg(2)
-    ->Arg(4)
-    ->Unit(benchmark::kSecond)
-    ->Iterations(1)
-    ->UseRealTime();
+const bool registered = [] {
+  const auto each = [](benchmark::internal::Benchmark* b) {
+    b->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
+  };
+  // {refinement, threads}
+  auto* small = benchmark::RegisterBenchmark("design/small", design, Kinematics::small);
+  small->ArgNames({"refinement", "threads"})->Args({1, 2})->Args({2, 1})->Args({2, 2})->Args({4, 2});
+  if (long_runs()) small->Args({8, 2});
+  each(small);
+  auto* finite = benchmark::RegisterBenchmark("design/finite", design, Kinematics::finite);
+  finite->ArgNames({"refinement", "threads"})->Args({1, 2});
+  if (long_runs()) finite->Args({2, 2});
+  each(finite);
+  auto* reference = benchmark::RegisterBenchmark("simp", simp);
+  reference->ArgName("refinement")->Arg(1);
+  if (long_runs()) reference->Arg(2)->Arg(4);
+  each(reference);
+  return true;
+}();
+
+}  // namespace

@@ -5,6 +5,7 @@
 // deflection (which converges with the resolution), and seconds per million particles.
 #include <benchmark/benchmark.h>
 
+#include <cstdlib>
 #include <string>
 
 #include "bench/refined_cantilever.h"
@@ -42,19 +43,21 @@ void solve_from_rest(benchmark::State& state, Kinematics kinematics, LinearSolve
   }
 }
 
+// Block Jacobi alone at 10^6 particles takes minutes: only with MPSTOPO_BENCH_LONG=1.
+const bool registered = [] {
+  const char* v = std::getenv("MPSTOPO_BENCH_LONG");
+  const bool long_runs = v && std::string(v) == "1";
+  const auto add = [](const char* name, Kinematics kinematics, LinearSolver linear, int largest) {
+    auto* b = benchmark::RegisterBenchmark(name, solve_from_rest, kinematics, linear);
+    b->ArgName("refinement");
+    for (int r = 1; r <= largest; r *= 2) b->Arg(r);
+    b->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
+  };
+  add("solve_from_rest/scaling / small / auto", Kinematics::small, LinearSolver::automatic, 8);
+  add("solve_from_rest/scaling / finite / auto", Kinematics::finite, LinearSolver::automatic, 8);
+  add("solve_from_rest/scaling / small / matrix_free", Kinematics::small, LinearSolver::matrix_free,
+      long_runs ? 8 : 4);
+  return true;
+}();
+
 }  // namespace
-
-#define SCALING(name, ...)                              \
-  BENCHMARK_CAPTURE(solve_from_rest, name, __VA_ARGS__) \
-      ->ArgName("refinement")                           \
-      ->Arg(1)                                          \
-      ->Arg(2)                                          \
-      ->Arg(4)                                          \
-      ->Arg(8)                                          \
-      ->Unit(benchmark::kSecond)                        \
-      ->Iterations(1)                                   \
-      ->UseRealTime()
-
-SCALING(scaling / small / auto, Kinematics::small, LinearSolver::automatic);
-SCALING(scaling / finite / auto, Kinematics::finite, LinearSolver::automatic);
-SCALING(scaling / small / matrix_free, Kinematics::small, LinearSolver::matrix_free);

@@ -176,11 +176,14 @@ bool AggregationHierarchy::build(RowMatrix a, AggregateNodes nodes, bool symmetr
     if (next.size() == 0 || 2 * next.size() > nodes.size()) break;
     fine.inverse_diagonal = inverse_diagonal(fine.a);
     colour_nodes(fine, nodes);
-    const RowMatrix t = tentative_prolongator(nodes, next, aggregate_of);
-    const double lambda = largest_eigenvalue(fine.a, fine.inverse_diagonal);
-    const double omega = lambda > 0 ? 4.0 / (3.0 * lambda) : 0.0;
-    RowMatrix smoothing = fine.inverse_diagonal.asDiagonal() * (fine.a * t);
-    fine.prolongator = t - omega * smoothing;
+    {  // T and the smoothing step go before the Galerkin product: the largest of the build's
+       // temporaries, at 10^6 particles 27 MB each.
+      const RowMatrix t = tentative_prolongator(nodes, next, aggregate_of);
+      const double lambda = largest_eigenvalue(fine.a, fine.inverse_diagonal);
+      const double omega = lambda > 0 ? 4.0 / (3.0 * lambda) : 0.0;
+      const RowMatrix smoothing = fine.inverse_diagonal.asDiagonal() * (fine.a * t);
+      fine.prolongator = t - omega * smoothing;
+    }
     fine.prolongator.makeCompressed();
     fine.restrictor = fine.prolongator.transpose();
     RowMatrix coarse = fine.restrictor * (fine.a * fine.prolongator);

@@ -65,8 +65,10 @@ KrylovResult gmres(const LinearOperator& a, const LinearOperator& m, const Eigen
       m(v[std::size_t(j)], z);  // right preconditioning: A M^-1
       a(z, w);
       for (int i = 0; i <= j; ++i) {  // modified Gram-Schmidt
-        h(i, j) = w.dot(v[std::size_t(i)]);
-        w -= h(i, j) * v[std::size_t(i)];
+        const Eigen::VectorXd& vi = v[std::size_t(i)];
+        const double hij = h(i, j) = w.dot(vi);
+        elementwise(w.size(),
+                    [&](Eigen::Index at, Eigen::Index n) { w.segment(at, n) -= hij * vi.segment(at, n); });
       }
       h(j + 1, j) = w.norm();
       if (h(j + 1, j) > 0) v[std::size_t(j + 1)] = w / h(j + 1, j);
@@ -91,7 +93,12 @@ KrylovResult gmres(const LinearOperator& a, const LinearOperator& m, const Eigen
     // x += M^-1 V y, H y = g (upper triangular j x j).
     const Eigen::VectorXd y = h.topLeftCorner(j, j).triangularView<Eigen::Upper>().solve(g.head(j));
     Eigen::VectorXd update = Eigen::VectorXd::Zero(b.size());
-    for (int i = 0; i < j; ++i) update += y[i] * v[std::size_t(i)];
+    for (int i = 0; i < j; ++i) {
+      const Eigen::VectorXd& vi = v[std::size_t(i)];
+      elementwise(update.size(), [&](Eigen::Index at, Eigen::Index n) {
+        update.segment(at, n) += y[i] * vi.segment(at, n);
+      });
+    }
     m(update, z);
     x += z;
     if (!x.allFinite() || res.stopped) return res;
@@ -109,9 +116,7 @@ KrylovResult gmres(const LinearOperator& a, const LinearOperator& m, const Eigen
 KrylovResult conjugate_gradients(const LinearOperator& a, const LinearOperator& m, Eigen::VectorXd b,
                                  Eigen::VectorXd& x, const KrylovSettings& s) {
   KrylovResult res;
-  const auto norm = [w = s.norm_weights](const Eigen::VectorXd& v) {
-    return w ? v.cwiseProduct(*w).norm() : v.norm();
-  };
+  const auto norm = [&s](const Eigen::VectorXd& v) { return s.norm ? s.norm(v) : v.norm(); };
   const double bnorm = norm(b);
   if (x.size() != b.size()) x = Eigen::VectorXd::Zero(b.size());
   if (bnorm == 0) {

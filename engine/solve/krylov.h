@@ -19,9 +19,9 @@ struct KrylovSettings {
   // preconditioner that does not serve (a nearly incompressible body, say) is then found out in
   // one cycle instead of max_iterations.
   double stagnation = 0.1;
-  // Conjugate gradients: the norm of the convergence test weighs component k by this, if set
-  // (|W r| <= tolerance |W b|), so that a caller's own norm can be the test's.
-  const Eigen::VectorXd* norm_weights = nullptr;
+  // Conjugate gradients: the norm of the convergence test (|r| <= tolerance |b|), if set, so that a
+  // caller's own norm can be the test's; the Euclidean norm otherwise.
+  std::function<double(const Eigen::VectorXd&)> norm;
   // Polled every iteration: true ends the solve at once (a deadline passed, an interruption).
   std::function<bool()> stop;
 };

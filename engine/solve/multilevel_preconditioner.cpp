@@ -33,9 +33,10 @@ std::pair<int, int> probe_colouring(const LatticeStencil& stencil) {
   return {m * m, m};  // (i + m j) mod m^2 for |di|, |dj| < m: the square colouring
 }
 
-// The diagonal blocks of the linear stiffness by probing (see the header), 9 per particle.
-template <class Real>
-std::vector<double> probed_diagonal_blocks(ForceOperator<Real>& work, const DofMap& dofs) {
+// The diagonal blocks of the linear stiffness by probing (see the header), handed to sink(q,
+// block) colour by colour: a colour's 9 values a particle are all that is held at once.
+template <class Real, class Sink>
+void probed_diagonal_blocks(ForceOperator<Real>& work, const DofMap& dofs, Sink&& sink) {
   const Body<Real>& body = work.body();
   const auto& p = body.particles;
   const std::size_t n = body.size();
@@ -43,8 +44,13 @@ std::vector<double> probed_diagonal_blocks(ForceOperator<Real>& work, const DofM
   const auto colour = [colours = colours, step = step](int i, int j) {
     return ((i + step * j) % colours + colours) % colours;
   };
-  std::vector<double> blocks(9 * n, 0.0);
-  for (int c = 0; c < colours; ++c)
+  std::vector<std::size_t> members;
+  std::vector<double> blocks;
+  for (int c = 0; c < colours; ++c) {
+    members.clear();
+    for (std::size_t q = 0; q < n; ++q)
+      if (colour(p.i[q], p.j[q]) == c) members.push_back(q);
+    blocks.assign(9 * members.size(), 0.0);
     for (int dof = 0; dof < 3; ++dof) {
       for (std::size_t q = 0; q < n; ++q) {
         const bool on = colour(p.i[q], p.j[q]) == c && dofs.at(q, dof) >= 0;
@@ -53,15 +59,16 @@ std::vector<double> probed_diagonal_blocks(ForceOperator<Real>& work, const DofM
         work.theta[q] = Real(on && dof == 2 ? 1 : 0);
       }
       work.evaluate(Kinematics::small, KernelPath::simd);
-      for (std::size_t q = 0; q < n; ++q) {
-        if (colour(p.i[q], p.j[q]) != c) continue;
+      for (std::size_t k = 0; k < members.size(); ++k) {
+        const std::size_t q = members[k];
         // Column dof of particle q's block: K e = -F(e).
-        blocks[9 * q + std::size_t(dof)] = -double(work.fx[q]);
-        blocks[9 * q + std::size_t(3 + dof)] = -double(work.fy[q]);
-        blocks[9 * q + std::size_t(6 + dof)] = -double(work.torque[q]);
+        blocks[9 * k + std::size_t(dof)] = -double(work.fx[q]);
+        blocks[9 * k + std::size_t(3 + dof)] = -double(work.fy[q]);
+        blocks[9 * k + std::size_t(6 + dof)] = -double(work.torque[q]);
       }
     }
-  return blocks;
+    for (std::size_t k = 0; k < members.size(); ++k) sink(members[k], &blocks[9 * k]);
+  }
 }
 
 }  // namespace
@@ -83,8 +90,7 @@ std::vector<float> inverted_diagonal_blocks(ForceOperator<Real>& work, Kinematic
       for (int c = 0; c < 3; ++c) out[9 * q + std::size_t(3 * r + c)] = float(inv(r, c));
   };
   if (kinematics == Kinematics::small) {
-    const std::vector<double> blocks = probed_diagonal_blocks(work, dofs);
-    for (std::size_t q = 0; q < body.size(); ++q) invert(q, &blocks[9 * q]);
+    probed_diagonal_blocks(work, dofs, invert);
   } else {
     tangent_diagonal_blocks(body, kinematics, invert, state);
   }

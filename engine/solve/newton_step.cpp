@@ -189,14 +189,17 @@ bool NewtonStep<Real>::solve(Eigen::VectorXd rhs, Eigen::VectorXd& x, double tar
   // by 1 / l0, engine/model/residual.h), to a tenth of it for the drift of the recursive residual.
   // The nonlinear model is solved inexactly, Newton refines.
   if (linear_cg) {
-    if (newton_weights_.size() != rhs.size()) {
-      newton_weights_ = Eigen::VectorXd::Ones(rhs.size());
+    if (torque_dofs_.empty())
       for (std::size_t q = 0; q < body_.size(); ++q)
-        if (const int e = dofs_.at(q, 2); e >= 0) newton_weights_[e] = 1 / body_.spacing();
-    }
-    ks.norm_weights = &newton_weights_;
-    ks.relative_tolerance =
-        std::max(1e-15, 0.1 * target / std::max(rhs.cwiseProduct(newton_weights_).norm(), 1e-300));
+        if (const int e = dofs_.at(q, 2); e >= 0) torque_dofs_.push_back(e);
+    // |v|^2 + (1 / l0^2 - 1) sum of the torques squared: one index a particle, not a vector of
+    // weights (24 bytes a particle at the largest sizes).
+    ks.norm = [this, extra = 1 / (body_.spacing() * body_.spacing()) - 1](const Eigen::VectorXd& v) {
+      double torques = 0;
+      for (const int e : torque_dofs_) torques += v[e] * v[e];
+      return std::sqrt(std::max(0.0, v.squaredNorm() + extra * torques));
+    };
+    ks.relative_tolerance = std::max(1e-15, 0.1 * target / std::max(ks.norm(rhs), 1e-300));
   } else {
     ks.relative_tolerance = forcing_term;
   }

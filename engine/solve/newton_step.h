@@ -92,7 +92,7 @@ class NewtonStep {
   long long krylov_iterations_ = 0;
   int fallbacks_ = 0;
   double setup_seconds_ = 0;
-  Eigen::VectorXd newton_weights_;  // 1 for forces, 1 / l0 for torques: the Newton norm's weights
+  std::vector<int> torque_dofs_;  // the free rotations, weighed by 1 / l0 in the Newton norm
   std::function<bool()> stop_;
 };
 
