@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The package as a consumer sees it. Installs a build (default build/portable) into a temporary
-# prefix; builds examples/ there as an outside project with find_package(mpstopo 0.4) and runs
+# prefix; builds examples/ there as an outside project with find_package(mpstopo 0.5) and runs
 # them (tests/examples_test.sh); checks that the package refuses a version it is not; and
 # builds and runs a parent project that add_subdirectory()s mpstopo, which must keep its own build type
 # and flags. Exits non-zero naming the first check that fails.
@@ -39,7 +39,7 @@ mkdir -p "$tmp/io_consumer"
 cat > "$tmp/io_consumer/CMakeLists.txt" <<'CMAKE'
 cmake_minimum_required(VERSION 3.25)
 project(io_consumer LANGUAGES CXX)
-find_package(mpstopo 0.4 REQUIRED)
+find_package(mpstopo 0.5 REQUIRED)
 add_executable(read_scene read_scene.cpp)
 target_link_libraries(read_scene PRIVATE mpstopo::io)
 CMAKE
@@ -61,15 +61,15 @@ cmake -S "$tmp/io_consumer" -B "$tmp/io_consumer/build" -G Ninja -DCMAKE_PREFIX_
   { cat "$tmp/io_consumer.log"; fail "an outside program linking mpstopo::io"; }
 "$tmp/io_consumer/build/read_scene" "$source_dir/scenes/cantilever.toml" || fail "the mpstopo::io program"
 
-# A version the package is not: 0.4.x does not satisfy a request for 0.5.
+# A version the package is not: 0.5.x does not satisfy a request for 0.6.
 mkdir -p "$tmp/too_new"
 cat > "$tmp/too_new/CMakeLists.txt" <<'CMAKE'
 cmake_minimum_required(VERSION 3.25)
 project(too_new LANGUAGES CXX)
-find_package(mpstopo 0.5 REQUIRED)
+find_package(mpstopo 0.6 REQUIRED)
 CMAKE
 if cmake -S "$tmp/too_new" -B "$tmp/too_new/build" -DCMAKE_PREFIX_PATH="$prefix" > "$tmp/too_new.log" 2>&1; then
-  fail "find_package(mpstopo 0.5) accepted the installed $(grep -o 'PACKAGE_VERSION "[^"]*"' "$(dirname "$config")/mpstopoConfigVersion.cmake")"
+  fail "find_package(mpstopo 0.6) accepted the installed $(grep -o 'PACKAGE_VERSION "[^"]*"' "$(dirname "$config")/mpstopoConfigVersion.cmake")"
 fi
 
 # add_subdirectory from a parent with no build type: mpstopo sets none, and its flags
