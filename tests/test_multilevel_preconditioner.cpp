@@ -126,11 +126,12 @@ namespace {
 struct ForcedHierarchy {
   test::Cantilever beam = test::cantilever(0.6, 0.12, 24, -1e5);
   DofMap dofs = DofMap::of(beam.body.particles);
-  Eigen::MatrixXd k;
+  // K assembled, sparse: K^T column by column is K row by row, and K is symmetric.
+  SparseTransposed k;
   MultilevelPreconditioner m;
   std::vector<float> jacobi;
   explicit ForcedHierarchy(std::size_t coarsest_dofs) {
-    k = Eigen::MatrixXd(assemble_tangent(beam.body, Kinematics::small, dofs)).transpose();
+    k = assemble_tangent(beam.body, Kinematics::small, dofs);
     ForceOperator<double> work(beam.body);
     jacobi = inverted_diagonal_blocks(work, Kinematics::small, dofs);
     const LinearOperator product = [&](const Eigen::VectorXd& v, Eigen::VectorXd& out) { out = k * v; };
