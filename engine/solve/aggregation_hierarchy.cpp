@@ -115,6 +115,55 @@ void multiply(const RowMatrix& a, const Eigen::VectorXd& x, Eigen::VectorXd& out
   });
 }
 
+// a b, row by row into storage of the exact size: a first pass counts each row's entries, the
+// second fills them. Eigen's general product grows its result by reallocation and builds a
+// row-major one through a transposed temporary: at 10^6 particles that was 275 MB at the peak
+// of the whole solve. Each row's sums run in a fixed order.
+RowMatrix product(const RowMatrix& a, const RowMatrix& b) {
+  const Eigen::Index rows = a.rows(), cols = b.cols();
+  std::vector<int> marker(std::size_t(cols), -1);
+  std::vector<int> row_start(std::size_t(rows) + 1, 0);
+  for (Eigen::Index r = 0; r < rows; ++r) {
+    int count = 0;
+    for (RowMatrix::InnerIterator ia(a, r); ia; ++ia)
+      for (RowMatrix::InnerIterator ib(b, ia.col()); ib; ++ib)
+        if (marker[std::size_t(ib.col())] != int(r)) marker[std::size_t(ib.col())] = int(r), ++count;
+    row_start[std::size_t(r) + 1] = row_start[std::size_t(r)] + count;
+  }
+  RowMatrix out(rows, cols);
+  out.resizeNonZeros(row_start.back());
+  std::fill(marker.begin(), marker.end(), -1);
+  std::vector<double> value(std::size_t(cols), 0.0);
+  std::vector<int> touched;
+  for (Eigen::Index r = 0; r < rows; ++r) {
+    touched.clear();
+    for (RowMatrix::InnerIterator ia(a, r); ia; ++ia)
+      for (RowMatrix::InnerIterator ib(b, ia.col()); ib; ++ib) {
+        const std::size_t col = std::size_t(ib.col());
+        if (marker[col] != int(r)) marker[col] = int(r), value[col] = 0, touched.push_back(int(col));
+        value[col] += ia.value() * ib.value();
+      }
+    std::sort(touched.begin(), touched.end());
+    int at = row_start[std::size_t(r)];
+    for (const int col : touched) {
+      out.innerIndexPtr()[at] = col;
+      out.valuePtr()[at] = value[std::size_t(col)];
+      ++at;
+    }
+  }
+  std::copy(row_start.begin(), row_start.end(), out.outerIndexPtr());
+  return out;
+}
+
+// out = p^T v over the rows of p in order: serial, so that each sum has one order whatever the
+// thread count; P^T is not stored (at 10^6 particles it would be 50 MB while the solve runs).
+void restrict_residual(const RowMatrix& p, const Eigen::VectorXd& v, Eigen::VectorXd& out) {
+  out = Eigen::VectorXd::Zero(p.cols());
+  for (int row = 0; row < p.rows(); ++row)
+    if (const double value = v[row]; value != 0)
+      for (RowMatrix::InnerIterator it(p, row); it; ++it) out[it.col()] += it.value() * value;
+}
+
 }  // namespace
 
 void AggregationHierarchy::colour_nodes(Level& level, const AggregateNodes& nodes) {
@@ -165,6 +214,9 @@ void AggregationHierarchy::gauss_seidel(const Level& level, const Eigen::VectorX
 bool AggregationHierarchy::build(RowMatrix a, AggregateNodes nodes, bool symmetric,
                                  const HierarchySettings& settings) {
   levels_.clear();
+  // Reserved: a Level's sparse matrices have no noexcept move, so a growing vector would copy
+  // them all (at 10^6 particles, 220 MB at the peak of the solve).
+  levels_.reserve(std::size_t(std::max(1, settings.max_levels)));
   levels_.emplace_back();
   levels_.back().a = std::move(a);
   while (std::size_t(levels_.back().a.rows()) > settings.coarsest_dofs &&
@@ -181,12 +233,15 @@ bool AggregationHierarchy::build(RowMatrix a, AggregateNodes nodes, bool symmetr
       const RowMatrix t = tentative_prolongator(nodes, next, aggregate_of);
       const double lambda = largest_eigenvalue(fine.a, fine.inverse_diagonal);
       const double omega = lambda > 0 ? 4.0 / (3.0 * lambda) : 0.0;
-      const RowMatrix smoothing = fine.inverse_diagonal.asDiagonal() * (fine.a * t);
-      fine.prolongator = t - omega * smoothing;
+      RowMatrix smoothing = product(fine.a, t);
+      for (int row = 0; row < smoothing.rows(); ++row)
+        for (RowMatrix::InnerIterator it(smoothing, row); it; ++it)
+          it.valueRef() *= omega * fine.inverse_diagonal[row];
+      fine.prolongator = t - smoothing;
     }
     fine.prolongator.makeCompressed();
-    fine.restrictor = fine.prolongator.transpose();
-    RowMatrix coarse = fine.restrictor * (fine.a * fine.prolongator);
+    // The restrictor P^T only for the Galerkin product: the cycle restricts with P's rows.
+    RowMatrix coarse = product(RowMatrix(fine.prolongator.transpose()), product(fine.a, fine.prolongator));
     if (symmetric) coarse = RowMatrix(0.5 * (coarse + RowMatrix(coarse.transpose())));
     coarse.makeCompressed();
     nodes = std::move(next);
@@ -216,7 +271,7 @@ void AggregationHierarchy::cycle(std::size_t level, const Eigen::VectorXd& b, Ei
   gauss_seidel(l, b, x, true);
   Eigen::VectorXd ax, coarse_b, coarse_x, correction;
   multiply(l.a, x, ax);
-  multiply(l.restrictor, b - ax, coarse_b);
+  restrict_residual(l.prolongator, b - ax, coarse_b);
   cycle(level + 1, coarse_b, coarse_x);
   multiply(l.prolongator, coarse_x, correction);
   x += correction;

@@ -70,8 +70,7 @@ class AggregationHierarchy {
   struct Level {
     RowMatrix a;
     Eigen::VectorXd inverse_diagonal;
-    RowMatrix prolongator;  // to this level from the next coarser one
-    RowMatrix restrictor;   // its transpose
+    RowMatrix prolongator;  // to this level from the next coarser one (its transpose restricts)
     // The nodes by colour, colour_start[c] .. colour_start[c + 1]: no two of a colour are coupled.
     std::vector<std::uint32_t> colour_start, colour_nodes;
   };

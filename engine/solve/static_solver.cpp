@@ -134,8 +134,8 @@ StaticResult newton(Body<Real>& body, const StaticSettings& s, const SolveBudget
     return newton_at(body, s, budget, dofs, step, scale, s.tolerance * scale * f_ext, per_step,
                      result.iterations, failure, result.at_working_precision);
   };
+  // The last accepted load increment's state (finite kinematics: saved once the increments start).
   SavedState<Real> accepted;
-  accepted.save(body.particles);
   if (try_step(1.0)) {
     result.load_steps = 1;
     result.converged = true;
