@@ -8,8 +8,6 @@
 namespace mpstopo {
 namespace {
 
-int floor_div(int a, int b) { return a >= 0 ? a / b : -((-a + b - 1) / b); }
-
 // A node whose rows hold nothing but their diagonal (an aggregate inside a support, whose rows
 // the first level made identity) is solved exactly by the smoother and joins no aggregate.
 std::vector<bool> coupled_nodes(const RowMatrix& a) {
@@ -18,45 +16,6 @@ std::vector<bool> coupled_nodes(const RowMatrix& a) {
     for (RowMatrix::InnerIterator it(a, row); it; ++it)
       if (it.col() != row && it.value() != 0) coupled[std::size_t(row / 3)] = true;
   return coupled;
-}
-
-// The next level's nodes: aggregates of factor x factor nodes of this one, numbered by first
-// appearance; aggregate[n] is -1 for a node that joins none.
-AggregateNodes aggregate(const AggregateNodes& nodes, const std::vector<bool>& coupled, int factor,
-                         std::vector<std::int32_t>& aggregate_of) {
-  AggregateNodes next;
-  const std::size_t n = nodes.size();
-  aggregate_of.assign(n, -1);
-  if (n == 0) return next;
-  const auto [imin, imax] = std::minmax_element(nodes.i.begin(), nodes.i.end());
-  const auto [jmin, jmax] = std::minmax_element(nodes.j.begin(), nodes.j.end());
-  const int i0 = floor_div(*imin, factor), j0 = floor_div(*jmin, factor);
-  const int width = floor_div(*imax, factor) - i0 + 1, height = floor_div(*jmax, factor) - j0 + 1;
-  // A dense map from the aggregate lattice to aggregate numbers: lookups in the build are per
-  // node, and a tree map costs seconds at a million particles.
-  std::vector<std::int32_t> number(std::size_t(width) * std::size_t(height), -1);
-  for (std::size_t k = 0; k < n; ++k) {
-    if (!coupled[k]) continue;
-    const int ai = floor_div(nodes.i[k], factor), aj = floor_div(nodes.j[k], factor);
-    std::int32_t& a = number[std::size_t(aj - j0) * std::size_t(width) + std::size_t(ai - i0)];
-    if (a < 0) {
-      a = std::int32_t(next.size());
-      next.i.push_back(ai);
-      next.j.push_back(aj);
-      next.x.push_back(0);
-      next.y.push_back(0);
-      next.weight.push_back(0);
-    }
-    aggregate_of[k] = a;
-    next.x[std::size_t(a)] += nodes.weight[k] * nodes.x[k];
-    next.y[std::size_t(a)] += nodes.weight[k] * nodes.y[k];
-    next.weight[std::size_t(a)] += nodes.weight[k];
-  }
-  for (std::size_t a = 0; a < next.size(); ++a) {
-    next.x[a] /= next.weight[a];
-    next.y[a] /= next.weight[a];
-  }
-  return next;
 }
 
 // T: each node's dofs from its aggregate's rigid motion (see the header).
@@ -222,8 +181,14 @@ bool AggregationHierarchy::build(RowMatrix a, AggregateNodes nodes, bool symmetr
   while (std::size_t(levels_.back().a.rows()) > settings.coarsest_dofs &&
          int(levels_.size()) < settings.max_levels) {
     Level& fine = levels_.back();
-    std::vector<std::int32_t> aggregate_of;
-    AggregateNodes next = aggregate(nodes, coupled_nodes(fine.a), settings.factor, aggregate_of);
+    // The next level's nodes: aggregates of factor x factor nodes of this one, of the coupled
+    // nodes only.
+    const std::vector<bool> coupled = coupled_nodes(fine.a);
+    LatticeBlocks blocks = group_into_blocks(nodes.size(), settings.factor, [&](std::size_t k) {
+      return LatticePoint{nodes.i[k], nodes.j[k], nodes.x[k], nodes.y[k], nodes.weight[k], bool(coupled[k])};
+    });
+    const std::vector<std::int32_t>& aggregate_of = blocks.block_of;
+    AggregateNodes& next = blocks.nodes;
     // No coarsening left (every node its own aggregate): this level is the coarsest.
     if (next.size() == 0 || 2 * next.size() > nodes.size()) break;
     fine.inverse_diagonal = inverse_diagonal(fine.a);

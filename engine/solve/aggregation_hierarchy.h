@@ -25,6 +25,7 @@
 
 #include <Eigen/Core>
 #include <Eigen/SparseCore>
+#include <algorithm>
 #include <cstdint>
 #include <vector>
 
@@ -42,10 +43,78 @@ struct AggregateNodes {
   std::size_t size() const { return i.size(); }
 };
 
+// Points of a lattice grouped into blocks of factor x factor lattice cells: the blocks met,
+// numbered by first appearance, each a node at the weighted centroid of its points. The first
+// coarse level (particles into 4 x 4-cell aggregates, engine/solve/multilevel_preconditioner.h)
+// and every coarser one (nodes into 3 x 3-node aggregates) are made so.
+struct LatticePoint {
+  int i = 0, j = 0;      // on the lattice being grouped
+  double x = 0, y = 0;   // where it is
+  double weight = 1;     // of its position in the centroid
+  bool included = true;  // false: it joins no block
+};
+
+struct LatticeBlocks {
+  AggregateNodes nodes;                // (i, j) of a node: its block on the block lattice
+  std::vector<std::int32_t> block_of;  // each point's block, -1 for a point left out
+  // The block at (bi, bj) on the block lattice, or -1 where no point fell. A dense map: lookups
+  // are per point and per neighbour, and a tree map costs seconds at 10^6 particles.
+  std::int32_t find(int bi, int bj) const {
+    if (bi < i0 || bj < j0 || bi >= i0 + width || bj >= j0 + height) return -1;
+    return number[std::size_t(bj - j0) * std::size_t(width) + std::size_t(bi - i0)];
+  }
+  int i0 = 0, j0 = 0, width = 0, height = 0;
+  std::vector<std::int32_t> number;
+};
+
+inline int floor_div(int a, int b) { return a >= 0 ? a / b : -((-a + b - 1) / b); }
+
+// point_of(k) -> LatticePoint for k = 0 .. n - 1.
+template <class PointOf>
+LatticeBlocks group_into_blocks(std::size_t n, int factor, PointOf&& point_of) {
+  LatticeBlocks g;
+  g.block_of.assign(n, -1);
+  if (n == 0) return g;
+  int imin = point_of(0).i, imax = imin, jmin = point_of(0).j, jmax = jmin;
+  for (std::size_t k = 1; k < n; ++k) {
+    const LatticePoint pt = point_of(k);
+    imin = std::min(imin, pt.i), imax = std::max(imax, pt.i);
+    jmin = std::min(jmin, pt.j), jmax = std::max(jmax, pt.j);
+  }
+  g.i0 = floor_div(imin, factor), g.j0 = floor_div(jmin, factor);
+  g.width = floor_div(imax, factor) - g.i0 + 1, g.height = floor_div(jmax, factor) - g.j0 + 1;
+  g.number.assign(std::size_t(g.width) * std::size_t(g.height), -1);
+  AggregateNodes& nodes = g.nodes;
+  for (std::size_t k = 0; k < n; ++k) {
+    const LatticePoint pt = point_of(k);
+    if (!pt.included) continue;
+    const int bi = floor_div(pt.i, factor), bj = floor_div(pt.j, factor);
+    std::int32_t& b = g.number[std::size_t(bj - g.j0) * std::size_t(g.width) + std::size_t(bi - g.i0)];
+    if (b < 0) {
+      b = std::int32_t(nodes.size());
+      nodes.i.push_back(bi);
+      nodes.j.push_back(bj);
+      nodes.x.push_back(0);
+      nodes.y.push_back(0);
+      nodes.weight.push_back(0);
+    }
+    g.block_of[k] = b;
+    nodes.x[std::size_t(b)] += pt.weight * pt.x;
+    nodes.y[std::size_t(b)] += pt.weight * pt.y;
+    nodes.weight[std::size_t(b)] += pt.weight;
+  }
+  for (std::size_t b = 0; b < nodes.size(); ++b) {
+    nodes.x[b] /= nodes.weight[b];
+    nodes.y[b] /= nodes.weight[b];
+  }
+  return g;
+}
+
 struct HierarchySettings {
-  // A level of at most this many dofs is factorised directly. Measured (README, "Scaling"):
-  // below it, a factorisation is faster than a cycle and keeps the outer iterations of an exact
-  // coarse solve.
+  // A level of at most this many dofs is factorised directly. Measured on the 320 x 200
+  // cantilever (12 150 coarse dofs): from rest the cycle was the faster (54 CG iterations,
+  // 0.25 s, against 48 and 0.30 s), but over the whole design factorising only below 4 000 dofs
+  // cost 349 ms of Krylov iterations a stage against 181 ms, and changed the design.
   std::size_t coarsest_dofs = 20000;
   int factor = 3;  // nodes per aggregate side
   int max_levels = 12;

@@ -128,44 +128,13 @@ bool MultilevelPreconditioner::build(const Body<Real>& body, const DofMap& dofs,
   const auto y = [&](std::size_t q) { return body.y0(q) + (deformed ? double(deformed->uy[q]) : 0.0); };
   jacobi_ = std::move(jacobi);
 
-  // Aggregates: B x B lattice cells, numbered by first appearance. A dense grid of the aggregate
-  // lattice finds them (and their neighbours below): a tree map costs seconds at 10^6 particles.
-  const auto floor_div = [block](int a) { return a >= 0 ? a / block : -((-a + block - 1) / block); };
-  AggregateNodes nodes;
-  aggregate_.resize(n);
-  int i0 = 0, j0 = 0, width = 0, height = 0;
-  if (n > 0) {
-    const auto [imin, imax] = std::minmax_element(p.i.begin(), p.i.end());
-    const auto [jmin, jmax] = std::minmax_element(p.j.begin(), p.j.end());
-    i0 = floor_div(*imin), j0 = floor_div(*jmin);
-    width = floor_div(*imax) - i0 + 1, height = floor_div(*jmax) - j0 + 1;
-  }
-  std::vector<std::int32_t> number(std::size_t(width) * std::size_t(height), -1);
-  const auto at = [&](int ai, int aj) -> std::int32_t {
-    if (ai < i0 || aj < j0 || ai >= i0 + width || aj >= j0 + height) return -1;
-    return number[std::size_t(aj - j0) * std::size_t(width) + std::size_t(ai - i0)];
-  };
-  for (std::size_t q = 0; q < n; ++q) {
-    const int ai = floor_div(p.i[q]), aj = floor_div(p.j[q]);
-    std::int32_t& a = number[std::size_t(aj - j0) * std::size_t(width) + std::size_t(ai - i0)];
-    if (a < 0) {
-      a = std::int32_t(nodes.size());
-      nodes.i.push_back(ai);
-      nodes.j.push_back(aj);
-      nodes.x.push_back(0);
-      nodes.y.push_back(0);
-      nodes.weight.push_back(0);
-    }
-    aggregate_[q] = a;
-    nodes.x[std::size_t(a)] += x(q);
-    nodes.y[std::size_t(a)] += y(q);
-    nodes.weight[std::size_t(a)] += 1;
-  }
+  // Aggregates: B x B lattice cells, numbered by first appearance, at their particles'
+  // centroids; `lattice` also finds an aggregate's neighbours below.
+  LatticeBlocks lattice = group_into_blocks(
+      n, block, [&](std::size_t q) { return LatticePoint{p.i[q], p.j[q], x(q), y(q), 1.0, true}; });
+  aggregate_ = std::move(lattice.block_of);
+  AggregateNodes& nodes = lattice.nodes;
   const std::size_t aggregates = nodes.size();
-  for (std::size_t a = 0; a < aggregates; ++a) {
-    nodes.x[a] /= nodes.weight[a];
-    nodes.y[a] /= nodes.weight[a];
-  }
   // Each aggregate's particles in ascending order, for the restriction.
   member_start_.assign(aggregates + 1, 0);
   for (std::size_t q = 0; q < n; ++q) ++member_start_[std::size_t(aggregate_[q]) + 1];
@@ -220,7 +189,7 @@ bool MultilevelPreconditioner::build(const Body<Real>& body, const DofMap& dofs,
       }
       for (std::size_t b = 0; b < aggregates; ++b)
         for (int k = 0; k < 9; ++k) {
-          const std::int32_t a = at(nodes.i[b] + k % 3 - 1, nodes.j[b] + k / 3 - 1);
+          const std::int32_t a = lattice.find(nodes.i[b] + k % 3 - 1, nodes.j[b] + k / 3 - 1);
           if (a < 0 || colour(std::size_t(a)) != c) continue;
           for (int r = 0; r < 3; ++r)
             blocks[81 * b + std::size_t(9 * k + 3 * r + m)] = row[3 * b + std::size_t(r)];
@@ -234,7 +203,7 @@ bool MultilevelPreconditioner::build(const Body<Real>& body, const DofMap& dofs,
       const int coarse_row = int(3 * b) + r;
       bool used = false;
       for (int k = 0; k < 9; ++k) {
-        const std::int32_t a = at(nodes.i[b] + k % 3 - 1, nodes.j[b] + k / 3 - 1);
+        const std::int32_t a = lattice.find(nodes.i[b] + k % 3 - 1, nodes.j[b] + k / 3 - 1);
         if (a < 0) continue;
         for (int m = 0; m < 3; ++m)
           if (const double value = blocks[81 * b + std::size_t(9 * k + 3 * r + m)]; value != 0) {
