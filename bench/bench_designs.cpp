@@ -15,9 +15,9 @@
 #include <benchmark/benchmark.h>
 #include <tbb/global_control.h>
 
-#include <cstdlib>
 #include <string>
 
+#include "bench/long_runs.h"
 #include "bench/refined_cantilever.h"
 #include "engine/io/scene_setup.h"
 #include "engine/optimize/design_domain.h"
@@ -104,13 +104,8 @@ void simp(benchmark::State& state) {
   }
 }
 
-// Minutes to an hour each (the 1280 x 800 design, SIMP above 160 x 100, the finite-kinematics
-// design at 320 x 200) only with MPSTOPO_BENCH_LONG=1, so that a plain run stays a few minutes.
-bool long_runs() {
-  const char* v = std::getenv("MPSTOPO_BENCH_LONG");
-  return v && std::string(v) == "1";
-}
-
+// Minutes to an hour each, only with long_runs(): the 1280 x 800 design, SIMP above 160 x 100,
+// the finite-kinematics design at 320 x 200.
 const bool registered = [] {
   const auto each = [](benchmark::internal::Benchmark* b) {
     b->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();

@@ -5,9 +5,9 @@
 // deflection (which converges with the resolution), and seconds per million particles.
 #include <benchmark/benchmark.h>
 
-#include <cstdlib>
 #include <string>
 
+#include "bench/long_runs.h"
 #include "bench/refined_cantilever.h"
 #include "engine/io/scene_setup.h"
 #include "engine/model/force_evaluator.h"
@@ -45,8 +45,6 @@ void solve_from_rest(benchmark::State& state, Kinematics kinematics, LinearSolve
 
 // Block Jacobi alone at 10^6 particles takes minutes: only with MPSTOPO_BENCH_LONG=1.
 const bool registered = [] {
-  const char* v = std::getenv("MPSTOPO_BENCH_LONG");
-  const bool long_runs = v && std::string(v) == "1";
   const auto add = [](const char* name, Kinematics kinematics, LinearSolver linear, int largest) {
     auto* b = benchmark::RegisterBenchmark(name, solve_from_rest, kinematics, linear);
     b->ArgName("refinement");
@@ -56,7 +54,7 @@ const bool registered = [] {
   add("solve_from_rest/scaling / small / auto", Kinematics::small, LinearSolver::automatic, 8);
   add("solve_from_rest/scaling / finite / auto", Kinematics::finite, LinearSolver::automatic, 8);
   add("solve_from_rest/scaling / small / matrix_free", Kinematics::small, LinearSolver::matrix_free,
-      long_runs ? 8 : 4);
+      long_runs() ? 8 : 4);
   return true;
 }();
 
