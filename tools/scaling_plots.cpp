@@ -116,13 +116,12 @@ int main(int argc, char** argv) {
       const double r = std::stod(name.substr(name.find("refinement:") + 11));
       return 16000.0 * r * r;
     };
-    const auto wall = [](const nlohmann::json& b) { return seconds(b); };
     std::vector<PlotSeries> designs{
-        series(now, "design/small/", "mpstopo, small kinematics", 0, cells, wall, "threads:2"),
-        series(before, "design/small/", "mpstopo 0.4.0, small kinematics", 2, cells, wall, "threads:2"),
-        series(now, "design/finite/", "mpstopo, finite kinematics", 1, cells, wall, "threads:2"),
-        series(before, "design/finite/", "mpstopo 0.4.0, finite kinematics", 3, cells, wall, "threads:2"),
-        series(now, "simp", "SIMP reference (tools/reference)", 4, cells, wall)};
+        series(now, "design/small/", "mpstopo, small kinematics", 0, cells, seconds, "threads:2"),
+        series(before, "design/small/", "mpstopo 0.4.0, small kinematics", 2, cells, seconds, "threads:2"),
+        series(now, "design/finite/", "mpstopo, finite kinematics", 1, cells, seconds, "threads:2"),
+        series(before, "design/finite/", "mpstopo 0.4.0, finite kinematics", 3, cells, seconds, "threads:2"),
+        series(now, "simp", "SIMP reference (tools/reference)", 4, cells, seconds)};
     keep_nonempty(designs);
     write_plot(std::filesystem::path(dir) / "scaling_designs.png", designs,
                {"Whole cantilever design to mass ratio 0.5, 2 cores", "design domain cells", "seconds", true,
