@@ -8,6 +8,7 @@
 #include <map>
 #include <random>
 
+#include "engine/optimize/topology_change.h"
 #include "engine/solve/dof_vectors.h"
 #include "engine/solve/multilevel_preconditioner.h"
 #include "tests/test_support.h"
@@ -49,11 +50,31 @@ TEST_CASE("probed diagonal blocks invert the assembled stiffness's blocks") {
 
 namespace {
 
+// A beam 40 x 12 cells with a slot one cell wide (i = 9, j = 1 .. 7) that splits the 4 x 4 block
+// (8..11, 4..7) into two parts joined only outside it, and a block (20..23, 4..7) emptied but for
+// two 2 x 2 squares that meet at a corner: two parts again.
+test::Cantilever beam_with_holes() {
+  test::Cantilever beam = test::cantilever(0.4, 0.12, 12, -1e5);
+  std::vector<bool> keep(beam.body.size(), true);
+  for (std::size_t q = 0; q < beam.body.size(); ++q) {
+    const int i = beam.body.particles.i[q], j = beam.body.particles.j[q];
+    if (i == 9 && j >= 1 && j <= 7) keep[q] = false;
+    if ((i == 20 || i == 21) && (j == 6 || j == 7)) keep[q] = false;
+    if ((i == 22 || i == 23) && (j == 4 || j == 5)) keep[q] = false;
+  }
+  change_topology(beam.body, keep, {});
+  beam.tip.clear();
+  for (std::size_t q = 0; q < beam.body.size(); ++q)
+    if (beam.body.particles.load_y[q] != 0) beam.tip.push_back(q);
+  return beam;
+}
+
 // M^-1 r = D^-1 r + P A_c^-1 P^T r with A_c = P^T K P, so for r = K P c the coarse part returns P c
-// exactly, symmetric K or not. P is built here from its definition (rigid modes of 4 x 4 cell
-// aggregates), and the products come from the assembled K, independently of the force kernel.
-void check_coarse_correction(Kinematics kinematics) {
-  test::Cantilever beam = test::cantilever(0.3, 0.06, 6, -1e5);
+// exactly, symmetric K or not. P is built here from its definition (rigid modes of the parts of
+// 4 x 4 cell blocks joined through faces, found by a flood fill of each block), and the products
+// come from the assembled K, independently of the force kernel.
+void check_coarse_correction(Kinematics kinematics, bool holes, std::size_t expected_aggregates) {
+  test::Cantilever beam = holes ? beam_with_holes() : test::cantilever(0.3, 0.06, 6, -1e5);
   Body<double>& body = beam.body;
   if (kinematics == Kinematics::finite) test::randomise_state(body, 0.02, 0.4);  // far from the reference
   const DofMap dofs = DofMap::of(body.particles);
@@ -65,18 +86,39 @@ void check_coarse_correction(Kinematics kinematics) {
   const auto y = [&](std::size_t q) { return body.y0(q) + (deformed ? body.particles.uy[q] : 0.0); };
   constexpr int block = 4;
   const auto floor_div = [](int a) { return a >= 0 ? a / block : -((-a + block - 1) / block); };
-  std::map<std::pair<int, int>, std::array<double, 3>> centroid;  // sum x, sum y, count
+  // Each particle's aggregate: its block and the first particle of its part.
+  const auto& pp = body.particles;
+  std::vector<std::array<int, 3>> key_of(body.size(), {0, 0, -1});
   for (std::size_t q = 0; q < body.size(); ++q) {
-    auto& c = centroid[{floor_div(body.particles.i[q]), floor_div(body.particles.j[q])}];
+    if (key_of[q][2] >= 0) continue;
+    const int bi = floor_div(pp.i[q]), bj = floor_div(pp.j[q]);
+    std::vector<std::size_t> stack{q};
+    key_of[q] = {bi, bj, int(q)};
+    while (!stack.empty()) {
+      const std::size_t a = stack.back();
+      stack.pop_back();
+      for (const auto& f : {std::array<int, 2>{1, 0}, {-1, 0}, {0, 1}, {0, -1}}) {
+        const std::int32_t b = body.index.find(pp.i[a] + f[0], pp.j[a] + f[1]);
+        if (b < 0 || key_of[std::size_t(b)][2] >= 0) continue;
+        if (floor_div(pp.i[std::size_t(b)]) != bi || floor_div(pp.j[std::size_t(b)]) != bj) continue;
+        key_of[std::size_t(b)] = {bi, bj, int(q)};
+        stack.push_back(std::size_t(b));
+      }
+    }
+  }
+  std::map<std::array<int, 3>, std::array<double, 3>> centroid;  // sum x, sum y, count
+  for (std::size_t q = 0; q < body.size(); ++q) {
+    auto& c = centroid[key_of[q]];
     c[0] += x(q), c[1] += y(q), c[2] += 1;
   }
+  CHECK(centroid.size() == expected_aggregates);
   std::mt19937 rng(7);
   std::uniform_real_distribution<double> u(-1, 1);
-  std::map<std::pair<int, int>, std::array<double, 3>> coarse;  // random modes per aggregate
+  std::map<std::array<int, 3>, std::array<double, 3>> coarse;  // random modes per aggregate
   for (const auto& [key, c] : centroid) coarse[key] = {u(rng) * 1e-4, u(rng) * 1e-4, u(rng) * 1e-3};
   Eigen::VectorXd pc = Eigen::VectorXd::Zero(dofs.count);
   for (std::size_t q = 0; q < body.size(); ++q) {
-    const std::pair<int, int> key{floor_div(body.particles.i[q]), floor_div(body.particles.j[q])};
+    const std::array<int, 3>& key = key_of[q];
     const auto& c = centroid[key];
     const auto& m = coarse[key];
     // The preconditioner keeps the arms in single precision; so does the reference.
@@ -112,11 +154,19 @@ void check_coarse_correction(Kinematics kinematics) {
 }  // namespace
 
 TEST_CASE("the two-level coarse correction inverts K on the coarse space: linear stiffness") {
-  check_coarse_correction(Kinematics::small);
+  check_coarse_correction(Kinematics::small, false, 9 * 2);  // 32 x 6 cells with the clamp: 9 x 2 blocks
 }
 
 TEST_CASE("the two-level coarse correction inverts K on the coarse space: tangent far from the reference") {
-  check_coarse_correction(Kinematics::finite);
+  check_coarse_correction(Kinematics::finite, false, 9 * 2);
+}
+
+TEST_CASE("the coarse space splits blocks across a hole and at a corner: linear stiffness") {
+  check_coarse_correction(Kinematics::small, true, 11 * 3 + 2);  // 42 x 12 cells: 11 x 3 blocks, two split
+}
+
+TEST_CASE("the coarse space splits blocks across a hole and at a corner: tangent far from the reference") {
+  check_coarse_correction(Kinematics::finite, true, 11 * 3 + 2);
 }
 
 namespace {
@@ -124,13 +174,15 @@ namespace {
 // A beam whose first coarse level (4 x 4 cell aggregates) has 3 x 31 x 6 dofs, with a hierarchy
 // forced deeper than the default, which factorises anything this small.
 struct ForcedHierarchy {
-  test::Cantilever beam = test::cantilever(0.6, 0.12, 24, -1e5);
-  DofMap dofs = DofMap::of(beam.body.particles);
+  test::Cantilever beam;
+  DofMap dofs;
   // K assembled, sparse: K^T column by column is K row by row, and K is symmetric.
   SparseTransposed k;
   MultilevelPreconditioner m;
   std::vector<float> jacobi;
-  explicit ForcedHierarchy(std::size_t coarsest_dofs) {
+  explicit ForcedHierarchy(std::size_t coarsest_dofs, bool holes = false)
+      : beam(holes ? beam_with_holes() : test::cantilever(0.6, 0.12, 24, -1e5)),
+        dofs(DofMap::of(beam.body.particles)) {
     k = assemble_tangent(beam.body, Kinematics::small, dofs);
     ForceOperator<double> work(beam.body);
     jacobi = inverted_diagonal_blocks(work, Kinematics::small, dofs);
@@ -186,15 +238,33 @@ TEST_CASE("a smoothed-aggregation V-cycle is a symmetric positive definite appro
 }
 
 TEST_CASE("the multilevel preconditioner does not depend on the number of threads") {
-  ForcedHierarchy f(20);
-  const Eigen::VectorXd r = random_vector(f.dofs.count, 4);
-  Eigen::VectorXd z1, z2;
-  {
-    tbb::global_control one(tbb::global_control::max_allowed_parallelism, 1);
-    f.m.apply(r, z1);
+  for (const bool holes : {false, true}) {
+    ForcedHierarchy f(20, holes);
+    const Eigen::VectorXd r = random_vector(f.dofs.count, 4);
+    Eigen::VectorXd z1, z2;
+    {
+      tbb::global_control one(tbb::global_control::max_allowed_parallelism, 1);
+      f.m.apply(r, z1);
+    }
+    f.m.apply(r, z2);
+    CHECK((z1.array() == z2.array()).all());
   }
-  f.m.apply(r, z2);
-  CHECK((z1.array() == z2.array()).all());
+}
+
+TEST_CASE("the V-cycle over split aggregates is symmetric positive definite") {
+  // The coarse levels of the beam with holes split their 3 x 3 node blocks where the nodes are not
+  // joined through faces; the sweeps' colours keep the parts of a block apart.
+  ForcedHierarchy f(20, true);
+  const AggregationHierarchy& h = f.m.hierarchy();
+  REQUIRE(h.levels() >= 2);
+  const Eigen::MatrixXd a = Eigen::MatrixXd(h.matrix(0));
+  const Eigen::VectorXd u = random_vector(a.rows(), 5), v = random_vector(a.rows(), 6);
+  Eigen::VectorXd bu, bv;
+  h.apply(u, bu);
+  h.apply(v, bv);
+  CHECK(std::abs(u.dot(bv) - v.dot(bu)) <= 1e-10 * std::abs(u.dot(bv)));
+  CHECK(u.dot(bu) > 0);
+  CHECK(v.dot(bv) > 0);
 }
 
 TEST_CASE(

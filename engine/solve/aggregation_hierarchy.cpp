@@ -134,17 +134,20 @@ void AggregationHierarchy::colour_nodes(Level& level, const AggregateNodes& node
       const std::size_t m = std::size_t(row / 3), k = std::size_t(it.col() / 3);
       reach = std::max({reach, std::abs(nodes.i[m] - nodes.i[k]), std::abs(nodes.j[m] - nodes.j[k])});
     }
+  // The parts of one block share its lattice position, so each part has colours of its own.
   const int s = reach + 1;
-  const auto colour = [s](int i, int j) { return ((j % s + s) % s) * s + ((i % s + s) % s); };
-  level.colour_start.assign(std::size_t(s * s) + 1, 0);
-  for (std::size_t k = 0; k < nodes.size(); ++k)
-    ++level.colour_start[std::size_t(colour(nodes.i[k], nodes.j[k])) + 1];
+  const auto colour = [s, &nodes](std::size_t k) {
+    const int i = nodes.i[k], j = nodes.j[k];
+    return nodes.part[k] * s * s + ((j % s + s) % s) * s + ((i % s + s) % s);
+  };
+  level.colour_start.assign(std::size_t(nodes.parts() * s * s) + 1, 0);
+  for (std::size_t k = 0; k < nodes.size(); ++k) ++level.colour_start[std::size_t(colour(k)) + 1];
   for (std::size_t c = 0; c + 1 < level.colour_start.size(); ++c)
     level.colour_start[c + 1] += level.colour_start[c];
   level.colour_nodes.resize(nodes.size());
   std::vector<std::uint32_t> next(level.colour_start.begin(), level.colour_start.end() - 1);
   for (std::size_t k = 0; k < nodes.size(); ++k)
-    level.colour_nodes[next[std::size_t(colour(nodes.i[k], nodes.j[k]))]++] = std::uint32_t(k);
+    level.colour_nodes[next[std::size_t(colour(k))]++] = std::uint32_t(k);
 }
 
 void AggregationHierarchy::gauss_seidel(const Level& level, const Eigen::VectorXd& b, Eigen::VectorXd& x,
@@ -182,12 +185,19 @@ bool AggregationHierarchy::build(RowMatrix a, AggregateNodes nodes, bool symmetr
          int(levels_.size()) < settings.max_levels) {
     Level& fine = levels_.back();
     // The next level's nodes: aggregates of factor x factor nodes of this one, of the coupled
-    // nodes only.
+    // nodes only, split into the parts joined through the material.
     const std::vector<bool> coupled = coupled_nodes(fine.a);
-    LatticeBlocks blocks = group_into_blocks(nodes.size(), settings.factor, [&](std::size_t k) {
-      return LatticePoint{nodes.i[k], nodes.j[k], nodes.x[k], nodes.y[k], nodes.weight[k], bool(coupled[k])};
-    });
-    const std::vector<std::int32_t>& aggregate_of = blocks.block_of;
+    LatticeAggregates blocks = group_into_aggregates(
+        nodes.size(), settings.factor,
+        [&](std::size_t k) {
+          return LatticePoint{nodes.i[k], nodes.j[k],      nodes.x[k],
+                              nodes.y[k], nodes.weight[k], bool(coupled[k])};
+        },
+        [&](std::size_t k, auto&& joined) {
+          for (std::uint32_t e = nodes.adjacent_start[k]; e < nodes.adjacent_start[k + 1]; ++e)
+            joined(std::size_t(nodes.adjacent[e]));
+        });
+    const std::vector<std::int32_t>& aggregate_of = blocks.aggregate_of;
     AggregateNodes& next = blocks.nodes;
     // No coarsening left (every node its own aggregate): this level is the coarsest.
     if (next.size() == 0 || 2 * next.size() > nodes.size()) break;

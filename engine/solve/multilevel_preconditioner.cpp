@@ -10,23 +10,33 @@ namespace mpstopo {
 
 namespace {
 
+// The offsets between particles that K couples: two bonds or fewer apart, except 0.
+std::vector<LatticeOffset> coupled_offsets(const LatticeStencil& stencil) {
+  std::vector<LatticeOffset> coupled;
+  for (int a = -1; a < stencil.size(); ++a)
+    for (int b = -1; b < stencil.size(); ++b) {
+      const LatticeOffset oa = a < 0 ? LatticeOffset{0, 0} : stencil.offset(a);
+      const LatticeOffset ob = b < 0 ? LatticeOffset{0, 0} : stencil.offset(b);
+      const LatticeOffset o{oa.di + ob.di, oa.dj + ob.dj};
+      if ((o.di != 0 || o.dj != 0) &&
+          std::none_of(coupled.begin(), coupled.end(),
+                       [&](const LatticeOffset& c) { return c.di == o.di && c.dj == o.dj; }))
+        coupled.push_back(o);
+    }
+  return coupled;
+}
+
 // The fewest colours (i + step j) mod count such that no two particles of a colour are coupled by
 // K, that is two bonds or fewer apart: no offset o1 + o2 of two stencil offsets (or one) is a
 // nonzero multiple of the colouring's lattice. For the bonds of radius 2 l0 it finds 17 colours
 // ((4, 1) and (-1, 4) apart, 4.12 cells), where the square colouring (i mod 5, j mod 5) needs 25.
 std::pair<int, int> probe_colouring(const LatticeStencil& stencil) {
-  std::vector<std::pair<int, int>> coupled;  // offsets two bonds or fewer apart, except 0
-  for (int a = -1; a < stencil.size(); ++a)
-    for (int b = -1; b < stencil.size(); ++b) {
-      const LatticeOffset oa = a < 0 ? LatticeOffset{0, 0} : stencil.offset(a);
-      const LatticeOffset ob = b < 0 ? LatticeOffset{0, 0} : stencil.offset(b);
-      if (oa.di + ob.di != 0 || oa.dj + ob.dj != 0) coupled.push_back({oa.di + ob.di, oa.dj + ob.dj});
-    }
+  const std::vector<LatticeOffset> coupled = coupled_offsets(stencil);
   const int m = 2 * stencil.reach() + 1;  // the square colouring's period: always a fallback
   for (int count = 1; count < m * m; ++count)
     for (int step = 0; step < count; ++step) {
-      const bool clash = std::any_of(coupled.begin(), coupled.end(), [&](const std::pair<int, int>& o) {
-        return ((o.first + step * o.second) % count + count) % count == 0;
+      const bool clash = std::any_of(coupled.begin(), coupled.end(), [&](const LatticeOffset& o) {
+        return ((o.di + step * o.dj) % count + count) % count == 0;
       });
       if (!clash) return {count, step};
     }
@@ -69,6 +79,80 @@ void probed_diagonal_blocks(ForceOperator<Real>& work, const DofMap& dofs, Sink&
     }
     for (std::size_t k = 0; k < members.size(); ++k) sink(members[k], &blocks[9 * k]);
   }
+}
+
+// The colours of the coarse matrix's probes: a product K v with v the modes of every aggregate of
+// one colour gives the entries of A_c between those aggregates and each aggregate b that couples
+// to one, as long as b couples to at most one of them. The aggregates that are the first part of
+// their block take the colour of the block, (bi mod M, bj mod M) with blocks that couple at most D
+// apart and M = 2 D + 1 (a 3 x 3 colouring for 4 x 4 blocks and bonds of 2 l0). The further parts
+// of split blocks are coloured greedily, in order, with colours from M^2 up, each different from
+// every further part within two couplings of it.
+struct ProbeColours {
+  int count = 0;
+  std::vector<int> of;  // per aggregate
+  // The aggregates each aggregate couples to, itself included: coupled[coupled_start[b] ..
+  // coupled_start[b + 1]], ascending.
+  std::vector<std::uint32_t> coupled_start, coupled;
+};
+
+template <class Real>
+ProbeColours probe_colours(const Body<Real>& body, int block, const std::vector<std::int32_t>& aggregate,
+                           const AggregateNodes& nodes, const std::vector<std::uint32_t>& member_start,
+                           const std::vector<std::uint32_t>& members) {
+  const auto& p = body.particles;
+  const std::size_t aggregates = nodes.size();
+  const std::vector<LatticeOffset> offsets = coupled_offsets(body.stencil());
+  int extent = 0;
+  for (const LatticeOffset& o : offsets) extent = std::max({extent, std::abs(o.di), std::abs(o.dj)});
+  std::vector<std::vector<std::uint32_t>> lists(aggregates);
+  for_each_chunk(aggregates, [&](std::size_t begin, std::size_t end) {
+    for (std::size_t b = begin; b < end; ++b) {
+      auto& list = lists[b];
+      list.push_back(std::uint32_t(b));
+      for (std::uint32_t k = member_start[b]; k < member_start[b + 1]; ++k) {
+        const std::size_t q = members[k];
+        for (const LatticeOffset& o : offsets)
+          if (const std::int32_t r = body.index.find(p.i[q] + o.di, p.j[q] + o.dj);
+              r >= 0 && aggregate[std::size_t(r)] != std::int32_t(b))
+            list.push_back(std::uint32_t(aggregate[std::size_t(r)]));
+      }
+      std::sort(list.begin(), list.end());
+      list.erase(std::unique(list.begin(), list.end()), list.end());
+    }
+  });
+  ProbeColours c;
+  c.coupled_start.assign(aggregates + 1, 0);
+  for (std::size_t b = 0; b < aggregates; ++b)
+    c.coupled_start[b + 1] = c.coupled_start[b] + std::uint32_t(lists[b].size());
+  c.coupled.reserve(c.coupled_start.back());
+  for (auto& list : lists) {
+    c.coupled.insert(c.coupled.end(), list.begin(), list.end());
+    std::vector<std::uint32_t>().swap(list);
+  }
+  const int reach = (extent + block - 1) / block, m = 2 * reach + 1;
+  c.of.assign(aggregates, -1);
+  c.count = 0;
+  for (std::size_t a = 0; a < aggregates; ++a)
+    if (nodes.part[a] == 0) {
+      c.of[a] = m * (((nodes.j[a] % m) + m) % m) + (((nodes.i[a] % m) + m) % m);
+      c.count = std::max(c.count, c.of[a] + 1);
+    }
+  std::vector<int> taken;
+  for (std::size_t a = 0; a < aggregates; ++a) {
+    if (nodes.part[a] == 0) continue;
+    taken.clear();
+    for (std::uint32_t e = c.coupled_start[a]; e < c.coupled_start[a + 1]; ++e) {
+      const std::uint32_t b = c.coupled[e];
+      for (std::uint32_t f = c.coupled_start[b]; f < c.coupled_start[b + 1]; ++f)
+        if (const int colour = c.of[c.coupled[f]]; colour >= m * m) taken.push_back(colour);
+    }
+    int colour = m * m;
+    while (std::find(taken.begin(), taken.end(), colour) != taken.end()) ++colour;
+    c.of[a] = colour;
+    c.count = std::max(c.count, colour + 1);
+  }
+  return c;
 }
 
 }  // namespace
@@ -128,11 +212,17 @@ bool MultilevelPreconditioner::build(const Body<Real>& body, const DofMap& dofs,
   const auto y = [&](std::size_t q) { return body.y0(q) + (deformed ? double(deformed->uy[q]) : 0.0); };
   jacobi_ = std::move(jacobi);
 
-  // Aggregates: B x B lattice cells, numbered by first appearance, at their particles'
-  // centroids; `lattice` also finds an aggregate's neighbours below.
-  LatticeBlocks lattice = group_into_blocks(
-      n, block, [&](std::size_t q) { return LatticePoint{p.i[q], p.j[q], x(q), y(q), 1.0, true}; });
-  aggregate_ = std::move(lattice.block_of);
+  // Aggregates: B x B lattice cells split into the parts joined through faces, numbered by first
+  // appearance, at their particles' centroids (engine/solve/lattice_aggregates.h).
+  constexpr int faces[4][2] = {{1, 0}, {-1, 0}, {0, 1}, {0, -1}};
+  LatticeAggregates lattice = group_into_aggregates(
+      n, block, [&](std::size_t q) { return LatticePoint{p.i[q], p.j[q], x(q), y(q), 1.0, true}; },
+      [&](std::size_t q, auto&& joined) {
+        for (const auto& f : faces)
+          if (const std::int32_t r = body.index.find(p.i[q] + f[0], p.j[q] + f[1]); r >= 0)
+            joined(std::size_t(r));
+      });
+  aggregate_ = std::move(lattice.aggregate_of);
   AggregateNodes& nodes = lattice.nodes;
   const std::size_t aggregates = nodes.size();
   // Each aggregate's particles in ascending order, for the restriction.
@@ -161,25 +251,22 @@ bool MultilevelPreconditioner::build(const Body<Real>& body, const DofMap& dofs,
     if (m == 1) return dof == 1 ? 1 : 0;
     return dof == 0 ? -double(arm_y_[q]) : dof == 1 ? double(arm_x_[q]) : 1.0;
   };
-  const auto colour = [&](std::size_t a) {
-    const int ci = ((nodes.i[a] % 3) + 3) % 3, cj = ((nodes.j[a] % 3) + 3) % 3;
-    return 3 * cj + ci;
-  };
-  // The 3 x 3 blocks of A_c between each aggregate b and its neighbour k = 3 (dj + 1) + (di + 1):
-  // blocks[81 b + 9 k + 3 r + m] = A_c(3 b + r, 3 a + m).
-  std::vector<double> blocks(81 * aggregates, 0.0);
+  const ProbeColours colours = probe_colours(body, block, aggregate_, nodes, member_start_, members_);
+  // The 3 x 3 blocks of A_c between each aggregate b and the aggregates it couples to (itself
+  // among them): blocks[9 e + 3 r + m] = A_c(3 b + r, 3 a + m) for a = colours.coupled[e].
+  std::vector<double> blocks(9 * colours.coupled.size(), 0.0);
   std::vector<double> row(3 * aggregates);
   Eigen::VectorXd v(dofs.count), kv;
-  for (int c = 0; c < 9; ++c)
+  for (int c = 0; c < colours.count; ++c)
     for (int m = 0; m < 3; ++m) {
       // v = the mode m of every aggregate of colour c.
       v.setZero();
       for (std::size_t q = 0; q < n; ++q)
-        if (colour(std::size_t(aggregate_[q])) == c)
+        if (colours.of[std::size_t(aggregate_[q])] == c)
           for (int dof = 0; dof < 3; ++dof)
             if (const int e = dofs.at(q, dof); e >= 0) v[e] = mode(q, m, dof);
       stiffness(v, kv);
-      // Row (b, mode r) of A_c, column (a, m) with a the aggregate of colour c next to b.
+      // Row (b, mode r) of A_c, column (a, m) with a the aggregate of colour c that b couples to.
       std::fill(row.begin(), row.end(), 0.0);
       for (std::size_t q = 0; q < n; ++q) {
         const std::size_t b = std::size_t(aggregate_[q]);
@@ -188,29 +275,30 @@ bool MultilevelPreconditioner::build(const Body<Real>& body, const DofMap& dofs,
             if (const int e = dofs.at(q, dof); e >= 0) row[3 * b + std::size_t(r)] += mode(q, r, dof) * kv[e];
       }
       for (std::size_t b = 0; b < aggregates; ++b)
-        for (int k = 0; k < 9; ++k) {
-          const std::int32_t a = lattice.find(nodes.i[b] + k % 3 - 1, nodes.j[b] + k / 3 - 1);
-          if (a < 0 || colour(std::size_t(a)) != c) continue;
-          for (int r = 0; r < 3; ++r)
-            blocks[81 * b + std::size_t(9 * k + 3 * r + m)] = row[3 * b + std::size_t(r)];
+        for (std::uint32_t e = colours.coupled_start[b]; e < colours.coupled_start[b + 1]; ++e) {
+          if (colours.of[colours.coupled[e]] != c) continue;
+          for (int r = 0; r < 3; ++r) blocks[9 * e + std::size_t(3 * r + m)] = row[3 * b + std::size_t(r)];
         }
     }
   std::vector<double>().swap(row);
   RowMatrix act(coarse_dofs_, coarse_dofs_);
-  act.reserve(Eigen::VectorXi::Constant(coarse_dofs_, 27));
+  {
+    Eigen::VectorXi per_row(coarse_dofs_);
+    for (std::size_t b = 0; b < aggregates; ++b)
+      per_row.segment(Eigen::Index(3 * b), 3)
+          .setConstant(int(3 * (colours.coupled_start[b + 1] - colours.coupled_start[b])));
+    act.reserve(per_row);
+  }
   for (std::size_t b = 0; b < aggregates; ++b)
     for (int r = 0; r < 3; ++r) {
       const int coarse_row = int(3 * b) + r;
       bool used = false;
-      for (int k = 0; k < 9; ++k) {
-        const std::int32_t a = lattice.find(nodes.i[b] + k % 3 - 1, nodes.j[b] + k / 3 - 1);
-        if (a < 0) continue;
+      for (std::uint32_t e = colours.coupled_start[b]; e < colours.coupled_start[b + 1]; ++e)
         for (int m = 0; m < 3; ++m)
-          if (const double value = blocks[81 * b + std::size_t(9 * k + 3 * r + m)]; value != 0) {
-            act.insert(coarse_row, 3 * a + m) = value;
+          if (const double value = blocks[9 * e + std::size_t(3 * r + m)]; value != 0) {
+            act.insert(coarse_row, int(3 * colours.coupled[e]) + m) = value;
             used = true;
           }
-      }
       // Coarse dofs with no free fine dof get an identity row, so that A_c stays regular.
       if (!used) act.insert(coarse_row, coarse_row) = 1.0;
     }

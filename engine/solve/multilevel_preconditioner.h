@@ -4,14 +4,18 @@
 //
 // D: the 3 x 3 diagonal blocks of K (block Jacobi, which smooths the short wavelengths); P: the
 // coarse space, three rigid-body modes (two translations, one rotation about the centroid) of every
-// aggregate of B x B lattice cells, which carries the long wavelengths that block Jacobi cannot (a
-// cantilever's bending). Additive, so symmetric positive definite when K is, for conjugate
-// gradients.
+// aggregate, which carries the long wavelengths that block Jacobi cannot (a cantilever's bending).
+// An aggregate is a part of a block of B x B lattice cells: the block's particles that are joined
+// through shared faces inside it (engine/solve/lattice_aggregates.h), so that no aggregate ties
+// together material on two sides of a hole, or two members that meet at a corner. Additive, so
+// symmetric positive definite when K is, for conjugate gradients.
 //
 // A_c is found without assembling K, by probing: K couples particles at most two bonds apart, so
-// with B >= 2 an aggregate meets only its 8 neighbour aggregates, and colouring the aggregates by
-// (ai mod 3, aj mod 3) leaves at most one aggregate of each colour around any other. One product
-// K v per colour and mode (27 in all) then gives every entry of A_c: about 3 / B^2 of the fine dofs.
+// an aggregate meets only the aggregates of the blocks next to its own (for B = 4 and bonds of
+// 2 l0), and colouring the first part of every block by (ai mod 3, aj mod 3), and the further
+// parts of split blocks greedily, leaves at most one aggregate of each colour coupled to any
+// other. One product K v per colour and mode (27 for a full lattice, a few more a design with
+// holes) then gives every entry of A_c: about 3 / B^2 of the fine dofs.
 // B_c is one V-cycle of smoothed aggregation over A_c and coarser levels
 // (engine/solve/aggregation_hierarchy.h), which is A_c's exact inverse when A_c is small enough to
 // factorise (by CHOLMOD for a symmetric K, UMFPACK otherwise): the cost of an application is then
