@@ -17,6 +17,7 @@ add_library(mpstopo_engine STATIC
   model/conditions.cpp
   model/cell_outline.cpp
   model/connectivity.cpp
+  model/distance_transform.cpp
   model/energy.cpp
   model/force_evaluator.cpp
   model/force_operator.cpp
@@ -44,6 +45,7 @@ add_library(mpstopo_engine STATIC
   optimize/design_domain.cpp
   optimize/design_symmetry.cpp
   optimize/optimizer.cpp
+  optimize/stress_filter.cpp
   optimize/topology_change.cpp
 )
 add_library(mpstopo::engine ALIAS mpstopo_engine)
@@ -74,6 +76,7 @@ if(MPSTOPO_TOOLS)
     io/body_pictures.cpp
     io/checkpoint.cpp
     io/design_files.cpp
+  io/design_panels.cpp
     io/domain_image.cpp
     io/figure.cpp
     io/finished_design.cpp

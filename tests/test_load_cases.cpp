@@ -34,7 +34,7 @@ Design optimised(const Scene& scene, bool with_cases) {
   domain.mark_frozen(body);
   const OptimizeResult r = optimize(body, domain, settings, static_settings(scene.solver));
   REQUIRE(r.converged);
-  return {std::move(body), r.history.back().mass_ratio};
+  return {std::move(body), r.design.mass_ratio};
 }
 
 // The compliance of each case acting alone on the design, solved from rest.

@@ -285,11 +285,10 @@ TEST_CASE("a whole optimisation lands on the target mass, in one connected piece
   OptimizeResult r;
   const Body<double> body = optimise(small_cantilever(-1e5), r);
   MESSAGE("stages " << r.history.size() << ", stop: " << r.stop_reason << ", mass ratio "
-                    << r.history.back().mass_ratio << ", relative std "
-                    << r.history.front().stress.relative_std() << " -> "
-                    << r.history.back().stress.relative_std());
+                    << r.design.mass_ratio << ", relative std " << r.history.front().stress.relative_std()
+                    << " -> " << r.design.stress.relative_std());
   CHECK(r.converged);
-  CHECK(std::abs(r.history.back().mass_ratio - 0.5) <= 0.01);
+  CHECK(std::abs(r.design.mass_ratio - 0.5) <= 0.01);
   CHECK((r.stop_reason == "settled" || r.stop_reason == "repeated"));
   const auto reached = connected_to_supports(body);
   CHECK(std::all_of(reached.begin(), reached.end(), [](bool b) { return b; }));
@@ -368,7 +367,7 @@ TEST_CASE("finite kinematics: Case 2.1 and 2.3 differ and each design is best un
   const Body<double> d_low = optimise(low, a), d_high = optimise(high, b);
   REQUIRE(a.converged);
   REQUIRE(b.converged);
-  CHECK(std::abs(a.history.back().mass_ratio - b.history.back().mass_ratio) < 0.01);  // equal mass
+  CHECK(std::abs(a.design.mass_ratio - b.design.mass_ratio) < 0.01);  // equal mass
   const auto ca = cells_of(d_low), cb = cells_of(d_high);
   std::size_t differ = 0;
   for (const auto& c : ca) differ += cb.count(c) == 0;

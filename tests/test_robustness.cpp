@@ -192,7 +192,7 @@ TEST_CASE("a checkpoint resumes an optimisation to the same design, bit for bit"
       write_checkpoint(dir.path / checkpoint_file_name, first.scene, first.body, run.state());
     }  // the run ends here, as a killed process's would
     Prepared second(file);
-    OptimizerState state;
+    OptimizerState<double> state;
     read_checkpoint(dir.path / checkpoint_file_name, second.scene, second.body, state);
     CHECK(state.stage == stop_after);
     Optimizer<double> resumed(second.body, second.domain, *second.scene.optimize, second.solver, state);
@@ -217,8 +217,8 @@ TEST_CASE("a checkpoint of another scene, precision or a damaged one is refused,
   run.apply(run.plan());
   const auto checkpoint = dir.path / checkpoint_file_name;
   write_checkpoint(checkpoint, p.scene, p.body, run.state());
-  const auto refusal = [&](const Scene& scene, auto body) {
-    OptimizerState state;
+  const auto refusal = [&]<class Real>(const Scene& scene, Body<Real> body) {
+    OptimizerState<Real> state;
     try {
       read_checkpoint(checkpoint, scene, body, state);
     } catch (const InputError& e) {
@@ -281,9 +281,10 @@ TEST_CASE("hard scenes reach the target mass in one connected piece with every s
     const OptimizeSettings& settings = *p.scene.optimize;
     const OptimizeResult r = optimize(p.body, p.domain, settings, p.solver);
     CHECK(r.converged);
-    // Either stop at the target (settled, or a design met there before: the rule cycles).
-    CHECK((r.stop_reason == "settled" || r.stop_reason == "repeated"));
-    CHECK(std::abs(r.history.back().mass_ratio - settings.rule.target_mass_ratio) <= 0.01);
+    // Stop at the target: settled, a design met there before (the rule cycles), or no design
+    // better than the best for a while.
+    CHECK((r.stop_reason == "settled" || r.stop_reason == "repeated" || r.stop_reason == "no better design"));
+    CHECK(std::abs(r.design.mass_ratio - settings.rule.target_mass_ratio) <= 0.01);
     const DesignConnectivity c = design_connectivity(p.body);
     CHECK_MESSAGE(c.connected, c.why);
     std::size_t frozen_left = 0;

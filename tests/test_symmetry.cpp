@@ -59,7 +59,7 @@ Outcome optimise(const std::string& text, Symmetry compared_with) {
   std::set<LatticeCell> design;
   for (std::size_t q = 0; q < body.size(); ++q) design.insert({body.particles.i[q], body.particles.j[q]});
   Outcome out;
-  out.mass_ratio = r.history.back().mass_ratio;
+  out.mass_ratio = r.design.mass_ratio;
   // Where the domain is not symmetric (a support or load whose image is a design cell), the cells
   // that hold it rigidly may stay without their images, and an image grown alone is cleaned up:
   // the pairs within the stencil's reach (2 cells) of such a cell are not compared.

@@ -14,7 +14,8 @@ namespace mpstopo {
 namespace {
 
 constexpr const char* magic = "mpstopo checkpoint\n";
-constexpr std::uint32_t format = 2;  // 2: the birth_stage column, the stage records' solver detail
+constexpr std::uint32_t format =
+    3;  // 2: the birth_stage column, the stage records' solver detail; 3: the best design
 
 class Writer {
  public:
@@ -125,7 +126,7 @@ StaticResult get_solve(Reader& in) {
 
 template <class Real>
 void write_checkpoint(const std::filesystem::path& file, const Scene& scene, const Body<Real>& body,
-                      const OptimizerState& state) {
+                      const OptimizerState<Real>& state) {
   Writer w;
   w.bytes = magic;
   w.put(format);
@@ -143,13 +144,17 @@ void write_checkpoint(const std::filesystem::path& file, const Scene& scene, con
   w.put(std::uint64_t(body.size()));
   // The columns through the one visitor of every column: none can be forgotten.
   body.particles.for_each_column([&](const auto& column) { w.column(column); });
+  // The best design at the target so far.
+  put_record(w, state.best_record);
+  w.put(std::uint64_t(state.best.size()));
+  state.best.for_each_column([&](const auto& column) { w.column(column); });
   w.put(checksum(w.bytes.data(), w.bytes.size()));
   write_file(file, w.bytes);
 }
 
 template <class Real>
 void read_checkpoint(const std::filesystem::path& file, const Scene& scene, Body<Real>& body,
-                     OptimizerState& state) {
+                     OptimizerState<Real>& state) {
   std::ifstream in_file(file, std::ios::binary);
   if (!in_file) throw InputError(file.string() + ": no checkpoint to resume from (was the run started?)");
   std::ostringstream buffer;
@@ -184,15 +189,20 @@ void read_checkpoint(const std::filesystem::path& file, const Scene& scene, Body
   r.wall_seconds = in.get<double>();
   const auto n = std::size_t(in.get<std::uint64_t>());
   body.particles.for_each_column([&](auto& column) { in.column(column, n); });
+  state.best_record = get_record(in);
+  const auto best = std::size_t(in.get<std::uint64_t>());
+  state.best.for_each_column([&](auto& column) { in.column(column, best); });
   if (in.at() + sizeof stored_sum != bytes.size()) in.fail("bytes after the columns: a damaged checkpoint");
   body.rebuild_bonds();
 }
 
 template void write_checkpoint(const std::filesystem::path&, const Scene&, const Body<float>&,
-                               const OptimizerState&);
+                               const OptimizerState<float>&);
 template void write_checkpoint(const std::filesystem::path&, const Scene&, const Body<double>&,
-                               const OptimizerState&);
-template void read_checkpoint(const std::filesystem::path&, const Scene&, Body<float>&, OptimizerState&);
-template void read_checkpoint(const std::filesystem::path&, const Scene&, Body<double>&, OptimizerState&);
+                               const OptimizerState<double>&);
+template void read_checkpoint(const std::filesystem::path&, const Scene&, Body<float>&,
+                              OptimizerState<float>&);
+template void read_checkpoint(const std::filesystem::path&, const Scene&, Body<double>&,
+                              OptimizerState<double>&);
 
 }  // namespace mpstopo

@@ -23,12 +23,12 @@ inline constexpr const char* checkpoint_file_name = "checkpoint.bin";
 
 template <class Real>
 void write_checkpoint(const std::filesystem::path& file, const Scene& scene, const Body<Real>& body,
-                      const OptimizerState& state);
+                      const OptimizerState<Real>& state);
 
 // Reads `file` into `body` (a body of the scene as build_body makes it: its columns are replaced
 // and its bonds rebuilt) and `state`. Throws InputError naming the file and what is wrong.
 template <class Real>
 void read_checkpoint(const std::filesystem::path& file, const Scene& scene, Body<Real>& body,
-                     OptimizerState& state);
+                     OptimizerState<Real>& state);
 
 }  // namespace mpstopo

@@ -94,7 +94,7 @@ OptimizationOutcome run_as(const Scene& scene, const std::filesystem::path& out_
   select_probes(scene, body);  // every probe must select particles of the full domain
   StaticSettings solver = static_settings(scene.solver);
   solver.interrupt = options.interrupt;
-  OptimizerState resumed;
+  OptimizerState<Real> resumed;
   if (options.resume) read_checkpoint(out_dir / checkpoint_file_name, scene, body, resumed);
   // The scene (and the checkpoint) are good: only now is the folder created or cleared.
   prepare_output_folder(out_dir, options.resume);
@@ -166,7 +166,10 @@ OptimizationOutcome run_as(const Scene& scene, const std::filesystem::path& out_
     StagePlan first = run->plan();
     result.history.push_back(first.record);
   }
-  const StageRecord& last = result.history.back();
+  // The design the run ends on: the best at the target (OptimizeResult::design), or for a run
+  // that did not finish the last stage's.
+  if (!run->finished()) result.design = result.history.back();
+  const StageRecord& last = result.design;
   if (series.empty() || series.back().first != double(last.stage)) {
     const std::string vtu = stage_name("stage_", last.stage, ".vtu");
     write_vtu(out_dir / vtu, body);
@@ -225,6 +228,8 @@ OptimizationOutcome run_as(const Scene& scene, const std::filesystem::path& out_
   j["relative_std_initial"] = result.history.front().stress.relative_std();
   j["relative_std_final"] = last.stress.relative_std();
   j["stop_reason"] = result.stop_reason;
+  j["design_stage"] = last.stage;  // the stage whose design this is: the best at the target
+  j["filter_radius"] = run->filter_radius();
   j["converged"] = result.converged;
   j["rejected_steps"] = result.rejected_steps;
   j["wall_seconds"] = result.wall_seconds;

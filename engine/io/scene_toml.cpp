@@ -510,6 +510,9 @@ void read_optimize(TableReader& top, Scene& scene) {
   r.initial_ca_radius = t.number("initial_ca_radius", 3.0, "a number >= 1 (in units of l0)");
   if (!(r.initial_ca_radius >= 1 && r.initial_ca_radius <= 20))
     t.fail(t.find("initial_ca_radius"), "initial_ca_radius", "a number in [1, 20] (in units of l0)");
+  r.filter_radius = t.number("filter_radius", automatic_filter_radius, "a length >= 0 (0: no filter)");
+  if (t.find("filter_radius") && !(r.filter_radius >= 0))
+    t.fail(t.find("filter_radius"), "filter_radius", "a length >= 0 (0: no filter)");
   r.threshold = t.choice<ThresholdForm>(
       "threshold", ThresholdForm::standard_deviation,
       {{"std", ThresholdForm::standard_deviation}, {"printed", ThresholdForm::printed}});
@@ -544,6 +547,8 @@ void read_optimize(TableReader& top, Scene& scene) {
       o.frozen.shapes.push_back(b);
     }
   }
+  o.final_design = t.choice<FinalDesign>("final_design", FinalDesign::best,
+                                         {{"best", FinalDesign::best}, {"last", FinalDesign::last}});
   o.symmetry = t.choice<Symmetry>(
       "symmetry", Symmetry::none,
       {{"none", Symmetry::none}, {"x", Symmetry::x}, {"y", Symmetry::y}, {"xy", Symmetry::xy}});

@@ -2,7 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <map>
+
+#include "engine/model/distance_transform.h"
 
 namespace mpstopo {
 
@@ -74,29 +77,18 @@ std::size_t cut_keeping_ties(const std::vector<T>& sorted, std::size_t count, Ke
   return count;
 }
 
-}  // namespace
-
+// The paper's births: a cell's priority is the highest stress among the particles that call it;
+// highest first, ties in the cells' row-major order.
 template <class Real>
-StageChanges apply_rule(const Body<Real>& body, const DesignDomain& domain, const std::vector<double>& stress,
-                        const StressStatistics& stats, double radius, const MassPlan& plan,
-                        const RuleSettings& rule, const std::vector<bool>* kept) {
+std::vector<std::pair<double, LatticeCell>> births_near_parents(const Body<Real>& body,
+                                                                const DesignDomain& domain,
+                                                                const std::vector<double>& stress,
+                                                                double mean, double radius) {
   const auto& p = body.particles;
-  const std::size_t n = body.size();
-  StageChanges out;
-  out.keep.assign(n, true);
-  // Live design particles, lowest stress first; the first removal_candidates of them are below
-  // the threshold.
-  std::vector<std::pair<double, std::size_t>> removals;
-  for (std::size_t q = 0; q < n; ++q)
-    if (domain.removable(p.i[q], p.j[q]) && !(kept && (*kept)[q])) removals.push_back({stress[q], q});
-  std::sort(removals.begin(), removals.end());
-  for (const auto& [s, q] : removals) out.removal_candidates += s < stats.threshold;
-  // Birth candidates: empty design cells within rc of a particle above the mean; a cell's
-  // priority is the highest stress among the particles that call it.
   std::map<LatticeCell, double> calls;
   const int reach = int(std::floor(radius + 1e-9));
-  for (std::size_t q = 0; q < n; ++q) {
-    if (!(stress[q] > stats.mean)) continue;
+  for (std::size_t q = 0; q < body.size(); ++q) {
+    if (!(stress[q] > mean)) continue;
     for (int b = -reach; b <= reach; ++b)
       for (int a = -reach; a <= reach; ++a) {
         if ((a == 0 && b == 0) || double(a * a + b * b) > radius * radius + 1e-9) continue;
@@ -110,13 +102,127 @@ StageChanges apply_rule(const Body<Real>& body, const DesignDomain& domain, cons
   for (const auto& [cell, s] : calls) births.push_back({s, cell});
   std::stable_sort(births.begin(), births.end(),
                    [](const auto& x, const auto& y) { return x.first > y.first; });
+  return births;
+}
+
+// With the filter: the empty design cells within `radius` cells of a particle above the mean
+// (found by the distance transform, so that a wide radius costs no more than a narrow one), born
+// as a front that grows from the material: first the candidates that share a face with a
+// particle, highest filtered stress of their own cell first, each birth making its candidate
+// neighbours candidates too. So the births of a stage are one connected growth of the design
+// wherever its stress is highest, at any spacing: the filtered stress varies little over a cell,
+// and taken in plain order of it, the births of a fine lattice would scatter over a band of the
+// filter's width, most of them cut off from the material. The keys are the running minimum of the
+// priorities, so that they fall as the mass control reads them (ties at a cut kept together); the
+// order of equal priorities is the cells' row-major order.
+template <class Real>
+std::vector<std::pair<double, LatticeCell>> filtered_births(const Body<Real>& body,
+                                                            const DesignDomain& domain,
+                                                            const std::vector<double>& stress, double mean,
+                                                            double radius, const CellField& field) {
+  const auto& p = body.particles;
+  const int width = field.width, height = field.height;
+  const std::size_t cells = std::size_t(width) * std::size_t(height);
+  std::vector<char> parent(cells, 0);
+  for (std::size_t q = 0; q < body.size(); ++q) {
+    const long long ci = (long long)p.i[q] - field.imin, cj = (long long)p.j[q] - field.jmin;
+    if (stress[q] > mean && ci >= 0 && cj >= 0 && ci < width && cj < height)
+      parent[std::size_t(cj * width + ci)] = 1;
+  }
+  const std::vector<double> distance = squared_distance_to_marked(parent, width, height);
+  const double reach = radius * radius + 1e-9;
+  // 0: not a candidate, 1: a candidate not yet on the front, 2: on the front or born.
+  std::vector<char> state(cells, 0);
+  for (int cj = 0; cj < height; ++cj)
+    for (int ci = 0; ci < width; ++ci) {
+      const std::size_t at = std::size_t(cj) * std::size_t(width) + std::size_t(ci);
+      const int i = field.imin + ci, j = field.jmin + cj;
+      if (distance[at] <= reach && domain.removable(i, j) && body.index.find(i, j) < 0) state[at] = 1;
+    }
+  // The front: a max-heap of (priority, -cell number), so that equal priorities go in row-major order.
+  using Entry = std::pair<double, long long>;
+  std::vector<Entry> front;
+  constexpr int faces[4][2] = {{1, 0}, {-1, 0}, {0, 1}, {0, -1}};
+  const auto push = [&](std::size_t at) {
+    state[at] = 2;
+    front.push_back({field.value[at], -(long long)at});
+    std::push_heap(front.begin(), front.end());
+  };
+  for (std::size_t at = 0; at < cells; ++at) {
+    if (state[at] != 1) continue;
+    const int i = field.imin + int(at % std::size_t(width)), j = field.jmin + int(at / std::size_t(width));
+    for (const auto& f : faces)
+      if (body.index.find(i + f[0], j + f[1]) >= 0) {
+        state[at] = 2;
+        front.push_back({field.value[at], -(long long)at});
+        break;
+      }
+  }
+  std::make_heap(front.begin(), front.end());
+  std::vector<std::pair<double, LatticeCell>> births;
+  double key = std::numeric_limits<double>::infinity();
+  while (!front.empty()) {
+    std::pop_heap(front.begin(), front.end());
+    const auto [priority, negative_at] = front.back();
+    front.pop_back();
+    const std::size_t at = std::size_t(-negative_at);
+    const int ci = int(at % std::size_t(width)), cj = int(at / std::size_t(width));
+    key = std::min(key, priority);
+    births.push_back({key, LatticeCell{field.imin + ci, field.jmin + cj}});
+    for (const auto& f : faces) {
+      const int ni = ci + f[0], nj = cj + f[1];
+      if (ni < 0 || nj < 0 || ni >= width || nj >= height) continue;
+      const std::size_t next = std::size_t(nj) * std::size_t(width) + std::size_t(ni);
+      if (state[next] == 1) push(next);
+    }
+  }
+  return births;
+}
+
+}  // namespace
+
+template <class Real>
+StageChanges apply_rule(const Body<Real>& body, const DesignDomain& domain, const std::vector<double>& stress,
+                        const StressStatistics& stats, double radius, const MassPlan& plan,
+                        const RuleSettings& rule, const std::vector<bool>* kept, const CellField* field) {
+  const auto& p = body.particles;
+  const std::size_t n = body.size();
+  StageChanges out;
+  out.keep.assign(n, true);
+  // Live design particles, lowest stress first; the first removal_candidates of them are below
+  // the threshold.
+  std::vector<std::pair<double, std::size_t>> removals;
+  for (std::size_t q = 0; q < n; ++q)
+    if (domain.removable(p.i[q], p.j[q]) && !(kept && (*kept)[q])) removals.push_back({stress[q], q});
+  std::sort(removals.begin(), removals.end());
+  for (const auto& [s, q] : removals) out.removal_candidates += s < stats.threshold;
+  // Birth candidates: empty design cells within rc of a particle above the mean.
+  std::vector<std::pair<double, LatticeCell>> births =
+      field ? filtered_births(body, domain, stress, stats.mean, radius, *field)
+            : births_near_parents(body, domain, stress, stats.mean, radius);
   out.birth_candidates = births.size();
 
   std::size_t remove = out.removal_candidates, bear = births.size();
+  if (field && rule.mass_control == MassControl::none) {
+    // As BESO adds only elements above the deletion threshold: a birth outranks every removal.
+    bear = std::size_t(std::count_if(births.begin(), births.end(),
+                                     [&](const auto& e) { return e.first > stats.threshold; }));
+  }
   if (rule.mass_control == MassControl::evolution_rate) {
     const long long current = (long long)plan.current, next = (long long)plan.next;
-    const long long b = std::min((long long)births.size(), (long long)plan.admission);
-    const long long r = std::clamp(current + b - next, 0LL, (long long)removals.size());
+    long long b = std::min((long long)births.size(), (long long)plan.admission);
+    const auto removals_for = [&](long long births_made) {
+      return std::clamp(current + births_made - next, 0LL, (long long)removals.size());
+    };
+    // With the filter a birth's priority is its own cell's stress, which can be lower than that of
+    // the particles the stage removes (an empty cell beside a lowly stressed edge): as BESO adds
+    // only elements above the deletion threshold, the births stop where they would not outrank
+    // every removal. (Without the filter a birth's priority is its parent's stress, above the mean.)
+    if (field)
+      while (b > 0 && removals_for(b) > 0 &&
+             !(births[std::size_t(b - 1)].first > removals[std::size_t(removals_for(b) - 1)].first))
+        --b;
+    const long long r = removals_for(b);
     remove = cut_keeping_ties(removals, std::size_t(r), [](const auto& e) { return e.first; });
     bear = cut_keeping_ties(births, std::size_t(b), [](const auto& e) { return e.first; });
   }
@@ -129,9 +235,9 @@ template std::vector<double> design_stress(const Body<float>&, StressAverage);
 template std::vector<double> design_stress(const Body<double>&, StressAverage);
 template StageChanges apply_rule(const Body<float>&, const DesignDomain&, const std::vector<double>&,
                                  const StressStatistics&, double, const MassPlan&, const RuleSettings&,
-                                 const std::vector<bool>*);
+                                 const std::vector<bool>*, const CellField*);
 template StageChanges apply_rule(const Body<double>&, const DesignDomain&, const std::vector<double>&,
                                  const StressStatistics&, double, const MassPlan&, const RuleSettings&,
-                                 const std::vector<bool>*);
+                                 const std::vector<bool>*, const CellField*);
 
 }  // namespace mpstopo

@@ -21,11 +21,13 @@
 // mass_control = "none" applies every candidate of the rule, as printed.
 #pragma once
 
+#include <algorithm>
 #include <cstddef>
 #include <vector>
 
 #include "engine/model/body.h"
 #include "engine/optimize/design_domain.h"
+#include "engine/optimize/stress_filter.h"
 
 namespace mpstopo {
 
@@ -37,12 +39,31 @@ enum class StressAverage { paper, local };
 
 struct RuleSettings {
   double target_mass_ratio = 0.5;
+  // rc0 of (22). In units of l0 with no filter (as published); with a filter, in units of the
+  // filter radius (engine/optimize/stress_filter.h), so that births reach as far in metres
+  // at every spacing.
   double initial_ca_radius = 3;
+  // R of the stress filter, in the scene's length unit; 0: none, the rule as published;
+  // automatic_filter_radius (the default): a sixteenth of the shorter side of the domain's
+  // bounding box (filter_radius_of).
+  double filter_radius = -1;
   ThresholdForm threshold = ThresholdForm::standard_deviation;
   MassControl mass_control = MassControl::evolution_rate;
   double evolution_rate = 0.02;  // of the structural cells, per stage
   StressAverage stress_average = StressAverage::paper;
 };
+
+inline constexpr double automatic_filter_radius = -1;
+
+// The filter radius a rule uses on a domain of width x height (its bounding box, in the
+// scene's length unit): the rule's own, or for automatic_filter_radius a sixteenth of the
+// shorter side. A length scale of the part rather than of the lattice, so that refining the
+// lattice draws the same design more finely; a sixteenth gives truss-like designs of a few
+// holes on the benchmark cantilevers, whose members the lattices of a few thousand cells and
+// more resolve (README, "Optimisation": a length scale, measured).
+inline double filter_radius_of(const RuleSettings& rule, double width, double height) {
+  return rule.filter_radius >= 0 ? rule.filter_radius : std::min(width, height) / 16;
+}
 
 struct StressStatistics {
   std::size_t count = 0;  // live design particles
@@ -78,12 +99,17 @@ struct MassPlan {
 };
 MassPlan plan_mass(std::size_t current, std::size_t structural_cells, const RuleSettings& rule);
 
-// `kept`, if given, marks particles that may not be removed at this stage (the optimiser's
-// guard of the load paths, engine/optimize/optimizer.cpp): the rule passes over them as if they
-// were not design particles, and the mass control takes the next lowest stresses instead.
+// `radius`: how far births reach from a parent, in cells. `field`, if given, is the filtered
+// stress of every domain cell (engine/optimize/stress_filter.h; `stress` is then its value at
+// the particles): a birth's priority is the field at its cell, where without it it is the
+// highest stress of the parents that call it. `kept`, if given, marks particles that may not be
+// removed at this stage (the optimiser's guard of the load paths, engine/optimize/optimizer.cpp):
+// the rule passes over them as if they were not design particles, and the mass control takes the
+// next lowest stresses instead.
 template <class Real>
 StageChanges apply_rule(const Body<Real>& body, const DesignDomain& domain, const std::vector<double>& stress,
                         const StressStatistics& stats, double radius, const MassPlan& plan,
-                        const RuleSettings& rule, const std::vector<bool>* kept = nullptr);
+                        const RuleSettings& rule, const std::vector<bool>* kept = nullptr,
+                        const CellField* field = nullptr);
 
 }  // namespace mpstopo

@@ -29,8 +29,13 @@ struct LoadCase {
 // it); y: about the horizontal mid-line; xy: both (engine/optimize/design_symmetry.h).
 enum class Symmetry { none, x, y, xy };
 
+// Which design a run ends on: the best it met at the target mass (by compliance x mass ratio),
+// stopping once none better has come for a while; or the last, as the stages left it.
+enum class FinalDesign { best, last };
+
 struct OptimizeSettings {
   RuleSettings rule;
+  FinalDesign final_design = FinalDesign::best;
   int max_stages = 200;
   double compliance_tolerance = 1e-3;
   // The static solves of the stages stop at this residual, relative to the load (or at the

@@ -81,22 +81,29 @@ Detachment detachment(const Body<Real>& body, const DesignDomain& domain, const 
 template <class Real>
 StageChanges safe_changes(const Body<Real>& body, const DesignDomain& domain,
                           const std::vector<double>& stress, const StressStatistics& stats, double radius,
-                          const MassPlan& mass, const RuleSettings& rule, const DesignSymmetry& symmetry) {
+                          const MassPlan& mass, const RuleSettings& rule, const DesignSymmetry& symmetry,
+                          const CellField* field) {
   std::vector<bool> kept(body.size(), false);
   const int reach = body.stencil().reach();
   StageChanges changes;
   for (;;) {
-    changes = apply_rule(body, domain, stress, stats, radius, mass, rule, &kept);
+    changes = apply_rule(body, domain, stress, stats, radius, mass, rule, &kept, field);
     symmetry.close(body, domain, changes, &kept);
     const Detachment cut = detachment(body, domain, changes.keep, changes.born);
     if (cut.safe()) return changes;
+    // A kept particle whose mirror image the rule removes would go with it (DesignSymmetry::close):
+    // the images are kept too.
     std::size_t more = 0;
+    const auto keep = [&](int i, int j) {
+      const std::int32_t q = body.index.find(i, j);
+      if (q >= 0 && !kept[std::size_t(q)]) kept[std::size_t(q)] = true, ++more;
+    };
     for (const auto* cells : {&cut.protected_cut, &cut.cleaned})
       for (const LatticeCell& c : *cells)
         for (int dj = -reach; dj <= reach; ++dj)
           for (int di = -reach; di <= reach; ++di) {
-            const std::int32_t q = body.index.find(c.i + di, c.j + dj);
-            if (q >= 0 && !kept[std::size_t(q)]) kept[std::size_t(q)] = true, ++more;
+            keep(c.i + di, c.j + dj);
+            for (const LatticeCell& m : symmetry.images(c.i + di, c.j + dj)) keep(m.i, m.j);
           }
     if (more == 0) break;
   }
@@ -110,6 +117,16 @@ StageChanges safe_changes(const Body<Real>& body, const DesignDomain& domain,
     if (detachment(body, domain, fewer.keep, fewer.born).safe()) return fewer;
   }
 }
+
+// The measure of the best design: compliance (the largest case's) times the mass ratio, so that
+// designs a particle or two apart in mass compare fairly.
+double volume_compliance(const StageRecord& r) { return r.compliance * r.mass_ratio; }
+
+// At the target mass, the run stops when its best design has not been bettered for this many
+// stages (the window of BESO's convergence test): the rule then only trades material between
+// designs no better than the best, and a design left to drift there can end far worse (README,
+// "Optimisation": the slender cantilever).
+constexpr int stalled_stages = 10;
 
 // BESO's convergence test: the last ten stages at the target mass, and the sum of the
 // compliance over the last five differs from that over the five before by at most the tolerance.
@@ -215,13 +232,15 @@ StaticResult Optimizer<Real>::solve_cases(Body<Real>& main, std::vector<Body<Rea
 
 template <class Real>
 Optimizer<Real>::Optimizer(Body<Real>& body, const DesignDomain& domain, const OptimizeSettings& settings,
-                           const StaticSettings& solver, const OptimizerState& resume,
+                           const StaticSettings& solver, const OptimizerState<Real>& resume,
                            StageObserver<Real> observer)
     : body_(body),
       domain_(domain),
       settings_(settings),
       solver_(solver),
       observer_(std::move(observer)),
+      best_(resume.best),
+      best_record_(resume.best_record),
       seen_at_target_(resume.seen_at_target.begin(), resume.seen_at_target.end()),
       solve_(resume.solve),
       result_(resume.result),
@@ -241,12 +260,23 @@ void Optimizer<Real>::set_target() {
   full_ = domain_.structural_cells();
   target_ = std::size_t(std::llround(settings_.rule.target_mass_ratio * double(full_)));
   symmetry_ = DesignSymmetry(settings_.symmetry, domain_);
+  filter_ =
+      StressFilter(domain_, body_.spacing(),
+                   filter_radius_of(settings_.rule, (domain_.imax() - domain_.imin() + 1) * body_.spacing(),
+                                    (domain_.jmax() - domain_.jmin() + 1) * body_.spacing()));
   tolerance_ = std::max<std::size_t>(1, std::size_t(0.002 * double(full_)));
 }
 
 template <class Real>
-OptimizerState Optimizer<Real>::state() const {
-  OptimizerState s;
+double Optimizer<Real>::birth_reach(double ca_radius) const {
+  return filter_.active() ? ca_radius * filter_.radius() / body_.spacing() : ca_radius;
+}
+
+template <class Real>
+OptimizerState<Real> Optimizer<Real>::state() const {
+  OptimizerState<Real> s;
+  s.best = best_;
+  s.best_record = best_record_;
   s.stage = stage_;
   s.seen_at_target.assign(seen_at_target_.begin(), seen_at_target_.end());
   s.solve = solve_;
@@ -297,6 +327,29 @@ void Optimizer<Real>::solve_final_design(StageRecord& rec) {
 }
 
 template <class Real>
+void Optimizer<Real>::remember_if_best(const StageRecord& rec) {
+  if (best_record_.stage >= 0 && !(volume_compliance(rec) < volume_compliance(best_record_))) return;
+  best_ = body_.particles;
+  best_cases_.clear();
+  for (const Body<Real>& other : other_cases_) best_cases_.push_back(other.particles);
+  best_record_ = rec;
+}
+
+template <class Real>
+void Optimizer<Real>::restore_best() {
+  body_.particles = best_;
+  body_.rebuild_bonds();
+  for (std::size_t c = 0; c < other_cases_.size() && c < best_cases_.size(); ++c) {
+    other_cases_[c].particles = best_cases_[c];
+    other_cases_[c].rebuild_bonds();
+  }
+  // The best design was solved at its stage (at the stages' tolerance).
+  solve_.converged = best_record_.converged;
+  solve_.interrupted = false;
+  solve_.residual = best_record_.residual;
+}
+
+template <class Real>
 StagePlan Optimizer<Real>::plan() {
   const RuleSettings& rule = settings_.rule;
   StagePlan plan;
@@ -317,6 +370,11 @@ StagePlan Optimizer<Real>::plan() {
   evaluate_design(rec);
   plan.stress = design_stress(body_, rule.stress_average);
   symmetry_.average(body_, plan.stress);
+  if (filter_.active()) {
+    plan.field = filter_.smooth(body_, plan.stress);
+    for (std::size_t p = 0; p < body_.size(); ++p)
+      plan.stress[p] = plan.field.at(body_.particles.i[p], body_.particles.j[p]);
+  }
   std::vector<bool> design(body_.size());
   for (std::size_t p = 0; p < body_.size(); ++p)
     design[p] = domain_.removable(body_.particles.i[p], body_.particles.j[p]);
@@ -335,11 +393,16 @@ StagePlan Optimizer<Real>::plan() {
   } else if (rec.stress.count == 0) {
     plan.stop = "empty";
   } else {
-    plan.changes = safe_changes(body_, domain_, plan.stress, rec.stress, rec.ca_radius,
-                                plan_mass(current, full_, rule), rule, symmetry_);
+    plan.changes = safe_changes(body_, domain_, plan.stress, rec.stress, birth_reach(rec.ca_radius),
+                                plan_mass(current, full_, rule), rule, symmetry_,
+                                filter_.active() ? &plan.field : nullptr);
     if (at_target && ((plan.changes.removed() == 0 && plan.changes.born.empty()) ||
                       compliance_settled(result_.history, rec, settings_)))
       plan.stop = "settled";
+    else if (settings_.final_design == FinalDesign::best && at_target && best_record_.stage >= 0 &&
+             !(volume_compliance(rec) < volume_compliance(best_record_)) &&
+             rec.stage - best_record_.stage >= stalled_stages)
+      plan.stop = "no better design";
     else if (stage_ + 1 >= settings_.max_stages)
       plan.stop = "max_stages";
   }
@@ -375,9 +438,19 @@ void Optimizer<Real>::apply(const StagePlan& plan) {
   if (finished_) return;
   StageRecord rec = plan.record;
   const auto finish = [&](std::string reason) {
-    if (reason != "interrupted") solve_final_design(rec);
+    // The run ends on the best design at the target, if it was an earlier stage's; the last
+    // stage keeps its record as the rule made it.
+    const bool earlier_best =
+        reason != "interrupted" && best_record_.stage >= 0 && best_record_.stage != rec.stage;
+    if (reason != "interrupted" && !earlier_best) solve_final_design(rec);
     result_.history.push_back(rec);
     if (observer_) observer_(rec, body_);
+    result_.design = rec;
+    if (earlier_best) {
+      restore_best();
+      result_.design = best_record_;
+      solve_final_design(result_.design);
+    }
     result_.stop_reason = std::move(reason);
     result_.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
     finished_ = true;
@@ -386,8 +459,11 @@ void Optimizer<Real>::apply(const StagePlan& plan) {
   // A design seen at the target is remembered when its stage is applied, so that planning the
   // same stage twice gives the same plan.
   const std::size_t current = structural_count(body_);
-  if ((current > target_ ? current - target_ : target_ - current) <= tolerance_)
+  if ((current > target_ ? current - target_ : target_ - current) <= tolerance_) {
     seen_at_target_.insert(design_hash(body_));
+    if (settings_.final_design == FinalDesign::best && rec.converged && !solve_.interrupted)
+      remember_if_best(rec);
+  }
   if (!plan.stop.empty()) return finish(plan.stop);
   // The next design, solved. If its solve fails (an unstable design under finite kinematics,
   // say), the last solved design is kept and half the changes tried, down to an eighth.

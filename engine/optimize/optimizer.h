@@ -33,6 +33,7 @@
 #include "engine/optimize/design_domain.h"
 #include "engine/optimize/design_symmetry.h"
 #include "engine/optimize/optimize_settings.h"
+#include "engine/optimize/stress_filter.h"
 #include "engine/solve/static_solver.h"
 
 namespace mpstopo {
@@ -66,8 +67,20 @@ struct StageRecord {
   std::vector<double> case_compliance;  // of each load case, when there are several
 };
 
+// A record of no stage (stage -1): "none yet".
+inline StageRecord no_stage_record() {
+  StageRecord r;
+  r.stage = -1;
+  return r;
+}
+
 struct OptimizeResult {
-  std::vector<StageRecord> history;
+  std::vector<StageRecord> history;  // every stage the rule made, as it made it
+  // The design the run ends on: the best at the target mass, by volume-normalised compliance
+  // (compliance x mass ratio), solved again to the scene's tolerance; the last stage's design
+  // when none reached the target. Its record is the stage's, with the final solve's compliance,
+  // stresses and residual.
+  StageRecord design;
   std::string stop_reason;
   bool converged = false;  // every stage's solve converged
   int rejected_steps = 0;  // next designs whose solve failed, retried with fewer changes
@@ -76,11 +89,16 @@ struct OptimizeResult {
 
 // Everything an optimisation carries from one stage to the next besides its design (the body):
 // with the body it resumes the run exactly where state() was taken, to the bit.
+template <class Real>
 struct OptimizerState {
   int stage = 0;                              // the next stage to plan
   std::vector<std::uint64_t> seen_at_target;  // designs met at the target mass (sorted hashes)
   StaticResult solve;                         // of the current design
   OptimizeResult result;                      // the stages so far
+  // The best design at the target so far, its particles and the record of its stage (stage < 0:
+  // none yet).
+  Particles<Real> best;
+  StageRecord best_record = no_stage_record();
 };
 
 // Called once per stage, with the stage's record and the solved design it was planned on
@@ -91,7 +109,8 @@ using StageObserver = std::function<void(const StageRecord&, const Body<Real>&)>
 // The first half of a stage: what the rule makes of the solved current design.
 struct StagePlan {
   StageRecord record;          // the design's statistics (removed and born are filled by apply)
-  std::vector<double> stress;  // design stress per particle, (18)-(19)
+  std::vector<double> stress;  // design stress per particle, (18)-(19), filtered if there is a filter
+  CellField field;             // the filtered stress of every domain cell (empty without a filter)
   StageChanges changes;        // removals and births under the mass control (none if stopping)
   std::string stop;            // why the optimisation stops at this stage; empty if it goes on
 };
@@ -116,7 +135,8 @@ class Optimizer {
   // never stopped. Not for several load cases (their equilibria are not in the state): throws
   // std::invalid_argument.
   Optimizer(Body<Real>& body, const DesignDomain& domain, const OptimizeSettings& settings,
-            const StaticSettings& solver, const OptimizerState& resume, StageObserver<Real> observer = {});
+            const StaticSettings& solver, const OptimizerState<Real>& resume,
+            StageObserver<Real> observer = {});
 
   // The statistics of the current (solved) design, the CA radius, the rule's changes and the
   // stopping test. Leaves the design as it is (evaluates its von Mises stress; with several load
@@ -133,9 +153,12 @@ class Optimizer {
 
   // What resumes the run between stages (after an apply that did not finish it). Its result's
   // wall_seconds is the time spent so far, which a resumed run goes on from.
-  OptimizerState state() const;
+  OptimizerState<Real> state() const;
 
   bool finished() const { return finished_; }
+  // The stress filter's radius R in the scene's length unit (0: none), the rule's own or the
+  // automatic one of the domain (filter_radius_of).
+  double filter_radius() const { return filter_.active() ? filter_.radius() : 0.0; }
   const OptimizeResult& result() const { return result_; }
   const Body<Real>& body() const { return body_; }
 
@@ -149,6 +172,9 @@ class Optimizer {
   StageObserver<Real> observer_;
   std::size_t full_ = 0, target_ = 0, tolerance_ = 0;
   DesignSymmetry symmetry_;
+  StressFilter filter_;
+  // How far births reach, in cells, for the CA radius rc of (22): rc l0, or with a filter rc R.
+  double birth_reach(double ca_radius) const;
   void set_target();  // full_, target_ and tolerance_ from the domain and the settings
   // The current design with `step` applied, compacted and cleaned up; `cleaned` receives how
   // many particles the clean-up removed.
@@ -170,6 +196,16 @@ class Optimizer {
   void evaluate_design(StageRecord& rec);
   // The last design solved again to the scene's tolerance, when the stages' was looser.
   void solve_final_design(StageRecord& rec);
+
+  // The best design at the target (engine/optimize/optimizer.cpp, "best"): its particles and
+  // those of the other load cases, and its stage's record; best_record_.stage < 0 before one.
+  Particles<Real> best_;
+  std::vector<Particles<Real>> best_cases_;
+  StageRecord best_record_ = no_stage_record();
+  // Remembers the current design (planned as `rec`) if it is at the target and better than the best.
+  void remember_if_best(const StageRecord& rec);
+  // The best design restored into the body (and the other cases) at the end of the run.
+  void restore_best();
 
   std::set<std::uint64_t> seen_at_target_;
   StaticResult solve_;  // of the current design
