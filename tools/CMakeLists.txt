@@ -18,7 +18,7 @@ target_link_libraries(accuracy_sweep PRIVATE mpstopo::io mpstopo_options)
 # Reference optimiser (SIMP) for the benchmark comparison.
 add_library(mpstopo_reference STATIC reference/simp.cpp)
 target_include_directories(mpstopo_reference PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(mpstopo_reference PUBLIC Eigen3::Eigen PRIVATE mpstopo_suitesparse mpstopo_options)
+target_link_libraries(mpstopo_reference PUBLIC Eigen3::Eigen PRIVATE TBB::tbb mpstopo_suitesparse mpstopo_options)
 
 add_executable(benchmark_80x50 benchmark_80x50.cpp)
 target_link_libraries(benchmark_80x50 PRIVATE mpstopo_reference mpstopo_calculix nlohmann_json::nlohmann_json mpstopo_options)
@@ -28,3 +28,8 @@ target_link_libraries(evaluate_design PRIVATE mpstopo::io mpstopo_calculix mpsto
 
 add_executable(scaling_plots scaling_plots.cpp)
 target_link_libraries(scaling_plots PRIVATE mpstopo::io nlohmann_json::nlohmann_json mpstopo_options)
+
+# Designs of one scene at several spacings, measured and evaluated by CalculiX beside SIMP.
+add_executable(length_scale_study length_scale_study.cpp design_metrics.cpp)
+target_link_libraries(length_scale_study PRIVATE mpstopo::io mpstopo_calculix mpstopo_reference
+                      nlohmann_json::nlohmann_json mpstopo_options)

@@ -93,11 +93,17 @@ Result solve(const Model& m, const std::filesystem::path& dir, const std::string
     if (it == node.end()) throw std::runtime_error("calculix: a loaded or fixed corner is not on the mesh");
     return it->second;
   };
-  std::set<int> fixed;
-  for (const Cell& c : m.fixed_cells)
+  std::set<int> fixed, fixed_x, fixed_y;
+  const auto fix_cell = [&](const Cell& c, std::set<int>& set) {
     for (long J = long(c.j) * cell_nodes; J <= long(c.j + 1) * cell_nodes; ++J)
       for (long I = long(c.i) * cell_nodes; I <= long(c.i + 1) * cell_nodes; ++I)
-        if (auto it = node.find({I, J}); it != node.end()) fixed.insert(it->second);
+        if (auto it = node.find({I, J}); it != node.end()) set.insert(it->second);
+  };
+  for (const Cell& c : m.fixed_cells) fix_cell(c, fixed);
+  for (const auto& [c, fix] : m.partly_fixed_cells) {
+    if (fix[0]) fix_cell(c, fixed_x);
+    if (fix[1]) fix_cell(c, fixed_y);
+  }
 
   std::ostringstream inp;
   inp << "*NODE\n" << nodes.str();
@@ -129,6 +135,8 @@ Result solve(const Model& m, const std::filesystem::path& dir, const std::string
   if (m.nonlinear_geometry) inp << "0.05, 1.0, 1e-6, 0.1\n";
   inp << "*BOUNDARY\n";
   if (!fixed.empty()) inp << "FIXED, 1, 2, 0\n";
+  for (int id : fixed_x) inp << id << ", 1, 1, 0\n";
+  for (int id : fixed_y) inp << id << ", 2, 2, 0\n";
   for (const auto& [key, fix] : m.fixed_corners) {
     // A fixed corner where the design has no element is simply not there.
     const auto it = node.find({long(key.first) * cell_nodes, long(key.second) * cell_nodes});

@@ -35,6 +35,8 @@ struct Model {
   bool nonlinear_geometry = false;  // *STATIC with NLGEOM
   std::vector<Cell> cells;
   std::vector<Cell> fixed_cells;  // every node of these cells is fixed in x and y
+  // Every node of these cells fixed in x, y or both: cell, {fix x, fix y}.
+  std::vector<std::pair<Cell, std::array<bool, 2>>> partly_fixed_cells;
   std::vector<CellLoad> loads;
   std::vector<Cell> probes;  // cells whose centre displacement is reported
   // Point loads on the lattice nodes (cell corners), N: (corner i, corner j) -> force.

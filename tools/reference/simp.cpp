@@ -1,5 +1,7 @@
 #include "tools/reference/simp.h"
 
+#include <tbb/parallel_for.h>
+
 #include <Eigen/CholmodSupport>
 #include <algorithm>
 #include <cmath>
@@ -56,6 +58,9 @@ std::pair<Eigen::VectorXd, double> solve(const SimpProblem& pr, const Matrix8& k
   std::vector<int> eq(std::size_t(dofs), 0);
   for (const auto& n : pr.clamped_nodes)
     eq[std::size_t(2 * mesh.node(n[0], n[1]))] = eq[std::size_t(2 * mesh.node(n[0], n[1]) + 1)] = -1;
+  for (const auto& [n, fix] : pr.fixed_nodes)
+    for (int c = 0; c < 2; ++c)
+      if (fix[std::size_t(c)]) eq[std::size_t(2 * mesh.node(n[0], n[1]) + c)] = -1;
   int free = 0;
   for (int& e : eq) e = e < 0 ? -1 : free++;
   std::vector<Eigen::Triplet<double>> t;
@@ -91,18 +96,44 @@ SimpResult solve_simp(const SimpProblem& pr) {
   const Mesh mesh{pr.nx, pr.ny};
   const Matrix8 ke = element_stiffness(pr.poisson_ratio);
   const std::size_t ne = std::size_t(pr.nx * pr.ny);
-  // The filter weights H_ef = max(0, rmin - dist(e, f)) over the neighbours within rmin.
-  std::vector<std::vector<std::pair<std::size_t, double>>> h(ne);
+  // The filter weights H_ef = max(0, rmin - dist(e, f)) over the neighbours within rmin: one table
+  // of the offsets, since the mesh is regular (a list per element would take gigabytes at large
+  // radii), and each element's sum of its weights inside the mesh.
   const int r = int(std::ceil(pr.filter_radius)) - 1;
-  for (int ey = 0; ey < pr.ny; ++ey)
-    for (int ex = 0; ex < pr.nx; ++ex)
-      for (int fy = std::max(0, ey - r); fy <= std::min(pr.ny - 1, ey + r); ++fy)
-        for (int fx = std::max(0, ex - r); fx <= std::min(pr.nx - 1, ex + r); ++fx) {
-          const double w = pr.filter_radius - std::hypot(double(ex - fx), double(ey - fy));
-          if (w > 0) h[std::size_t(ey * pr.nx + ex)].push_back({std::size_t(fy * pr.nx + fx), w});
+  std::vector<std::array<int, 2>> offset;
+  std::vector<double> weight;
+  for (int dy = -r; dy <= r; ++dy)
+    for (int dx = -r; dx <= r; ++dx)
+      if (const double w = pr.filter_radius - std::hypot(double(dx), double(dy)); w > 0)
+        offset.push_back({dx, dy}), weight.push_back(w);
+  // sum_f H_ef v_f over the elements f of the mesh, for every e.
+  const auto filter = [&](const std::vector<double>& v, std::vector<double>& out) {
+    out.assign(ne, 0.0);
+    tbb::parallel_for(0, pr.ny, [&](int ey) {
+      for (int ex = 0; ex < pr.nx; ++ex) {
+        double sum = 0;
+        for (std::size_t k = 0; k < offset.size(); ++k) {
+          const int fx = ex + offset[k][0], fy = ey + offset[k][1];
+          if (fx >= 0 && fx < pr.nx && fy >= 0 && fy < pr.ny)
+            sum += weight[k] * v[std::size_t(fy * pr.nx + fx)];
         }
+        out[std::size_t(ey * pr.nx + ex)] = sum;
+      }
+    });
+  };
+  std::vector<double> weight_sum, product(ne);
+  filter(std::vector<double>(ne, 1.0), weight_sum);
   SimpResult res;
-  std::vector<double> x(ne, pr.volume_fraction), modulus(ne), dc(ne), dcf(ne);
+  const auto passive = [&](std::size_t e) { return !pr.passive_solid.empty() && pr.passive_solid[e]; };
+  std::size_t passive_count = 0;
+  for (std::size_t e = 0; e < ne; ++e) passive_count += passive(e);
+  // The designed elements start at the density that, with the passive ones solid, is the volume.
+  const double target_volume = pr.volume_fraction * double(ne);
+  const double start =
+      std::clamp((target_volume - double(passive_count)) / double(ne - passive_count), 0.0, 1.0);
+  std::vector<double> x(ne, start), modulus(ne), dc(ne), dcf(ne);
+  for (std::size_t e = 0; e < ne; ++e)
+    if (passive(e)) x[e] = 1;
   for (int it = 1; it <= pr.max_iterations; ++it) {
     for (std::size_t e = 0; e < ne; ++e)
       modulus[e] = pr.void_modulus + std::pow(x[e], pr.penalty) * (pr.young_modulus - pr.void_modulus);
@@ -119,11 +150,9 @@ SimpResult solve_simp(const SimpProblem& pr) {
                 ue.dot(ke * ue);
       }
     // Sensitivity filter.
-    for (std::size_t e = 0; e < ne; ++e) {
-      double num = 0, den = 0;
-      for (const auto& [f, w] : h[e]) num += w * x[f] * dc[f], den += w;
-      dcf[e] = num / (std::max(1e-3, x[e]) * den);
-    }
+    for (std::size_t e = 0; e < ne; ++e) product[e] = x[e] * dc[e];
+    filter(product, dcf);
+    for (std::size_t e = 0; e < ne; ++e) dcf[e] /= std::max(1e-3, x[e]) * weight_sum[e];
     // Optimality criteria: bisection on the Lagrange multiplier of the volume constraint.
     double lo = 0, hi = 1e9;
     std::vector<double> next(ne);
@@ -133,10 +162,10 @@ SimpResult solve_simp(const SimpProblem& pr) {
       double volume = 0;
       for (std::size_t e = 0; e < ne; ++e) {
         const double be = x[e] * std::sqrt(-dcf[e] / mid);
-        next[e] = std::clamp(be, std::max(0.0, x[e] - move), std::min(1.0, x[e] + move));
+        next[e] = passive(e) ? 1.0 : std::clamp(be, std::max(0.0, x[e] - move), std::min(1.0, x[e] + move));
         volume += next[e];
       }
-      (volume > pr.volume_fraction * double(ne) ? lo : hi) = mid;
+      (volume > target_volume ? lo : hi) = mid;
     }
     double change = 0;
     for (std::size_t e = 0; e < ne; ++e) change = std::max(change, std::abs(next[e] - x[e]));
@@ -157,6 +186,8 @@ std::vector<bool> attached_to_clamp(const SimpProblem& pr, const std::vector<boo
   const Mesh mesh{pr.nx, pr.ny};
   std::vector<bool> clamped(std::size_t((pr.nx + 1) * (pr.ny + 1)), false);
   for (const auto& n : pr.clamped_nodes) clamped[std::size_t(mesh.node(n[0], n[1]))] = true;
+  for (const auto& [n, fix] : pr.fixed_nodes)
+    if (fix[0] || fix[1]) clamped[std::size_t(mesh.node(n[0], n[1]))] = true;
   std::vector<bool> seen(solid.size(), false);
   std::vector<int> stack;
   for (int ey = 0; ey < pr.ny; ++ey)

@@ -23,7 +23,12 @@ struct SimpProblem {
   int max_iterations = 300;
   double change_tolerance = 0.01;                 // stop when no density changes by more than this
   std::vector<std::array<int, 2>> clamped_nodes;  // both dofs fixed
+  // Nodes with some dofs fixed: node, {x fixed, y fixed}.
+  std::vector<std::pair<std::array<int, 2>, std::array<bool, 2>>> fixed_nodes;
   std::vector<std::pair<std::array<int, 2>, std::array<double, 2>>> point_loads;  // node, force
+  // Elements kept solid (density 1, not designed: loaded cells, supports), [ey * nx + ex]; empty:
+  // every element is designed. The volume fraction is of all elements, passive ones included.
+  std::vector<char> passive_solid;
 };
 
 struct SimpResult {
@@ -37,8 +42,9 @@ SimpResult solve_simp(const SimpProblem& problem);
 // Compliance F.u of a 0/1 design (solid[e]) on the same mesh, void elements at void_modulus.
 double design_compliance(const SimpProblem& problem, const std::vector<bool>& solid);
 
-// The solid elements joined to a clamped node through elements that share edges: a 0/1 design
-// without the pieces that would float (and make its stiffness singular but for the void modulus).
+// The solid elements joined to a clamped (or fixed) node through elements that share edges: a 0/1
+// design without the pieces that would float (and make its stiffness singular but for the void
+// modulus).
 std::vector<bool> attached_to_clamp(const SimpProblem& problem, const std::vector<bool>& solid);
 
 // The solid elements of the densest `count` elements (ties broken by index): the rounding of a
