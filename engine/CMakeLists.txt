@@ -32,6 +32,7 @@ add_library(mpstopo_engine STATIC
   model/support_check.cpp
   model/surface_correction.cpp
   model/tangent.cpp
+  solve/blas_threads.cpp
   solve/dynamic_solver.cpp
   solve/frequencies.cpp
   solve/krylov.cpp
@@ -68,7 +69,7 @@ endif()
 set_target_properties(mpstopo_engine PROPERTIES EXPORT_NAME engine OUTPUT_NAME mpstopo_engine)
 target_link_libraries(mpstopo_engine
   PUBLIC mpstopo_kernels Eigen3::Eigen TBB::tbb
-  PRIVATE $<BUILD_INTERFACE:mpstopo_options> mpstopo_suitesparse)
+  PRIVATE $<BUILD_INTERFACE:mpstopo_options> mpstopo_suitesparse ${CMAKE_DL_LIBS})
 
 if(MPSTOPO_TOOLS)
   add_library(mpstopo_io STATIC

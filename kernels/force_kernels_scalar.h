@@ -101,10 +101,12 @@ void force_pass(const StateView<Real>& s, const BondView<Real>& bonds, const Rea
 }
 
 // (18)-(19): von Mises stress of particles [begin, end). The bond stresses carry the pair
-// factor g, so that they are the stresses of the model that was solved.
+// factor g, so that they are the stresses of the model that was solved. `cross` weighs the term
+// sx sy of (18): 1 as printed, 0 for the von Mises stress of the bond's own stress state
+// (docs/MODEL.md section 4).
 template <Kinematics K, class Real>
 void von_mises_pass(const StateView<Real>& s, const BondView<Real>& bonds, std::size_t begin, std::size_t end,
-                    Real* von_mises) {
+                    Real cross, Real* von_mises) {
   for (std::size_t i = begin; i < end; ++i) {
     Real sum = 0;
     for (int k = 0; k < bonds.slots; ++k) {
@@ -120,7 +122,7 @@ void von_mises_pass(const StateView<Real>& s, const BondView<Real>& bonds, std::
       const Real snx = stretch * b.rx;
       const Real sny = stretch * b.ry;
       const Real ss = shear_times_length(b) * scale * std::sqrt(b.len2);
-      sum += c.vm_weight * std::sqrt(snx * snx + sny * sny - snx * sny + Real(3) * ss * ss);
+      sum += c.vm_weight * std::sqrt(snx * snx + sny * sny - cross * snx * sny + Real(3) * ss * ss);
     }
     von_mises[i] = sum;
   }

@@ -163,10 +163,10 @@ void force_pass(const StateView<Real>& s, const BondView<Real>& table, const Rea
 // (18)-(19), von Mises stress.
 template <Kinematics K, class Real>
 void von_mises_pass(const StateView<Real>& s, const BondView<Real>& table, std::size_t begin, std::size_t end,
-                    Real* von_mises) {
+                    Real cross, Real* von_mises) {
   constexpr std::size_t W = lanes<Real>;
   const BondView<Real> bonds = masks_for_this_width(table);
-  const Batch<Real> zero(Real(0)), three(Real(3));
+  const Batch<Real> zero(Real(0)), three(Real(3)), cross_weight(cross);
   std::size_t i = begin;
   for (; i + W <= end; i += W) {
     const Own<Real> own = load_own<K>(s, i);
@@ -181,12 +181,12 @@ void von_mises_pass(const StateView<Real>& s, const BondView<Real>& table, std::
       const Batch<Real> stretch = stretch_times_length(b) * scale;
       const Batch<Real> snx = stretch * b.rx, sny = stretch * b.ry;
       const Batch<Real> ss = shear_times_length(b) * scale * xsimd::sqrt(b.len2);
-      const Batch<Real> vm = xsimd::sqrt(snx * snx + sny * sny - snx * sny + three * ss * ss);
+      const Batch<Real> vm = xsimd::sqrt(snx * snx + sny * sny - cross_weight * snx * sny + three * ss * ss);
       sum = xsimd::fma(Batch<Real>(c.vm_weight), vm, sum);  // a missing bond has g = 0: vm = 0
     }
     store(von_mises + i, sum);
   }
-  scalar::von_mises_pass<K>(s, bonds, i, end, von_mises);
+  scalar::von_mises_pass<K>(s, bonds, i, end, cross, von_mises);
 }
 
 }  // namespace simd

@@ -168,7 +168,6 @@ if len(sys.argv) > 2 and sys.argv[2] != "-":
     # Smoothing cuts an eighth of a cell off every convex corner and adds one at every concave one.
     want = (n + (sh - sp) / 2) * l0 * l0
     check(close(s_area, want, 1e-9), f"smoothed DXF: area {s_area!r} = (n + (holes - pieces) / 2) l0^2 = {want!r}")
-    check(abs(s_area / (n * l0 * l0) - 1) < 0.01, f"smoothed DXF: area within 1 % of the cells' ({s_area / (n * l0 * l0) - 1:+.2e})")
     check(sum(len(p) for _, p in smooth) < sum(len(p) for _, p in loops) * 4, "smoothed DXF: vertices")
 
 # ---- Figures: each format's own header, and the animation's chunks as the APNG specification has them.

@@ -97,31 +97,32 @@ TEST_CASE("SIMD integration and von Mises agree with the scalar twins") {
       }
   }
   CHECK(worst < 1e-13 * scale);
-  for (Kinematics kin : {Kinematics::finite, Kinematics::small}) {
-    evaluate_forces(a, kin);  // half angles of the state
-    std::vector<double> vm_scalar(a.size()), vm_simd(a.size());
-    kin == Kinematics::finite ? kernels::scalar::von_mises_pass<Kinematics::finite>(
-                                    a.state_view(), a.bond_view(), 0, a.size(), vm_scalar.data())
-                              : kernels::scalar::von_mises_pass<Kinematics::small>(
-                                    a.state_view(), a.bond_view(), 0, a.size(), vm_scalar.data());
-    kin == Kinematics::finite ? kernels::simd::von_mises_pass<Kinematics::finite>(
-                                    a.state_view(), a.bond_view(), 0, a.size(), vm_simd.data())
-                              : kernels::simd::von_mises_pass<Kinematics::small>(
-                                    a.state_view(), a.bond_view(), 0, a.size(), vm_simd.data());
-    double vm_worst = 0, vm_scale = 0;
-    for (std::size_t p = 0; p < a.size(); ++p) {
-      vm_worst = std::max(vm_worst, std::abs(vm_scalar[p] - vm_simd[p]));
-      vm_scale = std::max(vm_scale, vm_scalar[p]);
+  for (Kinematics kin : {Kinematics::finite, Kinematics::small})
+    for (const double cross : {0.0, 1.0}) {  // (18) invariant, and as printed
+      evaluate_forces(a, kin);               // half angles of the state
+      std::vector<double> vm_scalar(a.size()), vm_simd(a.size());
+      kin == Kinematics::finite ? kernels::scalar::von_mises_pass<Kinematics::finite>(
+                                      a.state_view(), a.bond_view(), 0, a.size(), cross, vm_scalar.data())
+                                : kernels::scalar::von_mises_pass<Kinematics::small>(
+                                      a.state_view(), a.bond_view(), 0, a.size(), cross, vm_scalar.data());
+      kin == Kinematics::finite ? kernels::simd::von_mises_pass<Kinematics::finite>(
+                                      a.state_view(), a.bond_view(), 0, a.size(), cross, vm_simd.data())
+                                : kernels::simd::von_mises_pass<Kinematics::small>(
+                                      a.state_view(), a.bond_view(), 0, a.size(), cross, vm_simd.data());
+      double vm_worst = 0, vm_scale = 0;
+      for (std::size_t p = 0; p < a.size(); ++p) {
+        vm_worst = std::max(vm_worst, std::abs(vm_scalar[p] - vm_simd[p]));
+        vm_scale = std::max(vm_scale, vm_scalar[p]);
+      }
+      CHECK(vm_worst < 1e-12 * vm_scale);
     }
-    CHECK(vm_worst < 1e-12 * vm_scale);
-  }
 }
 
 namespace {
 
 // The passes of one instruction set's table over a whole body, into the body's columns.
 template <class Real>
-void evaluate_with(const SimdKernels<Real>& k, Body<Real>& body, Kinematics kin) {
+void evaluate_with(const SimdKernels<Real>& k, Body<Real>& body, Kinematics kin, Real cross) {
   auto& p = body.particles;
   const std::size_t n = body.size();
   const int kk = int(kin);
@@ -129,7 +130,7 @@ void evaluate_with(const SimdKernels<Real>& k, Body<Real>& body, Kinematics kin)
   k.hydrostatic[kk](body.state_view(), body.bond_view(), 0, n, p.sigma_m.data());
   k.force[kk](body.state_view(), body.bond_view(), p.sigma_m.data(), 0, n, p.fx.data(), p.fy.data(),
               p.torque.data());
-  k.von_mises[kk](body.state_view(), body.bond_view(), 0, n, p.von_mises.data());
+  k.von_mises[kk](body.state_view(), body.bond_view(), 0, n, cross, p.von_mises.data());
 }
 
 template <class Real>
@@ -144,6 +145,7 @@ void compare_every_instruction_set(double tolerance) {
     CHECK(tables.front() == &simd_kernels<Real>());
   for (const SimdKernels<Real>* k : tables)
     for (Kinematics kin : {Kinematics::finite, Kinematics::small}) {
+      const Real cross = kin == Kinematics::finite ? Real(1) : Real(0);  // each form of (18) once
       Body<Real> a = holey_body<Real>();
       // The bond table's batch masks are for the widest kernel's lanes; a narrower one must
       // notice and test each batch itself.
@@ -151,10 +153,10 @@ void compare_every_instruction_set(double tolerance) {
       evaluate_forces(a, kin, KernelPath::scalar);  // also the half angles of the state
       kin == Kinematics::finite
           ? kernels::scalar::von_mises_pass<Kinematics::finite>(a.state_view(), a.bond_view(), 0, a.size(),
-                                                                a.particles.von_mises.data())
+                                                                cross, a.particles.von_mises.data())
           : kernels::scalar::von_mises_pass<Kinematics::small>(a.state_view(), a.bond_view(), 0, a.size(),
-                                                               a.particles.von_mises.data());
-      evaluate_with(*k, b, kin);
+                                                               cross, a.particles.von_mises.data());
+      evaluate_with(*k, b, kin, cross);
       const double force_scale = a.slots()[0].dev_stiffness * 0.02 * a.spacing();
       const double stress_scale = a.material().lame_lambda() * 0.02;
       double worst_f = 0, worst_s = 0, worst_vm = 0, vm_scale = 0;

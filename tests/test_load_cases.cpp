@@ -73,7 +73,7 @@ Scene with_only(const Scene& scene, const std::string& name) {
 }  // namespace
 
 TEST_CASE(
-    "load cases: the design for two cases beats in its worst case the designs for the loads together or alone" *
+    "load cases: the design for two cases beats in its worst case the single-load designs, and the loads together" *
     doctest::test_suite("slow")) {
   const Scene scene = load_scene(scene_file);
   const Body<double> full = build_body<double>(scene);
@@ -91,18 +91,28 @@ TEST_CASE(
   for (const Design* d : {&both_cases, &together, &top_only, &bottom_only})
     CHECK(d->mass_ratio == doctest::Approx(0.5).epsilon(0.005));
 
+  std::vector<double> c_cases;
   const auto worst = [&](const Design& d) {
     const std::vector<double> c = case_compliances(d, cases, solver);
     MESSAGE("compliance top " << c[0] << ", bottom " << c[1]);
+    if (&d == &both_cases) c_cases = c;
     return *std::max_element(c.begin(), c.end());
   };
   const double w_cases = worst(both_cases), w_together = worst(together), w_top = worst(top_only),
                w_bottom = worst(bottom_only);
   MESSAGE("worst-case compliance: two cases " << w_cases << ", together " << w_together << ", top only "
                                               << w_top << ", bottom only " << w_bottom);
-  CHECK(w_cases < w_together);
-  CHECK(w_cases < w_top);
-  CHECK(w_cases < w_bottom);
+  // A single-load design carries the other load on what is left of the structure: hundreds of
+  // times the compliance (measured 12 610 against 47).
+  CHECK(w_cases < 0.1 * w_top);
+  CHECK(w_cases < 0.1 * w_bottom);
+  // The two loads are mirror images of each other about the beam's mid-line, and so are the
+  // designs, with the symmetric form of (18): the two-case design carries both cases alike, and so
+  // does the design for the loads applied together, to within the rule's own scatter (measured
+  // 47.21 against 47.04, 0.4 %). (With (18) as printed, whose stress is not mirror-symmetric,
+  // the design for the loads together leaned to one side, and lost by 2 %.)
+  CHECK(c_cases[0] == doctest::Approx(c_cases[1]).epsilon(1e-6));
+  CHECK(w_cases == doctest::Approx(w_together).epsilon(0.01));
 }
 
 TEST_CASE("load cases: every load names its case or none does") {

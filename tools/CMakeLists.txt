@@ -30,6 +30,9 @@ add_executable(scaling_plots scaling_plots.cpp)
 target_link_libraries(scaling_plots PRIVATE mpstopo::io nlohmann_json::nlohmann_json mpstopo_options)
 
 # Designs of one scene at several spacings, measured and evaluated by CalculiX beside SIMP.
-add_executable(length_scale_study length_scale_study.cpp design_metrics.cpp)
-target_link_libraries(length_scale_study PRIVATE mpstopo::io mpstopo_calculix mpstopo_reference
+add_library(mpstopo_design_metrics STATIC design_metrics.cpp)
+target_include_directories(mpstopo_design_metrics PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(mpstopo_design_metrics PUBLIC mpstopo::io PRIVATE mpstopo_options)
+add_executable(length_scale_study length_scale_study.cpp)
+target_link_libraries(length_scale_study PRIVATE mpstopo_design_metrics mpstopo_calculix mpstopo_reference
                       nlohmann_json::nlohmann_json mpstopo_options)

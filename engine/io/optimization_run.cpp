@@ -22,6 +22,7 @@
 #include "engine/model/force_evaluator.h"
 #include "engine/optimize/design_domain.h"
 #include "engine/optimize/optimizer.h"
+#include "engine/optimize/stress_filter.h"
 
 namespace mpstopo {
 namespace {
@@ -104,6 +105,14 @@ OptimizationOutcome run_as(const Scene& scene, const std::filesystem::path& out_
         scene.source + ": [optimize] symmetry: " + std::to_string(odd) +
         " cells of the domain have a mirror image outside it: the design is symmetric only where "
         "the domain is");
+  if (const double radius = requested_filter_radius(settings.rule, domain, body.spacing());
+      radius > 0 && !StressFilter(domain, body.spacing(), radius).active())
+    warnings.push_back(
+        scene.source + ": [optimize] filter_radius: the design's length scale (" + shortest_text(radius) +
+        (settings.rule.filter_radius < 0 ? ", 3/40 of the domain's shorter side" : "") +
+        ") is less than 1.5 lattice spacings (" + shortest_text(1.5 * body.spacing()) +
+        "): the lattice cannot hold it, and the rule runs without one, as with filter_radius = 0 "
+        "(a finer lattice, or a larger filter_radius, gives one)");
   if (log)
     for (const std::string& w : warnings) *log << "mpstopo: warning: " << w << '\n';
   nlohmann::json head = summary_head(scene, "running");

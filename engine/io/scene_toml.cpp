@@ -522,6 +522,9 @@ void read_optimize(TableReader& top, Scene& scene) {
   r.evolution_rate = t.number("evolution_rate", 0.02, "a number in (0, 1]");
   if (!(r.evolution_rate > 0 && r.evolution_rate <= 1))
     t.fail(t.find("evolution_rate"), "evolution_rate", "a number in (0, 1]");
+  r.von_mises =
+      t.choice<BondVonMises>("von_mises", BondVonMises::invariant,
+                             {{"invariant", BondVonMises::invariant}, {"printed", BondVonMises::printed}});
   r.stress_average =
       t.choice<StressAverage>("stress_average", StressAverage::paper,
                               {{"local", StressAverage::local}, {"paper", StressAverage::paper}});

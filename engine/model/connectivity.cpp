@@ -1,5 +1,14 @@
 #include "engine/model/connectivity.h"
 
+#include <tbb/blocked_range.h>
+#include <tbb/enumerable_thread_specific.h>
+#include <tbb/parallel_for.h>
+
+#include <atomic>
+#include <cstdint>
+
+#include "engine/model/force_evaluator.h"
+
 namespace mpstopo {
 
 template <class Real>
@@ -83,57 +92,81 @@ template <class Real>
 std::vector<bool> rigidly_attached(const Body<Real>& body) {
   const std::size_t n = body.size();
   const auto& stencil = body.stencil();
+  const auto& p = body.particles;
   const int slots = body.bonds.slots;
-  // bond_from[p][slot] -> the slot of the bond p -> q, looked up by lattice offset.
-  const auto slot_between = [&](std::size_t p, std::size_t q) {
-    return stencil.slot_of(body.particles.i[q] - body.particles.i[p],
-                           body.particles.j[q] - body.particles.j[p]);
+  const auto supported = [&](std::size_t q) {
+    return (p.flags[q] & (fixed_x | fixed_y | fixed_rotation)) != 0;
   };
-  std::vector<char> edge(std::size_t(slots) * n, 0);  // reached bonds, marked at both ends
-  std::vector<std::pair<std::size_t, std::size_t>> queue;
-  const auto reach = [&](std::size_t p, std::size_t q) {
-    const int a = slot_between(p, q), b = slot_between(q, p);
-    char& mark = edge[std::size_t(a) * n + p];
-    if (mark) return;
-    mark = 1;
-    edge[std::size_t(b) * n + q] = 1;
-    queue.push_back({p, q});
+  // The slot of the bond from a to b, looked up by lattice offset.
+  const auto slot_between = [&](std::size_t a, std::size_t b) {
+    return stencil.slot_of(p.i[b] - p.i[a], p.j[b] - p.j[a]);
   };
-  // The third vertices w of the triangles on bond (p, q).
-  const auto for_each_apex = [&](std::size_t p, std::size_t q, auto&& f) {
+  // Reached bonds, each marked once, at its end of the lower index. A breadth-first search over
+  // triangles, one frontier of bonds at a time, the frontier's bonds in parallel: a bond is
+  // reached by whichever triangle marks it first, and what is reached in the end is the same set
+  // whatever the order (the closure of the supports' triangles), so the result does not depend
+  // on the number of threads.
+  std::vector<char> mark(std::size_t(slots) * n, 0);
+  const auto at = [&](std::size_t a, std::size_t b) {
+    return a < b ? std::size_t(slot_between(a, b)) * n + a : std::size_t(slot_between(b, a)) * n + b;
+  };
+  using Bond = std::pair<std::uint32_t, std::uint32_t>;
+  // Marks bond (a, b) and queues it if it was not reached before.
+  const auto reach = [&](std::size_t a, std::size_t b, std::vector<Bond>& queue) {
+    if (std::atomic_ref<char>(mark[at(a, b)]).exchange(1, std::memory_order_relaxed) == 0)
+      queue.push_back({std::uint32_t(a), std::uint32_t(b)});
+  };
+  // The third vertices w of the triangles on bond (a, b).
+  const auto for_each_apex = [&](std::size_t a, std::size_t b, auto&& f) {
     for (int k = 0; k < slots; ++k) {
-      if (!body.bonds.has(k, p)) continue;
-      const std::size_t w = std::size_t(body.bonds.at(k, p));
-      if (w == q) continue;
-      const int s = slot_between(q, w);
-      if (s >= 0 && body.bonds.has(s, q)) f(w);
+      if (!body.bonds.has(k, a)) continue;
+      const std::size_t w = std::size_t(body.bonds.at(k, a));
+      if (w == b) continue;
+      const int s = slot_between(b, w);
+      if (s >= 0 && body.bonds.has(s, b)) f(w);
     }
   };
-  for (std::size_t s = 0; s < n; ++s) {
-    if (!(body.particles.flags[s] & (fixed_x | fixed_y | fixed_rotation))) continue;
+  // Frontiers are made chunk by chunk; tbb's workers each keep their own list.
+  const auto expand = [&](std::size_t count, auto&& visit) {
+    tbb::enumerable_thread_specific<std::vector<Bond>> found;
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, count, 256), [&](const auto& r) {
+      std::vector<Bond>& local = found.local();
+      for (std::size_t e = r.begin(); e < r.end(); ++e) visit(e, local);
+    });
+    std::vector<Bond> next;
+    for (const std::vector<Bond>& local : found) next.insert(next.end(), local.begin(), local.end());
+    return next;
+  };
+  // The first frontier: the triangles with a supported vertex.
+  std::vector<Bond> frontier = expand(n, [&](std::size_t a, std::vector<Bond>& out) {
+    if (!supported(a)) return;
     for (int k = 0; k < slots; ++k) {
-      if (!body.bonds.has(k, s)) continue;
-      const std::size_t q = std::size_t(body.bonds.at(k, s));
-      for_each_apex(s, q, [&](std::size_t w) {
-        reach(s, q);
-        reach(s, w);
-        reach(q, w);
+      if (!body.bonds.has(k, a)) continue;
+      const std::size_t b = std::size_t(body.bonds.at(k, a));
+      for_each_apex(a, b, [&](std::size_t w) {
+        reach(a, b, out);
+        reach(a, w, out);
+        reach(b, w, out);
       });
     }
-  }
-  for (std::size_t head = 0; head < queue.size(); ++head) {
-    const std::size_t p = queue[head].first, q = queue[head].second;  // clang 14 captures no bindings
-    for_each_apex(p, q, [&](std::size_t w) {
-      reach(p, w);
-      reach(q, w);
+  });
+  while (!frontier.empty())
+    frontier = expand(frontier.size(), [&](std::size_t e, std::vector<Bond>& out) {
+      const std::size_t a = frontier[e].first, b = frontier[e].second;
+      for_each_apex(a, b, [&](std::size_t w) {
+        reach(a, w, out);
+        reach(b, w, out);
+      });
     });
-  }
-  std::vector<bool> attached(n, false);
-  for (std::size_t p = 0; p < n; ++p) {
-    attached[p] = (body.particles.flags[p] & (fixed_x | fixed_y | fixed_rotation)) != 0;
-    for (int k = 0; k < slots && !attached[p]; ++k) attached[p] = edge[std::size_t(k) * n + p] != 0;
-  }
-  return attached;
+  std::vector<char> attached(n, 0);
+  for_each_chunk(n, [&](std::size_t begin, std::size_t end) {
+    for (std::size_t a = begin; a < end; ++a) {
+      attached[a] = supported(a);
+      for (int k = 0; k < slots && !attached[a]; ++k)
+        if (body.bonds.has(k, a)) attached[a] = mark[at(a, std::size_t(body.bonds.at(k, a)))];
+    }
+  });
+  return std::vector<bool>(attached.begin(), attached.end());
 }
 
 template std::vector<bool> rigidly_attached(const Body<float>&);

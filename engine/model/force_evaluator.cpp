@@ -43,7 +43,7 @@ void evaluate_half_angles(std::size_t n, const Real* theta, Real* half_sin, Real
 }
 
 template <class Real>
-void evaluate_von_mises(Body<Real>& body, Kinematics kinematics) {
+void evaluate_von_mises(Body<Real>& body, Kinematics kinematics, BondVonMises form) {
   auto& p = body.particles;
   if (kinematics == Kinematics::finite)
     evaluate_half_angles(body.size(), p.theta.data(), p.half_sin.data(), p.half_vers.data(),
@@ -51,8 +51,9 @@ void evaluate_von_mises(Body<Real>& body, Kinematics kinematics) {
   const auto state = body.state_view();
   const auto bonds = body.bond_view();
   const auto pass = simd_kernels<Real>().von_mises[int(kinematics)];
+  const Real cross = form == BondVonMises::printed ? Real(1) : Real(0);
   for_each_chunk(body.size(),
-                 [&](std::size_t b, std::size_t e) { pass(state, bonds, b, e, p.von_mises.data()); });
+                 [&](std::size_t b, std::size_t e) { pass(state, bonds, b, e, cross, p.von_mises.data()); });
 }
 
 template void evaluate_forces(const Body<float>&, Kinematics, const kernels::StateView<float>&,
@@ -63,7 +64,7 @@ template void evaluate_half_angles(std::size_t, const float*, float*, float*, Ke
 template void evaluate_half_angles(std::size_t, const double*, double*, double*, KernelPath);
 template void evaluate_forces(Body<float>&, Kinematics, KernelPath);
 template void evaluate_forces(Body<double>&, Kinematics, KernelPath);
-template void evaluate_von_mises(Body<float>&, Kinematics);
-template void evaluate_von_mises(Body<double>&, Kinematics);
+template void evaluate_von_mises(Body<float>&, Kinematics, BondVonMises);
+template void evaluate_von_mises(Body<double>&, Kinematics, BondVonMises);
 
 }  // namespace mpstopo

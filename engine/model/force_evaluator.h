@@ -32,9 +32,16 @@ template <class Real>
 void evaluate_half_angles(std::size_t n, const Real* theta, Real* half_sin, Real* half_vers,
                           KernelPath path = KernelPath::simd);
 
+// How (18) makes a bond's von Mises stress of its normal stress vector (sx, sy) and shear ss:
+// invariant, sqrt(sx^2 + sy^2 + 3 ss^2), the von Mises stress of the bond's own stress state, the
+// same for a bond and its mirror image; printed, sqrt(sx^2 + sy^2 - sx sy + 3 ss^2) as the
+// published text has it, whose sx sy changes sign with the bond's direction (docs/MODEL.md
+// section 4).
+enum class BondVonMises { invariant, printed };
+
 // Von Mises stress (18)-(19) of every particle from the current state.
 template <class Real>
-void evaluate_von_mises(Body<Real>& body, Kinematics kinematics);
+void evaluate_von_mises(Body<Real>& body, Kinematics kinematics, BondVonMises form = BondVonMises::invariant);
 
 // Calls f(begin, end) for fixed chunks of [0, n) in parallel.
 template <class F>

@@ -32,7 +32,7 @@ struct SimdKernels {
                          Real* sigma_m) = {};
   void (*force[2])(const StateView&, const BondView&, const Real* sigma_m, std::size_t begin, std::size_t end,
                    Real* fx, Real* fy, Real* torque) = {};
-  void (*von_mises[2])(const StateView&, const BondView&, std::size_t begin, std::size_t end,
+  void (*von_mises[2])(const StateView&, const BondView&, std::size_t begin, std::size_t end, Real cross,
                        Real* von_mises) = {};
   void (*integrate)(const kernels::IntegrateView<Real>&, const kernels::IntegrateConstants<Real>&,
                     std::size_t begin, std::size_t end) = nullptr;

@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "engine/model/force_evaluator.h"
+
 namespace mpstopo {
 namespace {
 
@@ -23,16 +25,19 @@ void apply_surface_correction(const CorrectionRecipe& recipe, const LatticeStenc
     ex[std::size_t(k)] = stencil.offset(k).di / stencil.distance(k);
     ey[std::size_t(k)] = stencil.offset(k).dj / stencil.distance(k);
   }
-  for (std::size_t p = 0; p < n; ++p)
-    for (int k = 0; k < stencil.size(); ++k) {
-      if (!bonds.has(k, p)) continue;
-      const double w = stencil.weight(k), x = ex[std::size_t(k)], y = ey[std::size_t(k)];
-      Density& d = density[p];
-      d.xx += w * x * x;
-      d.xy += w * x * y;
-      d.yy += w * y * y;
-      ++d.bonds;
-    }
+  // Particle by particle in parallel: each sum is one particle's own, in slot order.
+  for_each_chunk(n, [&](std::size_t begin, std::size_t end) {
+    for (std::size_t p = begin; p < end; ++p)
+      for (int k = 0; k < stencil.size(); ++k) {
+        if (!bonds.has(k, p)) continue;
+        const double w = stencil.weight(k), x = ex[std::size_t(k)], y = ey[std::size_t(k)];
+        Density& d = density[p];
+        d.xx += w * x * x;
+        d.xy += w * x * y;
+        d.yy += w * y * y;
+        ++d.bonds;
+      }
+  });
   const double bulk = stencil.n0() / 2;
   // A particle with every bond is bulk by definition: its factor is exactly 1, so the bulk is
   // exactly the seed model rather than the seed model to rounding.
@@ -40,27 +45,29 @@ void apply_surface_correction(const CorrectionRecipe& recipe, const LatticeStenc
     return density[p].bonds == stencil.size() ? 1.0 : bulk / density[p].along(x, y);
   };
   for (int k = 0; k < stencil.size(); ++k)
-    for (std::size_t p = 0; p < n; ++p) {
-      if (!bonds.has(k, p)) continue;
-      const std::size_t q = std::size_t(bonds.at(k, p));
-      double g = 1;
-      if (recipe.pair_factor) {
-        const double x = ex[std::size_t(k)], y = ey[std::size_t(k)];
-        const double fp = factor(p, x, y), fq = factor(q, x, y);
-        switch (recipe.mean) {
-          case PairMean::arithmetic:
-            g = 0.5 * (fp + fq);
-            break;
-          case PairMean::harmonic:
-            g = 2 / (1 / fp + 1 / fq);
-            break;
-          case PairMean::geometric:
-            g = std::sqrt(fp * fq);
-            break;
+    for_each_chunk(n, [&](std::size_t begin, std::size_t end) {
+      for (std::size_t p = begin; p < end; ++p) {
+        if (!bonds.has(k, p)) continue;
+        const std::size_t q = std::size_t(bonds.at(k, p));
+        double g = 1;
+        if (recipe.pair_factor) {
+          const double x = ex[std::size_t(k)], y = ey[std::size_t(k)];
+          const double fp = factor(p, x, y), fq = factor(q, x, y);
+          switch (recipe.mean) {
+            case PairMean::arithmetic:
+              g = 0.5 * (fp + fq);
+              break;
+            case PairMean::harmonic:
+              g = 2 / (1 / fp + 1 / fq);
+              break;
+            case PairMean::geometric:
+              g = std::sqrt(fp * fq);
+              break;
+          }
         }
+        bonds.pair_factor[std::size_t(k) * bonds.stride + p] = float(g);
       }
-      bonds.pair_factor[std::size_t(k) * bonds.stride + p] = float(g);
-    }
+    });
 }
 
 template <class Real>

@@ -27,6 +27,11 @@ StressStatistics stress_statistics(const std::vector<double>& stress, const std:
   return s;
 }
 
+double requested_filter_radius(const RuleSettings& rule, const DesignDomain& domain, double spacing) {
+  return filter_radius_of(rule, (domain.imax() - domain.imin() + 1) * spacing,
+                          (domain.jmax() - domain.jmin() + 1) * spacing);
+}
+
 double ca_radius(double initial_radius, double mass_ratio, double target_mass_ratio) {
   if (mass_ratio <= target_mass_ratio) return 1.0;
   const double psi = std::sqrt((mass_ratio - target_mass_ratio) / (1 - target_mass_ratio));

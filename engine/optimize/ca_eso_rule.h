@@ -26,6 +26,7 @@
 #include <vector>
 
 #include "engine/model/body.h"
+#include "engine/model/force_evaluator.h"
 #include "engine/optimize/design_domain.h"
 #include "engine/optimize/stress_filter.h"
 
@@ -44,26 +45,30 @@ struct RuleSettings {
   // at every spacing.
   double initial_ca_radius = 3;
   // R of the stress filter, in the scene's length unit; 0: none, the rule as published;
-  // automatic_filter_radius (the default): a sixteenth of the shorter side of the domain's
-  // bounding box (filter_radius_of).
+  // automatic_filter_radius (the default): 3/40 of the shorter side of the domain's bounding
+  // box (filter_radius_of).
   double filter_radius = -1;
   ThresholdForm threshold = ThresholdForm::standard_deviation;
   MassControl mass_control = MassControl::evolution_rate;
   double evolution_rate = 0.02;  // of the structural cells, per stage
   StressAverage stress_average = StressAverage::paper;
+  BondVonMises von_mises = BondVonMises::invariant;  // (18)'s form (engine/model/force_evaluator.h)
 };
 
 inline constexpr double automatic_filter_radius = -1;
 
 // The filter radius a rule uses on a domain of width x height (its bounding box, in the
-// scene's length unit): the rule's own, or for automatic_filter_radius a sixteenth of the
-// shorter side. A length scale of the part rather than of the lattice, so that refining the
-// lattice draws the same design more finely; a sixteenth gives truss-like designs of a few
-// holes on the benchmark cantilevers, whose members the lattices of a few thousand cells and
-// more resolve (README, "Optimisation": a length scale, measured).
+// scene's length unit): the rule's own, or for automatic_filter_radius 3/40 of the shorter side.
+// A length scale of the part rather than of the lattice, so that refining the lattice draws the
+// same design more finely: on the 80 x 50 benchmark cantilevers, 3.75, with which their designs
+// keep their holes and cells from spacing 1 to 0.125 (README, "Optimisation": a length scale).
 inline double filter_radius_of(const RuleSettings& rule, double width, double height) {
-  return rule.filter_radius >= 0 ? rule.filter_radius : std::min(width, height) / 16;
+  return rule.filter_radius >= 0 ? rule.filter_radius : 0.075 * std::min(width, height);
 }
+
+// The radius a rule's filter asks for on a domain (filter_radius_of its bounding box), in the
+// scene's length unit.
+double requested_filter_radius(const RuleSettings& rule, const DesignDomain& domain, double spacing);
 
 struct StressStatistics {
   std::size_t count = 0;  // live design particles

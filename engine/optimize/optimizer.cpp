@@ -260,10 +260,8 @@ void Optimizer<Real>::set_target() {
   full_ = domain_.structural_cells();
   target_ = std::size_t(std::llround(settings_.rule.target_mass_ratio * double(full_)));
   symmetry_ = DesignSymmetry(settings_.symmetry, domain_);
-  filter_ =
-      StressFilter(domain_, body_.spacing(),
-                   filter_radius_of(settings_.rule, (domain_.imax() - domain_.imin() + 1) * body_.spacing(),
-                                    (domain_.jmax() - domain_.jmin() + 1) * body_.spacing()));
+  filter_ = StressFilter(domain_, body_.spacing(),
+                         requested_filter_radius(settings_.rule, domain_, body_.spacing()));
   tolerance_ = std::max<std::size_t>(1, std::size_t(0.002 * double(full_)));
 }
 
@@ -288,7 +286,7 @@ OptimizerState<Real> Optimizer<Real>::state() const {
 template <class Real>
 void Optimizer<Real>::evaluate_design(StageRecord& rec) {
   rec.compliance = load_work(body_);
-  evaluate_von_mises(body_, solver_.kinematics);
+  evaluate_von_mises(body_, solver_.kinematics, settings_.rule.von_mises);
   if (!other_cases_.empty()) {
     // The cases' stresses combined: sigma^2 = sum_k (C_k / C_max) sigma_k^2, where C_k is case k's
     // compliance. sigma^2 is proportional to the distortion energy density, so this is the
@@ -297,7 +295,7 @@ void Optimizer<Real>::evaluate_design(StageRecord& rec) {
     // worse in its worst case than the one for the loads together: tests/test_load_cases.cpp.)
     rec.case_compliance.assign(1, rec.compliance);
     for (Body<Real>& other : other_cases_) {
-      evaluate_von_mises(other, solver_.kinematics);
+      evaluate_von_mises(other, solver_.kinematics, settings_.rule.von_mises);
       rec.case_compliance.push_back(load_work(other));
     }
     rec.compliance = *std::max_element(rec.case_compliance.begin(), rec.case_compliance.end());

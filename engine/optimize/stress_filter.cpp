@@ -9,9 +9,10 @@
 namespace mpstopo {
 
 StressFilter::StressFilter(const DesignDomain& domain, double spacing, double radius) : radius_(radius) {
-  if (!(radius > 0) || !(spacing > 0)) return;
+  // A radius under 1.5 l0 averages over little more than the cell itself: no length scale the
+  // lattice can hold (the optimiser then runs the rule as published, and says so).
+  if (!(spacing > 0) || !(radius >= minimum_radius_cells * spacing)) return;
   const int reach = int(std::floor(1.5 * radius / spacing));
-  if (reach < 1) return;
   taps_.resize(std::size_t(reach) + 1);
   for (int t = 0; t <= reach; ++t) {
     const double r = t * spacing / radius;

@@ -37,9 +37,12 @@ struct CellField {
 
 class StressFilter {
  public:
+  // The smallest radius that is a filter, in cells: below it the weights of the neighbours are
+  // under a quarter of the cell's own.
+  static constexpr double minimum_radius_cells = 1.5;
+
   StressFilter() = default;  // no filter
-  // radius: R in the scene's length unit; 0 (or a radius too small to reach a neighbour) is no
-  // filter.
+  // radius: R in the scene's length unit; 0, or less than minimum_radius_cells l0, is no filter.
   StressFilter(const DesignDomain& domain, double spacing, double radius);
 
   bool active() const { return taps_.size() > 1; }

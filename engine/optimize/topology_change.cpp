@@ -4,6 +4,8 @@
 #include <array>
 #include <stdexcept>
 
+#include "engine/model/force_evaluator.h"
+
 namespace mpstopo {
 namespace {
 
@@ -64,8 +66,10 @@ TopologyChange change_topology(Body<Real>& body, const std::vector<bool>& keep,
   // Every column, through the one visitor: survivors copied, born particles zero.
   p.for_each_column([&](auto& column) {
     std::remove_reference_t<decltype(column)> moved(n);
-    for (std::size_t k = 0; k < n; ++k)
-      if (source[k] >= 0) moved[k] = column[std::size_t(source[k])];
+    for_each_chunk(n, [&](std::size_t begin, std::size_t end) {
+      for (std::size_t k = begin; k < end; ++k)
+        if (source[k] >= 0) moved[k] = column[std::size_t(source[k])];
+    });
     column.swap(moved);
   });
   for (std::size_t b = 0; b < change.born.size(); ++b) {
@@ -82,17 +86,19 @@ TopologyChange change_topology(Body<Real>& body, const std::vector<bool>& keep,
   bonds.pair_factor.assign(std::size_t(bonds.slots) * n, 0.0f);
   for (int k = 0; k < bonds.slots; ++k) {
     const LatticeOffset o = body.stencil().offset(k);
-    for (std::size_t q = 0; q < n; ++q) {
-      std::int32_t to = -1;
-      const std::int64_t was = source[q];
-      if (was >= 0 && old.has(k, std::size_t(was)))
-        to = change.old_to_new[std::size_t(old.at(k, std::size_t(was)))];
-      else
-        to = body.index.find(p.i[q] + o.di, p.j[q] + o.dj);  // empty before, or born itself
-      const std::size_t at = std::size_t(k) * n + q;
-      bonds.neighbour[at] = to >= 0 ? to : std::int32_t(q);
-      bonds.pair_factor[at] = to >= 0 ? 1.0f : 0.0f;
-    }
+    for_each_chunk(n, [&](std::size_t begin, std::size_t end) {
+      for (std::size_t q = begin; q < end; ++q) {
+        std::int32_t to = -1;
+        const std::int64_t was = source[q];
+        if (was >= 0 && old.has(k, std::size_t(was)))
+          to = change.old_to_new[std::size_t(old.at(k, std::size_t(was)))];
+        else
+          to = body.index.find(p.i[q] + o.di, p.j[q] + o.dj);  // empty before, or born itself
+        const std::size_t at = std::size_t(k) * n + q;
+        bonds.neighbour[at] = to >= 0 ? to : std::int32_t(q);
+        bonds.pair_factor[at] = to >= 0 ? 1.0f : 0.0f;
+      }
+    });
   }
   body.update_surface_correction();
 

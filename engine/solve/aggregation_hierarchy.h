@@ -38,11 +38,12 @@ namespace mpstopo {
 using RowMatrix = Eigen::SparseMatrix<double, Eigen::RowMajor, int>;
 
 struct HierarchySettings {
-  // A level of at most this many dofs is factorised directly. Measured on the 320 x 200
-  // cantilever (12 150 coarse dofs): from rest the cycle was the faster (54 CG iterations,
-  // 0.25 s, against 48 and 0.30 s), but over the whole design factorising only below 4 000 dofs
-  // cost 349 ms of Krylov iterations a stage against 181 ms, and changed the design.
-  std::size_t coarsest_dofs = 20000;
+  // A level of at most this many dofs is factorised directly. Measured on the whole 320 x 200
+  // design (the first coarse level 11 000 to 12 000 dofs; one thread): factorised, a stage took
+  // 392 ms (164 of them the preconditioner's setup, 38 CG iterations); with the cycle above
+  // 4 000 dofs, 311 ms (113 of setup, 42 iterations), the same design. (Before the aggregates
+  // were split where the material is, the cycle had cost twice the iterations.)
+  std::size_t coarsest_dofs = 4000;
   int factor = 3;  // nodes per aggregate side
   int max_levels = 12;
 };

@@ -3,6 +3,8 @@
 #include <Eigen/CholmodSupport>
 #include <Eigen/UmfPackSupport>
 
+#include "engine/solve/blas_threads.h"
+
 namespace mpstopo {
 
 struct SparseSolver::Factors {
@@ -13,6 +15,7 @@ struct SparseSolver::Factors {
 };
 
 SparseSolver::SparseSolver() : factors_(std::make_shared<Factors>()) {
+  limit_blas_to_one_thread();
   // One ordering, AMD: CHOLMOD's default tries AMD and METIS and keeps the better, which on our
   // stiffness costs more in analysis than it saves in factorisation (measured: 1.1 s against
   // 1.5 s at 48 000 dofs).

@@ -23,6 +23,16 @@ std::string read_file(const std::filesystem::path& p) {
   return s.str();
 }
 
+// A number as ccx prints it: Fortran's E format drops the E of a three-digit exponent
+// ("6.018934-100" is 6.018934e-100), which sscanf would read as 6.018934.
+double fortran_number(const std::string& token) {
+  const std::size_t sign = token.find_last_of("+-");
+  if (sign == std::string::npos || sign == 0 || token.find_first_of("eEdD") != std::string::npos)
+    return std::strtod(token.c_str(), nullptr);
+  const std::string with_e = token.substr(0, sign) + 'E' + token.substr(sign);
+  return std::strtod(with_e.c_str(), nullptr);
+}
+
 // The last block of "node value value value" lines after a header containing `marker`.
 std::map<int, std::array<double, 3>> last_block(const std::string& dat, const std::string& marker) {
   std::map<int, std::array<double, 3>> out;
@@ -36,11 +46,15 @@ std::map<int, std::array<double, 3>> last_block(const std::string& dat, const st
       continue;
     }
     if (!inside) continue;
+    std::istringstream fields(line);
     int id = 0;
-    double a = 0, b = 0, c = 0;
-    const int got = std::sscanf(line.c_str(), "%d %lf %lf %lf", &id, &a, &b, &c);
+    std::string token;
+    std::array<double, 3> v{0, 0, 0};
+    int got = 0;
+    if (fields >> id)
+      for (got = 1; got < 4 && fields >> token; ++got) v[std::size_t(got - 1)] = fortran_number(token);
     if (got >= 2) {
-      out[id] = {a, got >= 3 ? b : 0, got >= 4 ? c : 0};
+      out[id] = v;
     } else if (!line.empty() && line.find_first_not_of(" \t\r") != std::string::npos) {
       inside = false;
     }
