@@ -2,6 +2,7 @@
 
 #include <Eigen/Dense>
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 #include "engine/model/force_evaluator.h"
@@ -24,61 +25,6 @@ std::vector<LatticeOffset> coupled_offsets(const LatticeStencil& stencil) {
         coupled.push_back(o);
     }
   return coupled;
-}
-
-// The fewest colours (i + step j) mod count such that no two particles of a colour are coupled by
-// K, that is two bonds or fewer apart: no offset o1 + o2 of two stencil offsets (or one) is a
-// nonzero multiple of the colouring's lattice. For the bonds of radius 2 l0 it finds 17 colours
-// ((4, 1) and (-1, 4) apart, 4.12 cells), where the square colouring (i mod 5, j mod 5) needs 25.
-std::pair<int, int> probe_colouring(const LatticeStencil& stencil) {
-  const std::vector<LatticeOffset> coupled = coupled_offsets(stencil);
-  const int m = 2 * stencil.reach() + 1;  // the square colouring's period: always a fallback
-  for (int count = 1; count < m * m; ++count)
-    for (int step = 0; step < count; ++step) {
-      const bool clash = std::any_of(coupled.begin(), coupled.end(), [&](const LatticeOffset& o) {
-        return ((o.di + step * o.dj) % count + count) % count == 0;
-      });
-      if (!clash) return {count, step};
-    }
-  return {m * m, m};  // (i + m j) mod m^2 for |di|, |dj| < m: the square colouring
-}
-
-// The diagonal blocks of the linear stiffness by probing (see the header), handed to sink(q,
-// block) colour by colour: a colour's 9 values a particle are all that is held at once.
-template <class Real, class Sink>
-void probed_diagonal_blocks(ForceOperator<Real>& work, const DofMap& dofs, Sink&& sink) {
-  const Body<Real>& body = work.body();
-  const auto& p = body.particles;
-  const std::size_t n = body.size();
-  const auto [colours, step] = probe_colouring(body.stencil());
-  const auto colour = [colours = colours, step = step](int i, int j) {
-    return ((i + step * j) % colours + colours) % colours;
-  };
-  std::vector<std::size_t> members;
-  std::vector<double> blocks;
-  for (int c = 0; c < colours; ++c) {
-    members.clear();
-    for (std::size_t q = 0; q < n; ++q)
-      if (colour(p.i[q], p.j[q]) == c) members.push_back(q);
-    blocks.assign(9 * members.size(), 0.0);
-    for (int dof = 0; dof < 3; ++dof) {
-      for (std::size_t q = 0; q < n; ++q) {
-        const bool on = colour(p.i[q], p.j[q]) == c && dofs.at(q, dof) >= 0;
-        work.ux[q] = Real(on && dof == 0 ? 1 : 0);
-        work.uy[q] = Real(on && dof == 1 ? 1 : 0);
-        work.theta[q] = Real(on && dof == 2 ? 1 : 0);
-      }
-      work.evaluate(Kinematics::small, KernelPath::simd);
-      for (std::size_t k = 0; k < members.size(); ++k) {
-        const std::size_t q = members[k];
-        // Column dof of particle q's block: K e = -F(e).
-        blocks[9 * k + std::size_t(dof)] = -double(work.fx[q]);
-        blocks[9 * k + std::size_t(3 + dof)] = -double(work.fy[q]);
-        blocks[9 * k + std::size_t(6 + dof)] = -double(work.torque[q]);
-      }
-    }
-    for (std::size_t k = 0; k < members.size(); ++k) sink(members[k], &blocks[9 * k]);
-  }
 }
 
 // The colours of the coarse matrix's probes: a product K v with v the modes of every aggregate of
@@ -155,6 +101,207 @@ ProbeColours probe_colours(const Body<Real>& body, int block, const std::vector<
   return c;
 }
 
+// The linear model's stiffness, written out bond by bond (docs/MODEL.md section 2, small
+// kinematics). For bond i -> j of slot k, r = r0_ij, c = 1 / |r0|^2:
+//   u_ij = (u_j - u_i) + thetabar (r_y, -r_x),   F_i += kd u_ij + (sig_m_i + sig_m_j) hw c r,
+//   tau_i += kd (r x u_ij) / 2,                  sig_m_i = sum_k sw c r . (u_j - u_i),
+// with kd = g K_dev, sw and hw the slot's strain and hydrostatic weights. K = -dF/dq is
+//   K_dev = sum over bonds of kd C^T C, C = du_ij/d(q_i, q_j) = [-I, h | I, h], h = (r_y, -r_x) / 2,
+//   K_hyd (the rows of particle i) = -sum_k hw c r_k (grad sig_m_i + grad sig_m_j)^T,
+// where grad sig_m_i is -a_i at u_i, a_i = sum_k sw c r_k, and sw c r_k at u_j.
+template <class Real>
+struct LinearBond {
+  double rx, ry, kd, hydro, strain;  // r0, g K_dev, hw / |r0|^2, sw / |r0|^2
+};
+
+template <class Real>
+LinearBond<Real> linear_bond(const Body<Real>& body, int k, std::size_t i) {
+  const auto& c = body.slots()[std::size_t(k)];
+  const double inv2 = double(c.inv_len0_2);
+  return {double(c.r0x), double(c.r0y), double(body.bonds.pair_factor[std::size_t(k) * body.bonds.stride + i]) * double(c.dev_stiffness),
+          double(c.hydro_weight) * inv2, double(c.strain_weight) * inv2};
+}
+
+// The 3 x 3 diagonal blocks of the linear stiffness (rows and columns x, y, theta), without a
+// product: the block of particle i is its bonds' kd C_i^T C_i and, of the hydrostatic part, its
+// own sig_m's and its neighbours' dependence on u_i (every term of K_ii; the probes of an earlier
+// version took 51 force evaluations for what is one pass over the bonds).
+template <class Real, class Sink>
+void linear_diagonal_blocks(const Body<Real>& body, Sink&& sink) {
+  const auto& bonds = body.bonds;
+  for_each_chunk(body.size(), [&](std::size_t begin, std::size_t end) {
+    for (std::size_t i = begin; i < end; ++i) {
+      double a[2] = {0, 0};  // sum_k sw c r_k: -d sig_m_i / d u_i
+      for (int k = 0; k < bonds.slots; ++k) {
+        if (!bonds.has(k, i)) continue;
+        const LinearBond<Real> b = linear_bond(body, k, i);
+        a[0] += b.strain * b.rx, a[1] += b.strain * b.ry;
+      }
+      double m[9] = {0, 0, 0, 0, 0, 0, 0, 0, 0};
+      for (int k = 0; k < bonds.slots; ++k) {
+        if (!bonds.has(k, i)) continue;
+        const LinearBond<Real> b = linear_bond(body, k, i);
+        // kd C_i^T C_i, C_i = [[-1, 0, r_y / 2], [0, -1, -r_x / 2]].
+        m[0] += b.kd, m[4] += b.kd;
+        m[2] -= 0.5 * b.kd * b.ry, m[6] -= 0.5 * b.kd * b.ry;
+        m[5] += 0.5 * b.kd * b.rx, m[7] += 0.5 * b.kd * b.rx;
+        m[8] += 0.25 * b.kd * (b.rx * b.rx + b.ry * b.ry);
+        // hw c r_k (a_i + sw c r_k)^T: the force of bond k on i through sig_m_i and sig_m_j.
+        const double gx = a[0] + b.strain * b.rx, gy = a[1] + b.strain * b.ry;
+        m[0] += b.hydro * b.rx * gx, m[1] += b.hydro * b.rx * gy;
+        m[3] += b.hydro * b.ry * gx, m[4] += b.hydro * b.ry * gy;
+      }
+      sink(i, m);
+    }
+  });
+}
+
+// One aggregate's rows of a coarse matrix: a 3 x 3 block, [3 r + m], for each aggregate it
+// couples to.
+struct CoarseRow {
+  std::vector<std::uint32_t> column;
+  std::vector<std::array<double, 9>> block;
+  std::array<double, 9>& at(std::uint32_t a) {
+    for (std::size_t e = 0; e < column.size(); ++e)
+      if (column[e] == a) return block[e];
+    column.push_back(a);
+    block.push_back({});
+    return block.back();
+  }
+};
+
+// A = P^T K P of the linear stiffness, with P the rigid modes of the aggregates, bond by bond from
+// the expressions of linear_diagonal_blocks' comment, without a product of K: each aggregate's rows
+// from its own particles (its bonds' kd (C T)^T (C T), and the hydrostatic forces on its particles
+// against the coarse gradients of the sig_m they depend on), in parallel, every sum in the order
+// of the aggregate's particles and their slots. mode(q, m, d) is P's entry at particle q's dof d
+// for mode m of q's aggregate (0 at a fixed dof).
+template <class Real, class Mode>
+std::vector<CoarseRow> linear_coarse_rows(const Body<Real>& body, const std::vector<std::int32_t>& aggregate,
+                                          const std::vector<std::uint32_t>& member_start,
+                                          const std::vector<std::uint32_t>& members, Mode&& mode) {
+  const auto& bonds = body.bonds;
+  const std::size_t aggregates = member_start.size() - 1;
+  std::vector<CoarseRow> rows(aggregates);
+  // t[m] = the mode m's displacement at particle q, along v.
+  const auto along = [&](std::size_t q, double vx, double vy, double* t) {
+    for (int m = 0; m < 3; ++m) t[m] = mode(q, m, 0) * vx + mode(q, m, 1) * vy;
+  };
+  // Adds s (d sig_m_p / dq) P, times the coarse row vector w (3 values), into `row`.
+  const auto add_sigma_gradient = [&](std::size_t p, const double* w, double s, CoarseRow& row) {
+    double ax = 0, ay = 0;
+    double t[3];
+    for (int k = 0; k < bonds.slots; ++k) {
+      if (!bonds.has(k, p)) continue;
+      const LinearBond<Real> b = linear_bond(body, k, p);
+      ax += b.strain * b.rx, ay += b.strain * b.ry;
+      const std::size_t j = std::size_t(bonds.at(k, p));
+      along(j, s * b.strain * b.rx, s * b.strain * b.ry, t);
+      std::array<double, 9>& block = row.at(std::uint32_t(aggregate[j]));
+      for (int r = 0; r < 3; ++r)
+        for (int m = 0; m < 3; ++m) block[std::size_t(3 * r + m)] += w[r] * t[m];
+    }
+    along(p, -s * ax, -s * ay, t);
+    std::array<double, 9>& block = row.at(std::uint32_t(aggregate[p]));
+    for (int r = 0; r < 3; ++r)
+      for (int m = 0; m < 3; ++m) block[std::size_t(3 * r + m)] += w[r] * t[m];
+  };
+  for_each_chunk(aggregates, [&](std::size_t begin, std::size_t end) {
+    for (std::size_t a = begin; a < end; ++a) {
+      CoarseRow& row = rows[a];
+      row.at(std::uint32_t(a));  // the diagonal block first
+      for (std::uint32_t e = member_start[a]; e < member_start[a + 1]; ++e) {
+        const std::size_t i = members[e];
+        double hydro_sum[3] = {0, 0, 0};  // sum_k hw c (P_i^T r_k): the rows' weights of grad sig_m_i
+        for (int k = 0; k < bonds.slots; ++k) {
+          if (!bonds.has(k, i)) continue;
+          const LinearBond<Real> b = linear_bond(body, k, i);
+          const std::size_t j = std::size_t(bonds.at(k, i));
+          const std::uint32_t aj = std::uint32_t(aggregate[j]);
+          // W = C P over the two particles: W_i = C_i P_i, W_j = C_j P_j (2 x 3 each).
+          double wi[2][3], wj[2][3];
+          for (int m = 0; m < 3; ++m) {
+            wi[0][m] = -mode(i, m, 0) + 0.5 * b.ry * mode(i, m, 2);
+            wi[1][m] = -mode(i, m, 1) - 0.5 * b.rx * mode(i, m, 2);
+            wj[0][m] = mode(j, m, 0) + 0.5 * b.ry * mode(j, m, 2);
+            wj[1][m] = mode(j, m, 1) - 0.5 * b.rx * mode(j, m, 2);
+          }
+          if (aj == a) {
+            if (j > i) {  // inside the aggregate: the bond once, from its lower end
+              std::array<double, 9>& block = row.at(aj);
+              for (int r = 0; r < 3; ++r)
+                for (int m = 0; m < 3; ++m)
+                  block[std::size_t(3 * r + m)] +=
+                      b.kd * ((wi[0][r] + wj[0][r]) * (wi[0][m] + wj[0][m]) + (wi[1][r] + wj[1][r]) * (wi[1][m] + wj[1][m]));
+            }
+          } else {
+            std::array<double, 9>& own = row.at(std::uint32_t(a));
+            for (int r = 0; r < 3; ++r)
+              for (int m = 0; m < 3; ++m)
+                own[std::size_t(3 * r + m)] += b.kd * (wi[0][r] * wi[0][m] + wi[1][r] * wi[1][m]);
+            std::array<double, 9>& other = row.at(aj);
+            for (int r = 0; r < 3; ++r)
+              for (int m = 0; m < 3; ++m)
+                other[std::size_t(3 * r + m)] += b.kd * (wi[0][r] * wj[0][m] + wi[1][r] * wj[1][m]);
+          }
+          // The hydrostatic force of bond k on i: -hw c (P_i^T r_k) (grad sig_m_i + grad sig_m_j) P.
+          double t[3];
+          along(i, b.hydro * b.rx, b.hydro * b.ry, t);
+          for (int r = 0; r < 3; ++r) hydro_sum[r] += t[r];
+          if (b.hydro != 0) {
+            const double w[3] = {-t[0], -t[1], -t[2]};
+            add_sigma_gradient(j, w, 1.0, row);
+          }
+        }
+        const double w[3] = {-hydro_sum[0], -hydro_sum[1], -hydro_sum[2]};
+        add_sigma_gradient(i, w, 1.0, row);
+      }
+    }
+  });
+  return rows;
+}
+
+// A = P^T K P by probing K's products (the header): the coarse rows of every aggregate.
+template <class Real, class Mode>
+std::vector<CoarseRow> probed_coarse_rows(const Body<Real>& body, const DofMap& dofs, int block,
+                                          const std::vector<std::int32_t>& aggregate, const AggregateNodes& nodes,
+                                          const std::vector<std::uint32_t>& member_start,
+                                          const std::vector<std::uint32_t>& members, Mode&& mode,
+                                          const LinearOperator& stiffness) {
+  const std::size_t n = body.size(), aggregates = nodes.size();
+  const ProbeColours colours = probe_colours(body, block, aggregate, nodes, member_start, members);
+  std::vector<CoarseRow> rows(aggregates);
+  for (std::size_t b = 0; b < aggregates; ++b)
+    for (std::uint32_t e = colours.coupled_start[b]; e < colours.coupled_start[b + 1]; ++e)
+      rows[b].at(colours.coupled[e]);
+  std::vector<double> row(3 * aggregates);
+  Eigen::VectorXd v(dofs.count), kv;
+  for (int c = 0; c < colours.count; ++c)
+    for (int m = 0; m < 3; ++m) {
+      // v = the mode m of every aggregate of colour c.
+      v.setZero();
+      for (std::size_t q = 0; q < n; ++q)
+        if (colours.of[std::size_t(aggregate[q])] == c)
+          for (int dof = 0; dof < 3; ++dof)
+            if (const int e = dofs.at(q, dof); e >= 0) v[e] = mode(q, m, dof);
+      stiffness(v, kv);
+      // Row (b, mode r) of A_c, column (a, m) with a the aggregate of colour c that b couples to.
+      std::fill(row.begin(), row.end(), 0.0);
+      for (std::size_t q = 0; q < n; ++q) {
+        const std::size_t b = std::size_t(aggregate[q]);
+        for (int r = 0; r < 3; ++r)
+          for (int dof = 0; dof < 3; ++dof)
+            if (const int e = dofs.at(q, dof); e >= 0) row[3 * b + std::size_t(r)] += mode(q, r, dof) * kv[e];
+      }
+      for (std::size_t b = 0; b < aggregates; ++b)
+        for (std::size_t e = 0; e < rows[b].column.size(); ++e) {
+          if (colours.of[rows[b].column[e]] != c) continue;
+          for (int r = 0; r < 3; ++r) rows[b].block[e][std::size_t(3 * r + m)] = row[3 * b + std::size_t(r)];
+        }
+    }
+  return rows;
+}
+
 }  // namespace
 
 template <class Real>
@@ -174,7 +321,7 @@ std::vector<float> inverted_diagonal_blocks(ForceOperator<Real>& work, Kinematic
       for (int c = 0; c < 3; ++c) out[9 * q + std::size_t(3 * r + c)] = float(inv(r, c));
   };
   if (kinematics == Kinematics::small) {
-    probed_diagonal_blocks(work, dofs, invert);
+    linear_diagonal_blocks(body, invert);
   } else {
     tangent_diagonal_blocks(body, kinematics, invert, state);
   }
@@ -251,61 +398,37 @@ bool MultilevelPreconditioner::build(const Body<Real>& body, const DofMap& dofs,
     if (m == 1) return dof == 1 ? 1 : 0;
     return dof == 0 ? -double(arm_y_[q]) : dof == 1 ? double(arm_x_[q]) : 1.0;
   };
-  const ProbeColours colours = probe_colours(body, block, aggregate_, nodes, member_start_, members_);
-  // The 3 x 3 blocks of A_c between each aggregate b and the aggregates it couples to (itself
-  // among them): blocks[9 e + 3 r + m] = A_c(3 b + r, 3 a + m) for a = colours.coupled[e].
-  std::vector<double> blocks(9 * colours.coupled.size(), 0.0);
-  std::vector<double> row(3 * aggregates);
-  Eigen::VectorXd v(dofs.count), kv;
-  for (int c = 0; c < colours.count; ++c)
-    for (int m = 0; m < 3; ++m) {
-      // v = the mode m of every aggregate of colour c.
-      v.setZero();
-      for (std::size_t q = 0; q < n; ++q)
-        if (colours.of[std::size_t(aggregate_[q])] == c)
-          for (int dof = 0; dof < 3; ++dof)
-            if (const int e = dofs.at(q, dof); e >= 0) v[e] = mode(q, m, dof);
-      stiffness(v, kv);
-      // Row (b, mode r) of A_c, column (a, m) with a the aggregate of colour c that b couples to.
-      std::fill(row.begin(), row.end(), 0.0);
-      for (std::size_t q = 0; q < n; ++q) {
-        const std::size_t b = std::size_t(aggregate_[q]);
-        for (int r = 0; r < 3; ++r)
-          for (int dof = 0; dof < 3; ++dof)
-            if (const int e = dofs.at(q, dof); e >= 0) row[3 * b + std::size_t(r)] += mode(q, r, dof) * kv[e];
-      }
-      for (std::size_t b = 0; b < aggregates; ++b)
-        for (std::uint32_t e = colours.coupled_start[b]; e < colours.coupled_start[b + 1]; ++e) {
-          if (colours.of[colours.coupled[e]] != c) continue;
-          for (int r = 0; r < 3; ++r) blocks[9 * e + std::size_t(3 * r + m)] = row[3 * b + std::size_t(r)];
-        }
-    }
-  std::vector<double>().swap(row);
+  // P's entries: the mode values at free dofs.
+  const auto free_mode = [&](std::size_t q, int m, int dof) { return dofs.at(q, dof) >= 0 ? mode(q, m, dof) : 0.0; };
+  // A_c of the linear stiffness bond by bond; of any other K (the tangent at a Newton iterate), by
+  // probing its products.
+  const std::vector<CoarseRow> rows =
+      symmetric && !deformed ? linear_coarse_rows(body, aggregate_, member_start_, members_, free_mode)
+                             : probed_coarse_rows(body, dofs, block, aggregate_, nodes, member_start_, members_,
+                                                  free_mode, stiffness);
   RowMatrix act(coarse_dofs_, coarse_dofs_);
   {
     Eigen::VectorXi per_row(coarse_dofs_);
     for (std::size_t b = 0; b < aggregates; ++b)
-      per_row.segment(Eigen::Index(3 * b), 3)
-          .setConstant(int(3 * (colours.coupled_start[b + 1] - colours.coupled_start[b])));
+      per_row.segment(Eigen::Index(3 * b), 3).setConstant(int(3 * rows[b].column.size()) + 1);
     act.reserve(per_row);
   }
   for (std::size_t b = 0; b < aggregates; ++b)
     for (int r = 0; r < 3; ++r) {
       const int coarse_row = int(3 * b) + r;
       bool used = false;
-      for (std::uint32_t e = colours.coupled_start[b]; e < colours.coupled_start[b + 1]; ++e)
+      for (std::size_t e = 0; e < rows[b].column.size(); ++e)
         for (int m = 0; m < 3; ++m)
-          if (const double value = blocks[9 * e + std::size_t(3 * r + m)]; value != 0) {
-            act.insert(coarse_row, int(3 * colours.coupled[e]) + m) = value;
+          if (const double value = rows[b].block[e][std::size_t(3 * r + m)]; value != 0) {
+            act.insert(coarse_row, int(3 * rows[b].column[e]) + m) = value;
             used = true;
           }
       // Coarse dofs with no free fine dof get an identity row, so that A_c stays regular.
       if (!used) act.insert(coarse_row, coarse_row) = 1.0;
     }
-  std::vector<double>().swap(blocks);
   act.makeCompressed();
-  // Symmetric K: probing leaves round-off asymmetry, and the Cholesky factorisation reads one
-  // triangle.
+  // Symmetric K: either way A_c is symmetric to round-off, and the Cholesky factorisation reads
+  // one triangle.
   return coarse_.build(std::move(act), std::move(nodes), symmetric, hierarchy);
 }
 
