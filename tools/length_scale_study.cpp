@@ -114,10 +114,12 @@ Body<double> design_body(const Scene& scene, const DesignCells& cells) {
   for (std::size_t k = 0; k < cells.i.size(); ++k) sorted.push_back({cells.i[k], cells.j[k]});
   std::sort(sorted.begin(), sorted.end());
   std::vector<bool> keep(body.size());
+  // Supports, loads and frozen cells are in every design of the scene (a smoothed outline can cut
+  // a loaded corner: the load would lose a share).
+  const DesignDomain domain(body, scene.optimize->frozen);
   for (std::size_t q = 0; q < body.size(); ++q)
-    keep[q] =
-        (body.particles.flags[q] & (fixed_x | fixed_y | fixed_rotation)) ||
-        std::binary_search(sorted.begin(), sorted.end(), std::pair{body.particles.i[q], body.particles.j[q]});
+    keep[q] = domain.role(body.particles.i[q], body.particles.j[q]) != CellRole::design ||
+              std::binary_search(sorted.begin(), sorted.end(), std::pair{body.particles.i[q], body.particles.j[q]});
   change_topology(body, keep, {});
   return body;
 }
@@ -167,7 +169,7 @@ SimpSetup simp_setup(const Scene& scene, const Body<double>& full, const DesignD
   if (scene.material.plane != PlaneModel::stress)
     throw InputError(scene.source + ": --simp needs plane stress");
   const double l0 = full.spacing();
-  pr.filter_radius = scene.optimize->rule.filter_radius / l0;
+  pr.filter_radius = requested_filter_radius(scene.optimize->rule, domain, l0) / l0;
   pr.passive_solid.assign(full.size(), 0);
   std::size_t supports = 0;
   const auto& p = full.particles;
@@ -254,10 +256,12 @@ int main(int argc, char** argv) {
     const int finest = *std::max_element(o.refinements.begin(), o.refinements.end());
     const int coarsest = *std::min_element(o.refinements.begin(), o.refinements.end());
     const Scene base = refined_scene(o, 1);
+    const Body<double> base_full = build_body<double>(base);
+    const double radius = requested_filter_radius(base.optimize->rule, DesignDomain(base_full, base.optimize->frozen),
+                                                  base.lattice.spacing);
     const Scene finest_scene = refined_scene(o, finest);
     const Body<double> finest_full = build_body<double>(finest_scene);
     const DesignDomain finest_domain(finest_full, finest_scene.optimize->frozen);
-    const double radius = base.optimize->rule.filter_radius;
     const double thin = o.thin > 0 ? o.thin : radius;
     const double target = base.optimize->rule.target_mass_ratio;
     // The box every grid covers: the domain's bounding box at the coarsest spacing.

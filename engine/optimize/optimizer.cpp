@@ -55,18 +55,26 @@ struct Detachment {
 
 template <class Real>
 Detachment detachment(const Body<Real>& body, const DesignDomain& domain, const std::vector<bool>& keep,
-                      const std::vector<LatticeCell>& born) {
+                      const std::vector<LatticeCell>& born, PreparedDesign<Real>* prepared = nullptr) {
   Detachment d;
   if (std::all_of(keep.begin(), keep.end(), [](bool k) { return k; })) return d;  // births cut nothing
   Body<Real> trial = body;
-  change_topology(trial, keep, born);
+  TopologyChange change = change_topology(trial, keep, born);
   // One pass of the rigidity test is the clean-up's outcome: what the clean-up removes was not
   // reached from the supports, and removing it takes no triangle from what was.
-  const auto attached = rigidly_attached(trial);
+  std::vector<bool> attached = rigidly_attached(trial);
   for (std::size_t q = 0; q < trial.size(); ++q)
     if (!attached[q])
       (domain.removable(trial.particles.i[q], trial.particles.j[q]) ? d.cleaned : d.protected_cut)
           .push_back({trial.particles.i[q], trial.particles.j[q]});
+  if (prepared && d.safe()) {
+    prepared->keep = keep;
+    prepared->born = born;
+    prepared->body = std::move(trial);
+    prepared->change = std::move(change);
+    prepared->attached = std::move(attached);
+    prepared->valid = true;
+  }
   return d;
 }
 
@@ -78,18 +86,20 @@ Detachment detachment(const Body<Real>& body, const DesignDomain& domain, const 
 // that the mass control takes its removals elsewhere; as long as that keeps more each time. If
 // the design is still cut, the highest-stressed half of the remaining removals is cancelled, then
 // half again, down to none.
+// `prepared` receives the compacted design of the changes returned, with its rigidity, when they
+// were checked (the next design's compaction and first clean-up pass, done once).
 template <class Real>
 StageChanges safe_changes(const Body<Real>& body, const DesignDomain& domain,
                           const std::vector<double>& stress, const StressStatistics& stats, double radius,
                           const MassPlan& mass, const RuleSettings& rule, const DesignSymmetry& symmetry,
-                          const CellField* field) {
+                          const CellField* field, PreparedDesign<Real>& prepared) {
   std::vector<bool> kept(body.size(), false);
   const int reach = body.stencil().reach();
   StageChanges changes;
   for (;;) {
     changes = apply_rule(body, domain, stress, stats, radius, mass, rule, &kept, field);
     symmetry.close(body, domain, changes, &kept);
-    const Detachment cut = detachment(body, domain, changes.keep, changes.born);
+    const Detachment cut = detachment(body, domain, changes.keep, changes.born, &prepared);
     if (cut.safe()) return changes;
     // A kept particle whose mirror image the rule removes would go with it (DesignSymmetry::close):
     // the images are kept too.
@@ -114,7 +124,7 @@ StageChanges safe_changes(const Body<Real>& body, const DesignDomain& domain,
     for (std::size_t k = 0; k < allowed; ++k) fewer.keep[removed[k]] = false;
     if (allowed == 0) return fewer;  // no removal at all: nothing to close, nothing cut
     symmetry.close(body, domain, fewer, &kept);
-    if (detachment(body, domain, fewer.keep, fewer.born).safe()) return fewer;
+    if (detachment(body, domain, fewer.keep, fewer.born, &prepared).safe()) return fewer;
   }
 }
 
@@ -163,10 +173,11 @@ void set_case_loads(Body<Real>& body, const LoadCase& load_case) {
 }  // namespace
 
 template <class Real>
-std::size_t remove_unsupported_and_mechanisms(Body<Real>& body, const DesignDomain& domain) {
+std::size_t remove_unsupported_and_mechanisms(Body<Real>& body, const DesignDomain& domain,
+                                              std::vector<bool> attached) {
   std::size_t total = 0;
-  for (;;) {
-    const auto attached = rigidly_attached(body);
+  for (bool first = true;; first = false) {
+    if (!first || attached.size() != body.size()) attached = rigidly_attached(body);
     std::vector<bool> keep(body.size(), true);
     std::size_t drop = 0;
     for (std::size_t p = 0; p < body.size(); ++p)
@@ -391,9 +402,13 @@ StagePlan Optimizer<Real>::plan() {
   } else if (rec.stress.count == 0) {
     plan.stop = "empty";
   } else {
+    prepared_.valid = false;
     plan.changes = safe_changes(body_, domain_, plan.stress, rec.stress, birth_reach(rec.ca_radius),
                                 plan_mass(current, full_, rule), rule, symmetry_,
-                                filter_.active() ? &plan.field : nullptr);
+                                filter_.active() ? &plan.field : nullptr, prepared_);
+    // The design checked last is that of the changes returned only if they came from the check.
+    if (prepared_.valid && (prepared_.keep != plan.changes.keep || prepared_.born != plan.changes.born))
+      prepared_.valid = false;
     if (at_target && ((plan.changes.removed() == 0 && plan.changes.born.empty()) ||
                       compliance_settled(result_.history, rec, settings_)))
       plan.stop = "settled";
@@ -416,19 +431,31 @@ Body<Real> Optimizer<Real>::next_design(const StagePlan& plan, double fraction, 
 
 template <class Real>
 Body<Real> Optimizer<Real>::changed(const Body<Real>& from, const StageChanges& step, std::size_t* cleaned,
-                                    StageTimes* times) const {
+                                    StageTimes* times, PreparedDesign<Real>* prepared) const {
   const auto start = std::chrono::steady_clock::now();
-  Body<Real> next = from;
-  const TopologyChange change = change_topology(next, step.keep, step.born);
+  std::optional<Body<Real>> made;
+  TopologyChange change;
+  std::vector<bool> attached;
+  if (prepared && prepared->valid && prepared->keep == step.keep && prepared->born == step.born) {
+    // Compacted and tested for rigidity when the rule checked these changes.
+    made = std::move(prepared->body);
+    change = std::move(prepared->change);
+    attached = std::move(prepared->attached);
+    prepared->valid = false;
+  } else {
+    made = from;
+    change = change_topology(*made, step.keep, step.born);
+  }
+  Body<Real>& next = *made;
   for (const std::size_t q : change.born) next.particles.birth_stage[q] = std::int32_t(stage_ + 1);
   const auto compacted = std::chrono::steady_clock::now();
-  const std::size_t removed = remove_unsupported_and_mechanisms(next, domain_);
+  const std::size_t removed = remove_unsupported_and_mechanisms(next, domain_, std::move(attached));
   if (cleaned) *cleaned = removed;
   if (times) {
     times->compaction += std::chrono::duration<double>(compacted - start).count();
     times->cleanup += std::chrono::duration<double>(std::chrono::steady_clock::now() - compacted).count();
   }
-  return next;
+  return std::move(next);
 }
 
 template <class Real>
@@ -469,7 +496,7 @@ void Optimizer<Real>::apply(const StagePlan& plan) {
   for (double fraction = 1; fraction >= 0.125; fraction *= 0.5) {
     const StageChanges step = scaled(plan.changes, plan.stress, fraction);
     std::size_t cleaned = 0;
-    Body<Real> trial = changed(step, &cleaned, &rec.times);
+    Body<Real> trial = changed(body_, step, &cleaned, &rec.times, &prepared_);
     std::vector<Body<Real>> trial_cases;
     for (const Body<Real>& other : other_cases_)
       trial_cases.push_back(changed(other, step, nullptr, &rec.times));
@@ -509,7 +536,7 @@ template OptimizeResult optimize(Body<float>&, const DesignDomain&, const Optimi
                                  const StaticSettings&, const StageObserver<float>&);
 template OptimizeResult optimize(Body<double>&, const DesignDomain&, const OptimizeSettings&,
                                  const StaticSettings&, const StageObserver<double>&);
-template std::size_t remove_unsupported_and_mechanisms(Body<float>&, const DesignDomain&);
-template std::size_t remove_unsupported_and_mechanisms(Body<double>&, const DesignDomain&);
+template std::size_t remove_unsupported_and_mechanisms(Body<float>&, const DesignDomain&, std::vector<bool>);
+template std::size_t remove_unsupported_and_mechanisms(Body<double>&, const DesignDomain&, std::vector<bool>);
 
 }  // namespace mpstopo

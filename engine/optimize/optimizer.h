@@ -25,6 +25,7 @@
 #include <chrono>
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <set>
 #include <string>
 #include <vector>
@@ -34,6 +35,7 @@
 #include "engine/optimize/design_symmetry.h"
 #include "engine/optimize/optimize_settings.h"
 #include "engine/optimize/stress_filter.h"
+#include "engine/optimize/topology_change.h"
 #include "engine/solve/static_solver.h"
 
 namespace mpstopo {
@@ -105,6 +107,19 @@ struct OptimizerState {
 // (before its changes are applied).
 template <class Real>
 using StageObserver = std::function<void(const StageRecord&, const Body<Real>&)>;
+
+// The next design as the rule's safety check compacted it (engine/optimize/optimizer.cpp): kept
+// between plan() and apply() so that the stage compacts and tests it once. Valid for the changes
+// it was made of.
+template <class Real>
+struct PreparedDesign {
+  bool valid = false;
+  std::vector<bool> keep;
+  std::vector<LatticeCell> born;
+  std::optional<Body<Real>> body;
+  TopologyChange change;
+  std::vector<bool> attached;  // rigidly_attached of body
+};
 
 // The first half of a stage: what the rule makes of the solved current design.
 struct StagePlan {
@@ -181,9 +196,11 @@ class Optimizer {
   Body<Real> changed(const StageChanges& step, std::size_t* cleaned, StageTimes* times = nullptr) const {
     return changed(body_, step, cleaned, times);
   }
-  // The same of another copy of the design (a load case's).
+  // The same of another copy of the design (a load case's); with `prepared` (the design the rule
+  // compacted when it checked these changes), from it.
   Body<Real> changed(const Body<Real>& from, const StageChanges& step, std::size_t* cleaned,
-                     StageTimes* times = nullptr) const;
+                     StageTimes* times = nullptr, PreparedDesign<Real>* prepared = nullptr) const;
+  PreparedDesign<Real> prepared_;
 
   // The load cases after the first (whose loads body_ carries), each a copy of the design with
   // its own loads and equilibrium; changed with body_ at every stage. Empty for one case.
@@ -225,8 +242,10 @@ OptimizeResult optimize(Body<Real>& body, const DesignDomain& domain, const Opti
                         const StaticSettings& solver, const StageObserver<Real>& observer = {});
 
 // Removes the design particles that are not rigidly attached to the supports, until none is
-// left. Returns how many it removed.
+// left. Returns how many it removed. `attached`, if it is of the body's size, is rigidly_attached
+// of the body as it is (found already).
 template <class Real>
-std::size_t remove_unsupported_and_mechanisms(Body<Real>& body, const DesignDomain& domain);
+std::size_t remove_unsupported_and_mechanisms(Body<Real>& body, const DesignDomain& domain,
+                                              std::vector<bool> attached = {});
 
 }  // namespace mpstopo
