@@ -1,8 +1,14 @@
 // Reading scenes: defaults, every key, and messages that name the file, line, key and problem.
 #include <doctest/doctest.h>
 
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <limits>
+#include <random>
 #include <string>
 
+#include "engine/io/results_io.h"
 #include "engine/io/scene.h"
 #include "engine/io/scene_setup.h"
 #include "tests/test_support.h"
@@ -242,4 +248,56 @@ TEST_CASE("loads: a force is shared, a traction acts on each particle's face") {
   const Body<double> b = build_body<double>(traction);
   for (std::size_t p = 0; p < b.size(); ++p)
     if (b.particles.load_y[p] != 0) CHECK(b.particles.load_y[p] == doctest::Approx(-10 * 0.1 * 1.0));
+}
+
+namespace {
+
+// The text shortest_text replaced, the definition: %.Ng with the fewest N from 9 to 17 that
+// sscanf reads back to the same double.
+std::string shortest_by_search(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.17g", v);
+  double back = 0;
+  for (int digits = 9; digits <= 17; ++digits) {
+    std::snprintf(buf, sizeof buf, "%.*g", digits, v);
+    std::sscanf(buf, "%lf", &back);
+    if (back == v) break;
+  }
+  return buf;
+}
+
+}  // namespace
+
+TEST_CASE("the result files' numbers: the fewest digits from 9 that read back, the bytes of the search") {
+  std::mt19937_64 rng(11);
+  std::uniform_int_distribution<std::uint64_t> bits;
+  std::uniform_real_distribution<double> unit(-1, 1);
+  std::vector<double> values = {0.0,
+                                -0.0,
+                                1.0,
+                                0.1,
+                                1e-5,
+                                1e-4,
+                                123456789.0,
+                                1234567890123.0,
+                                0.30000000000000004,
+                                5e-324,
+                                1.7976931348623157e308,
+                                2.2250738585072014e-308,
+                                1.0 / 3.0,
+                                100.0,
+                                1e21,
+                                std::numeric_limits<double>::infinity(),
+                                -std::numeric_limits<double>::infinity()};
+  for (int k = 0; k < 200000; ++k) {
+    std::uint64_t b = bits(rng);
+    double v;
+    std::memcpy(&v, &b, sizeof v);
+    if (std::isfinite(v)) values.push_back(v);
+    values.push_back(unit(rng) * std::pow(10.0, double(k % 41 - 20)));  // the sizes of results
+    values.push_back(double(float(unit(rng))));                         // a float run's columns
+  }
+  std::size_t differ = 0;
+  for (const double v : values) differ += shortest_text(v) != shortest_by_search(v);
+  CHECK(differ == 0);
 }

@@ -1,23 +1,38 @@
 #include "engine/io/results_io.h"
 
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <charconv>
 #include <cstdio>
 #include <stdexcept>
+#include <string>
+#include <vector>
 
 #include "engine/io/output_file.h"
 
 namespace mpstopo {
 
-// The fewest significant digits (9 to 17) that read back to the same double.
+// The fewest significant digits (9 to 17) that read back to the same double, as %.Ng prints it.
+// That N is the larger of 9 and the digits of the shortest text that reads back (the shortest
+// round trip, which std::to_chars finds in one call): with fewer digits than 9 the correctly
+// rounded 9 digits are the shortest ones and zeros (the shortest lies within half a double's
+// spacing of the value, far inside a rounding interval of 9 digits), which %g drops; with more,
+// the correctly rounded k digits are at least as close to the value as any k digits that read
+// back. So the text is that of the loop of snprintf and sscanf over N = 9 .. 17 it replaces, the
+// same bytes, at a ninth of the calls or fewer.
+std::size_t shortest_text(double v, char* out) {
+  char digits[40];
+  const auto shortest = std::to_chars(digits, digits + sizeof digits, v, std::chars_format::scientific);
+  int count = 0;
+  for (const char* c = digits; c < shortest.ptr && *c != 'e'; ++c) count += *c >= '0' && *c <= '9';
+  const int precision = std::max(9, count);
+  return std::size_t(std::to_chars(out, out + 32, v, std::chars_format::general, precision).ptr - out);
+}
+
 std::string shortest_text(double v) {
   char buf[32];
-  std::snprintf(buf, sizeof buf, "%.17g", v);
-  double back = 0;
-  for (int digits = 9; digits <= 17; ++digits) {
-    std::snprintf(buf, sizeof buf, "%.*g", digits, v);
-    std::sscanf(buf, "%lf", &back);
-    if (back == v) break;
-  }
-  return buf;
+  return std::string(buf, shortest_text(v, buf));
 }
 
 void ensure_directory(const std::filesystem::path& dir) {
@@ -34,10 +49,31 @@ void write_particles_csv(const std::filesystem::path& file, const Body<Real>& bo
   std::ostream& out = file_out.stream();
   const auto& p = body.particles;
   out << "i,j,x0,y0,ux,uy,rotation,von_mises,hydrostatic\n";
-  for (std::size_t q = 0; q < body.size(); ++q)
-    out << p.i[q] << ',' << p.j[q] << ',' << shortest_text(body.x0(q)) << ',' << shortest_text(body.y0(q))
-        << ',' << shortest_text(p.ux[q]) << ',' << shortest_text(p.uy[q]) << ',' << shortest_text(p.theta[q])
-        << ',' << shortest_text(p.von_mises[q]) << ',' << shortest_text(p.sigma_m[q]) << '\n';
+  // Rows formatted into one buffer a chunk of particles, 64 chunks at a time in parallel, written
+  // in order: the text of a 10^6-particle file is never held whole (120 MB).
+  const std::size_t n = body.size(), chunk = 4096, batch = 64;
+  std::vector<std::string> text(batch);
+  for (std::size_t first = 0; first < n; first += chunk * batch) {
+    tbb::parallel_for(std::size_t(0), batch, [&](std::size_t c) {
+      std::string& s = text[c];
+      s.clear();
+      char buf[32];
+      const auto put = [&](double v, char end) {
+        s.append(buf, shortest_text(v, buf));
+        s.push_back(end);
+      };
+      const std::size_t begin = std::min(n, first + c * chunk), end = std::min(n, begin + chunk);
+      for (std::size_t q = begin; q < end; ++q) {
+        s.append(buf, std::size_t(std::to_chars(buf, buf + sizeof buf, p.i[q]).ptr - buf));
+        s.push_back(',');
+        s.append(buf, std::size_t(std::to_chars(buf, buf + sizeof buf, p.j[q]).ptr - buf));
+        s.push_back(',');
+        put(body.x0(q), ','), put(body.y0(q), ','), put(double(p.ux[q]), ','), put(double(p.uy[q]), ',');
+        put(double(p.theta[q]), ','), put(double(p.von_mises[q]), ','), put(double(p.sigma_m[q]), '\n');
+      }
+    });
+    for (const std::string& s : text) out.write(s.data(), std::streamsize(s.size()));
+  }
   file_out.commit();
 }
 

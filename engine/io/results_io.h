@@ -14,8 +14,10 @@
 namespace mpstopo {
 
 // The shortest text that reads back to the same double: the CSV and ParaView files keep every
-// bit of a value without printing 17 digits of each.
+// bit of a value without printing 17 digits of each. %.Ng with the fewest N from 9 to 17.
 std::string shortest_text(double v);
+// The same into `out` (at least 32 bytes, not terminated); returns its length.
+std::size_t shortest_text(double v, char* out);
 
 // Creates the directory if missing; throws std::runtime_error naming it when it cannot.
 void ensure_directory(const std::filesystem::path& dir);

@@ -1,12 +1,14 @@
 #include "engine/io/vtk_files.h"
 
+#include <tbb/parallel_for.h>
 #include <zlib.h>
 
+#include <algorithm>
+#include <atomic>
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
 #include <string>
-#include <unordered_map>
 
 #include "engine/io/output_file.h"
 #include "engine/io/results_io.h"
@@ -39,10 +41,12 @@ const char* vtk_type<std::uint8_t>() {
 // array with its offset into the appended section.
 class AppendedArrays {
  public:
+  // Compresses `values` and frees them: a 10^6-cell file holds each array only until it is packed.
   template <class T>
-  std::string add(const std::string& name, int components, const std::vector<T>& values) {
+  std::string add(const std::string& name, int components, std::vector<T>& values) {
     const std::size_t offset = data_.size();
     compress(reinterpret_cast<const unsigned char*>(values.data()), values.size() * sizeof(T));
+    std::vector<T>().swap(values);
     return "<DataArray type=\"" + std::string(vtk_type<T>()) + "\" Name=\"" + name +
            "\" NumberOfComponents=\"" + std::to_string(components) + "\" format=\"appended\" offset=\"" +
            std::to_string(offset) + "\"/>\n";
@@ -55,20 +59,30 @@ class AppendedArrays {
   void compress(const unsigned char* bytes, std::size_t size) {
     const std::size_t blocks = size == 0 ? 0 : (size + block - 1) / block;
     std::vector<std::uint64_t> header{blocks, block, size == 0 ? 0 : size - (blocks - 1) * block};
-    std::string compressed;
-    std::vector<unsigned char> buffer(compressBound(block));
-    for (std::size_t b = 0; b < blocks; ++b) {
+    // Each block compressed on its own (as the format has it), the blocks in parallel, appended
+    // in order: the same bytes as one after the other.
+    std::vector<std::vector<unsigned char>> compressed(blocks);
+    std::atomic<bool> failed{false};
+    tbb::parallel_for(std::size_t(0), blocks, [&](std::size_t b) {
       const std::size_t length = std::min(block, size - b * block);
+      std::vector<unsigned char>& buffer = compressed[b];
+      buffer.resize(compressBound(uLong(length)));
       uLongf out = uLongf(buffer.size());
       // Level 1: the files are written while the optimiser waits; the higher levels gained
       // little on these arrays.
-      if (compress2(buffer.data(), &out, bytes + b * block, uLong(length), 1) != Z_OK)
-        throw std::runtime_error("zlib compress2 failed");
-      header.push_back(out);
-      compressed.append(reinterpret_cast<const char*>(buffer.data()), out);
-    }
+      if (compress2(buffer.data(), &out, bytes + b * block, uLong(length), 1) != Z_OK) failed = true;
+      buffer.resize(out);
+    });
+    if (failed) throw std::runtime_error("zlib compress2 failed");
+    std::size_t total = 0;
+    for (const auto& c : compressed) header.push_back(c.size()), total += c.size();
+    // Grown to its size at once: doubling would hold up to twice the data.
+    data_.reserve(data_.size() + header.size() * sizeof(std::uint64_t) + total);
     data_.append(reinterpret_cast<const char*>(header.data()), header.size() * sizeof(std::uint64_t));
-    data_ += compressed;
+    for (auto& c : compressed) {
+      data_.append(reinterpret_cast<const char*>(c.data()), c.size());
+      std::vector<unsigned char>().swap(c);
+    }
   }
 
   std::string data_;
@@ -89,17 +103,22 @@ void write_vtu(const std::filesystem::path& file, const Body<Real>& body) {
   const std::size_t n = body.size();
   const double l0 = body.spacing();
 
-  // Corners numbered in the order the cells first reach them: the file does not depend on a
-  // hash table's order.
-  std::unordered_map<std::uint64_t, std::int64_t> corner_id;
-  corner_id.reserve(2 * n + 16);
+  // Corners numbered in the order the cells first reach them, found on a dense grid of the
+  // cells' bounding box (a hash table of 4 n lookups took a second at 10^6 cells).
+  std::int32_t imin = 0, imax = -1, jmin = 0, jmax = -1;
+  if (n > 0) {
+    imin = *std::min_element(p.i.begin(), p.i.end()), imax = *std::max_element(p.i.begin(), p.i.end());
+    jmin = *std::min_element(p.j.begin(), p.j.end()), jmax = *std::max_element(p.j.begin(), p.j.end());
+  }
+  const std::size_t grid_width = std::size_t(std::int64_t(imax) - imin + 2);
+  std::vector<std::int64_t> corner_id(n > 0 ? grid_width * std::size_t(std::int64_t(jmax) - jmin + 2) : 0,
+                                      -1);
   std::vector<std::int32_t> corner_i, corner_j;
   std::vector<std::int64_t> connectivity(4 * n), offsets(n);
   const auto corner = [&](std::int32_t i, std::int32_t j) {
-    const std::uint64_t key = (std::uint64_t(std::uint32_t(i)) << 32) | std::uint32_t(j);
-    const auto [it, inserted] = corner_id.try_emplace(key, std::int64_t(corner_i.size()));
-    if (inserted) corner_i.push_back(i), corner_j.push_back(j);
-    return it->second;
+    std::int64_t& id = corner_id[std::size_t(j - jmin) * grid_width + std::size_t(i - imin)];
+    if (id < 0) id = std::int64_t(corner_i.size()), corner_i.push_back(i), corner_j.push_back(j);
+    return id;
   };
   for (std::size_t q = 0; q < n; ++q) {
     // VTK_PIXEL's order: (x0, y0), (x1, y0), (x0, y1), (x1, y1).
@@ -129,6 +148,8 @@ void write_vtu(const std::filesystem::path& file, const Body<Real>& body) {
   }
   for (std::size_t c = 0; c < corners; ++c)
     corner_u[3 * c] /= cells_at[c], corner_u[3 * c + 1] /= cells_at[c];
+  std::vector<std::int64_t>().swap(corner_id);
+  std::vector<int>().swap(cells_at);
 
   AppendedArrays arrays;
   std::string xml =

@@ -173,14 +173,14 @@ void AggregationHierarchy::gauss_seidel(const Level& level, const Eigen::VectorX
   }
 }
 
-bool AggregationHierarchy::build(RowMatrix a, AggregateNodes nodes, bool symmetric,
+bool AggregationHierarchy::build(RowMatrix&& a, AggregateNodes nodes, bool symmetric,
                                  const HierarchySettings& settings) {
   levels_.clear();
   // Reserved: a Level's sparse matrices have no noexcept move, so a growing vector would copy
   // them all (at 10^6 particles, 220 MB at the peak of the solve).
   levels_.reserve(std::size_t(std::max(1, settings.max_levels)));
   levels_.emplace_back();
-  levels_.back().a = std::move(a);
+  levels_.back().a.swap(a);  // Eigen's move assignment of a sparse matrix copies it
   while (std::size_t(levels_.back().a.rows()) > settings.coarsest_dofs &&
          int(levels_.size()) < settings.max_levels) {
     Level& fine = levels_.back();
@@ -221,7 +221,7 @@ bool AggregationHierarchy::build(RowMatrix a, AggregateNodes nodes, bool symmetr
     coarse.makeCompressed();
     nodes = std::move(next);
     levels_.emplace_back();
-    levels_.back().a = std::move(coarse);
+    levels_.back().a.swap(coarse);
   }
   // Coarse rows left empty (a mode with no stiffness below it) become identity, so that the
   // factorisation stays regular.

@@ -52,7 +52,8 @@ class AggregationHierarchy {
  public:
   // a: the first level's matrix (symmetric, or not: the tangent at a deformed state), its nodes.
   // False if the coarsest factorisation fails (a singular matrix).
-  bool build(RowMatrix a, AggregateNodes nodes, bool symmetric, const HierarchySettings& settings = {});
+  // `a` is taken over (swapped out, left empty): Eigen's sparse matrices copy on a move.
+  bool build(RowMatrix&& a, AggregateNodes nodes, bool symmetric, const HierarchySettings& settings = {});
 
   // x ~ A^-1 b: one V-cycle from x = 0, or the direct solution if there is one level.
   void apply(const Eigen::VectorXd& b, Eigen::VectorXd& x) const;

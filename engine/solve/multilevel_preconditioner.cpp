@@ -118,7 +118,8 @@ template <class Real>
 LinearBond<Real> linear_bond(const Body<Real>& body, int k, std::size_t i) {
   const auto& c = body.slots()[std::size_t(k)];
   const double inv2 = double(c.inv_len0_2);
-  return {double(c.r0x), double(c.r0y), double(body.bonds.pair_factor[std::size_t(k) * body.bonds.stride + i]) * double(c.dev_stiffness),
+  return {double(c.r0x), double(c.r0y),
+          double(body.bonds.pair_factor[std::size_t(k) * body.bonds.stride + i]) * double(c.dev_stiffness),
           double(c.hydro_weight) * inv2, double(c.strain_weight) * inv2};
 }
 
@@ -231,8 +232,8 @@ std::vector<CoarseRow> linear_coarse_rows(const Body<Real>& body, const std::vec
               std::array<double, 9>& block = row.at(aj);
               for (int r = 0; r < 3; ++r)
                 for (int m = 0; m < 3; ++m)
-                  block[std::size_t(3 * r + m)] +=
-                      b.kd * ((wi[0][r] + wj[0][r]) * (wi[0][m] + wj[0][m]) + (wi[1][r] + wj[1][r]) * (wi[1][m] + wj[1][m]));
+                  block[std::size_t(3 * r + m)] += b.kd * ((wi[0][r] + wj[0][r]) * (wi[0][m] + wj[0][m]) +
+                                                           (wi[1][r] + wj[1][r]) * (wi[1][m] + wj[1][m]));
             }
           } else {
             std::array<double, 9>& own = row.at(std::uint32_t(a));
@@ -264,7 +265,8 @@ std::vector<CoarseRow> linear_coarse_rows(const Body<Real>& body, const std::vec
 // A = P^T K P by probing K's products (the header): the coarse rows of every aggregate.
 template <class Real, class Mode>
 std::vector<CoarseRow> probed_coarse_rows(const Body<Real>& body, const DofMap& dofs, int block,
-                                          const std::vector<std::int32_t>& aggregate, const AggregateNodes& nodes,
+                                          const std::vector<std::int32_t>& aggregate,
+                                          const AggregateNodes& nodes,
                                           const std::vector<std::uint32_t>& member_start,
                                           const std::vector<std::uint32_t>& members, Mode&& mode,
                                           const LinearOperator& stiffness) {
@@ -399,33 +401,60 @@ bool MultilevelPreconditioner::build(const Body<Real>& body, const DofMap& dofs,
     return dof == 0 ? -double(arm_y_[q]) : dof == 1 ? double(arm_x_[q]) : 1.0;
   };
   // P's entries: the mode values at free dofs.
-  const auto free_mode = [&](std::size_t q, int m, int dof) { return dofs.at(q, dof) >= 0 ? mode(q, m, dof) : 0.0; };
+  const auto free_mode = [&](std::size_t q, int m, int dof) {
+    return dofs.at(q, dof) >= 0 ? mode(q, m, dof) : 0.0;
+  };
   // A_c of the linear stiffness bond by bond; of any other K (the tangent at a Newton iterate), by
   // probing its products.
-  const std::vector<CoarseRow> rows =
-      symmetric && !deformed ? linear_coarse_rows(body, aggregate_, member_start_, members_, free_mode)
-                             : probed_coarse_rows(body, dofs, block, aggregate_, nodes, member_start_, members_,
-                                                  free_mode, stiffness);
+  std::vector<CoarseRow> rows = symmetric && !deformed
+                                    ? linear_coarse_rows(body, aggregate_, member_start_, members_, free_mode)
+                                    : probed_coarse_rows(body, dofs, block, aggregate_, nodes, member_start_,
+                                                         members_, free_mode, stiffness);
+  // A_c in compressed row storage at once, row by row: the blocks of each row's aggregates in
+  // column order, its nonzeros only (a coarse dof with no free fine dof gets an identity row, so
+  // that A_c stays regular). Counted first, so that the storage is allocated once at its size
+  // (inserting into reserved rows, then compressing, held two copies at the peak).
+  std::vector<std::vector<std::size_t>> order(aggregates);
+  for_each_chunk(aggregates, [&](std::size_t begin, std::size_t end) {
+    for (std::size_t b = begin; b < end; ++b) {
+      order[b].resize(rows[b].column.size());
+      for (std::size_t e = 0; e < order[b].size(); ++e) order[b][e] = e;
+      std::sort(order[b].begin(), order[b].end(),
+                [&](std::size_t e1, std::size_t e2) { return rows[b].column[e1] < rows[b].column[e2]; });
+    }
+  });
+  const auto row_entries = [&](std::size_t b, int r, auto&& f) {
+    bool used = false;
+    for (const std::size_t e : order[b])
+      for (int m = 0; m < 3; ++m)
+        if (const double value = rows[b].block[e][std::size_t(3 * r + m)]; value != 0)
+          f(int(3 * rows[b].column[e]) + m, value), used = true;
+    if (!used) f(int(3 * b) + r, 1.0);
+  };
   RowMatrix act(coarse_dofs_, coarse_dofs_);
   {
-    Eigen::VectorXi per_row(coarse_dofs_);
+    std::vector<int> start(std::size_t(coarse_dofs_) + 1, 0);
     for (std::size_t b = 0; b < aggregates; ++b)
-      per_row.segment(Eigen::Index(3 * b), 3).setConstant(int(3 * rows[b].column.size()) + 1);
-    act.reserve(per_row);
+      for (int r = 0; r < 3; ++r) {
+        int count = 0;
+        row_entries(b, r, [&](int, double) { ++count; });
+        start[3 * b + std::size_t(r) + 1] = count;
+      }
+    for (std::size_t k = 0; k + 1 < start.size(); ++k) start[k + 1] += start[k];
+    act.resizeNonZeros(start.back());
+    std::copy(start.begin(), start.end(), act.outerIndexPtr());
+    for (std::size_t b = 0; b < aggregates; ++b)
+      for (int r = 0; r < 3; ++r) {
+        int at = start[3 * b + std::size_t(r)];
+        row_entries(b, r, [&](int column, double value) {
+          act.innerIndexPtr()[at] = column;
+          act.valuePtr()[at] = value;
+          ++at;
+        });
+      }
   }
-  for (std::size_t b = 0; b < aggregates; ++b)
-    for (int r = 0; r < 3; ++r) {
-      const int coarse_row = int(3 * b) + r;
-      bool used = false;
-      for (std::size_t e = 0; e < rows[b].column.size(); ++e)
-        for (int m = 0; m < 3; ++m)
-          if (const double value = rows[b].block[e][std::size_t(3 * r + m)]; value != 0) {
-            act.insert(coarse_row, int(3 * rows[b].column[e]) + m) = value;
-            used = true;
-          }
-      // Coarse dofs with no free fine dof get an identity row, so that A_c stays regular.
-      if (!used) act.insert(coarse_row, coarse_row) = 1.0;
-    }
+  std::vector<CoarseRow>().swap(rows);
+  std::vector<std::vector<std::size_t>>().swap(order);
   act.makeCompressed();
   // Symmetric K: either way A_c is symmetric to round-off, and the Cholesky factorisation reads
   // one triangle.

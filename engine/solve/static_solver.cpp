@@ -30,15 +30,45 @@ bool below_float_resolution(const Body<Real>& body, const DofMap& dofs, const Ei
     return false;
 }
 
+// What a Newton solve drives to zero: load_scale x the external force plus the internal one,
+// less `shift` times a fixed vector over the free dofs (the continuation from a warm start), if
+// there is one. Its norm weighs torques by 1 / l0, as residual_norm does.
+struct ResidualShift {
+  const Eigen::VectorXd* vector = nullptr;
+  double scale = 0;
+};
+
+template <class Real>
+Eigen::VectorXd shifted_residual(const Body<Real>& body, const DofMap& dofs, double load_scale,
+                                 const ResidualShift& shift) {
+  Eigen::VectorXd r = residual_vector(body, dofs, load_scale);
+  if (shift.vector) r -= shift.scale * *shift.vector;
+  return r;
+}
+
+template <class Real>
+double shifted_residual_norm(const Body<Real>& body, const DofMap& dofs, double load_scale,
+                             const ResidualShift& shift) {
+  if (!shift.vector) return residual_norm(body, load_scale);
+  const Eigen::VectorXd r = shifted_residual(body, dofs, load_scale, shift);
+  const double torque_weight = 1 / (body.spacing() * body.spacing());
+  double sum = 0;
+  for (std::size_t q = 0; q < body.size(); ++q)
+    for (int dof = 0; dof < 3; ++dof)
+      if (const int e = dofs.at(q, dof); e >= 0) sum += r[e] * r[e] * (dof < 2 ? 1.0 : torque_weight);
+  return std::sqrt(sum);
+}
+
 // Newton at one load factor from the current state. Returns true on convergence.
 template <class Real>
 bool newton_at(Body<Real>& body, const StaticSettings& s, const SolveBudget& budget, const DofMap& dofs,
                NewtonStep<Real>& step, double load_scale, double target, int max_iterations,
-               long long& iterations, std::string& failure, bool& at_working_precision) {
+               long long& iterations, std::string& failure, bool& at_working_precision,
+               const ResidualShift& shift = {}) {
   const bool linear = s.kinematics == Kinematics::small;
   SavedState<Real> start;
   evaluate_forces(body, s.kinematics, s.kernel);
-  double r = residual_norm(body, load_scale);
+  double r = shifted_residual_norm(body, dofs, load_scale, shift);
   for (int it = 0; it < max_iterations; ++it) {
     if (s.progress) s.progress({iterations, target > 0 ? r * s.tolerance / target : r, load_scale});
     if (r <= target) return true;
@@ -53,7 +83,7 @@ bool newton_at(Body<Real>& body, const StaticSettings& s, const SolveBudget& bud
     ++iterations;
     if (!step.prepare(failure)) return false;
     Eigen::VectorXd dq;
-    if (!step.solve(residual_vector(body, dofs, load_scale), dq, target)) {
+    if (!step.solve(shifted_residual(body, dofs, load_scale, shift), dq, target)) {
       failure = budget.exhausted() ? budget.reason()
                                    : "the linear solve of the Newton step failed (a mechanism: a part that "
                                      "can move without resistance)";
@@ -72,7 +102,7 @@ bool newton_at(Body<Real>& body, const StaticSettings& s, const SolveBudget& bud
         if (const int e = dofs.at(q, 2); e >= 0) p.theta[q] += Real(dq[e]);
       }
       evaluate_forces(body, s.kinematics, s.kernel);
-      r = residual_norm(body, load_scale);
+      r = shifted_residual_norm(body, dofs, load_scale, shift);
       continue;
     }
     start.save(body.particles);
@@ -86,11 +116,11 @@ bool newton_at(Body<Real>& body, const StaticSettings& s, const SolveBudget& bud
     for (;;) {
       set_state(body.particles, dofs, start, dq, alpha);
       evaluate_forces(body, s.kinematics, s.kernel);
-      const double trial = residual_norm(body, load_scale);
+      const double trial = shifted_residual_norm(body, dofs, load_scale, shift);
       bool accept = std::isfinite(trial);
       if (accept && !linear && trial > target) {
         Eigen::VectorXd simplified;
-        const bool solved = step.solve(residual_vector(body, dofs, load_scale), simplified, target);
+        const bool solved = step.solve(shifted_residual(body, dofs, load_scale, shift), simplified, target);
         // In float, near the residual's floor the simplified correction is rounding noise of the
         // size of dq, and the test would reject every step: a trial whose own correction is below
         // float's resolution is converged at working precision.
@@ -135,11 +165,44 @@ StaticResult newton(Body<Real>& body, const StaticSettings& s, const SolveBudget
                      result.iterations, failure, result.at_working_precision);
   };
   // The last accepted load increment's state (finite kinematics: saved once the increments start).
-  SavedState<Real> accepted;
+  SavedState<Real> accepted, warm;
+  const bool warm_start = s.kinematics == Kinematics::finite && state_max_norm(body, dofs) > 0;
+  if (warm_start) warm.save(body.particles);
   if (try_step(1.0)) {
     result.load_steps = 1;
     result.converged = true;
-  } else if (s.kinematics == Kinematics::finite && result.iterations < s.max_iterations) {
+  }
+  if (!result.converged && warm_start && result.iterations < s.max_iterations && !budget.exhausted()) {
+    // From a warm start whose Newton steps do not converge (a design whose last change left it
+    // far from its new equilibrium, with a tangent close to singular: steps of the size of the
+    // body, cut to nothing by the monotonicity test), a continuation from the warm start itself
+    // rather than load steps from the reference: R(q) - (1 - t) R(q_warm) = 0 for t from 0, where
+    // the warm start solves it, to 1, the equilibrium, in steps that halve when one fails.
+    warm.restore(body.particles);
+    evaluate_forces(body, s.kinematics, s.kernel);
+    const Eigen::VectorXd warm_residual = residual_vector(body, dofs, 1.0);
+    accepted.save(body.particles);
+    double done = 0, step_size = 0.25;
+    while (done < 1) {
+      const double next = std::min(1.0, done + step_size);
+      const ResidualShift shift{&warm_residual, 1 - next};
+      if (newton_at(body, s, budget, dofs, step, 1.0, s.tolerance * f_ext, per_step, result.iterations,
+                    failure, result.at_working_precision, shift)) {
+        done = next;
+        ++result.continuation_steps;
+        accepted.save(body.particles);
+        step_size *= 1.5;
+      } else {
+        accepted.restore(body.particles);
+        step_size *= 0.5;
+        if (step_size < 1e-3 || result.iterations >= s.max_iterations || budget.exhausted()) break;
+      }
+    }
+    result.converged = done >= 1;
+    if (result.converged) result.load_steps = 1;
+  }
+  if (!result.converged && s.kinematics == Kinematics::finite && result.iterations < s.max_iterations &&
+      !budget.exhausted()) {
     // Load increments from the unloaded reference state, halved when one fails.
     body.particles.ux.assign(body.size(), Real(0));
     body.particles.uy.assign(body.size(), Real(0));

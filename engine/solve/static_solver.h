@@ -56,8 +56,10 @@ struct StaticSettings {
 struct StaticResult {
   bool converged = false;
   long long iterations = 0;  // Newton iterations, or time steps of dynamic relaxation
-  int load_steps = 0;        // Newton: accepted load increments
-  double residual = 0;       // |residual| / |external force| at the end
+  int load_steps = 0;        // Newton: accepted load increments (from the reference, when not 1)
+  // Newton: steps of the continuation from a warm start whose own Newton steps did not converge.
+  int continuation_steps = 0;
+  double residual = 0;  // |residual| / |external force| at the end
   // Newton in float: converged with the correction below the float resolution of the state,
   // the residual above the tolerance (its floor in float, see static_solver.cpp).
   bool at_working_precision = false;
