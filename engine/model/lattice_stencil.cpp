@@ -33,14 +33,16 @@ LatticeStencil::LatticeStencil(double influence_radius) : influence_radius_(infl
     n0_ += weight_.back();
     reach_ = std::max({reach_, std::abs(o.di), std::abs(o.dj)});
   }
+  // Slots by offset on a (2 reach + 1)^2 table: the rigidity test looks slots up by offset for
+  // every pair of bonds of every particle (a linear search was 4 % of a design's instructions).
+  const int side = 2 * reach_ + 1;
+  slot_table_.assign(std::size_t(side * side), -1);
+  for (int k = 0; k < size(); ++k) {
+    const LatticeOffset& o = offsets_[std::size_t(k)];
+    slot_table_[std::size_t((o.dj + reach_) * side + (o.di + reach_))] = k;
+  }
   for (int k = 0; k < size(); ++k)
     opposite_.push_back(slot_of(-offsets_[std::size_t(k)].di, -offsets_[std::size_t(k)].dj));
-}
-
-int LatticeStencil::slot_of(int di, int dj) const {
-  for (int k = 0; k < size(); ++k)
-    if (offsets_[std::size_t(k)].di == di && offsets_[std::size_t(k)].dj == dj) return k;
-  return -1;
 }
 
 }  // namespace mpstopo

@@ -31,13 +31,17 @@ class LatticeStencil {
   int reach() const { return reach_; }
   double influence_radius() const { return influence_radius_; }
   // Slot of an offset, or -1 if that offset is not a bond.
-  int slot_of(int di, int dj) const;
+  int slot_of(int di, int dj) const {
+    if (di < -reach_ || di > reach_ || dj < -reach_ || dj > reach_) return -1;
+    return slot_table_[std::size_t((dj + reach_) * (2 * reach_ + 1) + (di + reach_))];
+  }
 
  private:
   double influence_radius_;
   std::vector<LatticeOffset> offsets_;
   std::vector<double> distance_, weight_;
   std::vector<int> opposite_;
+  std::vector<int> slot_table_;  // [(dj + reach) (2 reach + 1) + di + reach]
   double n0_ = 0;
   int reach_ = 0;
 };

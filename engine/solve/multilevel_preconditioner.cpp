@@ -173,59 +173,69 @@ struct CoarseRow {
 
 // A = P^T K P of the linear stiffness, with P the rigid modes of the aggregates, bond by bond from
 // the expressions of linear_diagonal_blocks' comment, without a product of K: each aggregate's rows
-// from its own particles (its bonds' kd (C T)^T (C T), and the hydrostatic forces on its particles
-// against the coarse gradients of the sig_m they depend on), in parallel, every sum in the order
-// of the aggregate's particles and their slots. mode(q, m, d) is P's entry at particle q's dof d
-// for mode m of q's aggregate (0 at a fixed dof).
-template <class Real, class Mode>
-std::vector<CoarseRow> linear_coarse_rows(const Body<Real>& body, const std::vector<std::int32_t>& aggregate,
+// from its own particles' bonds, kd (C P)^T (C P), and from the hydrostatic part. hw / sw is the
+// same for every slot (V / lambda), so that the hydrostatic forces derive from
+// (hw / sw) sum_p sig_m_p^2 / 2 and K_hyd = sum_p h_p s_p^T, with s_p = grad sig_m_p and h_p the
+// same sum with hw in place of sw: every particle p whose bonds reach the aggregate adds
+// (P_a^T h_p) (P^T s_p)^T to its rows. In parallel by aggregate, every sum in the order of the
+// aggregate's particles (and of the stars, ascending) and their slots. mode(q, m, d) is P's entry
+// at particle q's dof d for mode m of q's aggregate (0 at a fixed dof).
+// P's three rows at a particle (its x, y and rotation dofs) over its aggregate's modes: a
+// translation x, a translation y and the rotation about the centroid, (-(y - yc), x - xc, 1); 0 at
+// a fixed dof.
+struct ModeRows {
+  double x[3], y[3], t[3];
+  ModeRows(const DofMap& dofs, std::size_t q, double arm_x, double arm_y) {
+    const double fx = dofs.at(q, 0) >= 0, fy = dofs.at(q, 1) >= 0, ft = dofs.at(q, 2) >= 0;
+    x[0] = fx, x[1] = 0, x[2] = -arm_y * fx;
+    y[0] = 0, y[1] = fy, y[2] = arm_x * fy;
+    t[0] = 0, t[1] = 0, t[2] = ft;
+  }
+};
+
+template <class Real>
+std::vector<CoarseRow> linear_coarse_rows(const Body<Real>& body, const DofMap& dofs,
+                                          const std::vector<std::int32_t>& aggregate,
                                           const std::vector<std::uint32_t>& member_start,
-                                          const std::vector<std::uint32_t>& members, Mode&& mode) {
+                                          const std::vector<std::uint32_t>& members,
+                                          const std::vector<float>& arm_x, const std::vector<float>& arm_y) {
   const auto& bonds = body.bonds;
   const std::size_t aggregates = member_start.size() - 1;
   std::vector<CoarseRow> rows(aggregates);
-  // t[m] = the mode m's displacement at particle q, along v.
-  const auto along = [&](std::size_t q, double vx, double vy, double* t) {
-    for (int m = 0; m < 3; ++m) t[m] = mode(q, m, 0) * vx + mode(q, m, 1) * vy;
+  const auto rows_of = [&](std::size_t q) { return ModeRows(dofs, q, double(arm_x[q]), double(arm_y[q])); };
+  // P^T of a force on one particle: t[m] = the mode m's displacement at particle q, along v.
+  const auto along = [&](const ModeRows& pq, double vx, double vy, double* t) {
+    for (int m = 0; m < 3; ++m) t[m] = pq.x[m] * vx + pq.y[m] * vy;
   };
-  // Adds s (d sig_m_p / dq) P, times the coarse row vector w (3 values), into `row`.
-  const auto add_sigma_gradient = [&](std::size_t p, const double* w, double s, CoarseRow& row) {
-    double ax = 0, ay = 0;
-    double t[3];
-    for (int k = 0; k < bonds.slots; ++k) {
-      if (!bonds.has(k, p)) continue;
-      const LinearBond<Real> b = linear_bond(body, k, p);
-      ax += b.strain * b.rx, ay += b.strain * b.ry;
-      const std::size_t j = std::size_t(bonds.at(k, p));
-      along(j, s * b.strain * b.rx, s * b.strain * b.ry, t);
-      std::array<double, 9>& block = row.at(std::uint32_t(aggregate[j]));
-      for (int r = 0; r < 3; ++r)
-        for (int m = 0; m < 3; ++m) block[std::size_t(3 * r + m)] += w[r] * t[m];
-    }
-    along(p, -s * ax, -s * ay, t);
-    std::array<double, 9>& block = row.at(std::uint32_t(aggregate[p]));
-    for (int r = 0; r < 3; ++r)
-      for (int m = 0; m < 3; ++m) block[std::size_t(3 * r + m)] += w[r] * t[m];
+  struct StarEntry {
+    std::uint32_t aggregate;
+    double h[3], s[3];
   };
   for_each_chunk(aggregates, [&](std::size_t begin, std::size_t end) {
+    std::vector<std::uint32_t> stars;
+    std::vector<StarEntry> star;
     for (std::size_t a = begin; a < end; ++a) {
       CoarseRow& row = rows[a];
       row.at(std::uint32_t(a));  // the diagonal block first
+      stars.clear();
       for (std::uint32_t e = member_start[a]; e < member_start[a + 1]; ++e) {
         const std::size_t i = members[e];
-        double hydro_sum[3] = {0, 0, 0};  // sum_k hw c (P_i^T r_k): the rows' weights of grad sig_m_i
+        const ModeRows pi = rows_of(i);
+        stars.push_back(std::uint32_t(i));
         for (int k = 0; k < bonds.slots; ++k) {
           if (!bonds.has(k, i)) continue;
           const LinearBond<Real> b = linear_bond(body, k, i);
           const std::size_t j = std::size_t(bonds.at(k, i));
+          const ModeRows pj = rows_of(j);
+          stars.push_back(std::uint32_t(j));
           const std::uint32_t aj = std::uint32_t(aggregate[j]);
           // W = C P over the two particles: W_i = C_i P_i, W_j = C_j P_j (2 x 3 each).
           double wi[2][3], wj[2][3];
           for (int m = 0; m < 3; ++m) {
-            wi[0][m] = -mode(i, m, 0) + 0.5 * b.ry * mode(i, m, 2);
-            wi[1][m] = -mode(i, m, 1) - 0.5 * b.rx * mode(i, m, 2);
-            wj[0][m] = mode(j, m, 0) + 0.5 * b.ry * mode(j, m, 2);
-            wj[1][m] = mode(j, m, 1) - 0.5 * b.rx * mode(j, m, 2);
+            wi[0][m] = -pi.x[m] + 0.5 * b.ry * pi.t[m];
+            wi[1][m] = -pi.y[m] - 0.5 * b.rx * pi.t[m];
+            wj[0][m] = pj.x[m] + 0.5 * b.ry * pj.t[m];
+            wj[1][m] = pj.y[m] - 0.5 * b.rx * pj.t[m];
           }
           if (aj == a) {
             if (j > i) {  // inside the aggregate: the bond once, from its lower end
@@ -245,17 +255,44 @@ std::vector<CoarseRow> linear_coarse_rows(const Body<Real>& body, const std::vec
               for (int m = 0; m < 3; ++m)
                 other[std::size_t(3 * r + m)] += b.kd * (wi[0][r] * wj[0][m] + wi[1][r] * wj[1][m]);
           }
-          // The hydrostatic force of bond k on i: -hw c (P_i^T r_k) (grad sig_m_i + grad sig_m_j) P.
-          double t[3];
-          along(i, b.hydro * b.rx, b.hydro * b.ry, t);
-          for (int r = 0; r < 3; ++r) hydro_sum[r] += t[r];
-          if (b.hydro != 0) {
-            const double w[3] = {-t[0], -t[1], -t[2]};
-            add_sigma_gradient(j, w, 1.0, row);
-          }
         }
-        const double w[3] = {-hydro_sum[0], -hydro_sum[1], -hydro_sum[2]};
-        add_sigma_gradient(i, w, 1.0, row);
+      }
+      // The stars that reach the aggregate: its particles and their neighbours, each once.
+      std::sort(stars.begin(), stars.end());
+      stars.erase(std::unique(stars.begin(), stars.end()), stars.end());
+      for (const std::uint32_t sp : stars) {
+        const std::size_t p = sp;
+        // P^T h_p and P^T s_p, aggregate by aggregate.
+        star.clear();
+        const auto add = [&](std::size_t q, double hx, double hy, double sx, double sy) {
+          const std::uint32_t g = std::uint32_t(aggregate[q]);
+          StarEntry* entry = nullptr;
+          for (StarEntry& x : star)
+            if (x.aggregate == g) entry = &x;
+          if (!entry) star.push_back({g, {0, 0, 0}, {0, 0, 0}}), entry = &star.back();
+          double th[3], ts[3];
+          const ModeRows pq = rows_of(q);
+          along(pq, hx, hy, th);
+          along(pq, sx, sy, ts);
+          for (int m = 0; m < 3; ++m) entry->h[m] += th[m], entry->s[m] += ts[m];
+        };
+        double hx = 0, hy = 0, sx = 0, sy = 0;
+        for (int k = 0; k < bonds.slots; ++k) {
+          if (!bonds.has(k, p)) continue;
+          const LinearBond<Real> b = linear_bond(body, k, p);
+          add(std::size_t(bonds.at(k, p)), b.hydro * b.rx, b.hydro * b.ry, b.strain * b.rx, b.strain * b.ry);
+          hx += b.hydro * b.rx, hy += b.hydro * b.ry, sx += b.strain * b.rx, sy += b.strain * b.ry;
+        }
+        add(p, -hx, -hy, -sx, -sy);
+        const StarEntry* own = nullptr;
+        for (const StarEntry& x : star)
+          if (x.aggregate == std::uint32_t(a)) own = &x;
+        if (!own) continue;  // the star reaches the aggregate's particles only through their bonds
+        for (const StarEntry& x : star) {
+          std::array<double, 9>& block = row.at(x.aggregate);
+          for (int r = 0; r < 3; ++r)
+            for (int m = 0; m < 3; ++m) block[std::size_t(3 * r + m)] += own->h[r] * x.s[m];
+        }
       }
     }
   });
@@ -406,10 +443,11 @@ bool MultilevelPreconditioner::build(const Body<Real>& body, const DofMap& dofs,
   };
   // A_c of the linear stiffness bond by bond; of any other K (the tangent at a Newton iterate), by
   // probing its products.
-  std::vector<CoarseRow> rows = symmetric && !deformed
-                                    ? linear_coarse_rows(body, aggregate_, member_start_, members_, free_mode)
-                                    : probed_coarse_rows(body, dofs, block, aggregate_, nodes, member_start_,
-                                                         members_, free_mode, stiffness);
+  std::vector<CoarseRow> rows =
+      symmetric && !deformed
+          ? linear_coarse_rows(body, dofs, aggregate_, member_start_, members_, arm_x_, arm_y_)
+          : probed_coarse_rows(body, dofs, block, aggregate_, nodes, member_start_, members_, free_mode,
+                               stiffness);
   // A_c in compressed row storage at once, row by row: the blocks of each row's aggregates in
   // column order, its nonzeros only (a coarse dof with no free fine dof gets an identity row, so
   // that A_c stays regular). Counted first, so that the storage is allocated once at its size
