@@ -284,7 +284,7 @@ TEST_CASE("a run ends on the best design it met at the target, not on where the 
   CHECK(last_run.design.compliance * last_run.design.mass_ratio > 1.05 * best);
 }
 
-TEST_CASE("the default length scale: the 80 x 50 cantilever has one design at spacings 1, 0.5 and 0.25" *
+TEST_CASE("the default length scale: the 80 x 50 cantilever has one design at spacings 1 and 0.5 and 0.25" *
           doctest::test_suite("slow")) {
   std::vector<DesignCells> designs;
   for (const double spacing : {1.0, 0.5, 0.25}) {

@@ -31,7 +31,7 @@ class Writer {
   template <class Column>
   void column(const Column& c) {
     put(std::uint64_t(c.size()));
-    bytes.append(reinterpret_cast<const char*>(c.data()), c.size() * sizeof(c[0]));
+    if (!c.empty()) bytes.append(reinterpret_cast<const char*>(c.data()), c.size() * sizeof(c[0]));
   }
   std::string bytes;
 };
@@ -67,7 +67,8 @@ class Reader {
     if (n != expected) fail("columns of different lengths: a damaged checkpoint");
     need(n * sizeof(c[0]));
     c.resize(n);
-    std::memcpy(c.data(), bytes_.data() + at_, n * sizeof(c[0]));
+    // An empty column's data() may be null, which memcpy may not be given even for no bytes.
+    if (n != 0) std::memcpy(c.data(), bytes_.data() + at_, n * sizeof(c[0]));
     at_ += n * sizeof(c[0]);
   }
   std::size_t at() const { return at_; }
