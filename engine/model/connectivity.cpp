@@ -1,11 +1,9 @@
 #include "engine/model/connectivity.h"
 
-#include <tbb/blocked_range.h>
-#include <tbb/enumerable_thread_specific.h>
-#include <tbb/parallel_for.h>
-
+#include <algorithm>
 #include <atomic>
 #include <cstdint>
+#include <stdexcept>
 
 #include "engine/model/force_evaluator.h"
 
@@ -97,73 +95,83 @@ std::vector<bool> rigidly_attached(const Body<Real>& body) {
   const auto supported = [&](std::size_t q) {
     return (p.flags[q] & (fixed_x | fixed_y | fixed_rotation)) != 0;
   };
-  // The slot of the bond from a to b, looked up by lattice offset.
-  const auto slot_between = [&](std::size_t a, std::size_t b) {
-    return stencil.slot_of(p.i[b] - p.i[a], p.j[b] - p.j[a]);
+  // A bond's number: its slot at its end of the lower index, times n, plus that index.
+  const auto bond = [&](std::size_t a, std::size_t b) {
+    if (a > b) std::swap(a, b);
+    return std::uint32_t(std::size_t(stencil.slot_of(p.i[b] - p.i[a], p.j[b] - p.j[a])) * n + a);
   };
-  // Reached bonds, each marked once, at its end of the lower index. A breadth-first search over
-  // triangles, one frontier of bonds at a time, the frontier's bonds in parallel: a bond is
-  // reached by whichever triangle marks it first, and what is reached in the end is the same set
-  // whatever the order (the closure of the supports' triangles), so the result does not depend
-  // on the number of threads.
-  std::vector<char> mark(std::size_t(slots) * n, 0);
-  const auto at = [&](std::size_t a, std::size_t b) {
-    return a < b ? std::size_t(slot_between(a, b)) * n + a : std::size_t(slot_between(b, a)) * n + b;
-  };
-  using Bond = std::pair<std::uint32_t, std::uint32_t>;
-  // Marks bond (a, b) and queues it if it was not reached before.
-  const auto reach = [&](std::size_t a, std::size_t b, std::vector<Bond>& queue) {
-    if (std::atomic_ref<char>(mark[at(a, b)]).exchange(1, std::memory_order_relaxed) == 0)
-      queue.push_back({std::uint32_t(a), std::uint32_t(b)});
-  };
-  // The third vertices w of the triangles on bond (a, b).
-  const auto for_each_apex = [&](std::size_t a, std::size_t b, auto&& f) {
-    for (int k = 0; k < slots; ++k) {
-      if (!body.bonds.has(k, a)) continue;
-      const std::size_t w = std::size_t(body.bonds.at(k, a));
-      if (w == b) continue;
-      const int s = slot_between(b, w);
-      if (s >= 0 && body.bonds.has(s, b)) f(w);
-    }
-  };
-  // Frontiers are made chunk by chunk; tbb's workers each keep their own list.
-  const auto expand = [&](std::size_t count, auto&& visit) {
-    tbb::enumerable_thread_specific<std::vector<Bond>> found;
-    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, count, 256), [&](const auto& r) {
-      std::vector<Bond>& local = found.local();
-      for (std::size_t e = r.begin(); e < r.end(); ++e) visit(e, local);
-    });
-    std::vector<Bond> next;
-    for (const std::vector<Bond>& local : found) next.insert(next.end(), local.begin(), local.end());
-    return next;
-  };
-  // The first frontier: the triangles with a supported vertex.
-  std::vector<Bond> frontier = expand(n, [&](std::size_t a, std::vector<Bond>& out) {
-    if (!supported(a)) return;
-    for (int k = 0; k < slots; ++k) {
-      if (!body.bonds.has(k, a)) continue;
-      const std::size_t b = std::size_t(body.bonds.at(k, a));
-      for_each_apex(a, b, [&](std::size_t w) {
-        reach(a, b, out);
-        reach(a, w, out);
-        reach(b, w, out);
-      });
-    }
+  // Bonds joined by the triangles they share, as the components of a union-find: each triangle
+  // unites its three bonds. Roots are linked from the larger number to the smaller by
+  // compare-and-swap, so that triangles can be united on every thread at once; the components
+  // are the same sets in any order, so the result does not depend on the number of threads (a
+  // breadth-first search over triangles took one parallel loop per frontier, hundreds a design).
+  const std::size_t bonds = std::size_t(slots) * n;
+  if (bonds > std::size_t(UINT32_MAX))
+    throw std::length_error("rigidly_attached: more bonds than 32-bit numbers");
+  std::vector<std::uint32_t> parent(bonds);
+  for_each_chunk(bonds, [&](std::size_t begin, std::size_t end) {
+    for (std::size_t e = begin; e < end; ++e) parent[e] = std::uint32_t(e);
   });
-  while (!frontier.empty())
-    frontier = expand(frontier.size(), [&](std::size_t e, std::vector<Bond>& out) {
-      const std::size_t a = frontier[e].first, b = frontier[e].second;
-      for_each_apex(a, b, [&](std::size_t w) {
-        reach(a, w, out);
-        reach(b, w, out);
-      });
-    });
+  const auto find = [&](std::uint32_t x) {
+    for (;;) {
+      const std::uint32_t up = std::atomic_ref<std::uint32_t>(parent[x]).load(std::memory_order_relaxed);
+      if (up == x) return x;
+      x = up;
+    }
+  };
+  const auto unite = [&](std::uint32_t x, std::uint32_t y) {
+    for (;;) {
+      x = find(x), y = find(y);
+      if (x == y) return;
+      if (x < y) std::swap(x, y);
+      std::uint32_t expected = x;
+      if (std::atomic_ref<std::uint32_t>(parent[x]).compare_exchange_weak(expected, y,
+                                                                          std::memory_order_relaxed))
+        return;
+    }
+  };
+  // in_triangle[e]: bond e is a side of a triangle; supported_triangle[e]: e is the first side of
+  // a triangle with a supported vertex.
+  std::vector<char> in_triangle(bonds, 0), supported_triangle(bonds, 0);
+  for_each_chunk(n, [&](std::size_t begin, std::size_t end) {
+    for (std::size_t a = begin; a < end; ++a)
+      for (int k = 0; k < slots; ++k) {
+        if (!body.bonds.has(k, a)) continue;
+        const std::size_t b = std::size_t(body.bonds.at(k, a));
+        if (b < a) continue;
+        for (int l = k + 1; l < slots; ++l) {
+          if (!body.bonds.has(l, a)) continue;
+          const std::size_t w = std::size_t(body.bonds.at(l, a));
+          if (w < a) continue;
+          // Each triangle once, at its vertex of the lowest index.
+          const int s = stencil.slot_of(p.i[w] - p.i[b], p.j[w] - p.j[b]);
+          if (s < 0 || !body.bonds.has(s, b)) continue;
+          const std::uint32_t ab = bond(a, b), aw = bond(a, w), bw = bond(b, w);
+          for (const std::uint32_t e : {ab, aw, bw})
+            std::atomic_ref<char>(in_triangle[e]).store(1, std::memory_order_relaxed);
+          if (supported(a) || supported(b) || supported(w))
+            std::atomic_ref<char>(supported_triangle[ab]).store(1, std::memory_order_relaxed);
+          unite(ab, aw);
+          unite(ab, bw);
+        }
+      }
+  });
+  // A component is attached if one of its triangles has a supported vertex.
+  std::vector<char> attached_root(bonds, 0);
+  for_each_chunk(bonds, [&](std::size_t begin, std::size_t end) {
+    for (std::size_t e = begin; e < end; ++e)
+      if (supported_triangle[e])
+        std::atomic_ref<char>(attached_root[find(std::uint32_t(e))]).store(1, std::memory_order_relaxed);
+  });
   std::vector<char> attached(n, 0);
   for_each_chunk(n, [&](std::size_t begin, std::size_t end) {
     for (std::size_t a = begin; a < end; ++a) {
       attached[a] = supported(a);
-      for (int k = 0; k < slots && !attached[a]; ++k)
-        if (body.bonds.has(k, a)) attached[a] = mark[at(a, std::size_t(body.bonds.at(k, a)))];
+      for (int k = 0; k < slots && !attached[a]; ++k) {
+        if (!body.bonds.has(k, a)) continue;
+        const std::uint32_t e = bond(a, std::size_t(body.bonds.at(k, a)));
+        attached[a] = in_triangle[e] && attached_root[find(e)];
+      }
     }
   });
   return std::vector<bool>(attached.begin(), attached.end());
