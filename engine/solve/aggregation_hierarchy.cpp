@@ -1,5 +1,7 @@
 #include "engine/solve/aggregation_hierarchy.h"
 
+#include <tbb/enumerable_thread_specific.h>
+
 #include <algorithm>
 #include <cmath>
 
@@ -46,22 +48,6 @@ Eigen::VectorXd inverse_diagonal(const RowMatrix& a) {
   return d;
 }
 
-// The largest eigenvalue of D^-1 A by power iteration from a fixed start (the same every run):
-// 20 steps give it to a few percent, enough for the smoothing's damping.
-double largest_eigenvalue(const RowMatrix& a, const Eigen::VectorXd& inv_diag) {
-  Eigen::VectorXd v(a.rows());
-  for (Eigen::Index k = 0; k < v.size(); ++k) v[k] = 1.0 + 0.5 * std::sin(double(k) * 0.7548776662);
-  double lambda = 0;
-  for (int step = 0; step < 20; ++step) {
-    v /= v.norm();
-    const Eigen::VectorXd w = inv_diag.asDiagonal() * (a * v);
-    lambda = w.norm();
-    if (!(lambda > 0)) return 0;
-    v = w;
-  }
-  return lambda;
-}
-
 // out = a x, rows in parallel (each row's sum in its own order: independent of the threads).
 void multiply(const RowMatrix& a, const Eigen::VectorXd& x, Eigen::VectorXd& out) {
   out.resize(a.rows());
@@ -74,42 +60,75 @@ void multiply(const RowMatrix& a, const Eigen::VectorXd& x, Eigen::VectorXd& out
   });
 }
 
+// The largest eigenvalue of D^-1 A by power iteration from a fixed start (the same every run):
+// 20 steps give it to a few percent, enough for the smoothing's damping.
+double largest_eigenvalue(const RowMatrix& a, const Eigen::VectorXd& inv_diag) {
+  Eigen::VectorXd v(a.rows());
+  for (Eigen::Index k = 0; k < v.size(); ++k) v[k] = 1.0 + 0.5 * std::sin(double(k) * 0.7548776662);
+  double lambda = 0;
+  for (int step = 0; step < 20; ++step) {
+    v /= v.norm();
+    Eigen::VectorXd w;
+    multiply(a, v, w);
+    w = inv_diag.asDiagonal() * w;
+    lambda = w.norm();
+    if (!(lambda > 0)) return 0;
+    v = w;
+  }
+  return lambda;
+}
+
 // a b, row by row into storage of the exact size: a first pass counts each row's entries, the
-// second fills them. Eigen's general product grows its result by reallocation and builds a
-// row-major one through a transposed temporary: at 10^6 particles that was 275 MB at the peak
-// of the whole solve. Each row's sums run in a fixed order.
+// second fills them, both in parallel by rows. Eigen's general product grows its result by reallocation and
+// builds a row-major one through a transposed temporary: at 10^6 particles that was 275 MB at the peak of the
+// whole solve. Each row's sums run in a fixed order.
 RowMatrix product(const RowMatrix& a, const RowMatrix& b) {
   const Eigen::Index rows = a.rows(), cols = b.cols();
-  std::vector<int> marker(std::size_t(cols), -1);
+  // Rows in parallel: each thread marks the columns of its rows in its own arrays, stamped with
+  // the row, so that the arrays need no clearing between rows.
+  struct Scratch {
+    std::vector<int> marker;
+    std::vector<double> value;
+    std::vector<int> touched;
+  };
+  tbb::enumerable_thread_specific<Scratch> scratch([cols] {
+    return Scratch{std::vector<int>(std::size_t(cols), -1), std::vector<double>(std::size_t(cols), 0.0), {}};
+  });
   std::vector<int> row_start(std::size_t(rows) + 1, 0);
-  for (Eigen::Index r = 0; r < rows; ++r) {
-    int count = 0;
-    for (RowMatrix::InnerIterator ia(a, r); ia; ++ia)
-      for (RowMatrix::InnerIterator ib(b, ia.col()); ib; ++ib)
-        if (marker[std::size_t(ib.col())] != int(r)) marker[std::size_t(ib.col())] = int(r), ++count;
-    row_start[std::size_t(r) + 1] = row_start[std::size_t(r)] + count;
-  }
+  for_each_chunk(std::size_t(rows), [&](std::size_t begin, std::size_t end) {
+    std::vector<int>& marker = scratch.local().marker;
+    for (std::size_t r = begin; r < end; ++r) {
+      int count = 0;
+      for (RowMatrix::InnerIterator ia(a, Eigen::Index(r)); ia; ++ia)
+        for (RowMatrix::InnerIterator ib(b, ia.col()); ib; ++ib)
+          if (marker[std::size_t(ib.col())] != int(r)) marker[std::size_t(ib.col())] = int(r), ++count;
+      row_start[r + 1] = count;
+    }
+  });
+  for (std::size_t r = 0; r < std::size_t(rows); ++r) row_start[r + 1] += row_start[r];
   RowMatrix out(rows, cols);
   out.resizeNonZeros(row_start.back());
-  std::fill(marker.begin(), marker.end(), -1);
-  std::vector<double> value(std::size_t(cols), 0.0);
-  std::vector<int> touched;
-  for (Eigen::Index r = 0; r < rows; ++r) {
-    touched.clear();
-    for (RowMatrix::InnerIterator ia(a, r); ia; ++ia)
-      for (RowMatrix::InnerIterator ib(b, ia.col()); ib; ++ib) {
-        const std::size_t col = std::size_t(ib.col());
-        if (marker[col] != int(r)) marker[col] = int(r), value[col] = 0, touched.push_back(int(col));
-        value[col] += ia.value() * ib.value();
+  // The second pass stamps rows as -2 - r, apart from the first pass's stamps.
+  for_each_chunk(std::size_t(rows), [&](std::size_t begin, std::size_t end) {
+    Scratch& s = scratch.local();
+    for (std::size_t r = begin; r < end; ++r) {
+      const int stamp = -2 - int(r);
+      s.touched.clear();
+      for (RowMatrix::InnerIterator ia(a, Eigen::Index(r)); ia; ++ia)
+        for (RowMatrix::InnerIterator ib(b, ia.col()); ib; ++ib) {
+          const std::size_t col = std::size_t(ib.col());
+          if (s.marker[col] != stamp) s.marker[col] = stamp, s.value[col] = 0, s.touched.push_back(int(col));
+          s.value[col] += ia.value() * ib.value();
+        }
+      std::sort(s.touched.begin(), s.touched.end());
+      int at = row_start[r];
+      for (const int col : s.touched) {
+        out.innerIndexPtr()[at] = col;
+        out.valuePtr()[at] = s.value[std::size_t(col)];
+        ++at;
       }
-    std::sort(touched.begin(), touched.end());
-    int at = row_start[std::size_t(r)];
-    for (const int col : touched) {
-      out.innerIndexPtr()[at] = col;
-      out.valuePtr()[at] = value[std::size_t(col)];
-      ++at;
     }
-  }
+  });
   std::copy(row_start.begin(), row_start.end(), out.outerIndexPtr());
   return out;
 }
