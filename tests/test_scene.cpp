@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <limits>
 #include <random>
 #include <string>
@@ -232,6 +233,48 @@ TEST_CASE("a support that selects no particle is an error naming it") {
   } catch (const InputError& e) {
     CHECK(contains(e.what(), "[[support]] #1 box = [5, 5, 6, 6]"));
   }
+}
+
+TEST_CASE("a void shape that cuts nothing and a frozen shape that holds nothing are errors naming them") {
+  const auto body_error = [](const std::string& text) -> std::string {
+    const Scene s = parse_scene(text, "scene.toml");
+    try {
+      build_body<double>(s);
+    } catch (const InputError& e) {
+      return e.what();
+    }
+    return "";
+  };
+  // The minimal scene ends in its [domain] table.
+  CHECK(contains(body_error(minimal + "void_boxes = [[0.2, 0.2, 0.4, 0.4], [5, 5, 6, 6]]\n"),
+                 "scene.toml: [domain] void shape #2 box = [5, 5, 6, 6]: expected a shape that cuts away"));
+  CHECK(contains(body_error(minimal + "void_circles = [[3.0, 3.0, 0.5]]\n"),
+                 "void shape #1 circle [3, 3, 0.5]"));
+  CHECK(body_error(minimal + "void_boxes = [[0.2, 0.2, 0.4, 0.4]]\n").empty());
+  const std::string optimised = minimal +
+                                "[[support]]\nbox = [0, 0, 0.1, 0.5]\n[[load]]\nbox = [0.9, 0, 1, 0.1]\n" +
+                                "force = [0, -1]\n[optimize]\ntarget_mass_ratio = 0.5\n";
+  CHECK(contains(
+      body_error(optimised + "frozen = [[0.5, 0.2, 0.6, 0.3], [5.0, 5.0, 6.0, 6.0]]\n"),
+      "scene.toml: [optimize] frozen shape #2 box = [5, 5, 6, 6]: expected a shape that contains particle centres"));
+  CHECK(contains(body_error(optimised + "frozen_circles = [[3.0, 3.0, 0.5]]\n"),
+                 "frozen shape #1 circle [3, 3, 0.5]"));
+  CHECK(body_error(optimised + "frozen = [[0.5, 0.2, 0.6, 0.3]]\n").empty());
+}
+
+TEST_CASE("every scene under scenes/ is read and builds its body") {
+  std::size_t scenes = 0;
+  for (const auto& entry :
+       std::filesystem::recursive_directory_iterator(std::string(MPSTOPO_SOURCE_DIR) + "/scenes")) {
+    if (entry.path().extension() != ".toml") continue;
+    CAPTURE(entry.path().string());
+    const Scene s = load_scene(entry.path().string());
+    const Body<double> body = build_body<double>(s);
+    CHECK(body.size() > 0);
+    ++scenes;
+  }
+  MESSAGE(scenes << " scenes");
+  CHECK(scenes >= 40);  // 44 today: the walk found the folder
 }
 
 TEST_CASE("loads: a force is shared, a traction acts on each particle's face") {

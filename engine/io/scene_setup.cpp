@@ -6,6 +6,7 @@
 #include <array>
 #include <cstdio>
 #include <sstream>
+#include <variant>
 
 #include "engine/model/lattice_extent.h"
 
@@ -16,6 +17,53 @@ std::string describe(const Box& b) {
   std::ostringstream out;
   out << "box = [" << b.xmin << ", " << b.ymin << ", " << b.xmax << ", " << b.ymax << "]";
   return out.str();
+}
+
+std::string describe(const Shape& shape) {
+  std::ostringstream out;
+  if (const Box* b = std::get_if<Box>(&shape)) {
+    out << describe(*b);
+  } else if (const Circle* c = std::get_if<Circle>(&shape)) {
+    out << "circle [" << c->x << ", " << c->y << ", " << c->radius << "]";
+  } else {
+    const Polygon& poly = std::get<Polygon>(shape);
+    out << "polygon of " << poly.points.size() << " points from [" << poly.points[0][0] << ", "
+        << poly.points[0][1] << "]";
+  }
+  return out.str();
+}
+
+// A void shape that cuts away no cell of the domain, or a frozen shape that holds no particle,
+// is most likely a typing error (a box in the wrong unit, say), as a support that fixes nothing is.
+template <class Real>
+void check_selections(const Scene& scene, const Body<Real>& body) {
+  const double tol = 1e-9 * scene.lattice.spacing;
+  if (!scene.domain.cut.empty()) {
+    Region uncut = scene.domain;
+    uncut.cut.clear();
+    const std::vector<CellIndex> cells = region_cells(uncut, scene.lattice.spacing);
+    const double l0 = scene.lattice.spacing;
+    for (std::size_t k = 0; k < scene.domain.cut.size(); ++k) {
+      const Shape& cut = scene.domain.cut[k];
+      const bool cuts = std::any_of(cells.begin(), cells.end(), [&](const CellIndex& c) {
+        return shape_contains(cut, (c.i + 0.5) * l0, (c.j + 0.5) * l0, tol);
+      });
+      if (!cuts)
+        throw InputError(scene.source + ": [domain] void shape #" + std::to_string(k + 1) + " " +
+                         describe(cut) +
+                         ": expected a shape that cuts away at least one cell centre of the domain");
+    }
+  }
+  if (!scene.optimize) return;
+  const std::vector<Shape>& frozen = scene.optimize->frozen.shapes;
+  for (std::size_t k = 0; k < frozen.size(); ++k) {
+    bool holds = false;
+    for (std::size_t q = 0; q < body.size() && !holds; ++q)
+      holds = shape_contains(frozen[k], body.x0(q), body.y0(q), tol);
+    if (!holds)
+      throw InputError(scene.source + ": [optimize] frozen shape #" + std::to_string(k + 1) + " " +
+                       describe(frozen[k]) + ": expected a shape that contains particle centres");
+  }
 }
 
 // Peak resident memory of a static solve, bytes a particle (measured for the 10^6-particle plate,
@@ -70,6 +118,7 @@ Body<Real> build_body(const Scene& scene) {
                      ": [domain]: expected shapes that contain at least one "
                      "cell centre at spacing " +
                      std::to_string(scene.lattice.spacing));
+  check_selections(scene, body);
   body.rebuild_bonds();
   apply_conditions(scene, body);
   return body;
