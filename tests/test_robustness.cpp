@@ -2,6 +2,7 @@
 // when told and say why, checkpoints that resume an optimisation to the bit, output files that are
 // whole or absent, and designs of hard scenes that reach the target in one piece.
 #include <doctest/doctest.h>
+#include <png.h>
 #include <unistd.h>
 
 #include <atomic>
@@ -241,6 +242,61 @@ TEST_CASE("a checkpoint of another scene, precision or a damaged one is refused,
   write_file(checkpoint, "something else");
   const std::string other = refusal(p.scene, build_body<double>(p.scene));
   CHECK(other.find(checkpoint.string() + ": not an mpstopo checkpoint") == 0);
+}
+
+TEST_CASE("a checkpoint of a scene whose domain picture has changed is refused, naming the picture") {
+  TemporaryFolder dir;
+  // A 24 x 8 picture of material, clamped on the left, loaded at the right end.
+  const auto draw = [&](bool hole) {
+    std::vector<png_byte> rgb(24 * 8 * 3, 20);
+    if (hole)
+      for (int k = 0; k < 3; ++k) rgb[std::size_t((3 * 24 + 12) * 3 + k)] = 255;  // one pixel white
+    png_image image{};
+    image.version = PNG_IMAGE_VERSION;
+    image.width = 24, image.height = 8, image.format = PNG_FORMAT_RGB;
+    REQUIRE(png_image_write_to_file(&image, (dir.path / "domain.png").c_str(), 0, rgb.data(), 0, nullptr));
+  };
+  draw(false);
+  std::ofstream(dir.path / "scene.toml") << R"(units = "none"
+[material]
+young_modulus = 1.0
+poisson_ratio = 0.3
+density = 1.0
+[lattice]
+spacing = 1.0
+[domain]
+image = "domain.png"
+[[support]]
+box = [0.0, 0.0, 1.0, 8.0]
+[[load]]
+box = [23.0, 3.0, 24.0, 5.0]
+force = [0.0, -1.0]
+[solver]
+kinematics = "small"
+[optimize]
+target_mass_ratio = 0.6
+)";
+  const std::string scene_file = (dir.path / "scene.toml").string();
+  Prepared p(scene_file);
+  Optimizer<double> run(p.body, p.domain, *p.scene.optimize, p.solver);
+  run.apply(run.plan());
+  const auto checkpoint = dir.path / checkpoint_file_name;
+  write_checkpoint(checkpoint, p.scene, p.body, run.state());
+  const auto refusal = [&](const Scene& scene) {
+    Body<double> body = build_body<double>(scene);
+    OptimizerState<double> state;
+    try {
+      read_checkpoint(checkpoint, scene, body, state);
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  CHECK(refusal(load_scene(scene_file)) == "accepted");
+  draw(true);
+  const std::string why = refusal(load_scene(scene_file));
+  CHECK(why.find((dir.path / "domain.png").string() + " (it has changed since the run began)") !=
+        std::string::npos);
 }
 
 TEST_CASE("a frozen block that is an island is reported as not connected") {

@@ -14,8 +14,9 @@ namespace mpstopo {
 namespace {
 
 constexpr const char* magic = "mpstopo checkpoint\n";
-constexpr std::uint32_t format =
-    3;  // 2: the birth_stage column, the stage records' solver detail; 3: the best design
+// 2: the birth_stage column, the stage records' solver detail; 3: the best design; 4: the
+// checksums of the files the scene reads.
+constexpr std::uint32_t format = 4;
 
 class Writer {
  public:
@@ -133,6 +134,8 @@ void write_checkpoint(const std::filesystem::path& file, const Scene& scene, con
   w.put(format);
   w.put(std::string(version));
   w.put(scene.fingerprint);
+  w.put(std::uint64_t(scene.inputs.size()));
+  for (const InputFile& f : scene.inputs) w.put(f.checksum);
   w.put(std::uint32_t(sizeof(Real)));
   w.put(state.stage);
   w.put(std::uint64_t(state.seen_at_target.size()));
@@ -177,6 +180,11 @@ void read_checkpoint(const std::filesystem::path& file, const Scene& scene, Body
     in.fail("written by mpstopo " + written_by + ", not by this version (" + std::string(version) + ")");
   if (in.get<std::uint64_t>() != scene.fingerprint)
     in.fail("a checkpoint of another scene (or of " + scene.source + " before it was edited)");
+  if (in.get<std::uint64_t>() != scene.inputs.size())
+    in.fail("a checkpoint of a scene that read other files");
+  for (const InputFile& f : scene.inputs)
+    if (in.get<std::uint64_t>() != f.checksum)
+      in.fail("a checkpoint of the scene with another " + f.path + " (it has changed since the run began)");
   if (in.get<std::uint32_t>() != sizeof(Real)) in.fail("a checkpoint of another [solver] precision");
   state = {};
   state.stage = in.get<int>();

@@ -5,10 +5,11 @@
 // the bit.
 //
 // Format (little-endian, as the machine writes it): the magic line, a format number, the program
-// version, the fingerprint of the scene's text, the size of Real; then the state and the columns;
-// then a checksum (engine/io/checksum.h) of everything before it. A checkpoint of another scene
-// (any change to its text), another version or precision, or a damaged file is refused with a
-// message.
+// version, the fingerprint of the scene's text, the checksums of the other files it reads (the
+// domain's picture), the size of Real; then the state and the columns; then a checksum
+// (engine/io/checksum.h) of everything before it. A checkpoint of another scene (any change to
+// its text or to a file it reads), another version or precision, or a damaged file is refused
+// with a message naming what differs.
 #pragma once
 
 #include <filesystem>

@@ -68,11 +68,19 @@ struct SolverSettings {
   double damping = 0;
 };
 
+// A file a scene reads besides its own text (the domain's picture), and the checksum of its
+// bytes when it was read: a checkpoint holds them, so that a changed one refuses --resume.
+struct InputFile {
+  std::string path;
+  std::uint64_t checksum = 0;
+};
+
 struct Scene {
   std::string name;
   Units units = Units::si;
   std::string source;             // the file it came from, for messages
   std::uint64_t fingerprint = 0;  // of the file's text: a checkpoint belongs to one scene
+  std::vector<InputFile> inputs;  // the other files it read
   Material material;
   LatticeSettings lattice;
   // [domain]: boxes, circles, polygons and a picture's cells, less the void shapes.

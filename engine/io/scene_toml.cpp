@@ -8,6 +8,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <set>
 #include <sstream>
 
@@ -366,6 +367,9 @@ void read_domain(TableReader& top, Scene& scene) {
     if (picture.solid.cells.empty())
       t.fail(image, "image",
              "a picture with material (dark or red pixels) in it: " + file.string() + " has none");
+    std::ifstream in(file, std::ios::binary);
+    const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    scene.inputs.push_back({file.string(), checksum(bytes.data(), bytes.size())});
     scene.domain.cells = std::move(picture.solid.cells);
     scene.domain_frozen_cells = std::move(picture.frozen.cells);
   }
