@@ -53,9 +53,11 @@ TEST_CASE(
     MESSAGE("plane " << (plane == PlaneModel::strain ? "strain" : "stress")
                      << ": error vs Timoshenko at 5/10/20 particles through the depth: " << 100 * e5
                      << " % / " << 100 * e10 << " % / " << 100 * e20 << " %");
-    // The engine issue's targets.
-    CHECK(std::abs(e10) < 0.04);
-    CHECK(std::abs(e20) < 0.02);
+    // The engine issue's targets (4 % and 2 %), and twice the errors measured (plane strain 1.35 %
+    // and -0.26 %, plane stress 3.0 % and 0.71 %), so that a twofold loss of accuracy fails.
+    const bool strain = plane == PlaneModel::strain;
+    CHECK(std::abs(e10) < (strain ? 0.027 : 0.04));
+    CHECK(std::abs(e20) < (strain ? 0.0052 : 0.0143));
     CHECK(std::abs(e5) > std::abs(e10));
     CHECK(std::abs(e10) > std::abs(e20));
   }

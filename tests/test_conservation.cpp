@@ -115,7 +115,8 @@ TEST_CASE("free body, small kinematics: the modified energy of symplectic Euler 
   const double e1 = modified_energy(body, Kinematics::small, dt);
   const Momenta m1 = momenta(body);
   MESSAGE("modified energy relative change over 3000 steps: " << e1 / e0 - 1);
-  CHECK(e1 == doctest::Approx(e0).epsilon(1e-9));
+  // Round-off only (measured 8e-15 over 3000 steps): a modified energy that drifts fails.
+  CHECK(e1 == doctest::Approx(e0).epsilon(1e-13));
   double p_scale = 0;
   for (std::size_t q = 0; q < body.size(); ++q)
     p_scale += body.mass() * std::hypot(body.particles.vx[q], body.particles.vy[q]);

@@ -60,9 +60,9 @@ TEST_CASE("suddenly applied tip load: oscillation about the static deflection at
                                << 100 * (measured / omega - 1) << " %); mean deflection " << mean
                                << " m, static " << static_tip << " m; " << r.steps << " steps of "
                                << r.time_step << " s");
-  // The engine issue's target; the mean sits on the static deflection to the higher modes'
-  // share of the response.
-  CHECK(measured == doctest::Approx(omega).epsilon(0.03));
+  // Twice the error measured (-0.25 %; the engine issue asked for 3 %); the mean sits on the
+  // static deflection to the higher modes' share of the response.
+  CHECK(measured == doctest::Approx(omega).epsilon(0.005));
   CHECK(mean == doctest::Approx(static_tip).epsilon(0.03));
   // The engine's own first frequency (inverse iteration on its stiffness) tells the same.
   CHECK(lowest_frequency(beam.body).omega == doctest::Approx(measured).epsilon(0.01));

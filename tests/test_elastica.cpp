@@ -37,8 +37,9 @@ TEST_CASE("large-deflection cantilever against the elastica, PL^2/EI = 1 and 3")
                          << ref.horizontal * xc << ", " << ref.vertical * xc << ") m: errors " << 100 * eh
                          << " % horizontal, " << 100 * ev << " % vertical; " << r.iterations
                          << " Newton iterations in " << r.load_steps << " load steps");
-    // The engine issue's target.
-    CHECK(std::abs(ev) < 0.05);
-    CHECK(std::abs(eh) < 0.05);
+    // Held at twice the errors measured (README, "Validation": 1.12 % / 0.80 % at 1, 0.88 % /
+    // 0.70 % at 3), so that a twofold loss of accuracy fails; the engine issue asked for 5 %.
+    CHECK(std::abs(eh) < (alpha == 1.0 ? 0.0225 : 0.0176));
+    CHECK(std::abs(ev) < (alpha == 1.0 ? 0.016 : 0.014));
   }
 }

@@ -289,8 +289,12 @@ TEST_CASE("loads: a force is shared, a traction acts on each particle's face") {
   const Scene traction =
       parse_scene(minimal + "[[load]]\nbox = [0.9, 0, 1, 0.5]\ntraction = [0, -10]\n", "s");
   const Body<double> b = build_body<double>(traction);
-  for (std::size_t p = 0; p < b.size(); ++p)
-    if (b.particles.load_y[p] != 0) CHECK(b.particles.load_y[p] == doctest::Approx(-10 * 0.1 * 1.0));
+  // Each particle of the column x0 = 0.95, and no other, carries the traction on its face l0 x t.
+  for (std::size_t p = 0; p < b.size(); ++p) {
+    const bool in_box = b.x0(p) > 0.9;
+    CHECK(b.particles.load_y[p] == doctest::Approx(in_box ? -10 * 0.1 * 1.0 : 0.0));
+    CHECK(b.particles.load_x[p] == 0);
+  }
 }
 
 namespace {

@@ -27,7 +27,7 @@ TEST_CASE("pair factors: 1 in the bulk, symmetric, larger than 1 at surfaces") {
         CHECK(g == 1.0);
         ++bulk;
       } else {
-        CHECK(g >= 1.0);
+        CHECK(g > 1.0);
         ++surface;
       }
     }
