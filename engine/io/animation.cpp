@@ -9,7 +9,7 @@
 #include <string>
 
 #include "engine/io/output_file.h"
-#include "engine/io/scene.h"
+#include "engine/model/errors.h"
 
 namespace mpstopo {
 namespace {

@@ -14,14 +14,9 @@
 #include <string_view>
 #include <vector>
 
-namespace mpstopo {
+#include "engine/model/errors.h"
 
-// The machine, not the input, stopped the run: a file could not be written (full device, no
-// permission), memory ran out, or the run was interrupted. `mpstopo` exits with status 3.
-class EnvironmentError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
+namespace mpstopo {
 
 class OutputFile {
  public:

@@ -9,6 +9,7 @@
 
 #include "engine/model/box.h"
 #include "engine/model/conditions.h"
+#include "engine/model/errors.h"
 #include "engine/model/material.h"
 #include "engine/model/region.h"
 #include "engine/model/surface_correction.h"
@@ -16,12 +17,6 @@
 #include "engine/solve/static_solver.h"
 
 namespace mpstopo {
-
-// An error in the input: the message names the file, the key, the value and what was expected.
-class InputError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
 
 enum class Analysis { static_equilibrium, dynamic };
 enum class Precision { double_precision, single_precision };
