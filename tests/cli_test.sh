@@ -72,6 +72,16 @@ expect_in "$work/err.txt" "stage    0  mass ratio 1.0000" "optimize progress"
 expect_status 0 "optimize quietly" "$bin" optimize "$(dirname "$0")/data/small_optimize.toml" -o "$work/opt_quiet" --quiet --pictures-every 0
 [ -s "$work/err.txt" ] && fail "optimize --quiet printed: $(head -c 200 "$work/err.txt")"
 cmp -s "$work/opt/final_particles.csv" "$work/opt_quiet/final_particles.csv" || fail "the design depends on the output options"
+# The README's first command, the paper's Case 1: exit 0, a valid design at the target, and every
+# file the README lists for it.
+expect_status 0 "README's first command" "$bin" optimize "$scenes/case1_cantilever.toml" -o "$work/case1" --quiet
+for f in topology.png deformed.png relative_std.png topology_stage_0000.png topology_stage_0040.png evolution.png \
+         final.vtu design.dxf design.svg design.stl history.csv summary.json final_particles.csv checkpoint.bin; do
+  [ -s "$work/case1/$f" ] || fail "case 1: $f missing"
+done
+expect_in "$work/case1/summary.json" '"valid": true' "case 1 is valid"
+expect_in "$work/case1/summary.json" '"stop_reason": "settled"' "case 1 settles"
+grep -Eq '"mass_ratio": 0\.(39|40)' "$work/case1/summary.json" || fail "case 1: mass ratio not at the target 0.4"
 # A scene without [optimize] cannot be optimised, and says so.
 expect_status 2 "optimize without [optimize]" "$bin" optimize "$scenes/cantilever.toml" -o "$work/x"
 expect_in "$work/err.txt" "[optimize]" "missing [optimize] message"
