@@ -46,6 +46,7 @@ add_library(mpstopo_engine STATIC
   optimize/design_domain.cpp
   optimize/design_symmetry.cpp
   optimize/optimizer.cpp
+  optimize/stop_reason.cpp
   optimize/stress_filter.cpp
   optimize/topology_change.cpp
 )

@@ -272,7 +272,7 @@ TEST_CASE("a run ends on the best design it met at the target, not on where the 
                            << "; the last design of a run to the stage limit: "
                            << last_run.design.compliance * last_run.design.mass_ratio);
   CHECK(best_run.design.stage == best_stage);
-  CHECK(best_run.stop_reason == "no better design");
+  CHECK(best_run.stop == StopReason::no_better_design);
   // Ten stages past the best, not the stage limit: the rule no longer drifts on.
   CHECK(best_run.history.back().stage == best_stage + 10);
   // The design is solved again to the scene's tolerance (1e-6 against the stages' 1e-5): its

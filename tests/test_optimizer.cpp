@@ -289,7 +289,8 @@ TEST_CASE("a whole optimisation lands on the target mass, in one connected piece
                     << " -> " << r.design.stress.relative_std());
   CHECK(r.converged);
   CHECK(std::abs(r.design.mass_ratio - 0.5) <= 0.01);
-  CHECK((r.stop_reason == "settled" || r.stop_reason == "repeated"));
+  CHECK((r.stop == StopReason::settled || r.stop == StopReason::repeated));
+  CHECK(r.stop_reason == stop_word(r.stop));
   const auto reached = connected_to_supports(body);
   CHECK(std::all_of(reached.begin(), reached.end(), [](bool b) { return b; }));
   const auto attached = rigidly_attached(body);
@@ -316,13 +317,14 @@ TEST_CASE("stage by stage: plan and apply give the design of optimize, and plann
     CHECK(first.stop == again.stop);
     CHECK(first.changes.keep == again.changes.keep);
     CHECK(first.changes.born == again.changes.born);
-    if (first.stop.empty()) {
+    if (first.stop == StopReason::running) {
       // The next design the stage would solve: the plan's removals gone, its births there.
       const Body<double> next = run.next_design(first, 1.0);
       CHECK(next.size() <= body.size() - first.changes.removed() + first.changes.born.size());
     }
     run.apply(first);
   }
+  CHECK(run.result().stop == whole.stop);
   CHECK(run.result().stop_reason == whole.stop_reason);
   CHECK(run.result().history.size() == whole.history.size());
   CHECK(observed == int(whole.history.size()));

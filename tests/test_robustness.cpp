@@ -199,6 +199,7 @@ TEST_CASE("a checkpoint resumes an optimisation to the same design, bit for bit"
     Optimizer<double> resumed(second.body, second.domain, *second.scene.optimize, second.solver, state);
     while (!resumed.finished()) resumed.apply(resumed.plan());
     const OptimizeResult& r = resumed.result();
+    CHECK(r.stop == reference.stop);
     CHECK(r.stop_reason == reference.stop_reason);
     REQUIRE(r.history.size() == reference.history.size());
     for (std::size_t k = 0; k < r.history.size(); ++k) {
@@ -339,7 +340,8 @@ TEST_CASE("hard scenes reach the target mass in one connected piece with every s
     CHECK(r.converged);
     // Stop at the target: settled, a design met there before (the rule cycles), or no design
     // better than the best for a while.
-    CHECK((r.stop_reason == "settled" || r.stop_reason == "repeated" || r.stop_reason == "no better design"));
+    CHECK((r.stop == StopReason::settled || r.stop == StopReason::repeated ||
+           r.stop == StopReason::no_better_design));
     CHECK(std::abs(r.design.mass_ratio - settings.rule.target_mass_ratio) <= 0.01);
     const DesignConnectivity c = design_connectivity(p.body);
     CHECK_MESSAGE(c.connected, c.why);

@@ -15,7 +15,7 @@ namespace {
 
 constexpr const char* magic = "mpstopo checkpoint\n";
 // 2: the birth_stage column, the stage records' solver detail; 3: the best design; 4: the
-// checksums of the files the scene reads.
+// checksums of the files the scene reads, the stop reason's value.
 constexpr std::uint32_t format = 4;
 
 class Writer {
@@ -144,7 +144,8 @@ void write_checkpoint(const std::filesystem::path& file, const Scene& scene, con
   const OptimizeResult& r = state.result;
   w.put(std::uint64_t(r.history.size()));
   for (const StageRecord& rec : r.history) put_record(w, rec);
-  w.put(r.stop_reason), w.put(r.converged), w.put(r.rejected_steps), w.put(r.wall_seconds);
+  w.put(std::uint32_t(r.stop)), w.put(r.stop_reason), w.put(r.converged), w.put(r.rejected_steps),
+      w.put(r.wall_seconds);
   w.put(std::uint64_t(body.size()));
   // The columns through the one visitor of every column: none can be forgotten.
   body.particles.for_each_column([&](const auto& column) { w.column(column); });
@@ -194,6 +195,9 @@ void read_checkpoint(const std::filesystem::path& file, const Scene& scene, Body
   OptimizeResult& r = state.result;
   const auto stages = in.get<std::uint64_t>();
   for (std::uint64_t k = 0; k < stages; ++k) r.history.push_back(get_record(in));
+  const auto stop = in.get<std::uint32_t>();
+  if (stop > std::uint32_t(StopReason::interrupted)) in.fail("an unknown stop reason: a damaged checkpoint");
+  r.stop = StopReason(stop);
   r.stop_reason = in.text(), r.converged = in.get<bool>(), r.rejected_steps = in.get<int>();
   r.wall_seconds = in.get<double>();
   const auto n = std::size_t(in.get<std::uint64_t>());

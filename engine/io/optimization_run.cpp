@@ -167,9 +167,9 @@ OptimizationOutcome run_as(const Scene& scene, const std::filesystem::path& out_
   const double stages_seconds = seconds_since(stages_start);
   const Clock::time_point final_start = Clock::now();
   OptimizeResult result = run->finished() ? run->result() : run->state().result;
-  if (!run->finished()) result.stop_reason = "interrupted";
+  if (!run->finished()) result.stop = StopReason::interrupted, result.stop_reason = stop_word(result.stop);
   OptimizationOutcome outcome;
-  outcome.interrupted = result.stop_reason == "interrupted";
+  outcome.interrupted = result.stop == StopReason::interrupted;
   if (result.history.empty()) {
     // Interrupted before the first stage was planned: the design is the full domain.
     StagePlan first = run->plan();

@@ -394,13 +394,14 @@ StagePlan Optimizer<Real>::plan() {
 
   const bool at_target = (current > target_ ? current - target_ : target_ - current) <= tolerance_;
   if (solve_.interrupted) {
-    plan.stop = "interrupted";
+    plan.stop = StopReason::interrupted;
   } else if (!solve_.converged) {
-    plan.stop = "solve failed: " + solve_.failure;
+    plan.stop = StopReason::solve_failed;
+    plan.stop_detail = solve_.failure;
   } else if (at_target && seen_at_target_.count(design_hash(body_))) {
-    plan.stop = "repeated";
+    plan.stop = StopReason::repeated;
   } else if (rec.stress.count == 0) {
-    plan.stop = "empty";
+    plan.stop = StopReason::empty;
   } else {
     prepared_.valid = false;
     plan.changes = safe_changes(body_, domain_, plan.stress, rec.stress, birth_reach(rec.ca_radius),
@@ -411,13 +412,13 @@ StagePlan Optimizer<Real>::plan() {
       prepared_.valid = false;
     if (at_target && ((plan.changes.removed() == 0 && plan.changes.born.empty()) ||
                       compliance_settled(result_.history, rec, settings_)))
-      plan.stop = "settled";
+      plan.stop = StopReason::settled;
     else if (settings_.final_design == FinalDesign::best && at_target && best_record_.stage >= 0 &&
              !(volume_compliance(rec) < volume_compliance(best_record_)) &&
              rec.stage - best_record_.stage >= stalled_stages)
-      plan.stop = "no better design";
+      plan.stop = StopReason::no_better_design;
     else if (stage_ + 1 >= settings_.max_stages)
-      plan.stop = "max_stages";
+      plan.stop = StopReason::max_stages;
   }
   rec.times.rule = since(rule_start);
   rec.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
@@ -462,12 +463,12 @@ template <class Real>
 void Optimizer<Real>::apply(const StagePlan& plan) {
   if (finished_) return;
   StageRecord rec = plan.record;
-  const auto finish = [&](std::string reason) {
+  const auto finish = [&](StopReason reason, const std::string& detail = {}) {
     // The run ends on the best design at the target, if it was an earlier stage's; the last
     // stage keeps its record as the rule made it.
-    const bool earlier_best =
-        reason != "interrupted" && best_record_.stage >= 0 && best_record_.stage != rec.stage;
-    if (reason != "interrupted" && !earlier_best) solve_final_design(rec);
+    const bool interrupted = reason == StopReason::interrupted;
+    const bool earlier_best = !interrupted && best_record_.stage >= 0 && best_record_.stage != rec.stage;
+    if (!interrupted && !earlier_best) solve_final_design(rec);
     result_.history.push_back(rec);
     if (observer_) observer_(rec, body_);
     result_.design = rec;
@@ -476,7 +477,8 @@ void Optimizer<Real>::apply(const StagePlan& plan) {
       result_.design = best_record_;
       solve_final_design(result_.design);
     }
-    result_.stop_reason = std::move(reason);
+    result_.stop = reason;
+    result_.stop_reason = std::string(stop_word(reason)) + (detail.empty() ? "" : ": " + detail);
     result_.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
     finished_ = true;
   };
@@ -489,7 +491,7 @@ void Optimizer<Real>::apply(const StagePlan& plan) {
     if (settings_.final_design == FinalDesign::best && rec.converged && !solve_.interrupted)
       remember_if_best(rec);
   }
-  if (!plan.stop.empty()) return finish(plan.stop);
+  if (plan.stop != StopReason::running) return finish(plan.stop, plan.stop_detail);
   // The next design, solved. If its solve fails (an unstable design under finite kinematics,
   // say), the last solved design is kept and half the changes tried, down to an eighth.
   std::string failure;
@@ -503,7 +505,7 @@ void Optimizer<Real>::apply(const StagePlan& plan) {
     const StaticResult trial_solve = solve_cases(trial, trial_cases, stage_solver_);
     rec.times.solve_setup += trial_solve.setup_seconds;
     rec.times.solve_rest += trial_solve.wall_seconds - trial_solve.setup_seconds;
-    if (trial_solve.interrupted) return finish("interrupted");
+    if (trial_solve.interrupted) return finish(StopReason::interrupted);
     if (trial_solve.converged) {
       rec.removed = step.removed() + cleaned;
       rec.born = step.born.size();
@@ -518,8 +520,8 @@ void Optimizer<Real>::apply(const StagePlan& plan) {
     failure = trial_solve.failure;
     ++result_.rejected_steps;
   }
-  finish("solve failed for every fraction of the next changes (" + failure +
-         "); the last solved design is kept");
+  finish(StopReason::solve_failed,
+         "for every fraction of the next changes (" + failure + "); the last solved design is kept");
 }
 
 template <class Real>

@@ -12,6 +12,8 @@
 //     from that of the five before by at most compliance_tolerance;
 //   - "repeated": the mass is at the target and the design is one already seen at the target
 //     (the rule cycles between designs; the current one is kept);
+//   - "no better design": ten stages at the target have not bettered the best design
+//     (final_design = best);
 //   - "max_stages": the stage limit;
 //   - "solve failed": the design of the next stage could not be solved even with an eighth of
 //     the stage's changes (each failure first retries with half the changes from the last
@@ -19,6 +21,7 @@
 //   - "empty": nothing is left to remove or bear (no design particle remains).
 //   - "interrupted": the solver settings' interrupt flag was set during a solve (the last
 //     solved design is kept; a run resumed from the last state() goes on as if never stopped).
+// Each is a StopReason (engine/optimize/stop_reason.h), the word in quotes its stop_word.
 // "At the target" means within max(1, 0.002 N_full) particles of round(target N_full).
 #pragma once
 
@@ -34,6 +37,7 @@
 #include "engine/optimize/design_domain.h"
 #include "engine/optimize/design_symmetry.h"
 #include "engine/optimize/optimize_settings.h"
+#include "engine/optimize/stop_reason.h"
 #include "engine/optimize/stress_filter.h"
 #include "engine/optimize/topology_change.h"
 #include "engine/solve/static_solver.h"
@@ -83,9 +87,10 @@ struct OptimizeResult {
   // when none reached the target. Its record is the stage's, with the final solve's compliance,
   // stresses and residual.
   StageRecord design;
-  std::string stop_reason;
-  bool converged = false;  // every stage's solve converged
-  int rejected_steps = 0;  // next designs whose solve failed, retried with fewer changes
+  StopReason stop = StopReason::running;
+  std::string stop_reason;  // stop_word(stop), and for solve_failed what failed
+  bool converged = false;   // every stage's solve converged
+  int rejected_steps = 0;   // next designs whose solve failed, retried with fewer changes
   double wall_seconds = 0;
 };
 
@@ -127,7 +132,8 @@ struct StagePlan {
   std::vector<double> stress;  // design stress per particle, (18)-(19), filtered if there is a filter
   CellField field;             // the filtered stress of every domain cell (empty without a filter)
   StageChanges changes;        // removals and births under the mass control (none if stopping)
-  std::string stop;            // why the optimisation stops at this stage; empty if it goes on
+  StopReason stop = StopReason::running;  // why the optimisation stops at this stage, if it does
+  std::string stop_detail;                // what failed, for StopReason::solve_failed
 };
 
 // The optimiser, stage by stage, for a caller that wants to see or time the halves of a stage
