@@ -1,7 +1,7 @@
 cmake_minimum_required(VERSION 3.25)
 # The version lives here alone: the package, `mpstopo --version` and every summary.json take it
 # from project(VERSION) through the generated <mpstopo/version.h>.
-project(mpstopo VERSION 0.5.0 DESCRIPTION "Topology optimisation with a particle (MPS) method"
+project(mpstopo VERSION 0.6.0 DESCRIPTION "Topology optimisation with a particle (MPS) method"
         LANGUAGES CXX)
 
 # A parent project that add_subdirectory()s mpstopo keeps its own build type and flags: the
@@ -21,6 +21,7 @@ set(CMAKE_CXX_EXTENSIONS OFF)
 option(MPSTOPO_NATIVE "Optimise for the machine that builds (-march=native)" OFF)
 option(MPSTOPO_WERROR "Treat warnings as errors" OFF)
 option(MPSTOPO_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(MPSTOPO_CHECKS "MPSTOPO_ASSERT on (engine/model/checks.h); always on in the Debug build type" OFF)
 option(MPSTOPO_FUZZ "Build the scene reader's libFuzzer target (clang; the fuzz preset)" OFF)
 option(MPSTOPO_TOOLS "Build the mpstopo program, the file formats and the studies" ON)
 option(MPSTOPO_TESTS "Build the tests" ${PROJECT_IS_TOP_LEVEL})
@@ -59,6 +60,11 @@ if(MPSTOPO_WERROR)
 endif()
 if(MPSTOPO_NATIVE)
   target_compile_options(mpstopo_options INTERFACE -march=native)
+endif()
+if(MPSTOPO_CHECKS)
+  target_compile_definitions(mpstopo_options INTERFACE MPSTOPO_CHECKS)
+else()
+  target_compile_definitions(mpstopo_options INTERFACE $<$<CONFIG:Debug>:MPSTOPO_CHECKS>)
 endif()
 if(MPSTOPO_SANITIZE)
   target_compile_options(mpstopo_options INTERFACE -fsanitize=address,undefined

@@ -67,3 +67,13 @@ if(TARGET mpstopo_engine AND NOT MPSTOPO_NATIVE AND CMAKE_SYSTEM_PROCESSOR MATCH
     set_tests_properties("unit tests with the ${isa} kernels" PROPERTIES ENVIRONMENT MPSTOPO_SIMD=${isa})
   endforeach()
 endif()
+# Where MPSTOPO_ASSERT is on (the sanitizer preset, Debug builds), a wrong call stops at it.
+if(MPSTOPO_CHECKS OR CMAKE_BUILD_TYPE STREQUAL "Debug")
+  add_executable(check_probe check_probe.cpp)
+  target_include_directories(check_probe PRIVATE ${PROJECT_SOURCE_DIR})
+  target_link_libraries(check_probe PRIVATE mpstopo::engine mpstopo_options)
+  # The check aborts (SIGABRT), which CTest counts as a crash: the shell runs it and reports.
+  add_test(NAME "MPSTOPO_ASSERT stops forces of a body whose bonds were not built"
+           COMMAND sh -c "out=$($0 2>&1); status=$?; echo \"$out\"; [ $status -ne 0 ] && echo \"$out\" | grep -q 'check failed: body.bonds.stride == body.size(): the bond table is of another particle count'"
+                   $<TARGET_FILE:check_probe>)
+endif()

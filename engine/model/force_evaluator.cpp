@@ -1,5 +1,6 @@
 #include "engine/model/force_evaluator.h"
 
+#include "engine/model/checks.h"
 #include "engine/model/simd_dispatch.h"
 
 namespace mpstopo {
@@ -8,6 +9,9 @@ namespace {
 template <class Real>
 void run_passes(const Body<Real>& body, Kinematics kinematics, const SimdKernels<Real>& k,
                 const kernels::StateView<Real>& state, const kernels::ForceView<Real>& out) {
+  MPSTOPO_ASSERT(body.bonds.stride == body.size(),
+                 "the bond table is of another particle count: call rebuild_bonds() after fill() or after "
+                 "changing the particles");
   const std::size_t n = body.size();
   const int kin = int(kinematics);
   const auto bonds = body.bond_view();

@@ -6,12 +6,21 @@
 #include <set>
 #include <stdexcept>
 
+#include "engine/model/checks.h"
 #include "engine/model/connectivity.h"
 #include "engine/model/energy.h"
 #include "engine/optimize/topology_change.h"
 
 namespace mpstopo {
 namespace {
+
+// Every particle of the body lies in a cell of the design domain (MPSTOPO_ASSERT only).
+template <class Real>
+bool domain_covers(const DesignDomain& domain, const Body<Real>& body) {
+  for (std::size_t q = 0; q < body.size(); ++q)
+    if (domain.role(body.particles.i[q], body.particles.j[q]) == CellRole::outside) return false;
+  return true;
+}
 
 template <class Real>
 std::size_t structural_count(const Body<Real>& body) {
@@ -209,6 +218,8 @@ Optimizer<Real>::Optimizer(Body<Real>& body, const DesignDomain& domain, const O
       solver_(solver),
       observer_(std::move(observer)),
       start_(std::chrono::steady_clock::now()) {
+  MPSTOPO_ASSERT(domain_covers(domain_, body_),
+                 "a design domain of another body: build it from this body's full domain");
   set_target();
   result_.converged = true;
   remove_unsupported_and_mechanisms(body_, domain_);
@@ -259,6 +270,8 @@ Optimizer<Real>::Optimizer(Body<Real>& body, const DesignDomain& domain, const O
       start_(std::chrono::steady_clock::now() -
              std::chrono::duration_cast<std::chrono::steady_clock::duration>(
                  std::chrono::duration<double>(resume.result.wall_seconds))) {
+  MPSTOPO_ASSERT(domain_covers(domain_, body_),
+                 "a design domain of another body: build it from this body's full domain");
   set_target();
   if (settings_.load_cases.size() >= 2)
     throw std::invalid_argument("Optimizer: a run with several load cases cannot be resumed");
