@@ -28,7 +28,18 @@ all_whole() {  # dir, description
     esac
   done
 }
-scene=$scenes/cantilever_80x50.toml
+# The 80 x 50 cantilever at spacing 0.5: 35 stages of some 50 ms, so that a signal sent after the
+# third stage's checkpoint lands in the run (at spacing 1 a run takes 0.6 s).
+scene=$work/cantilever_80x50_fine.toml
+sed 's/^spacing = 1.0$/spacing = 0.5/' "$scenes/cantilever_80x50.toml" > "$scene"
+grep -q '^spacing = 0.5$' "$scene" || fail "the scene's spacing was not set"
+# Waits until the run `pid` writing into `dir` has finished `stages` stages (history.csv's rows).
+wait_for_stages() {  # pid, dir, stages
+  while kill -0 "$1" 2> /dev/null; do
+    [ -s "$2/checkpoint.bin" ] && [ -s "$2/history.csv" ] && [ $(($(wc -l < "$2/history.csv") - 1)) -ge "$3" ] && return
+    sleep 0.01
+  done
+}
 
 # The uninterrupted reference.
 expect_status 0 "reference run" "$bin" optimize "$scene" -o "$work/reference" --quiet
@@ -44,40 +55,35 @@ for signal in INT TERM; do
   dir=$work/signal_$signal
   "$bin" optimize "$scene" -o "$dir" --quiet 2> "$work/err.txt" &
   pid=$!
-  while [ ! -s "$dir/checkpoint.bin" ] && kill -0 $pid 2> /dev/null; do sleep 0.02; done
+  wait_for_stages $pid "$dir" 3
   kill -$signal $pid 2> /dev/null
   wait $pid
   status=$?
-  if [ $status -eq 0 ]; then
-    echo "note: the run finished before SIG$signal reached it"
-  else
-    [ $status -eq 3 ] || fail "SIG$signal: exit status $status, expected 3"
-    expect_in "$dir/summary.json" '"status": "interrupted"' "SIG$signal summary"
-    expect_in "$dir/summary.json" '"stop_reason": "interrupted"' "SIG$signal stop reason"
-    expect_in "$work/err.txt" "interrupted by SIG$signal" "SIG$signal message"
-    all_whole "$dir" "SIG$signal"
-  fi
+  # A run that ended before the signal tested nothing: a failure, not a note.
+  [ $status -eq 3 ] || fail "SIG$signal: exit status $status, expected 3 (an interrupted run)"
+  expect_in "$dir/summary.json" '"status": "interrupted"' "SIG$signal summary"
+  expect_in "$dir/summary.json" '"stop_reason": "interrupted"' "SIG$signal stop reason"
+  expect_in "$work/err.txt" "interrupted by SIG$signal" "SIG$signal message"
+  all_whole "$dir" "SIG$signal"
   expect_status 0 "resume after SIG$signal" "$bin" optimize "$scene" -o "$dir" --resume --quiet
   same_design "$dir" "$work/reference" "resumed after SIG$signal"
 done
 set +m
 
-# SIGKILL at a random moment after the first checkpoint: whatever is in the folder is whole, and
-# --resume reaches the reference design. Three kills, at random times of this run's own.
-seed=${ROBUSTNESS_SEED:-$RANDOM}
-echo "SIGKILL times from seed $seed"
-RANDOM=$seed
-for k in 1 2 3; do
+# SIGKILL in the middle of a run, once its checkpoint of stage 2, 12 and 25 is written (wherever
+# the next stage is then, its files half written or not): whatever is in the folder is whole,
+# and --resume reaches the reference design.
+for k in 2 12 25; do
   dir=$work/killed_$k
   "$bin" optimize "$scene" -o "$dir" --quiet 2> /dev/null &
   pid=$!
-  while [ ! -s "$dir/checkpoint.bin" ] && kill -0 $pid 2> /dev/null; do sleep 0.01; done
-  delay=$(printf '0.%03d' $((RANDOM % 900)))
-  sleep "$delay"
+  wait_for_stages $pid "$dir" $k
   kill -KILL $pid 2> /dev/null
   wait $pid 2> /dev/null
+  status=$?
+  [ $status -eq 137 ] || fail "SIGKILL after stage $k: exit status $status, expected 137 (killed)"
   stage=$(($(wc -l < "$dir/history.csv") - 1))
-  echo "killed $k after ${delay} s more, at stage $stage"
+  echo "killed after stage $k, at stage $stage"
   all_whole "$dir" "killed run $k"
   expect_status 0 "resume after SIGKILL $k" "$bin" optimize "$scene" -o "$dir" --resume --quiet
   same_design "$dir" "$work/reference" "resumed after SIGKILL $k"
