@@ -12,6 +12,8 @@ source "$src/tests/test_helpers.sh"
 python=/usr/bin/python3  # Debian's, with python3-vtk9 and python3-ezdxf (tools/setup.sh)
 if ! "$python" -c "import vtkmodules.vtkIOXML, ezdxf" 2> /dev/null; then
   echo "SKIP: $python has no vtk or ezdxf module (tools/setup.sh installs python3-vtk9, python3-ezdxf)"
+  # CI installs them (.ci/run sets MPSTOPO_NO_SKIP=1): there a skip would hide a broken setup.
+  [ "${MPSTOPO_NO_SKIP:-0}" = 1 ] && exit 1
   exit 77
 fi
 
