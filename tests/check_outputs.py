@@ -12,6 +12,7 @@ from collections import Counter, defaultdict
 from pathlib import Path
 
 from vtkmodules.vtkFiltersVerdict import vtkCellSizeFilter
+from vtkmodules.vtkIOImage import vtkPNGReader
 from vtkmodules.vtkIOXML import vtkXMLUnstructuredGridReader
 import ezdxf
 
@@ -170,9 +171,43 @@ if len(sys.argv) > 2 and sys.argv[2] != "-":
     check(close(s_area, want, 1e-9), f"smoothed DXF: area {s_area!r} = (n + (holes - pieces) / 2) l0^2 = {want!r}")
     check(sum(len(p) for _, p in smooth) < sum(len(p) for _, p in loops) * 4, "smoothed DXF: vertices")
 
-# ---- Figures: each format's own header, and the animation's chunks as the APNG specification has them.
-for name in ("topology", "deformed", "relative_std"):
+# ---- The stage series: stages.pvd lists every stage file in the folder, in stage order, each one
+# VTK reads.
+series = ET.parse(run / "stages.pvd").getroot()
+check(series.tag == "VTKFile" and series.get("type") == "Collection", "stages.pvd: a VTK collection")
+listed = [(int(d.get("timestep")), d.get("file")) for d in series.iter("DataSet")]
+on_disk = sorted(f.name for f in run.glob("stage_*.vtu"))
+check(sorted(f for _, f in listed) == on_disk and len(listed) >= 2,
+      f"stages.pvd: its {len(listed)} files are the folder's stage files")
+check([s for s, _ in listed] == sorted(s for s, _ in listed) and all(f == f"stage_{s:04d}.vtu" for s, f in listed),
+      "stages.pvd: timesteps in order, each naming its stage's file")
+check(all(read_vtu(run / f).GetNumberOfCells() > 0 for _, f in listed), "stages.pvd: every listed file opens in VTK")
+
+# ---- Figures: each format's own header, the pictures' content as VTK's PNG reader decodes them,
+# and the animation's chunks as the APNG specification has them.
+def colour_content(path):
+    """The fraction of a picture's pixels that are coloured (not white, grey or black), and how
+    many different colours they have: a blank or grey canvas has none."""
+    reader = vtkPNGReader()
+    reader.SetFileName(str(path))
+    reader.Update()
+    scalars = reader.GetOutput().GetPointData().GetScalars()
+    pixels, coloured, colours = scalars.GetNumberOfTuples(), 0, set()
+    for k in range(pixels):
+        v = scalars.GetTuple(k)[:3]
+        if max(v) - min(v) > 8:
+            coloured += 1
+            colours.add(v)
+    return coloured / pixels, len(colours)
+
+
+# The design's cells are coloured by von Mises stress (a third of the picture at mass ratio 0.5
+# on the 80 x 50 cantilever), the history's two curves a percent of its pixels.
+for name, least_fraction, least_colours in (("topology", 0.05, 20), ("deformed", 0.05, 20), ("relative_std", 0.002, 2)):
     check((run / f"{name}.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n", f"{name}.png is a PNG")
+    fraction, colours = colour_content(run / f"{name}.png")
+    check(fraction >= least_fraction and colours >= least_colours,
+          f"{name}.png: {100 * fraction:.1f} % of its pixels coloured, {colours} colours")
     if (run / f"{name}.svg").exists():
         root = ET.parse(run / f"{name}.svg").getroot()
         check(root.tag == "{http://www.w3.org/2000/svg}svg", f"{name}.svg is an SVG document")

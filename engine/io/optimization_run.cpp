@@ -179,10 +179,17 @@ OptimizationOutcome run_as(const Scene& scene, const std::filesystem::path& out_
   // that did not finish the last stage's.
   if (!run->finished()) result.design = result.history.back();
   const StageRecord& last = result.design;
-  if (series.empty() || series.back().first != double(last.stage)) {
+  // The final design in the series at its stage, unless a stage file holds it already: the best
+  // design's stage is an earlier one than the last, and the series stays in stage order
+  // (ParaView's time).
+  const auto at_stage = [&](const std::pair<double, std::string>& e) {
+    return e.first == double(last.stage);
+  };
+  if (std::none_of(series.begin(), series.end(), at_stage)) {
     const std::string vtu = stage_name("stage_", last.stage, ".vtu");
     write_vtu(out_dir / vtu, body);
-    series.push_back({double(last.stage), vtu});
+    const std::pair<double, std::string> entry{double(last.stage), vtu};
+    series.insert(std::upper_bound(series.begin(), series.end(), entry), entry);
     if (options.picture_every > 0)  // the animation's last frame
       write_topology_picture(out_dir / stage_name("topology_stage_", last.stage, ".png"), body, scene, marks,
                              "stage " + std::to_string(last.stage) + ", mass ratio " +
@@ -213,12 +220,15 @@ OptimizationOutcome run_as(const Scene& scene, const std::filesystem::path& out_
     write_deformed_picture(out_dir / ("deformed." + ext), body, scene, marks,
                            "final design deformed" + first_case, options.magnification);
   }
-  // The stage pictures as one animation, the final design held for two seconds.
+  // The stage pictures as one animation, the final design last, held for two seconds.
   std::vector<std::filesystem::path> frames;
   for (const auto& [stage, vtu] : series) {
     const auto frame = out_dir / stage_name("topology_stage_", int(stage), ".png");
-    if (std::filesystem::exists(frame)) frames.push_back(frame);
+    if (stage != double(last.stage) && std::filesystem::exists(frame)) frames.push_back(frame);
   }
+  if (const auto final_frame = out_dir / stage_name("topology_stage_", last.stage, ".png");
+      std::filesystem::exists(final_frame))
+    frames.push_back(final_frame);
   if (frames.size() >= 2) write_animation(out_dir / "evolution.png", frames, 400, 2000);
   DesignCells cells;
   cells.i.assign(body.particles.i.begin(), body.particles.i.end());
