@@ -24,6 +24,13 @@ constexpr double acceptable_forcing = 1e-2;
 // Lattice cells per side of the multilevel preconditioner's aggregates (measured: see README).
 constexpr int aggregate_block = 4;
 
+// Under finite kinematics `auto` solves a body of at most this many free dofs directly: its LU
+// takes milliseconds, where GMRES under a probed preconditioner needed hundreds of iterations a
+// Newton step on a slender design. Measured on a 40 x 20 cantilever (E = 1, tip load 0.5, 2 520
+// dofs at full mass, a design to mass ratio 0.5): 4.6 s in 26 stages directly, 16 s in 33 stages
+// (57 000 GMRES iterations in its worst stage) by GMRES.
+constexpr int direct_below_dofs = 3000;
+
 }  // namespace
 
 template <class Real>
@@ -34,6 +41,8 @@ NewtonStep<Real>::NewtonStep(const Body<Real>& body, Kinematics kinematics, Line
     mode_ = Mode::direct;
   else if (choice == LinearSolver::matrix_free)
     mode_ = Mode::krylov_jacobi;
+  else if (kinematics == Kinematics::finite && dofs.count <= direct_below_dofs)
+    mode_ = Mode::direct;
   else
     // Finite differences of the kernel need double precision.
     mode_ = kinematics == Kinematics::small || std::is_same_v<Real, double> ? Mode::krylov_multilevel

@@ -3,7 +3,8 @@
 // Strategies ([solver] linear_solver):
 // - "direct": K assembled (engine/model/tangent.h) and factorised: CHOLMOD for small kinematics
 //   (symmetric), UMFPACK for finite kinematics.
-// - "auto" (default): Krylov solves preconditioned by the multilevel preconditioner
+// - "auto" (default): "direct" for finite kinematics on a body of at most 3 000 free dofs, else
+//   Krylov solves preconditioned by the multilevel preconditioner
 //   (engine/solve/multilevel_preconditioner.h) of the body's linear stiffness: conjugate gradients with
 //   products of the linear model's force kernel for small kinematics; GMRES on Jacobian-vector
 //   products of the force kernel (central differences: two force evaluations, no assembly) for
