@@ -36,3 +36,6 @@ target_link_libraries(mpstopo_design_metrics PUBLIC mpstopo::io PRIVATE mpstopo_
 add_executable(length_scale_study length_scale_study.cpp)
 target_link_libraries(length_scale_study PRIVATE mpstopo_design_metrics mpstopo_calculix mpstopo_reference
                       nlohmann_json::nlohmann_json mpstopo_options)
+# Time against compliance for the filter radii of several length_scale_study runs.
+add_executable(filter_radius_plot filter_radius_plot.cpp)
+target_link_libraries(filter_radius_plot PRIVATE mpstopo::io nlohmann_json::nlohmann_json mpstopo_options)

@@ -29,7 +29,7 @@ std::size_t holes(const DesignCells& cells) {
   return cell_outline(cells.i.data(), cells.j.data(), cells.i.size(), false).holes();
 }
 
-std::vector<double> local_thickness(const CellGrid& grid, int refine) {
+std::vector<double> local_thickness(const CellGrid& grid, int refine, const std::vector<char>* counted) {
   // The refined grid with a margin of void around it.
   const int w = grid.width * refine + 2, h = grid.height * refine + 2;
   std::vector<char> solid(std::size_t(w) * std::size_t(h), 0), empty(solid.size(), 1);
@@ -78,8 +78,15 @@ std::vector<double> local_thickness(const CellGrid& grid, int refine) {
       }
   }
   std::vector<double> out;
-  for (std::size_t at = 0; at < solid.size(); ++at)
-    if (solid[at]) out.push_back(std::max(thickness[at], 1.0) * grid.spacing / refine);
+  for (int y = 1; y + 1 < h; ++y)
+    for (int x = 1; x + 1 < w; ++x) {
+      const std::size_t at = std::size_t(y) * std::size_t(w) + std::size_t(x);
+      if (!solid[at]) continue;
+      const std::size_t cell =
+          std::size_t((y - 1) / refine) * std::size_t(grid.width) + std::size_t((x - 1) / refine);
+      if (counted && !(*counted)[cell]) continue;
+      out.push_back(std::max(thickness[at], 1.0) * grid.spacing / refine);
+    }
   return out;
 }
 

@@ -27,8 +27,11 @@ std::size_t holes(const DesignCells& cells);
 // The local thickness of the material, by area: for each point of the material, the diameter of
 // the largest disk inside the material that covers it (Hildebrand and Rueegsegger's definition),
 // measured on the grid refined `refine` times a side, outside the grid counted as void. Returns
-// the thickness (length) of every solid subcell.
-std::vector<double> local_thickness(const CellGrid& grid, int refine = 2);
+// the thickness (length) of every solid subcell, or, given `counted` (a flag a cell of the grid,
+// in the layout of `solid`), of those whose cell is counted: the material around is measured
+// whole, and what is reported is that of the counted cells (the design domain's, not the supports').
+std::vector<double> local_thickness(const CellGrid& grid, int refine = 2,
+                                    const std::vector<char>* counted = nullptr);
 
 // The fraction of the values below `limit`, and the value below which a fraction `q` lies.
 double fraction_below(const std::vector<double>& values, double limit);

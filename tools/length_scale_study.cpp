@@ -118,8 +118,9 @@ Body<double> design_body(const Scene& scene, const DesignCells& cells) {
   // a loaded corner: the load would lose a share).
   const DesignDomain domain(body, scene.optimize->frozen);
   for (std::size_t q = 0; q < body.size(); ++q)
-    keep[q] = domain.role(body.particles.i[q], body.particles.j[q]) != CellRole::design ||
-              std::binary_search(sorted.begin(), sorted.end(), std::pair{body.particles.i[q], body.particles.j[q]});
+    keep[q] =
+        domain.role(body.particles.i[q], body.particles.j[q]) != CellRole::design ||
+        std::binary_search(sorted.begin(), sorted.end(), std::pair{body.particles.i[q], body.particles.j[q]});
   change_topology(body, keep, {});
   return body;
 }
@@ -257,8 +258,8 @@ int main(int argc, char** argv) {
     const int coarsest = *std::min_element(o.refinements.begin(), o.refinements.end());
     const Scene base = refined_scene(o, 1);
     const Body<double> base_full = build_body<double>(base);
-    const double radius = requested_filter_radius(base.optimize->rule, DesignDomain(base_full, base.optimize->frozen),
-                                                  base.lattice.spacing);
+    const double radius = requested_filter_radius(
+        base.optimize->rule, DesignDomain(base_full, base.optimize->frozen), base.lattice.spacing);
     const Scene finest_scene = refined_scene(o, finest);
     const Body<double> finest_full = build_body<double>(finest_scene);
     const DesignDomain finest_domain(finest_full, finest_scene.optimize->frozen);
@@ -302,7 +303,14 @@ int main(int argc, char** argv) {
         r.cells = cells.i.size();
         r.holes = metrics::holes(cells);
         const metrics::CellGrid grid = metrics::grid_of(cells, x0, y0, w, h);
-        const std::vector<double> t = metrics::local_thickness(grid);
+        // The members' thickness in the design domain: the supports' cells (a clamp's columns,
+        // say) are material around it but no member of the design.
+        std::vector<char> in_design(grid.solid.size(), 0);
+        for (int b = 0; b < grid.height; ++b)
+          for (int a = 0; a < grid.width; ++a)
+            in_design[std::size_t(b) * std::size_t(grid.width) + std::size_t(a)] =
+                domain.role(grid.i0 + a, grid.j0 + b) != CellRole::support;
+        const std::vector<double> t = metrics::local_thickness(grid, 2, &in_design);
         r.thin = metrics::fraction_below(t, thin);
         r.thickness_p01 = metrics::quantile(t, 0.01);
         r.thickness_p05 = metrics::quantile(t, 0.05);
