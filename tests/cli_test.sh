@@ -42,6 +42,10 @@ expect_status 2 "unknown option" "$bin" simulate "$scenes/cantilever.toml" -o "$
 expect_in "$work/err.txt" "unknown option --fast" "unknown option message"
 expect_status 2 "no command" "$bin"
 
+# A bad MPSTOPO_SIMD is the user's input: exit 2, naming the variable, its value and the choices.
+MPSTOPO_SIMD=bogus expect_status 2 "bad MPSTOPO_SIMD" "$bin" simulate "$scenes/cantilever.toml" -o "$work/simd" --quiet
+expect_in "$work/err.txt" "MPSTOPO_SIMD=bogus: expected an instruction set this build has" "bad MPSTOPO_SIMD message"
+
 # The version, each command's own usage, and an unknown command named before anything else.
 expect_status 0 "version" "$bin" --version
 grep -Eq '^mpstopo [0-9]+\.[0-9]+\.[0-9]+$' "$work/out.txt" || fail "--version printed '$(cat "$work/out.txt")'"
@@ -82,6 +86,11 @@ done
 expect_in "$work/case1/summary.json" '"valid": true' "case 1 is valid"
 expect_in "$work/case1/summary.json" '"stop_reason": "settled"' "case 1 settles"
 grep -Eq '"mass_ratio": 0\.(39|40)' "$work/case1/summary.json" || fail "case 1: mass ratio not at the target 0.4"
+# A design that does not reach the target (stopped by max_stages): exit 1, valid false.
+sed 's/^target_mass_ratio = 0.5$/target_mass_ratio = 0.5\nmax_stages = 3/' "$(dirname "$0")/data/small_optimize.toml" > "$work/three_stages.toml"
+expect_status 1 "optimize short of the target" "$bin" optimize "$work/three_stages.toml" -o "$work/three" --quiet
+expect_in "$work/three/summary.json" '"valid": false' "short of the target: not valid"
+expect_in "$work/three/summary.json" '"stop_reason": "max_stages"' "short of the target: max_stages"
 # A scene without [optimize] cannot be optimised, and says so.
 expect_status 2 "optimize without [optimize]" "$bin" optimize "$scenes/cantilever.toml" -o "$work/x"
 expect_in "$work/err.txt" "[optimize]" "missing [optimize] message"

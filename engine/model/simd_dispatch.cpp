@@ -6,6 +6,7 @@
 #include <string>
 #include <xsimd/xsimd.hpp>
 
+#include "engine/model/errors.h"
 #include "kernels/force_kernels_scalar.h"
 
 namespace mpstopo {
@@ -73,9 +74,9 @@ const SimdKernels<Real>& simd_kernels() {
       if (std::strcmp(k->instruction_set, wanted) == 0) return k;
       choices += (choices.empty() ? "" : ", ") + std::string(k->instruction_set);
     }
-    throw std::invalid_argument(
-        std::string("MPSTOPO_SIMD=") + wanted +
-        ": expected an instruction set this build has and this processor runs: " + choices);
+    // The environment is the user's input: a bad value is an input error (exit status 2).
+    throw InputError(std::string("MPSTOPO_SIMD=") + wanted +
+                     ": expected an instruction set this build has and this processor runs: " + choices);
   }();
   return *chosen;
 }
