@@ -91,6 +91,14 @@ sed 's/^target_mass_ratio = 0.5$/target_mass_ratio = 0.5\nmax_stages = 3/' "$(di
 expect_status 1 "optimize short of the target" "$bin" optimize "$work/three_stages.toml" -o "$work/three" --quiet
 expect_in "$work/three/summary.json" '"valid": false' "short of the target: not valid"
 expect_in "$work/three/summary.json" '"stop_reason": "max_stages"' "short of the target: max_stages"
+# Load cases: a compliance column a case, each case's compliance in the summary, and no --resume.
+expect_status 0 "two load cases" "$bin" optimize "$scenes/cantilever_two_cases.toml" -o "$work/cases" --quiet --pictures-every 0
+head -1 "$work/cases/history.csv" | grep -q ',compliance,compliance_top,compliance_bottom$' ||
+  fail "two load cases: history header $(head -1 "$work/cases/history.csv")"
+python3 -c 'import json, sys; c = json.load(open(sys.argv[1]))["case_compliance"]; sys.exit(not (set(c) == {"top", "bottom"} and all(v > 0 for v in c.values())))' \
+  "$work/cases/summary.json" || fail "two load cases: case_compliance"
+expect_status 2 "resume with load cases" "$bin" optimize "$scenes/cantilever_two_cases.toml" -o "$work/cases" --resume
+expect_in "$work/err.txt" "--resume is not available for a scene with several load cases" "load cases refuse --resume"
 # A scene without [optimize] cannot be optimised, and says so.
 expect_status 2 "optimize without [optimize]" "$bin" optimize "$scenes/cantilever.toml" -o "$work/x"
 expect_in "$work/err.txt" "[optimize]" "missing [optimize] message"
