@@ -2,10 +2,14 @@
 // solved; a warm start from an equilibrium costs nothing.
 #include <doctest/doctest.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <string>
 
 #include "engine/io/scene_setup.h"
+#include "engine/model/force_evaluator.h"
+#include "engine/model/probe.h"
 #include "engine/model/residual.h"
 #include "engine/solve/dof_vectors.h"
 #include "engine/solve/newton_step.h"
@@ -169,4 +173,29 @@ TEST_CASE("a single-precision static solve reaches the double-precision equilibr
 TEST_CASE("a single-precision static solve reaches the double-precision equilibrium: large deflection" *
           doctest::test_suite("optimised_only")) {
   check_float_against_double("elastica_3_n8.toml");
+}
+
+TEST_CASE("a body twice as thick is twice as stiff, its stresses halved, under the same force") {
+  // The plane models scale every force of the bonds with the thickness t (docs/MODEL.md: the
+  // particle volume l0^2 t): the same total force on a body of 2 t deflects it half as much.
+  const std::string text =
+      test::minimal_scene +
+      "[[support]]\nbox = [0, 0, 0.1, 0.5]\n[[load]]\nbox = [0.9, 0, 1, 0.5]\nforce = [0, -1e3]\n"
+      "[[probe]]\nname = \"tip\"\nbox = [0.9, 0, 1, 0.5]\n[solver]\nkinematics = \"small\"\n";
+  std::array<double, 2> tip{}, stress{};
+  for (int k = 0; k < 2; ++k) {
+    Scene s = parse_scene(text, "thickness.toml");
+    s.material.thickness = k == 0 ? 1.0 : 2.0;
+    Body<double> body = build_body<double>(s);
+    StaticSettings ss = static_settings(s.solver);
+    ss.tolerance = 1e-10;
+    REQUIRE(solve_static(body, ss).converged);
+    tip[std::size_t(k)] = probe_displacement(body, select_probes(s, body)[0])[1];
+    evaluate_von_mises(body, Kinematics::small);
+    stress[std::size_t(k)] =
+        *std::max_element(body.particles.von_mises.begin(), body.particles.von_mises.end());
+  }
+  CHECK(tip[0] < 0);
+  CHECK(tip[1] / tip[0] == doctest::Approx(0.5).epsilon(1e-8));
+  CHECK(stress[1] / stress[0] == doctest::Approx(0.5).epsilon(1e-8));
 }
