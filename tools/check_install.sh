@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The package as a consumer sees it. Installs a build (default build/portable) into a temporary
-# prefix; builds examples/ there as an outside project with find_package(mpstopo 0.5) and runs
+# prefix; builds examples/ there as an outside project with find_package(mpstopo MAJOR.MINOR) and runs
 # them (tests/examples_test.sh); checks that the package refuses a version it is not; and
 # builds and runs a parent project that add_subdirectory()s mpstopo, which must keep its own build type
 # and flags. Exits non-zero naming the first check that fails.
@@ -11,6 +11,13 @@ build=${1:-build/portable}
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 fail() { echo "check_install: FAIL: $*" >&2; exit 1; }
+# The version the package is (project(VERSION) in CMakeLists.txt), and the next minor one, which
+# it is not.
+version=$(sed -nE 's/^project\(mpstopo VERSION ([0-9]+)\.([0-9]+)\.[0-9]+.*/\1.\2/p' CMakeLists.txt)
+[ -n "$version" ] || fail "no project(mpstopo VERSION ...) in CMakeLists.txt"
+next=$(echo "$version" | awk -F. '{ print $1 "." $2 + 1 }')
+grep -q "find_package(mpstopo $version REQUIRED)" examples/CMakeLists.txt ||
+  fail "examples/CMakeLists.txt does not ask for mpstopo $version"
 
 prefix=$tmp/prefix
 cmake --install "$build" --prefix "$prefix" > "$tmp/install.log" || fail "cmake --install $build"
@@ -36,10 +43,10 @@ tests/examples_test.sh "$tmp/examples/embed_cantilever" "$tmp/examples/optimize_
 
 # mpstopo::io from the package: a scene file read, built and solved by an outside program.
 mkdir -p "$tmp/io_consumer"
-cat > "$tmp/io_consumer/CMakeLists.txt" <<'CMAKE'
+cat > "$tmp/io_consumer/CMakeLists.txt" <<CMAKE
 cmake_minimum_required(VERSION 3.25)
 project(io_consumer LANGUAGES CXX)
-find_package(mpstopo 0.5 REQUIRED)
+find_package(mpstopo $version REQUIRED)
 add_executable(read_scene read_scene.cpp)
 target_link_libraries(read_scene PRIVATE mpstopo::io)
 CMAKE
@@ -61,15 +68,15 @@ cmake -S "$tmp/io_consumer" -B "$tmp/io_consumer/build" -G Ninja -DCMAKE_PREFIX_
   { cat "$tmp/io_consumer.log"; fail "an outside program linking mpstopo::io"; }
 "$tmp/io_consumer/build/read_scene" "$source_dir/scenes/cantilever.toml" || fail "the mpstopo::io program"
 
-# A version the package is not: 0.5.x does not satisfy a request for 0.6.
+# A version the package is not: $version.x does not satisfy a request for $next.
 mkdir -p "$tmp/too_new"
-cat > "$tmp/too_new/CMakeLists.txt" <<'CMAKE'
+cat > "$tmp/too_new/CMakeLists.txt" <<CMAKE
 cmake_minimum_required(VERSION 3.25)
 project(too_new LANGUAGES CXX)
-find_package(mpstopo 0.6 REQUIRED)
+find_package(mpstopo $next REQUIRED)
 CMAKE
 if cmake -S "$tmp/too_new" -B "$tmp/too_new/build" -DCMAKE_PREFIX_PATH="$prefix" > "$tmp/too_new.log" 2>&1; then
-  fail "find_package(mpstopo 0.6) accepted the installed $(grep -o 'PACKAGE_VERSION "[^"]*"' "$(dirname "$config")/mpstopoConfigVersion.cmake")"
+  fail "find_package(mpstopo $next) accepted the installed $(grep -o 'PACKAGE_VERSION "[^"]*"' "$(dirname "$config")/mpstopoConfigVersion.cmake")"
 fi
 
 # add_subdirectory from a parent with no build type: mpstopo sets none, and its flags
