@@ -45,8 +45,11 @@ void check_selections(const Scene& scene, const Body<Real>& body) {
     const double l0 = scene.lattice.spacing;
     for (std::size_t k = 0; k < scene.domain.cut.size(); ++k) {
       const Shape& cut = scene.domain.cut[k];
+      // The shape's bounding box first: a polygon's test costs its points.
+      const Box around = shape_bounds(cut);
       const bool cuts = std::any_of(cells.begin(), cells.end(), [&](const CellIndex& c) {
-        return shape_contains(cut, (c.i + 0.5) * l0, (c.j + 0.5) * l0, tol);
+        const double x = (c.i + 0.5) * l0, y = (c.j + 0.5) * l0;
+        return around.contains(x, y, tol) && shape_contains(cut, x, y, tol);
       });
       if (!cuts)
         throw InputError(scene.source + ": [domain] void shape #" + std::to_string(k + 1) + " " +
@@ -58,8 +61,10 @@ void check_selections(const Scene& scene, const Body<Real>& body) {
   const std::vector<Shape>& frozen = scene.optimize->frozen.shapes;
   for (std::size_t k = 0; k < frozen.size(); ++k) {
     bool holds = false;
+    const Box around = shape_bounds(frozen[k]);
     for (std::size_t q = 0; q < body.size() && !holds; ++q)
-      holds = shape_contains(frozen[k], body.x0(q), body.y0(q), tol);
+      holds = around.contains(body.x0(q), body.y0(q), tol) &&
+              shape_contains(frozen[k], body.x0(q), body.y0(q), tol);
     if (!holds)
       throw InputError(scene.source + ": [optimize] frozen shape #" + std::to_string(k + 1) + " " +
                        describe(frozen[k]) + ": expected a shape that contains particle centres");

@@ -1,8 +1,10 @@
 // libFuzzer target of the scene reader: any bytes given as a scene file either read as a scene
 // or throw InputError. Anything else (another exception, a crash, undefined behaviour, a leak,
 // a hang, a huge allocation) is a defect that libFuzzer and the sanitizers report. A scene that
-// reads is also built into a body when its domain is small, so that the checks of supports, loads
-// and probes against the particles run too.
+// reads is also built into a body when its domain is small (2 000 cells at most: the bond table
+// and surface correction of bodies up to 20 000 cells, under coverage tracing, held the fuzzer
+// to 70 inputs a second, 36 minutes for its 150 000), so that the checks of supports, loads,
+// probes and the frozen and void shapes against the particles run too.
 #include <cstddef>
 #include <cstdint>
 #include <string>
@@ -17,7 +19,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     const mpstopo::Scene scene = mpstopo::parse_scene(text, "fuzz.toml");
     const mpstopo::LatticeExtent extent =
         mpstopo::lattice_extent(scene.domain.bounds(scene.lattice.spacing), scene.lattice.spacing);
-    if (extent.indices_fit && extent.cells <= 20000 && extent.bounding_cells <= 200000) {
+    if (extent.indices_fit && extent.cells <= 2000 && extent.bounding_cells <= 20000) {
       const auto body = mpstopo::build_body<double>(scene);
       (void)mpstopo::select_probes(scene, body);
       (void)mpstopo::scene_warnings(scene, body);
