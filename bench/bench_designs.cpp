@@ -22,6 +22,7 @@
 #include "engine/io/scene_setup.h"
 #include "engine/optimize/design_domain.h"
 #include "engine/optimize/optimizer.h"
+#include "engine/solve/blas_threads.h"
 #include "tools/reference/simp.h"
 
 using namespace mpstopo;
@@ -91,6 +92,8 @@ void design(benchmark::State& state, Kinematics kinematics) {
 }
 
 void simp(benchmark::State& state) {
+  // The reference's CHOLMOD calls under the same thread bounds as mpstopo's own solves.
+  limit_blas_to_one_thread();
   const reference::SimpProblem p = element_problem(int(state.range(0)));
   for (auto _ : state) {
     const reference::SimpResult r = reference::solve_simp(p);
