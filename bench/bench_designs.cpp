@@ -115,7 +115,12 @@ const bool registered = [] {
   };
   // {refinement, threads}
   auto* small = benchmark::RegisterBenchmark("design/small", design, Kinematics::small);
-  small->ArgNames({"refinement", "threads"})->Args({1, 1})->Args({1, 2})->Args({2, 1})->Args({2, 2})->Args({4, 2});
+  small->ArgNames({"refinement", "threads"})
+      ->Args({1, 1})
+      ->Args({1, 2})
+      ->Args({2, 1})
+      ->Args({2, 2})
+      ->Args({4, 2});
   if (long_runs()) small->Args({4, 1})->Args({8, 2});
   each(small);
   auto* finite = benchmark::RegisterBenchmark("design/finite", design, Kinematics::finite);
