@@ -11,6 +11,7 @@
 
 #include "engine/io/scene.h"
 #include "engine/io/scene_setup.h"
+#include "engine/model/connectivity.h"
 #include "engine/model/distance_transform.h"
 #include "engine/optimize/optimizer.h"
 #include "engine/optimize/stress_filter.h"
@@ -306,4 +307,29 @@ TEST_CASE("the default length scale: the 80 x 50 cantilever has one design at sp
   const double differ = metrics::differing_fraction(grid(1), grid(2), 2);
   MESSAGE("spacing 0.25 against 0.5: " << 100 * differ << " % of the cells differ");
   CHECK(differ <= 0.05);
+}
+
+TEST_CASE(
+    "with the default filter a domain of shapes and one drawn as a picture reach their targets in one piece" *
+    doctest::test_suite("slow")) {
+  for (const char* name : {"bracket_shapes", "domain_picture"}) {
+    CAPTURE(name);
+    const Scene s = load_scene(std::string(MPSTOPO_SOURCE_DIR) + "/scenes/" + name + ".toml");
+    OptimizeResult r;
+    const Body<double> body = optimised(s, &r);
+    CHECK(r.converged);
+    CHECK(r.design.mass_ratio ==
+          doctest::Approx(optimize_settings_of(s).rule.target_mass_ratio).epsilon(0.01));
+    CHECK(design_connectivity(body).connected);
+    // The frozen material (the bracket's ring, the picture's red pad) is all still there.
+    const Body<double> full = build_body<double>(s);
+    const DesignDomain domain(full, optimize_settings_of(s).frozen);
+    std::size_t frozen_full = 0, frozen_kept = 0;
+    for (std::size_t q = 0; q < full.size(); ++q)
+      frozen_full += domain.role(full.particles.i[q], full.particles.j[q]) == CellRole::fixed_material;
+    for (std::size_t q = 0; q < body.size(); ++q)
+      frozen_kept += domain.role(body.particles.i[q], body.particles.j[q]) == CellRole::fixed_material;
+    CHECK(frozen_full > 0);
+    CHECK(frozen_kept == frozen_full);
+  }
 }
