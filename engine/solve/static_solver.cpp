@@ -166,6 +166,26 @@ StaticResult newton(Body<Real>& body, const StaticSettings& s, const SolveBudget
   };
   // The last accepted load increment's state (finite kinematics: saved once the increments start).
   SavedState<Real> accepted, warm;
+  // From the state saved in `accepted`, the path parameter t from 0 to 1 in steps that grow by
+  // half after a success and halve after a failure (from the last accepted state), down to
+  // `smallest`; solve(t) solves at t. Returns whether t reached 1; `steps` counts the successes.
+  const auto step_to_one = [&](auto&& solve, double smallest, int& steps) {
+    double done = 0, step_size = 0.25;
+    while (done < 1) {
+      const double next = std::min(1.0, done + step_size);
+      if (solve(next)) {
+        done = next;
+        ++steps;
+        accepted.save(body.particles);
+        step_size *= 1.5;
+      } else {
+        accepted.restore(body.particles);
+        step_size *= 0.5;
+        if (step_size < smallest || result.iterations >= s.max_iterations || budget.exhausted()) break;
+      }
+    }
+    return done >= 1;
+  };
   const bool warm_start = s.kinematics == Kinematics::finite && state_max_norm(body, dofs) > 0;
   if (warm_start) warm.save(body.particles);
   if (try_step(1.0)) {
@@ -182,23 +202,12 @@ StaticResult newton(Body<Real>& body, const StaticSettings& s, const SolveBudget
     evaluate_forces(body, s.kinematics, s.kernel);
     const Eigen::VectorXd warm_residual = residual_vector(body, dofs, 1.0);
     accepted.save(body.particles);
-    double done = 0, step_size = 0.25;
-    while (done < 1) {
-      const double next = std::min(1.0, done + step_size);
-      const ResidualShift shift{&warm_residual, 1 - next};
-      if (newton_at(body, s, budget, dofs, step, 1.0, s.tolerance * f_ext, per_step, result.iterations,
-                    failure, result.at_working_precision, shift)) {
-        done = next;
-        ++result.continuation_steps;
-        accepted.save(body.particles);
-        step_size *= 1.5;
-      } else {
-        accepted.restore(body.particles);
-        step_size *= 0.5;
-        if (step_size < 1e-3 || result.iterations >= s.max_iterations || budget.exhausted()) break;
-      }
-    }
-    result.converged = done >= 1;
+    const auto shifted = [&](double t) {
+      const ResidualShift shift{&warm_residual, 1 - t};
+      return newton_at(body, s, budget, dofs, step, 1.0, s.tolerance * f_ext, per_step, result.iterations,
+                       failure, result.at_working_precision, shift);
+    };
+    result.converged = step_to_one(shifted, 1e-3, result.continuation_steps);
     if (result.converged) result.load_steps = 1;
   }
   if (!result.converged && s.kinematics == Kinematics::finite && result.iterations < s.max_iterations &&
@@ -208,21 +217,7 @@ StaticResult newton(Body<Real>& body, const StaticSettings& s, const SolveBudget
     body.particles.uy.assign(body.size(), Real(0));
     body.particles.theta.assign(body.size(), Real(0));
     accepted.save(body.particles);
-    double done = 0, step_size = 0.25;
-    while (done < 1) {
-      const double next = std::min(1.0, done + step_size);
-      if (try_step(next)) {
-        done = next;
-        ++result.load_steps;
-        accepted.save(body.particles);
-        step_size *= 1.5;
-      } else {
-        accepted.restore(body.particles);
-        step_size *= 0.5;
-        if (step_size < 1e-4 || result.iterations >= s.max_iterations || budget.exhausted()) break;
-      }
-    }
-    result.converged = done >= 1;
+    result.converged = step_to_one(try_step, 1e-4, result.load_steps);
     if (!result.converged) evaluate_forces(body, s.kinematics, s.kernel);
   }
   if (!result.converged) result.failure = failure;
