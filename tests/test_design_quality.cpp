@@ -12,63 +12,37 @@
 #include "engine/io/scene.h"
 #include "engine/io/scene_setup.h"
 #include "engine/optimize/optimizer.h"
-#include "tools/calculix/calculix_model.h"
-#include "tools/reference/simp.h"
+#include "tests/optimised_scene.h"
+#include "tools/cantilever_80x50_elements.h"
 
 using namespace mpstopo;
 
-namespace {
-
-constexpr int nx = 80, ny = 50;
-
-// F.u of the unit load at the middle of the free edge, the cells' bottom-left corners at x = 0.
-double calculix_compliance(const std::vector<bool>& solid, const std::string& name) {
-  calculix::Model m;
-  m.spacing = 1;
-  m.young_modulus = 1;
-  m.poisson_ratio = 0.3;
-  m.plane_stress = true;
-  m.subdivisions = 1;
-  m.linear_elements = true;
-  for (int j = 0; j < ny; ++j)
-    for (int i = 0; i < nx; ++i)
-      if (solid[std::size_t(j * nx + i)]) m.cells.push_back({i, j});
-  for (int j = 0; j <= ny; ++j) m.fixed_corners[{0, j}] = {true, true};
-  m.corner_loads[{nx, ny / 2}] = {0.0, -1.0};
-  const auto dir =
-      std::filesystem::temp_directory_path() / ("mpstopo_design_quality_" + std::to_string(::getpid()));
-  const calculix::Result r = calculix::solve(m, dir, name);
-  std::filesystem::remove_all(dir);
-  return -r.corner_displacement.at({nx, ny / 2})[1];
-}
-
-}  // namespace
+using cantilever_80x50::nx;
+using cantilever_80x50::ny;
 
 TEST_CASE("design quality: the 80 x 50 cantilever within 3 % of SIMP's compliance by CalculiX" *
           doctest::test_suite("slow")) {
   REQUIRE_MESSAGE(calculix::available(), "CalculiX (ccx) is needed: run tools/setup.sh");
   const Scene s = load_scene(std::string(MPSTOPO_SOURCE_DIR) + "/scenes/cantilever_80x50.toml");
-  Body<double> body = build_body<double>(s);
-  const OptimizeSettings& o = optimize_settings_of(s);
-  const DesignDomain domain(body, o.frozen);
-  domain.mark_frozen(body);
-  const OptimizeResult r = optimize(body, domain, o, static_settings(s.solver));
+  OptimizeResult r;
+  const Body<double> body = test::optimised(s, &r);
   REQUIRE(r.converged);
   // The design's cells (the clamp's columns at x < 0 are the elements' fixed edge).
   std::vector<bool> ours(std::size_t(nx * ny), false);
   for (std::size_t q = 0; q < body.size(); ++q)
     if (body.particles.i[q] >= 0) ours[std::size_t(body.particles.j[q] * nx + body.particles.i[q])] = true;
 
-  reference::SimpProblem p;
-  p.nx = nx, p.ny = ny;
-  for (int j = 0; j <= ny; ++j) p.clamped_nodes.push_back({0, j});
-  p.point_loads.push_back({{nx, ny / 2}, {0.0, -1.0}});
+  const reference::SimpProblem p = cantilever_80x50::simp_problem();
   const reference::SimpResult simp = reference::solve_simp(p);
   const std::vector<bool> theirs =
       reference::attached_to_clamp(p, reference::round_to_volume(simp.density, std::size_t(nx * ny / 2)));
 
   const auto count = [](const std::vector<bool>& v) { return double(std::count(v.begin(), v.end(), true)); };
-  const double c_ours = calculix_compliance(ours, "mpstopo"), c_theirs = calculix_compliance(theirs, "simp");
+  const auto dir =
+      std::filesystem::temp_directory_path() / ("mpstopo_design_quality_" + std::to_string(::getpid()));
+  const double c_ours = cantilever_80x50::calculix_compliance(ours, dir, "mpstopo");
+  const double c_theirs = cantilever_80x50::calculix_compliance(theirs, dir, "simp");
+  std::filesystem::remove_all(dir);
   // Volume-normalised: compliance times the volume, both at half the domain.
   const double ratio = (c_ours * count(ours)) / (c_theirs * count(theirs));
   MESSAGE("CalculiX compliance: mpstopo " << c_ours << " at " << count(ours) << " cells, SIMP " << c_theirs

@@ -15,6 +15,7 @@
 #include "engine/model/distance_transform.h"
 #include "engine/optimize/optimizer.h"
 #include "engine/optimize/stress_filter.h"
+#include "tests/optimised_scene.h"
 #include "tests/test_support.h"
 #include "tools/design_metrics.h"
 
@@ -198,15 +199,7 @@ std::uint64_t design_fingerprint(const Body<double>& body) {
   return h;
 }
 
-Body<double> optimised(const Scene& s, OptimizeResult* result = nullptr) {
-  Body<double> body = build_body<double>(s);
-  const OptimizeSettings& o = optimize_settings_of(s);
-  const DesignDomain domain(body, o.frozen);
-  domain.mark_frozen(body);
-  const OptimizeResult r = optimize(body, domain, o, static_settings(s.solver));
-  if (result) *result = r;
-  return body;
-}
+using test::optimised;
 
 }  // namespace
 

@@ -69,6 +69,18 @@ bool same_columns(Body<double>& a, Body<double>& b) {
 
 const std::string hard = std::string(MPSTOPO_SOURCE_DIR) + "/scenes/hard/";
 
+// Why read_checkpoint refuses `checkpoint` for `scene` and a body of it, or "accepted".
+template <class Real>
+std::string refusal(const std::filesystem::path& checkpoint, const Scene& scene, Body<Real> body) {
+  OptimizerState<Real> state;
+  try {
+    read_checkpoint(checkpoint, scene, body, state);
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "accepted";
+}
+
 }  // namespace
 
 TEST_CASE("GMRES gives up after a restart cycle without progress") {
@@ -219,29 +231,23 @@ TEST_CASE("a checkpoint of another scene, precision or a damaged one is refused,
   run.apply(run.plan());
   const auto checkpoint = dir.path / checkpoint_file_name;
   write_checkpoint(checkpoint, p.scene, p.body, run.state());
-  const auto refusal = [&]<class Real>(const Scene& scene, Body<Real> body) {
-    OptimizerState<Real> state;
-    try {
-      read_checkpoint(checkpoint, scene, body, state);
-    } catch (const InputError& e) {
-      return std::string(e.what());
-    }
-    return std::string("accepted");
-  };
   Scene edited = p.scene;
   edited.fingerprint ^= 1;  // any edit of the text changes it
-  CHECK(refusal(edited, build_body<double>(p.scene)).find("a checkpoint of another scene") !=
+  CHECK(refusal(checkpoint, edited, build_body<double>(p.scene)).find("a checkpoint of another scene") !=
         std::string::npos);
-  CHECK(refusal(p.scene, build_body<float>(p.scene)).find("another [solver] precision") != std::string::npos);
+  CHECK(refusal(checkpoint, p.scene, build_body<float>(p.scene)).find("another [solver] precision") !=
+        std::string::npos);
   const std::string bytes = read(checkpoint);
   write_file(checkpoint, bytes.substr(0, bytes.size() / 2));
-  CHECK(refusal(p.scene, build_body<double>(p.scene)).find("checksum does not match") != std::string::npos);
+  CHECK(refusal(checkpoint, p.scene, build_body<double>(p.scene)).find("checksum does not match") !=
+        std::string::npos);
   std::string flipped = bytes;
   flipped[flipped.size() / 2] ^= 0x40;
   write_file(checkpoint, flipped);
-  CHECK(refusal(p.scene, build_body<double>(p.scene)).find("checksum does not match") != std::string::npos);
+  CHECK(refusal(checkpoint, p.scene, build_body<double>(p.scene)).find("checksum does not match") !=
+        std::string::npos);
   write_file(checkpoint, "something else");
-  const std::string other = refusal(p.scene, build_body<double>(p.scene));
+  const std::string other = refusal(checkpoint, p.scene, build_body<double>(p.scene));
   CHECK(other.find(checkpoint.string() + ": not an mpstopo checkpoint") == 0);
 }
 
@@ -283,19 +289,12 @@ target_mass_ratio = 0.6
   run.apply(run.plan());
   const auto checkpoint = dir.path / checkpoint_file_name;
   write_checkpoint(checkpoint, p.scene, p.body, run.state());
-  const auto refusal = [&](const Scene& scene) {
-    Body<double> body = build_body<double>(scene);
-    OptimizerState<double> state;
-    try {
-      read_checkpoint(checkpoint, scene, body, state);
-    } catch (const InputError& e) {
-      return std::string(e.what());
-    }
-    return std::string("accepted");
+  const auto refused = [&](const Scene& scene) {
+    return refusal(checkpoint, scene, build_body<double>(scene));
   };
-  CHECK(refusal(load_scene(scene_file)) == "accepted");
+  CHECK(refused(load_scene(scene_file)) == "accepted");
   draw(true);
-  const std::string why = refusal(load_scene(scene_file));
+  const std::string why = refused(load_scene(scene_file));
   CHECK(why.find((dir.path / "domain.png").string() + " (it has changed since the run began)") !=
         std::string::npos);
 }

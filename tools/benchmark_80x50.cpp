@@ -18,23 +18,14 @@
 #include <string>
 #include <vector>
 
-#include "tools/calculix/calculix_model.h"
-#include "tools/reference/simp.h"
+#include "tools/cantilever_80x50_elements.h"
 
 using namespace mpstopo;
 
 namespace {
 
-constexpr int nx = 80, ny = 50;
-
-reference::SimpProblem problem() {
-  reference::SimpProblem p;
-  p.nx = nx;
-  p.ny = ny;
-  for (int j = 0; j <= ny; ++j) p.clamped_nodes.push_back({0, j});
-  p.point_loads.push_back({{nx, ny / 2}, {0.0, -1.0}});
-  return p;
-}
+using cantilever_80x50::nx;
+using cantilever_80x50::ny;
 
 std::vector<bool> read_design(const std::string& file) {
   std::ifstream in(file);
@@ -48,24 +39,6 @@ std::vector<bool> read_design(const std::string& file) {
       solid[std::size_t(j * nx + i)] = true;
   }
   return solid;
-}
-
-double calculix_compliance(const std::vector<bool>& solid, const std::filesystem::path& dir,
-                           const std::string& name) {
-  calculix::Model m;
-  m.spacing = 1;
-  m.young_modulus = 1;
-  m.poisson_ratio = 0.3;
-  m.plane_stress = true;
-  m.subdivisions = 1;
-  m.linear_elements = true;
-  for (int j = 0; j < ny; ++j)
-    for (int i = 0; i < nx; ++i)
-      if (solid[std::size_t(j * nx + i)]) m.cells.push_back({i, j});
-  for (int j = 0; j <= ny; ++j) m.fixed_corners[{0, j}] = {true, true};
-  m.corner_loads[{nx, ny / 2}] = {0.0, -1.0};
-  const calculix::Result r = calculix::solve(m, dir, name);
-  return -r.corner_displacement.at({nx, ny / 2})[1];
 }
 
 }  // namespace
@@ -89,7 +62,7 @@ int main(int argc, char** argv) {
       return 2;
     }
   }
-  const reference::SimpProblem p = problem();
+  const reference::SimpProblem p = cantilever_80x50::simp_problem();
   nlohmann::json out;
   const reference::SimpResult simp = reference::solve_simp(p);
   const std::vector<bool> rounded =
@@ -97,7 +70,8 @@ int main(int argc, char** argv) {
   const auto report = [&](const std::string& label, const std::vector<bool>& solid) {
     const std::size_t count = std::size_t(std::count(solid.begin(), solid.end(), true));
     const double own = reference::design_compliance(p, solid);
-    const double ccx = calculix::available() ? calculix_compliance(solid, work, "design") : 0.0;
+    const double ccx =
+        calculix::available() ? cantilever_80x50::calculix_compliance(solid, work, "design") : 0.0;
     std::printf("%-28s  volume %.4f  compliance: own FE %.3f, CalculiX %.3f\n", label.c_str(),
                 double(count) / (nx * ny), own, ccx);
     out[label] = {{"volume_fraction", double(count) / (nx * ny)},
