@@ -127,14 +127,67 @@ if(MPSTOPO_INSTALL)
   include(CMakePackageConfigHelpers)
   set(package_dir ${CMAKE_INSTALL_LIBDIR}/cmake/mpstopo)
   install(DIRECTORY kernels DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/mpstopo FILES_MATCHING PATTERN "*.h")
-  install(DIRECTORY engine/model engine/solve engine/optimize
-          DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/mpstopo/engine FILES_MATCHING PATTERN "*.h")
+  # The headers the two faces include, and no other (tools/check_install.sh holds the lists to
+  # what the faces include): the engine's internals (the Newton step, the multilevel
+  # preconditioner, the factorisations) are not installed.
+  set(engine_public_headers
+  engine/model/body.h
+  engine/model/bond_table.h
+  engine/model/box.h
+  engine/model/conditions.h
+  engine/model/energy.h
+  engine/model/errors.h
+  engine/model/force_evaluator.h
+  engine/model/lattice_index.h
+  engine/model/lattice_stencil.h
+  engine/model/material.h
+  engine/model/particles.h
+  engine/model/probe.h
+  engine/model/region.h
+  engine/model/settings_schema.h
+  engine/model/simd_dispatch.h
+  engine/model/surface_correction.h
+  engine/optimize/ca_eso_rule.h
+  engine/optimize/design_domain.h
+  engine/optimize/design_symmetry.h
+  engine/optimize/optimize_keys.h
+  engine/optimize/optimize_settings.h
+  engine/optimize/optimizer.h
+  engine/optimize/stop_reason.h
+  engine/optimize/stress_filter.h
+  engine/optimize/topology_change.h
+  engine/solve/dynamic_solver.h
+  engine/solve/frequencies.h
+  engine/solve/linear_solver.h
+  engine/solve/solver_keys.h
+  engine/solve/static_solver.h)
+  set(io_public_headers
+  engine/io/body_pictures.h
+  engine/io/colour.h
+  engine/io/design_files.h
+  engine/io/optimization_run.h
+  engine/io/picture.h
+  engine/io/plot.h
+  engine/io/progress.h
+  engine/io/results_io.h
+  engine/io/scene.h
+  engine/io/scene_keys.h
+  engine/io/scene_setup.h
+  engine/io/simulation.h
+  engine/io/vtk_files.h
+  engine/model/cell_outline.h)
+  function(mpstopo_install_headers)
+    foreach(header ${ARGN})
+      get_filename_component(folder ${header} DIRECTORY)
+      install(FILES ${header} DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/mpstopo/${folder})
+    endforeach()
+  endfunction()
+  mpstopo_install_headers(${engine_public_headers})
   install(FILES engine/mpstopo.h ${MPSTOPO_INCLUDE_ROOT}/mpstopo/version.h
           DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/mpstopo)
   set(exported mpstopo_kernels mpstopo_engine mpstopo_suitesparse)
   if(MPSTOPO_TOOLS)
-    install(DIRECTORY engine/io DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/mpstopo/engine
-            FILES_MATCHING PATTERN "*.h")
+    mpstopo_install_headers(${io_public_headers})
     install(FILES engine/mpstopo_io.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/mpstopo)
     list(APPEND exported mpstopo_io)
     install(TARGETS mpstopo RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -55,7 +55,7 @@ void design(benchmark::State& state, Kinematics kinematics) {
   const int refinement = int(state.range(0));
   tbb::global_control threads(tbb::global_control::max_allowed_parallelism, std::size_t(state.range(1)));
   const Scene s = refined_cantilever(refinement, kinematics);
-  const StaticSettings solver = static_settings(s.solver);
+  const StaticSettings solver = s.solver.statics;
   for (auto _ : state) {
     Body<double> body = build_body<double>(s);
     const OptimizeSettings& o = optimize_settings_of(s);

@@ -18,7 +18,7 @@ namespace {
 
 Scene scene(const std::string& name, Kinematics kinematics) {
   Scene s = load_scene(std::string(MPSTOPO_SOURCE_DIR) + "/scenes/" + name);
-  s.solver.kinematics = kinematics;
+  s.solver.set_kinematics(kinematics);
   // Finite kinematics on the benchmark: a load 100 times smaller keeps the deflection at a few per
   // mille of the span, where a design is meaningful (E = 1, unit load deflects it by half).
   if (kinematics == Kinematics::finite) s.loads[0].y *= 0.01;
@@ -27,7 +27,7 @@ Scene scene(const std::string& name, Kinematics kinematics) {
 
 StaticSettings settings(const Scene& s, StaticMethod method, LinearSolver linear) {
   StaticSettings ss;
-  ss.kinematics = s.solver.kinematics;
+  ss.kinematics = s.solver.kinematics();
   ss.method = method;
   ss.linear_solver = linear;
   ss.tolerance = 1e-6;

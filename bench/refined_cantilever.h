@@ -12,7 +12,7 @@
 inline mpstopo::Scene refined_cantilever(int refinement, mpstopo::Kinematics kinematics) {
   mpstopo::Scene s = mpstopo::load_scene(std::string(MPSTOPO_SOURCE_DIR) + "/scenes/cantilever_160x100.toml");
   s.lattice.spacing /= refinement;
-  s.solver.kinematics = kinematics;
+  s.solver.set_kinematics(kinematics);
   if (kinematics == mpstopo::Kinematics::finite) s.loads[0].y *= 0.01;
   return s;
 }

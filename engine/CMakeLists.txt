@@ -38,6 +38,7 @@ add_library(mpstopo_engine STATIC
   solve/krylov.cpp
   solve/newton_step.cpp
   solve/sparse_solver.cpp
+  solve/solver_keys.cpp
   solve/static_solver.cpp
   solve/time_integration.cpp
   solve/aggregation_hierarchy.cpp
@@ -45,6 +46,7 @@ add_library(mpstopo_engine STATIC
   optimize/ca_eso_rule.cpp
   optimize/design_domain.cpp
   optimize/design_symmetry.cpp
+  optimize/optimize_keys.cpp
   optimize/optimizer.cpp
   optimize/stop_reason.cpp
   optimize/stress_filter.cpp
@@ -89,6 +91,8 @@ if(MPSTOPO_TOOLS)
     io/picture.cpp
     io/plot.cpp
     io/results_io.cpp
+    io/run_summary.cpp
+    io/scene_keys.cpp
     io/scene_setup.cpp
     io/scene_toml.cpp
     io/simulation.cpp

@@ -65,6 +65,16 @@
 //    processor has (engine/model/simd_dispatch.h); included directly they are compiled for the
 //    includer's flags.
 //
+// 6. Checks (engine/model/settings_schema.h, engine/solve/solver_keys.h,
+//    engine/optimize/optimize_keys.h): mpstopo::validate(settings) throws mpstopo::InputError
+//    naming the key, the value and its range, as the scene reader would; solve_static,
+//    solve_dynamic and the Optimizer call it first. material_schema(), static_settings_schema(),
+//    ... list every key with its default, range and unit.
+//
+// Only this header and <mpstopo/mpstopo_io.h> are the interface: the headers they include are
+// installed for them and may change between versions; the engine's other headers (the Newton
+// step, the multilevel preconditioner, the sparse factorisations, ...) are not installed.
+//
 // Scene files (TOML), result files and pictures are in <mpstopo/mpstopo_io.h> (mpstopo::io).
 // Results do not depend on the number of threads (TBB: tbb::global_control limits them).
 #pragma once
@@ -79,7 +89,9 @@
 #include "engine/model/probe.h"
 #include "engine/model/simd_dispatch.h"
 #include "engine/optimize/design_domain.h"
+#include "engine/optimize/optimize_keys.h"
 #include "engine/optimize/optimizer.h"
 #include "engine/solve/dynamic_solver.h"
 #include "engine/solve/frequencies.h"
+#include "engine/solve/solver_keys.h"
 #include "engine/solve/static_solver.h"

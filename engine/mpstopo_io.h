@@ -8,7 +8,7 @@
 //      const mpstopo::Scene scene = mpstopo::load_scene("scenes/cantilever.toml");
 //      mpstopo::Body<double> body = mpstopo::build_body<double>(scene);   // supports, loads applied
 //      const auto probes = mpstopo::select_probes(scene, body);
-//      const mpstopo::StaticSettings s = mpstopo::static_settings(scene.solver);
+//      const mpstopo::StaticSettings s = scene.solver.statics;
 //      const mpstopo::OptimizeSettings& o = mpstopo::optimize_settings_of(scene);  // [optimize]
 //
 //    Each throws mpstopo::InputError with a message that names the file, the line, the key, the
@@ -23,7 +23,10 @@
 //    write_deformed_picture; PNG, SVG or PDF by the file's extension. Each throws
 //    std::runtime_error (EnvironmentError) naming the file when it cannot write.
 //
-// 3. The runs of the mpstopo program (engine/io/simulation.h, engine/io/optimization_run.h):
+// 3. The settings' keys of a scene's tables (engine/io/scene_keys.h): settings_tables() (what
+//    `mpstopo keys` prints), settings_json(scene) (summary.json's "settings").
+//
+// 4. The runs of the mpstopo program (engine/io/simulation.h, engine/io/optimization_run.h):
 //    simulate(scene, dir, log) and run_optimization(scene, dir, options, log) write every file
 //    of `mpstopo simulate` and `mpstopo optimize` and return the summary as JSON.
 #pragma once
@@ -37,6 +40,7 @@
 #include "engine/io/plot.h"
 #include "engine/io/results_io.h"
 #include "engine/io/scene.h"
+#include "engine/io/scene_keys.h"
 #include "engine/io/scene_setup.h"
 #include "engine/io/simulation.h"
 #include "engine/io/vtk_files.h"

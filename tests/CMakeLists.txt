@@ -14,6 +14,7 @@ add_executable(mpstopo_tests
   test_patch.cpp
   test_robustness.cpp
   test_scene.cpp
+  test_settings_keys.cpp
   test_static.cpp
   test_surface_correction.cpp
   test_symmetry.cpp
@@ -50,7 +51,16 @@ add_test(NAME full_device
 # The output files opened with readers mpstopo did not write (VTK, ezdxf): skipped without them.
 add_test(NAME outputs COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/outputs_test.sh $<TARGET_FILE:mpstopo> ${PROJECT_SOURCE_DIR})
 set_tests_properties(outputs PROPERTIES SKIP_RETURN_CODE 77)
-set_tests_properties(robustness full_device PROPERTIES LABELS slow)
+# Every scene of scenes/ as a user runs it; the paper's Case 2 designs cross-evaluated by CalculiX
+# NLGEOM (skipped without ccx, a failure in CI). Whole runs: slow.
+add_test(NAME scenes
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/scenes_test.sh $<TARGET_FILE:mpstopo> ${PROJECT_SOURCE_DIR}/scenes
+                 ${CMAKE_CURRENT_BINARY_DIR}/scenes_work)
+add_test(NAME case2_cross_evaluation
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/case2_cross_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR}
+                 ${CMAKE_CURRENT_BINARY_DIR}/case2_work)
+set_tests_properties(case2_cross_evaluation PROPERTIES SKIP_RETURN_CODE 77)
+set_tests_properties(robustness full_device scenes case2_cross_evaluation PROPERTIES LABELS slow)
 set_tests_properties(full_device PROPERTIES SKIP_RETURN_CODE 77)
 if(TARGET embed_cantilever)
   add_test(NAME examples

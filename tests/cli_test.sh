@@ -102,5 +102,30 @@ expect_in "$work/err.txt" "--resume is not available for a scene with several lo
 # A scene without [optimize] cannot be optimised, and says so.
 expect_status 2 "optimize without [optimize]" "$bin" optimize "$scenes/cantilever.toml" -o "$work/x"
 expect_in "$work/err.txt" "[optimize]" "missing [optimize] message"
+# --magnification scales the deformed picture (the summary says by how much, as its caption
+# does); the default is automatic; a value that is not a positive number is refused.
+small=$(dirname "$0")/data/small_optimize.toml
+magnification() { python3 -c 'import json, sys; print(json.load(open(sys.argv[1]))["deformed_magnification"])' "$1"; }
+expect_status 0 "magnification" "$bin" optimize "$small" -o "$work/magnified" --quiet --pictures-every 0 --magnification 37
+[ "$(magnification "$work/magnified/summary.json")" = 37.0 ] || fail "--magnification 37: the summary says $(magnification "$work/magnified/summary.json")"
+expect_status 0 "automatic magnification" "$bin" optimize "$small" -o "$work/automatic" --quiet --pictures-every 0
+automatic=$(magnification "$work/automatic/summary.json")
+python3 -c "import sys; m = float(sys.argv[1]); sys.exit(not (m >= 1 and m != 37))" "$automatic" ||
+  fail "the automatic magnification is $automatic"
+cmp -s "$work/magnified/deformed.png" "$work/automatic/deformed.png" && fail "--magnification 37 drew the automatic picture"
+for bad in 0 -2 abc; do
+  expect_status 2 "magnification $bad" "$bin" optimize "$small" -o "$work/x" --magnification "$bad"
+  expect_in "$work/err.txt" "--magnification $bad" "magnification $bad names the value"
+done
+# Every key of the settings tables, as the README lists them.
+expect_status 0 "keys" "$bin" keys
+expect_in "$work/out.txt" '| `tolerance` | 1e-6 | a number in (0, 1) |' "keys lists [solver] tolerance"
+expect_status 0 "keys of one table" "$bin" keys optimize
+expect_in "$work/out.txt" '| `target_mass_ratio` | required |' "keys optimize"
+expect_status 2 "keys of no table" "$bin" keys solvr
+expect_in "$work/err.txt" "keys solvr: no such settings table" "keys names the bad table"
+# The summary echoes the settings the run read.
+python3 -c 'import json, sys; s = json.load(open(sys.argv[1]))["settings"]; sys.exit(not (s["solver"]["tolerance"] > 0 and s["lattice"]["spacing"] > 0 and "target_mass_ratio" in s["optimize"]))' \
+  "$work/magnified/summary.json" || fail "summary.json settings"
 
 finish CLI

@@ -12,6 +12,8 @@ if [ "${3:-}" != "--inside" ]; then
   rm -rf "$work" && mkdir -p "$work"
   if [ "$(id -u)" -eq 0 ]; then exec "$0" "$bin" "$work" --inside; fi
   if unshare -rm true 2> /dev/null; then exec unshare -rm "$0" "$bin" "$work" --inside; fi
+  # CI has root: there a skip would hide the test, so it is a failure (MPSTOPO_NO_SKIP, .ci/run).
+  if [ "${MPSTOPO_NO_SKIP:-0}" = 1 ]; then echo "FAIL: no tmpfs mount here, and MPSTOPO_NO_SKIP=1"; exit 1; fi
   echo "SKIP: no tmpfs mount here (not root, no user namespaces)"
   exit 77
 fi

@@ -14,7 +14,7 @@ inline Body<double> optimised(const Scene& s, OptimizeResult* result = nullptr) 
   const OptimizeSettings& o = optimize_settings_of(s);
   const DesignDomain domain(body, o.frozen);
   domain.mark_frozen(body);
-  const OptimizeResult r = optimize(body, domain, o, static_settings(s.solver));
+  const OptimizeResult r = optimize(body, domain, o, s.solver.statics);
   if (result) *result = r;
   return body;
 }

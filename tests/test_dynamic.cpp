@@ -93,3 +93,56 @@ TEST_CASE("the derived stability limit is the real one: stable at 1.0, unstable 
   CHECK(at_limit < 10);  // bounded: symplectic Euler below its limit
   CHECK(above > 1e6);    // exponential growth above it
 }
+
+TEST_CASE("damping: the tip's oscillation about the static deflection decays at the damping ratio asked") {
+  // [solver] damping = zeta gives c = 2 zeta omega_1 on every dof: the first mode, which carries
+  // most of a tip load's response, decays by exp(-2 pi zeta / sqrt(1 - zeta^2)) a period
+  // (free vibration of a damped oscillator). Small kinematics: a linear model, so that the decay
+  // is the damping's alone.
+  const double depth = 0.05, length = 10 * depth, force = -2e4, zeta = 0.05;
+  test::Cantilever beam = test::cantilever(length, depth, 4, force);
+  Body<double> statics = beam.body;
+  StaticSettings ss;
+  ss.kinematics = Kinematics::small;
+  REQUIRE(solve_static(statics, ss).converged);
+  const double static_tip = test::mean_displacement(statics, beam.tip)[1];
+  const double omega = lowest_frequency(beam.body).omega;
+  const double period = 2 * M_PI / omega;
+  DynamicSettings ds;
+  ds.kinematics = Kinematics::small;
+  ds.damping_ratio = zeta;
+  ds.output_interval = period / 200;
+  ds.end_time = 4.2 * period;
+  const DynamicResult r = solve_dynamic(beam.body, ds, {ProbeSelection{"tip", beam.tip}});
+  REQUIRE(r.finished);
+  CHECK(r.damping_coefficient == doctest::Approx(2 * zeta * omega).epsilon(1e-12));
+  // The deflection's overshoots beyond the static one, a period apart: the largest of each period.
+  std::vector<double> peaks;
+  const auto& t = r.history.time;
+  for (int k = 0; k < 4; ++k) {
+    double peak = 0;
+    for (std::size_t s = 0; s < t.size(); ++s)
+      if (t[s] >= k * period && t[s] < (k + 1) * period)
+        peak = std::max(peak, static_tip - r.history.displacement[s][0][1]);  // downward beyond static
+    peaks.push_back(peak);
+  }
+  const double measured = std::log(peaks[0] / peaks[3]) / 3;  // the logarithmic decrement a period
+  const double zeta_measured = measured / std::sqrt(4 * M_PI * M_PI + measured * measured);
+  MESSAGE("damping ratio: asked " << zeta << ", measured from the tip's peaks " << zeta_measured << " (peaks "
+                                  << peaks[0] << ", " << peaks[1] << ", " << peaks[2] << ", " << peaks[3]
+                                  << " m beyond the static " << static_tip << " m)");
+  // Measured 0.0497 (-0.6 %: the higher modes, damped less by c = 2 zeta omega_1, ride on the
+  // peaks); held at 1.5 %.
+  CHECK(zeta_measured == doctest::Approx(zeta).epsilon(0.015));
+  // Without damping the same peaks do not decay.
+  test::Cantilever undamped = test::cantilever(length, depth, 4, force);
+  ds.damping_ratio = 0;
+  const DynamicResult free = solve_dynamic(undamped.body, ds, {ProbeSelection{"tip", undamped.tip}});
+  double first = 0, last = 0;
+  for (std::size_t s = 0; s < free.history.time.size(); ++s) {
+    const double beyond = static_tip - free.history.displacement[s][0][1];
+    if (free.history.time[s] < period) first = std::max(first, beyond);
+    if (free.history.time[s] >= 3 * period) last = std::max(last, beyond);
+  }
+  CHECK(last == doctest::Approx(first).epsilon(0.02));
+}

@@ -147,7 +147,7 @@ TEST_CASE("with the filter, births grow from the material and outrank every remo
   const OptimizeSettings& o = optimize_settings_of(s);
   const DesignDomain domain(body, o.frozen);
   domain.mark_frozen(body);
-  Optimizer<double> run(body, domain, o, static_settings(s.solver));
+  Optimizer<double> run(body, domain, o, s.solver.statics);
   std::size_t births_seen = 0;
   for (int stage = 0; stage < 40 && !run.finished(); ++stage) {
     const StagePlan plan = run.plan();

@@ -32,7 +32,7 @@ Design optimised(const Scene& scene, bool with_cases) {
   if (with_cases) settings.load_cases = load_cases(scene, body);
   const DesignDomain domain(body, settings.frozen);
   domain.mark_frozen(body);
-  const OptimizeResult r = optimize(body, domain, settings, static_settings(scene.solver));
+  const OptimizeResult r = optimize(body, domain, settings, scene.solver.statics);
   REQUIRE(r.converged);
   return {std::move(body), r.design.mass_ratio};
 }
@@ -81,7 +81,7 @@ TEST_CASE(
   REQUIRE(cases.size() == 2);
   CHECK(cases[0].name == "top");
   CHECK(cases[1].name == "bottom");
-  const StaticSettings solver = static_settings(scene.solver);
+  const StaticSettings solver = scene.solver.statics;
 
   const Design both_cases = optimised(scene, true);
   const Design together = optimised(scene, false);

@@ -274,7 +274,7 @@ Body<double> optimise(const Scene& scene, OptimizeResult& result) {
   const OptimizeSettings settings = optimize_settings_of(scene);
   const DesignDomain domain(body, settings.frozen);
   StaticSettings solver;
-  solver.kinematics = scene.solver.kinematics;
+  solver.kinematics = scene.solver.kinematics();
   result = optimize(body, domain, settings, solver);
   return body;
 }
@@ -307,7 +307,7 @@ TEST_CASE("stage by stage: plan and apply give the design of optimize, and plann
   const OptimizeSettings& settings = optimize_settings_of(scene);
   const DesignDomain domain(body, settings.frozen);
   StaticSettings solver;
-  solver.kinematics = scene.solver.kinematics;
+  solver.kinematics = scene.solver.kinematics();
   int observed = 0;
   Optimizer<double> run(body, domain, settings, solver,
                         [&](const StageRecord& r, const Body<double>&) { CHECK(r.stage == observed++); });

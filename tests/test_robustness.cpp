@@ -49,7 +49,7 @@ struct Prepared {
       : scene(load_scene(file)),
         body(build_body<double>(scene)),
         domain(body, optimize_settings_of(scene).frozen),
-        solver(static_settings(scene.solver)) {
+        solver(scene.solver.statics) {
     domain.mark_frozen(body);
   }
 };
@@ -219,6 +219,43 @@ TEST_CASE("a checkpoint resumes an optimisation to the same design, bit for bit"
       CHECK(r.history[k].compliance == reference.history[k].compliance);
       CHECK(r.history[k].stress.std == reference.history[k].stress.std);
     }
+    CHECK(same_columns(second.body, whole.body));
+  }
+}
+
+// Finite kinematics, symmetry and a domain drawn as a picture each carry state of their own into
+// a stage (the Newton warm start at large displacement, the mirrored design, the picture's frozen
+// cells): the resumed run must still be the uninterrupted one, bit for bit.
+TEST_CASE(
+    "a checkpoint resumes to the same design under finite kinematics and symmetry and a picture domain" *
+    doctest::test_suite("slow")) {
+  TemporaryFolder dir;
+  const std::string scenes = std::string(MPSTOPO_SOURCE_DIR) + "/scenes/";
+  for (const std::string& file :
+       {hard + "holes_finite.toml", scenes + "bridge_symmetric.toml", scenes + "domain_picture.toml"}) {
+    CAPTURE(file);
+    Prepared whole(file);
+    const OptimizeResult reference = optimize(whole.body, whole.domain, *whole.scene.optimize, whole.solver);
+    REQUIRE(reference.history.size() > 10);
+    Prepared first(file);
+    {
+      Optimizer<double> run(first.body, first.domain, *first.scene.optimize, first.solver);
+      for (int k = 0; k < 9; ++k) run.apply(run.plan());
+      write_checkpoint(dir.path / checkpoint_file_name, first.scene, first.body, run.state());
+    }
+    Prepared second(file);
+    OptimizerState<double> state;
+    read_checkpoint(dir.path / checkpoint_file_name, second.scene, second.body, state);
+    Optimizer<double> resumed(second.body, second.domain, *second.scene.optimize, second.solver, state);
+    while (!resumed.finished()) resumed.apply(resumed.plan());
+    const OptimizeResult& r = resumed.result();
+    CHECK(r.stop == reference.stop);
+    REQUIRE(r.history.size() == reference.history.size());
+    for (std::size_t k = 0; k < r.history.size(); ++k) {
+      CHECK(r.history[k].mass_ratio == reference.history[k].mass_ratio);
+      CHECK(r.history[k].compliance == reference.history[k].compliance);
+    }
+    CHECK(r.design.stage == reference.design.stage);
     CHECK(same_columns(second.body, whole.body));
   }
 }

@@ -43,14 +43,14 @@ TEST_CASE("a minimal scene takes the documented defaults") {
   CHECK(s.material.plane == PlaneModel::strain);
   CHECK(s.lattice.influence_radius == 2.0);
   CHECK(s.lattice.surface_correction == SurfaceCorrection::directional);
-  CHECK(s.solver.kinematics == Kinematics::finite);
+  CHECK(s.solver.kinematics() == Kinematics::finite);
   CHECK(s.solver.analysis == Analysis::static_equilibrium);
-  CHECK(s.solver.method == StaticMethod::newton);
+  CHECK(s.solver.statics.method == StaticMethod::newton);
   CHECK(s.solver.precision == Precision::double_precision);
-  CHECK(s.solver.tolerance == 1e-6);
-  CHECK(s.solver.max_iterations == 1000000);
-  CHECK(s.solver.time_step_factor == 0.5);
-  CHECK(s.solver.damping == 0.0);
+  CHECK(s.solver.statics.tolerance == 1e-6);
+  CHECK(s.solver.statics.max_iterations == 1000000);
+  CHECK(s.solver.statics.time_step_factor == 0.5);
+  CHECK(s.solver.dynamics.damping_ratio == 0.0);
   REQUIRE(s.domain.shapes.size() == 1);
   CHECK(std::get<mpstopo::Box>(s.domain.shapes[0]).xmax == 1.0);
 }
@@ -90,14 +90,14 @@ target_mass_ratio = 0.5
   CHECK(s.loads[0].y == -2.0);
   REQUIRE(s.probes.size() == 1);
   CHECK(s.probes[0].name == "tip");
-  CHECK(s.solver.kinematics == Kinematics::small);
+  CHECK(s.solver.kinematics() == Kinematics::small);
   CHECK(s.solver.analysis == Analysis::dynamic);
-  CHECK(s.solver.max_iterations == 50);
-  CHECK(s.solver.end_time == 0.5);
-  CHECK(s.solver.output_interval == 0.01);
-  CHECK(s.solver.time_step_factor == 0.9);
-  CHECK(s.solver.damping == 0.05);
-  CHECK(s.solver.method == StaticMethod::dynamic_relaxation);
+  CHECK(s.solver.statics.max_iterations == 50);
+  CHECK(s.solver.dynamics.end_time == 0.5);
+  CHECK(s.solver.dynamics.output_interval == 0.01);
+  CHECK(s.solver.statics.time_step_factor == 0.9);
+  CHECK(s.solver.dynamics.damping_ratio == 0.05);
+  CHECK(s.solver.statics.method == StaticMethod::dynamic_relaxation);
   CHECK(s.solver.precision == Precision::single_precision);
 }
 

@@ -25,7 +25,7 @@ Scene cantilever_160x100(int refinement) {
 
 // Conjugate-gradient iterations of a solve from rest, to the tolerance of the stages' solves.
 long long iterations_from_rest(Body<double> body, const Scene& s) {
-  StaticSettings ss = static_settings(s.solver);
+  StaticSettings ss = s.solver.statics;
   ss.tolerance = std::max(ss.tolerance, optimize_settings_of(s).stage_tolerance);
   const StaticResult r = solve_static(body, ss);
   REQUIRE(r.converged);
@@ -50,7 +50,7 @@ TEST_CASE(
     stage_iterations += rec.krylov_iterations;
     ++stages;
   };
-  const OptimizeResult r = optimize(design, domain, o, static_settings(coarse.solver), observer);
+  const OptimizeResult r = optimize(design, domain, o, coarse.solver.statics, observer);
   REQUIRE(r.converged);
   const long long full_160 = iterations_from_rest(full, coarse);
   const double per_stage = double(stage_iterations) / double(stages);

@@ -141,8 +141,8 @@ namespace {
 void check_float_against_double(const char* name) {
   const Scene scene = load_scene(std::string(MPSTOPO_SOURCE_DIR) + "/scenes/validation/" + name);
   StaticSettings s;
-  s.kinematics = scene.solver.kinematics;
-  s.tolerance = scene.solver.tolerance;
+  s.kinematics = scene.solver.kinematics();
+  s.tolerance = scene.solver.statics.tolerance;
   Body<double> reference = build_body<double>(scene);
   REQUIRE(solve_static(reference, s).converged);
   Body<float> single = build_body<float>(scene);
@@ -187,7 +187,7 @@ TEST_CASE("a body twice as thick is twice as stiff, its stresses halved, under t
     Scene s = parse_scene(text, "thickness.toml");
     s.material.thickness = k == 0 ? 1.0 : 2.0;
     Body<double> body = build_body<double>(s);
-    StaticSettings ss = static_settings(s.solver);
+    StaticSettings ss = s.solver.statics;
     ss.tolerance = 1e-10;
     REQUIRE(solve_static(body, ss).converged);
     tip[std::size_t(k)] = probe_displacement(body, select_probes(s, body)[0])[1];

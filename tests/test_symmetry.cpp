@@ -53,7 +53,7 @@ Outcome optimise(const std::string& text, Symmetry compared_with) {
   const OptimizeSettings& settings = optimize_settings_of(scene);
   const DesignDomain domain(body, settings.frozen);
   domain.mark_frozen(body);
-  const OptimizeResult r = optimize(body, domain, settings, static_settings(scene.solver));
+  const OptimizeResult r = optimize(body, domain, settings, scene.solver.statics);
   REQUIRE(r.converged);
   const DesignSymmetry symmetry(compared_with, domain);
   std::set<LatticeCell> design;

@@ -21,7 +21,9 @@
 
 #include "engine/io/plot.h"
 #include "engine/io/scene.h"
+#include "engine/io/scene_keys.h"
 #include "engine/io/scene_setup.h"
+#include "engine/solve/solver_keys.h"
 #include "engine/solve/static_solver.h"
 #include "tools/reference/beam_theory.h"
 #include "tools/reference/elastica.h"
@@ -52,9 +54,9 @@ Scene make_scene(const Case& c, int n, SurfaceCorrection correction, Precision p
   if (c.alpha > 0) force = -c.alpha * s.material.bending_modulus() * std::pow(c.depth, 3) / 12 / (xc * xc);
   s.loads = {{last, Load::Kind::force, 0.0, force, ""}};
   s.probes = {{"tip", last}};
-  s.solver.kinematics = c.kinematics;
+  s.solver.set_kinematics(c.kinematics);
   s.solver.precision = precision;
-  s.solver.tolerance = precision == Precision::single_precision ? 1e-5 : 1e-8;
+  s.solver.statics.tolerance = precision == Precision::single_precision ? 1e-5 : 1e-8;
   return s;
 }
 
@@ -84,15 +86,14 @@ std::string toml_of(const Scene& s, const std::string& comment) {
     << "\npoisson_ratio = " << s.material.poisson_ratio << "\ndensity = " << s.material.density
     << "\nplane = \"strain\"\n\n"
     << "[lattice]\nspacing = " << s.lattice.spacing << "\nsurface_correction = \""
-    << (s.lattice.surface_correction == SurfaceCorrection::none ? "none" : "directional") << "\"\n\n"
+    << word_of(s.lattice.surface_correction) << "\"\n\n"
     << "[domain]\nboxes = [" << box(std::get<Box>(s.domain.shapes[0])) << "]\n\n"
     << "[[support]]\nbox = " << box(s.supports[0].box) << "\n\n"
     << "[[load]]\nbox = " << box(s.loads[0].box) << "\nforce = [0.0, " << s.loads[0].y << "]\n\n"
     << "[[probe]]\nname = \"tip\"\nbox = " << box(s.probes[0].box) << "\n\n"
-    << "[solver]\nkinematics = \"" << (s.solver.kinematics == Kinematics::small ? "small" : "finite")
-    << "\"\n"
-    << "precision = \"" << (s.solver.precision == Precision::single_precision ? "float" : "double") << "\"\n"
-    << "tolerance = " << s.solver.tolerance << "\n";
+    << "[solver]\nkinematics = \"" << word_of(s.solver.kinematics()) << "\"\n"
+    << "precision = \"" << word_of(s.solver.precision) << "\"\n"
+    << "tolerance = " << s.solver.statics.tolerance << "\n";
   return o.str();
 }
 
@@ -112,8 +113,8 @@ Row run(const Case& c, const Scene& s, int n) {
   Body<Real> body = build_body<Real>(s);
   const auto probes = select_probes(s, body);
   StaticSettings ss;
-  ss.kinematics = s.solver.kinematics;
-  ss.tolerance = s.solver.tolerance;
+  ss.kinematics = s.solver.kinematics();
+  ss.tolerance = s.solver.statics.tolerance;
   const StaticResult r = solve_static(body, ss);
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const auto u = probe_displacement(body, probes[0]);
@@ -121,8 +122,8 @@ Row run(const Case& c, const Scene& s, int n) {
   Row row;
   row.name = c.name;
   row.depth = n;
-  row.correction = s.lattice.surface_correction == SurfaceCorrection::none ? "none" : "directional";
-  row.kinematics = s.solver.kinematics == Kinematics::small ? "small" : "finite";
+  row.correction = word_of(s.lattice.surface_correction);
+  row.kinematics = word_of(s.solver.kinematics());
   row.precision = std::is_same_v<Real, float> ? "float" : "double";
   row.particles = body.size();
   row.error_x = ref[0] != 0 ? u[0] / ref[0] - 1 : 0;

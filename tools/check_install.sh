@@ -31,7 +31,18 @@ config=$(find "$prefix" -name mpstopoConfig.cmake) || true
 [ -e "$(dirname "$config")/mpstopoConfigVersion.cmake" ] || fail "the install has no version file"
 [ -e "$prefix/include/mpstopo/tests" ] && fail "the install exposes tests/"
 [ -e "$prefix/include/mpstopo/tools" ] && fail "the install exposes tools/"
-echo "check_install: installed into a temporary prefix: $(find "$prefix" -type f | wc -l) files"
+# The faces include every installed header and nothing that is not installed: the examples below
+# build (nothing missing), and no installed header lies outside what the faces include.
+for face in mpstopo mpstopo_io; do
+  echo "#include <mpstopo/$face.h>" > "$tmp/$face.cpp"
+  c++ -std=c++20 -M -I"$prefix/include" -I"$prefix/include/mpstopo" -I/usr/include/eigen3 "$tmp/$face.cpp" \
+    > "$tmp/$face.deps" || fail "<mpstopo/$face.h> does not compile against the install alone"
+done
+cat "$tmp"/*.deps | tr ' \\' '\n\n' | grep -o "include/mpstopo/engine/.*" | sort -u > "$tmp/included"
+(cd "$prefix" && find include/mpstopo/engine -name '*.h' | sort) > "$tmp/installed"
+extra=$(comm -13 "$tmp/included" "$tmp/installed")
+[ -z "$extra" ] || fail "the install has headers that neither face includes (internals): $extra"
+echo "check_install: installed into a temporary prefix: $(find "$prefix" -type f | wc -l) files, $(wc -l < "$tmp/installed") engine headers, all of them the faces'"
 
 # The examples as an outside project against the installed package, in their default build type.
 cmake -S examples -B "$tmp/examples" -G Ninja -DCMAKE_PREFIX_PATH="$prefix" > "$tmp/examples.log" ||
@@ -57,7 +68,7 @@ int main(int, char** argv) {
   const mpstopo::Scene scene = mpstopo::load_scene(argv[1]);
   mpstopo::Body<double> body = mpstopo::build_body<double>(scene);
   const auto probes = mpstopo::select_probes(scene, body);
-  const mpstopo::StaticResult r = mpstopo::solve_static(body, mpstopo::static_settings(scene.solver));
+  const mpstopo::StaticResult r = mpstopo::solve_static(body, scene.solver.statics);
   std::printf("%s %zu particles, converged %d, %s uy = %.9g m\n", mpstopo::version, body.size(), r.converged,
               probes[0].name.c_str(), mpstopo::probe_displacement(body, probes[0])[1]);
   return r.converged ? 0 : 1;

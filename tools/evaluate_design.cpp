@@ -16,9 +16,11 @@
 #include <string>
 
 #include "engine/io/scene.h"
+#include "engine/io/scene_keys.h"
 #include "engine/io/scene_setup.h"
 #include "engine/model/energy.h"
 #include "engine/optimize/topology_change.h"
+#include "engine/solve/solver_keys.h"
 #include "engine/solve/static_solver.h"
 #include "tools/calculix/calculix_model.h"
 
@@ -52,13 +54,15 @@ int main(int argc, char** argv) {
     Scene scene = load_scene(argv[1]);
     const auto cells = read_cells(argv[2]);
     bool use_calculix = false;
-    std::filesystem::path work = std::filesystem::temp_directory_path() / ("mpstopo_evaluate_design_" + std::to_string(::getpid()));
+    std::filesystem::path work =
+        std::filesystem::temp_directory_path() / ("mpstopo_evaluate_design_" + std::to_string(::getpid()));
     for (int k = 3; k < argc; ++k) {
       const std::string a = argv[k];
       if (a == "--calculix")
         use_calculix = true;
       else if (a == "--kinematics" && k + 1 < argc)
-        scene.solver.kinematics = std::string(argv[++k]) == "small" ? Kinematics::small : Kinematics::finite;
+        scene.solver.set_kinematics(std::string(argv[++k]) == "small" ? Kinematics::small
+                                                                      : Kinematics::finite);
       else if (a == "--work" && k + 1 < argc)
         work = argv[++k];
       else
@@ -72,14 +76,14 @@ int main(int argc, char** argv) {
     change_topology(body, keep, {});
     const auto probes = select_probes(scene, body);
     StaticSettings s;
-    s.kinematics = scene.solver.kinematics;
-    s.tolerance = scene.solver.tolerance;
+    s.kinematics = scene.solver.kinematics();
+    s.tolerance = scene.solver.statics.tolerance;
     const StaticResult r = solve_static(body, s);
     nlohmann::json out;
     out["scene"] = scene.source;
     out["design"] = argv[2];
     out["particles"] = body.size();
-    out["kinematics"] = s.kinematics == Kinematics::finite ? "finite" : "small";
+    out["kinematics"] = word_of(s.kinematics);
     out["converged"] = r.converged;
     out["work"] = load_work(body);
     for (const auto& probe : probes) {

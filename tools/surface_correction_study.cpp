@@ -115,7 +115,7 @@ int main(int argc, char** argv) {
   }
   for (PlaneModel plane : {PlaneModel::strain, PlaneModel::stress}) {
     std::printf("plane %s, L/H = %g, error of tip deflection vs Timoshenko (%%)\n",
-                plane == PlaneModel::strain ? "strain" : "stress", ld);
+                material_schema().word("plane", int(plane)).c_str(), ld);
     std::printf("%-16s", "depth");
     const std::vector<int> depths = {4, 5, 8, 10, 16, 20, 32};
     for (int d : depths) std::printf("%8d", d);

@@ -14,6 +14,7 @@
 #include "engine/model/region.h"
 #include "engine/model/surface_correction.h"
 #include "engine/optimize/optimize_settings.h"
+#include "engine/solve/dynamic_solver.h"
 #include "engine/solve/static_solver.h"
 
 namespace mpstopo {
@@ -48,19 +49,16 @@ struct Probe {
   Box box;
 };
 
+// The [solver] table: the analysis, the precision and each solver's own settings, which a run
+// hands to the solver as they are (engine/io/scene_keys.h declares the table's keys). The
+// kinematics and the time step factor are keys of both solvers: the reader sets both.
 struct SolverSettings {
-  Kinematics kinematics = Kinematics::finite;
   Analysis analysis = Analysis::static_equilibrium;
-  StaticMethod method = StaticMethod::newton;
   Precision precision = Precision::double_precision;
-  LinearSolver linear_solver = LinearSolver::automatic;
-  double tolerance = 1e-6;
-  long long max_iterations = 1000000;
-  double max_seconds = 3600;  // wall-clock bound of a static solve
-  double end_time = 0;
-  double output_interval = 0;
-  double time_step_factor = 0.5;
-  double damping = 0;
+  StaticSettings statics;
+  DynamicSettings dynamics;
+  Kinematics kinematics() const { return statics.kinematics; }
+  void set_kinematics(Kinematics k) { statics.kinematics = dynamics.kinematics = k; }
 };
 
 // A file a scene reads besides its own text (the domain's picture), and the checksum of its

@@ -204,33 +204,12 @@ std::vector<std::string> scene_warnings(const Scene& scene, const Body<Real>& bo
                     ": every particle it loads is fixed in its direction, so the supports take it and "
                     "nothing deforms");
   }
-  if (scene.solver.analysis == Analysis::dynamic && scene.solver.damping > 0 && scene.supports.empty())
+  if (scene.solver.analysis == Analysis::dynamic && scene.solver.dynamics.damping_ratio > 0 &&
+      scene.supports.empty())
     out.push_back(scene.source +
                   ": [solver] damping on a body without supports: a free body has no lowest "
                   "frequency to set the damping by, and the run will report that it cannot damp");
   return out;
-}
-
-StaticSettings static_settings(const SolverSettings& solver) {
-  StaticSettings s;
-  s.kinematics = solver.kinematics;
-  s.method = solver.method;
-  s.tolerance = solver.tolerance;
-  s.max_iterations = solver.max_iterations;
-  s.max_seconds = solver.max_seconds;
-  s.time_step_factor = solver.time_step_factor;
-  s.linear_solver = solver.linear_solver;
-  return s;
-}
-
-DynamicSettings dynamic_settings(const SolverSettings& solver) {
-  DynamicSettings d;
-  d.kinematics = solver.kinematics;
-  d.end_time = solver.end_time;
-  d.output_interval = solver.output_interval;
-  d.time_step_factor = solver.time_step_factor;
-  d.damping_ratio = solver.damping;
-  return d;
 }
 
 template Body<float> build_body(const Scene&);

@@ -38,9 +38,4 @@ std::vector<ProbeSelection> select_probes(const Scene& scene, const Body<Real>& 
 template <class Real>
 std::vector<std::string> scene_warnings(const Scene& scene, const Body<Real>& body);
 
-// The [solver] table as the static and the dynamic solver take it: the one place where a
-// scene's settings become the solvers'.
-StaticSettings static_settings(const SolverSettings& solver);
-DynamicSettings dynamic_settings(const SolverSettings& solver);
-
 }  // namespace mpstopo

@@ -15,6 +15,8 @@
 #include "engine/io/checksum.h"
 #include "engine/io/domain_image.h"
 #include "engine/io/scene.h"
+#include "engine/io/scene_keys.h"
+#include "engine/optimize/optimize_keys.h"
 
 namespace mpstopo {
 namespace {
@@ -115,23 +117,6 @@ class TableReader {
     else
       out << " (misspelt?)";
     throw InputError(out.str());
-  }
-
-  double number(const std::string& key, std::optional<double> fallback, const std::string& expected) {
-    const toml::node* node = find(key);
-    if (!node) {
-      if (!fallback) fail_missing(key, expected);
-      return *fallback;
-    }
-    const auto v = node->value<double>();
-    if (!node->is_number() || !v || !std::isfinite(*v)) fail(node, key, expected);
-    return *v;
-  }
-
-  double positive(const std::string& key, std::optional<double> fallback, const std::string& unit) {
-    const double v = number(key, fallback, "a positive number" + unit);
-    if (!(v > 0)) fail(find(key), key, "a positive number" + unit);
-    return v;
   }
 
   std::string string(const std::string& key, std::optional<std::string> fallback,
@@ -239,30 +224,39 @@ std::vector<const toml::table*> table_array(TableReader& top, const std::string&
   return out;
 }
 
+// The keys a schema declares (engine/model/settings_schema.h), into `s`: a key the table does
+// not have keeps the struct's default; a required one is an error.
+template <class S>
+void read_keys(TableReader& t, const SettingsSchema<S>& schema, S& s) {
+  for (const SettingKey<S>& k : schema.keys) {
+    const toml::node* node = t.find(k.key);
+    if (!node) {
+      if (k.required) t.fail_missing(k.key, k.expected());
+      continue;
+    }
+    if (k.is_words()) {
+      const auto word = node->value<std::string>();
+      const auto it = std::find_if(k.words.begin(), k.words.end(),
+                                   [&](const auto& w) { return node->is_string() && w.first == *word; });
+      if (it == k.words.end()) t.fail(node, k.key, k.expected());
+      k.set(s, it->second);
+      continue;
+    }
+    const auto v = node->value<double>();
+    if (!node->is_number() || !v || !k.range.holds(*v)) t.fail(node, k.key, k.expected());
+    k.set(s, *v);
+  }
+}
+
 void read_material(TableReader& top, Scene& scene) {
   TableReader t(subtable(top, "material", true), "material", top.file());
-  Material& m = scene.material;
-  m.young_modulus = t.positive("young_modulus", std::nullopt, " (Pa)");
-  m.poisson_ratio = t.number("poisson_ratio", std::nullopt, "a number in (-1, 0.5)");
-  if (!(m.poisson_ratio > -1 && m.poisson_ratio < 0.5))
-    t.fail(t.find("poisson_ratio"), "poisson_ratio", "a number in (-1, 0.5)");
-  m.density = t.positive("density", std::nullopt, " (kg/m^3)");
-  m.thickness = t.positive("thickness", 1.0, " (m)");
-  m.plane = t.choice<PlaneModel>("plane", PlaneModel::strain,
-                                 {{"strain", PlaneModel::strain}, {"stress", PlaneModel::stress}});
+  read_keys(t, material_schema(), scene.material);
   t.finish();
 }
 
 void read_lattice(TableReader& top, Scene& scene) {
   TableReader t(subtable(top, "lattice", true), "lattice", top.file());
-  LatticeSettings& l = scene.lattice;
-  l.spacing = t.positive("spacing", std::nullopt, " (l0, m)");
-  l.influence_radius = t.number("influence_radius", 2.0, "a number re / l0 in (1, 6]");
-  if (!(l.influence_radius > 1 && l.influence_radius <= 6))
-    t.fail(t.find("influence_radius"), "influence_radius", "a number re / l0 in (1, 6]");
-  l.surface_correction = t.choice<SurfaceCorrection>(
-      "surface_correction", SurfaceCorrection::directional,
-      {{"directional", SurfaceCorrection::directional}, {"none", SurfaceCorrection::none}});
+  read_keys(t, lattice_schema(), scene.lattice);
   t.finish();
 }
 
@@ -456,47 +450,25 @@ void read_probes(TableReader& top, Scene& scene) {
 void read_solver(TableReader& top, Scene& scene) {
   TableReader t(subtable(top, "solver", false), "solver", top.file());
   SolverSettings& s = scene.solver;
-  s.kinematics = t.choice<Kinematics>("kinematics", Kinematics::finite,
-                                      {{"finite", Kinematics::finite}, {"small", Kinematics::small}});
-  s.analysis = t.choice<Analysis>("analysis", Analysis::static_equilibrium,
-                                  {{"static", Analysis::static_equilibrium}, {"dynamic", Analysis::dynamic}});
-  s.method = t.choice<StaticMethod>(
-      "method", StaticMethod::newton,
-      {{"newton", StaticMethod::newton}, {"dynamic_relaxation", StaticMethod::dynamic_relaxation}});
-  s.precision =
-      t.choice<Precision>("precision", Precision::double_precision,
-                          {{"double", Precision::double_precision}, {"float", Precision::single_precision}});
-  s.linear_solver = t.choice<LinearSolver>("linear_solver", LinearSolver::automatic,
-                                           {{"auto", LinearSolver::automatic},
-                                            {"direct", LinearSolver::direct},
-                                            {"matrix_free", LinearSolver::matrix_free}});
-  s.tolerance = t.number("tolerance", 1e-6, "a number in (0, 1)");
-  if (!(s.tolerance > 0 && s.tolerance < 1)) t.fail(t.find("tolerance"), "tolerance", "a number in (0, 1)");
-  const double iterations = t.number("max_iterations", 1e6, "a whole number >= 1");
-  if (!(iterations >= 1 && iterations <= 1e15 && std::floor(iterations) == iterations))
-    t.fail(t.find("max_iterations"), "max_iterations", "a whole number >= 1");
-  s.max_iterations = static_cast<long long>(iterations);
-  s.max_seconds = t.positive("max_seconds", 3600.0, " (s, the wall-clock bound of a static solve)");
-  s.time_step_factor = t.number("time_step_factor", 0.5, "a number in (0, 1]");
-  if (!(s.time_step_factor > 0 && s.time_step_factor <= 1))
-    t.fail(t.find("time_step_factor"), "time_step_factor", "a number in (0, 1]");
-  s.damping = t.number("damping", 0.0, "a damping ratio >= 0");
-  if (!(s.damping >= 0)) t.fail(t.find("damping"), "damping", "a damping ratio >= 0");
+  read_keys(t, solver_schema(), s);
+  DynamicSettings& d = s.dynamics;
   const bool dynamic = s.analysis == Analysis::dynamic;
-  s.end_time =
-      dynamic ? t.positive("end_time", std::nullopt, " (s)") : t.number("end_time", 0.0, "a number (s)");
-  s.output_interval = t.number("output_interval", 0.0, "a positive number (s)");
-  if (dynamic && !t.find("output_interval")) s.output_interval = s.end_time / 1000;
-  if (dynamic && !(s.output_interval > 0))
-    t.fail(t.find("output_interval"), "output_interval", "a positive number (s)");
+  if (dynamic) {
+    if (!t.find("end_time")) t.fail_missing("end_time", "a positive number (s) for a dynamic analysis");
+    if (!(d.end_time > 0))
+      t.fail(t.find("end_time"), "end_time", "a positive number (s) for a dynamic analysis");
+    if (!t.find("output_interval")) d.output_interval = d.end_time / 1000;
+    if (!(d.output_interval > 0))
+      t.fail(t.find("output_interval"), "output_interval", "a positive number (s)");
+    if (d.output_interval > d.end_time)
+      t.fail(t.find("output_interval"), "output_interval",
+             "an interval no longer than end_time = " + describe(*t.find("end_time")) + " s");
+  }
   for (const char* key : {"end_time", "output_interval", "damping"})
     if (!dynamic && t.find(key))
       scene.warnings.push_back(scene.source + ": [solver] " + key +
                                " is read only by a dynamic analysis, and this one is static (analysis = "
                                "\"static\"): it has no effect");
-  if (dynamic && s.output_interval > s.end_time)
-    t.fail(t.find("output_interval"), "output_interval",
-           "an interval no longer than end_time = " + describe(*t.find("end_time")) + " s");
   t.finish();
 }
 
@@ -507,41 +479,7 @@ void read_optimize(TableReader& top, Scene& scene) {
   if (!node->is_table()) top.fail(node, "optimize", "a table");
   TableReader t(*node->as_table(), "optimize", top.file());
   OptimizeSettings o;
-  RuleSettings& r = o.rule;
-  r.target_mass_ratio = t.number("target_mass_ratio", std::nullopt, "a number in (0, 1)");
-  if (!(r.target_mass_ratio > 0 && r.target_mass_ratio < 1))
-    t.fail(t.find("target_mass_ratio"), "target_mass_ratio", "a number in (0, 1)");
-  r.initial_ca_radius = t.number("initial_ca_radius", 3.0, "a number >= 1 (in units of l0)");
-  if (!(r.initial_ca_radius >= 1 && r.initial_ca_radius <= 20))
-    t.fail(t.find("initial_ca_radius"), "initial_ca_radius", "a number in [1, 20] (in units of l0)");
-  r.filter_radius = t.number("filter_radius", automatic_filter_radius, "a length >= 0 (0: no filter)");
-  if (t.find("filter_radius") && !(r.filter_radius >= 0))
-    t.fail(t.find("filter_radius"), "filter_radius", "a length >= 0 (0: no filter)");
-  r.threshold = t.choice<ThresholdForm>(
-      "threshold", ThresholdForm::standard_deviation,
-      {{"std", ThresholdForm::standard_deviation}, {"printed", ThresholdForm::printed}});
-  r.mass_control =
-      t.choice<MassControl>("mass_control", MassControl::evolution_rate,
-                            {{"evolution_rate", MassControl::evolution_rate}, {"none", MassControl::none}});
-  r.evolution_rate = t.number("evolution_rate", 0.02, "a number in (0, 1]");
-  if (!(r.evolution_rate > 0 && r.evolution_rate <= 1))
-    t.fail(t.find("evolution_rate"), "evolution_rate", "a number in (0, 1]");
-  r.von_mises =
-      t.choice<BondVonMises>("von_mises", BondVonMises::invariant,
-                             {{"invariant", BondVonMises::invariant}, {"printed", BondVonMises::printed}});
-  r.stress_average =
-      t.choice<StressAverage>("stress_average", StressAverage::paper,
-                              {{"local", StressAverage::local}, {"paper", StressAverage::paper}});
-  const double stages = t.number("max_stages", 200.0, "a whole number from 1 to 100000");
-  if (!(stages >= 1 && stages <= 100000 && std::floor(stages) == stages))
-    t.fail(t.find("max_stages"), "max_stages", "a whole number from 1 to 100000");
-  o.max_stages = int(stages);
-  o.compliance_tolerance = t.number("compliance_tolerance", 1e-3, "a number in [0, 1)");
-  if (!(o.compliance_tolerance >= 0 && o.compliance_tolerance < 1))
-    t.fail(t.find("compliance_tolerance"), "compliance_tolerance", "a number in [0, 1)");
-  o.stage_tolerance = t.number("stage_tolerance", 1e-5, "a number in (0, 1)");
-  if (!(o.stage_tolerance > 0 && o.stage_tolerance < 1))
-    t.fail(t.find("stage_tolerance"), "stage_tolerance", "a number in (0, 1)");
+  read_keys(t, optimize_settings_schema(), o);
   if (const toml::node* f = t.find("frozen")) {
     const toml::array* arr = f->as_array();
     if (!arr) t.fail(f, "frozen", "a list of boxes [[xmin, ymin, xmax, ymax], ...]");
@@ -554,11 +492,6 @@ void read_optimize(TableReader& top, Scene& scene) {
       o.frozen.shapes.push_back(b);
     }
   }
-  o.final_design = t.choice<FinalDesign>("final_design", FinalDesign::best,
-                                         {{"best", FinalDesign::best}, {"last", FinalDesign::last}});
-  o.symmetry = t.choice<Symmetry>(
-      "symmetry", Symmetry::none,
-      {{"none", Symmetry::none}, {"x", Symmetry::x}, {"y", Symmetry::y}, {"xy", Symmetry::xy}});
   read_shapes(t, "", "frozen_circles", "frozen_polygons", o.frozen.shapes);
   o.frozen.cells = scene.domain_frozen_cells;
   t.finish();

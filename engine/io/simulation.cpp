@@ -1,7 +1,5 @@
 #include "engine/io/simulation.h"
 
-#include <mpstopo/version.h>
-
 #include <chrono>
 #include <cstdio>
 #include <ostream>
@@ -9,87 +7,143 @@
 #include "engine/io/body_pictures.h"
 #include "engine/io/output_folder.h"
 #include "engine/io/results_io.h"
+#include "engine/io/run_summary.h"
+#include "engine/io/scene_keys.h"
 #include "engine/io/scene_setup.h"
 #include "engine/io/vtk_files.h"
 #include "engine/model/force_evaluator.h"
 #include "engine/solve/dynamic_solver.h"
 #include "engine/solve/frequencies.h"
+#include "engine/solve/solver_keys.h"
 #include "engine/solve/static_solver.h"
 
 namespace mpstopo {
 namespace {
 
-const char* name_of(Kinematics k) { return k == Kinematics::finite ? "finite" : "small"; }
+using Clock = std::chrono::steady_clock;
 
-template <class Real>
-SimulationOutcome simulate_as(const Scene& scene, const std::filesystem::path& out_dir, std::ostream* log,
-                              const std::atomic<bool>* interrupt) {
-  const auto start = std::chrono::steady_clock::now();
-  Body<Real> body = build_body<Real>(scene);
-  const auto probes = select_probes(scene, body);
-  const SolverSettings& s = scene.solver;
-  // The scene is good: only now is the folder created or cleared.
-  prepare_output_folder(out_dir, false);
-  nlohmann::json j;
-  j["version"] = version;
-  j["status"] = "running";
-  j["name"] = scene.name;
-  j["scene"] = scene.source;
-  j["units"] = scene.units == Units::si ? "SI (m, N, Pa)" : "none";
-  std::vector<std::string> warnings = scene_warnings(scene, body);
-  if (!scene.loads.empty() && !scene.loads.front().load_case.empty())
-    warnings.push_back(scene.source +
-                       ": [[load]] case: the analysis applies the loads of every case together "
-                       "(only `mpstopo optimize` solves the cases one at a time)");
-  j["warnings"] = warnings;
-  write_json(out_dir / "summary.json", j);
-  if (log)
-    for (const std::string& w : warnings) *log << "mpstopo: warning: " << w << '\n';
-  j["particles"] = body.size();
-  j["bonds"] = body.bonds.count();
-  j["kinematics"] = name_of(s.kinematics);
-  j["precision"] = std::is_same_v<Real, float> ? "float" : "double";
-  j["surface_correction"] =
-      scene.lattice.surface_correction == SurfaceCorrection::none ? "none" : "directional";
-  if (log)
-    *log << "mpstopo: " << scene.name << ": " << body.size() << " particles, " << body.bonds.count()
-         << " bonds, " << name_of(s.kinematics) << " kinematics\n";
-  SimulationOutcome outcome;
-  // A progress line at most once a second (none for a solve that takes less).
-  auto last_line = std::chrono::steady_clock::now();
-  const auto due = [&] {
-    const auto now = std::chrono::steady_clock::now();
-    if (!log || now - last_line < std::chrono::seconds(1)) return false;
-    last_line = now;
+// True at most once a second, and never without a log: a progress line for a solve that takes
+// longer than that.
+class ProgressThrottle {
+ public:
+  explicit ProgressThrottle(std::ostream* log) : log_(log), last_(Clock::now()) {}
+  bool due() {
+    const auto now = Clock::now();
+    if (!log_ || now - last_ < std::chrono::seconds(1)) return false;
+    last_ = now;
     return true;
-  };
-  const auto elapsed = [&] {
-    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  };
-  if (s.analysis == Analysis::static_equilibrium) {
-    StaticSettings ss = static_settings(s);
-    ss.interrupt = interrupt;
-    ss.progress = [&](const SolveProgress& p) {
-      if (!due()) return;
+  }
+
+ private:
+  std::ostream* log_;
+  Clock::time_point last_;
+};
+
+// One `mpstopo simulate` run, step by step: prepare, announce, solve, write, summarise.
+template <class Real>
+class Simulation {
+ public:
+  Simulation(const Scene& scene, const std::filesystem::path& out_dir, std::ostream* log,
+             const std::atomic<bool>* interrupt)
+      : scene_(scene),
+        out_dir_(out_dir),
+        log_(log),
+        interrupt_(interrupt),
+        start_(Clock::now()),
+        throttle_(log),
+        body_(build_body<Real>(scene)) {}
+
+  // The body's probes and warnings; then (the scene is good) the folder and a summary that says
+  // "running".
+  void prepare() {
+    probes_ = select_probes(scene_, body_);
+    warnings_ = scene_warnings(scene_, body_);
+    if (!scene_.loads.empty() && !scene_.loads.front().load_case.empty())
+      warnings_.push_back(scene_.source +
+                          ": [[load]] case: the analysis applies the loads of every case together "
+                          "(only `mpstopo optimize` solves the cases one at a time)");
+    prepare_output_folder(out_dir_, false);
+    summary_ = summary_head(scene_, "running", warnings_);
+    write_json(out_dir_ / "summary.json", summary_);
+  }
+
+  void announce() {
+    log_warnings(log_, warnings_);
+    summary_["particles"] = body_.size();
+    summary_["bonds"] = body_.bonds.count();
+    summary_["kinematics"] = word_of(scene_.solver.kinematics());
+    summary_["precision"] = word_of(scene_.solver.precision);
+    summary_["surface_correction"] = word_of(scene_.lattice.surface_correction);
+    if (log_)
+      *log_ << "mpstopo: " << scene_.name << ": " << body_.size() << " particles, " << body_.bonds.count()
+            << " bonds, " << word_of(scene_.solver.kinematics()) << " kinematics\n";
+  }
+
+  void solve() {
+    if (scene_.solver.analysis == Analysis::static_equilibrium)
+      solve_statics();
+    else
+      solve_dynamics();
+  }
+
+  // The state's stresses, then particles.csv, state.vtu and von_mises.png.
+  void write() {
+    evaluate_von_mises(body_, scene_.solver.kinematics());
+    const auto files_start = Clock::now();
+    write_particles_csv(out_dir_ / "particles.csv", body_);
+    write_vtu(out_dir_ / "state.vtu", body_);
+    write_deformed_picture(out_dir_ / "von_mises.png", body_, scene_, scene_marks(scene_, body_),
+                           "von Mises stress, deformed");
+    files_seconds_ = seconds_since(files_start);
+  }
+
+  SimulationOutcome summarise() {
+    summary_["probes"] = probes_summary(body_, probes_);
+    double vm_max = 0;
+    for (std::size_t q = 0; q < body_.size(); ++q)
+      vm_max = std::max(vm_max, double(body_.particles.von_mises[q]));
+    summary_["max_von_mises"] = vm_max;
+    summary_["status"] = outcome_.interrupted ? "interrupted" : "finished";
+    summary_["valid"] = outcome_.valid;
+    summary_["wall_seconds"] = seconds_since(start_);
+    // Where the time went, s: the solve, the files, and the rest (the body and its checks, the
+    // stability limit).
+    const double solve_seconds = summary_.value("solve_seconds", 0.0);
+    summary_["phase_seconds"] = {{"solve", solve_seconds},
+                                 {"files", files_seconds_},
+                                 {"other", seconds_since(start_) - solve_seconds - files_seconds_}};
+    write_json(out_dir_ / "summary.json", summary_);
+    outcome_.summary = std::move(summary_);
+    return std::move(outcome_);
+  }
+
+ private:
+  void solve_statics() {
+    StaticSettings settings = scene_.solver.statics;
+    settings.interrupt = interrupt_;
+    settings.progress = [&](const SolveProgress& p) {
+      if (!throttle_.due()) return;
       char line[160];
       std::snprintf(line, sizeof line,
                     "mpstopo: static: iteration %lld, residual %.2e of the load (tolerance %.0e)%s, %.0f s\n",
-                    p.iterations, p.residual, s.tolerance,
+                    p.iterations, p.residual, settings.tolerance,
                     p.load_factor < 1
                         ? (", load step at " + std::to_string(int(100 * p.load_factor)) + " %").c_str()
                         : "",
-                    elapsed());
-      *log << line << std::flush;
+                    seconds_since(start_));
+      *log_ << line << std::flush;
     };
-    const StaticResult r = solve_static(body, ss);
-    outcome.interrupted = r.interrupted;
+    const StaticResult r = solve_static(body_, settings);
+    outcome_.interrupted = r.interrupted;
+    outcome_.valid = r.converged;
     // After the solve, so that the power iteration's work columns reuse the solve's freed memory
     // instead of adding to its peak (the body is only read: the order changes no result).
-    const double limit = stable_time_step(body);
+    const double limit = stable_time_step(body_);
+    nlohmann::json& j = summary_;
     j["analysis"] = "static";
-    j["method"] = s.method == StaticMethod::newton ? "newton" : "dynamic_relaxation";
+    j["method"] = word_of(settings.method);
     j["stability_limit"] = limit;
-    j["time_step"] = s.time_step_factor * limit;
+    j["time_step"] = settings.time_step_factor * limit;
     j["steps"] = r.iterations;
     j["iterations"] = r.iterations;
     j["load_steps"] = r.load_steps;
@@ -98,35 +152,38 @@ SimulationOutcome simulate_as(const Scene& scene, const std::filesystem::path& o
     if (r.at_working_precision) j["at_working_precision"] = true;
     j["solve_seconds"] = r.wall_seconds;
     if (!r.converged) j["failure"] = r.failure;
-    outcome.valid = r.converged;
-    if (log)
-      *log << "mpstopo: static " << (r.converged ? "converged" : "did NOT converge") << " in " << r.iterations
-           << " iterations, residual " << r.residual << " (tolerance " << s.tolerance << ")"
-           << (r.at_working_precision
-                   ? ", at the working precision of float (the correction below its resolution)"
-                   : "")
-           << (r.converged ? "" : ": " + r.failure) << '\n';
-  } else {
-    DynamicSettings ds = dynamic_settings(s);
-    ds.interrupt = interrupt;
-    const auto dynamic_start = std::chrono::steady_clock::now();
-    ds.progress = [&](double t, long long steps) {
-      if (!due()) return;
-      const double wall =
-          std::chrono::duration<double>(std::chrono::steady_clock::now() - dynamic_start).count();
+    if (log_)
+      *log_ << "mpstopo: static " << (r.converged ? "converged" : "did NOT converge") << " in "
+            << r.iterations << " iterations, residual " << r.residual << " (tolerance " << settings.tolerance
+            << ")"
+            << (r.at_working_precision
+                    ? ", at the working precision of float (the correction below its resolution)"
+                    : "")
+            << (r.converged ? "" : ": " + r.failure) << '\n';
+  }
+
+  void solve_dynamics() {
+    DynamicSettings settings = scene_.solver.dynamics;
+    settings.interrupt = interrupt_;
+    const auto dynamic_start = Clock::now();
+    settings.progress = [&](double t, long long steps) {
+      if (!throttle_.due()) return;
+      const double wall = seconds_since(dynamic_start);
       char line[160];
       std::snprintf(line, sizeof line,
-                    "mpstopo: dynamic: t = %.4g of %.4g s, %lld steps, %.0f steps/s, %.0f s\n", t, s.end_time,
-                    steps, wall > 0 ? double(steps) / wall : 0.0, elapsed());
-      *log << line << std::flush;
+                    "mpstopo: dynamic: t = %.4g of %.4g s, %lld steps, %.0f steps/s, %.0f s\n", t,
+                    settings.end_time, steps, wall > 0 ? double(steps) / wall : 0.0, seconds_since(start_));
+      *log_ << line << std::flush;
     };
-    const DynamicResult r = solve_dynamic(body, ds, probes);
-    outcome.interrupted = r.interrupted;
+    const DynamicResult r = solve_dynamic(body_, settings, probes_);
+    outcome_.interrupted = r.interrupted;
+    outcome_.valid = r.finished;
+    nlohmann::json& j = summary_;
     j["analysis"] = "dynamic";
     j["time_step"] = r.time_step;
     j["stability_limit"] = r.stability_limit;
     j["highest_frequency"] = r.highest_frequency;
-    if (s.damping > 0) {
+    if (settings.damping_ratio > 0) {
       j["lowest_frequency"] = r.lowest_frequency;
       j["damping_coefficient"] = r.damping_coefficient;
     }
@@ -135,51 +192,38 @@ SimulationOutcome simulate_as(const Scene& scene, const std::filesystem::path& o
     j["finished"] = r.finished;
     j["solve_seconds"] = r.wall_seconds;
     if (!r.finished) j["failure"] = r.failure;
-    outcome.valid = r.finished;
-    write_probes_csv(out_dir / "probes.csv", probes, r.history);
-    if (log)
-      *log << "mpstopo: dynamic " << (r.finished ? "finished" : "FAILED") << ": " << r.steps << " steps of "
-           << r.time_step << " s" << (r.finished ? "" : ": " + r.failure) << '\n';
+    write_probes_csv(out_dir_ / "probes.csv", probes_, r.history);
+    if (log_)
+      *log_ << "mpstopo: dynamic " << (r.finished ? "finished" : "FAILED") << ": " << r.steps << " steps of "
+            << r.time_step << " s" << (r.finished ? "" : ": " + r.failure) << '\n';
   }
-  evaluate_von_mises(body, s.kinematics);
-  nlohmann::json probe_json = nlohmann::json::object();
-  for (const auto& probe : probes) {
-    const auto d = probe_displacement(body, probe);
-    probe_json[probe.name] = {{"displacement", {d[0], d[1]}}, {"particles", probe.particles.size()}};
-  }
-  j["probes"] = probe_json;
-  double vm_max = 0;
-  for (std::size_t q = 0; q < body.size(); ++q)
-    vm_max = std::max(vm_max, double(body.particles.von_mises[q]));
-  j["max_von_mises"] = vm_max;
-  const auto files_start = std::chrono::steady_clock::now();
-  write_particles_csv(out_dir / "particles.csv", body);
-  write_vtu(out_dir / "state.vtu", body);
-  write_deformed_picture(out_dir / "von_mises.png", body, scene, scene_marks(scene, body),
-                         "von Mises stress, deformed");
-  j["status"] = outcome.interrupted ? "interrupted" : "finished";
-  j["valid"] = outcome.valid;
-  j["wall_seconds"] = elapsed();
-  // Where the time went, s: the solve, the files, and the rest (the body and its checks, the
-  // stability limit).
-  const double solve_seconds = j.value("solve_seconds", 0.0);
-  const double files_seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - files_start).count();
-  j["phase_seconds"] = {{"solve", solve_seconds},
-                        {"files", files_seconds},
-                        {"other", elapsed() - solve_seconds - files_seconds}};
-  write_json(out_dir / "summary.json", j);
-  outcome.summary = std::move(j);
-  return outcome;
-}
+
+  const Scene& scene_;
+  const std::filesystem::path out_dir_;
+  std::ostream* log_;
+  const std::atomic<bool>* interrupt_;
+  const Clock::time_point start_;
+  ProgressThrottle throttle_;
+  Body<Real> body_;
+  std::vector<ProbeSelection> probes_;
+  std::vector<std::string> warnings_;
+  nlohmann::json summary_;
+  SimulationOutcome outcome_;
+  double files_seconds_ = 0;
+};
 
 }  // namespace
 
 SimulationOutcome simulate(const Scene& scene, const std::filesystem::path& out_dir, std::ostream* log,
                            const std::atomic<bool>* interrupt) {
-  return scene.solver.precision == Precision::single_precision
-             ? simulate_as<float>(scene, out_dir, log, interrupt)
-             : simulate_as<double>(scene, out_dir, log, interrupt);
+  return with_precision(scene, [&](auto real) {
+    Simulation<decltype(real)> run(scene, out_dir, log, interrupt);
+    run.prepare();
+    run.announce();
+    run.solve();
+    run.write();
+    return run.summarise();
+  });
 }
 
 }  // namespace mpstopo

@@ -1,6 +1,8 @@
 // Isotropic linear elastic material in 2D (docs/MODEL.md (4)).
 #pragma once
 
+#include "engine/model/settings_schema.h"
+
 namespace mpstopo {
 
 enum class PlaneModel { strain, stress };
@@ -22,5 +24,12 @@ struct Material {
   // The modulus of a beam in bending: E / (1 - nu^2) in plane strain, E in plane stress.
   double bending_modulus() const;
 };
+
+// The [material] keys (engine/model/settings_schema.h). Young's modulus, Poisson's ratio and the
+// density have no default.
+const SettingsSchema<Material>& material_schema();
+
+// Throws InputError naming the key whose value is out of range.
+inline void validate(const Material& m) { material_schema().validate(m); }
 
 }  // namespace mpstopo

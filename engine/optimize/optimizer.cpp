@@ -9,6 +9,7 @@
 #include "engine/model/checks.h"
 #include "engine/model/connectivity.h"
 #include "engine/model/energy.h"
+#include "engine/optimize/optimize_keys.h"
 #include "engine/optimize/topology_change.h"
 
 namespace mpstopo {
@@ -218,6 +219,7 @@ Optimizer<Real>::Optimizer(Body<Real>& body, const DesignDomain& domain, const O
       solver_(solver),
       observer_(std::move(observer)),
       start_(std::chrono::steady_clock::now()) {
+  validate(settings_);
   MPSTOPO_ASSERT(domain_covers(domain_, body_),
                  "a design domain of another body: build it from this body's full domain");
   set_target();
@@ -270,6 +272,7 @@ Optimizer<Real>::Optimizer(Body<Real>& body, const DesignDomain& domain, const O
       start_(std::chrono::steady_clock::now() -
              std::chrono::duration_cast<std::chrono::steady_clock::duration>(
                  std::chrono::duration<double>(resume.result.wall_seconds))) {
+  validate(settings_);
   MPSTOPO_ASSERT(domain_covers(domain_, body_),
                  "a design domain of another body: build it from this body's full domain");
   set_target();

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "engine/solve/frequencies.h"
+#include "engine/solve/solver_keys.h"
 #include "engine/solve/time_integration.h"
 
 namespace mpstopo {
@@ -11,6 +12,7 @@ namespace mpstopo {
 template <class Real>
 DynamicResult solve_dynamic(Body<Real>& body, const DynamicSettings& s,
                             const std::vector<ProbeSelection>& probes) {
+  validate(s);
   const auto start = std::chrono::steady_clock::now();
   DynamicResult result;
   auto& p = body.particles;

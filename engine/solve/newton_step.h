@@ -1,20 +1,5 @@
-// The linear solve of a Newton step, K dq = R, with K the tangent at the Newton iterate.
-//
-// Strategies ([solver] linear_solver):
-// - "direct": K assembled (engine/model/tangent.h) and factorised: CHOLMOD for small kinematics
-//   (symmetric), UMFPACK for finite kinematics.
-// - "auto" (default): "direct" for finite kinematics on a body of at most 3 000 free dofs, else
-//   Krylov solves preconditioned by the multilevel preconditioner
-//   (engine/solve/multilevel_preconditioner.h) of the body's linear stiffness: conjugate gradients with
-//   products of the linear model's force kernel for small kinematics; GMRES on Jacobian-vector
-//   products of the force kernel (central differences: two force evaluations, no assembly) for
-//   finite kinematics. There the preconditioner is rebuilt from the tangent of the current iterate
-//   (its probes are Jacobian-vector products too) when a solve needs twice the iterations of the
-//   first it served, or fails; a step that still fails falls back to "direct". The cost of a
-//   solve grows linearly with the particle count.
-// - "matrix_free": the Krylov solve (conjugate gradients for small kinematics, GMRES for finite)
-//   with the block-Jacobi preconditioner of the tangent's diagonal blocks alone: the least memory,
-//   and iterations that grow with the body's size (the baseline of the benchmarks).
+// The linear solve of a Newton step, K dq = R, with K the tangent at the Newton iterate, by the
+// strategy [solver] linear_solver names (engine/solve/linear_solver.h).
 #pragma once
 
 #include <Eigen/Core>
@@ -28,13 +13,11 @@
 #include "engine/model/force_operator.h"
 #include "engine/model/tangent.h"
 #include "engine/solve/dof_vectors.h"
+#include "engine/solve/linear_solver.h"
 #include "engine/solve/multilevel_preconditioner.h"
 #include "engine/solve/sparse_solver.h"
 
 namespace mpstopo {
-
-// [solver] linear_solver: how the step is solved (above).
-enum class LinearSolver { automatic, direct, matrix_free };
 
 template <class Real>
 class NewtonStep {

@@ -11,6 +11,7 @@
 #include "engine/solve/frequencies.h"
 #include "engine/solve/newton_step.h"
 #include "engine/solve/solve_budget.h"
+#include "engine/solve/solver_keys.h"
 #include "engine/solve/time_integration.h"
 
 namespace mpstopo {
@@ -283,6 +284,7 @@ StaticResult dynamic_relaxation(Body<Real>& body, const StaticSettings& s, const
 
 template <class Real>
 StaticResult solve_static(Body<Real>& body, const StaticSettings& settings) {
+  validate(settings);
   const auto start = std::chrono::steady_clock::now();
   StaticResult result;
   if (std::string why = unsupported_piece(body); !why.empty()) {

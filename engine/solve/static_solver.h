@@ -22,7 +22,7 @@
 
 #include "engine/model/body.h"
 #include "engine/model/force_evaluator.h"
-#include "engine/solve/newton_step.h"
+#include "engine/solve/linear_solver.h"
 
 namespace mpstopo {
 
@@ -43,7 +43,7 @@ struct StaticSettings {
   long long max_iterations = 1000000;
   double time_step_factor = 0.5;  // dynamic relaxation
   KernelPath kernel = KernelPath::simd;
-  LinearSolver linear_solver = LinearSolver::automatic;  // Newton's step solve (engine/solve/newton_step.h)
+  LinearSolver linear_solver = LinearSolver::automatic;  // Newton's step solve (engine/solve/linear_solver.h)
   // A wall-clock bound of the solve, s (<= 0: none), and a flag that interrupts it when set (a
   // signal handler's, say; may be null). Either ends the solve within one iteration, not
   // converged, with the reason in `failure`.

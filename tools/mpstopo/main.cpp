@@ -23,6 +23,7 @@
 #include "engine/io/optimization_run.h"
 #include "engine/io/output_file.h"
 #include "engine/io/scene.h"
+#include "engine/io/scene_keys.h"
 #include "engine/io/simulation.h"
 
 namespace {
@@ -45,10 +46,12 @@ const char* general_usage =
     "       mpstopo optimize SCENE.toml -o DIR [--resume] [--pictures-every N] [--threads N]\n"
     "                        [--quiet | --verbose]\n"
     "       mpstopo export DIR --format svg|dxf|stl [--smooth] [-o OUT]\n"
+    "       mpstopo keys [material|lattice|solver|optimize]\n"
     "       mpstopo COMMAND --help | mpstopo --help | mpstopo --version\n"
     "  simulate   run the scene's static or dynamic analysis\n"
     "  optimize   optimise the design of the scene's [optimize] table\n"
-    "  export     write the design of an optimisation's folder as an outline or a solid\n";
+    "  export     write the design of an optimisation's folder as an outline or a solid\n"
+    "  keys       the scene file's settings: every key, its default, what it accepts (markdown)\n";
 
 const char* simulate_usage =
     "usage: mpstopo simulate SCENE.toml -o DIR [--threads N] [--quiet]\n"
@@ -144,12 +147,22 @@ Arguments parse(int argc, char** argv) {
     std::cout << "mpstopo " << mpstopo::version << '\n';
     std::exit(0);
   }
+  if (args[0] == "keys") {
+    if (args.size() > 2) bad_usage("keys takes at most one table name");
+    const std::string table =
+        args.size() == 2 ? mpstopo::settings_table(args[1]) : mpstopo::settings_tables();
+    if (table.empty())
+      bad_usage("keys " + args[1] +
+                ": no such settings table (expected material, lattice, solver or optimize)");
+    std::cout << table;
+    std::exit(exit_valid);
+  }
   // The command first: an unknown one is reported as such, before its options are read.
   a.command = args[0];
   if (a.command != "simulate" && a.command != "optimize" && a.command != "export")
     bad_usage(a.command[0] == '-'
                   ? "expected a command before the option " + a.command
-                  : "unknown command '" + a.command + "' (expected simulate, optimize or export)");
+                  : "unknown command '" + a.command + "' (expected simulate, optimize, export or keys)");
   const char* usage = a.command == "simulate"   ? simulate_usage
                       : a.command == "optimize" ? optimize_usage
                                                 : export_usage;

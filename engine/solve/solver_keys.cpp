@@ -1,0 +1,85 @@
+#include "engine/solve/solver_keys.h"
+
+namespace mpstopo {
+namespace {
+
+const std::vector<std::pair<std::string, Kinematics>> kinematics_words{{"finite", Kinematics::finite},
+                                                                       {"small", Kinematics::small}};
+const char* const kinematics_help = "finite: objective, for large deformation; small: linearised";
+const char* const step_factor_help = "the time step as a fraction of the derived stability limit";
+
+}  // namespace
+
+const SettingsSchema<StaticSettings>& static_settings_schema() {
+  using S = StaticSettings;
+  static const SettingsSchema<S> schema{
+      "solver",
+      {word_key<S, Kinematics>("kinematics", &S::kinematics, kinematics_words, kinematics_help),
+       word_key<S, StaticMethod>(
+           "method", &S::method,
+           {{"newton", StaticMethod::newton}, {"dynamic_relaxation", StaticMethod::dynamic_relaxation}},
+           "static: Newton's method, or dynamic relaxation (the baseline)"),
+       word_key<S, LinearSolver>(
+           "linear_solver", &S::linear_solver,
+           {{"auto", LinearSolver::automatic},
+            {"direct", LinearSolver::direct},
+            {"matrix_free", LinearSolver::matrix_free}},
+           "static: how Newton's step is solved (auto: direct for small bodies, else Krylov)"),
+       number_key("tolerance", &S::tolerance, ValueRange::open(0, 1), "",
+                  "static: stop at |residual| <= tolerance x |external force|"),
+       number_key("max_iterations", &S::max_iterations, ValueRange::counts(1, 1e15), "",
+                  "static: Newton iterations, or dynamic-relaxation steps"),
+       number_key("max_seconds", &S::max_seconds, ValueRange::positive(), "s",
+                  "static: the wall-clock bound of a solve"),
+       number_key("time_step_factor", &S::time_step_factor, ValueRange::open_closed(0, 1), "",
+                  step_factor_help)}};
+  return schema;
+}
+
+const SettingsSchema<DynamicSettings>& dynamic_settings_schema() {
+  using D = DynamicSettings;
+  static const SettingsSchema<D> schema = [] {
+    SettingsSchema<D> s{"solver", {}};
+    s.keys.push_back(
+        word_key<D, Kinematics>("kinematics", &D::kinematics, kinematics_words, kinematics_help));
+    // A static scene need not say them; a dynamic one must give end_time (the reader checks it,
+    // and validate for a program's settings).
+    SettingKey<D> end_time =
+        number_key("end_time", &D::end_time, ValueRange::at_least(0), "s", "dynamic: the time simulated");
+    end_time.default_text = "required for a dynamic analysis";
+    s.keys.push_back(end_time);
+    SettingKey<D> interval = number_key("output_interval", &D::output_interval, ValueRange::at_least(0), "s",
+                                        "dynamic: how often the probes are sampled, at most end_time");
+    interval.default_text = "end_time / 1000";
+    s.keys.push_back(interval);
+    s.keys.push_back(number_key("time_step_factor", &D::time_step_factor, ValueRange::open_closed(0, 1), "",
+                                step_factor_help));
+    s.keys.push_back(number_key("damping", &D::damping_ratio, ValueRange::at_least(0), "",
+                                "dynamic: the viscous damping ratio of the first mode"));
+    return s;
+  }();
+  return schema;
+}
+
+void validate(const StaticSettings& settings) { static_settings_schema().validate(settings); }
+
+void validate(const DynamicSettings& settings) {
+  dynamic_settings_schema().validate(settings);
+  if (!(settings.end_time > 0))
+    throw InputError("[solver] end_time = " + shortest_number(settings.end_time) +
+                     ": expected a positive number (s) for a dynamic analysis");
+  if (!(settings.output_interval > 0 && settings.output_interval <= settings.end_time))
+    throw InputError("[solver] output_interval = " + shortest_number(settings.output_interval) +
+                     ": expected a positive interval no longer than end_time = " +
+                     shortest_number(settings.end_time) + " s");
+}
+
+std::string word_of(Kinematics kinematics) {
+  return static_settings_schema().word("kinematics", int(kinematics));
+}
+std::string word_of(StaticMethod method) { return static_settings_schema().word("method", int(method)); }
+std::string word_of(LinearSolver solver) {
+  return static_settings_schema().word("linear_solver", int(solver));
+}
+
+}  // namespace mpstopo
