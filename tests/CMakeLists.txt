@@ -60,7 +60,11 @@ add_test(NAME case2_cross_evaluation
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/case2_cross_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR}
                  ${CMAKE_CURRENT_BINARY_DIR}/case2_work)
 set_tests_properties(case2_cross_evaluation PROPERTIES SKIP_RETURN_CODE 77)
-set_tests_properties(robustness full_device scenes case2_cross_evaluation PROPERTIES LABELS slow)
+# The README's error figures cannot drift from what the engine computes.
+add_test(NAME readme_figures
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/readme_figures_test.sh $<TARGET_FILE:accuracy_sweep> ${PROJECT_SOURCE_DIR}
+                 ${CMAKE_CURRENT_BINARY_DIR}/readme_figures_work)
+set_tests_properties(robustness full_device scenes case2_cross_evaluation readme_figures PROPERTIES LABELS slow)
 set_tests_properties(full_device PROPERTIES SKIP_RETURN_CODE 77)
 if(TARGET embed_cantilever)
   add_test(NAME examples

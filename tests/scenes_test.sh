@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Every scene under scenes/ end to end, as a user runs it: the scenes with an [optimize] table
-# optimised, the others simulated. Each exits 0 with summary.json "valid": true; an optimised
-# design ends within 0.01 of its target mass ratio, in one piece.
+# optimised, the others simulated. Each exits 0 with summary.json "valid": true and the scene's
+# units; an optimised design ends within 0.01 of its target mass ratio, in one piece.
 # usage: scenes_test.sh MPSTOPO_BINARY SCENES_DIR WORK_DIR
 set -u
 bin=$1 scenes=$2 work=$3
@@ -16,10 +16,13 @@ while IFS= read -r scene; do
   else
     expect_status 0 "$name" "$bin" simulate "$scene" -o "$work/$name" --quiet
   fi
-  python3 - "$work/$name/summary.json" "$name" <<'PY' || fail "$name: the summary"
-import json, sys
+  python3 - "$work/$name/summary.json" "$name" "$scene" <<'PY' || fail "$name: the summary"
+import json, re, sys
 j = json.load(open(sys.argv[1]))
 bad = []
+# units = "none": a dimensionless scene, whose summary and pictures name no unit.
+none = re.search(r'^units\s*=\s*"none"', open(sys.argv[3]).read(), re.M) is not None
+if j.get("units") != ("none" if none else "SI (m, N, Pa)"): bad.append("units %r" % j.get("units"))
 if j.get("valid") is not True: bad.append("valid is %r (%s)" % (j.get("valid"), j.get("failure", j.get("stop_reason"))))
 if "target_mass_ratio" in j:
     if abs(j["mass_ratio"] - j["target_mass_ratio"]) > 0.01:
