@@ -108,7 +108,8 @@ TEST_CASE("domain shapes: bad shapes are errors naming the key") {
   CHECK(error_of(scene_with("circles = [[0, 0, -1]]")).find("[domain] circles") != std::string::npos);
   CHECK(error_of(scene_with("polygons = [[[0, 0], [1, 1], [1, 0], [0, 1]]]")).find("cross") !=
         std::string::npos);
-  CHECK(error_of(scene_with("polygons = [[[0, 0], [1, 1]]]")).find("of 3 to 10000 points") != std::string::npos);
+  CHECK(error_of(scene_with("polygons = [[[0, 0], [1, 1]]]")).find("of 3 to 10000 points") !=
+        std::string::npos);
   CHECK(error_of(scene_with("polygons = [[[0, 0], [1, 1], [2, 2]]]")).find("no area") != std::string::npos);
   CHECK(error_of(scene_with("void_boxes = [[0, 0, 1, 1]]"))
             .find("at least one of boxes, circles, polygons or image") != std::string::npos);
