@@ -85,12 +85,75 @@ add_library(mpstopo::kernels ALIAS mpstopo_kernels)
 set_target_properties(mpstopo_kernels PROPERTIES EXPORT_NAME kernels)
 target_compile_features(mpstopo_kernels INTERFACE cxx_std_20)
 # The include tree a consumer sees, the same in the build and in the install: <mpstopo/mpstopo.h>
-# (the public face), <mpstopo/version.h>, and under include/mpstopo the kernels/ and engine/
-# folders that it includes as "kernels/..." and "engine/...". In the build it is a tree of links,
-# so that a parent project does not see tests/ or tools/.
+# (the public face), <mpstopo/version.h>, and under include/mpstopo the kernels/ folder and the
+# engine's public headers that it includes as "kernels/..." and "engine/...". In the build it is
+# a tree of links, so that a parent project sees neither tests/, tools/ nor the engine's
+# internals (the engine's own sources include those from the source tree).
+# The engine's headers that the two faces include, and no other (tools/check_install.sh holds
+# the lists to what the faces include): a consumer sees these, in the build tree and in the
+# install; the engine's internals (the Newton step, the multilevel preconditioner, the
+# factorisations) it does not.
+set(engine_public_headers
+  engine/model/body.h
+  engine/model/bond_table.h
+  engine/model/box.h
+  engine/model/conditions.h
+  engine/model/energy.h
+  engine/model/errors.h
+  engine/model/force_evaluator.h
+  engine/model/lattice_index.h
+  engine/model/lattice_stencil.h
+  engine/model/material.h
+  engine/model/particles.h
+  engine/model/probe.h
+  engine/model/region.h
+  engine/model/settings_schema.h
+  engine/model/simd_dispatch.h
+  engine/model/surface_correction.h
+  engine/optimize/ca_eso_rule.h
+  engine/optimize/design_domain.h
+  engine/optimize/design_symmetry.h
+  engine/optimize/optimize_keys.h
+  engine/optimize/optimize_settings.h
+  engine/optimize/optimizer.h
+  engine/optimize/stop_reason.h
+  engine/optimize/stress_filter.h
+  engine/optimize/topology_change.h
+  engine/solve/dynamic_solver.h
+  engine/solve/frequencies.h
+  engine/solve/linear_solver.h
+  engine/solve/solver_keys.h
+  engine/solve/static_solver.h)
+set(io_public_headers
+  engine/io/body_pictures.h
+  engine/io/colour.h
+  engine/io/design_files.h
+  engine/io/optimization_run.h
+  engine/io/picture.h
+  engine/io/plot.h
+  engine/io/progress.h
+  engine/io/results_io.h
+  engine/io/scene.h
+  engine/io/scene_keys.h
+  engine/io/scene_setup.h
+  engine/io/simulation.h
+  engine/io/vtk_files.h
+  engine/model/cell_outline.h)
 set(MPSTOPO_INCLUDE_ROOT ${PROJECT_BINARY_DIR}/include)
 file(MAKE_DIRECTORY ${MPSTOPO_INCLUDE_ROOT}/mpstopo)
-foreach(entry kernels engine engine/mpstopo.h engine/mpstopo_io.h)
+# engine/ is a folder of links to the public headers alone (a build tree of an earlier version
+# may hold a link to the whole source folder there: only the link is removed).
+set(public_engine_tree ${MPSTOPO_INCLUDE_ROOT}/mpstopo/engine)
+if(IS_SYMLINK ${public_engine_tree})
+  file(REMOVE ${public_engine_tree})
+endif()
+file(REMOVE_RECURSE ${public_engine_tree})
+foreach(header ${engine_public_headers} ${io_public_headers})
+  get_filename_component(folder ${header} DIRECTORY)
+  file(MAKE_DIRECTORY ${MPSTOPO_INCLUDE_ROOT}/mpstopo/${folder})
+  file(CREATE_LINK ${PROJECT_SOURCE_DIR}/${header} ${MPSTOPO_INCLUDE_ROOT}/mpstopo/${header} SYMBOLIC)
+endforeach()
+foreach(entry kernels engine/mpstopo.h engine/mpstopo_io.h)
   get_filename_component(name ${entry} NAME)
   file(CREATE_LINK ${PROJECT_SOURCE_DIR}/${entry} ${MPSTOPO_INCLUDE_ROOT}/mpstopo/${name} SYMBOLIC)
 endforeach()
@@ -127,55 +190,6 @@ if(MPSTOPO_INSTALL)
   include(CMakePackageConfigHelpers)
   set(package_dir ${CMAKE_INSTALL_LIBDIR}/cmake/mpstopo)
   install(DIRECTORY kernels DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/mpstopo FILES_MATCHING PATTERN "*.h")
-  # The headers the two faces include, and no other (tools/check_install.sh holds the lists to
-  # what the faces include): the engine's internals (the Newton step, the multilevel
-  # preconditioner, the factorisations) are not installed.
-  set(engine_public_headers
-  engine/model/body.h
-  engine/model/bond_table.h
-  engine/model/box.h
-  engine/model/conditions.h
-  engine/model/energy.h
-  engine/model/errors.h
-  engine/model/force_evaluator.h
-  engine/model/lattice_index.h
-  engine/model/lattice_stencil.h
-  engine/model/material.h
-  engine/model/particles.h
-  engine/model/probe.h
-  engine/model/region.h
-  engine/model/settings_schema.h
-  engine/model/simd_dispatch.h
-  engine/model/surface_correction.h
-  engine/optimize/ca_eso_rule.h
-  engine/optimize/design_domain.h
-  engine/optimize/design_symmetry.h
-  engine/optimize/optimize_keys.h
-  engine/optimize/optimize_settings.h
-  engine/optimize/optimizer.h
-  engine/optimize/stop_reason.h
-  engine/optimize/stress_filter.h
-  engine/optimize/topology_change.h
-  engine/solve/dynamic_solver.h
-  engine/solve/frequencies.h
-  engine/solve/linear_solver.h
-  engine/solve/solver_keys.h
-  engine/solve/static_solver.h)
-  set(io_public_headers
-  engine/io/body_pictures.h
-  engine/io/colour.h
-  engine/io/design_files.h
-  engine/io/optimization_run.h
-  engine/io/picture.h
-  engine/io/plot.h
-  engine/io/progress.h
-  engine/io/results_io.h
-  engine/io/scene.h
-  engine/io/scene_keys.h
-  engine/io/scene_setup.h
-  engine/io/simulation.h
-  engine/io/vtk_files.h
-  engine/model/cell_outline.h)
   function(mpstopo_install_headers)
     foreach(header ${ARGN})
       get_filename_component(folder ${header} DIRECTORY)

@@ -73,6 +73,9 @@ set_target_properties(mpstopo_engine PROPERTIES EXPORT_NAME engine OUTPUT_NAME m
 target_link_libraries(mpstopo_engine
   PUBLIC mpstopo_kernels Eigen3::Eigen TBB::tbb
   PRIVATE $<BUILD_INTERFACE:mpstopo_options> mpstopo_suitesparse ${CMAKE_DL_LIBS})
+# The engine's sources include its internal headers from the source tree; a consumer sees only the
+# public include tree (../CMakeLists.txt).
+target_include_directories(mpstopo_engine PRIVATE $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
 
 if(MPSTOPO_TOOLS)
   add_library(mpstopo_io STATIC
@@ -80,7 +83,7 @@ if(MPSTOPO_TOOLS)
     io/body_pictures.cpp
     io/checkpoint.cpp
     io/design_files.cpp
-  io/design_panels.cpp
+    io/design_panels.cpp
     io/domain_image.cpp
     io/figure.cpp
     io/finished_design.cpp
@@ -103,4 +106,5 @@ if(MPSTOPO_TOOLS)
   target_link_libraries(mpstopo_io
     PUBLIC mpstopo_engine nlohmann_json::nlohmann_json
     PRIVATE $<BUILD_INTERFACE:mpstopo_options> tomlplusplus::tomlplusplus PNG::PNG ZLIB::ZLIB PkgConfig::cairo)
+  target_include_directories(mpstopo_io PRIVATE $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
 endif()

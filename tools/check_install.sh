@@ -118,5 +118,9 @@ done
 cmake --build "$tmp/parent/build" --target app > "$tmp/parent_build.log" 2>&1 ||
   { tail -30 "$tmp/parent_build.log"; fail "building the parent project"; }
 "$tmp/parent/build/app" | grep -q '^tip uy = ' || fail "the parent's program"
+# The parent's include tree holds the public headers, not the engine's internals.
+tree=$tmp/parent/build/mpstopo/include/mpstopo
+[ -e "$tree/engine/solve/static_solver.h" ] || fail "the parent's include tree has no engine/solve/static_solver.h"
+[ -e "$tree/engine/solve/newton_step.h" ] && fail "the parent's include tree exposes engine/solve/newton_step.h"
 echo "check_install: the parent's own target compiles as: $app"
 echo "check_install: the package, the examples against it, and add_subdirectory: ok"
