@@ -8,6 +8,7 @@
 #include "engine/solve/frequencies.h"
 #include "engine/solve/static_solver.h"
 #include "engine/solve/time_integration.h"
+#include "tests/readme_figures.h"
 #include "tests/test_support.h"
 #include "tools/reference/beam_theory.h"
 
@@ -64,6 +65,13 @@ TEST_CASE("suddenly applied tip load: oscillation about the static deflection at
   // static deflection to the higher modes' share of the response.
   CHECK(measured == doctest::Approx(omega).epsilon(0.005));
   CHECK(mean == doctest::Approx(static_tip).epsilon(0.03));
+  // The README's figures: the frequency's error, and the bound on the mean's.
+  const std::vector<test::Figure> readme =
+      test::percentages(test::readme_validation_row("suddenly applied tip load"));
+  REQUIRE(readme.size() == 2);
+  CHECK_MESSAGE(readme[0].shows(100 * (measured / omega - 1)), "README.md says " << readme[0].value << " %");
+  CHECK_MESSAGE(100 * std::abs(mean / static_tip - 1) <= readme[1].value + readme[1].half_unit,
+                "README.md says " << readme[1].value << " %");
   // The engine's own first frequency (inverse iteration on its stiffness) tells the same.
   CHECK(lowest_frequency(beam.body).omega == doctest::Approx(measured).epsilon(0.01));
 }

@@ -3,6 +3,7 @@
 #include <doctest/doctest.h>
 
 #include "engine/solve/static_solver.h"
+#include "tests/readme_figures.h"
 #include "tests/test_support.h"
 #include "tools/reference/elastica.h"
 
@@ -18,6 +19,10 @@ TEST_CASE("the elastica reference reproduces the classical table") {
 TEST_CASE("large-deflection cantilever against the elastica, PL^2/EI = 1 and 3") {
   const double depth = 0.05, length = 20 * depth;
   const int n = 10;
+  // The README's figures: horizontal and vertical at PL^2/EI = 1, then at 3.
+  const std::vector<test::Figure> readme =
+      test::percentages(test::readme_validation_row("elastica, L/H = 20"));
+  REQUIRE(readme.size() == 4);
   for (double alpha : {1.0, 3.0}) {
     // The load acts at x_c = L - l0/2 (the loaded column): the elastica of length x_c.
     const double xc = length - 0.5 * depth / n;
@@ -41,5 +46,8 @@ TEST_CASE("large-deflection cantilever against the elastica, PL^2/EI = 1 and 3")
     // 0.70 % at 3), so that a twofold loss of accuracy fails; the engine issue asked for 5 %.
     CHECK(std::abs(eh) < (alpha == 1.0 ? 0.0225 : 0.0176));
     CHECK(std::abs(ev) < (alpha == 1.0 ? 0.016 : 0.014));
+    const std::size_t at = alpha == 1.0 ? 0 : 2;
+    CHECK_MESSAGE(readme[at].shows(100 * eh), "README.md says " << readme[at].value << " %");
+    CHECK_MESSAGE(readme[at + 1].shows(100 * ev), "README.md says " << readme[at + 1].value << " %");
   }
 }

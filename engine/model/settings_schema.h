@@ -159,8 +159,9 @@ struct SettingsSchema {
     for (const auto& k : keys) {
       const double v = k.get(s);
       if (!k.accepts(v))
-        throw InputError("[" + table + "] " + k.key + " = " +
-                         (k.is_words() ? shortest_number(v) : k.text_of(v)) + ": expected " + k.expected());
+        // A key of words out of range holds no word: its number is shown.
+        throw InputError("[" + table + "] " + k.key + " = " + shortest_number(v) + ": expected " +
+                         k.expected());
     }
   }
 
