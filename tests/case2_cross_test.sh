@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The paper's Case 2 under finite kinematics: the designs for the small (2.1) and the large (2.3)
 # load, each analysed under both loads by the engine and by CalculiX NLGEOM
-# (tools/case2_cross_evaluation.sh). Each design must deflect least under its own load, by both.
+# (tools/case2_cross_evaluation.sh). Each design must deflect least under its own load, by both,
+# and the README's table must say what was computed.
 # usage: case2_cross_test.sh BUILD_DIR SOURCE_DIR WORK_DIR
 set -u
 build=$1 source_dir=$2 work=$3
@@ -34,5 +35,46 @@ for solver in ("engine", "calculix"):
 if bad:
     print("not best under its own load: " + ", ".join(bad))
     sys.exit(1)
+PY
+# The README's table of these deflections and its margins (by how much each design is better
+# under its own load, of the other design's deflection) are what was computed, to the digits
+# shown.
+python3 - "$work" "$source_dir/README.md" <<'PY' || fail "README.md's Case 2 figures differ from the computed ones"
+import json, re, sys
+work, readme = sys.argv[1], open(sys.argv[2]).read()
+uy = {}
+for d in (1, 3):
+    for l in (1, 3):
+        j = json.load(open("%s/evaluate_design%d_load%d.json" % (work, d, l)))
+        uy[("engine", d, l)] = 1e3 * abs(j["probes"]["load"][1])
+        uy[("calculix", d, l)] = 1e3 * abs(j["calculix"]["probes"]["load"][1])
+def same(text, value):
+    decimals = len(text.split(".")[1]) if "." in text else 0
+    return abs(float(text) - value) <= 0.5 * 10 ** -decimals + 1e-12
+bad = []
+for d in (1, 3):
+    row = re.search(r"\| Case 2\.%d \| (.*) \|\s*$" % d, readme, re.M)
+    if not row:
+        bad.append("no row for the Case 2.%d design" % d)
+        continue
+    cells = re.findall(r"([\d.]+) / ([\d.]+) mm", row.group(1))
+    if len(cells) != 2:
+        bad.append("the Case 2.%d row: %s" % (d, row.group(1)))
+        continue
+    for (engine, calculix), load in zip(cells, (1, 3)):
+        for text, solver in ((engine, "engine"), (calculix, "calculix")):
+            if not same(text, uy[(solver, d, load)]):
+                bad.append("design 2.%d under load 2.%d, %s: README %s mm, computed %.5g mm" % (d, load, solver, text, uy[(solver, d, load)]))
+m = re.search(r"Each performs best under its own load \(by ([\d.]+) % and ([\d.]+) %; CalculiX: ([\d.]+) % and ([\d.]+) %\)", readme)
+if not m:
+    bad.append("no sentence 'Each performs best under its own load (by ...)'")
+else:
+    for k, (solver, load, other) in enumerate((("engine", 1, 3), ("engine", 3, 1), ("calculix", 1, 3), ("calculix", 3, 1))):
+        own, foreign = uy[(solver, load, load)], uy[(solver, other, load)]
+        margin = 100 * (foreign - own) / foreign
+        if not same(m.group(k + 1), margin):
+            bad.append("%s margin under load 2.%d: README %s %%, computed %.3g %%" % (solver, load, m.group(k + 1), margin))
+for b in bad: print("FAIL: " + b)
+sys.exit(1 if bad else 0)
 PY
 finish "Case 2 cross-evaluation"
