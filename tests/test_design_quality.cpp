@@ -13,6 +13,7 @@
 #include "engine/io/scene_setup.h"
 #include "engine/optimize/optimizer.h"
 #include "tests/optimised_scene.h"
+#include "tests/readme_figures.h"
 #include "tools/cantilever_80x50_elements.h"
 
 using namespace mpstopo;
@@ -51,4 +52,11 @@ TEST_CASE("design quality: the 80 x 50 cantilever within 3 % of SIMP's complianc
   // Measured 37.47 against 37.21 (1.007); the issue asks for 3 %.
   CHECK(ratio <= 1.03);
   CHECK(ratio >= 0.97);  // a design much stiffer than SIMP's would mean a broken evaluation
+  // The README's table ("The 80 x 50 benchmark", the CalculiX column) says what was computed.
+  const test::Figure simp_readme = test::first_number(
+      test::table_cell(test::readme_table_row("### The paper's cases", "SIMP rounded to 0/1"), 2));
+  const test::Figure ours_readme = test::first_number(
+      test::table_cell(test::readme_table_row("### The paper's cases", "mpstopo, default settings"), 2));
+  CHECK_MESSAGE(simp_readme.shows(c_theirs), "README.md says " << simp_readme.value);
+  CHECK_MESSAGE(ours_readme.shows(c_ours), "README.md says " << ours_readme.value);
 }
