@@ -72,8 +72,9 @@
 //    ... list every key with its default, range and unit.
 //
 // Only this header and <mpstopo/mpstopo_io.h> are the interface: the headers they include are
-// installed for them and may change between versions; the engine's other headers (the Newton
-// step, the multilevel preconditioner, the sparse factorisations, ...) are not installed.
+// there for them and may change between versions; the engine's other headers (the Newton step,
+// the multilevel preconditioner, the sparse factorisations, ...) are neither installed nor in the
+// include tree a parent project of add_subdirectory sees.
 //
 // Scene files (TOML), result files and pictures are in <mpstopo/mpstopo_io.h> (mpstopo::io).
 // Results do not depend on the number of threads (TBB: tbb::global_control limits them).
