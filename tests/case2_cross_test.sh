@@ -16,64 +16,50 @@ fi
 (cd "$source_dir" && tools/case2_cross_evaluation.sh "$build" "$work") > "$work/table.txt" 2> "$work/err.txt" ||
   { cat "$work/err.txt"; fail "tools/case2_cross_evaluation.sh"; finish "Case 2"; }
 cat "$work/table.txt"
-python3 - "$work" <<'PY' || fail "a design is not the best under its own load"
-import json, sys
-work = sys.argv[1]
-uy = {}
-for d in (1, 3):
-    for l in (1, 3):
-        j = json.load(open("%s/evaluate_design%d_load%d.json" % (work, d, l)))
-        uy[("engine", d, l)] = abs(j["probes"]["load"][1])
-        uy[("calculix", d, l)] = abs(j["calculix"]["probes"]["load"][1])
-bad = []
-for solver in ("engine", "calculix"):
-    for load, other in ((1, 3), (3, 1)):
-        own, foreign = uy[(solver, load, load)], uy[(solver, other, load)]
-        print("%s, load of case2_%d: its own design deflects %.6g m, the other %.6g m (%+.1f %%)"
-              % (solver, load, own, foreign, 100 * (foreign / own - 1)))
-        if not own < foreign: bad.append("%s under load %d" % (solver, load))
-if bad:
-    print("not best under its own load: " + ", ".join(bad))
-    sys.exit(1)
-PY
-# The README's table of these deflections and its margins (by how much each design is better
-# under its own load, of the other design's deflection) are what was computed, to the digits
-# shown.
-python3 - "$work" "$source_dir/README.md" <<'PY' || fail "README.md's Case 2 figures differ from the computed ones"
+# Each design best under its own load; and the README's table of these deflections and its
+# margins (by how much each design is better under its own load, of the other design's
+# deflection) what was computed, to the digits shown.
+python3 - "$work" "$source_dir/README.md" <<'PY' || fail "the Case 2 cross-evaluation"
 import json, re, sys
 work, readme = sys.argv[1], open(sys.argv[2]).read()
-uy = {}
+uy = {}  # mm
 for d in (1, 3):
     for l in (1, 3):
         j = json.load(open("%s/evaluate_design%d_load%d.json" % (work, d, l)))
         uy[("engine", d, l)] = 1e3 * abs(j["probes"]["load"][1])
         uy[("calculix", d, l)] = 1e3 * abs(j["calculix"]["probes"]["load"][1])
+bad = []
+for solver in ("engine", "calculix"):
+    for load, other in ((1, 3), (3, 1)):
+        own, foreign = uy[(solver, load, load)], uy[(solver, other, load)]
+        print("%s, load of case2_%d: its own design deflects %.6g mm, the other %.6g mm (%+.1f %%)"
+              % (solver, load, own, foreign, 100 * (foreign / own - 1)))
+        if not own < foreign: bad.append("not best under its own load: %s under load %d" % (solver, load))
 def same(text, value):
     decimals = len(text.split(".")[1]) if "." in text else 0
     return abs(float(text) - value) <= 0.5 * 10 ** -decimals + 1e-12
-bad = []
 for d in (1, 3):
     row = re.search(r"\| Case 2\.%d \| (.*) \|\s*$" % d, readme, re.M)
     if not row:
-        bad.append("no row for the Case 2.%d design" % d)
+        bad.append("README.md: no row for the Case 2.%d design" % d)
         continue
     cells = re.findall(r"([\d.]+) / ([\d.]+) mm", row.group(1))
     if len(cells) != 2:
-        bad.append("the Case 2.%d row: %s" % (d, row.group(1)))
+        bad.append("README.md: the Case 2.%d row: %s" % (d, row.group(1)))
         continue
     for (engine, calculix), load in zip(cells, (1, 3)):
         for text, solver in ((engine, "engine"), (calculix, "calculix")):
             if not same(text, uy[(solver, d, load)]):
-                bad.append("design 2.%d under load 2.%d, %s: README %s mm, computed %.5g mm" % (d, load, solver, text, uy[(solver, d, load)]))
+                bad.append("README.md: design 2.%d under load 2.%d, %s: %s mm, computed %.5g mm" % (d, load, solver, text, uy[(solver, d, load)]))
 m = re.search(r"Each performs best under its own load \(by ([\d.]+) % and ([\d.]+) %; CalculiX: ([\d.]+) % and ([\d.]+) %\)", readme)
 if not m:
-    bad.append("no sentence 'Each performs best under its own load (by ...)'")
+    bad.append("README.md: no sentence 'Each performs best under its own load (by ...)'")
 else:
     for k, (solver, load, other) in enumerate((("engine", 1, 3), ("engine", 3, 1), ("calculix", 1, 3), ("calculix", 3, 1))):
         own, foreign = uy[(solver, load, load)], uy[(solver, other, load)]
         margin = 100 * (foreign - own) / foreign
         if not same(m.group(k + 1), margin):
-            bad.append("%s margin under load 2.%d: README %s %%, computed %.3g %%" % (solver, load, m.group(k + 1), margin))
+            bad.append("README.md: %s margin under load 2.%d: %s %%, computed %.3g %%" % (solver, load, m.group(k + 1), margin))
 for b in bad: print("FAIL: " + b)
 sys.exit(1 if bad else 0)
 PY

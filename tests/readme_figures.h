@@ -39,41 +39,36 @@ inline std::string table_cell(const std::string& row, std::size_t k) {
   return row.substr(at + 1, end - at - 1);
 }
 
-// The first number a text shows ("**37.47 (+0.7 %)**": 37.47), with the half unit of its last digit.
-struct Figure;
-inline Figure first_number(const std::string& text);
-
-// A percentage as the README writes it ("+1.1 %", "−0.25 %"), with the half unit of its last
-// digit: the measured value is the figure when it is within that of it.
+// A number as the README writes it ("37.47", "+1.1 %", "−0.25 %"), with the half unit of its
+// last digit: the measured value is the figure when it is within that of it.
 struct Figure {
   double value = 0, half_unit = 0;
   bool shows(double measured) const { return std::abs(measured - value) <= half_unit + 1e-12; }
 };
 
+// The figure of a sign (empty, "+", "-" or U+2212), whole digits and decimal digits.
+inline Figure figure_of(const std::string& sign, const std::string& whole, const std::string& decimals) {
+  Figure f;
+  f.value = std::stod(whole + (decimals.empty() ? "" : "." + decimals));
+  if (!sign.empty() && sign != "+") f.value = -f.value;
+  f.half_unit = 0.5 * std::pow(10.0, -double(decimals.size()));
+  return f;
+}
+
+// The first number a text shows, unsigned ("**37.47 (+0.7 %)**": 37.47).
 inline Figure first_number(const std::string& text) {
   static const std::regex number(R"((\d+)(?:\.(\d+))?)");
   std::smatch m;
   if (!std::regex_search(text, m, number)) throw std::runtime_error("README.md: no number in " + text);
-  const std::string decimals = m[2].matched ? m[2].str() : "";
-  Figure f;
-  f.value = std::stod(m[1].str() + (decimals.empty() ? "" : "." + decimals));
-  f.half_unit = 0.5 * std::pow(10.0, -double(decimals.size()));
-  return f;
+  return figure_of("", m[1].str(), m[2].str());
 }
 
 // The percentages of a text, in order.
 inline std::vector<Figure> percentages(const std::string& text) {
   static const std::regex number(R"(([+-]|\xE2\x88\x92)?(\d+)(?:\.(\d+))? %)");
   std::vector<Figure> out;
-  for (auto it = std::sregex_iterator(text.begin(), text.end(), number); it != std::sregex_iterator(); ++it) {
-    const std::smatch& m = *it;
-    const std::string decimals = m[3].matched ? m[3].str() : "";
-    Figure f;
-    f.value = std::stod(m[2].str() + (decimals.empty() ? "" : "." + decimals));
-    if (m[1].matched && m[1].str() != "+") f.value = -f.value;
-    f.half_unit = 0.5 * std::pow(10.0, -double(decimals.size()));
-    out.push_back(f);
-  }
+  for (auto it = std::sregex_iterator(text.begin(), text.end(), number); it != std::sregex_iterator(); ++it)
+    out.push_back(figure_of((*it)[1].str(), (*it)[2].str(), (*it)[3].str()));
   return out;
 }
 

@@ -124,7 +124,7 @@ Row run(const Case& c, const Scene& s, int n) {
   row.depth = n;
   row.correction = word_of(s.lattice.surface_correction);
   row.kinematics = word_of(s.solver.kinematics());
-  row.precision = std::is_same_v<Real, float> ? "float" : "double";
+  row.precision = word_of(s.solver.precision);
   row.particles = body.size();
   row.error_x = ref[0] != 0 ? u[0] / ref[0] - 1 : 0;
   row.error_y = u[1] / ref[1] - 1;

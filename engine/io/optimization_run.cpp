@@ -144,7 +144,6 @@ class OptimizationRun {
     result_ = run_->finished() ? run_->result() : run_->state().result;
     if (!run_->finished())
       result_.stop = StopReason::interrupted, result_.stop_reason = stop_word(result_.stop);
-    interrupted_ = result_.stop == StopReason::interrupted;
     if (result_.history.empty()) {
       // Interrupted before the first stage was planned: the design is the full domain.
       StagePlan first = run_->plan();
@@ -195,7 +194,8 @@ class OptimizationRun {
   OptimizationOutcome summarise() {
     const StageRecord& last = result_.design;
     const DesignConnectivity connectivity = design_connectivity(body_);
-    nlohmann::json j = summary_head(scene_, interrupted_ ? "interrupted" : "finished", warnings_);
+    const bool interrupted = result_.stop == StopReason::interrupted;
+    nlohmann::json j = summary_head(scene_, interrupted ? "interrupted" : "finished", warnings_);
     j["stages"] = result_.history.size();
     j["mass_ratio"] = last.mass_ratio;
     j["target_mass_ratio"] = settings_.rule.target_mass_ratio;
@@ -225,8 +225,8 @@ class OptimizationRun {
     for (const Probe& probe : scene_.probes) live.push_back({probe.name, particles_in(body_, probe.box)});
     j["probes"] = probes_summary(body_, live);
     OptimizationOutcome outcome;
-    outcome.interrupted = interrupted_;
-    outcome.valid = !interrupted_ && result_.converged &&
+    outcome.interrupted = interrupted;
+    outcome.valid = !interrupted && result_.converged &&
                     std::abs(last.mass_ratio - settings_.rule.target_mass_ratio) <= 0.01 &&
                     connectivity.connected;
     j["valid"] = outcome.valid;
@@ -339,7 +339,6 @@ class OptimizationRun {
   std::vector<StageRecord> history_;                    // as history.csv has it during the run
   std::optional<Optimizer<Real>> run_;
   OptimizeResult result_;
-  bool interrupted_ = false;
   double deformed_magnification_ = 0;
   Clock::time_point final_start_;
   double setup_seconds_ = 0, stages_seconds_ = 0, stage_file_seconds_ = 0, checkpoint_seconds_ = 0;

@@ -185,11 +185,7 @@ struct SettingsSchema {
   }
 
  private:
-  SettingKey<S>* find_mutable(const std::string& key) {
-    for (auto& k : keys)
-      if (k.key == key) return &k;
-    return nullptr;
-  }
+  SettingKey<S>* find_mutable(const std::string& key) { return const_cast<SettingKey<S>*>(find(key)); }
 };
 
 // A key of numbers stored in `member` (double, int, long long).
