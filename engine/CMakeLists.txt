@@ -13,6 +13,8 @@ target_link_libraries(mpstopo_suitesparse INTERFACE ${CHOLMOD_LIBRARY} ${UMFPACK
 
 add_library(mpstopo_engine STATIC
   model/body.cpp
+  model/body_3d.cpp
+  model/force_evaluator_3d.cpp
   model/bond_table.cpp
   model/conditions.cpp
   model/cell_outline.cpp

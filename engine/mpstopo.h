@@ -83,9 +83,11 @@
 #include <mpstopo/version.h>
 
 #include "engine/model/body.h"
+#include "engine/model/body_3d.h"
 #include "engine/model/conditions.h"
 #include "engine/model/energy.h"
 #include "engine/model/force_evaluator.h"
+#include "engine/model/force_evaluator_3d.h"
 #include "engine/model/material.h"
 #include "engine/model/probe.h"
 #include "engine/model/simd_dispatch.h"

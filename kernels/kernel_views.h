@@ -20,6 +20,7 @@ struct SlotConstants {
   Real hydro_weight;   // H = d V w / n0, (11) times m
   Real bond_stress;    // 2 mu / |r0|: bond stress per unit stretch, (6)
   Real vm_weight;      // (d / n0) w: the average of (19)
+  Real r0z = 0;        // z component of r0 on the cubic lattice; 0 in 2D
 };
 
 // Slot-major bond table (ELLPACK): the neighbour of particle i in slot k is
@@ -54,6 +55,33 @@ struct StateView {
   const Real* theta = nullptr;
   const Real* half_sin = nullptr;   // sin(theta / 2), finite kinematics only
   const Real* half_vers = nullptr;  // 1 - cos(theta / 2), finite kinematics only
+};
+
+// Particle state the 3D force passes read.
+template <class Real>
+struct StateView3 {
+  const Real* ux = nullptr;
+  const Real* uy = nullptr;
+  const Real* uz = nullptr;
+  const Real* tx = nullptr;  // rotation vector, small kinematics
+  const Real* ty = nullptr;
+  const Real* tz = nullptr;
+  const Real* qw = nullptr;  // unit quaternion of the rotation, finite kinematics
+  const Real* qx = nullptr;
+  const Real* qy = nullptr;
+  const Real* qz = nullptr;
+};
+
+// What the two 3D passes write.
+template <class Real>
+struct ForceView3 {
+  Real* sigma_m = nullptr;
+  Real* fx = nullptr;
+  Real* fy = nullptr;
+  Real* fz = nullptr;
+  Real* tx = nullptr;  // torque
+  Real* ty = nullptr;
+  Real* tz = nullptr;
 };
 
 // What the two passes write.

@@ -14,11 +14,14 @@ namespace mpstopo {
 template <class Real>
 std::vector<kernels::SlotConstants<Real>> make_slot_constants(const LatticeStencil& stencil,
                                                               const Material& material, double spacing) {
-  const double d = 2;  // dimensions
+  // d of (7)-(11); in 3D the solid's Lame constant and a particle's volume l0^3, in 2D those of the
+  // plane model and l0^2 t.
+  const bool solid = stencil.dimension() == 3;
+  const double d = stencil.dimension();
   const double n0 = stencil.n0();
   const double mu = material.shear_modulus();
-  const double lambda = material.lame_lambda();
-  const double volume = spacing * spacing * material.thickness;
+  const double lambda = solid ? material.solid_lame_lambda() : material.lame_lambda();
+  const double volume = spacing * spacing * (solid ? spacing : material.thickness);
   std::vector<kernels::SlotConstants<Real>> slots;
   for (int k = 0; k < stencil.size(); ++k) {
     const double len = stencil.distance(k) * spacing;
@@ -34,6 +37,7 @@ std::vector<kernels::SlotConstants<Real>> make_slot_constants(const LatticeStenc
     c.hydro_weight = Real(d * volume * w / n0);
     c.bond_stress = Real(2 * mu / len);
     c.vm_weight = Real(d / n0 * w);
+    c.r0z = Real(stencil.offset(k).dk * spacing);
     slots.push_back(c);
   }
   return slots;

@@ -5,25 +5,45 @@
 
 namespace mpstopo {
 
+namespace {
+
+// Slot k of particle p bonds to find(k, p) (-1: no particle there).
+template <class Real, class Find>
+void fill_neighbours(BondTable<Real>& table, int slots, std::size_t n, const Find& find) {
+  table.stride = n;
+  table.slots = slots;
+  table.neighbour.assign(std::size_t(slots) * n, 0);
+  table.pair_factor.assign(std::size_t(slots) * n, 0.0f);
+  for (int k = 0; k < slots; ++k)
+    for_each_chunk(n, [&](std::size_t begin, std::size_t end) {
+      for (std::size_t p = begin; p < end; ++p) {
+        const std::int32_t q = find(k, p);
+        const std::size_t at = std::size_t(k) * n + p;
+        table.neighbour[at] = q >= 0 ? q : std::int32_t(p);
+        table.pair_factor[at] = q >= 0 ? 1.0f : 0.0f;
+      }
+    });
+  table.find_runs();
+}
+
+}  // namespace
+
 template <class Real>
 void BondTable<Real>::build(const LatticeStencil& stencil, const Particles<Real>& particles,
                             const LatticeIndex& index) {
-  stride = particles.size();
-  slots = stencil.size();
-  neighbour.assign(std::size_t(slots) * stride, 0);
-  pair_factor.assign(std::size_t(slots) * stride, 0.0f);
-  for (int k = 0; k < slots; ++k) {
+  fill_neighbours(*this, stencil.size(), particles.size(), [&](int k, std::size_t p) {
     const LatticeOffset o = stencil.offset(k);
-    for_each_chunk(stride, [&](std::size_t begin, std::size_t end) {
-      for (std::size_t p = begin; p < end; ++p) {
-        const std::int32_t q = index.find(particles.i[p] + o.di, particles.j[p] + o.dj);
-        const std::size_t at = std::size_t(k) * stride + p;
-        neighbour[at] = q >= 0 ? q : std::int32_t(p);
-        pair_factor[at] = q >= 0 ? 1.0f : 0.0f;
-      }
-    });
-  }
-  find_runs();
+    return index.find(particles.i[p] + o.di, particles.j[p] + o.dj);
+  });
+}
+
+template <class Real>
+void BondTable<Real>::build(const LatticeStencil& stencil, const Particles3<Real>& particles,
+                            const LatticeIndex& index) {
+  fill_neighbours(*this, stencil.size(), particles.size(), [&](int k, std::size_t p) {
+    const LatticeOffset o = stencil.offset(k);
+    return index.find(particles.i[p] + o.di, particles.j[p] + o.dj, particles.k[p] + o.dk);
+  });
 }
 
 template <class Real>

@@ -46,6 +46,8 @@ struct Dual {
   friend Dual operator-(Dual a, const Dual& b) { return a -= b; }
   friend Dual operator*(Dual a, const Dual& b) { return a *= b; }
   friend Dual operator/(Dual a, const Dual& b) { return a /= b; }
+  // Comparisons of values, for the branches of a piecewise formula (kernels/bond_model_3d.h).
+  friend bool operator<(const Dual& a, const Dual& b) { return a.v < b.v; }
   friend Dual operator-(Dual a) {
     a.v = -a.v;
     for (auto& x : a.d) x = -x;
@@ -66,6 +68,14 @@ Dual<N> sin(const Dual<N>& a) {
   Dual<N> r(std::sin(a.v));
   const double c = std::cos(a.v);
   for (int k = 0; k < N; ++k) r.d[k] = c * a.d[k];
+  return r;
+}
+
+template <int N>
+Dual<N> cos(const Dual<N>& a) {
+  Dual<N> r(std::cos(a.v));
+  const double s = -std::sin(a.v);
+  for (int k = 0; k < N; ++k) r.d[k] = s * a.d[k];
   return r;
 }
 

@@ -1,5 +1,5 @@
-// (i, j) lattice cell -> particle index, as a dense grid over the bounding box of the cells
-// in use. Building bonds, births and island checks look neighbours up here; a solve never does.
+// (i, j) or (i, j, k) lattice cell -> particle index, as a dense grid over the bounding box of the
+// cells in use. Building bonds, births and island checks look neighbours up here; a solve never does.
 #pragma once
 
 #include <cstdint>
@@ -12,16 +12,23 @@ class LatticeIndex {
   // Indexes cells (i[p], j[p]) for p in [0, n); `margin` extra cells around the bounding box
   // let lookups of neighbours outside it answer -1 without a range check at the call site.
   void build(const std::int32_t* i, const std::int32_t* j, std::size_t n, int margin);
+  // The same for cells (i[p], j[p], k[p]) of a cubic lattice.
+  void build(const std::int32_t* i, const std::int32_t* j, const std::int32_t* k, std::size_t n, int margin);
 
   std::int32_t find(int i, int j) const {
     const long long ci = (long long)i - imin_, cj = (long long)j - jmin_;
     if (ci < 0 || cj < 0 || ci >= width_ || cj >= height_) return -1;
     return cells_[std::size_t(cj * width_ + ci)];
   }
+  std::int32_t find(int i, int j, int k) const {
+    const long long ci = (long long)i - imin_, cj = (long long)j - jmin_, ck = (long long)k - kmin_;
+    if (ci < 0 || cj < 0 || ck < 0 || ci >= width_ || cj >= height_ || ck >= depth_) return -1;
+    return cells_[std::size_t((ck * height_ + cj) * width_ + ci)];
+  }
 
  private:
-  int imin_ = 0, jmin_ = 0;
-  long long width_ = 0, height_ = 0;
+  int imin_ = 0, jmin_ = 0, kmin_ = 0;
+  long long width_ = 0, height_ = 0, depth_ = 1;
   std::vector<std::int32_t> cells_;
 };
 

@@ -4,9 +4,13 @@ namespace mpstopo {
 
 double Material::shear_modulus() const { return young_modulus / (2 * (1 + poisson_ratio)); }
 
-double Material::lame_lambda() const {
+double Material::solid_lame_lambda() const {
   const double e = young_modulus, nu = poisson_ratio;
-  const double lambda = e * nu / ((1 + nu) * (1 - 2 * nu));
+  return e * nu / ((1 + nu) * (1 - 2 * nu));
+}
+
+double Material::lame_lambda() const {
+  const double lambda = solid_lame_lambda();
   if (plane == PlaneModel::strain) return lambda;
   const double mu = shear_modulus();
   return 2 * lambda * mu / (lambda + 2 * mu);

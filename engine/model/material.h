@@ -19,6 +19,8 @@ struct Material {
   // lambda = E nu / ((1 + nu)(1 - 2 nu)) in plane strain; lambda* = 2 lambda mu / (lambda + 2 mu)
   // in plane stress.
   double lame_lambda() const;
+  // lambda = E nu / ((1 + nu)(1 - 2 nu)) of a solid (the cubic lattice; the plane strain value).
+  double solid_lame_lambda() const;
   // P-wave modulus lambda + 2 mu of the chosen plane model: sets the sound speed.
   double p_wave_modulus() const { return lame_lambda() + 2 * shear_modulus(); }
   // The modulus of a beam in bending: E / (1 - nu^2) in plane strain, E in plane stress.

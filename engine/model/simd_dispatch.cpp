@@ -7,6 +7,7 @@
 #include <xsimd/xsimd.hpp>
 
 #include "engine/model/errors.h"
+#include "kernels/force_kernels_3d_scalar.h"
 #include "kernels/force_kernels_scalar.h"
 
 namespace mpstopo {
@@ -95,6 +96,13 @@ const SimdKernels<Real>& kernel_table(KernelPath path) {
     k.von_mises[0] = &scalar::von_mises_pass<Kinematics::finite, Real>;
     k.von_mises[1] = &scalar::von_mises_pass<Kinematics::small, Real>;
     k.integrate = &scalar::integrate<Real>;
+    k.quaternions = &scalar::quaternions<Real>;
+    k.hydrostatic3[0] = &scalar::hydrostatic_pass<Kinematics::finite, Real>;
+    k.hydrostatic3[1] = &scalar::hydrostatic_pass<Kinematics::small, Real>;
+    k.force3[0] = &scalar::force_pass<Kinematics::finite, Real>;
+    k.force3[1] = &scalar::force_pass<Kinematics::small, Real>;
+    k.von_mises3[0] = &scalar::von_mises_pass<Kinematics::finite, Real>;
+    k.von_mises3[1] = &scalar::von_mises_pass<Kinematics::small, Real>;
     return k;
   }();
   return path == KernelPath::simd ? simd_kernels<Real>() : scalar;

@@ -36,6 +36,18 @@ struct SimdKernels {
                        Real* von_mises) = {};
   void (*integrate)(const kernels::IntegrateView<Real>&, const kernels::IntegrateConstants<Real>&,
                     std::size_t begin, std::size_t end) = nullptr;
+
+  // The cubic lattice's passes (kernels/force_kernels_3d_simd.h), indexed the same way.
+  using StateView3 = kernels::StateView3<Real>;
+  using ForceView3 = kernels::ForceView3<Real>;
+  void (*quaternions)(const Real* tx, const Real* ty, const Real* tz, std::size_t begin, std::size_t end,
+                      Real* qw, Real* qx, Real* qy, Real* qz) = nullptr;
+  void (*hydrostatic3[2])(const StateView3&, const BondView&, std::size_t begin, std::size_t end,
+                          Real* sigma_m) = {};
+  void (*force3[2])(const StateView3&, const BondView&, const ForceView3&, std::size_t begin,
+                    std::size_t end) = {};
+  void (*von_mises3[2])(const StateView3&, const BondView&, std::size_t begin, std::size_t end,
+                        Real* von_mises) = {};
 };
 
 // The kernels of the widest instruction set that this build has and this processor runs, or of

@@ -6,6 +6,7 @@
 #include <type_traits>
 
 #include "engine/model/simd_dispatch.h"
+#include "kernels/force_kernels_3d_simd.h"
 #include "kernels/force_kernels_simd.h"
 #include "kernels/integrate_kernel.h"
 
@@ -28,6 +29,13 @@ const SimdKernels<Real>* table() {
     k.von_mises[0] = &simd::von_mises_pass<Kinematics::finite, Real>;
     k.von_mises[1] = &simd::von_mises_pass<Kinematics::small, Real>;
     k.integrate = &simd::integrate<Real>;
+    k.quaternions = &simd::quaternions<Real>;
+    k.hydrostatic3[0] = &simd::hydrostatic_pass<Kinematics::finite, Real>;
+    k.hydrostatic3[1] = &simd::hydrostatic_pass<Kinematics::small, Real>;
+    k.force3[0] = &simd::force_pass<Kinematics::finite, Real>;
+    k.force3[1] = &simd::force_pass<Kinematics::small, Real>;
+    k.von_mises3[0] = &simd::von_mises_pass<Kinematics::finite, Real>;
+    k.von_mises3[1] = &simd::von_mises_pass<Kinematics::small, Real>;
     return k;
   }();
   return &kernels;

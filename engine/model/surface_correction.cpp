@@ -7,42 +7,49 @@
 namespace mpstopo {
 namespace {
 
-struct Density {  // N_i = sum w e (x) e
-  double xx = 0, xy = 0, yy = 0;
+// N_i = sum w e (x) e. In 2D the z terms are sums of zeros and add exact zeros to along(), so a
+// 2D factor is what it was before the cubic lattice.
+struct Density {
+  double xx = 0, xy = 0, yy = 0, xz = 0, yz = 0, zz = 0;
   int bonds = 0;
-  double along(double ex, double ey) const { return ex * ex * xx + 2 * ex * ey * xy + ey * ey * yy; }
+  double along(double ex, double ey, double ez) const {
+    return ex * ex * xx + 2 * ex * ey * xy + ey * ey * yy +
+           (ez * ez * zz + 2 * ex * ez * xz + 2 * ey * ez * yz);
+  }
 };
 
-}  // namespace
-
 template <class Real>
-void apply_surface_correction(const CorrectionRecipe& recipe, const LatticeStencil& stencil,
-                              Particles<Real>& particles, BondTable<Real>& bonds) {
-  const std::size_t n = particles.size();
+void correct(const CorrectionRecipe& recipe, const LatticeStencil& stencil, std::size_t n,
+             BondTable<Real>& bonds) {
   std::vector<Density> density(n);
-  std::vector<double> ex(std::size_t(stencil.size())), ey(ex.size());
+  std::vector<double> ex(std::size_t(stencil.size())), ey(ex.size()), ez(ex.size());
   for (int k = 0; k < stencil.size(); ++k) {
     ex[std::size_t(k)] = stencil.offset(k).di / stencil.distance(k);
     ey[std::size_t(k)] = stencil.offset(k).dj / stencil.distance(k);
+    ez[std::size_t(k)] = stencil.offset(k).dk / stencil.distance(k);
   }
   // Particle by particle in parallel: each sum is one particle's own, in slot order.
   for_each_chunk(n, [&](std::size_t begin, std::size_t end) {
     for (std::size_t p = begin; p < end; ++p)
       for (int k = 0; k < stencil.size(); ++k) {
         if (!bonds.has(k, p)) continue;
-        const double w = stencil.weight(k), x = ex[std::size_t(k)], y = ey[std::size_t(k)];
+        const double w = stencil.weight(k), x = ex[std::size_t(k)], y = ey[std::size_t(k)],
+                     z = ez[std::size_t(k)];
         Density& d = density[p];
         d.xx += w * x * x;
         d.xy += w * x * y;
         d.yy += w * y * y;
+        d.xz += w * x * z;
+        d.yz += w * y * z;
+        d.zz += w * z * z;
         ++d.bonds;
       }
   });
-  const double bulk = stencil.n0() / 2;
+  const double bulk = stencil.n0() / stencil.dimension();
   // A particle with every bond is bulk by definition: its factor is exactly 1, so the bulk is
   // exactly the seed model rather than the seed model to rounding.
-  const auto factor = [&](std::size_t p, double x, double y) {
-    return density[p].bonds == stencil.size() ? 1.0 : bulk / density[p].along(x, y);
+  const auto factor = [&](std::size_t p, double x, double y, double z) {
+    return density[p].bonds == stencil.size() ? 1.0 : bulk / density[p].along(x, y, z);
   };
   for (int k = 0; k < stencil.size(); ++k)
     for_each_chunk(n, [&](std::size_t begin, std::size_t end) {
@@ -51,8 +58,8 @@ void apply_surface_correction(const CorrectionRecipe& recipe, const LatticeStenc
         const std::size_t q = std::size_t(bonds.at(k, p));
         double g = 1;
         if (recipe.pair_factor) {
-          const double x = ex[std::size_t(k)], y = ey[std::size_t(k)];
-          const double fp = factor(p, x, y), fq = factor(q, x, y);
+          const double x = ex[std::size_t(k)], y = ey[std::size_t(k)], z = ez[std::size_t(k)];
+          const double fp = factor(p, x, y, z), fq = factor(q, x, y, z);
           switch (recipe.mean) {
             case PairMean::arithmetic:
               g = 0.5 * (fp + fq);
@@ -70,12 +77,28 @@ void apply_surface_correction(const CorrectionRecipe& recipe, const LatticeStenc
     });
 }
 
+}  // namespace
+
+template <class Real>
+void apply_surface_correction(const CorrectionRecipe& recipe, const LatticeStencil& stencil,
+                              Particles<Real>& particles, BondTable<Real>& bonds) {
+  correct(recipe, stencil, particles.size(), bonds);
+}
+
 template <class Real>
 void apply_surface_correction(SurfaceCorrection correction, const LatticeStencil& stencil,
                               Particles<Real>& particles, BondTable<Real>& bonds) {
   CorrectionRecipe recipe;
   if (correction == SurfaceCorrection::none) recipe.pair_factor = false;
   apply_surface_correction(recipe, stencil, particles, bonds);
+}
+
+template <class Real>
+void apply_surface_correction(SurfaceCorrection correction, const LatticeStencil& stencil,
+                              Particles3<Real>& particles, BondTable<Real>& bonds) {
+  CorrectionRecipe recipe;
+  if (correction == SurfaceCorrection::none) recipe.pair_factor = false;
+  correct(recipe, stencil, particles.size(), bonds);
 }
 
 template void apply_surface_correction(const CorrectionRecipe&, const LatticeStencil&, Particles<float>&,
@@ -85,6 +108,10 @@ template void apply_surface_correction(const CorrectionRecipe&, const LatticeSte
 template void apply_surface_correction(SurfaceCorrection, const LatticeStencil&, Particles<float>&,
                                        BondTable<float>&);
 template void apply_surface_correction(SurfaceCorrection, const LatticeStencil&, Particles<double>&,
+                                       BondTable<double>&);
+template void apply_surface_correction(SurfaceCorrection, const LatticeStencil&, Particles3<float>&,
+                                       BondTable<float>&);
+template void apply_surface_correction(SurfaceCorrection, const LatticeStencil&, Particles3<double>&,
                                        BondTable<double>&);
 
 }  // namespace mpstopo

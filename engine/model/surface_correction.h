@@ -4,7 +4,7 @@
 // bulk number density and the surface rows are too soft. For every particle i the directional
 // number density along a unit vector e is
 //     n_i(e) = e . N_i . e,   N_i = sum_j w_ij e_ij (x) e_ij   (over the bonds i has),
-// which is n0 / d in every direction in the bulk. A bond i-j gets the pair factor
+// which is n0 / d in every direction in the bulk (d = 2 or 3). A bond i-j gets the pair factor
 //     g_ij = (f_i + f_j) / 2,   f_i = (n0 / d) / n_i(e_ij),
 // applied to its normal and shear stiffness. g is symmetric (n_i(e) = n_i(-e)), so action =
 // reaction, angular momentum and the symmetry of the linearised stiffness hold; it is a
@@ -43,5 +43,9 @@ void apply_surface_correction(const CorrectionRecipe& recipe, const LatticeStenc
 template <class Real>
 void apply_surface_correction(SurfaceCorrection correction, const LatticeStencil& stencil,
                               Particles<Real>& particles, BondTable<Real>& bonds);
+// The same on the cubic lattice: N_i is 3 x 3 and the bulk density n0 / 3.
+template <class Real>
+void apply_surface_correction(SurfaceCorrection correction, const LatticeStencil& stencil,
+                              Particles3<Real>& particles, BondTable<Real>& bonds);
 
 }  // namespace mpstopo
