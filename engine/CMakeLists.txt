@@ -17,6 +17,7 @@ add_library(mpstopo_engine STATIC
   model/force_evaluator_3d.cpp
   model/bond_table.cpp
   model/conditions.cpp
+  model/conditions_3d.cpp
   model/cell_outline.cpp
   model/connectivity.cpp
   model/distance_transform.cpp
@@ -34,8 +35,12 @@ add_library(mpstopo_engine STATIC
   model/support_check.cpp
   model/surface_correction.cpp
   model/tangent.cpp
+  model/tangent_3d.cpp
   solve/blas_threads.cpp
   solve/dynamic_solver.cpp
+  solve/frequencies_3d.cpp
+  solve/static_solver_3d.cpp
+  solve/time_integration_3d.cpp
   solve/frequencies.cpp
   solve/krylov.cpp
   solve/newton_step.cpp

@@ -74,6 +74,18 @@ inline Quaternion<T> quaternion_of(const T& tx, const T& ty, const T& tz) {
   return {c, s * tx, s * ty, s * tz};
 }
 
+// The rotation vector of a unit quaternion, of angle in [0, pi] (q and -q are the same rotation):
+// 2 atan2(|v|, w) v / |v|, by its series 2 v / w (1 + ...) where |v| is tiny.
+template <class Real>
+inline void rotation_vector_of(const Quaternion<Real>& q, Real& tx, Real& ty, Real& tz) {
+  const Real sign = q.w < Real(0) ? Real(-1) : Real(1);
+  const Real w = sign * q.w, x = sign * q.x, y = sign * q.y, z = sign * q.z;
+  const Real s = std::sqrt(x * x + y * y + z * z);
+  const Real factor =
+      s < Real(1e-4) ? Real(2) / w * (Real(1) - s * s / (Real(3) * w * w)) : Real(2) * std::atan2(s, w) / s;
+  tx = factor * x, ty = factor * y, tz = factor * z;
+}
+
 // u_ij for finite kinematics from the displacement difference and the two particles' quaternions.
 template <class T, class C>
 inline BondKinematics3<T> finite_bond(C r0x, C r0y, C r0z, T dux, T duy, T duz, const Quaternion<T>& qi,

@@ -1,10 +1,12 @@
 // Shared helpers of the 3D tests: blocks of the cubic lattice built in code, random states.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <random>
 
 #include "engine/model/body_3d.h"
+#include "kernels/bond_model_3d.h"
 #include "tests/test_support.h"
 
 namespace mpstopo::test {
@@ -38,6 +40,39 @@ void randomise_state(Body3<Real>& body, double strain, double angle, std::uint32
     const auto r = kernels::quaternion_of(double(p.tx[q]), double(p.ty[q]), double(p.tz[q]));
     p.qw[q] = Real(r.w), p.qx[q] = Real(r.x), p.qy[q] = Real(r.y), p.qz[q] = Real(r.z);
   }
+}
+
+}  // namespace mpstopo::test
+
+namespace mpstopo::test {
+
+// A square-section cantilever on the cubic lattice: the 2D test::cantilever with a depth of
+// particles in z too. Two layers at x < 0 are held (all six unknowns); the force is shared by the
+// last layer, at x_c = L - l0/2.
+struct Cantilever3 {
+  Body3<double> body;
+  std::vector<std::size_t> tip;
+  double length, depth, l0;
+};
+
+inline Cantilever3 cantilever3(double length, double depth, int depth_particles,
+                               const std::array<double, 3>& force,
+                               SurfaceCorrection correction = SurfaceCorrection::directional) {
+  const double l0 = depth / depth_particles;
+  Body3<double> body(steel_like(), l0, 2.0, correction);
+  body.fill({-2 * l0, 0, 0, length, depth, depth});
+  body.rebuild_bonds();
+  std::vector<std::size_t> tip;
+  for (std::size_t p = 0; p < body.size(); ++p) {
+    if (body.x0(p) < 0) body.particles.flags[p] = fixed_dof_3d;
+    if (body.x0(p) > length - l0) tip.push_back(p);
+  }
+  for (std::size_t p : tip) {
+    body.particles.load_x[p] = force[0] / double(tip.size());
+    body.particles.load_y[p] = force[1] / double(tip.size());
+    body.particles.load_z[p] = force[2] / double(tip.size());
+  }
+  return {std::move(body), tip, length, depth, l0};
 }
 
 }  // namespace mpstopo::test

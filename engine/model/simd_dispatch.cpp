@@ -97,6 +97,8 @@ const SimdKernels<Real>& kernel_table(KernelPath path) {
     k.von_mises[1] = &scalar::von_mises_pass<Kinematics::small, Real>;
     k.integrate = &scalar::integrate<Real>;
     k.quaternions = &scalar::quaternions<Real>;
+    k.integrate3[0] = &scalar::integrate3<Kinematics::finite, Real>;
+    k.integrate3[1] = &scalar::integrate3<Kinematics::small, Real>;
     k.hydrostatic3[0] = &scalar::hydrostatic_pass<Kinematics::finite, Real>;
     k.hydrostatic3[1] = &scalar::hydrostatic_pass<Kinematics::small, Real>;
     k.force3[0] = &scalar::force_pass<Kinematics::finite, Real>;

@@ -15,6 +15,7 @@
 #include "engine/model/force_evaluator.h"
 #include "kernels/bond_model.h"
 #include "kernels/integrate_kernel.h"
+#include "kernels/integrate_kernel_3d.h"
 #include "kernels/kernel_views.h"
 
 namespace mpstopo {
@@ -48,6 +49,8 @@ struct SimdKernels {
                     std::size_t end) = {};
   void (*von_mises3[2])(const StateView3&, const BondView&, std::size_t begin, std::size_t end,
                         Real* von_mises) = {};
+  void (*integrate3[2])(const kernels::IntegrateView3<Real>&, const kernels::IntegrateConstants<Real>&,
+                        std::size_t begin, std::size_t end) = {};
 };
 
 // The kernels of the widest instruction set that this build has and this processor runs, or of

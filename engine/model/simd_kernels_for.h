@@ -30,6 +30,8 @@ const SimdKernels<Real>* table() {
     k.von_mises[1] = &simd::von_mises_pass<Kinematics::small, Real>;
     k.integrate = &simd::integrate<Real>;
     k.quaternions = &simd::quaternions<Real>;
+    k.integrate3[0] = &simd::integrate3<Kinematics::finite, Real>;
+    k.integrate3[1] = &simd::integrate3<Kinematics::small, Real>;
     k.hydrostatic3[0] = &simd::hydrostatic_pass<Kinematics::finite, Real>;
     k.hydrostatic3[1] = &simd::hydrostatic_pass<Kinematics::small, Real>;
     k.force3[0] = &simd::force_pass<Kinematics::finite, Real>;

@@ -1,0 +1,29 @@
+// The tangent stiffness K = -dF/dq of the cubic lattice's forces over the free unknowns
+// q = (ux, uy, uz, tx, ty, tz) of every particle: engine/model/tangent.h in 3D, the exact
+// derivative of kernels/bond_model_3d.h by dual numbers. A row couples particles up to two bonds
+// apart (through sigma_m); K is symmetric for small kinematics, not for finite.
+#pragma once
+
+#include <vector>
+
+#include "engine/model/body_3d.h"
+#include "engine/model/tangent.h"
+
+namespace mpstopo {
+
+// Equation number of each (particle, unknown), -1 for a fixed one; unknowns 0-2 displacement,
+// 3-5 rotation.
+struct DofMap3 {
+  std::vector<int> equation;  // [6 p + dof]
+  int count = 0;
+
+  template <class Real>
+  static DofMap3 of(const Particles3<Real>& particles);
+  int at(std::size_t p, int dof) const { return equation[6 * p + std::size_t(dof)]; }
+};
+
+// About the body's own state (displacement and rotation vector; the quaternions are not read).
+template <class Real>
+SparseTransposed assemble_tangent(const Body3<Real>& body, Kinematics kinematics, const DofMap3& dofs);
+
+}  // namespace mpstopo
