@@ -50,6 +50,10 @@ void BM_step(benchmark::State& state) {
   }
   state.SetItemsProcessed(state.iterations() * std::int64_t(body.size()));
   state.counters["particles"] = double(body.size());
+  // Directed bonds evaluated per second, each pass counted: to compare with the cubic lattice's
+  // kernels (bench_kernels_3d.cpp), whose particles have 26 bonds instead of 8.
+  state.counters["bond_evaluations"] = benchmark::Counter(
+      double(state.iterations()) * 2 * double(body.bonds.count()) * 2, benchmark::Counter::kIsRate);
 }
 
 constexpr Kinematics kFinite = Kinematics::finite;

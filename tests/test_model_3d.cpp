@@ -3,12 +3,14 @@
 // uniform strain, the balance of forces and moments, objectivity under a large rigid rotation, the
 // 2D model for a planar state, and the SIMD kernels against their scalar twins.
 #include <doctest/doctest.h>
+#include <tbb/global_control.h>
 
 #include <Eigen/Geometry>
 #include <cmath>
 
 #include "engine/model/force_evaluator_3d.h"
 #include "engine/model/simd_dispatch.h"
+#include "engine/solve/time_integration_3d.h"
 #include "kernels/force_kernels_3d_scalar.h"
 #include "tests/test_support_3d.h"
 
@@ -287,4 +289,79 @@ TEST_CASE("3D SIMD kernels match their scalar twins for every instruction set an
     for (const Kinematics kin : {Kinematics::finite, Kinematics::small}) compare_3d(*t, kin, 1e-12);
   for (const auto* t : runnable_simd_kernels<float>())
     for (const Kinematics kin : {Kinematics::finite, Kinematics::small}) compare_3d(*t, kin, 2e-5);
+}
+
+TEST_CASE(
+    "3D integration step: the SIMD kernel matches its scalar twin, fixed unknowns held, both kinematics") {
+  for (const Kinematics kin : {Kinematics::finite, Kinematics::small}) {
+    Body3<double> a = test::block(9, 7, 5);
+    test::randomise_state(a, 0.02, 0.3);
+    std::mt19937 rng(5);
+    std::uniform_real_distribution<double> u(-1, 1);
+    auto& p = a.particles;
+    for (std::size_t q = 0; q < a.size(); ++q) {
+      p.vx[q] = u(rng), p.vy[q] = u(rng), p.vz[q] = u(rng);
+      p.wx[q] = 100 * u(rng), p.wy[q] = 100 * u(rng), p.wz[q] = 100 * u(rng);
+      p.load_y[q] = 1e3 * u(rng);
+      if (q % 7 == 0) p.flags[q] = std::uint8_t(1u << (q % 6));  // one unknown held, each in turn
+    }
+    evaluate_forces(a, kin);
+    Body3<double> b = a;
+    const Particles3<double> before = a.particles;
+    const StepSettings step{1e-6, 50.0, 0.7, KernelPath::scalar};
+    integrate_step(a, step, kin);
+    integrate_step(b, {step.dt, step.damping, step.load_scale, KernelPath::simd}, kin);
+    double worst = 0;
+    bool held = true;
+    const auto columns = {
+        &Particles3<double>::ux, &Particles3<double>::uy, &Particles3<double>::uz, &Particles3<double>::vx,
+        &Particles3<double>::vy, &Particles3<double>::vz, &Particles3<double>::wx, &Particles3<double>::wy,
+        &Particles3<double>::wz, &Particles3<double>::tx, &Particles3<double>::ty, &Particles3<double>::tz,
+        &Particles3<double>::qw, &Particles3<double>::qx, &Particles3<double>::qy, &Particles3<double>::qz};
+    for (std::size_t q = 0; q < a.size(); ++q) {
+      for (const auto c : columns)
+        worst = std::max(
+            worst, std::abs((a.particles.*c)[q] - (b.particles.*c)[q]) / (1 + std::abs((a.particles.*c)[q])));
+      const Column<double>* velocity[6] = {&a.particles.vx, &a.particles.vy, &a.particles.vz,
+                                           &a.particles.wx, &a.particles.wy, &a.particles.wz};
+      for (int d = 0; d < 6; ++d)
+        if (a.particles.is_fixed(q, d)) held = held && (*velocity[d])[q] == 0;
+    }
+    INFO("kinematics " << int(kin) << ": largest scalar/SIMD difference " << worst);
+    CHECK(worst < 1e-14);
+    CHECK(held);
+    // The step moved the state (a test of nothing would pass too).
+    CHECK(a.particles.ux[1] != before.ux[1]);
+    if (kin == Kinematics::finite) CHECK(a.particles.qx[1] != before.qx[1]);
+  }
+}
+
+TEST_CASE("3D forces and steps are identical for 1 and 2 threads") {
+  for (const Kinematics kin : {Kinematics::finite, Kinematics::small}) {
+    Body3<double> body = test::block(16, 12, 12);  // several parallel chunks
+    test::randomise_state(body, 0.01, 0.2);
+    Body3<double> other = body;
+    {
+      tbb::global_control one(tbb::global_control::max_allowed_parallelism, 1);
+      evaluate_forces(body, kin);
+      evaluate_von_mises(body, kin);
+      integrate_step(body, {1e-7, 0, 1, KernelPath::simd}, kin);
+    }
+    {
+      tbb::global_control two(tbb::global_control::max_allowed_parallelism, 2);
+      evaluate_forces(other, kin);
+      evaluate_von_mises(other, kin);
+      integrate_step(other, {1e-7, 0, 1, KernelPath::simd}, kin);
+    }
+    bool identical = true;
+    const auto& a = body.particles;
+    const auto& b = other.particles;
+    for (std::size_t q = 0; q < body.size(); ++q)
+      identical = identical && a.fx[q] == b.fx[q] && a.fy[q] == b.fy[q] && a.fz[q] == b.fz[q] &&
+                  a.mx[q] == b.mx[q] && a.my[q] == b.my[q] && a.mz[q] == b.mz[q] &&
+                  a.sigma_m[q] == b.sigma_m[q] && a.von_mises[q] == b.von_mises[q] && a.ux[q] == b.ux[q] &&
+                  a.qw[q] == b.qw[q];
+    CHECK(body.size() > 2 * parallel_chunk);
+    CHECK(identical);
+  }
 }
