@@ -207,4 +207,93 @@ Result solve(const Model& m, const std::filesystem::path& dir, const std::string
   return r;
 }
 
+namespace {
+
+// The C3D20R node of a brick at (I, J, K) on the grid of half cells: corners have even
+// coordinates, mid-edge nodes exactly one odd one. Abaqus' and CalculiX's order: the corners of the
+// face k, then of the face k + 1, then the mid-edges of those faces, then the vertical ones.
+constexpr int brick_node[20][3] = {{0, 0, 0}, {2, 0, 0}, {2, 2, 0}, {0, 2, 0}, {0, 0, 2},
+                                   {2, 0, 2}, {2, 2, 2}, {0, 2, 2}, {1, 0, 0}, {2, 1, 0},
+                                   {1, 2, 0}, {0, 1, 0}, {1, 0, 2}, {2, 1, 2}, {1, 2, 2},
+                                   {0, 1, 2}, {0, 0, 1}, {2, 0, 1}, {2, 2, 1}, {0, 2, 1}};
+
+}  // namespace
+
+std::vector<std::array<double, 3>> solve(const SolidModel& m, const std::filesystem::path& dir,
+                                         const std::string& name) {
+  std::filesystem::create_directories(dir);
+  std::map<std::array<long, 3>, int> node;
+  std::ostringstream nodes, elements;
+  const double half = 0.5 * m.spacing;
+  const auto node_at = [&](long I, long J, long K) {
+    const auto [it, fresh] = node.insert({{I, J, K}, int(node.size()) + 1});
+    if (fresh) nodes << it->second << ", " << I * half << ", " << J * half << ", " << K * half << '\n';
+    return it->second;
+  };
+  int element = 0;
+  for (const SolidCell& c : m.cells) {
+    elements << ++element;
+    for (int n = 0; n < 20; ++n)
+      elements << (n == 15 ? ",\n" : ", ")
+               << node_at(2L * c.i + brick_node[n][0], 2L * c.j + brick_node[n][1],
+                          2L * c.k + brick_node[n][2]);
+    elements << '\n';
+  }
+  std::map<std::array<int, 3>, int> element_of;
+  for (std::size_t e = 0; e < m.cells.size(); ++e)
+    element_of[{m.cells[e].i, m.cells[e].j, m.cells[e].k}] = int(e) + 1;
+  std::ostringstream inp;
+  inp << "*NODE\n" << nodes.str() << "*ELEMENT, TYPE=C3D20R, ELSET=EALL\n" << elements.str();
+  std::set<int> fixed;
+  for (const SolidCell& c : m.fixed_cells)
+    for (int n = 0; n < 20; ++n)
+      fixed.insert(
+          node.at({2L * c.i + brick_node[n][0], 2L * c.j + brick_node[n][1], 2L * c.k + brick_node[n][2]}));
+  std::vector<std::vector<int>> probe_corners;
+  std::set<int> out;
+  for (const SolidCell& c : m.probes) {
+    probe_corners.emplace_back();
+    for (int n = 0; n < 8; ++n) {
+      const int id =
+          node.at({2L * c.i + brick_node[n][0], 2L * c.j + brick_node[n][1], 2L * c.k + brick_node[n][2]});
+      probe_corners.back().push_back(id);
+      out.insert(id);
+    }
+  }
+  inp << "*NSET, NSET=FIXED\n";
+  for (const int id : fixed) inp << id << '\n';
+  inp << "*NSET, NSET=OUT\n";
+  for (const int id : out) inp << id << '\n';
+  inp << "*MATERIAL, NAME=M\n*ELASTIC\n" << m.young_modulus << ", " << m.poisson_ratio << '\n';
+  inp << "*SOLID SECTION, ELSET=EALL, MATERIAL=M\n*STEP\n*STATIC\n*BOUNDARY\nFIXED, 1, 3\n";
+  const double per_volume = 1 / (m.spacing * m.spacing * m.spacing);
+  if (!m.loads.empty()) inp << "*DLOAD\n";
+  for (const SolidCellLoad& l : m.loads) {
+    const int e = element_of.at({l.cell.i, l.cell.j, l.cell.k});
+    const char* label[3] = {"BX", "BY", "BZ"};
+    for (int a = 0; a < 3; ++a)
+      if (l.force[std::size_t(a)] != 0)
+        inp << e << ", " << label[a] << ", " << l.force[std::size_t(a)] * per_volume << '\n';
+  }
+  inp << "*NODE PRINT, NSET=OUT\nU\n*END STEP\n";
+  {
+    std::ofstream file(dir / (name + ".inp"));
+    file << inp.str();
+    if (!file) throw std::runtime_error("calculix: cannot write " + (dir / (name + ".inp")).string());
+  }
+  std::filesystem::remove(dir / (name + ".dat"));
+  const std::string command = "cd '" + dir.string() + "' && ccx -i " + name + " > " + name + ".log 2>&1";
+  if (std::system(command.c_str()) != 0 || !std::filesystem::exists(dir / (name + ".dat")))
+    throw std::runtime_error("calculix: ccx failed:\n" + read_file(dir / (name + ".log")));
+  const auto u = last_block(read_file(dir / (name + ".dat")), "displacements");
+  std::vector<std::array<double, 3>> result;
+  for (const auto& corners : probe_corners) {
+    std::array<double, 3> mean{0, 0, 0};
+    for (const int id : corners)
+      for (int a = 0; a < 3; ++a) mean[std::size_t(a)] += u.at(id)[std::size_t(a)] / double(corners.size());
+    result.push_back(mean);
+  }
+  return result;
+}
+
 }  // namespace mpstopo::calculix

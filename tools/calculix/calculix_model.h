@@ -52,6 +52,29 @@ struct Result {
   double strain_energy = 0;                                                  // J
 };
 
+// The same for cubic cells (i, j, k) of side l0, each one 20-node brick with reduced integration
+// (C3D20R), for the 3D particle model: a particle's load a uniform body force over its cell, the
+// fixed cells' nodes held in x, y and z, a probe cell's displacement the mean of its 8 corners.
+struct SolidCell {
+  int i = 0, j = 0, k = 0;
+};
+
+struct SolidCellLoad {
+  SolidCell cell;
+  std::array<double, 3> force{0, 0, 0};  // N on the whole cell
+};
+
+struct SolidModel {
+  double spacing = 0;
+  double young_modulus = 0, poisson_ratio = 0;
+  std::vector<SolidCell> cells, fixed_cells, probes;
+  std::vector<SolidCellLoad> loads;
+};
+
+// The displacements of Model::probes, in order.
+std::vector<std::array<double, 3>> solve(const SolidModel& model, const std::filesystem::path& work_dir,
+                                         const std::string& name);
+
 // True when `ccx` is on the PATH.
 bool available();
 
