@@ -1,7 +1,7 @@
 cmake_minimum_required(VERSION 3.25)
 # The version lives here alone: the package, `mpstopo --version` and every summary.json take it
 # from project(VERSION) through the generated <mpstopo/version.h>.
-project(mpstopo VERSION 0.7.0 DESCRIPTION "Topology optimisation with a particle (MPS) method"
+project(mpstopo VERSION 0.8.0 DESCRIPTION "Topology optimisation with a particle (MPS) method"
         LANGUAGES CXX)
 
 # A parent project that add_subdirectory()s mpstopo keeps its own build type and flags: the
@@ -100,6 +100,7 @@ set(engine_public_headers
   engine/model/box.h
   engine/model/box_3d.h
   engine/model/conditions.h
+  engine/model/conditions_3d.h
   engine/model/energy.h
   engine/model/errors.h
   engine/model/force_evaluator.h
@@ -125,9 +126,11 @@ set(engine_public_headers
   engine/optimize/topology_change.h
   engine/solve/dynamic_solver.h
   engine/solve/frequencies.h
+  engine/solve/frequencies_3d.h
   engine/solve/linear_solver.h
   engine/solve/solver_keys.h
-  engine/solve/static_solver.h)
+  engine/solve/static_solver.h
+  engine/solve/static_solver_3d.h)
 set(io_public_headers
   engine/io/body_pictures.h
   engine/io/colour.h
@@ -138,6 +141,7 @@ set(io_public_headers
   engine/io/progress.h
   engine/io/results_io.h
   engine/io/scene.h
+  engine/io/scene_3d.h
   engine/io/scene_keys.h
   engine/io/scene_setup.h
   engine/io/simulation.h

@@ -128,4 +128,29 @@ expect_in "$work/err.txt" "keys solvr: no such settings table" "keys names the b
 python3 -c 'import json, sys; s = json.load(open(sys.argv[1]))["settings"]; sys.exit(not (s["solver"]["tolerance"] > 0 and s["lattice"]["spacing"] > 0 and "target_mass_ratio" in s["optimize"]))' \
   "$work/magnified/summary.json" || fail "summary.json settings"
 
+# A 3D scene ([lattice] dimension = 3): the files of a 2D run with z beside x and y, k beside i and j.
+expect_status 0 "3D bracket" "$bin" simulate "$scenes/3d/bracket.toml" -o "$work/solid" --quiet
+for f in summary.json particles.csv state.vtu von_mises.png; do [ -s "$work/solid/$f" ] || fail "3D: $f missing"; done
+head -1 "$work/solid/particles.csv" | grep -q '^i,j,k,x0,y0,z0,ux,uy,uz,rotation_x,rotation_y,rotation_z,von_mises,hydrostatic$' ||
+  fail "3D particles.csv header: $(head -1 "$work/solid/particles.csv")"
+python3 -c 'import json, sys; j = json.load(open(sys.argv[1])); d = j["probes"]["arm_tip"]["displacement"]; sys.exit(not (j["dimension"] == 3 and j["valid"] and len(d) == 3 and d[1] < 0 and d[2] > 0))' \
+  "$work/solid/summary.json" || fail "3D summary.json"
+grep -q 'NumberOfComponents="3"' "$work/solid/state.vtu" || fail "3D state.vtu"
+expect_status 0 "3D one thread" "$bin" simulate "$scenes/3d/bracket.toml" -o "$work/solid1" --threads 1 --quiet
+cmp -s "$work/solid/particles.csv" "$work/solid1/particles.csv" || fail "3D particles.csv differs between 1 and 2 threads"
+# Boxes of the wrong dimension, and what a 3D scene does not do yet, are input errors that say so.
+sed 's/^boxes = \[\[0, 0, 0, 0.012, 0.096, 0.036\], /boxes = [[0, 0, 0.012, 0.096], /' "$scenes/3d/bracket.toml" > "$work/box4.toml"
+expect_status 2 "3D scene with a 2D box" "$bin" simulate "$work/box4.toml" -o "$work/x"
+expect_in "$work/err.txt" "[xmin, ymin, zmin, xmax, ymax, zmax]" "3D scene with a 2D box"
+sed "s/^boxes = .*/boxes = [[0, 0, 0, 1, 0.5, 0.1]]/" "$scenes/cantilever.toml" > "$work/box6.toml"
+grep -q '0, 0, 0, 1, 0.5, 0.1' "$work/box6.toml" || fail "box6.toml: the sed did not apply"
+expect_status 2 "2D scene with a 3D box" "$bin" simulate "$work/box6.toml" -o "$work/x"
+expect_in "$work/err.txt" "dimension = 3" "2D scene with a 3D box"
+{ cat "$scenes/3d/bracket.toml"; printf '[optimize]\ntarget_mass_ratio = 0.5\n'; } > "$work/optimize3d.toml"
+expect_status 2 "3D scene with [optimize]" "$bin" simulate "$work/optimize3d.toml" -o "$work/x"
+expect_in "$work/err.txt" "not yet optimised" "3D scene with [optimize]"
+sed 's/^dimension = 3/dimension = 4/' "$scenes/3d/bracket.toml" > "$work/dim4.toml"
+expect_status 2 "dimension 4" "$bin" simulate "$work/dim4.toml" -o "$work/x"
+expect_in "$work/err.txt" "dimension" "dimension 4"
+
 finish CLI

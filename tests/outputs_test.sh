@@ -54,4 +54,10 @@ mv "$work/run/final_particles.csv.bad" "$work/run/final_particles.csv"
 echo "x" >> "$work/run/final_particles.csv"
 expect_status 2 "export of a damaged final_particles.csv" "$mpstopo" export "$work/run" --format svg
 expect_in "$work/err.txt" "final_particles.csv:2: expected a row starting with the cell indices" "export names the damaged file and line"
+
+# A 3D run's state.vtu (VTK_VOXEL cells) read by VTK against its particles.csv.
+expect_status 0 "3D simulate" "$mpstopo" simulate "$src/scenes/3d/bracket.toml" -o "$work/solid" --quiet
+"$python" "$src/tests/check_vtu_3d.py" "$work/solid" > "$work/check3d.txt" 2>&1 ||
+  fail "check_vtu_3d.py: $(grep -v '^ok' "$work/check3d.txt")"
+cat "$work/check3d.txt"
 finish outputs

@@ -12,6 +12,7 @@
 #include "engine/io/results_io.h"
 #include "engine/io/scene.h"
 #include "engine/io/scene_setup.h"
+#include "engine/io/scene_setup_3d.h"
 #include "tests/test_support.h"
 
 using namespace mpstopo;
@@ -269,12 +270,50 @@ TEST_CASE("every scene under scenes/ is read and builds its body") {
     if (entry.path().extension() != ".toml") continue;
     CAPTURE(entry.path().string());
     const Scene s = load_scene(entry.path().string());
-    const Body<double> body = build_body<double>(s);
-    CHECK(body.size() > 0);
+    CHECK((s.lattice.dimension == 3 ? build_body_3d<double>(s).size() : build_body<double>(s).size()) > 0);
     ++scenes;
   }
   MESSAGE(scenes << " scenes");
   CHECK(scenes >= 40);  // 44 today: the walk found the folder
+}
+
+TEST_CASE("a 3D scene: boxes of six numbers, forces of three, supports by unknown, tractions on l0^2 faces") {
+  const std::string solid =
+      "name = \"t\"\n[material]\nyoung_modulus = 1e9\npoisson_ratio = 0.25\ndensity = 1000\n"
+      "[lattice]\ndimension = 3\nspacing = 0.1\n[domain]\nboxes = [[0, 0, 0, 1, 0.5, 0.3]]\n"
+      "void_boxes = [[0.4, 0, 0, 0.6, 0.5, 0.1]]\n";
+  const Scene s = parse_scene(solid +
+                                  "[[support]]\nbox = [0, 0, 0, 0.1, 0.5, 0.3]\nfix = [\"x\", \"rz\"]\n"
+                                  "[[load]]\nbox = [0.9, 0, 0, 1, 0.5, 0.3]\nforce = [0, -10, 3]\n"
+                                  "[[load]]\nbox = [0.9, 0, 0, 1, 0.5, 0.1]\ntraction = [0, 0, 100]\n"
+                                  "[[probe]]\nname = \"tip\"\nbox = [0.9, 0, 0, 1, 0.5, 0.3]\n",
+                              "s");
+  CHECK(s.lattice.dimension == 3);
+  const Body3<double> body = build_body_3d<double>(s);
+  CHECK(body.size() == 10 * 5 * 3 - 2 * 5);  // the void box takes the cells of x0 = 0.45, 0.55 at z0 = 0.05
+  CHECK(body.stencil().size() == 26);
+  double fy = 0, fz = 0;
+  int held = 0;
+  for (std::size_t q = 0; q < body.size(); ++q) {
+    fy += body.particles.load_y[q], fz += body.particles.load_z[q];
+    if (body.particles.flags[q] & fixed_dof_3d) {
+      ++held;
+      CHECK(int(body.particles.flags[q] & fixed_dof_3d) == (1 | 32));
+    }
+  }
+  CHECK(held == 15);
+  CHECK(fy == doctest::Approx(-10));
+  CHECK(fz == doctest::Approx(3 + 100 * 0.01 * 5));  // the traction on 5 faces of 0.1 x 0.1
+  CHECK(select_probes(s, body).front().particles.size() == 15);
+  // The mistakes a user makes with dimensions, named.
+  CHECK(contains(error_of(solid + "[[support]]\nbox = [0, 0, 0.1, 0.5]\n"),
+                 "[xmin, ymin, zmin, xmax, ymax, zmax]"));
+  CHECK(contains(error_of(solid + "[[load]]\nbox = [0.9, 0, 0, 1, 0.5, 0.3]\nforce = [0, -10]\n"),
+                 "three numbers [x, y, z]"));
+  CHECK(contains(error_of(solid + "[[support]]\nbox = [0, 0, 0, 0.1, 0.5, 0.3]\nfix = [\"theta\"]\n"),
+                 "\"rx\", \"ry\", \"rz\""));
+  CHECK(contains(error_of(solid + "[solver]\nanalysis = \"dynamic\"\nend_time = 1\noutput_interval = 0.1\n"),
+                 "static"));
 }
 
 TEST_CASE("loads: a force is shared, a traction acts on each particle's face") {

@@ -10,6 +10,7 @@
 
 #include "engine/io/scene.h"
 #include "engine/model/body.h"
+#include "engine/model/body_3d.h"
 
 namespace mpstopo {
 
@@ -36,6 +37,14 @@ void write_topology_picture(const std::filesystem::path& file, const Body<Real>&
 // Returns the magnification used.
 template <class Real>
 double write_deformed_picture(const std::filesystem::path& file, const Body<Real>& body, const Scene& scene,
+                              const SceneMarks& marks, const std::string& what, double magnification = 0);
+
+// The cubic lattice's marks and deformed picture, for now the body's middle layer in z seen along
+// z (the section's particles moved by their x and y displacement, turned by their rotation about z).
+template <class Real>
+SceneMarks scene_marks(const Scene& scene, const Body3<Real>& full);
+template <class Real>
+double write_deformed_picture(const std::filesystem::path& file, const Body3<Real>& body, const Scene& scene,
                               const SceneMarks& marks, const std::string& what, double magnification = 0);
 
 }  // namespace mpstopo

@@ -43,38 +43,73 @@ void ensure_directory(const std::filesystem::path& dir) {
                            (ec ? " (" + ec.message() + ")" : ""));
 }
 
-template <class Real>
-void write_particles_csv(const std::filesystem::path& file, const Body<Real>& body) {
+namespace {
+
+// Appends numbers to one row of text: integers as they are, reals as their shortest text.
+class RowText {
+ public:
+  explicit RowText(std::string& s) : s_(s) {}
+  void put(std::int32_t v, char end = ',') {
+    s_.append(buf_, std::size_t(std::to_chars(buf_, buf_ + sizeof buf_, v).ptr - buf_));
+    s_.push_back(end);
+  }
+  void put(double v, char end = ',') {
+    s_.append(buf_, shortest_text(v, buf_));
+    s_.push_back(end);
+  }
+
+ private:
+  std::string& s_;
+  char buf_[32];
+};
+
+// The header, then row(text, q) for every particle q. Rows are formatted into one buffer a chunk
+// of particles, 64 chunks at a time in parallel, written in order: the text of a 10^6-particle
+// file is never held whole (120 MB).
+template <class Row>
+void write_rows(const std::filesystem::path& file, const char* header, std::size_t n, const Row& row) {
   OutputFile file_out(file);
   std::ostream& out = file_out.stream();
-  const auto& p = body.particles;
-  out << "i,j,x0,y0,ux,uy,rotation,von_mises,hydrostatic\n";
-  // Rows formatted into one buffer a chunk of particles, 64 chunks at a time in parallel, written
-  // in order: the text of a 10^6-particle file is never held whole (120 MB).
-  const std::size_t n = body.size(), chunk = 4096, batch = 64;
+  out << header;
+  const std::size_t chunk = 4096, batch = 64;
   std::vector<std::string> text(batch);
   for (std::size_t first = 0; first < n; first += chunk * batch) {
     tbb::parallel_for(std::size_t(0), batch, [&](std::size_t c) {
       std::string& s = text[c];
       s.clear();
-      char buf[32];
-      const auto put = [&](double v, char end) {
-        s.append(buf, shortest_text(v, buf));
-        s.push_back(end);
-      };
+      RowText t(s);
       const std::size_t begin = std::min(n, first + c * chunk), end = std::min(n, begin + chunk);
-      for (std::size_t q = begin; q < end; ++q) {
-        s.append(buf, std::size_t(std::to_chars(buf, buf + sizeof buf, p.i[q]).ptr - buf));
-        s.push_back(',');
-        s.append(buf, std::size_t(std::to_chars(buf, buf + sizeof buf, p.j[q]).ptr - buf));
-        s.push_back(',');
-        put(body.x0(q), ','), put(body.y0(q), ','), put(double(p.ux[q]), ','), put(double(p.uy[q]), ',');
-        put(double(p.theta[q]), ','), put(double(p.von_mises[q]), ','), put(double(p.sigma_m[q]), '\n');
-      }
+      for (std::size_t q = begin; q < end; ++q) row(t, q);
     });
     for (const std::string& s : text) out.write(s.data(), std::streamsize(s.size()));
   }
   file_out.commit();
+}
+
+}  // namespace
+
+template <class Real>
+void write_particles_csv(const std::filesystem::path& file, const Body<Real>& body) {
+  const auto& p = body.particles;
+  write_rows(file, "i,j,x0,y0,ux,uy,rotation,von_mises,hydrostatic\n", body.size(),
+             [&](RowText& t, std::size_t q) {
+               t.put(p.i[q]), t.put(p.j[q]), t.put(body.x0(q)), t.put(body.y0(q)), t.put(double(p.ux[q])),
+                   t.put(double(p.uy[q]));
+               t.put(double(p.theta[q])), t.put(double(p.von_mises[q])), t.put(double(p.sigma_m[q]), '\n');
+             });
+}
+
+template <class Real>
+void write_particles_csv(const std::filesystem::path& file, const Body3<Real>& body) {
+  const auto& p = body.particles;
+  write_rows(file, "i,j,k,x0,y0,z0,ux,uy,uz,rotation_x,rotation_y,rotation_z,von_mises,hydrostatic\n",
+             body.size(), [&](RowText& t, std::size_t q) {
+               t.put(p.i[q]), t.put(p.j[q]), t.put(p.k[q]);
+               t.put(body.x0(q)), t.put(body.y0(q)), t.put(body.z0(q));
+               t.put(double(p.ux[q])), t.put(double(p.uy[q])), t.put(double(p.uz[q]));
+               t.put(double(p.tx[q])), t.put(double(p.ty[q])), t.put(double(p.tz[q]));
+               t.put(double(p.von_mises[q])), t.put(double(p.sigma_m[q]), '\n');
+             });
 }
 
 void write_probes_csv(const std::filesystem::path& file, const std::vector<ProbeSelection>& probes,
@@ -102,5 +137,7 @@ void write_json(const std::filesystem::path& file, const nlohmann::json& value) 
 
 template void write_particles_csv(const std::filesystem::path&, const Body<float>&);
 template void write_particles_csv(const std::filesystem::path&, const Body<double>&);
+template void write_particles_csv(const std::filesystem::path&, const Body3<float>&);
+template void write_particles_csv(const std::filesystem::path&, const Body3<double>&);
 
 }  // namespace mpstopo

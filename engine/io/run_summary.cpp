@@ -5,6 +5,7 @@
 #include <ostream>
 
 #include "engine/io/scene_keys.h"
+#include "engine/model/conditions_3d.h"
 
 namespace mpstopo {
 
@@ -32,6 +33,17 @@ nlohmann::json probes_summary(const Body<Real>& body, const std::vector<ProbeSel
   return out;
 }
 
+template <class Real>
+nlohmann::json probes_summary(const Body3<Real>& body, const std::vector<ProbeSelection>& probes) {
+  nlohmann::json out = nlohmann::json::object();
+  for (const ProbeSelection& probe : probes) {
+    if (probe.particles.empty()) continue;
+    const auto d = mean_displacement(body, probe.particles);
+    out[probe.name] = {{"displacement", {d[0], d[1], d[2]}}, {"particles", probe.particles.size()}};
+  }
+  return out;
+}
+
 void log_warnings(std::ostream* log, const std::vector<std::string>& warnings) {
   if (log)
     for (const std::string& w : warnings) *log << "mpstopo: warning: " << w << '\n';
@@ -39,5 +51,7 @@ void log_warnings(std::ostream* log, const std::vector<std::string>& warnings) {
 
 template nlohmann::json probes_summary(const Body<float>&, const std::vector<ProbeSelection>&);
 template nlohmann::json probes_summary(const Body<double>&, const std::vector<ProbeSelection>&);
+template nlohmann::json probes_summary(const Body3<float>&, const std::vector<ProbeSelection>&);
+template nlohmann::json probes_summary(const Body3<double>&, const std::vector<ProbeSelection>&);
 
 }  // namespace mpstopo

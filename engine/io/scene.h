@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "engine/io/scene_3d.h"
 #include "engine/model/box.h"
 #include "engine/model/conditions.h"
 #include "engine/model/errors.h"
@@ -29,6 +30,7 @@ struct LatticeSettings {
   double spacing = 0;           // l0, m
   double influence_radius = 2;  // re / l0
   SurfaceCorrection surface_correction = SurfaceCorrection::directional;
+  int dimension = 2;  // 2: the square lattice; 3: the cubic lattice (Scene::solid)
 };
 
 struct Support {
@@ -82,6 +84,8 @@ struct Scene {
   std::vector<Support> supports;
   std::vector<Load> loads;
   std::vector<Probe> probes;
+  // A 3D scene's domain, supports, loads and probes (the 2D members above stay empty).
+  SolidScene solid;
   SolverSettings solver;
   std::optional<OptimizeSettings> optimize;  // the [optimize] table, when the scene has one
   // What the reader accepted that most likely is not what was meant (a key the analysis does

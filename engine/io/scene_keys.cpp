@@ -36,7 +36,10 @@ const SettingsSchema<LatticeSettings>& lattice_schema() {
        word_key<L, SurfaceCorrection>(
            "surface_correction", &L::surface_correction,
            {{"directional", SurfaceCorrection::directional}, {"none", SurfaceCorrection::none}},
-           "directional: the boundary particles' stiffness corrected (docs/MODEL.md); none: the seed model")}};
+           "directional: the boundary particles' stiffness corrected (docs/MODEL.md); none: the seed model"),
+       number_key(
+           "dimension", &L::dimension, ValueRange::counts(2, 3), "",
+           "2: the square lattice; 3: the cubic lattice, boxes [xmin, ymin, zmin, xmax, ymax, zmax]")}};
   return schema;
 }
 

@@ -6,6 +6,7 @@
 #include <array>
 #include <cstdio>
 #include <sstream>
+#include <stdexcept>
 #include <variant>
 
 #include "engine/model/lattice_extent.h"
@@ -114,6 +115,8 @@ void check_domain_fits(const Scene& scene) {
 
 template <class Real>
 Body<Real> build_body(const Scene& scene) {
+  if (scene.lattice.dimension != 2)
+    throw std::invalid_argument(scene.source + ": a 3D scene builds a Body3 (build_body_3d), not a Body");
   check_domain_fits(scene);
   Body<Real> body(scene.material, scene.lattice.spacing, scene.lattice.influence_radius,
                   scene.lattice.surface_correction);

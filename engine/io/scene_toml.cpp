@@ -158,6 +158,9 @@ class TableReader {
   }
 
   Box box_value(const toml::node* node, const std::string& key) const {
+    if (const toml::array* arr = node ? node->as_array() : nullptr; arr && arr->size() == 6)
+      fail(node, key,
+           "[xmin, ymin, xmax, ymax] (a box of six numbers is a 3D scene's: [lattice] dimension = 3)");
     const auto v = numbers(node, key, 4, "[xmin, ymin, xmax, ymax] with xmin <= xmax, ymin <= ymax");
     if (v[0] > v[2] || v[1] > v[3])
       fail(node, key, "[xmin, ymin, xmax, ymax] with xmin <= xmax, ymin <= ymax");
@@ -168,6 +171,20 @@ class TableReader {
     const toml::node* node = find(key);
     if (!node) fail_missing(key, "a box [xmin, ymin, xmax, ymax]");
     return box_value(node, key);
+  }
+
+  Box3 box3_value(const toml::node* node, const std::string& key) const {
+    const std::string expected =
+        "[xmin, ymin, zmin, xmax, ymax, zmax] with each min <= max (a 3D scene's box: six numbers)";
+    const auto v = numbers(node, key, 6, expected);
+    if (v[0] > v[3] || v[1] > v[4] || v[2] > v[5]) fail(node, key, expected);
+    return {v[0], v[1], v[2], v[3], v[4], v[5]};
+  }
+
+  Box3 box3(const std::string& key) {
+    const toml::node* node = find(key);
+    if (!node) fail_missing(key, "a box [xmin, ymin, zmin, xmax, ymax, zmax]");
+    return box3_value(node, key);
   }
 
   // Rejects every key that no reader asked for, suggesting the nearest key that one did.
@@ -331,7 +348,24 @@ void read_shapes(TableReader& t, const std::string& boxes, const std::string& ci
     }
 }
 
+// [domain] of a 3D scene: boxes and void_boxes of six numbers.
+void read_domain_3d(TableReader& top, Scene& scene) {
+  TableReader t(subtable(top, "domain", true), "domain", top.file());
+  for (const char* key : {"boxes", "void_boxes"}) {
+    const toml::node* node = t.find(key);
+    if (!node) continue;
+    const toml::array* arr = node->as_array();
+    if (!arr || arr->empty()) t.fail(node, key, "a list of boxes [xmin, ymin, zmin, xmax, ymax, zmax]");
+    auto& out = std::string(key) == "boxes" ? scene.solid.boxes : scene.solid.void_boxes;
+    for (const auto& item : *arr) out.push_back(t.box3_value(&item, key));
+  }
+  if (scene.solid.boxes.empty())
+    t.fail_missing("boxes", "boxes = [[xmin, ymin, zmin, xmax, ymax, zmax], ...]");
+  t.finish();
+}
+
 void read_domain(TableReader& top, Scene& scene) {
+  if (scene.lattice.dimension == 3) return read_domain_3d(top, scene);
   TableReader t(subtable(top, "domain", true), "domain", top.file());
   read_shapes(t, "boxes", "circles", "polygons", scene.domain.shapes);
   read_shapes(t, "void_boxes", "void_circles", "void_polygons", scene.domain.cut);
@@ -371,7 +405,56 @@ void read_domain(TableReader& top, Scene& scene) {
   t.finish();
 }
 
+void read_supports_3d(TableReader& top, Scene& scene) {
+  for (const toml::table* table : table_array(top, "support")) {
+    TableReader t(*table, "[support]", top.file());
+    Support3 s;
+    s.box = t.box3("box");
+    if (const toml::node* fix = t.find("fix")) {
+      const toml::array* arr = fix->as_array();
+      const std::string expected = R"(a list of "x", "y", "z", "rx", "ry", "rz" or "rotation" (all three))";
+      if (!arr || arr->empty()) t.fail(fix, "fix", expected);
+      s.fix = 0;
+      const std::pair<const char*, unsigned> words[] = {
+          {"x", 1u}, {"y", 2u}, {"z", 4u}, {"rx", 8u}, {"ry", 16u}, {"rz", 32u}, {"rotation", 56u}};
+      for (const auto& item : *arr) {
+        const auto word = item.value<std::string>();
+        if (!item.is_string() || !word) t.fail(fix, "fix", expected);
+        unsigned bits = 0;
+        for (const auto& [w, b] : words)
+          if (*word == w) bits = b;
+        if (bits == 0) t.fail(fix, "fix", expected);
+        s.fix |= bits;
+      }
+    }
+    t.finish();
+    scene.solid.supports.push_back(s);
+  }
+}
+
+void read_loads_3d(TableReader& top, Scene& scene) {
+  for (const toml::table* table : table_array(top, "load")) {
+    TableReader t(*table, "[load]", top.file());
+    Load3 load;
+    load.box = t.box3("box");
+    const toml::node* force = t.find("force");
+    const toml::node* traction = t.find("traction");
+    if ((force != nullptr) == (traction != nullptr))
+      t.fail(force ? force : traction, force ? "force" : "force / traction",
+             "exactly one of force = [fx, fy, fz] (N) or traction = [tx, ty, tz] (Pa)");
+    const auto v =
+        t.numbers(force ? force : traction, force ? "force" : "traction", 3, "three numbers [x, y, z]");
+    load.kind = force ? Load3::Kind::force : Load3::Kind::traction;
+    load.value = {v[0], v[1], v[2]};
+    if (const toml::node* c = t.find("case"))
+      t.fail(c, "case", "no load case in a 3D scene (load cases are for `mpstopo optimize`, 2D for now)");
+    t.finish();
+    scene.solid.loads.push_back(load);
+  }
+}
+
 void read_supports(TableReader& top, Scene& scene) {
+  if (scene.lattice.dimension == 3) return read_supports_3d(top, scene);
   for (const toml::table* table : table_array(top, "support")) {
     TableReader t(*table, "[support]", top.file());
     Support s;
@@ -400,6 +483,7 @@ void read_supports(TableReader& top, Scene& scene) {
 }
 
 void read_loads(TableReader& top, Scene& scene) {
+  if (scene.lattice.dimension == 3) return read_loads_3d(top, scene);
   for (const toml::table* table : table_array(top, "load")) {
     TableReader t(*table, "[load]", top.file());
     Load load;
@@ -441,6 +525,11 @@ void read_probes(TableReader& top, Scene& scene) {
     for (char ch : p.name) ok = ok && (std::isalnum(static_cast<unsigned char>(ch)) || ch == '_');
     if (!ok) t.fail(t.find("name"), "name", "a name of letters, digits and _");
     if (!names.insert(p.name).second) t.fail(t.find("name"), "name", "a name not used before");
+    if (scene.lattice.dimension == 3) {
+      scene.solid.probes.push_back({p.name, t.box3("box")});
+      t.finish();
+      continue;
+    }
     p.box = t.box("box");
     t.finish();
     scene.probes.push_back(p);
@@ -476,6 +565,10 @@ void read_solver(TableReader& top, Scene& scene) {
 void read_optimize(TableReader& top, Scene& scene) {
   const toml::node* node = top.find("optimize");
   if (!node) return;
+  if (scene.lattice.dimension == 3)
+    top.fail(
+        node, "optimize",
+        "no [optimize] table in a 3D scene ([lattice] dimension = 3): it can be simulated, not yet optimised");
   if (!node->is_table()) top.fail(node, "optimize", "a table");
   TableReader t(*node->as_table(), "optimize", top.file());
   OptimizeSettings o;
@@ -524,6 +617,12 @@ Scene parse_scene(const std::string& text, const std::string& source) {
   read_solver(top, scene);
   read_optimize(top, scene);
   top.finish();
+  if (scene.lattice.dimension == 3) {
+    if (scene.solver.analysis != Analysis::static_equilibrium)
+      throw InputError(scene.source +
+                       ": [solver] analysis: a 3D scene's analysis is \"static\" for now (the dynamic run "
+                       "of the cubic lattice is not in `mpstopo simulate` yet)");
+  }
   return scene;
 }
 

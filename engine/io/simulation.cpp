@@ -10,12 +10,16 @@
 #include "engine/io/run_summary.h"
 #include "engine/io/scene_keys.h"
 #include "engine/io/scene_setup.h"
+#include "engine/io/scene_setup_3d.h"
 #include "engine/io/vtk_files.h"
 #include "engine/model/force_evaluator.h"
+#include "engine/model/force_evaluator_3d.h"
 #include "engine/solve/dynamic_solver.h"
 #include "engine/solve/frequencies.h"
+#include "engine/solve/frequencies_3d.h"
 #include "engine/solve/solver_keys.h"
 #include "engine/solve/static_solver.h"
+#include "engine/solve/static_solver_3d.h"
 
 namespace mpstopo {
 namespace {
@@ -39,8 +43,21 @@ class ProgressThrottle {
   Clock::time_point last_;
 };
 
-// One `mpstopo simulate` run, step by step: prepare, announce, solve, write, summarise.
+// The body a scene of each dimension builds: the square lattice's or the cubic lattice's. Every
+// step below is the same code for both, through the overloads of the two bodies.
+template <class Real, int Dimension>
+struct LatticeOf {
+  using Type = Body<Real>;
+  static Type build(const Scene& scene) { return build_body<Real>(scene); }
+};
 template <class Real>
+struct LatticeOf<Real, 3> {
+  using Type = Body3<Real>;
+  static Type build(const Scene& scene) { return build_body_3d<Real>(scene); }
+};
+
+// One `mpstopo simulate` run, step by step: prepare, announce, solve, write, summarise.
+template <class Real, int Dimension>
 class Simulation {
  public:
   Simulation(const Scene& scene, const std::filesystem::path& out_dir, std::ostream* log,
@@ -51,14 +68,14 @@ class Simulation {
         interrupt_(interrupt),
         start_(Clock::now()),
         throttle_(log),
-        body_(build_body<Real>(scene)) {}
+        body_(LatticeOf<Real, Dimension>::build(scene)) {}
 
   // The body's probes and warnings; then (the scene is good) the folder and a summary that says
   // "running".
   void prepare() {
     probes_ = select_probes(scene_, body_);
     warnings_ = scene_warnings(scene_, body_);
-    if (!scene_.loads.empty() && !scene_.loads.front().load_case.empty())
+    if (Dimension == 2 && !scene_.loads.empty() && !scene_.loads.front().load_case.empty())
       warnings_.push_back(scene_.source +
                           ": [[load]] case: the analysis applies the loads of every case together "
                           "(only `mpstopo optimize` solves the cases one at a time)");
@@ -69,6 +86,7 @@ class Simulation {
 
   void announce() {
     log_warnings(log_, warnings_);
+    summary_["dimension"] = Dimension;
     summary_["particles"] = body_.size();
     summary_["bonds"] = body_.bonds.count();
     summary_["kinematics"] = word_of(scene_.solver.kinematics());
@@ -80,10 +98,10 @@ class Simulation {
   }
 
   void solve() {
-    if (scene_.solver.analysis == Analysis::static_equilibrium)
-      solve_statics();
-    else
-      solve_dynamics();
+    // The scene reader accepts a static analysis alone in 3D.
+    if constexpr (Dimension == 2)
+      if (scene_.solver.analysis != Analysis::static_equilibrium) return solve_dynamics();
+    solve_statics();
   }
 
   // The state's stresses, then particles.csv, state.vtu and von_mises.png.
@@ -204,7 +222,7 @@ class Simulation {
   const std::atomic<bool>* interrupt_;
   const Clock::time_point start_;
   ProgressThrottle throttle_;
-  Body<Real> body_;
+  typename LatticeOf<Real, Dimension>::Type body_;
   std::vector<ProbeSelection> probes_;
   std::vector<std::string> warnings_;
   nlohmann::json summary_;
@@ -216,13 +234,17 @@ class Simulation {
 
 SimulationOutcome simulate(const Scene& scene, const std::filesystem::path& out_dir, std::ostream* log,
                            const std::atomic<bool>* interrupt) {
+  const auto run = [&](auto simulation) {
+    simulation.prepare();
+    simulation.announce();
+    simulation.solve();
+    simulation.write();
+    return simulation.summarise();
+  };
   return with_precision(scene, [&](auto real) {
-    Simulation<decltype(real)> run(scene, out_dir, log, interrupt);
-    run.prepare();
-    run.announce();
-    run.solve();
-    run.write();
-    return run.summarise();
+    using Real = decltype(real);
+    if (scene.lattice.dimension == 3) return run(Simulation<Real, 3>(scene, out_dir, log, interrupt));
+    return run(Simulation<Real, 2>(scene, out_dir, log, interrupt));
   });
 }
 

@@ -4,6 +4,7 @@
 #include <zlib.h>
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <cstdint>
 #include <cstdio>
@@ -88,6 +89,39 @@ class AppendedArrays {
   std::string data_;
 };
 
+// The file's head up to and including the point data (the corners' displacements).
+std::string grid_head(double l0, std::size_t corners, std::size_t cells, AppendedArrays& arrays,
+                      std::vector<double>& corner_u) {
+  std::string xml =
+      "<?xml version=\"1.0\"?>\n"
+      "<VTKFile type=\"UnstructuredGrid\" version=\"1.0\" byte_order=\"LittleEndian\" header_type=\"UInt64\" "
+      "compressor=\"vtkZLibDataCompressor\">\n<UnstructuredGrid>\n<FieldData>\n"
+      "<DataArray type=\"Float64\" Name=\"spacing\" NumberOfTuples=\"1\" format=\"ascii\">" +
+      shortest_text(l0) + "</DataArray>\n</FieldData>\n";
+  xml += "<Piece NumberOfPoints=\"" + std::to_string(corners) + "\" NumberOfCells=\"" +
+         std::to_string(cells) + "\">\n";
+  xml +=
+      "<PointData Vectors=\"displacement\">\n" + arrays.add("displacement", 3, corner_u) + "</PointData>\n";
+  return xml;
+}
+
+// After the cell data: the points and cells, then the appended arrays; the file written whole.
+void write_grid(const std::filesystem::path& file, std::string& xml, AppendedArrays& arrays,
+                std::vector<double>& points, std::vector<std::int64_t>& connectivity,
+                std::vector<std::int64_t>& offsets, std::vector<std::uint8_t>& types) {
+  xml += "</CellData>\n<Points>\n" + arrays.add("points", 3, points) + "</Points>\n<Cells>\n";
+  xml += arrays.add("connectivity", 1, connectivity);
+  xml += arrays.add("offsets", 1, offsets);
+  xml += arrays.add("types", 1, types);
+  xml += "</Cells>\n</Piece>\n</UnstructuredGrid>\n<AppendedData encoding=\"raw\">\n_";
+  OutputFile file_out(file);
+  std::ostream& out = file_out.stream();
+  out << xml;
+  out.write(arrays.data().data(), std::streamsize(arrays.data().size()));
+  out << "\n</AppendedData>\n</VTKFile>\n";
+  file_out.commit();
+}
+
 }  // namespace
 
 ParticleRole particle_role(std::uint8_t flags) {
@@ -152,16 +186,7 @@ void write_vtu(const std::filesystem::path& file, const Body<Real>& body) {
   std::vector<int>().swap(cells_at);
 
   AppendedArrays arrays;
-  std::string xml =
-      "<?xml version=\"1.0\"?>\n"
-      "<VTKFile type=\"UnstructuredGrid\" version=\"1.0\" byte_order=\"LittleEndian\" header_type=\"UInt64\" "
-      "compressor=\"vtkZLibDataCompressor\">\n<UnstructuredGrid>\n<FieldData>\n"
-      "<DataArray type=\"Float64\" Name=\"spacing\" NumberOfTuples=\"1\" format=\"ascii\">" +
-      shortest_text(l0) + "</DataArray>\n</FieldData>\n";
-  xml += "<Piece NumberOfPoints=\"" + std::to_string(corners) + "\" NumberOfCells=\"" + std::to_string(n) +
-         "\">\n";
-  xml +=
-      "<PointData Vectors=\"displacement\">\n" + arrays.add("displacement", 3, corner_u) + "</PointData>\n";
+  std::string xml = grid_head(l0, corners, n, arrays, corner_u);
   xml += "<CellData Vectors=\"displacement\" Scalars=\"von_mises\">\n";
   xml += arrays.add("displacement", 3, u);
   xml += arrays.add("rotation", 1, rotation);
@@ -169,18 +194,7 @@ void write_vtu(const std::filesystem::path& file, const Body<Real>& body) {
   xml += arrays.add("hydrostatic", 1, hydrostatic);
   xml += arrays.add("role", 1, role);
   xml += arrays.add("birth_stage", 1, birth);
-  xml += "</CellData>\n<Points>\n" + arrays.add("points", 3, points) + "</Points>\n<Cells>\n";
-  xml += arrays.add("connectivity", 1, connectivity);
-  xml += arrays.add("offsets", 1, offsets);
-  xml += arrays.add("types", 1, types);
-  xml += "</Cells>\n</Piece>\n</UnstructuredGrid>\n<AppendedData encoding=\"raw\">\n_";
-
-  OutputFile file_out(file);
-  std::ostream& out = file_out.stream();
-  out << xml;
-  out.write(arrays.data().data(), std::streamsize(arrays.data().size()));
-  out << "\n</AppendedData>\n</VTKFile>\n";
-  file_out.commit();
+  write_grid(file, xml, arrays, points, connectivity, offsets, types);
 }
 
 void write_pvd(const std::filesystem::path& file,
@@ -194,6 +208,77 @@ void write_pvd(const std::filesystem::path& file,
   file_out.commit();
 }
 
+template <class Real>
+void write_vtu(const std::filesystem::path& file, const Body3<Real>& body) {
+  const auto& p = body.particles;
+  const std::size_t n = body.size();
+  const double l0 = body.spacing();
+  // Corners numbered in the order the cells first reach them, on a dense grid of the bounding box.
+  std::int32_t lo[3] = {0, 0, 0}, hi[3] = {-1, -1, -1};
+  const Column<std::int32_t>* cell[3] = {&p.i, &p.j, &p.k};
+  if (n > 0)
+    for (int a = 0; a < 3; ++a)
+      lo[a] = *std::min_element(cell[a]->begin(), cell[a]->end()),
+      hi[a] = *std::max_element(cell[a]->begin(), cell[a]->end());
+  const std::size_t wx = std::size_t(std::int64_t(hi[0]) - lo[0] + 2),
+                    wy = std::size_t(std::int64_t(hi[1]) - lo[1] + 2);
+  const std::size_t wz = std::size_t(std::int64_t(hi[2]) - lo[2] + 2);
+  std::vector<std::int64_t> corner_id(n > 0 ? wx * wy * wz : 0, -1);
+  std::vector<std::array<std::int32_t, 3>> corner_at;
+  std::vector<std::int64_t> connectivity(8 * n), offsets(n);
+  const auto corner = [&](std::int32_t i, std::int32_t j, std::int32_t k) {
+    std::int64_t& id =
+        corner_id[(std::size_t(k - lo[2]) * wy + std::size_t(j - lo[1])) * wx + std::size_t(i - lo[0])];
+    if (id < 0) id = std::int64_t(corner_at.size()), corner_at.push_back({i, j, k});
+    return id;
+  };
+  for (std::size_t q = 0; q < n; ++q) {
+    // VTK_VOXEL's order: x fastest, then y, then z.
+    for (int c = 0; c < 8; ++c)
+      connectivity[8 * q + std::size_t(c)] =
+          corner(p.i[q] + (c & 1), p.j[q] + ((c >> 1) & 1), p.k[q] + ((c >> 2) & 1));
+    offsets[q] = std::int64_t(8 * (q + 1));
+  }
+  const std::size_t corners = corner_at.size();
+  std::vector<double> points(3 * corners), corner_u(3 * corners, 0.0);
+  std::vector<int> cells_at(corners, 0);
+  for (std::size_t c = 0; c < corners; ++c)
+    for (int a = 0; a < 3; ++a) points[3 * c + std::size_t(a)] = corner_at[c][std::size_t(a)] * l0;
+  std::vector<double> u(3 * n), rotation(3 * n), von_mises(n), hydrostatic(n);
+  std::vector<std::uint8_t> role(n), types(n, 11);  // VTK_VOXEL
+  for (std::size_t q = 0; q < n; ++q) {
+    u[3 * q] = double(p.ux[q]), u[3 * q + 1] = double(p.uy[q]), u[3 * q + 2] = double(p.uz[q]);
+    rotation[3 * q] = double(p.tx[q]), rotation[3 * q + 1] = double(p.ty[q]),
+                 rotation[3 * q + 2] = double(p.tz[q]);
+    von_mises[q] = double(p.von_mises[q]), hydrostatic[q] = double(p.sigma_m[q]);
+    const std::uint8_t f = p.flags[q];
+    role[q] = std::uint8_t((f & fixed_dof_3d) ? ParticleRole::support
+                           : (f & loaded_3d)  ? ParticleRole::load
+                           : (f & frozen_3d)  ? ParticleRole::frozen
+                                              : ParticleRole::design);
+    for (int k = 0; k < 8; ++k) {
+      const std::size_t c = std::size_t(connectivity[8 * q + std::size_t(k)]);
+      for (int a = 0; a < 3; ++a) corner_u[3 * c + std::size_t(a)] += u[3 * q + std::size_t(a)];
+      ++cells_at[c];
+    }
+  }
+  for (std::size_t c = 0; c < corners; ++c)
+    for (int a = 0; a < 3; ++a) corner_u[3 * c + std::size_t(a)] /= cells_at[c];
+  std::vector<std::int64_t>().swap(corner_id);
+
+  AppendedArrays arrays;
+  std::string xml = grid_head(l0, corners, n, arrays, corner_u);
+  xml += "<CellData Vectors=\"displacement\" Scalars=\"von_mises\">\n";
+  xml += arrays.add("displacement", 3, u);
+  xml += arrays.add("rotation", 3, rotation);
+  xml += arrays.add("von_mises", 1, von_mises);
+  xml += arrays.add("hydrostatic", 1, hydrostatic);
+  xml += arrays.add("role", 1, role);
+  write_grid(file, xml, arrays, points, connectivity, offsets, types);
+}
+
+template void write_vtu(const std::filesystem::path&, const Body3<float>&);
+template void write_vtu(const std::filesystem::path&, const Body3<double>&);
 template void write_vtu(const std::filesystem::path&, const Body<float>&);
 template void write_vtu(const std::filesystem::path&, const Body<double>&);
 

@@ -1,0 +1,26 @@
+// From a 3D scene ([lattice] dimension = 3, Scene::solid) to what the engine takes: a body on the
+// cubic lattice with its supports and loads, and the particles each probe averages.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "engine/io/scene.h"
+#include "engine/model/body_3d.h"
+#include "engine/model/probe.h"
+
+namespace mpstopo {
+
+// Throws InputError when the domain holds no cell centre, when it would not fit this machine, or
+// when a void box, support, load or probe selects no particle, naming it.
+template <class Real>
+Body3<Real> build_body_3d(const Scene& scene);
+
+template <class Real>
+std::vector<ProbeSelection> select_probes(const Scene& scene, const Body3<Real>& body);
+
+// The scene's warnings (Scene::warnings).
+template <class Real>
+std::vector<std::string> scene_warnings(const Scene& scene, const Body3<Real>& body);
+
+}  // namespace mpstopo
