@@ -138,6 +138,13 @@ python3 -c 'import json, sys; j = json.load(open(sys.argv[1])); d = j["probes"][
 grep -q 'NumberOfComponents="3"' "$work/solid/state.vtu" || fail "3D state.vtu"
 expect_status 0 "3D one thread" "$bin" simulate "$scenes/3d/bracket.toml" -o "$work/solid1" --threads 1 --quiet
 cmp -s "$work/solid/particles.csv" "$work/solid1/particles.csv" || fail "3D particles.csv differs between 1 and 2 threads"
+# A 3D dynamic analysis: probes.csv with the z displacement too.
+sed 's/^kinematics = "finite"/kinematics = "finite"\nanalysis = "dynamic"\nend_time = 2e-4\noutput_interval = 5e-5/' \
+  "$scenes/3d/bracket.toml" > "$work/dynamic3d.toml"
+expect_status 0 "3D dynamic" "$bin" simulate "$work/dynamic3d.toml" -o "$work/dynamic3d" --quiet
+head -1 "$work/dynamic3d/probes.csv" | grep -q '^time,arm_tip_ux,arm_tip_uy,arm_tip_uz$' ||
+  fail "3D probes.csv header: $(head -1 "$work/dynamic3d/probes.csv")"
+[ "$(wc -l < "$work/dynamic3d/probes.csv")" -eq 6 ] || fail "3D probes.csv: $(wc -l < "$work/dynamic3d/probes.csv") lines, expected 6"
 # Boxes of the wrong dimension, and what a 3D scene does not do yet, are input errors that say so.
 sed 's/^boxes = \[\[0, 0, 0, 0.012, 0.096, 0.036\], /boxes = [[0, 0, 0.012, 0.096], /' "$scenes/3d/bracket.toml" > "$work/box4.toml"
 expect_status 2 "3D scene with a 2D box" "$bin" simulate "$work/box4.toml" -o "$work/x"

@@ -312,8 +312,6 @@ TEST_CASE("a 3D scene: boxes of six numbers, forces of three, supports by unknow
                  "three numbers [x, y, z]"));
   CHECK(contains(error_of(solid + "[[support]]\nbox = [0, 0, 0, 0.1, 0.5, 0.3]\nfix = [\"theta\"]\n"),
                  "\"rx\", \"ry\", \"rz\""));
-  CHECK(contains(error_of(solid + "[solver]\nanalysis = \"dynamic\"\nend_time = 1\noutput_interval = 0.1\n"),
-                 "static"));
 }
 
 TEST_CASE("loads: a force is shared, a traction acts on each particle's face") {

@@ -14,6 +14,7 @@
 #include "engine/model/conditions_3d.h"
 #include "engine/model/force_evaluator_3d.h"
 #include "engine/model/tangent_3d.h"
+#include "engine/solve/dynamic_solver.h"
 #include "engine/solve/frequencies_3d.h"
 #include "engine/solve/static_solver.h"
 #include "engine/solve/static_solver_3d.h"
@@ -372,4 +373,51 @@ TEST_CASE("3D square-section cantilever against CalculiX C3D20R bricks on the sa
     CHECK(model / fe_tip - 1 > 0);
     CHECK(model / fe_tip - 1 < 0.035);
   }
+}
+
+TEST_CASE("3D suddenly applied tip load: oscillation about the static deflection at the first frequency") {
+  // 4 particles through the depth, L/H = 10, finite kinematics at a small load: the response
+  // crosses the model's own static deflection at the model's own first frequency (inverse
+  // iteration), the period and the mean being what the dynamic run must get right.
+  const double depth = 0.05, length = 10 * depth, force = -2e3;
+  test::Cantilever3 beam = test::cantilever3(length, depth, 4, {0, force, 0});
+  Body3<double> statics = beam.body;
+  StaticSettings ss;
+  ss.kinematics = Kinematics::finite;
+  REQUIRE(solve_static(statics, ss).converged);
+  const double static_tip = tip_of({statics, beam.tip, length, depth, beam.l0})[1];
+  const double omega = lowest_frequency(beam.body).omega;
+  REQUIRE(omega > 0);
+  const double period = 2 * M_PI / omega;
+  DynamicSettings ds;
+  ds.kinematics = Kinematics::finite;
+  ds.time_step_factor = 0.9;
+  ds.output_interval = period / 200;
+  ds.end_time = 2.25 * period;
+  const DynamicResult r = solve_dynamic(beam.body, ds, {ProbeSelection{"tip", beam.tip}});
+  REQUIRE_MESSAGE(r.finished, r.failure);
+  CHECK(r.history.components == 3);
+  std::vector<double> crossings;
+  const auto& t = r.history.time;
+  for (std::size_t k = 1; k < t.size(); ++k) {
+    const double a = r.history.displacement[k - 1][0][1] - static_tip;
+    const double b = r.history.displacement[k][0][1] - static_tip;
+    if (a < 0 && b >= 0) crossings.push_back(t[k - 1] + (t[k] - t[k - 1]) * a / (a - b));
+  }
+  REQUIRE(crossings.size() >= 2);
+  const double measured = 2 * M_PI * double(crossings.size() - 1) / (crossings.back() - crossings.front());
+  double sum = 0;
+  int count = 0;
+  for (std::size_t k = 0; k < t.size(); ++k)
+    if (t[k] >= crossings.front() && t[k] < crossings.back()) sum += r.history.displacement[k][0][1], ++count;
+  const double mean = sum / count;
+  MESSAGE("omega_1: from the response "
+          << measured << " rad/s, inverse iteration " << omega << " rad/s (" << 100 * (measured / omega - 1)
+          << " %); mean tip " << mean << " m, static " << static_tip << " m ("
+          << 100 * (mean / static_tip - 1) << " %); " << r.steps << " steps of " << r.time_step << " s");
+  // Measured 0.016 % and 0.009 %: the sampling (200 a period) and the linear interpolation of the
+  // crossings bound both to about 0.1 %, held at twice that.
+  CHECK(measured == doctest::Approx(omega).epsilon(0.002));
+  CHECK(mean == doctest::Approx(static_tip).epsilon(0.002));
+  CHECK(std::abs(r.history.displacement.back()[0][2]) < 1e-9 * std::abs(static_tip));
 }

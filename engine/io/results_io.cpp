@@ -117,12 +117,18 @@ void write_probes_csv(const std::filesystem::path& file, const std::vector<Probe
   OutputFile file_out(file);
   std::ostream& out = file_out.stream();
   out << "time";
-  for (const auto& probe : probes) out << ',' << probe.name << "_ux," << probe.name << "_uy";
+  const bool solid = history.components == 3;
+  for (const auto& probe : probes) {
+    out << ',' << probe.name << "_ux," << probe.name << "_uy";
+    if (solid) out << ',' << probe.name << "_uz";
+  }
   out << '\n';
   for (std::size_t s = 0; s < history.time.size(); ++s) {
     out << shortest_text(history.time[s]);
-    for (const auto& d : history.displacement[s])
+    for (const auto& d : history.displacement[s]) {
       out << ',' << shortest_text(d[0]) << ',' << shortest_text(d[1]);
+      if (solid) out << ',' << shortest_text(d[2]);
+    }
     out << '\n';
   }
   file_out.commit();

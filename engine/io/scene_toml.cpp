@@ -617,12 +617,6 @@ Scene parse_scene(const std::string& text, const std::string& source) {
   read_solver(top, scene);
   read_optimize(top, scene);
   top.finish();
-  if (scene.lattice.dimension == 3) {
-    if (scene.solver.analysis != Analysis::static_equilibrium)
-      throw InputError(scene.source +
-                       ": [solver] analysis: a 3D scene's analysis is \"static\" for now (the dynamic run "
-                       "of the cubic lattice is not in `mpstopo simulate` yet)");
-  }
   return scene;
 }
 

@@ -98,10 +98,10 @@ class Simulation {
   }
 
   void solve() {
-    // The scene reader accepts a static analysis alone in 3D.
-    if constexpr (Dimension == 2)
-      if (scene_.solver.analysis != Analysis::static_equilibrium) return solve_dynamics();
-    solve_statics();
+    if (scene_.solver.analysis == Analysis::static_equilibrium)
+      solve_statics();
+    else
+      solve_dynamics();
   }
 
   // The state's stresses, then particles.csv, state.vtu and von_mises.png.

@@ -3,19 +3,79 @@
 #include <chrono>
 #include <cmath>
 
+#include "engine/model/conditions_3d.h"
+#include "engine/model/force_evaluator_3d.h"
 #include "engine/solve/frequencies.h"
+#include "engine/solve/frequencies_3d.h"
 #include "engine/solve/solver_keys.h"
 #include "engine/solve/time_integration.h"
+#include "engine/solve/time_integration_3d.h"
 
 namespace mpstopo {
+namespace {
+
+// What the run below does differently on the two lattices.
+template <class Real>
+std::array<double, 3> displacement_of(const Body<Real>& body, const ProbeSelection& probe) {
+  const auto d = probe_displacement(body, probe);
+  return {d[0], d[1], 0};
+}
+template <class Real>
+std::array<double, 3> displacement_of(const Body3<Real>& body, const ProbeSelection& probe) {
+  return mean_displacement(body, probe.particles);
+}
 
 template <class Real>
-DynamicResult solve_dynamic(Body<Real>& body, const DynamicSettings& s,
-                            const std::vector<ProbeSelection>& probes) {
+bool state_finite(const Body<Real>& body) {
+  const auto& p = body.particles;
+  bool ok = true;
+  for (std::size_t q = 0; q < body.size() && ok; ++q)
+    ok = std::isfinite(p.ux[q]) && std::isfinite(p.uy[q]) && std::isfinite(p.theta[q]);
+  return ok;
+}
+template <class Real>
+bool state_finite(const Body3<Real>& body) {
+  const auto& p = body.particles;
+  bool ok = true;
+  for (std::size_t q = 0; q < body.size() && ok; ++q)
+    ok = std::isfinite(p.ux[q]) && std::isfinite(p.uy[q]) && std::isfinite(p.uz[q]) &&
+         std::isfinite(p.qw[q]) && std::isfinite(p.tx[q]) && std::isfinite(p.ty[q]) && std::isfinite(p.tz[q]);
+  return ok;
+}
+
+template <class Real>
+void step_once(Body<Real>& body, const DynamicSettings& s, const StepSettings& step) {
+  evaluate_forces(body, s.kinematics, s.kernel);
+  integrate_step(body, step);
+}
+template <class Real>
+void step_once(Body3<Real>& body, const DynamicSettings& s, const StepSettings& step) {
+  evaluate_forces(body, s.kinematics, s.kernel);
+  integrate_step(body, step, s.kinematics);
+}
+
+// The rotation a run integrates, from and back to the state's columns (finite kinematics in 3D:
+// the quaternions).
+template <class Real>
+void begin_rotations(Body<Real>&, const DynamicSettings&) {}
+template <class Real>
+void end_rotations(Body<Real>&, const DynamicSettings&) {}
+template <class Real>
+void begin_rotations(Body3<Real>& body, const DynamicSettings& s) {
+  if (s.kinematics == Kinematics::finite) evaluate_quaternions(body.particles, s.kernel);
+}
+template <class Real>
+void end_rotations(Body3<Real>& body, const DynamicSettings& s) {
+  if (s.kinematics == Kinematics::finite) rotation_vectors_from_quaternions(body.particles);
+}
+
+template <class Bodies>
+DynamicResult run_dynamic(Bodies& body, const DynamicSettings& s, const std::vector<ProbeSelection>& probes,
+                          int components) {
   validate(s);
   const auto start = std::chrono::steady_clock::now();
   DynamicResult result;
-  auto& p = body.particles;
+  result.history.components = components;
   const FrequencyEstimate high = highest_frequency(body);
   result.highest_frequency = high.omega;
   result.stability_limit = stability_limit(high);
@@ -50,17 +110,12 @@ DynamicResult solve_dynamic(Body<Real>& body, const DynamicSettings& s,
     auto& row = result.history.displacement.emplace_back();
     bool finite = true;
     for (const auto& probe : probes) {
-      row.push_back(probe_displacement(body, probe));
-      finite = finite && std::isfinite(row.back()[0]) && std::isfinite(row.back()[1]);
+      row.push_back(displacement_of(body, probe));
+      for (const double v : row.back()) finite = finite && std::isfinite(v);
     }
     return finite;
   };
-  const auto state_finite = [&] {
-    bool ok = true;
-    for (std::size_t q = 0; q < body.size() && ok; ++q)
-      ok = std::isfinite(p.ux[q]) && std::isfinite(p.uy[q]) && std::isfinite(p.theta[q]);
-    return ok;
-  };
+  begin_rotations(body, s);
   sample(0);
   for (long long k = 1; k <= samples; ++k) {
     const bool last_partial = partial && k == samples;
@@ -68,12 +123,11 @@ DynamicResult solve_dynamic(Body<Real>& body, const DynamicSettings& s,
     const StepSettings step{last_partial ? rest / double(steps) : dt, result.damping_coefficient, 1.0,
                             s.kernel};
     for (long long n = 0; n < steps; ++n) {
-      evaluate_forces(body, s.kinematics, s.kernel);
-      integrate_step(body, step);
+      step_once(body, s, step);
       ++result.steps;
     }
     const double t = last_partial ? s.end_time : double(k) * s.output_interval;
-    if (!sample(t) || !state_finite()) {
+    if (!sample(t) || !state_finite(body)) {
       result.failure = "the state became non-finite at t = " + std::to_string(t) +
                        " s: the motion is unstable at this time step";
       break;
@@ -86,14 +140,33 @@ DynamicResult solve_dynamic(Body<Real>& body, const DynamicSettings& s,
     }
   }
   evaluate_forces(body, s.kinematics, s.kernel);
+  end_rotations(body, s);
   result.finished = result.failure.empty();
   result.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return result;
 }
 
+}  // namespace
+
+template <class Real>
+DynamicResult solve_dynamic(Body<Real>& body, const DynamicSettings& s,
+                            const std::vector<ProbeSelection>& probes) {
+  return run_dynamic(body, s, probes, 2);
+}
+
+template <class Real>
+DynamicResult solve_dynamic(Body3<Real>& body, const DynamicSettings& s,
+                            const std::vector<ProbeSelection>& probes) {
+  return run_dynamic(body, s, probes, 3);
+}
+
 template DynamicResult solve_dynamic(Body<float>&, const DynamicSettings&,
                                      const std::vector<ProbeSelection>&);
 template DynamicResult solve_dynamic(Body<double>&, const DynamicSettings&,
+                                     const std::vector<ProbeSelection>&);
+template DynamicResult solve_dynamic(Body3<float>&, const DynamicSettings&,
+                                     const std::vector<ProbeSelection>&);
+template DynamicResult solve_dynamic(Body3<double>&, const DynamicSettings&,
                                      const std::vector<ProbeSelection>&);
 
 }  // namespace mpstopo

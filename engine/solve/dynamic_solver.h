@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "engine/model/body.h"
+#include "engine/model/body_3d.h"
 #include "engine/model/force_evaluator.h"
 #include "engine/model/probe.h"
 
@@ -34,9 +35,10 @@ struct DynamicSettings {
 };
 
 struct ProbeHistory {
+  int components = 2;  // of a displacement: 2 on the square lattice, 3 on the cubic one
   std::vector<double> time;
-  // displacement[sample][probe] = {ux, uy}
-  std::vector<std::vector<std::array<double, 2>>> displacement;
+  // displacement[sample][probe] = {ux, uy, uz}, uz = 0 in 2D
+  std::vector<std::vector<std::array<double, 3>>> displacement;
 };
 
 struct DynamicResult {
@@ -55,6 +57,12 @@ struct DynamicResult {
 
 template <class Real>
 DynamicResult solve_dynamic(Body<Real>& body, const DynamicSettings& settings,
+                            const std::vector<ProbeSelection>& probes);
+
+// The same on the cubic lattice. Finite kinematics integrates the particles' quaternions (taken from
+// the rotation vectors at the start) and leaves the rotation vectors of the end state.
+template <class Real>
+DynamicResult solve_dynamic(Body3<Real>& body, const DynamicSettings& settings,
                             const std::vector<ProbeSelection>& probes);
 
 }  // namespace mpstopo
