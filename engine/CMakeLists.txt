@@ -41,6 +41,7 @@ add_library(mpstopo_engine STATIC
   solve/frequencies_3d.cpp
   solve/static_solver_3d.cpp
   solve/time_integration_3d.cpp
+  solve/two_level_3d.cpp
   solve/frequencies.cpp
   solve/krylov.cpp
   solve/newton_step.cpp

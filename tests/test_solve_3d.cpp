@@ -10,6 +10,7 @@
 #include <Eigen/SVD>
 #include <chrono>
 #include <cmath>
+#include <mutex>
 
 #include "engine/model/conditions_3d.h"
 #include "engine/model/force_evaluator_3d.h"
@@ -74,11 +75,28 @@ TEST_CASE("3D tangent: K v equals the central difference of the forces along v, 
       const SparseTransposed k = kt.transpose();
       CHECK((SparseTransposed(k - kt)).norm() < 1e-12 * kt.norm());
     }
+    // The diagonal blocks computed bond by bond are those of the assembled K.
+    double worst = 0, largest = 0;
+    std::mutex guard;  // the sink is called from parallel tasks
+    tangent_diagonal_blocks(body, kin, [&](std::size_t q, const double* block) {
+      const std::lock_guard<std::mutex> lock(guard);
+      for (int r = 0; r < 6; ++r)
+        for (int c = 0; c < 6; ++c) {
+          const int er = dofs.at(q, r), ec = dofs.at(q, c);
+          if (er < 0 || ec < 0) continue;
+          const double k = kt.coeff(ec, er);  // K^T's column er holds K's row er
+          worst = std::max(worst, std::abs(block[6 * r + c] - k));
+          largest = std::max(largest, std::abs(k));
+        }
+    });
+    CHECK(largest > 0);
+    CHECK(worst < 1e-12 * largest);
   }
 }
 
 TEST_CASE(
-    "3D square-section cantilever: tip deflection against Timoshenko at 4 and 8 particles through the depth") {
+    "3D square-section cantilever: tip deflection against Timoshenko at 4 and 8 particles through the depth" *
+    doctest::test_suite("slow")) {
   const double length = 1.0, depth = 0.1, force = -1e5;
   const Material m = test::steel_like();
   const auto error_at = [&](int n) {
@@ -109,7 +127,8 @@ TEST_CASE(
 }
 
 TEST_CASE(
-    "3D torsion of a square bar, 8 particles a side: the rate of twist against Saint-Venant's, J = 0.1406 a^4") {
+    "3D torsion of a square bar with 8 particles a side: the rate of twist against Saint-Venant's, J = 0.1406 a^4" *
+    doctest::test_suite("slow")) {
   const double a = 0.1, length = 0.6, torque = 2e4;
   const int n = 8;
   const double l0 = a / n;
@@ -152,7 +171,8 @@ TEST_CASE(
   CHECK(error < 0.038);
 }
 
-TEST_CASE("3D first bending frequency of a square cantilever within 3 % of Euler-Bernoulli") {
+TEST_CASE("3D first bending frequency of a square cantilever within 3 % of Euler-Bernoulli" *
+          doctest::test_suite("slow")) {
   const double length = 1.0, depth = 0.1;
   test::Cantilever3 beam = test::cantilever3(length, depth, 8, {0, 0, 0});
   const Material m = test::steel_like();
@@ -167,7 +187,8 @@ TEST_CASE("3D first bending frequency of a square cantilever within 3 % of Euler
   CHECK(std::abs(error) < 0.03);
 }
 
-TEST_CASE("3D slab held in z against the 2D plane-strain cantilever, 8 particles through the depth") {
+TEST_CASE("3D slab held in z against the 2D plane-strain cantilever at 8 particles through the depth" *
+          doctest::test_suite("slow")) {
   const double length = 1.0, depth = 0.1, force_per_thickness = -1e5;
   const int n = 8, layers = 4;
   const double l0 = depth / n, thickness = layers * l0;
@@ -420,4 +441,30 @@ TEST_CASE("3D suddenly applied tip load: oscillation about the static deflection
   CHECK(measured == doctest::Approx(omega).epsilon(0.002));
   CHECK(mean == doctest::Approx(static_tip).epsilon(0.002));
   CHECK(std::abs(r.history.displacement.back()[0][2]) < 1e-9 * std::abs(static_tip));
+}
+
+TEST_CASE(
+    "3D matrix-free solve with the two-level preconditioner: the direct solve's answer in few iterations") {
+  // A square cantilever of 6 through the depth (2 232 particles): the same tip deflection by both
+  // linear solvers to the tolerance's order, and conjugate gradients converging in far fewer
+  // iterations than unknowns (block Jacobi alone needs hundreds here).
+  const auto solve_with = [](LinearSolver linear) {
+    test::Cantilever3 beam = test::cantilever3(0.6, 0.1, 6, {0, -1e5, 0});
+    StaticSettings s;
+    s.kinematics = Kinematics::small;
+    s.linear_solver = linear;
+    s.tolerance = 1e-8;
+    const StaticResult r = solve_static(beam.body, s);
+    REQUIRE_MESSAGE(r.converged, r.failure);
+    return std::pair{tip_of(beam)[1], r};
+  };
+  const auto [direct, rd] = solve_with(LinearSolver::direct);
+  const auto [free, rf] = solve_with(LinearSolver::matrix_free);
+  MESSAGE("tip: direct " << direct << " m, matrix-free " << free << " m (" << rf.krylov_iterations
+                         << " conjugate-gradient iterations, " << rf.wall_seconds << " s; direct "
+                         << rd.wall_seconds << " s)");
+  CHECK(free == doctest::Approx(direct).epsilon(1e-7));
+  CHECK(rf.krylov_iterations > 0);
+  CHECK(rf.krylov_iterations < 100);
+  CHECK(rd.krylov_iterations == 0);
 }

@@ -224,7 +224,101 @@ SparseTransposed assemble(const Body3<Real>& body, const DofMap3& dofs) {
   return kt;
 }
 
+// Duals of particle i's own unknowns alone (j's are constants): the derivatives a diagonal block needs.
+using D6 = Dual<6>;
+
+template <Kinematics K, class Real>
+void diagonal_blocks(const Body3<Real>& body, const std::function<void(std::size_t, const double*)>& sink) {
+  const auto& stencil = body.stencil();
+  const int slot_count = stencil.size();
+  const auto slots = make_slot_constants<double>(stencil, body.material(), body.spacing());
+  const auto& p = body.particles;
+  const Real* u[3] = {p.ux.data(), p.uy.data(), p.uz.data()};
+  const Real* t[3] = {p.tx.data(), p.ty.data(), p.tz.data()};
+  struct State {
+    D6 u[3], t[3];
+    kernels::Quaternion<D6> q;
+  };
+  const auto state_of = [&](std::size_t n, bool variable) {
+    State s;
+    for (int a = 0; a < 3; ++a) {
+      s.u[a] = variable ? D6::variable(double(u[a][n]), a) : D6(double(u[a][n]));
+      s.t[a] = variable ? D6::variable(double(t[a][n]), 3 + a) : D6(double(t[a][n]));
+    }
+    if constexpr (K == Kinematics::finite) s.q = kernels::quaternion_of(s.t[0], s.t[1], s.t[2]);
+    return s;
+  };
+  const auto bond = [&](const Slot& c, const State& i, const State& j) {
+    const D6 dux = j.u[0] - i.u[0], duy = j.u[1] - i.u[1], duz = j.u[2] - i.u[2];
+    if constexpr (K == Kinematics::finite)
+      return kernels::finite_bond(c.r0x, c.r0y, c.r0z, dux, duy, duz, i.q, j.q);
+    else
+      return kernels::small_bond(c.r0x, c.r0y, c.r0z, c.len0_2, dux, duy, duz, 0.5 * (i.t[0] + j.t[0]),
+                                 0.5 * (i.t[1] + j.t[1]), 0.5 * (i.t[2] + j.t[2]));
+  };
+  const auto strain = [&](const kernels::BondKinematics3<D6>& b, const Slot& c) {
+    if constexpr (K == Kinematics::finite)
+      return kernels::stretch_times_length(b) * kernels::inverse_sqrt(b.len2) * c.inv_len0;
+    else
+      return kernels::stretch_times_length(b) * c.inv_len0_2;
+  };
+  // sigma_m of every particle, its value alone.
+  std::vector<double> sigma(body.size(), 0);
+  for_each_chunk(body.size(), [&](std::size_t begin, std::size_t end) {
+    for (std::size_t i = begin; i < end; ++i) {
+      const State si = state_of(i, false);
+      for (int k = 0; k < slot_count; ++k)
+        if (body.bonds.has(k, i)) {
+          const Slot& c = slots[std::size_t(k)];
+          sigma[i] +=
+              (c.strain_weight * strain(bond(c, si, state_of(std::size_t(body.bonds.at(k, i)), false)), c)).v;
+        }
+    }
+  });
+  for_each_chunk(body.size(), [&](std::size_t begin, std::size_t end) {
+    for (std::size_t i = begin; i < end; ++i) {
+      const State si = state_of(i, true);
+      D6 sigma_i = 0.0;
+      for (int k = 0; k < slot_count; ++k)
+        if (body.bonds.has(k, i)) {
+          const Slot& c = slots[std::size_t(k)];
+          sigma_i +=
+              c.strain_weight * strain(bond(c, si, state_of(std::size_t(body.bonds.at(k, i)), false)), c);
+        }
+      kernels::BondForce3<D6> f;
+      for (int k = 0; k < slot_count; ++k) {
+        if (!body.bonds.has(k, i)) continue;
+        const Slot& c = slots[std::size_t(k)];
+        const std::size_t j = std::size_t(body.bonds.at(k, i));
+        const State sj = state_of(j, false);
+        // sigma_m_j with its dependence on q_i through the bond j -> i.
+        const int back = stencil.opposite(k);
+        const Slot& cb = slots[std::size_t(back)];
+        const D6 through_i = cb.strain_weight * strain(bond(cb, sj, si), cb);
+        const D6 sigma_j = through_i + (sigma[j] - through_i.v);
+        const auto b = bond(c, si, sj);
+        const double kd =
+            double(body.bonds.pair_factor[std::size_t(k) * body.bonds.stride + i]) * c.dev_stiffness;
+        kernels::add_bond_force(b, D6(kd), (sigma_i + sigma_j) * (c.hydro_weight * kernels::inverse(b.len2)),
+                                f);
+      }
+      const D6* rows[6] = {&f.x, &f.y, &f.z, &f.tx, &f.ty, &f.tz};
+      double block[36];
+      for (int r = 0; r < 6; ++r)
+        for (int col = 0; col < 6; ++col) block[6 * r + col] = -rows[r]->d[std::size_t(col)];  // K = -dF/dq
+      sink(i, block);
+    }
+  });
+}
+
 }  // namespace
+
+template <class Real>
+void tangent_diagonal_blocks(const Body3<Real>& body, Kinematics kinematics,
+                             const std::function<void(std::size_t, const double*)>& sink) {
+  kinematics == Kinematics::finite ? diagonal_blocks<Kinematics::finite>(body, sink)
+                                   : diagonal_blocks<Kinematics::small>(body, sink);
+}
 
 template <class Real>
 SparseTransposed assemble_tangent(const Body3<Real>& body, Kinematics kinematics, const DofMap3& dofs) {
@@ -236,5 +330,9 @@ template DofMap3 DofMap3::of(const Particles3<float>&);
 template DofMap3 DofMap3::of(const Particles3<double>&);
 template SparseTransposed assemble_tangent(const Body3<float>&, Kinematics, const DofMap3&);
 template SparseTransposed assemble_tangent(const Body3<double>&, Kinematics, const DofMap3&);
+template void tangent_diagonal_blocks(const Body3<float>&, Kinematics,
+                                      const std::function<void(std::size_t, const double*)>&);
+template void tangent_diagonal_blocks(const Body3<double>&, Kinematics,
+                                      const std::function<void(std::size_t, const double*)>&);
 
 }  // namespace mpstopo

@@ -4,6 +4,7 @@
 // apart (through sigma_m); K is symmetric for small kinematics, not for finite.
 #pragma once
 
+#include <functional>
 #include <vector>
 
 #include "engine/model/body_3d.h"
@@ -25,5 +26,12 @@ struct DofMap3 {
 // About the body's own state (displacement and rotation vector; the quaternions are not read).
 template <class Real>
 SparseTransposed assemble_tangent(const Body3<Real>& body, Kinematics kinematics, const DofMap3& dofs);
+
+// The 6 x 6 diagonal blocks of K about the body's state, bond by bond without assembling K (the
+// block-Jacobi part of the matrix-free solves): sink(p, block) once a particle, from parallel
+// tasks, block[6 row + col], rows and columns ux, uy, uz, tx, ty, tz.
+template <class Real>
+void tangent_diagonal_blocks(const Body3<Real>& body, Kinematics kinematics,
+                             const std::function<void(std::size_t, const double*)>& sink);
 
 }  // namespace mpstopo

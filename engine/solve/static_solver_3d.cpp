@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <memory>
+#include <type_traits>
 
 #include "engine/model/force_evaluator_3d.h"
 #include "engine/model/residual.h"
@@ -14,6 +15,7 @@
 #include "engine/solve/solver_keys.h"
 #include "engine/solve/sparse_solver.h"
 #include "engine/solve/time_integration_3d.h"
+#include "engine/solve/two_level_3d.h"
 
 namespace mpstopo {
 
@@ -115,18 +117,98 @@ void restore(Particles3<Real>& p, const std::vector<Column<Real>>& saved) {
   for (int d = 0; d < 6; ++d) *u.q[d] = saved[std::size_t(d)];
 }
 
-// The step K dq = r, by a factorisation or a Krylov method on the assembled K.
+// K v = -F(v) of the linear model (small kinematics), with the force kernel in columns of its own:
+// the linear stiffness without assembling it.
+template <class Real>
+class LinearStiffness3 {
+ public:
+  LinearStiffness3(const Body3<Real>& body, const DofMap3& dofs, KernelPath kernel)
+      : body_(body), dofs_(dofs), kernel_(kernel) {
+    for (auto* c : {&ux, &uy, &uz, &tx, &ty, &tz, &sigma, &fx, &fy, &fz, &mx, &my, &mz})
+      c->assign(body.size(), Real(0));
+  }
+  void operator()(const Eigen::VectorXd& v, Eigen::VectorXd& out) {
+    Column<Real>* q[6] = {&ux, &uy, &uz, &tx, &ty, &tz};
+    for_each_chunk(body_.size(), [&](std::size_t begin, std::size_t end) {
+      for (std::size_t p = begin; p < end; ++p)
+        for (int d = 0; d < 6; ++d) {
+          const int e = dofs_.at(p, d);
+          (*q[d])[p] = e >= 0 ? Real(v[e]) : Real(0);
+        }
+    });
+    const kernels::StateView3<Real> state{ux.data(), uy.data(), uz.data(), tx.data(), ty.data(),
+                                          tz.data(), nullptr,   nullptr,   nullptr,   nullptr};
+    evaluate_forces(body_, Kinematics::small, state,
+                    {sigma.data(), fx.data(), fy.data(), fz.data(), mx.data(), my.data(), mz.data()},
+                    kernel_);
+    out.resize(dofs_.count);
+    const Column<Real>* f[6] = {&fx, &fy, &fz, &mx, &my, &mz};
+    for_each_chunk(body_.size(), [&](std::size_t begin, std::size_t end) {
+      for (std::size_t p = begin; p < end; ++p)
+        for (int d = 0; d < 6; ++d)
+          if (const int e = dofs_.at(p, d); e >= 0) out[e] = -double((*f[d])[p]);
+    });
+  }
+
+ private:
+  const Body3<Real>& body_;
+  const DofMap3& dofs_;
+  KernelPath kernel_;
+  Column<Real> ux, uy, uz, tx, ty, tz, sigma, fx, fy, fz, mx, my, mz;
+};
+
+// How the step K dq = r is solved (engine/solve/static_solver_3d.h).
+enum class StepMethod { direct, assembled_krylov, matrix_free };
+
+template <class Real>
+StepMethod step_method(LinearSolver choice, Kinematics kinematics, int unknowns) {
+  // The matrix-free products are the linear model's; in single precision they would floor the
+  // conjugate gradients' residual near float's resolution: the assembled tangent in double then.
+  const bool matrix_free = kinematics == Kinematics::small && std::is_same_v<Real, double>;
+  if (choice == LinearSolver::direct) return StepMethod::direct;
+  if (choice == LinearSolver::automatic) {
+    // Measured on the scenes of scenes/3d: the torsion bar's 19 000 unknowns took 2.9 s and
+    // 0.64 GB directly, 0.2 s and 0.03 GB matrix-free; below 3 000 the factorisation is as quick.
+    if (unknowns <= (matrix_free ? 3000 : 30000)) return StepMethod::direct;
+  }
+  return matrix_free ? StepMethod::matrix_free : StepMethod::assembled_krylov;
+}
+
+// The step K dq = r: a factorisation, a Krylov method on the assembled K with block Jacobi, or
+// conjugate gradients on the force kernel's products with the two-level preconditioner.
+template <class Real>
 class StepSolver {
  public:
-  StepSolver(LinearSolver choice, Kinematics kinematics, int unknowns)
-      : symmetric_(kinematics == Kinematics::small),
-        direct_(choice == LinearSolver::direct || (choice == LinearSolver::automatic && unknowns <= 30000)) {}
+  StepSolver(const Body3<Real>& body, const DofMap3& dofs, const StaticSettings& s)
+      : body_(body),
+        dofs_(dofs),
+        kinematics_(s.kinematics),
+        method_(step_method<Real>(s.linear_solver, s.kinematics, dofs.count)),
+        stiffness_(body, dofs, s.kernel) {
+    same_particle_.assign(std::size_t(dofs.count), 0);
+    for (std::size_t e = 0; e < dofs.equation.size(); ++e)
+      if (dofs.equation[e] >= 0) same_particle_[std::size_t(dofs.equation[e])] = int(e / 6);
+  }
 
-  bool prepare(SparseTransposed kt) {
-    kt_ = std::move(kt);
-    if (direct_) return factor_.factor(kt_, symmetric_);
-    // Block Jacobi: the inverse of each particle's free diagonal block (equations are numbered
-    // particle by particle, so a particle's equations are consecutive).
+  StepMethod method() const { return method_; }
+
+  // About the body's current state; the linear model's (small kinematics) once is enough.
+  bool prepare() {
+    if (method_ == StepMethod::matrix_free) {
+      // Aggregates of 4^3 cells, larger where that would give a coarse matrix of more than about
+      // 30 000 unknowns: its factorisation's fill grows faster than its size (measured at 10^6
+      // particles: 4^3 gave 94 000 coarse unknowns and 4.7 GB at the peak).
+      int block = 4;
+      while (6.0 * double(body_.size()) / (double(block) * block * block) > 30000) ++block;
+      if (!prepared_)
+        prepared_ =
+            two_level_.build(body_, dofs_, block,
+                             [this](const Eigen::VectorXd& v, Eigen::VectorXd& out) { stiffness_(v, out); });
+      return prepared_;
+    }
+    kt_ = assemble_tangent(body_, kinematics_, dofs_);
+    if (method_ == StepMethod::direct) return factor_.factor(kt_, kinematics_ == Kinematics::small);
+    // Block Jacobi: each particle's free diagonal block inverted (its equations are consecutive).
     blocks_.clear();
     const int n = int(kt_.rows());
     for (int first = 0; first < n;) {
@@ -142,35 +224,43 @@ class StepSolver {
     }
     return true;
   }
-  void set_particles(const DofMap3& dofs) {
-    same_particle_.assign(std::size_t(dofs.count), 0);
-    for (std::size_t e = 0; e < dofs.equation.size(); ++e)
-      if (dofs.equation[e] >= 0) same_particle_[std::size_t(dofs.equation[e])] = int(e / 6);
-  }
+
   bool solve(const Eigen::VectorXd& r, Eigen::VectorXd& dq, double relative_tolerance,
              const std::function<bool()>& stop) {
-    if (direct_) return factor_.solve(r, dq);
-    const LinearOperator a = [&](const Eigen::VectorXd& v, Eigen::VectorXd& out) {
-      out = kt_.transpose() * v;
-    };
-    const LinearOperator m = [&](const Eigen::VectorXd& v, Eigen::VectorXd& out) {
-      out.resize(v.size());
-      for (const auto& [first, inverse] : blocks_)
-        out.segment(first, inverse.rows()) = inverse * v.segment(first, inverse.rows());
-    };
+    if (method_ == StepMethod::direct) return factor_.solve(r, dq);
+    LinearOperator a, m;
+    if (method_ == StepMethod::matrix_free) {
+      a = [this](const Eigen::VectorXd& v, Eigen::VectorXd& out) { stiffness_(v, out); };
+      m = [this](const Eigen::VectorXd& v, Eigen::VectorXd& out) { two_level_.apply(v, out); };
+    } else {
+      a = [this](const Eigen::VectorXd& v, Eigen::VectorXd& out) { out = kt_.transpose() * v; };
+      m = [this](const Eigen::VectorXd& v, Eigen::VectorXd& out) {
+        out.resize(v.size());
+        for (const auto& [first, inverse] : blocks_)
+          out.segment(first, inverse.rows()) = inverse * v.segment(first, inverse.rows());
+      };
+    }
     KrylovSettings k;
     k.relative_tolerance = relative_tolerance;
     k.max_iterations = 20000;
     k.stop = stop;
     dq = Eigen::VectorXd::Zero(r.size());
-    const KrylovResult result = symmetric_ ? conjugate_gradients(a, m, r, dq, k) : gmres(a, m, r, dq, k);
+    const KrylovResult result =
+        kinematics_ == Kinematics::small ? conjugate_gradients(a, m, r, dq, k) : gmres(a, m, r, dq, k);
     krylov_iterations += result.iterations;
     return result.converged && dq.allFinite();
   }
+
   long long krylov_iterations = 0;
 
  private:
-  bool symmetric_, direct_;
+  const Body3<Real>& body_;
+  const DofMap3& dofs_;
+  Kinematics kinematics_;
+  StepMethod method_;
+  LinearStiffness3<Real> stiffness_;
+  TwoLevelPreconditioner3 two_level_;
+  bool prepared_ = false;
   SparseTransposed kt_;
   SparseSolver factor_;
   std::vector<int> same_particle_;
@@ -179,8 +269,8 @@ class StepSolver {
 
 template <class Real>
 bool newton_at(Body3<Real>& body, const StaticSettings& s, const SolveBudget& budget, const DofMap3& dofs,
-               StepSolver& step, double load_scale, double target, int max_iterations, StaticResult& result,
-               double& setup) {
+               StepSolver<Real>& step, double load_scale, double target, int max_iterations,
+               StaticResult& result, double& setup) {
   const bool linear = s.kinematics == Kinematics::small;
   evaluate(body, s);
   double r = residual_norm(body, load_scale);
@@ -205,7 +295,7 @@ bool newton_at(Body3<Real>& body, const StaticSettings& s, const SolveBudget& bu
     // The linear model's tangent is constant: one factorisation serves every correction.
     if (!linear || !factored) {
       const auto t0 = std::chrono::steady_clock::now();
-      if (!step.prepare(assemble_tangent(body, s.kinematics, dofs))) {
+      if (!step.prepare()) {
         result.failure = "the tangent is singular (a part that can move without resistance)";
         return false;
       }
@@ -264,8 +354,7 @@ template <class Real>
 StaticResult newton(Body3<Real>& body, const StaticSettings& s, const SolveBudget& budget) {
   StaticResult result;
   const DofMap3 dofs = DofMap3::of(body.particles);
-  StepSolver step(s.linear_solver, s.kinematics, dofs.count);
-  step.set_particles(dofs);
+  StepSolver<Real> step(body, dofs, s);
   const double f_ext = load_norm(body);
   const int per_step = s.kinematics == Kinematics::small ? 4 : 25;
   double setup = 0;

@@ -1,0 +1,72 @@
+// The small-kinematics static solve of a cube on the cubic lattice from rest to 1e-6 of the load:
+// n x n x n particles, l0 = 1 cm, the face x < l0 held, a shear load on the far face (what
+// docs/SCALING.md and the README's "Three dimensions" report). One iteration each. Counters: the
+// conjugate-gradient iterations, seconds per million particles, and the process's peak resident
+// memory per particle so far (VmHWM: the sizes run from small to large, so it is the largest
+// solve's). 100^3 only with MPSTOPO_BENCH_LONG=1.
+#include <benchmark/benchmark.h>
+
+#include <fstream>
+#include <string>
+
+#include "bench/long_runs.h"
+#include "engine/model/conditions_3d.h"
+#include "engine/solve/static_solver_3d.h"
+
+using namespace mpstopo;
+
+namespace {
+
+double peak_resident_bytes() {
+  std::ifstream status("/proc/self/status");
+  std::string key;
+  while (status >> key) {
+    if (key == "VmHWM:") {
+      double kb = 0;
+      status >> kb;
+      return kb * 1024;
+    }
+    status.ignore(1 << 10, '\n');
+  }
+  return 0;
+}
+
+void solve_cube(benchmark::State& state) {
+  const int n = int(state.range(0));
+  const double l0 = 0.01, side = n * l0;
+  Material m;
+  m.young_modulus = 100e9;
+  m.poisson_ratio = 0.3;
+  m.density = 5000;
+  for (auto _ : state) {
+    state.PauseTiming();
+    Body3<double> body(m, l0, 2.0, SurfaceCorrection::directional);
+    body.fill({0, 0, 0, side, side, side});
+    body.rebuild_bonds();
+    fix(body, Box3{0, 0, 0, l0, side, side});
+    apply_force(body, Box3{side - l0, 0, 0, side, side, side}, {0, -1e6, 0});
+    StaticSettings s;
+    s.kinematics = Kinematics::small;
+    s.tolerance = 1e-6;
+    state.ResumeTiming();
+    const StaticResult r = solve_static(body, s);
+    state.PauseTiming();
+    state.counters["particles"] = double(body.size());
+    state.counters["krylov"] = double(r.krylov_iterations);
+    state.counters["setup_s"] = r.setup_seconds;
+    state.counters["s_per_Mparticle"] = r.wall_seconds / (double(body.size()) * 1e-6);
+    state.counters["peak_bytes_per_particle"] = peak_resident_bytes() / double(body.size());
+    if (!r.converged) state.SkipWithError(("not converged: " + r.failure).c_str());
+    state.ResumeTiming();
+  }
+}
+
+const bool registered = [] {
+  auto* b = benchmark::RegisterBenchmark("solve3d_from_rest/cube / small / auto", solve_cube);
+  b->ArgName("side")->Arg(25)->Arg(50);
+  if (long_runs()) b->Arg(100);
+  b->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
+  return true;
+}();
+
+}  // namespace

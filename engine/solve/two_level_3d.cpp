@@ -1,0 +1,226 @@
+#include "engine/solve/two_level_3d.h"
+
+#include <Eigen/LU>
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <limits>
+
+#include "engine/model/force_evaluator.h"
+
+namespace mpstopo {
+namespace {
+
+// Mode m of an aggregate at a particle with arm a (x - xc): its displacement and rotation.
+// Translations m = 0, 1, 2; rotations about x, y, z for m = 3, 4, 5 (u = e x a, theta = e).
+inline void mode_at(int m, const float* a, double out[6]) {
+  std::fill(out, out + 6, 0.0);
+  if (m < 3) {
+    out[m] = 1;
+    return;
+  }
+  const int axis = m - 3;
+  const double e[3] = {axis == 0 ? 1.0 : 0.0, axis == 1 ? 1.0 : 0.0, axis == 2 ? 1.0 : 0.0};
+  out[0] = e[1] * a[2] - e[2] * a[1];
+  out[1] = e[2] * a[0] - e[0] * a[2];
+  out[2] = e[0] * a[1] - e[1] * a[0];
+  out[3 + axis] = 1;
+}
+
+}  // namespace
+
+template <class Real>
+bool TwoLevelPreconditioner3::build(const Body3<Real>& body, const DofMap3& dofs, int block,
+                                    const LinearOperator& stiffness) {
+  const auto start = std::chrono::steady_clock::now();
+  dofs_ = &dofs;
+  const std::size_t n = body.size();
+  const auto& p = body.particles;
+  // Block Jacobi: each particle's free 6 x 6 block inverted (identity on its fixed unknowns).
+  jacobi_.assign(36 * n, 0.0f);
+  tangent_diagonal_blocks(body, Kinematics::small, [&](std::size_t q, const double* b) {
+    Eigen::Matrix<double, 6, 6> k;
+    for (int r = 0; r < 6; ++r)
+      for (int c = 0; c < 6; ++c) {
+        const bool free = dofs.at(q, r) >= 0 && dofs.at(q, c) >= 0;
+        k(r, c) = free ? b[6 * r + c] : (r == c ? 1.0 : 0.0);
+      }
+    const Eigen::Matrix<double, 6, 6> inverse = k.inverse();
+    for (int r = 0; r < 6; ++r)
+      for (int c = 0; c < 6; ++c) jacobi_[36 * q + std::size_t(6 * r + c)] = float(inverse(r, c));
+  });
+  // Aggregates: the cells of each block of B^3 on a dense grid of blocks.
+  std::array<std::int32_t, 3> lo{std::numeric_limits<std::int32_t>::max(), 0, 0}, hi{};
+  lo.fill(std::numeric_limits<std::int32_t>::max());
+  hi.fill(std::numeric_limits<std::int32_t>::min());
+  const Column<std::int32_t>* cell[3] = {&p.i, &p.j, &p.k};
+  for (std::size_t q = 0; q < n; ++q)
+    for (int a = 0; a < 3; ++a)
+      lo[std::size_t(a)] = std::min(lo[std::size_t(a)], (*cell[a])[q]),
+      hi[std::size_t(a)] = std::max(hi[std::size_t(a)], (*cell[a])[q]);
+  std::array<long long, 3> blocks{};
+  for (int a = 0; a < 3; ++a) blocks[std::size_t(a)] = (hi[std::size_t(a)] - lo[std::size_t(a)]) / block + 1;
+  const auto block_of = [&](std::size_t q, int a) { return ((*cell[a])[q] - lo[std::size_t(a)]) / block; };
+  const auto grid_index = [&](long long bi, long long bj, long long bk) {
+    return std::size_t((bk * blocks[1] + bj) * blocks[0] + bi);
+  };
+  std::vector<std::int32_t> number(std::size_t(blocks[0] * blocks[1] * blocks[2]), -1);
+  std::vector<std::array<std::int32_t, 3>> where;  // each aggregate's block
+  aggregate_.assign(n, -1);
+  for (std::size_t q = 0; q < n; ++q) {
+    std::int32_t& a = number[grid_index(block_of(q, 0), block_of(q, 1), block_of(q, 2))];
+    if (a < 0)
+      a = std::int32_t(where.size()), where.push_back({block_of(q, 0), block_of(q, 1), block_of(q, 2)});
+    aggregate_[q] = a;
+  }
+  const std::size_t aggregates = where.size();
+  member_start_.assign(aggregates + 1, 0);
+  for (std::size_t q = 0; q < n; ++q) ++member_start_[std::size_t(aggregate_[q]) + 1];
+  for (std::size_t a = 0; a < aggregates; ++a) member_start_[a + 1] += member_start_[a];
+  members_.assign(n, 0);
+  std::vector<std::uint32_t> fill(member_start_.begin(), member_start_.end() - 1);
+  for (std::size_t q = 0; q < n; ++q) members_[fill[std::size_t(aggregate_[q])]++] = std::uint32_t(q);
+  arm_.assign(3 * n, 0.0f);
+  for (std::size_t a = 0; a < aggregates; ++a) {
+    double c[3] = {0, 0, 0};
+    const double count = double(member_start_[a + 1] - member_start_[a]);
+    for (std::uint32_t m = member_start_[a]; m < member_start_[a + 1]; ++m)
+      c[0] += body.x0(members_[m]) / count, c[1] += body.y0(members_[m]) / count,
+          c[2] += body.z0(members_[m]) / count;
+    for (std::uint32_t m = member_start_[a]; m < member_start_[a + 1]; ++m) {
+      const std::size_t q = members_[m];
+      arm_[3 * q] = float(body.x0(q) - c[0]), arm_[3 * q + 1] = float(body.y0(q) - c[1]),
+               arm_[3 * q + 2] = float(body.z0(q) - c[2]);
+    }
+  }
+  // An aggregate whose every unknown is held (a clamp) has no coarse unknowns; the others six.
+  std::vector<std::int32_t> coarse_first(aggregates, -1);
+  coarse_dofs_ = 0;
+  for (std::size_t a = 0; a < aggregates; ++a) {
+    bool any = false;
+    for (std::uint32_t m = member_start_[a]; m < member_start_[a + 1] && !any; ++m)
+      for (int d = 0; d < 6; ++d) any = any || dofs.at(members_[m], d) >= 0;
+    if (any) coarse_first[a] = coarse_dofs_, coarse_dofs_ += 6;
+  }
+  coarse_first_ = coarse_first;
+  // Probing: for each colour and mode, v = the sum of the mode over the colour's aggregates.
+  std::vector<Eigen::Triplet<double>> entries;
+  Eigen::VectorXd v(dofs.count), w, c;
+  for (int colour = 0; colour < 27; ++colour) {
+    const int ci = colour % 3, cj = (colour / 3) % 3, ck = colour / 9;
+    const auto coloured = [&](std::size_t a) {
+      return where[a][0] % 3 == ci && where[a][1] % 3 == cj && where[a][2] % 3 == ck && coarse_first[a] >= 0;
+    };
+    bool present = false;
+    for (std::size_t a = 0; a < aggregates && !present; ++a) present = coloured(a);
+    if (!present) continue;
+    for (int mode = 0; mode < 6; ++mode) {
+      v.setZero();
+      for_each_chunk(n, [&](std::size_t begin, std::size_t end) {
+        for (std::size_t q = begin; q < end; ++q) {
+          if (!coloured(std::size_t(aggregate_[q]))) continue;
+          double t[6];
+          mode_at(mode, &arm_[3 * q], t);
+          for (int d = 0; d < 6; ++d)
+            if (const int e = dofs.at(q, d); e >= 0) v[e] = t[d];
+        }
+      });
+      stiffness(v, w);
+      restrict_to(w, c);
+      // Aggregate b sees the one aggregate of this colour beside it (or itself).
+      for (std::size_t b = 0; b < aggregates; ++b) {
+        if (coarse_first[b] < 0) continue;
+        long long at[3];
+        const int want[3] = {ci, cj, ck};
+        for (int d = 0; d < 3; ++d) {
+          const long long first = where[b][std::size_t(d)] - 1;
+          at[d] = first + (((want[d] - first) % 3) + 3) % 3;
+        }
+        if (at[0] < 0 || at[1] < 0 || at[2] < 0 || at[0] >= blocks[0] || at[1] >= blocks[1] ||
+            at[2] >= blocks[2])
+          continue;
+        const std::int32_t a = number[grid_index(at[0], at[1], at[2])];
+        if (a < 0 || coarse_first[std::size_t(a)] < 0) continue;
+        for (int row = 0; row < 6; ++row) {
+          const double value = c[coarse_first[b] + row];
+          if (value != 0)
+            entries.emplace_back(coarse_first[b] + row, coarse_first[std::size_t(a)] + mode, value);
+        }
+      }
+    }
+  }
+  SparseTransposed coarse(coarse_dofs_, coarse_dofs_);
+  coarse.setFromTriplets(entries.begin(), entries.end());
+  const bool ok = coarse_.factor(coarse, true);
+  setup_seconds_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return ok;
+}
+
+void TwoLevelPreconditioner3::restrict_to(const Eigen::VectorXd& v, Eigen::VectorXd& c) const {
+  c.setZero(coarse_dofs_);
+  const std::size_t aggregates = member_start_.size() - 1;
+  for_each_chunk(aggregates, [&](std::size_t begin, std::size_t end) {
+    for (std::size_t a = begin; a < end; ++a) {
+      if (coarse_first_[a] < 0) continue;
+      double sum[6] = {0, 0, 0, 0, 0, 0};
+      for (std::uint32_t m = member_start_[a]; m < member_start_[a + 1]; ++m) {
+        const std::size_t q = members_[m];
+        for (int mode = 0; mode < 6; ++mode) {
+          double t[6];
+          mode_at(mode, &arm_[3 * q], t);
+          for (int d = 0; d < 6; ++d)
+            if (const int e = dofs_->at(q, d); e >= 0) sum[mode] += t[d] * v[e];
+        }
+      }
+      for (int mode = 0; mode < 6; ++mode) c[coarse_first_[a] + mode] = sum[mode];
+    }
+  });
+}
+
+void TwoLevelPreconditioner3::prolong(const Eigen::VectorXd& c, Eigen::VectorXd& v) const {
+  for_each_chunk(aggregate_.size(), [&](std::size_t begin, std::size_t end) {
+    for (std::size_t q = begin; q < end; ++q) {
+      const std::int32_t first = coarse_first_[std::size_t(aggregate_[q])];
+      if (first < 0) continue;
+      double u[6] = {0, 0, 0, 0, 0, 0};
+      for (int mode = 0; mode < 6; ++mode) {
+        double t[6];
+        mode_at(mode, &arm_[3 * q], t);
+        for (int d = 0; d < 6; ++d) u[d] += t[d] * c[first + mode];
+      }
+      for (int d = 0; d < 6; ++d)
+        if (const int e = dofs_->at(q, d); e >= 0) v[e] += u[d];
+    }
+  });
+}
+
+void TwoLevelPreconditioner3::apply(const Eigen::VectorXd& r, Eigen::VectorXd& z) const {
+  z.resize(r.size());
+  // Block Jacobi.
+  for_each_chunk(aggregate_.size(), [&](std::size_t begin, std::size_t end) {
+    for (std::size_t q = begin; q < end; ++q) {
+      const float* inv = &jacobi_[36 * q];
+      double in[6] = {0, 0, 0, 0, 0, 0};
+      for (int d = 0; d < 6; ++d)
+        if (const int e = dofs_->at(q, d); e >= 0) in[d] = r[e];
+      for (int d = 0; d < 6; ++d)
+        if (const int e = dofs_->at(q, d); e >= 0) {
+          double s = 0;
+          for (int k = 0; k < 6; ++k) s += double(inv[6 * d + k]) * in[k];
+          z[e] = s;
+        }
+    }
+  });
+  // The coarse correction T A_c^-1 T^T r.
+  if (coarse_dofs_ == 0) return;
+  Eigen::VectorXd c, y;
+  restrict_to(r, c);
+  if (!coarse_.solve(c, y)) return;
+  prolong(y, z);
+}
+
+template bool TwoLevelPreconditioner3::build(const Body3<float>&, const DofMap3&, int, const LinearOperator&);
+template bool TwoLevelPreconditioner3::build(const Body3<double>&, const DofMap3&, int,
+                                             const LinearOperator&);
+
+}  // namespace mpstopo

@@ -1,0 +1,58 @@
+// A two-level preconditioner for the matrix-free Krylov solves of the cubic lattice's linear
+// stiffness (engine/solve/static_solver_3d.h):
+//
+//   M^-1 r = D^-1 r + T A_c^-1 T^T r,   A_c = T^T K T,
+//
+// D the 6 x 6 diagonal blocks of K (block Jacobi: the short wavelengths), T the six rigid-body
+// modes (three translations, three rotations about the centroid) of every aggregate of B x B x B
+// lattice cells (the long wavelengths: a beam's bending, a block's twist), A_c factorised by
+// CHOLMOD. The 3D counterpart of the 2D multilevel preconditioner's first level
+// (engine/solve/multilevel_preconditioner.h), without its splitting of aggregates at holes and
+// without its coarser levels: a solid body, and a coarse matrix small enough to factorise.
+//
+// A_c is found by probing: K couples particles at most two cells apart, so for B >= 2 an
+// aggregate meets only the 26 aggregates around it, and the aggregates coloured by
+// (ai mod 3, aj mod 3, ak mod 3) leave at most one of a colour beside any other: 27 x 6 products
+// K v give every entry. Additive, so symmetric positive definite when K is (conjugate gradients).
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <vector>
+
+#include "engine/model/body_3d.h"
+#include "engine/model/tangent_3d.h"
+#include "engine/solve/krylov.h"
+#include "engine/solve/sparse_solver.h"
+
+namespace mpstopo {
+
+class TwoLevelPreconditioner3 {
+ public:
+  // stiffness: K v over the free unknowns (dofs' numbering), K the linear stiffness about the
+  // reference. False if the coarse matrix is singular.
+  template <class Real>
+  bool build(const Body3<Real>& body, const DofMap3& dofs, int block, const LinearOperator& stiffness);
+
+  void apply(const Eigen::VectorXd& r, Eigen::VectorXd& z) const;
+
+  std::size_t coarse_size() const { return std::size_t(coarse_dofs_); }
+  double setup_seconds() const { return setup_seconds_; }
+
+ private:
+  // v = T c (prolongation) and c = T^T v (restriction) over the free unknowns.
+  void prolong(const Eigen::VectorXd& c, Eigen::VectorXd& v) const;
+  void restrict_to(const Eigen::VectorXd& v, Eigen::VectorXd& c) const;
+
+  const DofMap3* dofs_ = nullptr;
+  std::vector<float> jacobi_;                          // inverted diagonal blocks, 36 a particle
+  std::vector<std::int32_t> aggregate_;                // per particle
+  std::vector<std::uint32_t> member_start_, members_;  // each aggregate's particles, ascending
+  std::vector<float> arm_;                             // per particle: x - xc, y - yc, z - zc
+  std::vector<std::int32_t> coarse_first_;             // per aggregate: its first coarse unknown, -1: none
+  int coarse_dofs_ = 0;
+  SparseSolver coarse_;
+  double setup_seconds_ = 0;
+};
+
+}  // namespace mpstopo
