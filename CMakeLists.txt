@@ -144,6 +144,7 @@ set(io_public_headers
   engine/io/scene_3d.h
   engine/io/scene_keys.h
   engine/io/scene_setup.h
+  engine/io/scene_setup_3d.h
   engine/io/simulation.h
   engine/io/vtk_files.h
   engine/model/cell_outline.h)

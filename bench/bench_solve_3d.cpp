@@ -1,4 +1,5 @@
-// The small-kinematics static solve of a cube on the cubic lattice from rest to 1e-6 of the load:
+// The static solve of a cube on the cubic lattice from rest to 1e-6 of the load, small and finite
+// kinematics:
 // n x n x n particles, l0 = 1 cm, the face x < l0 held, a shear load on the far face (what
 // docs/SCALING.md and the README's "Three dimensions" report). One iteration each. Counters: the
 // conjugate-gradient iterations, seconds per million particles, and the process's peak resident
@@ -8,6 +9,7 @@
 
 #include <fstream>
 #include <string>
+#include <utility>
 
 #include "bench/long_runs.h"
 #include "engine/model/conditions_3d.h"
@@ -31,7 +33,7 @@ double peak_resident_bytes() {
   return 0;
 }
 
-void solve_cube(benchmark::State& state) {
+void solve_cube(benchmark::State& state, Kinematics kinematics) {
   const int n = int(state.range(0));
   const double l0 = 0.01, side = n * l0;
   Material m;
@@ -46,12 +48,13 @@ void solve_cube(benchmark::State& state) {
     fix(body, Box3{0, 0, 0, l0, side, side});
     apply_force(body, Box3{side - l0, 0, 0, side, side, side}, {0, -1e6, 0});
     StaticSettings s;
-    s.kinematics = Kinematics::small;
+    s.kinematics = kinematics;
     s.tolerance = 1e-6;
     state.ResumeTiming();
     const StaticResult r = solve_static(body, s);
     state.PauseTiming();
     state.counters["particles"] = double(body.size());
+    state.counters["newton"] = double(r.iterations);
     state.counters["krylov"] = double(r.krylov_iterations);
     state.counters["setup_s"] = r.setup_seconds;
     state.counters["s_per_Mparticle"] = r.wall_seconds / (double(body.size()) * 1e-6);
@@ -62,10 +65,14 @@ void solve_cube(benchmark::State& state) {
 }
 
 const bool registered = [] {
-  auto* b = benchmark::RegisterBenchmark("solve3d_from_rest/cube / small / auto", solve_cube);
-  b->ArgName("side")->Arg(25)->Arg(50);
-  if (long_runs()) b->Arg(100);
-  b->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
+  for (const auto& [name, kinematics] :
+       {std::pair{"solve3d_from_rest/cube / small / auto", Kinematics::small},
+        std::pair{"solve3d_from_rest/cube / finite / auto", Kinematics::finite}}) {
+    auto* b = benchmark::RegisterBenchmark(name, solve_cube, kinematics);
+    b->ArgName("side")->Arg(25)->Arg(50);
+    if (long_runs()) b->Arg(100);
+    b->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
+  }
   return true;
 }();
 

@@ -71,6 +71,20 @@
 //    solve_dynamic and the Optimizer call it first. material_schema(), static_settings_schema(),
 //    ... list every key with its default, range and unit.
 //
+// 7. Three dimensions (engine/model/body_3d.h, engine/model/conditions_3d.h,
+//    engine/solve/static_solver_3d.h, docs/MODEL.md section 6): a Body3 on the cubic lattice with
+//    the same calls, boxes of six numbers and forces of three,
+//
+//      mpstopo::Body3<double> solid(steel, 0.0125, 2.0, mpstopo::SurfaceCorrection::directional);
+//      solid.fill({-0.025, 0.0, 0.0, 1.0, 0.1, 0.1});  // [xmin, ymin, zmin, xmax, ymax, zmax]
+//      solid.rebuild_bonds();
+//      mpstopo::fix(solid, {-0.025, 0.0, 0.0, 0.0, 0.1, 0.1});          // all six unknowns
+//      mpstopo::apply_force(solid, {0.9875, 0.0, 0.0, 1.0, 0.1, 0.1}, {0.0, -1e5, 0.0});
+//      mpstopo::solve_static(solid, s);                 // also solve_dynamic, lowest_frequency
+//
+//    Its columns: ux, uy, uz, the rotation vector tx, ty, tz, its quaternion qw, qx, qy, qz,
+//    fx, fy, fz, the torque mx, my, mz, sigma_m and von_mises (evaluate_von_mises).
+//
 // Only this header and <mpstopo/mpstopo_io.h> are the interface: the headers they include are
 // there for them and may change between versions; the engine's other headers (the Newton step,
 // the multilevel preconditioner, the sparse factorisations, ...) are neither installed nor in the

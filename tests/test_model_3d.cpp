@@ -7,6 +7,7 @@
 
 #include <Eigen/Geometry>
 #include <cmath>
+#include <string>
 
 #include "engine/model/force_evaluator_3d.h"
 #include "engine/model/simd_dispatch.h"
@@ -275,8 +276,9 @@ void compare_3d(const SimdKernels<Real>& simd, Kinematics kin, double tolerance)
          {&Particles3<Real>::qw, &Particles3<Real>::qx, &Particles3<Real>::qy, &Particles3<Real>::qz})
       worst_q = std::max(worst_q, std::abs(double((a.*col)[q]) - (b.*col)[q]));
   }
-  INFO(simd.instruction_set << " kinematics " << k << ": force " << worst_f / force_scale << ", stress "
-                            << worst_s / stress_scale << ", quaternion " << worst_q);
+  INFO(std::string(simd.instruction_set)
+       << " kinematics " << k << ": force " << worst_f / force_scale << ", stress " << worst_s / stress_scale
+       << ", quaternion " << worst_q);
   CHECK(worst_f < tolerance * force_scale);
   CHECK(worst_s < tolerance * stress_scale);
   CHECK(worst_q < tolerance);
@@ -287,8 +289,10 @@ void compare_3d(const SimdKernels<Real>& simd, Kinematics kin, double tolerance)
 TEST_CASE("3D SIMD kernels match their scalar twins for every instruction set and both kinematics") {
   for (const auto* t : runnable_simd_kernels<double>())
     for (const Kinematics kin : {Kinematics::finite, Kinematics::small}) compare_3d(*t, kin, 1e-12);
+  // Float: the 2D kernels' bound (1e-4); measured up to 2.1e-5 (stress) and 1.3e-5 (force) with the
+  // portable build's scalar twins, which have no fused multiply-add.
   for (const auto* t : runnable_simd_kernels<float>())
-    for (const Kinematics kin : {Kinematics::finite, Kinematics::small}) compare_3d(*t, kin, 2e-5);
+    for (const Kinematics kin : {Kinematics::finite, Kinematics::small}) compare_3d(*t, kin, 1e-4);
 }
 
 TEST_CASE(

@@ -468,3 +468,28 @@ TEST_CASE(
   CHECK(rf.krylov_iterations < 100);
   CHECK(rd.krylov_iterations == 0);
 }
+
+TEST_CASE("3D matrix-free Newton under finite kinematics: the direct Newton's answer") {
+  // GMRES on central differences of the finite-kinematics forces, preconditioned by the linear
+  // stiffness's two-level preconditioner, against Newton with LU steps: a cantilever of 4 through
+  // the depth, L/H = 10, under a tip load that turns its end by about 0.3 rad.
+  const auto solve_with = [](LinearSolver linear) {
+    test::Cantilever3 beam = test::cantilever3(0.5, 0.05, 4, {0, -4e4, 0});
+    StaticSettings s;
+    s.kinematics = Kinematics::finite;
+    s.linear_solver = linear;
+    s.tolerance = 1e-8;
+    const StaticResult r = solve_static(beam.body, s);
+    REQUIRE_MESSAGE(r.converged, r.failure);
+    return std::pair{tip_of(beam), r};
+  };
+  const auto [direct, rd] = solve_with(LinearSolver::direct);
+  const auto [free, rf] = solve_with(LinearSolver::matrix_free);
+  MESSAGE("tip: direct (" << direct[0] << ", " << direct[1] << ") m in " << rd.iterations
+                          << " Newton iterations, matrix-free (" << free[0] << ", " << free[1] << ") m in "
+                          << rf.iterations << " (" << rf.krylov_iterations << " GMRES iterations)");
+  CHECK(std::abs(direct[1]) > 0.05 * 0.5);  // a large deflection: more than 5 % of the length
+  CHECK(free[1] == doctest::Approx(direct[1]).epsilon(1e-6));
+  CHECK(free[0] == doctest::Approx(direct[0]).epsilon(1e-5));
+  CHECK(rf.krylov_iterations > 0);
+}

@@ -18,9 +18,11 @@ std::string describe(const Box3& b) {
   return out.str();
 }
 
-// The bytes a particle of a static 3D solve needs, measured (README, "Three dimensions"): a direct
-// solve's factorisation dominates. A lower bound, checked before anything is allocated.
-constexpr double bytes_per_particle_3d = 600;
+// Peak resident memory of a small-kinematics static 3D solve, bytes a particle (measured at 10^6
+// particles: 1.48 kB, README "Three dimensions"); finite kinematics needs far more. A lower bound,
+// checked before anything is allocated: a domain that needs more than the machine has can only
+// fail later.
+constexpr double bytes_per_particle_3d = 1400;
 
 void check_domain_fits(const Scene& scene) {
   const double l0 = scene.lattice.spacing;

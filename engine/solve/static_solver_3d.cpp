@@ -8,6 +8,7 @@
 
 #include "engine/model/force_evaluator_3d.h"
 #include "engine/model/residual.h"
+#include "engine/model/simd_dispatch.h"
 #include "engine/model/tangent_3d.h"
 #include "engine/solve/frequencies_3d.h"
 #include "engine/solve/krylov.h"
@@ -157,19 +158,87 @@ class LinearStiffness3 {
   Column<Real> ux, uy, uz, tx, ty, tz, sigma, fx, fy, fz, mx, my, mz;
 };
 
+// K v at the body's current state under finite kinematics, by central differences of the kernel's
+// forces, -(F(q + h v) - F(q - h v)) / 2h, in columns of its own: the tangent without assembling it.
+// h moves the largest unknown of v by 1e-6 l0 (a rotation by 1e-6 rad): the truncation error
+// (h^2) and the cancellation (1e-16 |F| / h) are both far below the Krylov tolerance.
+template <class Real>
+class TangentProducts3 {
+ public:
+  TangentProducts3(const Body3<Real>& body, const DofMap3& dofs, KernelPath kernel)
+      : body_(body), dofs_(dofs), kernel_(kernel) {
+    for (auto* c : {&ux, &uy, &uz, &tx, &ty, &tz, &qw, &qx, &qy, &qz, &sigma, &fx, &fy, &fz, &mx, &my, &mz})
+      c->assign(body.size(), Real(0));
+  }
+  void operator()(const Eigen::VectorXd& v, Eigen::VectorXd& out) {
+    const double l0 = body_.spacing();
+    double largest = 0;
+    for (std::size_t p = 0; p < body_.size(); ++p)
+      for (int d = 0; d < 6; ++d)
+        if (const int e = dofs_.at(p, d); e >= 0)
+          largest = std::max(largest, std::abs(v[e]) * (d < 3 ? 1.0 : l0));
+    out.setZero(dofs_.count);
+    if (!(largest > 0)) return;
+    const double h = 1e-6 * l0 / largest;
+    forces_at(v, h);
+    add_forces(out, -0.5 / h);
+    forces_at(v, -h);
+    add_forces(out, 0.5 / h);
+  }
+
+ private:
+  void forces_at(const Eigen::VectorXd& v, double h) {
+    const auto& p = body_.particles;
+    const Column<Real>* from[6] = {&p.ux, &p.uy, &p.uz, &p.tx, &p.ty, &p.tz};
+    Column<Real>* to[6] = {&ux, &uy, &uz, &tx, &ty, &tz};
+    for_each_chunk(body_.size(), [&](std::size_t begin, std::size_t end) {
+      for (std::size_t q = begin; q < end; ++q)
+        for (int d = 0; d < 6; ++d) {
+          const int e = dofs_.at(q, d);
+          (*to[d])[q] = Real(double((*from[d])[q]) + (e >= 0 ? h * v[e] : 0.0));
+        }
+    });
+    const auto& table = kernel_table<Real>(kernel_);
+    for_each_chunk(body_.size(), [&](std::size_t begin, std::size_t end) {
+      table.quaternions(tx.data(), ty.data(), tz.data(), begin, end, qw.data(), qx.data(), qy.data(),
+                        qz.data());
+    });
+    const kernels::StateView3<Real> state{ux.data(), uy.data(), uz.data(), tx.data(), ty.data(),
+                                          tz.data(), qw.data(), qx.data(), qy.data(), qz.data()};
+    evaluate_forces(body_, Kinematics::finite, state,
+                    {sigma.data(), fx.data(), fy.data(), fz.data(), mx.data(), my.data(), mz.data()},
+                    kernel_);
+  }
+  void add_forces(Eigen::VectorXd& out, double scale) const {
+    const Column<Real>* f[6] = {&fx, &fy, &fz, &mx, &my, &mz};
+    for_each_chunk(body_.size(), [&](std::size_t begin, std::size_t end) {
+      for (std::size_t q = begin; q < end; ++q)
+        for (int d = 0; d < 6; ++d)
+          if (const int e = dofs_.at(q, d); e >= 0) out[e] += scale * double((*f[d])[q]);
+    });
+  }
+
+  const Body3<Real>& body_;
+  const DofMap3& dofs_;
+  KernelPath kernel_;
+  Column<Real> ux, uy, uz, tx, ty, tz, qw, qx, qy, qz, sigma, fx, fy, fz, mx, my, mz;
+};
+
 // How the step K dq = r is solved (engine/solve/static_solver_3d.h).
 enum class StepMethod { direct, assembled_krylov, matrix_free };
 
 template <class Real>
 StepMethod step_method(LinearSolver choice, Kinematics kinematics, int unknowns) {
-  // The matrix-free products are the linear model's; in single precision they would floor the
-  // conjugate gradients' residual near float's resolution: the assembled tangent in double then.
-  const bool matrix_free = kinematics == Kinematics::small && std::is_same_v<Real, double>;
+  // The matrix-free products need double precision: in float they would floor the Krylov
+  // residual near float's resolution (and the finite differences lose their digits); the
+  // assembled tangent then.
+  const bool matrix_free = std::is_same_v<Real, double>;
   if (choice == LinearSolver::direct) return StepMethod::direct;
   if (choice == LinearSolver::automatic) {
     // Measured on the scenes of scenes/3d: the torsion bar's 19 000 unknowns took 2.9 s and
     // 0.64 GB directly, 0.2 s and 0.03 GB matrix-free; below 3 000 the factorisation is as quick.
-    if (unknowns <= (matrix_free ? 3000 : 30000)) return StepMethod::direct;
+    // Finite kinematics: its LU is quick below 30 000, where GMRES needs many iterations a step.
+    if (unknowns <= (kinematics == Kinematics::small ? 3000 : 30000)) return StepMethod::direct;
   }
   return matrix_free ? StepMethod::matrix_free : StepMethod::assembled_krylov;
 }
@@ -184,7 +253,8 @@ class StepSolver {
         dofs_(dofs),
         kinematics_(s.kinematics),
         method_(step_method<Real>(s.linear_solver, s.kinematics, dofs.count)),
-        stiffness_(body, dofs, s.kernel) {
+        stiffness_(body, dofs, s.kernel),
+        tangent_(body, dofs, s.kernel) {
     same_particle_.assign(std::size_t(dofs.count), 0);
     for (std::size_t e = 0; e < dofs.equation.size(); ++e)
       if (dofs.equation[e] >= 0) same_particle_[std::size_t(dofs.equation[e])] = int(e / 6);
@@ -230,7 +300,12 @@ class StepSolver {
     if (method_ == StepMethod::direct) return factor_.solve(r, dq);
     LinearOperator a, m;
     if (method_ == StepMethod::matrix_free) {
-      a = [this](const Eigen::VectorXd& v, Eigen::VectorXd& out) { stiffness_(v, out); };
+      // Finite kinematics: products of the tangent at the iterate, preconditioned by the linear
+      // stiffness's two-level preconditioner (the reference's: built once).
+      if (kinematics_ == Kinematics::small)
+        a = [this](const Eigen::VectorXd& v, Eigen::VectorXd& out) { stiffness_(v, out); };
+      else
+        a = [this](const Eigen::VectorXd& v, Eigen::VectorXd& out) { tangent_(v, out); };
       m = [this](const Eigen::VectorXd& v, Eigen::VectorXd& out) { two_level_.apply(v, out); };
     } else {
       a = [this](const Eigen::VectorXd& v, Eigen::VectorXd& out) { out = kt_.transpose() * v; };
@@ -248,7 +323,10 @@ class StepSolver {
     const KrylovResult result =
         kinematics_ == Kinematics::small ? conjugate_gradients(a, m, r, dq, k) : gmres(a, m, r, dq, k);
     krylov_iterations += result.iterations;
-    return result.converged && dq.allFinite();
+    // An inexact Newton step converges for any forcing term below one: a GMRES solve that stalls
+    // short of its tolerance but below 1e-2 is still taken (as in 2D).
+    const bool good_enough = kinematics_ == Kinematics::finite && result.relative_residual <= 1e-2;
+    return (result.converged || good_enough) && dq.allFinite();
   }
 
   long long krylov_iterations = 0;
@@ -259,6 +337,7 @@ class StepSolver {
   Kinematics kinematics_;
   StepMethod method_;
   LinearStiffness3<Real> stiffness_;
+  TangentProducts3<Real> tangent_;
   TwoLevelPreconditioner3 two_level_;
   bool prepared_ = false;
   SparseTransposed kt_;
@@ -296,13 +375,22 @@ bool newton_at(Body3<Real>& body, const StaticSettings& s, const SolveBudget& bu
     if (!linear || !factored) {
       const auto t0 = std::chrono::steady_clock::now();
       if (!step.prepare()) {
-        result.failure = "the tangent is singular (a part that can move without resistance)";
+        result.failure =
+            step.method() == StepMethod::direct
+                ? "the tangent's factorisation failed (a part that can move without resistance, or a "
+                  "body too large to factorise: linear_solver = \"auto\" solves those iteratively)"
+                : "the preconditioner's coarse matrix is singular (a part that can move without "
+                  "resistance)";
         return false;
       }
       setup += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       factored = true;
     }
-    const double inner = std::min(1e-2, 0.1 * target / std::max(r, 1e-300));
+    // The Krylov tolerance: the linear model's one step must reach the target; an inexact Newton
+    // step (finite kinematics) need only reduce the residual by a forcing term of 1e-3 (as in 2D,
+    // engine/solve/newton_step.cpp), tighter only as the target nears.
+    const double to_target = 0.1 * target / std::max(r, 1e-300);
+    const double inner = linear ? std::min(1e-2, to_target) : std::min(1e-2, std::max(1e-3, to_target));
     Eigen::VectorXd dq;
     if (!step.solve(residual_vector(body, dofs, load_scale), dq, inner, stop)) {
       result.failure = budget.exhausted() ? budget.reason()
