@@ -5,14 +5,14 @@
 // - "newton": Newton's method on the exact tangent (engine/model/tangent_3d.h), globalised by the
 //   natural monotonicity test, with load increments that halve when one fails (finite kinematics);
 //   small kinematics is linear and one step solves it. The step K dq = R is solved by a sparse
-//   factorisation ("direct"; CHOLMOD for small kinematics, UMFPACK for finite), or ("matrix_free")
-//   for small kinematics in double precision by conjugate gradients on the force kernel's
-//   products, preconditioned by the two-level preconditioner of engine/solve/two_level_3d.h
-//   (block Jacobi and the six rigid modes of aggregates of 4 x 4 x 4 cells, larger above about
-//   5 000 aggregates), without assembling K; otherwise by a Krylov method (GMRES for finite
-//   kinematics) on the assembled tangent with its 6 x 6 diagonal blocks (the 3D multilevel
-//   hierarchy for the tangent does not exist yet). "auto": direct up to 3 000 free unknowns for
-//   small kinematics (30 000 for finite), the Krylov solve above.
+//   factorisation ("direct"; CHOLMOD for small kinematics, UMFPACK for finite), or ("matrix_free",
+//   in double precision) without assembling K: conjugate gradients on the linear model's force
+//   kernel (small kinematics), GMRES on central differences of the finite-kinematics forces
+//   (finite), both preconditioned by the two-level preconditioner of the linear stiffness
+//   (engine/solve/two_level_3d.h: block Jacobi and the six rigid modes of aggregates of 4 x 4 x 4
+//   cells, larger above about 5 000 aggregates). In single precision the Krylov solves run on the
+//   assembled tangent with its 6 x 6 diagonal blocks. "auto": direct up to 3 000 free unknowns for
+//   small kinematics (30 000 for finite), matrix-free above.
 // - "dynamic_relaxation": symplectic Euler with Underwood's adaptive damping, as in 2D.
 #pragma once
 
