@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 
+#include "engine/model/chunk_rows.h"
 #include "engine/model/dual.h"
 #include "engine/model/force_evaluator.h"
 #include "kernels/bond_model.h"
@@ -91,13 +92,6 @@ SigmaGradient sigma_gradients(const Body<Real>& body, const kernels::StateView<R
   });
   return out;
 }
-
-// The rows of one chunk of particles, before they are joined into one matrix.
-struct ChunkRows {
-  std::vector<int> row_length;  // per equation of the chunk, in order
-  std::vector<int> columns;
-  std::vector<double> values;
-};
 
 template <Kinematics K, class Real>
 SparseTransposed assemble(const Body<Real>& body, const kernels::StateView<Real>& p, const DofMap& dofs) {
@@ -206,25 +200,7 @@ SparseTransposed assemble(const Body<Real>& body, const kernels::StateView<Real>
     }
   });
 
-  SparseTransposed kt(dofs.count, dofs.count);
-  std::size_t nnz = 0;
-  for (const auto& c : chunks) nnz += c.values.size();
-  kt.resizeNonZeros(Eigen::Index(nnz));
-  int* outer = kt.outerIndexPtr();
-  int* inner = kt.innerIndexPtr();
-  double* values = kt.valuePtr();
-  std::size_t row = 0, at = 0;
-  outer[0] = 0;
-  for (const auto& c : chunks) {
-    std::copy(c.columns.begin(), c.columns.end(), inner + at);
-    std::copy(c.values.begin(), c.values.end(), values + at);
-    for (const int length : c.row_length) {
-      outer[row + 1] = outer[row] + length;
-      ++row;
-    }
-    at += c.values.size();
-  }
-  return kt;
+  return join_chunk_rows(chunks, dofs.count);
 }
 
 // sigma_m_i of (7) as a dual number of (q_i, q_j) for one neighbour j, and its value alone.

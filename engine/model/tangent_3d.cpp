@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 
+#include "engine/model/chunk_rows.h"
 #include "engine/model/dual.h"
 #include "engine/model/force_evaluator.h"
 #include "kernels/bond_model_3d.h"
@@ -94,11 +95,6 @@ SigmaGradient sigma_gradients(const Body3<Real>& body, const std::vector<Slot>& 
   });
   return out;
 }
-
-struct ChunkRows {
-  std::vector<int> row_length, columns;
-  std::vector<double> values;
-};
 
 using Block = std::array<double, 36>;  // [6 row + col]
 
@@ -203,25 +199,7 @@ SparseTransposed assemble(const Body3<Real>& body, const DofMap3& dofs) {
     }
   });
 
-  SparseTransposed kt(dofs.count, dofs.count);
-  std::size_t nnz = 0;
-  for (const auto& c : chunks) nnz += c.values.size();
-  kt.resizeNonZeros(Eigen::Index(nnz));
-  int* outer = kt.outerIndexPtr();
-  int* inner = kt.innerIndexPtr();
-  double* values = kt.valuePtr();
-  std::size_t row = 0, at = 0;
-  outer[0] = 0;
-  for (const auto& c : chunks) {
-    std::copy(c.columns.begin(), c.columns.end(), inner + at);
-    std::copy(c.values.begin(), c.values.end(), values + at);
-    for (const int length : c.row_length) {
-      outer[row + 1] = outer[row] + length;
-      ++row;
-    }
-    at += c.values.size();
-  }
-  return kt;
+  return join_chunk_rows(chunks, dofs.count);
 }
 
 // Duals of particle i's own unknowns alone (j's are constants): the derivatives a diagonal block needs.

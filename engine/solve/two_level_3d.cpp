@@ -50,7 +50,7 @@ bool TwoLevelPreconditioner3::build(const Body3<Real>& body, const DofMap3& dofs
       for (int c = 0; c < 6; ++c) jacobi_[36 * q + std::size_t(6 * r + c)] = float(inverse(r, c));
   });
   // Aggregates: the cells of each block of B^3 on a dense grid of blocks.
-  std::array<std::int32_t, 3> lo{std::numeric_limits<std::int32_t>::max(), 0, 0}, hi{};
+  std::array<std::int32_t, 3> lo{}, hi{};
   lo.fill(std::numeric_limits<std::int32_t>::max());
   hi.fill(std::numeric_limits<std::int32_t>::min());
   const Column<std::int32_t>* cell[3] = {&p.i, &p.j, &p.k};
@@ -94,22 +94,21 @@ bool TwoLevelPreconditioner3::build(const Body3<Real>& body, const DofMap3& dofs
     }
   }
   // An aggregate whose every unknown is held (a clamp) has no coarse unknowns; the others six.
-  std::vector<std::int32_t> coarse_first(aggregates, -1);
+  coarse_first_.assign(aggregates, -1);
   coarse_dofs_ = 0;
   for (std::size_t a = 0; a < aggregates; ++a) {
     bool any = false;
     for (std::uint32_t m = member_start_[a]; m < member_start_[a + 1] && !any; ++m)
       for (int d = 0; d < 6; ++d) any = any || dofs.at(members_[m], d) >= 0;
-    if (any) coarse_first[a] = coarse_dofs_, coarse_dofs_ += 6;
+    if (any) coarse_first_[a] = coarse_dofs_, coarse_dofs_ += 6;
   }
-  coarse_first_ = coarse_first;
   // Probing: for each colour and mode, v = the sum of the mode over the colour's aggregates.
   std::vector<Eigen::Triplet<double>> entries;
   Eigen::VectorXd v(dofs.count), w, c;
   for (int colour = 0; colour < 27; ++colour) {
     const int ci = colour % 3, cj = (colour / 3) % 3, ck = colour / 9;
     const auto coloured = [&](std::size_t a) {
-      return where[a][0] % 3 == ci && where[a][1] % 3 == cj && where[a][2] % 3 == ck && coarse_first[a] >= 0;
+      return where[a][0] % 3 == ci && where[a][1] % 3 == cj && where[a][2] % 3 == ck && coarse_first_[a] >= 0;
     };
     bool present = false;
     for (std::size_t a = 0; a < aggregates && !present; ++a) present = coloured(a);
@@ -129,7 +128,7 @@ bool TwoLevelPreconditioner3::build(const Body3<Real>& body, const DofMap3& dofs
       restrict_to(w, c);
       // Aggregate b sees the one aggregate of this colour beside it (or itself).
       for (std::size_t b = 0; b < aggregates; ++b) {
-        if (coarse_first[b] < 0) continue;
+        if (coarse_first_[b] < 0) continue;
         long long at[3];
         const int want[3] = {ci, cj, ck};
         for (int d = 0; d < 3; ++d) {
@@ -140,11 +139,11 @@ bool TwoLevelPreconditioner3::build(const Body3<Real>& body, const DofMap3& dofs
             at[2] >= blocks[2])
           continue;
         const std::int32_t a = number[grid_index(at[0], at[1], at[2])];
-        if (a < 0 || coarse_first[std::size_t(a)] < 0) continue;
+        if (a < 0 || coarse_first_[std::size_t(a)] < 0) continue;
         for (int row = 0; row < 6; ++row) {
-          const double value = c[coarse_first[b] + row];
+          const double value = c[coarse_first_[b] + row];
           if (value != 0)
-            entries.emplace_back(coarse_first[b] + row, coarse_first[std::size_t(a)] + mode, value);
+            entries.emplace_back(coarse_first_[b] + row, coarse_first_[std::size_t(a)] + mode, value);
         }
       }
     }
