@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <memory>
+#include <optional>
 #include <type_traits>
 
 #include "engine/model/force_evaluator_3d.h"
@@ -118,36 +119,54 @@ void restore(Particles3<Real>& p, const std::vector<Column<Real>>& saved) {
   for (int d = 0; d < 6; ++d) *u.q[d] = saved[std::size_t(d)];
 }
 
-// K v = -F(v) of the linear model (small kinematics), with the force kernel in columns of its own:
-// the linear stiffness without assembling it.
+// A state of its own over a body's particles and the forces of it: base + h v on the free
+// unknowns (base the body's state, or zero), its quaternions, and the force kernel's two passes,
+// with the body's bonds. What the matrix-free products below evaluate.
 template <class Real>
-class LinearStiffness3 {
+class WorkState3 {
  public:
-  LinearStiffness3(const Body3<Real>& body, const DofMap3& dofs, KernelPath kernel)
+  // The quaternion columns only for finite kinematics: the largest solves are linear.
+  WorkState3(const Body3<Real>& body, const DofMap3& dofs, KernelPath kernel, Kinematics kinematics)
       : body_(body), dofs_(dofs), kernel_(kernel) {
     for (auto* c : {&ux, &uy, &uz, &tx, &ty, &tz, &sigma, &fx, &fy, &fz, &mx, &my, &mz})
       c->assign(body.size(), Real(0));
+    if (kinematics == Kinematics::finite)
+      for (auto* c : {&qw, &qx, &qy, &qz}) c->assign(body.size(), Real(0));
   }
-  void operator()(const Eigen::VectorXd& v, Eigen::VectorXd& out) {
-    Column<Real>* q[6] = {&ux, &uy, &uz, &tx, &ty, &tz};
+
+  // The forces at (from the body's state, or zero) + h v, under the kinematics it was made for.
+  void evaluate(const Eigen::VectorXd& v, double h, bool from_body, Kinematics kinematics) {
+    const auto& p = body_.particles;
+    const Column<Real>* base[6] = {&p.ux, &p.uy, &p.uz, &p.tx, &p.ty, &p.tz};
+    Column<Real>* to[6] = {&ux, &uy, &uz, &tx, &ty, &tz};
     for_each_chunk(body_.size(), [&](std::size_t begin, std::size_t end) {
-      for (std::size_t p = begin; p < end; ++p)
+      for (std::size_t q = begin; q < end; ++q)
         for (int d = 0; d < 6; ++d) {
-          const int e = dofs_.at(p, d);
-          (*q[d])[p] = e >= 0 ? Real(v[e]) : Real(0);
+          const int e = dofs_.at(q, d);
+          (*to[d])[q] = Real((from_body ? double((*base[d])[q]) : 0.0) + (e >= 0 ? h * v[e] : 0.0));
         }
     });
+    if (kinematics == Kinematics::finite) {
+      const auto& table = kernel_table<Real>(kernel_);
+      for_each_chunk(body_.size(), [&](std::size_t begin, std::size_t end) {
+        table.quaternions(tx.data(), ty.data(), tz.data(), begin, end, qw.data(), qx.data(), qy.data(),
+                          qz.data());
+      });
+    }
     const kernels::StateView3<Real> state{ux.data(), uy.data(), uz.data(), tx.data(), ty.data(),
-                                          tz.data(), nullptr,   nullptr,   nullptr,   nullptr};
-    evaluate_forces(body_, Kinematics::small, state,
+                                          tz.data(), qw.data(), qx.data(), qy.data(), qz.data()};
+    evaluate_forces(body_, kinematics, state,
                     {sigma.data(), fx.data(), fy.data(), fz.data(), mx.data(), my.data(), mz.data()},
                     kernel_);
-    out.resize(dofs_.count);
+  }
+
+  // out += scale x the forces on the free unknowns.
+  void add_forces(Eigen::VectorXd& out, double scale) const {
     const Column<Real>* f[6] = {&fx, &fy, &fz, &mx, &my, &mz};
     for_each_chunk(body_.size(), [&](std::size_t begin, std::size_t end) {
-      for (std::size_t p = begin; p < end; ++p)
+      for (std::size_t q = begin; q < end; ++q)
         for (int d = 0; d < 6; ++d)
-          if (const int e = dofs_.at(p, d); e >= 0) out[e] = -double((*f[d])[p]);
+          if (const int e = dofs_.at(q, d); e >= 0) out[e] += scale * double((*f[d])[q]);
     });
   }
 
@@ -155,21 +174,35 @@ class LinearStiffness3 {
   const Body3<Real>& body_;
   const DofMap3& dofs_;
   KernelPath kernel_;
-  Column<Real> ux, uy, uz, tx, ty, tz, sigma, fx, fy, fz, mx, my, mz;
+  Column<Real> ux, uy, uz, tx, ty, tz, qw, qx, qy, qz, sigma, fx, fy, fz, mx, my, mz;
+};
+
+// K v = -F(v) of the linear model (small kinematics): the linear stiffness without assembling it.
+template <class Real>
+class LinearStiffness3 {
+ public:
+  LinearStiffness3(const Body3<Real>& body, const DofMap3& dofs, KernelPath kernel)
+      : dofs_(dofs), work_(body, dofs, kernel, Kinematics::small) {}
+  void operator()(const Eigen::VectorXd& v, Eigen::VectorXd& out) {
+    work_.evaluate(v, 1.0, false, Kinematics::small);
+    out.setZero(dofs_.count);
+    work_.add_forces(out, -1.0);
+  }
+
+ private:
+  const DofMap3& dofs_;
+  WorkState3<Real> work_;
 };
 
 // K v at the body's current state under finite kinematics, by central differences of the kernel's
-// forces, -(F(q + h v) - F(q - h v)) / 2h, in columns of its own: the tangent without assembling it.
-// h moves the largest unknown of v by 1e-6 l0 (a rotation by 1e-6 rad): the truncation error
-// (h^2) and the cancellation (1e-16 |F| / h) are both far below the Krylov tolerance.
+// forces, -(F(q + h v) - F(q - h v)) / 2h: the tangent without assembling it. h moves the largest
+// unknown of v by 1e-6 l0 (a rotation by 1e-6 rad): the truncation error (h^2) and the
+// cancellation (1e-16 |F| / h) are both far below the Krylov tolerance.
 template <class Real>
 class TangentProducts3 {
  public:
   TangentProducts3(const Body3<Real>& body, const DofMap3& dofs, KernelPath kernel)
-      : body_(body), dofs_(dofs), kernel_(kernel) {
-    for (auto* c : {&ux, &uy, &uz, &tx, &ty, &tz, &qw, &qx, &qy, &qz, &sigma, &fx, &fy, &fz, &mx, &my, &mz})
-      c->assign(body.size(), Real(0));
-  }
+      : body_(body), dofs_(dofs), work_(body, dofs, kernel, Kinematics::finite) {}
   void operator()(const Eigen::VectorXd& v, Eigen::VectorXd& out) {
     const double l0 = body_.spacing();
     double largest = 0;
@@ -180,48 +213,16 @@ class TangentProducts3 {
     out.setZero(dofs_.count);
     if (!(largest > 0)) return;
     const double h = 1e-6 * l0 / largest;
-    forces_at(v, h);
-    add_forces(out, -0.5 / h);
-    forces_at(v, -h);
-    add_forces(out, 0.5 / h);
+    work_.evaluate(v, h, true, Kinematics::finite);
+    work_.add_forces(out, -0.5 / h);
+    work_.evaluate(v, -h, true, Kinematics::finite);
+    work_.add_forces(out, 0.5 / h);
   }
 
  private:
-  void forces_at(const Eigen::VectorXd& v, double h) {
-    const auto& p = body_.particles;
-    const Column<Real>* from[6] = {&p.ux, &p.uy, &p.uz, &p.tx, &p.ty, &p.tz};
-    Column<Real>* to[6] = {&ux, &uy, &uz, &tx, &ty, &tz};
-    for_each_chunk(body_.size(), [&](std::size_t begin, std::size_t end) {
-      for (std::size_t q = begin; q < end; ++q)
-        for (int d = 0; d < 6; ++d) {
-          const int e = dofs_.at(q, d);
-          (*to[d])[q] = Real(double((*from[d])[q]) + (e >= 0 ? h * v[e] : 0.0));
-        }
-    });
-    const auto& table = kernel_table<Real>(kernel_);
-    for_each_chunk(body_.size(), [&](std::size_t begin, std::size_t end) {
-      table.quaternions(tx.data(), ty.data(), tz.data(), begin, end, qw.data(), qx.data(), qy.data(),
-                        qz.data());
-    });
-    const kernels::StateView3<Real> state{ux.data(), uy.data(), uz.data(), tx.data(), ty.data(),
-                                          tz.data(), qw.data(), qx.data(), qy.data(), qz.data()};
-    evaluate_forces(body_, Kinematics::finite, state,
-                    {sigma.data(), fx.data(), fy.data(), fz.data(), mx.data(), my.data(), mz.data()},
-                    kernel_);
-  }
-  void add_forces(Eigen::VectorXd& out, double scale) const {
-    const Column<Real>* f[6] = {&fx, &fy, &fz, &mx, &my, &mz};
-    for_each_chunk(body_.size(), [&](std::size_t begin, std::size_t end) {
-      for (std::size_t q = begin; q < end; ++q)
-        for (int d = 0; d < 6; ++d)
-          if (const int e = dofs_.at(q, d); e >= 0) out[e] += scale * double((*f[d])[q]);
-    });
-  }
-
   const Body3<Real>& body_;
   const DofMap3& dofs_;
-  KernelPath kernel_;
-  Column<Real> ux, uy, uz, tx, ty, tz, qw, qx, qy, qz, sigma, fx, fy, fz, mx, my, mz;
+  WorkState3<Real> work_;
 };
 
 // How the step K dq = r is solved (engine/solve/static_solver_3d.h).
@@ -252,9 +253,14 @@ class StepSolver {
       : body_(body),
         dofs_(dofs),
         kinematics_(s.kinematics),
-        method_(step_method<Real>(s.linear_solver, s.kinematics, dofs.count)),
-        stiffness_(body, dofs, s.kernel),
-        tangent_(body, dofs, s.kernel) {
+        method_(step_method<Real>(s.linear_solver, s.kinematics, dofs.count)) {
+    // The work columns of the matrix-free products, only for the solves that use them: the
+    // linear stiffness's for the preconditioner (and the small-kinematics operator), the
+    // tangent's for finite kinematics.
+    if (method_ == StepMethod::matrix_free) {
+      stiffness_.emplace(body, dofs, s.kernel);
+      if (kinematics_ == Kinematics::finite) tangent_.emplace(body, dofs, s.kernel);
+    }
     same_particle_.assign(std::size_t(dofs.count), 0);
     for (std::size_t e = 0; e < dofs.equation.size(); ++e)
       if (dofs.equation[e] >= 0) same_particle_[std::size_t(dofs.equation[e])] = int(e / 6);
@@ -271,9 +277,9 @@ class StepSolver {
       int block = 4;
       while (6.0 * double(body_.size()) / (double(block) * block * block) > 30000) ++block;
       if (!prepared_)
-        prepared_ =
-            two_level_.build(body_, dofs_, block,
-                             [this](const Eigen::VectorXd& v, Eigen::VectorXd& out) { stiffness_(v, out); });
+        prepared_ = two_level_.build(
+            body_, dofs_, block,
+            [this](const Eigen::VectorXd& v, Eigen::VectorXd& out) { (*stiffness_)(v, out); });
       return prepared_;
     }
     kt_ = assemble_tangent(body_, kinematics_, dofs_);
@@ -303,9 +309,9 @@ class StepSolver {
       // Finite kinematics: products of the tangent at the iterate, preconditioned by the linear
       // stiffness's two-level preconditioner (the reference's: built once).
       if (kinematics_ == Kinematics::small)
-        a = [this](const Eigen::VectorXd& v, Eigen::VectorXd& out) { stiffness_(v, out); };
+        a = [this](const Eigen::VectorXd& v, Eigen::VectorXd& out) { (*stiffness_)(v, out); };
       else
-        a = [this](const Eigen::VectorXd& v, Eigen::VectorXd& out) { tangent_(v, out); };
+        a = [this](const Eigen::VectorXd& v, Eigen::VectorXd& out) { (*tangent_)(v, out); };
       m = [this](const Eigen::VectorXd& v, Eigen::VectorXd& out) { two_level_.apply(v, out); };
     } else {
       a = [this](const Eigen::VectorXd& v, Eigen::VectorXd& out) { out = kt_.transpose() * v; };
@@ -336,8 +342,8 @@ class StepSolver {
   const DofMap3& dofs_;
   Kinematics kinematics_;
   StepMethod method_;
-  LinearStiffness3<Real> stiffness_;
-  TangentProducts3<Real> tangent_;
+  std::optional<LinearStiffness3<Real>> stiffness_;
+  std::optional<TangentProducts3<Real>> tangent_;
   TwoLevelPreconditioner3 two_level_;
   bool prepared_ = false;
   SparseTransposed kt_;
