@@ -146,6 +146,7 @@ set(io_public_headers
   engine/io/scene_setup.h
   engine/io/scene_setup_3d.h
   engine/io/simulation.h
+  engine/io/solid_view.h
   engine/io/vtk_files.h
   engine/model/cell_outline.h)
 set(MPSTOPO_INCLUDE_ROOT ${PROJECT_BINARY_DIR}/include)

@@ -108,6 +108,7 @@ if(MPSTOPO_TOOLS)
     io/scene_setup_3d.cpp
     io/scene_toml.cpp
     io/simulation.cpp
+    io/solid_view.cpp
     io/vtk_files.cpp
   )
   add_library(mpstopo::io ALIAS mpstopo_io)

@@ -20,7 +20,8 @@
 //    cell_outline (engine/model/cell_outline.h); pictures (engine/io/picture.h,
 //    engine/io/plot.h, engine/io/body_pictures.h): write_picture (one square per particle,
 //    coloured by a value), write_plot (line plots), write_topology_picture and
-//    write_deformed_picture; PNG, SVG or PDF by the file's extension. Each throws
+//    write_deformed_picture; of a 3D body write_solid_picture (a rendered view, the cells of
+//    engine/io/solid_view.h) and write_section_picture; PNG, SVG or PDF by the file's extension. Each throws
 //    std::runtime_error (EnvironmentError) naming the file when it cannot write.
 //
 // 3. The settings' keys of a scene's tables (engine/io/scene_keys.h): settings_tables() (what
@@ -44,4 +45,5 @@
 #include "engine/io/scene_setup.h"
 #include "engine/io/scene_setup_3d.h"
 #include "engine/io/simulation.h"
+#include "engine/io/solid_view.h"
 #include "engine/io/vtk_files.h"

@@ -130,7 +130,7 @@ python3 -c 'import json, sys; s = json.load(open(sys.argv[1]))["settings"]; sys.
 
 # A 3D scene ([lattice] dimension = 3): the files of a 2D run with z beside x and y, k beside i and j.
 expect_status 0 "3D bracket" "$bin" simulate "$scenes/3d/bracket.toml" -o "$work/solid" --quiet
-for f in summary.json particles.csv state.vtu von_mises.png; do [ -s "$work/solid/$f" ] || fail "3D: $f missing"; done
+for f in summary.json particles.csv state.vtu von_mises.png section_x.png section_y.png section_z.png; do [ -s "$work/solid/$f" ] || fail "3D: $f missing"; done
 head -1 "$work/solid/particles.csv" | grep -q '^i,j,k,x0,y0,z0,ux,uy,uz,rotation_x,rotation_y,rotation_z,von_mises,hydrostatic$' ||
   fail "3D particles.csv header: $(head -1 "$work/solid/particles.csv")"
 python3 -c 'import json, sys; j = json.load(open(sys.argv[1])); d = j["probes"]["arm_tip"]["displacement"]; sys.exit(not (j["dimension"] == 3 and j["valid"] and len(d) == 3 and d[1] < 0 and d[2] > 0))' \

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "engine/io/scene.h"
+#include "engine/io/solid_view.h"
 #include "engine/model/body.h"
 #include "engine/model/body_3d.h"
 
@@ -39,12 +40,26 @@ template <class Real>
 double write_deformed_picture(const std::filesystem::path& file, const Body<Real>& body, const Scene& scene,
                               const SceneMarks& marks, const std::string& what, double magnification = 0);
 
-// The cubic lattice's marks and deformed picture, for now the body's middle layer in z seen along
-// z (the section's particles moved by their x and y displacement, turned by their rotation about z).
+// The cubic lattice's rendered view (engine/io/solid_view.h): the body's cells seen obliquely,
+// their faces on its surface shaded and coloured by von Mises, the supports dark, the loads as
+// arrows. Deformed: each cell moved by its displacement and turned by its rotation, both times
+// `magnification` (0 picks one as the 2D picture does); else the reference configuration.
+// Returns the magnification used (0 for the reference).
 template <class Real>
-SceneMarks scene_marks(const Scene& scene, const Body3<Real>& full);
+double write_solid_picture(const std::filesystem::path& file, const Body3<Real>& body, const Scene& scene,
+                           const std::string& what, double magnification = 0, bool deformed = true);
+// The cells that view draws: each surface cell's corners where the surface cells around a lattice
+// vertex move it (each rigidly, by its displacement and rotation times `magnification`), on
+// average, so that cells turned against each other leave no seam; 0 is the reference.
 template <class Real>
-double write_deformed_picture(const std::filesystem::path& file, const Body3<Real>& body, const Scene& scene,
-                              const SceneMarks& marks, const std::string& what, double magnification = 0);
+std::vector<SolidCell> solid_cells(const Body3<Real>& body, double magnification);
+
+// The section of the cubic lattice's body at its middle layer normal to axis `normal` (0, 1, 2 for
+// x, y, z), seen along that axis with the other two on the page ((z, y), (x, z) or (x, y)): each
+// particle of the layer a square moved by its in-plane displacement and turned by its rotation
+// about the normal, times `magnification` (0 picks one). Returns the magnification used.
+template <class Real>
+double write_section_picture(const std::filesystem::path& file, const Body3<Real>& body, const Scene& scene,
+                             int normal, const std::string& what, double magnification = 0);
 
 }  // namespace mpstopo

@@ -139,4 +139,30 @@ std::string tick_label(double v) {
   return buf;
 }
 
+void draw_colour_bar(const Figure& f, double x, double y, double w, double h, double vmin, double vmax,
+                     const std::string& label, double label_offset) {
+  cairo_t* cr = f.context();
+  for (int k = 0; k < int(h); ++k) {
+    f.colour(colour_map(1.0 - double(k) / (h - 1)));
+    cairo_rectangle(cr, x, y + k, w, 1.5);
+    cairo_fill(cr);
+  }
+  f.colour({0, 0, 0});
+  cairo_set_line_width(cr, 1);
+  cairo_rectangle(cr, x - 0.5, y - 0.5, w + 1, h + 1);
+  cairo_stroke(cr);
+  for (const double t : axis_ticks(vmin, vmax, 5)) {
+    const double ty = y + h * (1 - (t - vmin) / (vmax - vmin));
+    cairo_move_to(cr, x + w, ty);
+    cairo_line_to(cr, x + w + 4, ty);
+    cairo_stroke(cr);
+    f.text(x + w + 7, ty + 4, tick_label(t), 11);
+  }
+  cairo_save(cr);
+  cairo_translate(cr, x + label_offset, y + h / 2);
+  cairo_rotate(cr, -M_PI / 2);
+  f.text(0, 0, label, 12, TextAlign::centre);
+  cairo_restore(cr);
+}
+
 }  // namespace mpstopo

@@ -58,4 +58,9 @@ class Figure {
 std::vector<double> axis_ticks(double lo, double hi, int count, bool log = false);
 std::string tick_label(double v);
 
+// A vertical bar of colour_map from vmin (bottom) to vmax (top), w x h at (x, y), with ticks on
+// its right and `label` turned up beside them, centred label_offset right of the bar's left edge.
+void draw_colour_bar(const Figure& f, double x, double y, double w, double h, double vmin, double vmax,
+                     const std::string& label, double label_offset);
+
 }  // namespace mpstopo

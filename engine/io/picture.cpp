@@ -108,7 +108,7 @@ void write_picture(const std::filesystem::path& file, const std::vector<Particle
     cairo_stroke(cr);
     f.text(X(t), oy + draw_h + 18, tick_label(t), 11, TextAlign::centre);
   }
-  f.text(left + draw_w / 2, oy + draw_h + 36, "x" + lu, 12, TextAlign::centre);
+  f.text(left + draw_w / 2, oy + draw_h + 36, o.x_axis + lu, 12, TextAlign::centre);
   for (const double t : axis_ticks(ymin, ymax, int(std::max(2.0, draw_h / 70)))) {
     cairo_move_to(cr, left - 5, std::round(Y(t)) + 0.5);
     cairo_line_to(cr, left, std::round(Y(t)) + 0.5);
@@ -118,33 +118,13 @@ void write_picture(const std::filesystem::path& file, const std::vector<Particle
   cairo_save(cr);
   cairo_translate(cr, 16, oy + draw_h / 2);
   cairo_rotate(cr, -M_PI / 2);
-  f.text(0, 0, "y" + lu, 12, TextAlign::centre);
+  f.text(0, 0, o.y_axis + lu, 12, TextAlign::centre);
   cairo_restore(cr);
   cairo_rectangle(cr, left - 0.5, oy - 0.5, draw_w + 1, draw_h + 1);
   cairo_stroke(cr);
 
-  // The colour bar, vmin at the bottom, with ticks and the quantity and unit.
-  const double bx = left + draw_w + bar_gap, by = top;
-  for (int k = 0; k < int(bar_h); ++k) {
-    f.colour(colour_map(1.0 - double(k) / (bar_h - 1)));
-    cairo_rectangle(cr, bx, by + k, bar_w, 1.5);
-    cairo_fill(cr);
-  }
-  f.colour({0, 0, 0});
-  cairo_rectangle(cr, bx - 0.5, by - 0.5, bar_w + 1, bar_h + 1);
-  cairo_stroke(cr);
-  for (const double t : axis_ticks(vmin, vmax, 5)) {
-    const double y = by + bar_h * (1 - (t - vmin) / (vmax - vmin));
-    cairo_move_to(cr, bx + bar_w, y);
-    cairo_line_to(cr, bx + bar_w + 4, y);
-    cairo_stroke(cr);
-    f.text(bx + bar_w + 7, y + 4, tick_label(t), 11);
-  }
-  cairo_save(cr);
-  cairo_translate(cr, bx + bar_w + bar_labels - 10, by + bar_h / 2);
-  cairo_rotate(cr, -M_PI / 2);
-  f.text(0, 0, o.quantity + (o.unit.empty() ? "" : " (" + o.unit + ")"), 12, TextAlign::centre);
-  cairo_restore(cr);
+  draw_colour_bar(f, left + draw_w + bar_gap, top, bar_w, bar_h, vmin, vmax,
+                  o.quantity + (o.unit.empty() ? "" : " (" + o.unit + ")"), bar_w + bar_labels - 10);
   f.write();
 }
 

@@ -26,6 +26,7 @@ struct PictureOptions {
   std::string quantity = "von Mises stress";  // the colour bar's label
   std::string unit;                           // of the values ("" for none)
   std::string length_unit = "m";              // of the axes ("" for none)
+  std::string x_axis = "x", y_axis = "y";     // the page's horizontal and vertical axes' names
   double spacing = 0;                         // side of a square, m
   int max_width = 1200;                       // of the drawing area, pixels, at most
   int max_height = 800;

@@ -56,6 +56,21 @@ struct LatticeOf<Real, 3> {
   static Type build(const Scene& scene) { return build_body_3d<Real>(scene); }
 };
 
+// The run's pictures: the deformed body coloured by von Mises (von_mises.png); in 3D the rendered
+// view, and beside it the three sections through the middle at the same magnification.
+template <class Real>
+void write_state_pictures(const std::filesystem::path& dir, const Body<Real>& body, const Scene& scene) {
+  write_deformed_picture(dir / "von_mises.png", body, scene, scene_marks(scene, body),
+                         "von Mises stress, deformed");
+}
+template <class Real>
+void write_state_pictures(const std::filesystem::path& dir, const Body3<Real>& body, const Scene& scene) {
+  const double m = write_solid_picture(dir / "von_mises.png", body, scene, "von Mises stress, deformed");
+  for (int normal = 0; normal < 3; ++normal)
+    write_section_picture(dir / (std::string("section_") + "xyz"[normal] + ".png"), body, scene, normal,
+                          "von Mises stress, deformed", m);
+}
+
 // One `mpstopo simulate` run, step by step: prepare, announce, solve, write, summarise.
 template <class Real, int Dimension>
 class Simulation {
@@ -104,14 +119,13 @@ class Simulation {
       solve_dynamics();
   }
 
-  // The state's stresses, then particles.csv, state.vtu and von_mises.png.
+  // The state's stresses, then particles.csv, state.vtu and the pictures.
   void write() {
     evaluate_von_mises(body_, scene_.solver.kinematics());
     const auto files_start = Clock::now();
     write_particles_csv(out_dir_ / "particles.csv", body_);
     write_vtu(out_dir_ / "state.vtu", body_);
-    write_deformed_picture(out_dir_ / "von_mises.png", body_, scene_, scene_marks(scene_, body_),
-                           "von Mises stress, deformed");
+    write_state_pictures(out_dir_, body_, scene_);
     files_seconds_ = seconds_since(files_start);
   }
 
