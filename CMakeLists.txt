@@ -105,6 +105,8 @@ set(engine_public_headers
   engine/model/errors.h
   engine/model/force_evaluator.h
   engine/model/force_evaluator_3d.h
+  engine/model/lattice_body.h
+  engine/model/lattice_cell.h
   engine/model/lattice_index.h
   engine/model/lattice_stencil.h
   engine/model/material.h

@@ -13,6 +13,7 @@ add_executable(mpstopo_tests
   test_solve_3d.cpp
   test_model_3d.cpp
   test_optimizer.cpp
+  test_optimizer_3d.cpp
   test_outline.cpp
   test_patch.cpp
   test_robustness.cpp

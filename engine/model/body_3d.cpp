@@ -70,6 +70,11 @@ template <class Real>
 void Body3<Real>::rebuild_bonds() {
   index.build(particles.i.data(), particles.j.data(), particles.k.data(), size(), stencil_.reach());
   bonds.build(stencil_, particles, index);
+  update_surface_correction();
+}
+
+template <class Real>
+void Body3<Real>::update_surface_correction() {
   apply_surface_correction(correction_, stencil_, particles, bonds);
   bonds.find_runs();
 }

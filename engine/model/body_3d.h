@@ -23,6 +23,8 @@ class Body3 {
   void fill(const Box3& box, const std::function<bool(double, double, double)>& inside = {});
   // Rebuilds the lattice index, the bond table and the surface correction from the cells.
   void rebuild_bonds();
+  // Recomputes the surface correction of the current bonds.
+  void update_surface_correction();
 
   std::size_t size() const { return particles.size(); }
   double x0(std::size_t p) const { return (particles.i[p] + 0.5) * spacing_; }

@@ -6,16 +6,17 @@
 #include <stdexcept>
 
 #include "engine/model/force_evaluator.h"
+#include "engine/model/lattice_body.h"
 
 namespace mpstopo {
 
-template <class Real>
-std::vector<bool> connected_to_supports(const Body<Real>& body) {
+template <class B>
+std::vector<bool> connected_to_supports(const B& body) {
   const std::size_t n = body.size();
   std::vector<bool> reached(n, false);
   std::vector<std::size_t> stack;
   for (std::size_t p = 0; p < n; ++p)
-    if (body.particles.flags[p] & (fixed_x | fixed_y | fixed_rotation)) reached[p] = true, stack.push_back(p);
+    if (is_supported(body, p)) reached[p] = true, stack.push_back(p);
   while (!stack.empty()) {
     const std::size_t p = stack.back();
     stack.pop_back();
@@ -28,35 +29,36 @@ std::vector<bool> connected_to_supports(const Body<Real>& body) {
   return reached;
 }
 
-template <class Real>
-std::vector<bool> joined_through_faces(const Body<Real>& body) {
+template <class B>
+std::vector<bool> joined_through_faces(const B& body) {
   const std::size_t n = body.size();
-  const auto& p = body.particles;
   std::vector<bool> reached(n, false);
   std::vector<std::size_t> stack;
   for (std::size_t q = 0; q < n; ++q)
-    if (p.flags[q] & (fixed_x | fixed_y | fixed_rotation)) reached[q] = true, stack.push_back(q);
-  constexpr int faces[4][2] = {{1, 0}, {-1, 0}, {0, 1}, {0, -1}};
+    if (is_supported(body, q)) reached[q] = true, stack.push_back(q);
+  constexpr int faces[6][3] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
+  const int face_count = Lattice<B>::dimension == 2 ? 4 : 6;
   while (!stack.empty()) {
     const std::size_t q = stack.back();
     stack.pop_back();
-    for (const auto& f : faces) {
-      const std::int32_t r = body.index.find(p.i[q] + f[0], p.j[q] + f[1]);
+    const LatticeCell c = cell_of(body, q);
+    for (int f = 0; f < face_count; ++f) {
+      const std::int32_t r = find_cell(body, {c.i + faces[f][0], c.j + faces[f][1], c.k + faces[f][2]});
       if (r >= 0 && !reached[std::size_t(r)]) reached[std::size_t(r)] = true, stack.push_back(std::size_t(r));
     }
   }
   return reached;
 }
 
-template <class Real>
-DesignConnectivity design_connectivity(const Body<Real>& body) {
+template <class B>
+DesignConnectivity design_connectivity(const B& body) {
   DesignConnectivity c;
   const auto joined = joined_through_faces(body);
   for (std::size_t q = 0; q < body.size(); ++q) {
     if (joined[q]) continue;
     ++c.apart;
-    if (body.particles.flags[q] & frozen) ++c.frozen_apart;
-    if (body.particles.flags[q] & loaded) ++c.loaded_apart;
+    if (body.particles.flags[q] & Lattice<B>::frozen_flag) ++c.frozen_apart;
+    if (body.particles.flags[q] & Lattice<B>::loaded_flag) ++c.loaded_apart;
   }
   c.connected = c.apart == 0;
   if (!c.connected)
@@ -65,8 +67,8 @@ DesignConnectivity design_connectivity(const Body<Real>& body) {
   return c;
 }
 
-template <class Real>
-std::vector<bool> in_a_triangle(const Body<Real>& body) {
+template <class B>
+std::vector<bool> in_a_triangle(const B& body) {
   const std::size_t n = body.size();
   const auto& stencil = body.stencil();
   std::vector<bool> in(n, false);
@@ -79,7 +81,8 @@ std::vector<bool> in_a_triangle(const Body<Real>& body) {
         // The offset from q to the third particle r decides whether q and r bond.
         const int di = stencil.offset(b).di - stencil.offset(a).di;
         const int dj = stencil.offset(b).dj - stencil.offset(a).dj;
-        const int slot = stencil.slot_of(di, dj);
+        const int dk = stencil.offset(b).dk - stencil.offset(a).dk;
+        const int slot = stencil.slot_of(di, dj, dk);
         if (slot >= 0 && body.bonds.has(slot, q)) in[p] = true;
       }
     }
@@ -177,6 +180,69 @@ std::vector<bool> rigidly_attached(const Body<Real>& body) {
   return std::vector<bool>(attached.begin(), attached.end());
 }
 
+template <class Real>
+std::vector<bool> rigidly_attached(const Body3<Real>& body) {
+  const std::size_t n = body.size();
+  const auto& p = body.particles;
+  // The blocks of 2 x 2 x 2 particles, each numbered by its particle of the lowest cell; -1 where
+  // a cell of the block is empty.
+  std::vector<char> block(n, 0);
+  const auto at = [&](std::size_t q, int di, int dj, int dk) {
+    return body.index.find(p.i[q] + di, p.j[q] + dj, p.k[q] + dk);
+  };
+  for_each_chunk(n, [&](std::size_t begin, std::size_t end) {
+    for (std::size_t q = begin; q < end; ++q) {
+      bool full = true;
+      for (int c = 1; c < 8 && full; ++c) full = at(q, c & 1, (c >> 1) & 1, (c >> 2) & 1) >= 0;
+      block[q] = full;
+    }
+  });
+  // Blocks one cell apart along an axis share a square of four particles: a rigid joint. Their
+  // components by union-find, in the particles' order (the same sets whatever the threads).
+  std::vector<std::size_t> parent(n);
+  for (std::size_t q = 0; q < n; ++q) parent[q] = q;
+  const auto find = [&](std::size_t x) {
+    while (parent[x] != x) x = parent[x] = parent[parent[x]];
+    return x;
+  };
+  for (std::size_t q = 0; q < n; ++q) {
+    if (!block[q]) continue;
+    for (int axis = 0; axis < 3; ++axis) {
+      const std::int32_t r = at(q, axis == 0, axis == 1, axis == 2);
+      if (r < 0 || !block[std::size_t(r)]) continue;
+      const std::size_t x = find(q), y = find(std::size_t(r));
+      if (x != y) parent[std::max(x, y)] = std::min(x, y);
+    }
+  }
+  // A component is attached if one of its blocks holds a supported particle.
+  std::vector<char> attached_root(n, 0);
+  const auto corner = [&](std::size_t q, int c) {
+    return std::size_t(at(q, c & 1, (c >> 1) & 1, (c >> 2) & 1));
+  };
+  for (std::size_t q = 0; q < n; ++q) {
+    if (!block[q]) continue;
+    for (int c = 0; c < 8; ++c)
+      if (is_supported(body, corner(q, c))) attached_root[find(q)] = 1;
+  }
+  std::vector<bool> attached(n, false);
+  for (std::size_t q = 0; q < n; ++q) {
+    if (is_supported(body, q)) attached[q] = true;
+    if (!block[q] || !attached_root[find(q)]) continue;
+    for (int c = 0; c < 8; ++c) attached[corner(q, c)] = true;
+  }
+  return attached;
+}
+
+template std::vector<bool> rigidly_attached(const Body3<float>&);
+template std::vector<bool> rigidly_attached(const Body3<double>&);
+template std::vector<bool> connected_to_supports(const Body3<float>&);
+template std::vector<bool> connected_to_supports(const Body3<double>&);
+template std::vector<bool> joined_through_faces(const Body3<float>&);
+template std::vector<bool> joined_through_faces(const Body3<double>&);
+template DesignConnectivity design_connectivity(const Body3<float>&);
+template DesignConnectivity design_connectivity(const Body3<double>&);
+template std::vector<bool> in_a_triangle(const Body3<float>&);
+template std::vector<bool> in_a_triangle(const Body3<double>&);
 template std::vector<bool> rigidly_attached(const Body<float>&);
 template std::vector<bool> rigidly_attached(const Body<double>&);
 template std::vector<bool> connected_to_supports(const Body<float>&);

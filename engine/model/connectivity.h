@@ -12,18 +12,21 @@
 #include <vector>
 
 #include "engine/model/body.h"
+#include "engine/model/body_3d.h"
 
 namespace mpstopo {
 
+// B: Body or Body3 (engine/model/lattice_body.h) in what follows, unless it says Body.
+
 // reached[p]: p is joined to a supported particle through bonds.
-template <class Real>
-std::vector<bool> connected_to_supports(const Body<Real>& body);
+template <class B>
+std::vector<bool> connected_to_supports(const B& body);
 
 // reached[p]: p is joined to a supported particle through a chain of cells that share a face:
 // the material is one piece, as a drawing of the cells shows it (bonds reach further, across a
 // gap of one cell, which connected_to_supports counts as joined).
-template <class Real>
-std::vector<bool> joined_through_faces(const Body<Real>& body);
+template <class B>
+std::vector<bool> joined_through_faces(const B& body);
 
 // Whether a design is one piece with its supports, and what is not.
 struct DesignConnectivity {
@@ -33,16 +36,25 @@ struct DesignConnectivity {
   std::size_t loaded_apart = 0;  // of which loaded
   std::string why;               // empty if connected
 };
-template <class Real>
-DesignConnectivity design_connectivity(const Body<Real>& body);
+template <class B>
+DesignConnectivity design_connectivity(const B& body);
 
 // in[p]: p and two of its bonded neighbours are bonded to each other.
-template <class Real>
-std::vector<bool> in_a_triangle(const Body<Real>& body);
+template <class B>
+std::vector<bool> in_a_triangle(const B& body);
 
 // attached[p]: p is supported, or a vertex of a triangle reached from a triangle with a
 // supported vertex through a chain of triangles each sharing a bond with the next.
 template <class Real>
 std::vector<bool> rigidly_attached(const Body<Real>& body);
+
+// On the cubic lattice, where triangles sharing bonds still fold about the bonds they share, the
+// rigid unit is a block of 2 x 2 x 2 particles (all 28 of its pairs bonded) and blocks join
+// rigidly through a square of four particles they share (blocks one cell apart along an axis):
+// attached[p]: p is supported, or a particle of a block joined so to a block with a supported
+// particle. A member thinner than two cells is not attached (it would turn about its axis or
+// fold about a line), which a design with a length scale of several cells does not miss.
+template <class Real>
+std::vector<bool> rigidly_attached(const Body3<Real>& body);
 
 }  // namespace mpstopo

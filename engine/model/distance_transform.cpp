@@ -71,4 +71,37 @@ std::vector<double> squared_distance_to_marked(const std::vector<char>& marked, 
   return out;
 }
 
+std::vector<double> squared_distance_to_marked(const std::vector<char>& marked, int width, int height,
+                                               int depth) {
+  const std::size_t w = std::size_t(width), h = std::size_t(height), d = std::size_t(depth);
+  std::vector<double> out(w * h * d, no_marked_cell);
+  if (w == 0 || h == 0 || d == 0) return out;
+  const double far = 2.0 * (double(w) * double(w) + double(h) * double(h) + double(d) * double(d)) + 1;
+  const std::size_t longest = std::max({w, h, d});
+  // One pass along an axis: the lines of `count` cells `stride` apart, starting at line_start(l).
+  const auto pass = [&](std::size_t lines, std::size_t count, std::size_t stride, auto line_start,
+                        bool first) {
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, lines, 16), [&](const auto& range) {
+      std::vector<double> f(longest), g(longest), z(longest + 1);
+      std::vector<int> v(longest);
+      for (std::size_t l = range.begin(); l < range.end(); ++l) {
+        const std::size_t start = line_start(l);
+        for (std::size_t c = 0; c < count; ++c)
+          f[c] = first ? (marked[start + c * stride] ? 0.0 : far) : out[start + c * stride];
+        envelope(f.data(), int(count), g.data(), v.data(), z.data());
+        for (std::size_t c = 0; c < count; ++c) out[start + c * stride] = std::min(g[c], far);
+      }
+    });
+  };
+  pass(
+      h * d, w, 1, [&](std::size_t l) { return l * w; }, true);  // along x
+  pass(
+      w * d, h, w, [&](std::size_t l) { return (l / w) * w * h + l % w; }, false);  // along y
+  pass(
+      w * h, d, w * h, [&](std::size_t l) { return l; }, false);  // along z
+  for (double& v : out)
+    if (v >= far) v = no_marked_cell;
+  return out;
+}
+
 }  // namespace mpstopo

@@ -15,5 +15,8 @@ inline constexpr double no_marked_cell = 1e30;
 
 // marked[j * width + i] != 0 marks cell (i, j).
 std::vector<double> squared_distance_to_marked(const std::vector<char>& marked, int width, int height);
+// The same on a width x height x depth grid, marked[(k * height + j) * width + i], in three passes.
+std::vector<double> squared_distance_to_marked(const std::vector<char>& marked, int width, int height,
+                                               int depth);
 
 }  // namespace mpstopo

@@ -65,6 +65,14 @@ double load_work(const Body<Real>& body) {
   });
 }
 
+template <class Real>
+double load_work(const Body3<Real>& body) {
+  const auto& p = body.particles;
+  return deterministic_sum(body.size(), [&](std::size_t q) {
+    return double(p.load_x[q]) * p.ux[q] + double(p.load_y[q]) * p.uy[q] + double(p.load_z[q]) * p.uz[q];
+  });
+}
+
 template double kinetic_energy(const Body<float>&);
 template double kinetic_energy(const Body<double>&);
 template double strain_energy(const Body<float>&, Kinematics);
@@ -73,5 +81,7 @@ template Momenta momenta(const Body<float>&);
 template Momenta momenta(const Body<double>&);
 template double load_work(const Body<float>&);
 template double load_work(const Body<double>&);
+template double load_work(const Body3<float>&);
+template double load_work(const Body3<double>&);
 
 }  // namespace mpstopo

@@ -10,6 +10,7 @@
 #include <array>
 
 #include "engine/model/body.h"
+#include "engine/model/body_3d.h"
 #include "kernels/bond_model.h"
 
 namespace mpstopo {
@@ -32,5 +33,8 @@ Momenta momenta(const Body<Real>& body);
 // Work of the dead loads on the current displacement: sum load . u.
 template <class Real>
 double load_work(const Body<Real>& body);
+// The same on the cubic lattice.
+template <class Real>
+double load_work(const Body3<Real>& body);
 
 }  // namespace mpstopo

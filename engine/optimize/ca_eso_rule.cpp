@@ -6,6 +6,7 @@
 #include <map>
 
 #include "engine/model/distance_transform.h"
+#include "engine/model/lattice_body.h"
 
 namespace mpstopo {
 
@@ -28,8 +29,11 @@ StressStatistics stress_statistics(const std::vector<double>& stress, const std:
 }
 
 double requested_filter_radius(const RuleSettings& rule, const DesignDomain& domain, double spacing) {
-  return filter_radius_of(rule, (domain.imax() - domain.imin() + 1) * spacing,
-                          (domain.jmax() - domain.jmin() + 1) * spacing);
+  const double width = (domain.imax() - domain.imin() + 1) * spacing;
+  const double height = (domain.jmax() - domain.jmin() + 1) * spacing;
+  if (domain.dimension() == 3)
+    return filter_radius_of(rule, width, std::min(height, (domain.kmax() - domain.kmin() + 1) * spacing));
+  return filter_radius_of(rule, width, height);
 }
 
 double ca_radius(double initial_radius, double mass_ratio, double target_mass_ratio) {
@@ -38,8 +42,8 @@ double ca_radius(double initial_radius, double mass_ratio, double target_mass_ra
   return std::pow(initial_radius, std::min(psi, 1.0));
 }
 
-template <class Real>
-std::vector<double> design_stress(const Body<Real>& body, StressAverage average) {
+template <class B>
+std::vector<double> design_stress(const B& body, StressAverage average) {
   std::vector<double> s(body.size());
   const auto& stencil = body.stencil();
   for (std::size_t p = 0; p < body.size(); ++p) {
@@ -84,24 +88,26 @@ std::size_t cut_keeping_ties(const std::vector<T>& sorted, std::size_t count, Ke
 
 // The paper's births: a cell's priority is the highest stress among the particles that call it;
 // highest first, ties in the cells' row-major order.
-template <class Real>
-std::vector<std::pair<double, LatticeCell>> births_near_parents(const Body<Real>& body,
-                                                                const DesignDomain& domain,
+template <class B>
+std::vector<std::pair<double, LatticeCell>> births_near_parents(const B& body, const DesignDomain& domain,
                                                                 const std::vector<double>& stress,
                                                                 double mean, double radius) {
-  const auto& p = body.particles;
   std::map<LatticeCell, double> calls;
   const int reach = int(std::floor(radius + 1e-9));
+  const int reach_k = Lattice<B>::dimension == 3 ? reach : 0;
   for (std::size_t q = 0; q < body.size(); ++q) {
     if (!(stress[q] > mean)) continue;
-    for (int b = -reach; b <= reach; ++b)
-      for (int a = -reach; a <= reach; ++a) {
-        if ((a == 0 && b == 0) || double(a * a + b * b) > radius * radius + 1e-9) continue;
-        const int ci = p.i[q] + a, cj = p.j[q] + b;
-        if (!domain.removable(ci, cj) || body.index.find(ci, cj) >= 0) continue;
-        auto [it, fresh] = calls.try_emplace({ci, cj}, stress[q]);
-        if (!fresh) it->second = std::max(it->second, stress[q]);
-      }
+    const LatticeCell at = cell_of(body, q);
+    for (int c = -reach_k; c <= reach_k; ++c)
+      for (int b = -reach; b <= reach; ++b)
+        for (int a = -reach; a <= reach; ++a) {
+          if ((a == 0 && b == 0 && c == 0) || double(a * a + b * b + c * c) > radius * radius + 1e-9)
+            continue;
+          const LatticeCell cell{at.i + a, at.j + b, at.k + c};
+          if (!domain.removable(cell) || find_cell(body, cell) >= 0) continue;
+          auto [it, fresh] = calls.try_emplace(cell, stress[q]);
+          if (!fresh) it->second = std::max(it->second, stress[q]);
+        }
   }
   std::vector<std::pair<double, LatticeCell>> births;
   for (const auto& [cell, s] : calls) births.push_back({s, cell});
@@ -120,34 +126,42 @@ std::vector<std::pair<double, LatticeCell>> births_near_parents(const Body<Real>
 // filter's width, most of them cut off from the material. The keys are the running minimum of the
 // priorities, so that they fall as the mass control reads them (ties at a cut kept together); the
 // order of equal priorities is the cells' row-major order.
-template <class Real>
-std::vector<std::pair<double, LatticeCell>> filtered_births(const Body<Real>& body,
-                                                            const DesignDomain& domain,
+template <class B>
+std::vector<std::pair<double, LatticeCell>> filtered_births(const B& body, const DesignDomain& domain,
                                                             const std::vector<double>& stress, double mean,
                                                             double radius, const CellField& field) {
-  const auto& p = body.particles;
-  const int width = field.width, height = field.height;
-  const std::size_t cells = std::size_t(width) * std::size_t(height);
+  const int width = field.width, height = field.height, depth = field.depth;
+  const std::size_t cells = field.cells(), layer = std::size_t(width) * std::size_t(height);
+  const auto number = [&](long long ci, long long cj, long long ck) {
+    return std::size_t((ck * height + cj) * width + ci);
+  };
+  const auto cell_at = [&](std::size_t at) {
+    return LatticeCell{field.imin + int(at % std::size_t(width)),
+                       field.jmin + int(at / std::size_t(width) % std::size_t(height)),
+                       field.kmin + int(at / layer)};
+  };
   std::vector<char> parent(cells, 0);
   for (std::size_t q = 0; q < body.size(); ++q) {
-    const long long ci = (long long)p.i[q] - field.imin, cj = (long long)p.j[q] - field.jmin;
-    if (stress[q] > mean && ci >= 0 && cj >= 0 && ci < width && cj < height)
-      parent[std::size_t(cj * width + ci)] = 1;
+    const LatticeCell c = cell_of(body, q);
+    const long long ci = (long long)c.i - field.imin, cj = (long long)c.j - field.jmin,
+                    ck = (long long)c.k - field.kmin;
+    if (stress[q] > mean && ci >= 0 && cj >= 0 && ck >= 0 && ci < width && cj < height && ck < depth)
+      parent[number(ci, cj, ck)] = 1;
   }
-  const std::vector<double> distance = squared_distance_to_marked(parent, width, height);
+  const std::vector<double> distance = depth == 1 ? squared_distance_to_marked(parent, width, height)
+                                                  : squared_distance_to_marked(parent, width, height, depth);
   const double reach = radius * radius + 1e-9;
   // 0: not a candidate, 1: a candidate not yet on the front, 2: on the front or born.
   std::vector<char> state(cells, 0);
-  for (int cj = 0; cj < height; ++cj)
-    for (int ci = 0; ci < width; ++ci) {
-      const std::size_t at = std::size_t(cj) * std::size_t(width) + std::size_t(ci);
-      const int i = field.imin + ci, j = field.jmin + cj;
-      if (distance[at] <= reach && domain.removable(i, j) && body.index.find(i, j) < 0) state[at] = 1;
-    }
+  for (std::size_t at = 0; at < cells; ++at) {
+    const LatticeCell c = cell_at(at);
+    if (distance[at] <= reach && domain.removable(c) && find_cell(body, c) < 0) state[at] = 1;
+  }
   // The front: a max-heap of (priority, -cell number), so that equal priorities go in row-major order.
   using Entry = std::pair<double, long long>;
   std::vector<Entry> front;
-  constexpr int faces[4][2] = {{1, 0}, {-1, 0}, {0, 1}, {0, -1}};
+  constexpr int faces[6][3] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
+  const int face_count = Lattice<B>::dimension == 2 ? 4 : 6;
   const auto push = [&](std::size_t at) {
     state[at] = 2;
     front.push_back({field.value[at], -(long long)at});
@@ -155,9 +169,9 @@ std::vector<std::pair<double, LatticeCell>> filtered_births(const Body<Real>& bo
   };
   for (std::size_t at = 0; at < cells; ++at) {
     if (state[at] != 1) continue;
-    const int i = field.imin + int(at % std::size_t(width)), j = field.jmin + int(at / std::size_t(width));
-    for (const auto& f : faces)
-      if (body.index.find(i + f[0], j + f[1]) >= 0) {
+    const LatticeCell c = cell_at(at);
+    for (int f = 0; f < face_count; ++f)
+      if (find_cell(body, {c.i + faces[f][0], c.j + faces[f][1], c.k + faces[f][2]}) >= 0) {
         state[at] = 2;
         front.push_back({field.value[at], -(long long)at});
         break;
@@ -171,13 +185,15 @@ std::vector<std::pair<double, LatticeCell>> filtered_births(const Body<Real>& bo
     const auto [priority, negative_at] = front.back();
     front.pop_back();
     const std::size_t at = std::size_t(-negative_at);
-    const int ci = int(at % std::size_t(width)), cj = int(at / std::size_t(width));
+    const long long ci = (long long)(at % std::size_t(width)),
+                    cj = (long long)(at / std::size_t(width) % std::size_t(height)),
+                    ck = (long long)(at / layer);
     key = std::min(key, priority);
-    births.push_back({key, LatticeCell{field.imin + ci, field.jmin + cj}});
-    for (const auto& f : faces) {
-      const int ni = ci + f[0], nj = cj + f[1];
-      if (ni < 0 || nj < 0 || ni >= width || nj >= height) continue;
-      const std::size_t next = std::size_t(nj) * std::size_t(width) + std::size_t(ni);
+    births.push_back({key, cell_at(at)});
+    for (int f = 0; f < face_count; ++f) {
+      const long long ni = ci + faces[f][0], nj = cj + faces[f][1], nk = ck + faces[f][2];
+      if (ni < 0 || nj < 0 || nk < 0 || ni >= width || nj >= height || nk >= depth) continue;
+      const std::size_t next = number(ni, nj, nk);
       if (state[next] == 1) push(next);
     }
   }
@@ -186,11 +202,10 @@ std::vector<std::pair<double, LatticeCell>> filtered_births(const Body<Real>& bo
 
 }  // namespace
 
-template <class Real>
-StageChanges apply_rule(const Body<Real>& body, const DesignDomain& domain, const std::vector<double>& stress,
+template <class B>
+StageChanges apply_rule(const B& body, const DesignDomain& domain, const std::vector<double>& stress,
                         const StressStatistics& stats, double radius, const MassPlan& plan,
                         const RuleSettings& rule, const std::vector<bool>* kept, const CellField* field) {
-  const auto& p = body.particles;
   const std::size_t n = body.size();
   StageChanges out;
   out.keep.assign(n, true);
@@ -198,7 +213,7 @@ StageChanges apply_rule(const Body<Real>& body, const DesignDomain& domain, cons
   // the threshold.
   std::vector<std::pair<double, std::size_t>> removals;
   for (std::size_t q = 0; q < n; ++q)
-    if (domain.removable(p.i[q], p.j[q]) && !(kept && (*kept)[q])) removals.push_back({stress[q], q});
+    if (domain.removable(cell_of(body, q)) && !(kept && (*kept)[q])) removals.push_back({stress[q], q});
   std::sort(removals.begin(), removals.end());
   for (const auto& [s, q] : removals) out.removal_candidates += s < stats.threshold;
   // Birth candidates: empty design cells within rc of a particle above the mean.
@@ -242,6 +257,15 @@ template StageChanges apply_rule(const Body<float>&, const DesignDomain&, const 
                                  const StressStatistics&, double, const MassPlan&, const RuleSettings&,
                                  const std::vector<bool>*, const CellField*);
 template StageChanges apply_rule(const Body<double>&, const DesignDomain&, const std::vector<double>&,
+                                 const StressStatistics&, double, const MassPlan&, const RuleSettings&,
+                                 const std::vector<bool>*, const CellField*);
+
+template std::vector<double> design_stress(const Body3<float>&, StressAverage);
+template std::vector<double> design_stress(const Body3<double>&, StressAverage);
+template StageChanges apply_rule(const Body3<float>&, const DesignDomain&, const std::vector<double>&,
+                                 const StressStatistics&, double, const MassPlan&, const RuleSettings&,
+                                 const std::vector<bool>*, const CellField*);
+template StageChanges apply_rule(const Body3<double>&, const DesignDomain&, const std::vector<double>&,
                                  const StressStatistics&, double, const MassPlan&, const RuleSettings&,
                                  const std::vector<bool>*, const CellField*);
 

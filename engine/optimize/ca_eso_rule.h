@@ -26,6 +26,7 @@
 #include <vector>
 
 #include "engine/model/body.h"
+#include "engine/model/body_3d.h"
 #include "engine/model/force_evaluator.h"
 #include "engine/optimize/design_domain.h"
 #include "engine/optimize/stress_filter.h"
@@ -87,8 +88,9 @@ double ca_radius(double initial_radius, double mass_ratio, double target_mass_ra
 
 // The design stress of every particle: von Mises (18)-(19), with the chosen average. Needs the
 // particles' von_mises column evaluated (evaluate_von_mises).
-template <class Real>
-std::vector<double> design_stress(const Body<Real>& body, StressAverage average);
+// B: Body or Body3 (engine/model/lattice_body.h), here and in apply_rule.
+template <class B>
+std::vector<double> design_stress(const B& body, StressAverage average);
 
 struct StageChanges {
   std::vector<bool> keep;         // per particle
@@ -111,8 +113,8 @@ MassPlan plan_mass(std::size_t current, std::size_t structural_cells, const Rule
 // removed at this stage (the optimiser's guard of the load paths, engine/optimize/optimizer.cpp):
 // the rule passes over them as if they were not design particles, and the mass control takes the
 // next lowest stresses instead.
-template <class Real>
-StageChanges apply_rule(const Body<Real>& body, const DesignDomain& domain, const std::vector<double>& stress,
+template <class B>
+StageChanges apply_rule(const B& body, const DesignDomain& domain, const std::vector<double>& stress,
                         const StressStatistics& stats, double radius, const MassPlan& plan,
                         const RuleSettings& rule, const std::vector<bool>* kept = nullptr,
                         const CellField* field = nullptr);

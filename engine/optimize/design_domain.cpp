@@ -3,47 +3,74 @@
 #include <algorithm>
 #include <limits>
 
+#include "engine/model/lattice_body.h"
+
 namespace mpstopo {
 
-template <class Real>
-DesignDomain::DesignDomain(const Body<Real>& full, const Region& frozen) {
-  const auto& p = full.particles;
+template <class B, class Frozen>
+void DesignDomain::assign(const B& full, const Frozen& frozen) {
+  using L = Lattice<B>;
+  dimension_ = L::dimension;
   if (full.size() == 0) return;
-  int imax = std::numeric_limits<int>::min(), jmax = imax;
-  imin_ = jmin_ = std::numeric_limits<int>::max();
+  LatticeCell lo{std::numeric_limits<int>::max(), std::numeric_limits<int>::max(),
+                 std::numeric_limits<int>::max()};
+  LatticeCell hi{std::numeric_limits<int>::min(), std::numeric_limits<int>::min(),
+                 std::numeric_limits<int>::min()};
   for (std::size_t q = 0; q < full.size(); ++q) {
-    imin_ = std::min(imin_, p.i[q]);
-    jmin_ = std::min(jmin_, p.j[q]);
-    imax = std::max(imax, p.i[q]);
-    jmax = std::max(jmax, p.j[q]);
+    const LatticeCell c = cell_of(full, q);
+    lo = {std::min(lo.i, c.i), std::min(lo.j, c.j), std::min(lo.k, c.k)};
+    hi = {std::max(hi.i, c.i), std::max(hi.j, c.j), std::max(hi.k, c.k)};
   }
-  width_ = (long long)imax - imin_ + 1;
-  height_ = (long long)jmax - jmin_ + 1;
-  roles_.assign(std::size_t(width_ * height_), CellRole::outside);
-  const double tol = 1e-9 * full.spacing();
+  imin_ = lo.i, jmin_ = lo.j, kmin_ = lo.k;
+  width_ = (long long)hi.i - lo.i + 1;
+  height_ = (long long)hi.j - lo.j + 1;
+  depth_ = (long long)hi.k - lo.k + 1;
+  roles_.assign(std::size_t(width_ * height_ * depth_), CellRole::outside);
   for (std::size_t q = 0; q < full.size(); ++q) {
+    const std::uint8_t flags = full.particles.flags[q];
     CellRole role = CellRole::design;
-    if (p.flags[q] & (fixed_x | fixed_y | fixed_rotation))
+    if (flags & L::support_flags)
       role = CellRole::support;
-    else if (p.flags[q] & loaded)
+    else if (flags & L::loaded_flag)
       role = CellRole::fixed_material;
-    if (role == CellRole::design && frozen.contains_cell(p.i[q], p.j[q], full.x0(q), full.y0(q), tol))
-      role = CellRole::fixed_material;
-    roles_[std::size_t((p.j[q] - jmin_) * width_ + (p.i[q] - imin_))] = role;
+    if (role == CellRole::design && frozen(q)) role = CellRole::fixed_material;
+    const LatticeCell c = cell_of(full, q);
+    roles_[std::size_t((((long long)c.k - kmin_) * height_ + (c.j - jmin_)) * width_ + (c.i - imin_))] = role;
     if (role != CellRole::support) ++structural_;
   }
 }
 
 template <class Real>
-void DesignDomain::mark_frozen(Body<Real>& body) const {
-  auto& p = body.particles;
+DesignDomain::DesignDomain(const Body<Real>& full, const Region& frozen) {
+  const double tol = 1e-9 * full.spacing();
+  const auto& p = full.particles;
+  assign(full,
+         [&](std::size_t q) { return frozen.contains_cell(p.i[q], p.j[q], full.x0(q), full.y0(q), tol); });
+}
+
+template <class Real>
+DesignDomain::DesignDomain(const Body3<Real>& full, const std::vector<Box3>& frozen) {
+  const double tol = 1e-9 * full.spacing();
+  assign(full, [&](std::size_t q) {
+    return std::any_of(frozen.begin(), frozen.end(),
+                       [&](const Box3& b) { return b.contains(full.x0(q), full.y0(q), full.z0(q), tol); });
+  });
+}
+
+template <class B>
+void DesignDomain::mark_frozen(B& body) const {
   for (std::size_t q = 0; q < body.size(); ++q)
-    if (role(p.i[q], p.j[q]) == CellRole::fixed_material) p.flags[q] |= frozen;
+    if (role(cell_of(body, q)) == CellRole::fixed_material)
+      body.particles.flags[q] |= Lattice<B>::frozen_flag;
 }
 
 template void DesignDomain::mark_frozen(Body<float>&) const;
 template void DesignDomain::mark_frozen(Body<double>&) const;
+template void DesignDomain::mark_frozen(Body3<float>&) const;
+template void DesignDomain::mark_frozen(Body3<double>&) const;
 template DesignDomain::DesignDomain(const Body<float>&, const Region&);
 template DesignDomain::DesignDomain(const Body<double>&, const Region&);
+template DesignDomain::DesignDomain(const Body3<float>&, const std::vector<Box3>&);
+template DesignDomain::DesignDomain(const Body3<double>&, const std::vector<Box3>&);
 
 }  // namespace mpstopo

@@ -7,17 +7,14 @@
 #include <vector>
 
 #include "engine/model/body.h"
+#include "engine/model/body_3d.h"
 #include "engine/model/box.h"
+#include "engine/model/box_3d.h"
+#include "engine/model/lattice_cell.h"
 
 namespace mpstopo {
 
 enum class CellRole : std::uint8_t { outside, design, support, fixed_material };
-
-struct LatticeCell {
-  int i = 0, j = 0;
-  bool operator==(const LatticeCell&) const = default;
-  bool operator<(const LatticeCell& o) const { return j != o.j ? j < o.j : i < o.i; }  // row-major
-};
 
 class DesignDomain {
  public:
@@ -25,30 +22,44 @@ class DesignDomain {
   // boxes: supports get role `support`, loaded and frozen particles `fixed_material`.
   template <class Real>
   DesignDomain(const Body<Real>& full, const Region& frozen);
+  // The same on the cubic lattice, the frozen material given as boxes.
+  template <class Real>
+  DesignDomain(const Body3<Real>& full, const std::vector<Box3>& frozen);
 
-  CellRole role(int i, int j) const {
-    const long long ci = (long long)i - imin_, cj = (long long)j - jmin_;
-    if (ci < 0 || cj < 0 || ci >= width_ || cj >= height_) return CellRole::outside;
-    return roles_[std::size_t(cj * width_ + ci)];
+  CellRole role(int i, int j, int k = 0) const {
+    const long long ci = (long long)i - imin_, cj = (long long)j - jmin_, ck = (long long)k - kmin_;
+    if (ci < 0 || cj < 0 || ck < 0 || ci >= width_ || cj >= height_ || ck >= depth_) return CellRole::outside;
+    return roles_[std::size_t((ck * height_ + cj) * width_ + ci)];
   }
-  // The bounding box of the domain's cells, inclusive.
+  CellRole role(const LatticeCell& c) const { return role(c.i, c.j, c.k); }
+  // The bounding box of the domain's cells, inclusive (kmin = kmax = 0 on the square lattice).
   int imin() const { return imin_; }
   int jmin() const { return jmin_; }
+  int kmin() const { return kmin_; }
   int imax() const { return int(imin_ + width_ - 1); }
   int jmax() const { return int(jmin_ + height_ - 1); }
+  int kmax() const { return int(kmin_ + depth_ - 1); }
+  int dimension() const { return dimension_; }
   // Cells that count in the mass ratio: every domain cell but the supports, which stand for the
   // ground the structure is attached to.
   std::size_t structural_cells() const { return structural_; }
   // Whether the particle of a cell may be removed, and one may be born there.
-  bool removable(int i, int j) const { return role(i, j) == CellRole::design; }
+  bool removable(int i, int j, int k = 0) const { return role(i, j, k) == CellRole::design; }
+  bool removable(const LatticeCell& c) const { return role(c) == CellRole::design; }
   // Flags every particle of role fixed_material (loaded, or in a frozen box) `frozen`, so that
-  // the body itself tells which of its particles the optimiser keeps.
-  template <class Real>
-  void mark_frozen(Body<Real>& body) const;
+  // the body itself tells which of its particles the optimiser keeps. B: Body or Body3.
+  template <class B>
+  void mark_frozen(B& body) const;
 
  private:
-  int imin_ = 0, jmin_ = 0;
-  long long width_ = 0, height_ = 0;
+  // The bounding box and roles of the full body's cells; `frozen(q)` says whether particle q is in
+  // frozen material.
+  template <class B, class Frozen>
+  void assign(const B& full, const Frozen& frozen);
+
+  int imin_ = 0, jmin_ = 0, kmin_ = 0;
+  long long width_ = 0, height_ = 0, depth_ = 1;
+  int dimension_ = 2;
   std::vector<CellRole> roles_;
   std::size_t structural_ = 0;
 };

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <set>
 
+#include "engine/model/lattice_body.h"
+
 namespace mpstopo {
 
 DesignSymmetry::DesignSymmetry(Symmetry symmetry, const DesignDomain& domain)
@@ -10,23 +12,24 @@ DesignSymmetry::DesignSymmetry(Symmetry symmetry, const DesignDomain& domain)
       mirror_i_((long long)domain.imin() + domain.imax()),
       mirror_j_((long long)domain.jmin() + domain.jmax()) {
   if (!active()) return;
-  for (int j = domain.jmin(); j <= domain.jmax(); ++j)
-    for (int i = domain.imin(); i <= domain.imax(); ++i) {
-      if (domain.role(i, j) == CellRole::outside) continue;
-      for (const LatticeCell& m : images(i, j))
-        if (domain.role(m.i, m.j) == CellRole::outside) {
-          ++unmatched_;
-          break;
-        }
-    }
+  for (int k = domain.kmin(); k <= domain.kmax(); ++k)
+    for (int j = domain.jmin(); j <= domain.jmax(); ++j)
+      for (int i = domain.imin(); i <= domain.imax(); ++i) {
+        if (domain.role(i, j, k) == CellRole::outside) continue;
+        for (const LatticeCell& m : images(i, j, k))
+          if (domain.role(m) == CellRole::outside) {
+            ++unmatched_;
+            break;
+          }
+      }
 }
 
-std::vector<LatticeCell> DesignSymmetry::images(int i, int j) const {
+std::vector<LatticeCell> DesignSymmetry::images(int i, int j, int k) const {
   std::vector<LatticeCell> out;
   const int mi = int(mirror_i_ - i), mj = int(mirror_j_ - j);
   const auto add = [&](int a, int b) {
-    const LatticeCell c{a, b};
-    if (!(c == LatticeCell{i, j}) && std::find(out.begin(), out.end(), c) == out.end()) out.push_back(c);
+    const LatticeCell c{a, b, k};
+    if (!(c == LatticeCell{i, j, k}) && std::find(out.begin(), out.end(), c) == out.end()) out.push_back(c);
   };
   if (symmetry_ == Symmetry::x || symmetry_ == Symmetry::xy) add(mi, j);
   if (symmetry_ == Symmetry::y || symmetry_ == Symmetry::xy) add(i, mj);
@@ -34,33 +37,33 @@ std::vector<LatticeCell> DesignSymmetry::images(int i, int j) const {
   return out;
 }
 
-template <class Real>
-void DesignSymmetry::average(const Body<Real>& body, std::vector<double>& stress) const {
+template <class B>
+void DesignSymmetry::average(const B& body, std::vector<double>& stress) const {
   if (!active()) return;
   const std::vector<double> original = stress;
   for (std::size_t p = 0; p < body.size(); ++p) {
     double sum = original[p];
     int count = 1;
-    for (const LatticeCell& m : images(body.particles.i[p], body.particles.j[p])) {
-      const std::int32_t q = body.index.find(m.i, m.j);
+    for (const LatticeCell& m : images(cell_of(body, p))) {
+      const std::int32_t q = find_cell(body, m);
       if (q >= 0) sum += original[std::size_t(q)], ++count;
     }
     stress[p] = sum / count;
   }
 }
 
-template <class Real>
-void DesignSymmetry::close(const Body<Real>& body, const DesignDomain& domain, StageChanges& changes,
+template <class B>
+void DesignSymmetry::close(const B& body, const DesignDomain& domain, StageChanges& changes,
                            const std::vector<bool>* kept) const {
   if (!active()) return;
   const std::vector<bool> keep = changes.keep;
   const std::set<LatticeCell> born_cells(changes.born.begin(), changes.born.end());
   std::vector<LatticeCell> images_to_grow;
   for (std::size_t p = 0; p < body.size(); ++p) {
-    if (!keep[p] || !domain.removable(body.particles.i[p], body.particles.j[p])) continue;
-    for (const LatticeCell& m : images(body.particles.i[p], body.particles.j[p])) {
-      if (!domain.removable(m.i, m.j)) continue;  // a protected image (load, frozen) or none
-      const std::int32_t q = body.index.find(m.i, m.j);
+    if (!keep[p] || !domain.removable(cell_of(body, p))) continue;
+    for (const LatticeCell& m : images(cell_of(body, p))) {
+      if (!domain.removable(m)) continue;  // a protected image (load, frozen) or none
+      const std::int32_t q = find_cell(body, m);
       if (q >= 0) {
         if (!keep[std::size_t(q)]) changes.keep[p] = false;  // goes with its removed image
       } else if (!born_cells.count(m)) {
@@ -77,12 +80,11 @@ void DesignSymmetry::close(const Body<Real>& body, const DesignDomain& domain, S
   std::vector<LatticeCell> born;
   std::set<LatticeCell> chosen;
   const auto add = [&](const LatticeCell& c) {
-    if (domain.removable(c.i, c.j) && body.index.find(c.i, c.j) < 0 && chosen.insert(c).second)
-      born.push_back(c);
+    if (domain.removable(c) && find_cell(body, c) < 0 && chosen.insert(c).second) born.push_back(c);
   };
   for (const LatticeCell& c : changes.born) {
     add(c);
-    for (const LatticeCell& m : images(c.i, c.j)) add(m);
+    for (const LatticeCell& m : images(c)) add(m);
   }
   changes.born = std::move(born);
 }
@@ -92,6 +94,13 @@ template void DesignSymmetry::average(const Body<double>&, std::vector<double>&)
 template void DesignSymmetry::close(const Body<float>&, const DesignDomain&, StageChanges&,
                                     const std::vector<bool>*) const;
 template void DesignSymmetry::close(const Body<double>&, const DesignDomain&, StageChanges&,
+                                    const std::vector<bool>*) const;
+
+template void DesignSymmetry::average(const Body3<float>&, std::vector<double>&) const;
+template void DesignSymmetry::average(const Body3<double>&, std::vector<double>&) const;
+template void DesignSymmetry::close(const Body3<float>&, const DesignDomain&, StageChanges&,
+                                    const std::vector<bool>*) const;
+template void DesignSymmetry::close(const Body3<double>&, const DesignDomain&, StageChanges&,
                                     const std::vector<bool>*) const;
 
 }  // namespace mpstopo

@@ -19,20 +19,22 @@ class DesignSymmetry {
   DesignSymmetry(Symmetry symmetry, const DesignDomain& domain);
 
   bool active() const { return symmetry_ != Symmetry::none; }
-  // The other cells of (i, j)'s orbit: one image for x or y, three for xy (fewer where images coincide).
-  std::vector<LatticeCell> images(int i, int j) const;
+  // The other cells of (i, j, k)'s orbit: one image for x or y, three for xy (fewer where images
+  // coincide); the mirrors are planes normal to x and y on the cubic lattice, k is kept.
+  std::vector<LatticeCell> images(int i, int j, int k = 0) const;
+  std::vector<LatticeCell> images(const LatticeCell& c) const { return images(c.i, c.j, c.k); }
 
-  // Each particle's stress replaced by the mean over the particles of its orbit.
-  template <class Real>
-  void average(const Body<Real>& body, std::vector<double>& stress) const;
+  // Each particle's stress replaced by the mean over the particles of its orbit. B: Body or Body3.
+  template <class B>
+  void average(const B& body, std::vector<double>& stress) const;
 
   // The changes closed under the mirrors: a design particle is removed if a design image of it
   // is removed, or is missing and not born (unless `kept` holds it: then the image is born); a
   // cell is born if any cell of its orbit is (and it is an empty design cell). Births keep their
   // order, each followed by its images. Protected cells (supports, loads, frozen) are never
   // changed and do not change their images.
-  template <class Real>
-  void close(const Body<Real>& body, const DesignDomain& domain, StageChanges& changes,
+  template <class B>
+  void close(const B& body, const DesignDomain& domain, StageChanges& changes,
              const std::vector<bool>* kept = nullptr) const;
 
   // The domain's cells with a mirror image outside the domain: where the domain itself is not

@@ -9,38 +9,45 @@
 #include "engine/model/checks.h"
 #include "engine/model/connectivity.h"
 #include "engine/model/energy.h"
+#include "engine/model/force_evaluator_3d.h"
+#include "engine/model/lattice_body.h"
 #include "engine/optimize/optimize_keys.h"
 #include "engine/optimize/topology_change.h"
+#include "engine/solve/static_solver_3d.h"
 
 namespace mpstopo {
 namespace {
 
 // Every particle of the body lies in a cell of the design domain (MPSTOPO_ASSERT only).
-template <class Real>
-bool domain_covers(const DesignDomain& domain, const Body<Real>& body) {
+template <class B>
+bool domain_covers(const DesignDomain& domain, const B& body) {
   for (std::size_t q = 0; q < body.size(); ++q)
-    if (domain.role(body.particles.i[q], body.particles.j[q]) == CellRole::outside) return false;
+    if (domain.role(cell_of(body, q)) == CellRole::outside) return false;
   return true;
 }
 
-template <class Real>
-std::size_t structural_count(const Body<Real>& body) {
+template <class B>
+std::size_t structural_count(const B& body) {
   std::size_t n = 0;
-  for (std::size_t p = 0; p < body.size(); ++p)
-    n += (body.particles.flags[p] & (fixed_x | fixed_y | fixed_rotation)) ? 0 : 1;
+  for (std::size_t p = 0; p < body.size(); ++p) n += is_supported(body, p) ? 0 : 1;
   return n;
 }
 
-// The design as a sorted list of cells, hashed (FNV-1a) to recognise a repeat.
-template <class Real>
-std::uint64_t design_hash(const Body<Real>& body) {
+// The design as a sorted list of cells, hashed (FNV-1a) to recognise a repeat: (i, j) of each cell
+// on the square lattice, (i, j, k) on the cubic one.
+template <class B>
+std::uint64_t design_hash(const B& body) {
   std::vector<LatticeCell> cells;
-  for (std::size_t p = 0; p < body.size(); ++p) cells.push_back({body.particles.i[p], body.particles.j[p]});
+  for (std::size_t p = 0; p < body.size(); ++p) cells.push_back(cell_of(body, p));
   std::sort(cells.begin(), cells.end());
   std::uint64_t h = 1469598103934665603ull;
-  for (const auto& c : cells)
-    for (const std::uint32_t v : {std::uint32_t(c.i), std::uint32_t(c.j)})
-      for (int b = 0; b < 4; ++b) h = (h ^ ((v >> (8 * b)) & 0xFF)) * 1099511628211ull;
+  const auto add = [&h](std::uint32_t v) {
+    for (int b = 0; b < 4; ++b) h = (h ^ ((v >> (8 * b)) & 0xFF)) * 1099511628211ull;
+  };
+  for (const auto& c : cells) {
+    add(std::uint32_t(c.i)), add(std::uint32_t(c.j));
+    if constexpr (Lattice<B>::dimension == 3) add(std::uint32_t(c.k));
+  }
   return h;
 }
 
@@ -63,20 +70,19 @@ struct Detachment {
   bool safe() const { return protected_cut.empty(); }
 };
 
-template <class Real>
-Detachment detachment(const Body<Real>& body, const DesignDomain& domain, const std::vector<bool>& keep,
-                      const std::vector<LatticeCell>& born, PreparedDesign<Real>* prepared = nullptr) {
+template <class B, class Prepared>
+Detachment detachment(const B& body, const DesignDomain& domain, const std::vector<bool>& keep,
+                      const std::vector<LatticeCell>& born, Prepared* prepared = nullptr) {
   Detachment d;
   if (std::all_of(keep.begin(), keep.end(), [](bool k) { return k; })) return d;  // births cut nothing
-  Body<Real> trial = body;
+  B trial = body;
   TopologyChange change = change_topology(trial, keep, born);
   // One pass of the rigidity test is the clean-up's outcome: what the clean-up removes was not
   // reached from the supports, and removing it takes no triangle from what was.
   std::vector<bool> attached = rigidly_attached(trial);
   for (std::size_t q = 0; q < trial.size(); ++q)
     if (!attached[q])
-      (domain.removable(trial.particles.i[q], trial.particles.j[q]) ? d.cleaned : d.protected_cut)
-          .push_back({trial.particles.i[q], trial.particles.j[q]});
+      (domain.removable(cell_of(trial, q)) ? d.cleaned : d.protected_cut).push_back(cell_of(trial, q));
   if (prepared && d.safe()) {
     prepared->keep = keep;
     prepared->born = born;
@@ -98,13 +104,14 @@ Detachment detachment(const Body<Real>& body, const DesignDomain& domain, const 
 // half again, down to none.
 // `prepared` receives the compacted design of the changes returned, with its rigidity, when they
 // were checked (the next design's compaction and first clean-up pass, done once).
-template <class Real>
-StageChanges safe_changes(const Body<Real>& body, const DesignDomain& domain,
-                          const std::vector<double>& stress, const StressStatistics& stats, double radius,
-                          const MassPlan& mass, const RuleSettings& rule, const DesignSymmetry& symmetry,
-                          const CellField* field, PreparedDesign<Real>& prepared) {
+template <class B, class Prepared>
+StageChanges safe_changes(const B& body, const DesignDomain& domain, const std::vector<double>& stress,
+                          const StressStatistics& stats, double radius, const MassPlan& mass,
+                          const RuleSettings& rule, const DesignSymmetry& symmetry, const CellField* field,
+                          Prepared& prepared) {
   std::vector<bool> kept(body.size(), false);
   const int reach = body.stencil().reach();
+  const int reach_k = Lattice<B>::dimension == 3 ? reach : 0;
   StageChanges changes;
   for (;;) {
     changes = apply_rule(body, domain, stress, stats, radius, mass, rule, &kept, field);
@@ -114,17 +121,19 @@ StageChanges safe_changes(const Body<Real>& body, const DesignDomain& domain,
     // A kept particle whose mirror image the rule removes would go with it (DesignSymmetry::close):
     // the images are kept too.
     std::size_t more = 0;
-    const auto keep = [&](int i, int j) {
-      const std::int32_t q = body.index.find(i, j);
+    const auto keep = [&](const LatticeCell& c) {
+      const std::int32_t q = find_cell(body, c);
       if (q >= 0 && !kept[std::size_t(q)]) kept[std::size_t(q)] = true, ++more;
     };
     for (const auto* cells : {&cut.protected_cut, &cut.cleaned})
       for (const LatticeCell& c : *cells)
-        for (int dj = -reach; dj <= reach; ++dj)
-          for (int di = -reach; di <= reach; ++di) {
-            keep(c.i + di, c.j + dj);
-            for (const LatticeCell& m : symmetry.images(c.i + di, c.j + dj)) keep(m.i, m.j);
-          }
+        for (int dk = -reach_k; dk <= reach_k; ++dk)
+          for (int dj = -reach; dj <= reach; ++dj)
+            for (int di = -reach; di <= reach; ++di) {
+              const LatticeCell near{c.i + di, c.j + dj, c.k + dk};
+              keep(near);
+              for (const LatticeCell& m : symmetry.images(near)) keep(m);
+            }
     if (more == 0) break;
   }
   const std::vector<std::size_t> removed = removals_by_stress(changes.keep, stress);
@@ -164,7 +173,12 @@ bool compliance_settled(const std::vector<StageRecord>& history, const StageReco
   return std::abs(recent - before) <= s.compliance_tolerance * std::abs(recent);
 }
 
-// The loads of a case on the body's particles, replacing those it had.
+// The loads of a case on the body's particles, replacing those it had (the square lattice's: the
+// cubic lattice's optimiser takes the body's own loads, validate() of a 3D run says so).
+template <class Real>
+void set_case_loads(Body3<Real>&, const LoadCase&) {
+  throw std::invalid_argument("load cases: not yet on the cubic lattice");
+}
 template <class Real>
 void set_case_loads(Body<Real>& body, const LoadCase& load_case) {
   auto& p = body.particles;
@@ -180,10 +194,21 @@ void set_case_loads(Body<Real>& body, const LoadCase& load_case) {
   }
 }
 
+// The von Mises stress the rule ranks: (18)-(19) in the form the rule asks for on the square
+// lattice; on the cubic lattice the invariant form, its only one.
+template <class Real>
+void evaluate_rule_von_mises(Body<Real>& body, Kinematics kinematics, BondVonMises form) {
+  evaluate_von_mises(body, kinematics, form);
+}
+template <class Real>
+void evaluate_rule_von_mises(Body3<Real>& body, Kinematics kinematics, BondVonMises) {
+  evaluate_von_mises(body, kinematics);
+}
+
 }  // namespace
 
-template <class Real>
-std::size_t remove_unsupported_and_mechanisms(Body<Real>& body, const DesignDomain& domain,
+template <class B>
+std::size_t remove_unsupported_and_mechanisms(B& body, const DesignDomain& domain,
                                               std::vector<bool> attached) {
   std::size_t total = 0;
   for (bool first = true;; first = false) {
@@ -191,7 +216,7 @@ std::size_t remove_unsupported_and_mechanisms(Body<Real>& body, const DesignDoma
     std::vector<bool> keep(body.size(), true);
     std::size_t drop = 0;
     for (std::size_t p = 0; p < body.size(); ++p)
-      if (!attached[p] && domain.removable(body.particles.i[p], body.particles.j[p])) keep[p] = false, ++drop;
+      if (!attached[p] && domain.removable(cell_of(body, p))) keep[p] = false, ++drop;
     if (drop == 0) return total;
     change_topology(body, keep, {});
     total += drop;
@@ -210,9 +235,10 @@ StageChanges scaled(const StageChanges& all, const std::vector<double>& stress, 
   return out;
 }
 
-template <class Real>
-Optimizer<Real>::Optimizer(Body<Real>& body, const DesignDomain& domain, const OptimizeSettings& settings,
-                           const StaticSettings& solver, StageObserver<Real> observer)
+template <class Real, int Dimension>
+Optimizer<Real, Dimension>::Optimizer(BodyType& body, const DesignDomain& domain,
+                                      const OptimizeSettings& settings, const StaticSettings& solver,
+                                      StageObserver<Real, Dimension> observer)
     : body_(body),
       domain_(domain),
       settings_(settings),
@@ -235,11 +261,11 @@ Optimizer<Real>::Optimizer(Body<Real>& body, const DesignDomain& domain, const O
   solve_ = solve_cases(body_, other_cases_, stage_solver_);
 }
 
-template <class Real>
-StaticResult Optimizer<Real>::solve_cases(Body<Real>& main, std::vector<Body<Real>>& others,
-                                          const StaticSettings& solver) const {
+template <class Real, int Dimension>
+StaticResult Optimizer<Real, Dimension>::solve_cases(BodyType& main, std::vector<BodyType>& others,
+                                                     const StaticSettings& solver) const {
   StaticResult all = solve_static(main, solver);
-  for (Body<Real>& other : others) {
+  for (BodyType& other : others) {
     if (!all.converged || all.interrupted) break;
     const StaticResult r = solve_static(other, solver);
     all.iterations += r.iterations, all.krylov_iterations += r.krylov_iterations;
@@ -254,10 +280,11 @@ StaticResult Optimizer<Real>::solve_cases(Body<Real>& main, std::vector<Body<Rea
   return all;
 }
 
-template <class Real>
-Optimizer<Real>::Optimizer(Body<Real>& body, const DesignDomain& domain, const OptimizeSettings& settings,
-                           const StaticSettings& solver, const OptimizerState<Real>& resume,
-                           StageObserver<Real> observer)
+template <class Real, int Dimension>
+Optimizer<Real, Dimension>::Optimizer(BodyType& body, const DesignDomain& domain,
+                                      const OptimizeSettings& settings, const StaticSettings& solver,
+                                      const OptimizerState<Real, Dimension>& resume,
+                                      StageObserver<Real, Dimension> observer)
     : body_(body),
       domain_(domain),
       settings_(settings),
@@ -280,8 +307,8 @@ Optimizer<Real>::Optimizer(Body<Real>& body, const DesignDomain& domain, const O
     throw std::invalid_argument("Optimizer: a run with several load cases cannot be resumed");
 }
 
-template <class Real>
-void Optimizer<Real>::set_target() {
+template <class Real, int Dimension>
+void Optimizer<Real, Dimension>::set_target() {
   stage_solver_ = solver_;
   stage_solver_.tolerance = std::max(solver_.tolerance, settings_.stage_tolerance);
   full_ = domain_.structural_cells();
@@ -292,14 +319,14 @@ void Optimizer<Real>::set_target() {
   tolerance_ = std::max<std::size_t>(1, std::size_t(0.002 * double(full_)));
 }
 
-template <class Real>
-double Optimizer<Real>::birth_reach(double ca_radius) const {
+template <class Real, int Dimension>
+double Optimizer<Real, Dimension>::birth_reach(double ca_radius) const {
   return filter_.active() ? ca_radius * filter_.radius() / body_.spacing() : ca_radius;
 }
 
-template <class Real>
-OptimizerState<Real> Optimizer<Real>::state() const {
-  OptimizerState<Real> s;
+template <class Real, int Dimension>
+auto Optimizer<Real, Dimension>::state() const -> OptimizerState<Real, Dimension> {
+  OptimizerState<Real, Dimension> s;
   s.best = best_;
   s.best_record = best_record_;
   s.stage = stage_;
@@ -310,10 +337,10 @@ OptimizerState<Real> Optimizer<Real>::state() const {
   return s;
 }
 
-template <class Real>
-void Optimizer<Real>::evaluate_design(StageRecord& rec) {
+template <class Real, int Dimension>
+void Optimizer<Real, Dimension>::evaluate_design(StageRecord& rec) {
   rec.compliance = load_work(body_);
-  evaluate_von_mises(body_, solver_.kinematics, settings_.rule.von_mises);
+  evaluate_rule_von_mises(body_, solver_.kinematics, settings_.rule.von_mises);
   if (!other_cases_.empty()) {
     // The cases' stresses combined: sigma^2 = sum_k (C_k / C_max) sigma_k^2, where C_k is case k's
     // compliance. sigma^2 is proportional to the distortion energy density, so this is the
@@ -321,8 +348,8 @@ void Optimizer<Real>::evaluate_design(StageRecord& rec) {
     // leaning to the worse cases. (The plain maximum over the cases, tried first, gave a design
     // worse in its worst case than the one for the loads together: tests/test_load_cases.cpp.)
     rec.case_compliance.assign(1, rec.compliance);
-    for (Body<Real>& other : other_cases_) {
-      evaluate_von_mises(other, solver_.kinematics, settings_.rule.von_mises);
+    for (BodyType& other : other_cases_) {
+      evaluate_rule_von_mises(other, solver_.kinematics, settings_.rule.von_mises);
       rec.case_compliance.push_back(load_work(other));
     }
     rec.compliance = *std::max_element(rec.case_compliance.begin(), rec.case_compliance.end());
@@ -339,8 +366,8 @@ void Optimizer<Real>::evaluate_design(StageRecord& rec) {
   }
 }
 
-template <class Real>
-void Optimizer<Real>::solve_final_design(StageRecord& rec) {
+template <class Real, int Dimension>
+void Optimizer<Real, Dimension>::solve_final_design(StageRecord& rec) {
   if (!(stage_solver_.tolerance > solver_.tolerance) || !solve_.converged || solve_.interrupted) return;
   const StaticResult tight = solve_cases(body_, other_cases_, solver_);
   // A failure here (interrupted, say) keeps the stages' solution, which is converged at their
@@ -351,17 +378,17 @@ void Optimizer<Real>::solve_final_design(StageRecord& rec) {
   evaluate_design(rec);
 }
 
-template <class Real>
-void Optimizer<Real>::remember_if_best(const StageRecord& rec) {
+template <class Real, int Dimension>
+void Optimizer<Real, Dimension>::remember_if_best(const StageRecord& rec) {
   if (best_record_.stage >= 0 && !(volume_compliance(rec) < volume_compliance(best_record_))) return;
   best_ = body_.particles;
   best_cases_.clear();
-  for (const Body<Real>& other : other_cases_) best_cases_.push_back(other.particles);
+  for (const BodyType& other : other_cases_) best_cases_.push_back(other.particles);
   best_record_ = rec;
 }
 
-template <class Real>
-void Optimizer<Real>::restore_best() {
+template <class Real, int Dimension>
+void Optimizer<Real, Dimension>::restore_best() {
   body_.particles = best_;
   body_.rebuild_bonds();
   for (std::size_t c = 0; c < other_cases_.size() && c < best_cases_.size(); ++c) {
@@ -374,8 +401,8 @@ void Optimizer<Real>::restore_best() {
   solve_.residual = best_record_.residual;
 }
 
-template <class Real>
-StagePlan Optimizer<Real>::plan() {
+template <class Real, int Dimension>
+StagePlan Optimizer<Real, Dimension>::plan() {
   const RuleSettings& rule = settings_.rule;
   StagePlan plan;
   StageRecord& rec = plan.record;
@@ -397,12 +424,10 @@ StagePlan Optimizer<Real>::plan() {
   symmetry_.average(body_, plan.stress);
   if (filter_.active()) {
     plan.field = filter_.smooth(body_, plan.stress);
-    for (std::size_t p = 0; p < body_.size(); ++p)
-      plan.stress[p] = plan.field.at(body_.particles.i[p], body_.particles.j[p]);
+    for (std::size_t p = 0; p < body_.size(); ++p) plan.stress[p] = plan.field.at(cell_of(body_, p));
   }
   std::vector<bool> design(body_.size());
-  for (std::size_t p = 0; p < body_.size(); ++p)
-    design[p] = domain_.removable(body_.particles.i[p], body_.particles.j[p]);
+  for (std::size_t p = 0; p < body_.size(); ++p) design[p] = domain_.removable(cell_of(body_, p));
   rec.stress = stress_statistics(plan.stress, design, rule.threshold);
   rec.ca_radius = ca_radius(rule.initial_ca_radius, rec.mass_ratio, rule.target_mass_ratio);
   rec.times.stresses = since(stresses_start);
@@ -441,16 +466,18 @@ StagePlan Optimizer<Real>::plan() {
   return plan;
 }
 
-template <class Real>
-Body<Real> Optimizer<Real>::next_design(const StagePlan& plan, double fraction, std::size_t* cleaned) const {
+template <class Real, int Dimension>
+auto Optimizer<Real, Dimension>::next_design(const StagePlan& plan, double fraction,
+                                             std::size_t* cleaned) const -> BodyType {
   return changed(scaled(plan.changes, plan.stress, fraction), cleaned);
 }
 
-template <class Real>
-Body<Real> Optimizer<Real>::changed(const Body<Real>& from, const StageChanges& step, std::size_t* cleaned,
-                                    StageTimes* times, PreparedDesign<Real>* prepared) const {
+template <class Real, int Dimension>
+auto Optimizer<Real, Dimension>::changed(const BodyType& from, const StageChanges& step, std::size_t* cleaned,
+                                         StageTimes* times, PreparedDesign<Real, Dimension>* prepared) const
+    -> BodyType {
   const auto start = std::chrono::steady_clock::now();
-  std::optional<Body<Real>> made;
+  std::optional<BodyType> made;
   TopologyChange change;
   std::vector<bool> attached;
   if (prepared && prepared->valid && prepared->keep == step.keep && prepared->born == step.born) {
@@ -463,7 +490,7 @@ Body<Real> Optimizer<Real>::changed(const Body<Real>& from, const StageChanges& 
     made = from;
     change = change_topology(*made, step.keep, step.born);
   }
-  Body<Real>& next = *made;
+  BodyType& next = *made;
   for (const std::size_t q : change.born) next.particles.birth_stage[q] = std::int32_t(stage_ + 1);
   const auto compacted = std::chrono::steady_clock::now();
   const std::size_t removed = remove_unsupported_and_mechanisms(next, domain_, std::move(attached));
@@ -475,8 +502,8 @@ Body<Real> Optimizer<Real>::changed(const Body<Real>& from, const StageChanges& 
   return std::move(next);
 }
 
-template <class Real>
-void Optimizer<Real>::apply(const StagePlan& plan) {
+template <class Real, int Dimension>
+void Optimizer<Real, Dimension>::apply(const StagePlan& plan) {
   if (finished_) return;
   StageRecord rec = plan.record;
   const auto finish = [&](StopReason reason, const std::string& detail = {}) {
@@ -514,9 +541,9 @@ void Optimizer<Real>::apply(const StagePlan& plan) {
   for (double fraction = 1; fraction >= 0.125; fraction *= 0.5) {
     const StageChanges step = scaled(plan.changes, plan.stress, fraction);
     std::size_t cleaned = 0;
-    Body<Real> trial = changed(body_, step, &cleaned, &rec.times, &prepared_);
-    std::vector<Body<Real>> trial_cases;
-    for (const Body<Real>& other : other_cases_)
+    BodyType trial = changed(body_, step, &cleaned, &rec.times, &prepared_);
+    std::vector<BodyType> trial_cases;
+    for (const BodyType& other : other_cases_)
       trial_cases.push_back(changed(other, step, nullptr, &rec.times));
     const StaticResult trial_solve = solve_cases(trial, trial_cases, stage_solver_);
     rec.times.solve_setup += trial_solve.setup_seconds;
@@ -540,21 +567,46 @@ void Optimizer<Real>::apply(const StagePlan& plan) {
          "for every fraction of the next changes (" + failure + "); the last solved design is kept");
 }
 
-template <class Real>
-OptimizeResult optimize(Body<Real>& body, const DesignDomain& domain, const OptimizeSettings& settings,
-                        const StaticSettings& solver, const StageObserver<Real>& observer) {
-  Optimizer<Real> run(body, domain, settings, solver, observer);
+namespace {
+
+template <class Real, int Dimension>
+OptimizeResult optimize_body(LatticeBody<Real, Dimension>& body, const DesignDomain& domain,
+                             const OptimizeSettings& settings, const StaticSettings& solver,
+                             const StageObserver<Real, Dimension>& observer) {
+  Optimizer<Real, Dimension> run(body, domain, settings, solver, observer);
   while (!run.finished()) run.apply(run.plan());
   return run.result();
 }
 
+}  // namespace
+
+template <class Real>
+OptimizeResult optimize(Body<Real>& body, const DesignDomain& domain, const OptimizeSettings& settings,
+                        const StaticSettings& solver, const StageObserver<Real>& observer) {
+  return optimize_body<Real, 2>(body, domain, settings, solver, observer);
+}
+template <class Real>
+OptimizeResult optimize(Body3<Real>& body, const DesignDomain& domain, const OptimizeSettings& settings,
+                        const StaticSettings& solver, const StageObserver<Real, 3>& observer) {
+  return optimize_body<Real, 3>(body, domain, settings, solver, observer);
+}
+
 template class Optimizer<float>;
 template class Optimizer<double>;
+template class Optimizer<float, 3>;
+template class Optimizer<double, 3>;
 template OptimizeResult optimize(Body<float>&, const DesignDomain&, const OptimizeSettings&,
                                  const StaticSettings&, const StageObserver<float>&);
 template OptimizeResult optimize(Body<double>&, const DesignDomain&, const OptimizeSettings&,
                                  const StaticSettings&, const StageObserver<double>&);
+template OptimizeResult optimize(Body3<float>&, const DesignDomain&, const OptimizeSettings&,
+                                 const StaticSettings&, const StageObserver<float, 3>&);
+template OptimizeResult optimize(Body3<double>&, const DesignDomain&, const OptimizeSettings&,
+                                 const StaticSettings&, const StageObserver<double, 3>&);
 template std::size_t remove_unsupported_and_mechanisms(Body<float>&, const DesignDomain&, std::vector<bool>);
 template std::size_t remove_unsupported_and_mechanisms(Body<double>&, const DesignDomain&, std::vector<bool>);
+template std::size_t remove_unsupported_and_mechanisms(Body3<float>&, const DesignDomain&, std::vector<bool>);
+template std::size_t remove_unsupported_and_mechanisms(Body3<double>&, const DesignDomain&,
+                                                       std::vector<bool>);
 
 }  // namespace mpstopo

@@ -34,6 +34,8 @@
 #include <vector>
 
 #include "engine/model/body.h"
+#include "engine/model/body_3d.h"
+#include "engine/model/lattice_body.h"
 #include "engine/optimize/design_domain.h"
 #include "engine/optimize/design_symmetry.h"
 #include "engine/optimize/optimize_settings.h"
@@ -95,8 +97,9 @@ struct OptimizeResult {
 };
 
 // Everything an optimisation carries from one stage to the next besides its design (the body):
-// with the body it resumes the run exactly where state() was taken, to the bit.
-template <class Real>
+// with the body it resumes the run exactly where state() was taken, to the bit. Dimension 2: the
+// square lattice (Body), 3: the cubic lattice (Body3), here and below.
+template <class Real, int Dimension = 2>
 struct OptimizerState {
   int stage = 0;                              // the next stage to plan
   std::vector<std::uint64_t> seen_at_target;  // designs met at the target mass (sorted hashes)
@@ -104,24 +107,24 @@ struct OptimizerState {
   OptimizeResult result;                      // the stages so far
   // The best design at the target so far, its particles and the record of its stage (stage < 0:
   // none yet).
-  Particles<Real> best;
+  typename Lattice<LatticeBody<Real, Dimension>>::Particles best;
   StageRecord best_record = no_stage_record();
 };
 
 // Called once per stage, with the stage's record and the solved design it was planned on
 // (before its changes are applied).
-template <class Real>
-using StageObserver = std::function<void(const StageRecord&, const Body<Real>&)>;
+template <class Real, int Dimension = 2>
+using StageObserver = std::function<void(const StageRecord&, const LatticeBody<Real, Dimension>&)>;
 
 // The next design as the rule's safety check compacted it (engine/optimize/optimizer.cpp): kept
 // between plan() and apply() so that the stage compacts and tests it once. Valid for the changes
 // it was made of.
-template <class Real>
+template <class Real, int Dimension = 2>
 struct PreparedDesign {
   bool valid = false;
   std::vector<bool> keep;
   std::vector<LatticeCell> born;
-  std::optional<Body<Real>> body;
+  std::optional<LatticeBody<Real, Dimension>> body;
   TopologyChange change;
   std::vector<bool> attached;  // rigidly_attached of body
 };
@@ -144,20 +147,22 @@ struct StagePlan {
 //
 // is what optimize() does. The body is optimised in place: it always holds the last solved
 // design, and on return from the last apply() the final design with its von Mises stress.
-template <class Real>
+template <class Real, int Dimension = 2>
 class Optimizer {
  public:
+  using BodyType = LatticeBody<Real, Dimension>;
+
   // `body`: the full domain with supports and loads applied. Removes what is not rigidly
   // attached to the supports and solves the first design.
-  Optimizer(Body<Real>& body, const DesignDomain& domain, const OptimizeSettings& settings,
-            const StaticSettings& solver, StageObserver<Real> observer = {});
+  Optimizer(BodyType& body, const DesignDomain& domain, const OptimizeSettings& settings,
+            const StaticSettings& solver, StageObserver<Real, Dimension> observer = {});
   // Resumes a run of the same domain and settings from its state(): `body` holds the design it
   // had then (all its columns, bonds rebuilt). Nothing is solved: the run goes on as if it had
   // never stopped. Not for several load cases (their equilibria are not in the state): throws
   // std::invalid_argument.
-  Optimizer(Body<Real>& body, const DesignDomain& domain, const OptimizeSettings& settings,
-            const StaticSettings& solver, const OptimizerState<Real>& resume,
-            StageObserver<Real> observer = {});
+  Optimizer(BodyType& body, const DesignDomain& domain, const OptimizeSettings& settings,
+            const StaticSettings& solver, const OptimizerState<Real, Dimension>& resume,
+            StageObserver<Real, Dimension> observer = {});
 
   // The statistics of the current (solved) design, the CA radius, the rule's changes and the
   // stopping test. Leaves the design as it is (evaluates its von Mises stress; with several load
@@ -166,7 +171,7 @@ class Optimizer {
   // The design of the next stage without solving it: the plan's changes cut to `fraction` (the
   // lowest-stressed removals, the first births), compacted, and cleaned up. `cleaned` receives
   // how many particles the clean-up removed.
-  Body<Real> next_design(const StagePlan& plan, double fraction, std::size_t* cleaned = nullptr) const;
+  BodyType next_design(const StagePlan& plan, double fraction, std::size_t* cleaned = nullptr) const;
   // Ends the stage: records it and, unless the plan stops, moves to the next design, solved. If
   // that solve fails, the current design is kept and half the changes tried, down to an eighth;
   // if every fraction fails the optimisation stops. Calls the observer once.
@@ -174,23 +179,23 @@ class Optimizer {
 
   // What resumes the run between stages (after an apply that did not finish it). Its result's
   // wall_seconds is the time spent so far, which a resumed run goes on from.
-  OptimizerState<Real> state() const;
+  OptimizerState<Real, Dimension> state() const;
 
   bool finished() const { return finished_; }
   // The stress filter's radius R in the scene's length unit (0: none), the rule's own or the
   // automatic one of the domain (filter_radius_of).
   double filter_radius() const { return filter_.active() ? filter_.radius() : 0.0; }
   const OptimizeResult& result() const { return result_; }
-  const Body<Real>& body() const { return body_; }
+  const BodyType& body() const { return body_; }
 
  private:
-  Body<Real>& body_;
+  BodyType& body_;
   const DesignDomain& domain_;
   OptimizeSettings settings_;
   StaticSettings solver_;
   // solver_ at the stages' tolerance, max(scene's, OptimizeSettings::stage_tolerance).
   StaticSettings stage_solver_;
-  StageObserver<Real> observer_;
+  StageObserver<Real, Dimension> observer_;
   std::size_t full_ = 0, target_ = 0, tolerance_ = 0;
   DesignSymmetry symmetry_;
   StressFilter filter_;
@@ -199,21 +204,20 @@ class Optimizer {
   void set_target();  // full_, target_ and tolerance_ from the domain and the settings
   // The current design with `step` applied, compacted and cleaned up; `cleaned` receives how
   // many particles the clean-up removed.
-  Body<Real> changed(const StageChanges& step, std::size_t* cleaned, StageTimes* times = nullptr) const {
+  BodyType changed(const StageChanges& step, std::size_t* cleaned, StageTimes* times = nullptr) const {
     return changed(body_, step, cleaned, times);
   }
   // The same of another copy of the design (a load case's); with `prepared` (the design the rule
   // compacted when it checked these changes), from it.
-  Body<Real> changed(const Body<Real>& from, const StageChanges& step, std::size_t* cleaned,
-                     StageTimes* times = nullptr, PreparedDesign<Real>* prepared = nullptr) const;
-  PreparedDesign<Real> prepared_;
+  BodyType changed(const BodyType& from, const StageChanges& step, std::size_t* cleaned,
+                   StageTimes* times = nullptr, PreparedDesign<Real, Dimension>* prepared = nullptr) const;
+  PreparedDesign<Real, Dimension> prepared_;
 
   // The load cases after the first (whose loads body_ carries), each a copy of the design with
   // its own loads and equilibrium; changed with body_ at every stage. Empty for one case.
-  std::vector<Body<Real>> other_cases_;
+  std::vector<BodyType> other_cases_;
   // Solves `main` and `others` (the next design of every case); the result of all of them.
-  StaticResult solve_cases(Body<Real>& main, std::vector<Body<Real>>& others,
-                           const StaticSettings& solver) const;
+  StaticResult solve_cases(BodyType& main, std::vector<BodyType>& others, const StaticSettings& solver) const;
   // The solved design's compliance and von Mises stress into rec and the body (with several load
   // cases, their combination that drives the rule).
   void evaluate_design(StageRecord& rec);
@@ -222,8 +226,8 @@ class Optimizer {
 
   // The best design at the target (engine/optimize/optimizer.cpp, "best"): its particles and
   // those of the other load cases, and its stage's record; best_record_.stage < 0 before one.
-  Particles<Real> best_;
-  std::vector<Particles<Real>> best_cases_;
+  typename Lattice<BodyType>::Particles best_;
+  std::vector<typename Lattice<BodyType>::Particles> best_cases_;
   StageRecord best_record_ = no_stage_record();
   // Remembers the current design (planned as `rec`) if it is at the target and better than the best.
   void remember_if_best(const StageRecord& rec);
@@ -240,18 +244,25 @@ class Optimizer {
 
 extern template class Optimizer<float>;
 extern template class Optimizer<double>;
+extern template class Optimizer<float, 3>;
+extern template class Optimizer<double, 3>;
 
 // Optimises `body` (the full domain, supports and loads applied) in place: on return it holds
 // the final design, solved, with its von Mises stress evaluated.
 template <class Real>
 OptimizeResult optimize(Body<Real>& body, const DesignDomain& domain, const OptimizeSettings& settings,
                         const StaticSettings& solver, const StageObserver<Real>& observer = {});
+// The same on the cubic lattice (no load cases there yet: std::invalid_argument).
+template <class Real>
+OptimizeResult optimize(Body3<Real>& body, const DesignDomain& domain, const OptimizeSettings& settings,
+                        const StaticSettings& solver, const StageObserver<Real, 3>& observer = {});
 
 // Removes the design particles that are not rigidly attached to the supports, until none is
 // left. Returns how many it removed. `attached`, if it is of the body's size, is rigidly_attached
 // of the body as it is (found already).
-template <class Real>
-std::size_t remove_unsupported_and_mechanisms(Body<Real>& body, const DesignDomain& domain,
+// B: Body or Body3.
+template <class B>
+std::size_t remove_unsupported_and_mechanisms(B& body, const DesignDomain& domain,
                                               std::vector<bool> attached = {});
 
 }  // namespace mpstopo

@@ -6,6 +6,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "engine/model/lattice_body.h"
+
 namespace mpstopo {
 
 StressFilter::StressFilter(const DesignDomain& domain, double spacing, double radius) : radius_(radius) {
@@ -19,30 +21,46 @@ StressFilter::StressFilter(const DesignDomain& domain, double spacing, double ra
     taps_[std::size_t(t)] = std::exp(-10.0 / 3.0 * r * r);
   }
   CellField& w = weight_sum_;
-  w.imin = domain.imin(), w.jmin = domain.jmin();
+  w.imin = domain.imin(), w.jmin = domain.jmin(), w.kmin = domain.kmin();
   w.width = domain.imax() - domain.imin() + 1, w.height = domain.jmax() - domain.jmin() + 1;
-  in_domain_.assign(std::size_t(w.width) * std::size_t(w.height), 0);
-  std::vector<double> mask(in_domain_.size(), 0.0), along_x;
-  for (int j = 0; j < w.height; ++j)
-    for (int i = 0; i < w.width; ++i)
-      if (domain.role(w.imin + i, w.jmin + j) != CellRole::outside) {
-        in_domain_[std::size_t(j) * std::size_t(w.width) + std::size_t(i)] = 1;
-        mask[std::size_t(j) * std::size_t(w.width) + std::size_t(i)] = 1;
-      }
-  convolve(mask, along_x, true);
-  convolve(along_x, w.value, false);
+  w.depth = domain.kmax() - domain.kmin() + 1;
+  in_domain_.assign(w.cells(), 0);
+  std::vector<double> mask(in_domain_.size(), 0.0);
+  for (int k = 0; k < w.depth; ++k)
+    for (int j = 0; j < w.height; ++j)
+      for (int i = 0; i < w.width; ++i)
+        if (domain.role(w.imin + i, w.jmin + j, w.kmin + k) != CellRole::outside) {
+          const std::size_t at =
+              (std::size_t(k) * std::size_t(w.height) + std::size_t(j)) * std::size_t(w.width) +
+              std::size_t(i);
+          in_domain_[at] = 1;
+          mask[at] = 1;
+        }
+  convolve_all(mask);
+  w.value = std::move(mask);
 }
 
-void StressFilter::convolve(const std::vector<double>& in, std::vector<double>& out, bool along_x) const {
+void StressFilter::convolve_all(std::vector<double>& field) const {
+  std::vector<double> other;
+  convolve(field, other, 0);
+  convolve(other, field, 1);
+  if (weight_sum_.depth > 1) {
+    convolve(field, other, 2);
+    field.swap(other);
+  }
+}
+
+void StressFilter::convolve(const std::vector<double>& in, std::vector<double>& out, int axis) const {
   const std::size_t width = std::size_t(weight_sum_.width), height = std::size_t(weight_sum_.height);
+  const std::size_t depth = std::size_t(weight_sum_.depth), rows = height * depth;
   const long long reach = (long long)taps_.size() - 1;
   out.assign(in.size(), 0.0);
-  // Rows in parallel; each output value sums its taps from -reach to reach.
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, height, 8), [&](const auto& rows) {
-    for (std::size_t j = rows.begin(); j < rows.end(); ++j) {
-      double* o = &out[j * width];
-      if (along_x) {
-        const double* row = &in[j * width];
+  // Rows (j, k) in parallel; each output value sums its taps from -reach to reach.
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, rows, 8), [&](const auto& range) {
+    for (std::size_t r = range.begin(); r < range.end(); ++r) {
+      double* o = &out[r * width];
+      if (axis == 0) {
+        const double* row = &in[r * width];
         for (std::size_t i = 0; i < width; ++i) {
           const long long lo = std::max(-reach, -(long long)i),
                           hi = std::min(reach, (long long)(width - 1 - i));
@@ -50,33 +68,35 @@ void StressFilter::convolve(const std::vector<double>& in, std::vector<double>& 
           for (long long t = lo; t <= hi; ++t) s += taps_[std::size_t(std::abs(t))] * row[(long long)i + t];
           o[i] = s;
         }
-      } else {
-        const long long lo = std::max(-reach, -(long long)j),
-                        hi = std::min(reach, (long long)(height - 1 - j));
-        for (long long t = lo; t <= hi; ++t) {
-          const double w = taps_[std::size_t(std::abs(t))];
-          const double* row = &in[std::size_t((long long)j + t) * width];
-          for (std::size_t i = 0; i < width; ++i) o[i] += w * row[i];
-        }
+        continue;
+      }
+      // Along y the neighbours of row r are rows r + t in its layer; along z, rows r + t height.
+      const std::size_t along = axis == 1 ? r % height : r / height, count = axis == 1 ? height : depth;
+      const std::size_t stride = axis == 1 ? 1 : height;
+      const long long lo = std::max(-reach, -(long long)along),
+                      hi = std::min(reach, (long long)(count - 1 - along));
+      for (long long t = lo; t <= hi; ++t) {
+        const double w = taps_[std::size_t(std::abs(t))];
+        const double* row = &in[std::size_t((long long)r + t * (long long)stride) * width];
+        for (std::size_t i = 0; i < width; ++i) o[i] += w * row[i];
       }
     }
   });
 }
 
-template <class Real>
-CellField StressFilter::smooth(const Body<Real>& body, const std::vector<double>& stress) const {
+template <class B>
+CellField StressFilter::smooth(const B& body, const std::vector<double>& stress) const {
   CellField f = weight_sum_;
   if (!active()) return f;
-  std::vector<double> field(f.value.size(), 0.0), along_x;
+  std::vector<double> field(f.value.size(), 0.0);
   for (std::size_t p = 0; p < body.size(); ++p) {
-    const long long ci = (long long)body.particles.i[p] - f.imin,
-                    cj = (long long)body.particles.j[p] - f.jmin;
-    if (ci < 0 || cj < 0 || ci >= f.width || cj >= f.height) continue;
-    const std::size_t at = std::size_t(cj * f.width + ci);
+    const LatticeCell c = cell_of(body, p);
+    const long long ci = (long long)c.i - f.imin, cj = (long long)c.j - f.jmin, ck = (long long)c.k - f.kmin;
+    if (ci < 0 || cj < 0 || ck < 0 || ci >= f.width || cj >= f.height || ck >= f.depth) continue;
+    const std::size_t at = std::size_t((ck * f.height + cj) * f.width + ci);
     if (in_domain_[at]) field[at] = stress[p];
   }
-  convolve(field, along_x, true);
-  convolve(along_x, field, false);
+  convolve_all(field);
   for (std::size_t c = 0; c < field.size(); ++c)
     f.value[c] = in_domain_[c] && weight_sum_.value[c] > 0 ? field[c] / weight_sum_.value[c] : 0;
   return f;
@@ -84,5 +104,7 @@ CellField StressFilter::smooth(const Body<Real>& body, const std::vector<double>
 
 template CellField StressFilter::smooth(const Body<float>&, const std::vector<double>&) const;
 template CellField StressFilter::smooth(const Body<double>&, const std::vector<double>&) const;
+template CellField StressFilter::smooth(const Body3<float>&, const std::vector<double>&) const;
+template CellField StressFilter::smooth(const Body3<double>&, const std::vector<double>&) const;
 
 }  // namespace mpstopo

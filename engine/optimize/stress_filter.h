@@ -13,26 +13,29 @@
 // outside the domain carry no weight, so its edges are not seen as holes. The Gaussian has the
 // second moment of the cone max(0, R - r) those filters use (3 R^2 / 10), so a radius is as
 // wide in either; it is separable, so the cost a cell grows as R / l0, not (R / l0)^2, and it is
-// cut where it falls below 6e-4 (|dx| or |dy| > 1.5 R). Each sum runs in a fixed order: the
-// field does not depend on the number of threads.
+// cut where it falls below 6e-4 (|dx| or |dy| > 1.5 R). On the cubic lattice the same with a
+// pass along z. Each sum runs in a fixed order: the field does not depend on the number of threads.
 #pragma once
 
 #include <vector>
 
 #include "engine/model/body.h"
+#include "engine/model/body_3d.h"
 #include "engine/optimize/design_domain.h"
 
 namespace mpstopo {
 
-// A field over the cells of the domain's bounding box.
+// A field over the cells of the domain's bounding box (depth 1 on the square lattice).
 struct CellField {
-  int imin = 0, jmin = 0, width = 0, height = 0;
-  std::vector<double> value;  // [(j - jmin) width + (i - imin)]
-  double at(int i, int j) const {
-    const long long ci = (long long)i - imin, cj = (long long)j - jmin;
-    if (ci < 0 || cj < 0 || ci >= width || cj >= height) return 0;
-    return value[std::size_t(cj * width + ci)];
+  int imin = 0, jmin = 0, kmin = 0, width = 0, height = 0, depth = 1;
+  std::vector<double> value;  // [((k - kmin) height + (j - jmin)) width + (i - imin)]
+  double at(int i, int j, int k = 0) const {
+    const long long ci = (long long)i - imin, cj = (long long)j - jmin, ck = (long long)k - kmin;
+    if (ci < 0 || cj < 0 || ck < 0 || ci >= width || cj >= height || ck >= depth) return 0;
+    return value[std::size_t((ck * height + cj) * width + ci)];
   }
+  double at(const LatticeCell& c) const { return at(c.i, c.j, c.k); }
+  std::size_t cells() const { return std::size_t(width) * std::size_t(height) * std::size_t(depth); }
 };
 
 class StressFilter {
@@ -48,13 +51,15 @@ class StressFilter {
   bool active() const { return taps_.size() > 1; }
   double radius() const { return radius_; }
   const CellField& weight_sum() const { return weight_sum_; }
-  // The filtered stress of every domain cell, from `stress` per particle of the body.
-  template <class Real>
-  CellField smooth(const Body<Real>& body, const std::vector<double>& stress) const;
+  // The filtered stress of every domain cell, from `stress` per particle of the body (Body or Body3).
+  template <class B>
+  CellField smooth(const B& body, const std::vector<double>& stress) const;
 
  private:
-  // One separable pass of the weights over a field of the box's size, along x or along y.
-  void convolve(const std::vector<double>& in, std::vector<double>& out, bool along_x) const;
+  // One separable pass of the weights over a field of the box's size, along axis 0, 1 or 2.
+  void convolve(const std::vector<double>& in, std::vector<double>& out, int axis) const;
+  // The passes along every axis of the lattice, in place.
+  void convolve_all(std::vector<double>& field) const;
 
   double radius_ = 0;
   std::vector<double> taps_;  // w at 0, 1, ..., T cells along one axis

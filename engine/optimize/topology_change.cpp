@@ -3,19 +3,21 @@
 #include <algorithm>
 #include <array>
 #include <stdexcept>
+#include <type_traits>
 
 #include "engine/model/force_evaluator.h"
+#include "engine/model/lattice_body.h"
 
 namespace mpstopo {
 namespace {
 
-template <class Real>
-bool row_major(const Particles<Real>& p, const std::vector<bool>& keep) {
+template <class B>
+bool row_major(const B& body, const std::vector<bool>& keep) {
   bool first = true;
   LatticeCell last;
-  for (std::size_t q = 0; q < p.size(); ++q) {
+  for (std::size_t q = 0; q < body.size(); ++q) {
     if (!keep[q]) continue;
-    const LatticeCell c{p.i[q], p.j[q]};
+    const LatticeCell c = cell_of(body, q);
     if (!first && !(last < c)) return false;
     last = c;
     first = false;
@@ -25,26 +27,25 @@ bool row_major(const Particles<Real>& p, const std::vector<bool>& keep) {
 
 }  // namespace
 
-template <class Real>
-TopologyChange change_topology(Body<Real>& body, const std::vector<bool>& keep,
-                               std::vector<LatticeCell> born) {
+template <class B>
+TopologyChange change_topology(B& body, const std::vector<bool>& keep, std::vector<LatticeCell> born) {
+  using L = Lattice<B>;
   auto& p = body.particles;
   const std::size_t old_n = body.size();
   if (keep.size() != old_n) throw std::invalid_argument("change_topology: keep has the wrong size");
   std::sort(born.begin(), born.end());
   for (const LatticeCell& c : born)
-    if (body.index.find(c.i, c.j) >= 0)
-      throw std::invalid_argument("change_topology: a birth at an occupied cell");
+    if (find_cell(body, c) >= 0) throw std::invalid_argument("change_topology: a birth at an occupied cell");
 
   // The new order: source[n] is the old index of new particle n, or -1 for a born one.
   std::vector<std::int64_t> source;
   source.reserve(old_n + born.size());
   std::vector<LatticeCell> born_order;  // the cell of each born particle, in new order
-  if (row_major(p, keep)) {
+  if (row_major(body, keep)) {
     std::size_t b = 0;
     for (std::size_t q = 0; q < old_n; ++q) {
       if (!keep[q]) continue;
-      const LatticeCell c{p.i[q], p.j[q]};
+      const LatticeCell c = cell_of(body, q);
       for (; b < born.size() && born[b] < c; ++b) source.push_back(-1), born_order.push_back(born[b]);
       source.push_back(std::int64_t(q));
     }
@@ -72,15 +73,15 @@ TopologyChange change_topology(Body<Real>& body, const std::vector<bool>& keep,
     });
     column.swap(moved);
   });
-  for (std::size_t b = 0; b < change.born.size(); ++b) {
-    p.i[change.born[b]] = born_order[b].i;
-    p.j[change.born[b]] = born_order[b].j;
-  }
+  for (std::size_t b = 0; b < change.born.size(); ++b) L::place(p, change.born[b], born_order[b]);
+  if constexpr (L::dimension == 3)
+    for (const std::size_t b : change.born) p.qw[b] = 1;  // at rest: the identity rotation
 
   // Bonds: renumber the survivors', look the empty slots up in the new lattice index.
-  const BondTable<Real> old = body.bonds;
-  body.index.build(p.i.data(), p.j.data(), n, body.stencil().reach());
-  BondTable<Real>& bonds = body.bonds;
+  using Table = std::remove_reference_t<decltype(body.bonds)>;
+  const Table old = body.bonds;
+  L::build_index(p, body.index, body.stencil().reach());
+  Table& bonds = body.bonds;
   bonds.stride = n;
   bonds.neighbour.assign(std::size_t(bonds.slots) * n, 0);
   bonds.pair_factor.assign(std::size_t(bonds.slots) * n, 0.0f);
@@ -93,7 +94,8 @@ TopologyChange change_topology(Body<Real>& body, const std::vector<bool>& keep,
         if (was >= 0 && old.has(k, std::size_t(was)))
           to = change.old_to_new[std::size_t(old.at(k, std::size_t(was)))];
         else
-          to = body.index.find(p.i[q] + o.di, p.j[q] + o.dj);  // empty before, or born itself
+          to = find_cell(body, {p.i[q] + o.di, p.j[q] + o.dj,
+                                cell_of(body, q).k + o.dk});  // empty before, or born itself
         const std::size_t at = std::size_t(k) * n + q;
         bonds.neighbour[at] = to >= 0 ? to : std::int32_t(q);
         bonds.pair_factor[at] = to >= 0 ? 1.0f : 0.0f;
@@ -111,30 +113,36 @@ TopologyChange change_topology(Body<Real>& body, const std::vector<bool>& keep,
   std::vector<char> has_state(n, 1);
   for (std::size_t b : change.born) has_state[b] = 0;
   std::vector<std::size_t> pending = change.born;
+  constexpr int columns = L::state_columns;
   while (!pending.empty()) {
     std::vector<std::size_t> still;
-    std::vector<std::array<double, 3>> value;
+    std::vector<std::array<double, columns>> value;
     std::vector<std::size_t> set;
     for (std::size_t b : pending) {
-      double ux = 0, uy = 0, theta = 0;
+      std::array<double, columns> sum{};
       int count = 0;
       for (int k = 0; k < bonds.slots; ++k) {
         if (!bonds.has(k, b)) continue;
         const std::size_t q = std::size_t(bonds.at(k, b));
         if (!has_state[q]) continue;
-        ux += p.ux[q], uy += p.uy[q], theta += p.theta[q];
+        int c = 0;
+        L::for_each_state_column(p, [&](auto& column) { sum[std::size_t(c++)] += column[q]; });
         ++count;
       }
-      if (count > 0)
-        set.push_back(b), value.push_back({ux / count, uy / count, theta / count});
-      else
+      if (count > 0) {
+        for (double& v : sum) v /= count;
+        set.push_back(b), value.push_back(sum);
+      } else {
         still.push_back(b);
+      }
     }
     if (set.empty()) break;  // a cluster bonded to nothing with a state: it stays at rest
     for (std::size_t k = 0; k < set.size(); ++k) {
-      p.ux[set[k]] = Real(value[k][0]);
-      p.uy[set[k]] = Real(value[k][1]);
-      p.theta[set[k]] = Real(value[k][2]);
+      int c = 0;
+      L::for_each_state_column(p, [&](auto& column) {
+        using Value = std::remove_reference_t<decltype(column[0])>;
+        column[set[k]] = Value(value[k][std::size_t(c++)]);
+      });
       has_state[set[k]] = 1;
     }
     pending.swap(still);
@@ -144,5 +152,7 @@ TopologyChange change_topology(Body<Real>& body, const std::vector<bool>& keep,
 
 template TopologyChange change_topology(Body<float>&, const std::vector<bool>&, std::vector<LatticeCell>);
 template TopologyChange change_topology(Body<double>&, const std::vector<bool>&, std::vector<LatticeCell>);
+template TopologyChange change_topology(Body3<float>&, const std::vector<bool>&, std::vector<LatticeCell>);
+template TopologyChange change_topology(Body3<double>&, const std::vector<bool>&, std::vector<LatticeCell>);
 
 }  // namespace mpstopo
