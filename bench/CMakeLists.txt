@@ -5,6 +5,7 @@ add_executable(mpstopo_bench
   bench_solve_3d.cpp
   bench_outputs.cpp
   bench_designs.cpp
+  bench_designs_3d.cpp
   bench_scaling.cpp
   bench_solvers.cpp
 )

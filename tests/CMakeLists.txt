@@ -1,6 +1,7 @@
 find_package(doctest REQUIRED)
 add_executable(mpstopo_tests
   test_cantilever.cpp
+  test_cell_surface.cpp
   test_conservation.cpp
   test_domain_shapes.cpp
   test_dynamic.cpp

@@ -153,9 +153,27 @@ sed "s/^boxes = .*/boxes = [[0, 0, 0, 1, 0.5, 0.1]]/" "$scenes/cantilever.toml" 
 grep -q '0, 0, 0, 1, 0.5, 0.1' "$work/box6.toml" || fail "box6.toml: the sed did not apply"
 expect_status 2 "2D scene with a 3D box" "$bin" simulate "$work/box6.toml" -o "$work/x"
 expect_in "$work/err.txt" "dimension = 3" "2D scene with a 3D box"
-{ cat "$scenes/3d/bracket.toml"; printf '[optimize]\ntarget_mass_ratio = 0.5\n'; } > "$work/optimize3d.toml"
-expect_status 2 "3D scene with [optimize]" "$bin" simulate "$work/optimize3d.toml" -o "$work/x"
-expect_in "$work/err.txt" "not yet optimised" "3D scene with [optimize]"
+# A 3D design: the files of a 2D design, the solid's surface for design.stl, the rendered views.
+expect_status 0 "3D optimize" "$bin" optimize "$scenes/3d/design_cantilever.toml" -o "$work/design3d" --quiet
+for f in summary.json history.csv final_particles.csv final.vtu design.stl topology.png deformed.png \
+  section_x.png section_y.png section_z.png relative_std.png evolution.png stages.pvd; do
+  [ -s "$work/design3d/$f" ] || fail "3D optimize: $f missing"
+done
+head -1 "$work/design3d/final_particles.csv" | grep -q '^i,j,k,x0,y0,z0,' || fail "3D final_particles.csv header"
+expect_status 0 "3D export stl" "$bin" export "$work/design3d" --format stl -o "$work"
+cmp -s "$work/design.stl" "$work/design3d/design.stl" || fail "3D export --format stl differs from the run's design.stl"
+expect_status 2 "3D export svg" "$bin" export "$work/design3d" --format svg -o "$work"
+expect_in "$work/err.txt" "a 3D design is exported as its cells' surface" "3D export svg"
+expect_status 2 "3D --resume" "$bin" optimize "$scenes/3d/design_cantilever.toml" -o "$work/design3d" --resume
+expect_in "$work/err.txt" "a 3D optimisation writes no checkpoint yet" "3D --resume"
+# What a 3D [optimize] table does not take: the square lattice's shapes and printed von Mises form.
+{ cat "$scenes/3d/design_cantilever.toml"; printf 'frozen_circles = [[0.1, 0.04, 0.01]]\n'; } > "$work/circle3d.toml"
+expect_status 2 "3D frozen circles" "$bin" optimize "$work/circle3d.toml" -o "$work/x"
+expect_in "$work/err.txt" "no frozen circles or polygons in a 3D scene" "3D frozen circles"
+sed 's/^filter_radius = 0.01 .*/filter_radius = 0.01\nfrozen = [[0, 0, 0.1, 0.02]]/' "$scenes/3d/design_cantilever.toml" > "$work/frozen4.toml"
+grep -q '^frozen = ' "$work/frozen4.toml" || fail "frozen4.toml: the sed did not apply"
+expect_status 2 "3D frozen box of four numbers" "$bin" optimize "$work/frozen4.toml" -o "$work/x"
+expect_in "$work/err.txt" "[xmin, ymin, zmin, xmax, ymax, zmax]" "3D frozen box of four numbers"
 sed 's/^dimension = 3/dimension = 4/' "$scenes/3d/bracket.toml" > "$work/dim4.toml"
 expect_status 2 "dimension 4" "$bin" simulate "$work/dim4.toml" -o "$work/x"
 expect_in "$work/err.txt" "dimension" "dimension 4"

@@ -60,4 +60,43 @@ expect_status 0 "3D simulate" "$mpstopo" simulate "$src/scenes/3d/bracket.toml" 
 "$python" "$src/tests/check_vtu_3d.py" "$work/solid" > "$work/check3d.txt" 2>&1 ||
   fail "check_vtu_3d.py: $(grep -v '^ok' "$work/check3d.txt")"
 cat "$work/check3d.txt"
+
+# A 3D design: final.vtu read by VTK against final_particles.csv, and design.stl judged by admesh
+# (an independent STL checker): one part, no disconnected facet, nothing it has to fix, and the
+# volume of the cells.
+expect_status 0 "3D optimize" "$mpstopo" optimize "$src/scenes/3d/design_cantilever.toml" -o "$work/design3d" --quiet
+"$python" "$src/tests/check_vtu_3d.py" "$work/design3d" final_particles.csv final.vtu > "$work/check3d.txt" 2>&1 ||
+  fail "check_vtu_3d.py of the 3D design: $(grep -v '^ok' "$work/check3d.txt")"
+cat "$work/check3d.txt"
+if command -v admesh > /dev/null; then
+  admesh "$work/design3d/design.stl" > "$work/admesh.txt" 2>&1 || fail "admesh could not read design.stl"
+  for line in "Number of parts       :     1" "Total disconnected facets        :     0                   0" \
+    "Edges fixed           :     0" "Facets reversed       :     0" "Normals fixed         :     0" \
+    "Degenerate facets     :     0" "Backwards edges       :     0"; do
+    grep -qF "$line" "$work/admesh.txt" || fail "admesh on the 3D design.stl: no '$line' in: $(cat "$work/admesh.txt")"
+  done
+  # The enclosed volume from the STL's own triangles (admesh prints it to six decimals only).
+  cells=$(($(wc -l < "$work/design3d/final_particles.csv") - 1))
+  if "$python" - "$work/design3d/design.stl" "$cells" > "$work/volume.txt" 2>&1 <<'PY'
+import struct, sys
+data = open(sys.argv[1], "rb").read()
+count = struct.unpack_from("<I", data, 80)[0]
+volume = 0.0
+for t in range(count):
+    v = struct.unpack_from("<12f", data, 84 + 50 * t)[3:]
+    a, b, c = v[0:3], v[3:6], v[6:9]
+    volume += (a[0] * (b[1] * c[2] - b[2] * c[1]) - a[1] * (b[0] * c[2] - b[2] * c[0]) + a[2] * (b[0] * c[1] - b[1] * c[0])) / 6
+want = int(sys.argv[2]) * 0.005 ** 3
+print(f"{volume:.9g} m^3 against {want:.9g} m^3 of the cells")
+sys.exit(0 if abs(volume - want) <= 1e-4 * want else 1)
+PY
+  then
+    echo "ok   the 3D design.stl: one closed part (admesh), enclosing $(cat "$work/volume.txt")"
+  else
+    fail "the 3D design.stl encloses $(cat "$work/volume.txt")"
+  fi
+else
+  echo "SKIP: no admesh (tools/setup.sh installs it)"
+  [ "${MPSTOPO_NO_SKIP:-0}" = 1 ] && fail "no admesh in CI"
+fi
 finish outputs

@@ -158,6 +158,28 @@ void write_design_stl(const std::filesystem::path& file, const DesignCells& cell
   file_out.commit();
 }
 
+CellSurface write_cells_stl(const std::filesystem::path& file, const DesignCells& cells) {
+  CellSurface surface = cell_surface(cells.i, cells.j, cells.k, cells.spacing);
+  std::string body;
+  body.reserve(50 * surface.triangles.size());
+  const auto as_float = [](const std::array<double, 3>& v) {
+    return Vertex{float(v[0]), float(v[1]), float(v[2])};
+  };
+  for (const SurfaceTriangle& t : surface.triangles)
+    put_triangle(body, as_float(t.normal), as_float(t.vertex[0]), as_float(t.vertex[1]),
+                 as_float(t.vertex[2]));
+  const std::uint32_t triangles = std::uint32_t(surface.triangles.size());
+  OutputFile file_out(file);
+  std::ostream& out = file_out.stream();
+  char header[80] = {};
+  std::snprintf(header, sizeof header, "mpstopo design: %zu cells of %g m", cells.i.size(), cells.spacing);
+  out.write(header, 80);
+  out.write(reinterpret_cast<const char*>(&triangles), 4);
+  out.write(body.data(), std::streamsize(body.size()));
+  file_out.commit();
+  return surface;
+}
+
 GeometryFormat geometry_format(const std::string& text) {
   if (text == "svg") return GeometryFormat::svg;
   if (text == "dxf") return GeometryFormat::dxf;

@@ -8,14 +8,16 @@
 #include <vector>
 
 #include "engine/model/cell_outline.h"
+#include "engine/model/cell_surface.h"
 
 namespace mpstopo {
 
 // The cells of a design and the lattice they sit on.
 struct DesignCells {
   std::vector<std::int32_t> i, j;  // cell (i, j) spans [i l0, (i + 1) l0] x [j l0, (j + 1) l0]
+  std::vector<std::int32_t> k;     // on the cubic lattice, and [k l0, (k + 1) l0] in z; else empty
   double spacing = 0;              // l0, m
-  double thickness = 0;            // m, out of plane
+  double thickness = 0;            // m, out of plane (the square lattice's)
 };
 
 // SVG, one path of every loop (fill rule even-odd: holes show as holes), in millimetres
@@ -34,6 +36,10 @@ void write_outline_dxf(const std::filesystem::path& file, const CellOutline& out
 // unsmoothed outline (cell_outline(..., false)), whose edges the walls follow.
 void write_design_stl(const std::filesystem::path& file, const DesignCells& cells,
                       const CellOutline& outline);
+
+// Binary STL of the closed surface of cells of the cubic lattice (engine/model/cell_surface.h):
+// every edge of two triangles, outward normals, in metres. Returns the surface written.
+CellSurface write_cells_stl(const std::filesystem::path& file, const DesignCells& cells);
 
 enum class GeometryFormat { svg, dxf, stl };
 // "svg", "dxf", "stl"; throws std::invalid_argument naming the text otherwise.

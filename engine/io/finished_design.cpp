@@ -29,26 +29,32 @@ FinishedDesign read_finished_design(const std::filesystem::path& dir) {
     return summary[key].get<double>();
   };
   design.cells.spacing = positive("spacing");
-  design.cells.thickness = positive("thickness");
+  const bool solid = summary.contains("dimension") && summary["dimension"] == 3;
+  if (!solid) design.cells.thickness = positive("thickness");
   if (summary.contains("name") && summary["name"].is_string())
     design.name = summary["name"].get<std::string>();
 
   std::ifstream in(cells_file);
   if (!in) throw InputError(cells_file.string() + ": cannot open it: expected the final design of the run");
   std::string line;
-  if (!std::getline(in, line) || line.rfind("i,j,", 0) != 0)
-    throw InputError(cells_file.string() + ":1: expected the header i,j,x0,y0,...");
+  const std::string header = solid ? "i,j,k," : "i,j,";
+  if (!std::getline(in, line) || line.rfind(header, 0) != 0)
+    throw InputError(cells_file.string() + ":1: expected the header " + header + "x0,y0,...");
+  const auto index = [](long long v) { return v >= -(1LL << 30) && v <= (1LL << 30); };
   for (long row = 2; std::getline(in, line); ++row) {
     if (line.empty()) continue;
     std::istringstream fields(line);
-    long long i = 0, j = 0;
-    char comma1 = 0, comma2 = 0;
-    if (!(fields >> i >> comma1 >> j >> comma2) || comma1 != ',' || comma2 != ',' || i < -(1LL << 30) ||
-        i > (1LL << 30) || j < -(1LL << 30) || j > (1LL << 30))
+    long long i = 0, j = 0, k = 0;
+    char comma1 = 0, comma2 = 0, comma3 = ',';
+    bool ok =
+        bool(fields >> i >> comma1 >> j >> comma2) && comma1 == ',' && comma2 == ',' && index(i) && index(j);
+    if (ok && solid) ok = bool(fields >> k >> comma3) && comma3 == ',' && index(k);
+    if (!ok)
       throw InputError(cells_file.string() + ":" + std::to_string(row) +
-                       ": expected a row starting with the cell indices i,j");
+                       ": expected a row starting with the cell indices " + (solid ? "i,j,k" : "i,j"));
     design.cells.i.push_back(std::int32_t(i));
     design.cells.j.push_back(std::int32_t(j));
+    if (solid) design.cells.k.push_back(std::int32_t(k));
   }
   if (design.cells.i.empty()) throw InputError(cells_file.string() + ": no cells: the design is empty");
   return design;

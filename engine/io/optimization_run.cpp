@@ -16,9 +16,12 @@
 #include "engine/io/results_io.h"
 #include "engine/io/run_summary.h"
 #include "engine/io/scene_setup.h"
+#include "engine/io/scene_setup_3d.h"
 #include "engine/io/vtk_files.h"
+#include "engine/model/conditions_3d.h"
 #include "engine/model/connectivity.h"
 #include "engine/model/force_evaluator.h"
+#include "engine/model/lattice_body.h"
 #include "engine/optimize/design_domain.h"
 #include "engine/optimize/optimizer.h"
 #include "engine/optimize/stress_filter.h"
@@ -64,11 +67,14 @@ std::vector<std::pair<double, std::string>> stage_files_before(const std::filesy
 }
 
 // One `mpstopo optimize` run, step by step: prepare, announce, run the stages, write the final
-// files, summarise.
-template <class Real>
+// files, summarise. Dimension 2: the square lattice, 3: the cubic lattice (no checkpoints, load
+// cases or outline files there yet; the pictures are the rendered view and its sections).
+template <class Real, int Dimension>
 class OptimizationRun {
  public:
   using Clock = std::chrono::steady_clock;
+  using BodyType = LatticeBody<Real, Dimension>;
+  static constexpr bool solid = Dimension == 3;
 
   OptimizationRun(const Scene& scene, const std::filesystem::path& out_dir,
                   const OptimizationOptions& options, std::ostream* log)
@@ -78,7 +84,7 @@ class OptimizationRun {
         log_(log),
         setup_start_(Clock::now()),
         settings_(optimize_settings_of(scene)),
-        body_(build_body<Real>(scene)),
+        body_(scene_body(scene)),
         domain_(prepare_domain()),
         progress_(log, options.terminal, options.verbosity, settings_.rule.target_mass_ratio) {}
 
@@ -88,7 +94,14 @@ class OptimizationRun {
     select_probes(scene_, body_);  // every probe must select particles of the full domain
     solver_ = scene_.solver.statics;
     solver_.interrupt = options_.interrupt;
-    if (options_.resume) read_checkpoint(out_dir_ / checkpoint_file_name, scene_, body_, resumed_);
+    if constexpr (solid) {
+      if (options_.resume)
+        throw InputError(
+            scene_.source +
+            ": --resume: a 3D optimisation writes no checkpoint yet: run it again without --resume");
+    } else if (options_.resume) {
+      read_checkpoint(out_dir_ / checkpoint_file_name, scene_, body_, resumed_);
+    }
     prepare_output_folder(out_dir_, options_.resume);
     warnings_ = scene_warnings(scene_, body_);
     if (const std::size_t odd = DesignSymmetry(settings_.symmetry, domain_).unmatched_cells())
@@ -122,22 +135,23 @@ class OptimizationRun {
   // Stage after stage until the optimiser stops or the run is interrupted, a checkpoint between
   // stages; then the design the run ends on.
   void run_stages() {
-    const auto observer = [this](const StageRecord& r, const Body<Real>& design) { stage_files(r, design); };
+    const auto observer = [this](const StageRecord& r, const BodyType& design) { stage_files(r, design); };
     if (options_.resume)
-      run_.emplace(body_, domain_, settings_, solver_, resumed_, StageObserver<Real>(observer));
+      run_.emplace(body_, domain_, settings_, solver_, resumed_, StageObserver<Real, Dimension>(observer));
     else
-      run_.emplace(body_, domain_, settings_, solver_, StageObserver<Real>(observer));
+      run_.emplace(body_, domain_, settings_, solver_, StageObserver<Real, Dimension>(observer));
     const auto interrupted = [&] { return options_.interrupt && options_.interrupt->load(); };
     setup_seconds_ = seconds_since(setup_start_);
     const Clock::time_point stages_start = Clock::now();
     while (!run_->finished() && !interrupted()) {
       run_->apply(run_->plan());
       // Between stages: what a resumed run goes on from.
-      if (!run_->finished()) {
-        const Clock::time_point checkpoint_start = Clock::now();
-        write_checkpoint(out_dir_ / checkpoint_file_name, scene_, body_, run_->state());
-        checkpoint_seconds_ += seconds_since(checkpoint_start);
-      }
+      if constexpr (!solid)
+        if (!run_->finished()) {
+          const Clock::time_point checkpoint_start = Clock::now();
+          write_checkpoint(out_dir_ / checkpoint_file_name, scene_, body_, run_->state());
+          checkpoint_seconds_ += seconds_since(checkpoint_start);
+        }
     }
     progress_.finish();
     stages_seconds_ = seconds_since(stages_start);
@@ -171,10 +185,9 @@ class OptimizationRun {
       const std::pair<double, std::string> entry{double(last.stage), vtu};
       series_.insert(std::upper_bound(series_.begin(), series_.end(), entry), entry);
       if (options_.picture_every > 0)  // the animation's last frame
-        write_topology_picture(out_dir_ / stage_name("topology_stage_", last.stage, ".png"), body_, scene_,
-                               marks_,
-                               "stage " + std::to_string(last.stage) + ", mass ratio " +
-                                   std::to_string(last.mass_ratio).substr(0, 5));
+        write_design_picture(out_dir_ / stage_name("topology_stage_", last.stage, ".png"), body_,
+                             "stage " + std::to_string(last.stage) + ", mass ratio " +
+                                 std::to_string(last.mass_ratio).substr(0, 5));
     }
     write_pvd(out_dir_ / "stages.pvd", series_);
     write_vtu(out_dir_ / "final.vtu", body_);
@@ -186,9 +199,14 @@ class OptimizationRun {
     cells.i.assign(body_.particles.i.begin(), body_.particles.i.end());
     cells.j.assign(body_.particles.j.begin(), body_.particles.j.end());
     cells.spacing = body_.spacing();
-    cells.thickness = scene_.material.thickness;
-    write_design_files(out_dir_, cells, {GeometryFormat::svg, GeometryFormat::dxf, GeometryFormat::stl},
-                       false, scene_.name + ": final design");
+    if constexpr (solid) {
+      cells.k.assign(body_.particles.k.begin(), body_.particles.k.end());
+      write_cells_stl(out_dir_ / "design.stl", cells);
+    } else {
+      cells.thickness = scene_.material.thickness;
+      write_design_files(out_dir_, cells, {GeometryFormat::svg, GeometryFormat::dxf, GeometryFormat::stl},
+                         false, scene_.name + ": final design");
+    }
   }
 
   OptimizationOutcome summarise() {
@@ -196,6 +214,7 @@ class OptimizationRun {
     const DesignConnectivity connectivity = design_connectivity(body_);
     const bool interrupted = result_.stop == StopReason::interrupted;
     nlohmann::json j = summary_head(scene_, interrupted ? "interrupted" : "finished", warnings_);
+    j["dimension"] = Dimension;
     j["stages"] = result_.history.size();
     j["mass_ratio"] = last.mass_ratio;
     j["target_mass_ratio"] = settings_.rule.target_mass_ratio;
@@ -209,7 +228,7 @@ class OptimizationRun {
     j["wall_seconds"] = result_.wall_seconds;
     j["particles"] = body_.size();
     j["spacing"] = body_.spacing();
-    j["thickness"] = scene_.material.thickness;
+    if constexpr (!solid) j["thickness"] = scene_.material.thickness;
     j["compliance"] = last.compliance;
     j["deformed_magnification"] = deformed_magnification_;  // of the deformed picture's displacements
     if (!settings_.load_cases.empty()) {
@@ -222,7 +241,11 @@ class OptimizationRun {
     if (!connectivity.connected) j["not_connected"] = connectivity.why;
     // A probe's particles may have been removed; the probe then averages the survivors.
     std::vector<ProbeSelection> live;
-    for (const Probe& probe : scene_.probes) live.push_back({probe.name, particles_in(body_, probe.box)});
+    if constexpr (solid)
+      for (const Probe3& probe : scene_.solid.probes)
+        live.push_back({probe.name, particles_in(body_, probe.box)});
+    else
+      for (const Probe& probe : scene_.probes) live.push_back({probe.name, particles_in(body_, probe.box)});
     j["probes"] = probes_summary(body_, live);
     OptimizationOutcome outcome;
     outcome.interrupted = interrupted;
@@ -250,28 +273,41 @@ class OptimizationRun {
  private:
   // The load cases on the body, the scene's marks, and the design domain with its frozen cells
   // marked; refuses --resume for several cases.
+  static BodyType scene_body(const Scene& scene) {
+    if constexpr (solid)
+      return build_body_3d<Real>(scene);
+    else
+      return build_body<Real>(scene);
+  }
+
   DesignDomain prepare_domain() {
-    settings_.load_cases = load_cases(scene_, body_);
-    if (settings_.load_cases.size() < 2)
-      settings_.load_cases.clear();  // one named case is the body's own loads
-    marks_ = scene_marks(scene_, body_);
-    if (options_.resume && settings_.load_cases.size() >= 2)
-      throw InputError(scene_.source +
-                       ": [[load]] case: --resume is not available for a scene with several load "
-                       "cases (their equilibria are not in the checkpoint): run it again without --resume");
-    DesignDomain domain(body_, settings_.frozen);
-    domain.mark_frozen(body_);
-    return domain;
+    if constexpr (solid) {
+      DesignDomain domain(body_, settings_.frozen_3d);
+      domain.mark_frozen(body_);
+      return domain;
+    } else {
+      settings_.load_cases = load_cases(scene_, body_);
+      if (settings_.load_cases.size() < 2)
+        settings_.load_cases.clear();  // one named case is the body's own loads
+      marks_ = scene_marks(scene_, body_);
+      if (options_.resume && settings_.load_cases.size() >= 2)
+        throw InputError(scene_.source +
+                         ": [[load]] case: --resume is not available for a scene with several load "
+                         "cases (their equilibria are not in the checkpoint): run it again without --resume");
+      DesignDomain domain(body_, settings_.frozen);
+      domain.mark_frozen(body_);
+      return domain;
+    }
   }
 
   // After each stage: its progress line, its picture and .vtu every picture_every stages, and
   // history.csv.
-  void stage_files(const StageRecord& r, const Body<Real>& design) {
+  void stage_files(const StageRecord& r, const BodyType& design) {
     progress_.stage(r);
     const Clock::time_point files_start = Clock::now();
     if (options_.picture_every > 0 && r.stage % options_.picture_every == 0) {
-      write_topology_picture(
-          out_dir_ / stage_name("topology_stage_", r.stage, ".png"), design, scene_, marks_,
+      write_design_picture(
+          out_dir_ / stage_name("topology_stage_", r.stage, ".png"), design,
           "stage " + std::to_string(r.stage) + ", mass ratio " + std::to_string(r.mass_ratio).substr(0, 5));
       const std::string vtu = stage_name("stage_", r.stage, ".vtu");
       write_vtu(out_dir_ / vtu, design);
@@ -300,12 +336,29 @@ class OptimizationRun {
         settings_.load_cases.size() >= 2 ? ", load case " + settings_.load_cases.front().name : std::string();
     for (const std::string& ext : options_.figure_formats) {
       write_plot(out_dir_ / ("relative_std." + ext), {rel, mass}, po);
-      write_topology_picture(out_dir_ / ("topology." + ext), body_, scene_, marks_,
-                             "final design, " + mass_text);
-      deformed_magnification_ =
-          write_deformed_picture(out_dir_ / ("deformed." + ext), body_, scene_, marks_,
-                                 "final design deformed" + first_case, options_.magnification);
+      write_design_picture(out_dir_ / ("topology." + ext), body_, "final design, " + mass_text);
+      if constexpr (solid) {
+        deformed_magnification_ = write_solid_picture(out_dir_ / ("deformed." + ext), body_, scene_,
+                                                      "final design deformed", options_.magnification);
+        for (int normal = 0; normal < 3; ++normal)
+          write_section_picture(out_dir_ / (std::string("section_") + "xyz"[normal] + "." + ext), body_,
+                                scene_, normal, "final design, deformed", deformed_magnification_);
+      } else {
+        deformed_magnification_ =
+            write_deformed_picture(out_dir_ / ("deformed." + ext), body_, scene_, marks_,
+                                   "final design deformed" + first_case, options_.magnification);
+      }
     }
+  }
+
+  // A design in its reference configuration: on the square lattice its cells with the domain's
+  // removed material, supports and loads; on the cubic lattice the rendered view.
+  void write_design_picture(const std::filesystem::path& file, const BodyType& design,
+                            const std::string& what) {
+    if constexpr (solid)
+      write_solid_picture(file, design, scene_, what, 0, false);
+    else
+      write_topology_picture(file, design, scene_, marks_, what);
   }
 
   // The stage pictures as one animation, the final design last, held for two seconds.
@@ -328,16 +381,16 @@ class OptimizationRun {
   std::ostream* log_;
   const Clock::time_point setup_start_;
   OptimizeSettings settings_;
-  Body<Real> body_;
+  BodyType body_;
   SceneMarks marks_;
   const DesignDomain domain_;
   StageProgress progress_;
   StaticSettings solver_;
-  OptimizerState<Real> resumed_;
+  OptimizerState<Real, Dimension> resumed_;
   std::vector<std::string> warnings_;
   std::vector<std::pair<double, std::string>> series_;  // the stage files the .pvd lists
   std::vector<StageRecord> history_;                    // as history.csv has it during the run
-  std::optional<Optimizer<Real>> run_;
+  std::optional<Optimizer<Real, Dimension>> run_;
   OptimizeResult result_;
   double deformed_magnification_ = 0;
   Clock::time_point final_start_;
@@ -348,13 +401,20 @@ class OptimizationRun {
 
 OptimizationOutcome run_optimization(const Scene& scene, const std::filesystem::path& out_dir,
                                      const OptimizationOptions& options, std::ostream* log) {
-  return with_precision(scene, [&](auto real) {
-    OptimizationRun<decltype(real)> run(scene, out_dir, options, log);
+  const auto steps = [&](auto& run) {
     run.prepare();
     run.announce();
     run.run_stages();
     run.write();
     return run.summarise();
+  };
+  return with_precision(scene, [&](auto real) {
+    if (scene.lattice.dimension == 3) {
+      OptimizationRun<decltype(real), 3> run(scene, out_dir, options, log);
+      return steps(run);
+    }
+    OptimizationRun<decltype(real), 2> run(scene, out_dir, options, log);
+    return steps(run);
   });
 }
 

@@ -565,14 +565,35 @@ void read_solver(TableReader& top, Scene& scene) {
 void read_optimize(TableReader& top, Scene& scene) {
   const toml::node* node = top.find("optimize");
   if (!node) return;
-  if (scene.lattice.dimension == 3)
-    top.fail(
-        node, "optimize",
-        "no [optimize] table in a 3D scene ([lattice] dimension = 3): it can be simulated, not yet optimised");
   if (!node->is_table()) top.fail(node, "optimize", "a table");
   TableReader t(*node->as_table(), "optimize", top.file());
   OptimizeSettings o;
   read_keys(t, optimize_settings_schema(), o);
+  if (scene.lattice.dimension == 3) {
+    // The cubic lattice's rule: frozen boxes of six numbers, the invariant von Mises stress.
+    if (o.rule.von_mises != BondVonMises::invariant)
+      t.fail(t.find("von_mises"), "von_mises",
+             "\"invariant\" in a 3D scene (the printed form (18) is the square lattice's)");
+    if (const toml::node* f = t.find("frozen")) {
+      const toml::array* arr = f->as_array();
+      if (!arr) t.fail(f, "frozen", "a list of boxes [[xmin, ymin, zmin, xmax, ymax, zmax], ...]");
+      for (const auto& item : *arr) {
+        const Box3 b = t.box3_value(&item, "frozen");
+        if (!(b.xmax > b.xmin && b.ymax > b.ymin && b.zmax > b.zmin))
+          t.fail(&item, "frozen",
+                 "a box [xmin, ymin, zmin, xmax, ymax, zmax] with each min < max (not empty)");
+        o.frozen_3d.push_back(b);
+      }
+    }
+    for (const char* key : {"frozen_circles", "frozen_polygons"})
+      if (const toml::node* f = t.find(key))
+        t.fail(
+            f, key,
+            "no frozen circles or polygons in a 3D scene: frozen = [[xmin, ymin, zmin, xmax, ymax, zmax], ...]");
+    t.finish();
+    scene.optimize = std::move(o);
+    return;
+  }
   if (const toml::node* f = t.find("frozen")) {
     const toml::array* arr = f->as_array();
     if (!arr) t.fail(f, "frozen", "a list of boxes [[xmin, ymin, xmax, ymax], ...]");

@@ -271,9 +271,20 @@ int main(int argc, char** argv) {
       const mpstopo::FinishedDesign design = mpstopo::read_finished_design(args.scene);
       if (!std::filesystem::is_directory(args.out_dir))
         throw mpstopo::InputError(args.out_dir + ": no such folder (expected an existing folder for -o)");
-      const auto files =
-          mpstopo::write_design_files(args.out_dir, design.cells, {mpstopo::geometry_format(args.format)},
-                                      args.smooth, design.name + ": final design");
+      const mpstopo::GeometryFormat format = mpstopo::geometry_format(args.format);
+      std::vector<std::filesystem::path> files;
+      if (!design.cells.k.empty()) {
+        // A 3D design is a solid: its cells' closed surface.
+        if (format != mpstopo::GeometryFormat::stl || args.smooth)
+          throw mpstopo::InputError(
+              "--format " + args.format + (args.smooth ? " --smooth" : "") +
+              ": a 3D design is exported as its cells' surface: --format stl, not smoothed");
+        files.push_back(std::filesystem::path(args.out_dir) / "design.stl");
+        mpstopo::write_cells_stl(files.back(), design.cells);
+      } else {
+        files = mpstopo::write_design_files(args.out_dir, design.cells, {format}, args.smooth,
+                                            design.name + ": final design");
+      }
       std::cerr << "mpstopo export: " << design.cells.i.size() << " cells -> " << files.front().string()
                 << '\n';
       return exit_valid;
