@@ -164,8 +164,6 @@ expect_status 0 "3D export stl" "$bin" export "$work/design3d" --format stl -o "
 cmp -s "$work/design.stl" "$work/design3d/design.stl" || fail "3D export --format stl differs from the run's design.stl"
 expect_status 2 "3D export svg" "$bin" export "$work/design3d" --format svg -o "$work"
 expect_in "$work/err.txt" "a 3D design is exported as its cells' surface" "3D export svg"
-expect_status 2 "3D --resume" "$bin" optimize "$scenes/3d/design_cantilever.toml" -o "$work/design3d" --resume
-expect_in "$work/err.txt" "a 3D optimisation writes no checkpoint yet" "3D --resume"
 # What a 3D [optimize] table does not take: the square lattice's shapes and printed von Mises form.
 { cat "$scenes/3d/design_cantilever.toml"; printf 'frozen_circles = [[0.1, 0.04, 0.01]]\n'; } > "$work/circle3d.toml"
 expect_status 2 "3D frozen circles" "$bin" optimize "$work/circle3d.toml" -o "$work/x"

@@ -89,6 +89,22 @@ for k in 2 12 25; do
   same_design "$dir" "$work/reference" "resumed after SIGKILL $k"
 done
 
+# The same on the cubic lattice: a 3D design (38 stages of some 90 ms) killed once its checkpoint of
+# stage 10 is written, then resumed, reaches the design of a run that never stopped, to the bit.
+scene3d=$scenes/3d/design_cantilever.toml
+expect_status 0 "3D reference run" "$bin" optimize "$scene3d" -o "$work/reference3d" --quiet
+dir=$work/killed3d
+"$bin" optimize "$scene3d" -o "$dir" --quiet 2> /dev/null &
+pid=$!
+wait_for_stages $pid "$dir" 10
+kill -KILL $pid 2> /dev/null
+wait $pid 2> /dev/null
+status=$?
+[ $status -eq 137 ] || fail "3D SIGKILL after stage 10: exit status $status, expected 137 (killed)"
+all_whole "$dir" "killed 3D run"
+expect_status 0 "resume of the 3D design" "$bin" optimize "$scene3d" -o "$dir" --resume --quiet
+same_design "$dir" "$work/reference3d" "the 3D design resumed after SIGKILL"
+
 # A checkpoint of another scene is refused, and the folder is left as it was.
 sed 's/target_mass_ratio = 0.5/target_mass_ratio = 0.6/' "$scene" > "$work/other.toml"
 cp "$work/reference/summary.json" "$work/summary_before.json"

@@ -126,9 +126,12 @@ StaticResult get_solve(Reader& in) {
 
 }  // namespace
 
-template <class Real>
-void write_checkpoint(const std::filesystem::path& file, const Scene& scene, const Body<Real>& body,
-                      const OptimizerState<Real>& state) {
+namespace {
+
+template <class Real, int Dimension>
+void write_lattice_checkpoint(const std::filesystem::path& file, const Scene& scene,
+                              const LatticeBody<Real, Dimension>& body,
+                              const OptimizerState<Real, Dimension>& state) {
   Writer w;
   w.bytes = magic;
   w.put(format);
@@ -157,9 +160,9 @@ void write_checkpoint(const std::filesystem::path& file, const Scene& scene, con
   write_file(file, w.bytes);
 }
 
-template <class Real>
-void read_checkpoint(const std::filesystem::path& file, const Scene& scene, Body<Real>& body,
-                     OptimizerState<Real>& state) {
+template <class Real, int Dimension>
+void read_lattice_checkpoint(const std::filesystem::path& file, const Scene& scene,
+                             LatticeBody<Real, Dimension>& body, OptimizerState<Real, Dimension>& state) {
   std::ifstream in_file(file, std::ios::binary);
   if (!in_file) throw InputError(file.string() + ": no checkpoint to resume from (was the run started?)");
   std::ostringstream buffer;
@@ -209,6 +212,29 @@ void read_checkpoint(const std::filesystem::path& file, const Scene& scene, Body
   body.rebuild_bonds();
 }
 
+}  // namespace
+
+template <class Real>
+void write_checkpoint(const std::filesystem::path& file, const Scene& scene, const Body<Real>& body,
+                      const OptimizerState<Real>& state) {
+  write_lattice_checkpoint<Real, 2>(file, scene, body, state);
+}
+template <class Real>
+void write_checkpoint(const std::filesystem::path& file, const Scene& scene, const Body3<Real>& body,
+                      const OptimizerState<Real, 3>& state) {
+  write_lattice_checkpoint<Real, 3>(file, scene, body, state);
+}
+template <class Real>
+void read_checkpoint(const std::filesystem::path& file, const Scene& scene, Body<Real>& body,
+                     OptimizerState<Real>& state) {
+  read_lattice_checkpoint<Real, 2>(file, scene, body, state);
+}
+template <class Real>
+void read_checkpoint(const std::filesystem::path& file, const Scene& scene, Body3<Real>& body,
+                     OptimizerState<Real, 3>& state) {
+  read_lattice_checkpoint<Real, 3>(file, scene, body, state);
+}
+
 template void write_checkpoint(const std::filesystem::path&, const Scene&, const Body<float>&,
                                const OptimizerState<float>&);
 template void write_checkpoint(const std::filesystem::path&, const Scene&, const Body<double>&,
@@ -217,5 +243,13 @@ template void read_checkpoint(const std::filesystem::path&, const Scene&, Body<f
                               OptimizerState<float>&);
 template void read_checkpoint(const std::filesystem::path&, const Scene&, Body<double>&,
                               OptimizerState<double>&);
+template void write_checkpoint(const std::filesystem::path&, const Scene&, const Body3<float>&,
+                               const OptimizerState<float, 3>&);
+template void write_checkpoint(const std::filesystem::path&, const Scene&, const Body3<double>&,
+                               const OptimizerState<double, 3>&);
+template void read_checkpoint(const std::filesystem::path&, const Scene&, Body3<float>&,
+                              OptimizerState<float, 3>&);
+template void read_checkpoint(const std::filesystem::path&, const Scene&, Body3<double>&,
+                              OptimizerState<double, 3>&);
 
 }  // namespace mpstopo

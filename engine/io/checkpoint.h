@@ -16,6 +16,7 @@
 
 #include "engine/io/scene.h"
 #include "engine/model/body.h"
+#include "engine/model/body_3d.h"
 #include "engine/optimize/optimizer.h"
 
 namespace mpstopo {
@@ -31,5 +32,13 @@ void write_checkpoint(const std::filesystem::path& file, const Scene& scene, con
 template <class Real>
 void read_checkpoint(const std::filesystem::path& file, const Scene& scene, Body<Real>& body,
                      OptimizerState<Real>& state);
+
+// The same of a design on the cubic lattice (a Body3 and its optimiser's state).
+template <class Real>
+void write_checkpoint(const std::filesystem::path& file, const Scene& scene, const Body3<Real>& body,
+                      const OptimizerState<Real, 3>& state);
+template <class Real>
+void read_checkpoint(const std::filesystem::path& file, const Scene& scene, Body3<Real>& body,
+                     OptimizerState<Real, 3>& state);
 
 }  // namespace mpstopo

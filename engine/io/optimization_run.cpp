@@ -67,8 +67,8 @@ std::vector<std::pair<double, std::string>> stage_files_before(const std::filesy
 }
 
 // One `mpstopo optimize` run, step by step: prepare, announce, run the stages, write the final
-// files, summarise. Dimension 2: the square lattice, 3: the cubic lattice (no checkpoints, load
-// cases or outline files there yet; the pictures are the rendered view and its sections).
+// files, summarise. Dimension 2: the square lattice, 3: the cubic lattice (no load cases or
+// outline files there yet; the pictures are the rendered view and its sections).
 template <class Real, int Dimension>
 class OptimizationRun {
  public:
@@ -94,14 +94,7 @@ class OptimizationRun {
     select_probes(scene_, body_);  // every probe must select particles of the full domain
     solver_ = scene_.solver.statics;
     solver_.interrupt = options_.interrupt;
-    if constexpr (solid) {
-      if (options_.resume)
-        throw InputError(
-            scene_.source +
-            ": --resume: a 3D optimisation writes no checkpoint yet: run it again without --resume");
-    } else if (options_.resume) {
-      read_checkpoint(out_dir_ / checkpoint_file_name, scene_, body_, resumed_);
-    }
+    if (options_.resume) read_checkpoint(out_dir_ / checkpoint_file_name, scene_, body_, resumed_);
     prepare_output_folder(out_dir_, options_.resume);
     warnings_ = scene_warnings(scene_, body_);
     if (const std::size_t odd = DesignSymmetry(settings_.symmetry, domain_).unmatched_cells())
@@ -146,12 +139,11 @@ class OptimizationRun {
     while (!run_->finished() && !interrupted()) {
       run_->apply(run_->plan());
       // Between stages: what a resumed run goes on from.
-      if constexpr (!solid)
-        if (!run_->finished()) {
-          const Clock::time_point checkpoint_start = Clock::now();
-          write_checkpoint(out_dir_ / checkpoint_file_name, scene_, body_, run_->state());
-          checkpoint_seconds_ += seconds_since(checkpoint_start);
-        }
+      if (!run_->finished()) {
+        const Clock::time_point checkpoint_start = Clock::now();
+        write_checkpoint(out_dir_ / checkpoint_file_name, scene_, body_, run_->state());
+        checkpoint_seconds_ += seconds_since(checkpoint_start);
+      }
     }
     progress_.finish();
     stages_seconds_ = seconds_since(stages_start);
