@@ -151,7 +151,8 @@ set(io_public_headers
   engine/io/solid_view.h
   engine/io/vtk_files.h
   engine/model/cell_outline.h
-  engine/model/cell_surface.h)
+  engine/model/cell_surface.h
+  engine/model/smooth_surface.h)
 set(MPSTOPO_INCLUDE_ROOT ${PROJECT_BINARY_DIR}/include)
 file(MAKE_DIRECTORY ${MPSTOPO_INCLUDE_ROOT}/mpstopo)
 # engine/ is a folder of links to the public headers alone (a build tree of an earlier version

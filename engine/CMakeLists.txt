@@ -20,6 +20,7 @@ add_library(mpstopo_engine STATIC
   model/conditions_3d.cpp
   model/cell_outline.cpp
   model/cell_surface.cpp
+  model/smooth_surface.cpp
   model/connectivity.cpp
   model/distance_transform.cpp
   model/energy.cpp

@@ -155,7 +155,7 @@ expect_status 2 "2D scene with a 3D box" "$bin" simulate "$work/box6.toml" -o "$
 expect_in "$work/err.txt" "dimension = 3" "2D scene with a 3D box"
 # A 3D design: the files of a 2D design, the solid's surface for design.stl, the rendered views.
 expect_status 0 "3D optimize" "$bin" optimize "$scenes/3d/design_cantilever.toml" -o "$work/design3d" --quiet
-for f in summary.json history.csv final_particles.csv final.vtu design.stl topology.png deformed.png \
+for f in summary.json history.csv final_particles.csv final.vtu design.stl design_smooth.stl topology.png deformed.png \
   section_x.png section_y.png section_z.png relative_std.png evolution.png stages.pvd; do
   [ -s "$work/design3d/$f" ] || fail "3D optimize: $f missing"
 done
@@ -163,7 +163,9 @@ head -1 "$work/design3d/final_particles.csv" | grep -q '^i,j,k,x0,y0,z0,' || fai
 expect_status 0 "3D export stl" "$bin" export "$work/design3d" --format stl -o "$work"
 cmp -s "$work/design.stl" "$work/design3d/design.stl" || fail "3D export --format stl differs from the run's design.stl"
 expect_status 2 "3D export svg" "$bin" export "$work/design3d" --format svg -o "$work"
-expect_in "$work/err.txt" "a 3D design is exported as its cells' surface" "3D export svg"
+expect_in "$work/err.txt" "a 3D design is exported as a closed surface: --format stl" "3D export svg"
+expect_status 0 "3D export stl --smooth" "$bin" export "$work/design3d" --format stl --smooth -o "$work"
+cmp -s "$work/design_smooth.stl" "$work/design3d/design_smooth.stl" || fail "3D export --smooth differs from the run's design_smooth.stl"
 # What a 3D [optimize] table does not take: the square lattice's shapes and printed von Mises form.
 { cat "$scenes/3d/design_cantilever.toml"; printf 'frozen_circles = [[0.1, 0.04, 0.01]]\n'; } > "$work/circle3d.toml"
 expect_status 2 "3D frozen circles" "$bin" optimize "$work/circle3d.toml" -o "$work/x"

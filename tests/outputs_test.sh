@@ -69,15 +69,16 @@ expect_status 0 "3D optimize" "$mpstopo" optimize "$src/scenes/3d/design_cantile
   fail "check_vtu_3d.py of the 3D design: $(grep -v '^ok' "$work/check3d.txt")"
 cat "$work/check3d.txt"
 if command -v admesh > /dev/null; then
-  admesh "$work/design3d/design.stl" > "$work/admesh.txt" 2>&1 || fail "admesh could not read design.stl"
+  for stl in design.stl design_smooth.stl; do
+  admesh "$work/design3d/$stl" > "$work/admesh.txt" 2>&1 || fail "admesh could not read $stl"
   for line in "Number of parts       :     1" "Total disconnected facets        :     0                   0" \
     "Edges fixed           :     0" "Facets reversed       :     0" "Normals fixed         :     0" \
     "Degenerate facets     :     0" "Backwards edges       :     0"; do
-    grep -qF "$line" "$work/admesh.txt" || fail "admesh on the 3D design.stl: no '$line' in: $(cat "$work/admesh.txt")"
+    grep -qF "$line" "$work/admesh.txt" || fail "admesh on the 3D $stl: no '$line' in: $(cat "$work/admesh.txt")"
   done
   # The enclosed volume from the STL's own triangles (admesh prints it to six decimals only).
   cells=$(($(wc -l < "$work/design3d/final_particles.csv") - 1))
-  if "$python" - "$work/design3d/design.stl" "$cells" > "$work/volume.txt" 2>&1 <<'PY'
+  if "$python" - "$work/design3d/$stl" "$cells" > "$work/volume.txt" 2>&1 <<'PY'
 import struct, sys
 data = open(sys.argv[1], "rb").read()
 count = struct.unpack_from("<I", data, 80)[0]
@@ -88,13 +89,16 @@ for t in range(count):
     volume += (a[0] * (b[1] * c[2] - b[2] * c[1]) - a[1] * (b[0] * c[2] - b[2] * c[0]) + a[2] * (b[0] * c[1] - b[1] * c[0])) / 6
 want = int(sys.argv[2]) * 0.005 ** 3
 print(f"{volume:.9g} m^3 against {want:.9g} m^3 of the cells")
-sys.exit(0 if abs(volume - want) <= 1e-4 * want else 1)
+# The cells' surface holds their volume to the float coordinates' rounding and the splits of edges
+# (1e-4); the smooth one is made to hold it to 1e-3 (engine/model/smooth_surface.h).
+sys.exit(0 if abs(volume - want) <= (1e-4 if sys.argv[1].endswith("/design.stl") else 2e-3) * want else 1)
 PY
   then
-    echo "ok   the 3D design.stl: one closed part (admesh), enclosing $(cat "$work/volume.txt")"
+    echo "ok   the 3D $stl: one closed part (admesh), enclosing $(cat "$work/volume.txt")"
   else
-    fail "the 3D design.stl encloses $(cat "$work/volume.txt")"
+    fail "the 3D $stl encloses $(cat "$work/volume.txt")"
   fi
+  done
 else
   echo "SKIP: no admesh (tools/setup.sh installs it)"
   [ "${MPSTOPO_NO_SKIP:-0}" = 1 ] && fail "no admesh in CI"

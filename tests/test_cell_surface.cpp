@@ -10,6 +10,7 @@
 #include <stdexcept>
 
 #include "engine/model/cell_surface.h"
+#include "engine/model/smooth_surface.h"
 
 using namespace mpstopo;
 
@@ -121,4 +122,59 @@ TEST_CASE("cell surface: a cell listed twice is an error, not a surface") {
   Cells cells;
   cells.add(0, 0, 0), cells.add(0, 0, 0);
   CHECK_THROWS_AS(cell_surface(cells.i, cells.j, cells.k, 1.0), std::invalid_argument);
+}
+
+TEST_CASE(
+    "smooth surface: closed, outward, the cells' volume, and a ball's area where the cells' is 1.5 times it") {
+  // A ball of cells of radius 8 l0: the cells' surface has about 1.5 times the sphere's area
+  // (each face is parallel to an axis); the smooth one should be close to the sphere's.
+  Cells cells;
+  const double r = 8;
+  for (int c = -9; c < 9; ++c)
+    for (int b = -9; b < 9; ++b)
+      for (int a = -9; a < 9; ++a)
+        if ((a + 0.5) * (a + 0.5) + (b + 0.5) * (b + 0.5) + (c + 0.5) * (c + 0.5) <= r * r)
+          cells.add(a, b, c);
+  const double l0 = 0.01;
+  const SmoothSurface s = smooth_surface(cells.i, cells.j, cells.k, l0);
+  const Check c = check(CellSurface{s.triangles, 0});
+  CHECK(c.closed);
+  CHECK(c.normals);
+  const double volume = double(cells.i.size()) * l0 * l0 * l0;
+  CHECK(c.volume == doctest::Approx(volume).epsilon(1e-3));
+  CHECK(s.volume == doctest::Approx(c.volume).epsilon(1e-12));
+  double area = 0, cells_area = 0;
+  const auto triangle_area = [](const SurfaceTriangle& t) {
+    const auto& a = t.vertex[0];
+    const auto& b = t.vertex[1];
+    const auto& d = t.vertex[2];
+    const double u[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]},
+                 w[3] = {d[0] - a[0], d[1] - a[1], d[2] - a[2]};
+    const double n[3] = {u[1] * w[2] - u[2] * w[1], u[2] * w[0] - u[0] * w[2], u[0] * w[1] - u[1] * w[0]};
+    return 0.5 * std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+  };
+  for (const SurfaceTriangle& t : s.triangles) area += triangle_area(t);
+  for (const SurfaceTriangle& t : cell_surface(cells.i, cells.j, cells.k, l0).triangles)
+    cells_area += triangle_area(t);
+  // The sphere of the same volume.
+  const double radius = std::cbrt(3 * volume / (4 * M_PI)), sphere = 4 * M_PI * radius * radius;
+  MESSAGE("ball of " << cells.i.size() << " cells: smooth area / sphere " << area / sphere << ", cells' "
+                     << cells_area / sphere << ", level " << s.level);
+  CHECK(cells_area / sphere > 1.4);
+  CHECK(std::abs(area / sphere - 1) < 0.03);
+}
+
+TEST_CASE("smooth surface: a design of thin members stays closed and keeps its volume") {
+  std::mt19937 rng(3);
+  std::bernoulli_distribution in(0.5);
+  Cells cells;
+  for (int c = 0; c < 6; ++c)
+    for (int b = 0; b < 6; ++b)
+      for (int a = 0; a < 6; ++a)
+        if (in(rng)) cells.add(a, b, c);
+  const SmoothSurface s = smooth_surface(cells.i, cells.j, cells.k, 1.0);
+  const Check c = check(CellSurface{s.triangles, 0});
+  CHECK(c.closed);
+  CHECK(c.normals);
+  CHECK(c.volume == doctest::Approx(double(cells.i.size())).epsilon(1e-3));
 }

@@ -158,25 +158,47 @@ void write_design_stl(const std::filesystem::path& file, const DesignCells& cell
   file_out.commit();
 }
 
-CellSurface write_cells_stl(const std::filesystem::path& file, const DesignCells& cells) {
-  CellSurface surface = cell_surface(cells.i, cells.j, cells.k, cells.spacing);
+namespace {
+
+void write_triangles_stl(const std::filesystem::path& file, const std::vector<SurfaceTriangle>& triangles,
+                         const std::string& title) {
   std::string body;
-  body.reserve(50 * surface.triangles.size());
+  body.reserve(50 * triangles.size());
   const auto as_float = [](const std::array<double, 3>& v) {
     return Vertex{float(v[0]), float(v[1]), float(v[2])};
   };
-  for (const SurfaceTriangle& t : surface.triangles)
+  for (const SurfaceTriangle& t : triangles)
     put_triangle(body, as_float(t.normal), as_float(t.vertex[0]), as_float(t.vertex[1]),
                  as_float(t.vertex[2]));
-  const std::uint32_t triangles = std::uint32_t(surface.triangles.size());
+  const std::uint32_t count = std::uint32_t(triangles.size());
   OutputFile file_out(file);
   std::ostream& out = file_out.stream();
   char header[80] = {};
-  std::snprintf(header, sizeof header, "mpstopo design: %zu cells of %g m", cells.i.size(), cells.spacing);
+  std::snprintf(header, sizeof header, "%s", title.c_str());
   out.write(header, 80);
-  out.write(reinterpret_cast<const char*>(&triangles), 4);
+  out.write(reinterpret_cast<const char*>(&count), 4);
   out.write(body.data(), std::streamsize(body.size()));
   file_out.commit();
+}
+
+std::string cells_title(const DesignCells& cells, const char* what) {
+  char title[80];
+  std::snprintf(title, sizeof title, "mpstopo design%s: %zu cells of %g m", what, cells.i.size(),
+                cells.spacing);
+  return title;
+}
+
+}  // namespace
+
+CellSurface write_cells_stl(const std::filesystem::path& file, const DesignCells& cells) {
+  CellSurface surface = cell_surface(cells.i, cells.j, cells.k, cells.spacing);
+  write_triangles_stl(file, surface.triangles, cells_title(cells, ""));
+  return surface;
+}
+
+SmoothSurface write_smooth_stl(const std::filesystem::path& file, const DesignCells& cells) {
+  SmoothSurface surface = smooth_surface(cells.i, cells.j, cells.k, cells.spacing);
+  write_triangles_stl(file, surface.triangles, cells_title(cells, ", smoothed"));
   return surface;
 }
 

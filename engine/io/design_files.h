@@ -9,6 +9,7 @@
 
 #include "engine/model/cell_outline.h"
 #include "engine/model/cell_surface.h"
+#include "engine/model/smooth_surface.h"
 
 namespace mpstopo {
 
@@ -40,6 +41,9 @@ void write_design_stl(const std::filesystem::path& file, const DesignCells& cell
 // Binary STL of the closed surface of cells of the cubic lattice (engine/model/cell_surface.h):
 // every edge of two triangles, outward normals, in metres. Returns the surface written.
 CellSurface write_cells_stl(const std::filesystem::path& file, const DesignCells& cells);
+// The smooth closed surface of the same cells (engine/model/smooth_surface.h: the blurred
+// occupancy's level set that encloses the cells' volume) for a printer or a CAD program.
+SmoothSurface write_smooth_stl(const std::filesystem::path& file, const DesignCells& cells);
 
 enum class GeometryFormat { svg, dxf, stl };
 // "svg", "dxf", "stl"; throws std::invalid_argument naming the text otherwise.

@@ -194,6 +194,7 @@ class OptimizationRun {
     if constexpr (solid) {
       cells.k.assign(body_.particles.k.begin(), body_.particles.k.end());
       write_cells_stl(out_dir_ / "design.stl", cells);
+      write_smooth_stl(out_dir_ / "design_smooth.stl", cells);
     } else {
       cells.thickness = scene_.material.thickness;
       write_design_files(out_dir_, cells, {GeometryFormat::svg, GeometryFormat::dxf, GeometryFormat::stl},

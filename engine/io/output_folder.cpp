@@ -33,6 +33,7 @@ bool written_by_a_run(const std::string& name) {
     if (name == f) return true;
   // A temporary file of a write that did not finish (engine/io/output_file.h).
   if (name.size() > 1 && name[0] == '.' && name.find(".writing-") != std::string::npos) return true;
+  if (name == "design_smooth.stl") return true;
   // The sections of a 3D run's body (section_x.png, and the SVG and PDF of an optimisation's).
   for (const char* axis : {"x", "y", "z"})
     for (const char* ext : {".png", ".svg", ".pdf"})

@@ -88,10 +88,11 @@ const char* export_usage =
     "  Writes the final design of the `mpstopo optimize` run in DIR (finished, interrupted or\n"
     "  resumed; read from its summary.json and final_particles.csv) as design.svg or design.dxf\n"
     "  (the outline: closed polygons, holes as inner loops, metres in DXF, millimetres in SVG)\n"
-    "  or design.stl (the cells extruded by the thickness, metres).\n"
+    "  or design.stl (the cells extruded by the thickness, metres); of a 3D run design.stl, the\n"
+    "  cells' closed surface, or with --smooth design_smooth.stl, a smooth one of the same volume.\n"
     "  --format F   svg, dxf or stl\n"
     "  --smooth     cut the staircase's corners (the outline through the midpoints of the cells'\n"
-    "               edges; the area changes by (holes - pieces) / 2 cells); not for stl\n"
+    "               edges; the area changes by (holes - pieces) / 2 cells); for stl only in 3D\n"
     "  -o OUT       the folder to write into (default DIR)\n";
 
 struct Arguments {
@@ -239,7 +240,6 @@ Arguments parse(int argc, char** argv) {
     // The run's folder is the positional argument; the files go there unless -o says otherwise.
     if (a.scene.empty()) bad_usage("no run folder given", usage);
     if (a.format.empty()) bad_usage("no --format given (svg, dxf or stl)", usage);
-    if (a.smooth && a.format == "stl") bad_usage("--smooth is for the outline (svg, dxf), not stl", usage);
     if (a.out_dir.empty()) a.out_dir = a.scene;
     return a;
   }
@@ -274,14 +274,21 @@ int main(int argc, char** argv) {
       const mpstopo::GeometryFormat format = mpstopo::geometry_format(args.format);
       std::vector<std::filesystem::path> files;
       if (!design.cells.k.empty()) {
-        // A 3D design is a solid: its cells' closed surface.
-        if (format != mpstopo::GeometryFormat::stl || args.smooth)
+        // A 3D design is a solid: its cells' closed surface, or with --smooth the smooth one.
+        if (format != mpstopo::GeometryFormat::stl)
           throw mpstopo::InputError(
-              "--format " + args.format + (args.smooth ? " --smooth" : "") +
-              ": a 3D design is exported as its cells' surface: --format stl, not smoothed");
-        files.push_back(std::filesystem::path(args.out_dir) / "design.stl");
-        mpstopo::write_cells_stl(files.back(), design.cells);
+              "--format " + args.format +
+              ": a 3D design is exported as a closed surface: --format stl (with --smooth "
+              "the smooth one, design_smooth.stl)");
+        files.push_back(std::filesystem::path(args.out_dir) /
+                        (args.smooth ? "design_smooth.stl" : "design.stl"));
+        if (args.smooth)
+          mpstopo::write_smooth_stl(files.back(), design.cells);
+        else
+          mpstopo::write_cells_stl(files.back(), design.cells);
       } else {
+        if (args.smooth && format == mpstopo::GeometryFormat::stl)
+          throw mpstopo::InputError("--smooth is for the outline (svg, dxf), not stl, of a 2D design");
         files = mpstopo::write_design_files(args.out_dir, design.cells, {format}, args.smooth,
                                             design.name + ": final design");
       }
