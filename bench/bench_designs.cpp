@@ -19,6 +19,7 @@
 
 #include "bench/long_runs.h"
 #include "bench/refined_cantilever.h"
+#include "bench/stage_counters.h"
 #include "engine/io/scene_setup.h"
 #include "engine/optimize/design_domain.h"
 #include "engine/optimize/optimizer.h"
@@ -60,32 +61,18 @@ void design(benchmark::State& state, Kinematics kinematics) {
     Body<double> body = build_body<double>(s);
     const OptimizeSettings& o = optimize_settings_of(s);
     const DesignDomain domain(body, o.frozen);
-    StageTimes sum;
-    long long krylov = 0;
-    const StageObserver<double> observer = [&sum, &krylov](const StageRecord& rec, const Body<double>&) {
-      krylov += rec.krylov_iterations;
-      sum.stresses += rec.times.stresses, sum.rule += rec.times.rule;
-      sum.compaction += rec.times.compaction, sum.cleanup += rec.times.cleanup;
-      sum.solve_setup += rec.times.solve_setup, sum.solve_rest += rec.times.solve_rest;
+    bench::StageSums sums;
+    const StageObserver<double> observer = [&sums](const StageRecord& rec, const Body<double>&) {
+      sums.add(rec);
     };
     const OptimizeResult r = optimize(body, domain, o, solver, observer);
     state.PauseTiming();
-    const double stages = double(r.history.size());
-    state.counters["stages"] = stages;
+    sums.set_counters(state, r);
     state.counters["particles"] = double(body.size());
     state.counters["mass_ratio"] = r.history.back().mass_ratio;
     state.counters["compliance"] = r.history.back().compliance;
     if (kinematics == Kinematics::small)
       state.counters["fe_compliance"] = element_compliance(element_problem(refinement), body);
-    const auto per_stage_ms = [&](double seconds) { return 1e3 * seconds / stages; };
-    state.counters["stresses_ms"] = per_stage_ms(sum.stresses);
-    state.counters["rule_ms"] = per_stage_ms(sum.rule);
-    state.counters["compaction_ms"] = per_stage_ms(sum.compaction);
-    state.counters["cleanup_ms"] = per_stage_ms(sum.cleanup);
-    state.counters["solve_setup_ms"] = per_stage_ms(sum.solve_setup);
-    state.counters["solve_rest_ms"] = per_stage_ms(sum.solve_rest);
-    state.counters["stage_ms"] = per_stage_ms(r.wall_seconds);
-    state.counters["krylov_per_stage"] = double(krylov) / stages;
     if (!r.converged) state.SkipWithError(r.stop_reason.c_str());
     state.ResumeTiming();
   }

@@ -8,10 +8,9 @@
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
-#include <fstream>
-#include <string>
 
 #include "bench/long_runs.h"
+#include "bench/stage_counters.h"
 #include "engine/model/conditions_3d.h"
 #include "engine/optimize/design_domain.h"
 #include "engine/optimize/optimizer.h"
@@ -19,20 +18,6 @@
 using namespace mpstopo;
 
 namespace {
-
-double peak_resident_bytes() {
-  std::ifstream status("/proc/self/status");
-  std::string key;
-  while (status >> key) {
-    if (key == "VmHWM:") {
-      double kb = 0;
-      status >> kb;
-      return kb * 1024;
-    }
-    status.ignore(1 << 10, '\n');
-  }
-  return 0;
-}
 
 void design3d(benchmark::State& state) {
   const int n = int(state.range(0));
@@ -58,13 +43,9 @@ void design3d(benchmark::State& state) {
     apply_force(body, Box3{length - l0, 0, 0, length, l0, side}, {0, -2e4, 0});
     const DesignDomain domain(body, {});
     domain.mark_frozen(body);
-    StageTimes sum;
-    long long krylov = 0;
-    const StageObserver<double, 3> observer = [&sum, &krylov](const StageRecord& rec, const Body3<double>&) {
-      krylov += rec.krylov_iterations;
-      sum.stresses += rec.times.stresses, sum.rule += rec.times.rule;
-      sum.compaction += rec.times.compaction, sum.cleanup += rec.times.cleanup;
-      sum.solve_setup += rec.times.solve_setup, sum.solve_rest += rec.times.solve_rest;
+    bench::StageSums sums;
+    const StageObserver<double, 3> observer = [&sums](const StageRecord& rec, const Body3<double>&) {
+      sums.add(rec);
     };
     const double cells = double(body.size());
     state.ResumeTiming();
@@ -72,22 +53,12 @@ void design3d(benchmark::State& state) {
     while (!run.finished()) run.apply(run.plan());
     state.PauseTiming();
     const OptimizeResult& r = run.result();
-    const double stages = double(r.history.size());
+    sums.set_counters(state, r);
     state.counters["cells"] = cells;
-    state.counters["stages"] = stages;
     state.counters["mass_ratio"] = r.design.mass_ratio;
     state.counters["compliance"] = r.design.compliance;
     state.counters["filter_cells"] = run.filter_radius() / l0;
-    const auto per_stage_ms = [&](double seconds) { return 1e3 * seconds / stages; };
-    state.counters["stresses_ms"] = per_stage_ms(sum.stresses);
-    state.counters["rule_ms"] = per_stage_ms(sum.rule);
-    state.counters["compaction_ms"] = per_stage_ms(sum.compaction);
-    state.counters["cleanup_ms"] = per_stage_ms(sum.cleanup);
-    state.counters["solve_setup_ms"] = per_stage_ms(sum.solve_setup);
-    state.counters["solve_rest_ms"] = per_stage_ms(sum.solve_rest);
-    state.counters["stage_ms"] = per_stage_ms(r.wall_seconds);
-    state.counters["krylov_per_stage"] = double(krylov) / stages;
-    state.counters["peak_bytes_per_cell"] = peak_resident_bytes() / cells;
+    state.counters["peak_bytes_per_cell"] = bench::peak_resident_bytes() / cells;
     if (!r.converged) state.SkipWithError(r.stop_reason.c_str());
     state.ResumeTiming();
   }

@@ -12,26 +12,13 @@
 #include <utility>
 
 #include "bench/long_runs.h"
+#include "bench/stage_counters.h"
 #include "engine/model/conditions_3d.h"
 #include "engine/solve/static_solver_3d.h"
 
 using namespace mpstopo;
 
 namespace {
-
-double peak_resident_bytes() {
-  std::ifstream status("/proc/self/status");
-  std::string key;
-  while (status >> key) {
-    if (key == "VmHWM:") {
-      double kb = 0;
-      status >> kb;
-      return kb * 1024;
-    }
-    status.ignore(1 << 10, '\n');
-  }
-  return 0;
-}
 
 void solve_cube(benchmark::State& state, Kinematics kinematics) {
   const int n = int(state.range(0));
@@ -58,7 +45,7 @@ void solve_cube(benchmark::State& state, Kinematics kinematics) {
     state.counters["krylov"] = double(r.krylov_iterations);
     state.counters["setup_s"] = r.setup_seconds;
     state.counters["s_per_Mparticle"] = r.wall_seconds / (double(body.size()) * 1e-6);
-    state.counters["peak_bytes_per_particle"] = peak_resident_bytes() / double(body.size());
+    state.counters["peak_bytes_per_particle"] = bench::peak_resident_bytes() / double(body.size());
     if (!r.converged) state.SkipWithError(("not converged: " + r.failure).c_str());
     state.ResumeTiming();
   }

@@ -27,6 +27,7 @@ add_executable(mpstopo_tests
   test_multilevel_preconditioner.cpp
   test_stage_solves.cpp
   test_design_quality.cpp
+  test_design_quality_3d.cpp
 )
 target_include_directories(mpstopo_tests PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(mpstopo_tests PRIVATE MPSTOPO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -80,9 +80,11 @@ TEST_CASE("3D compaction: columns move with their particles, and the bonds equal
   CHECK(body.bonds.pair_factor == fresh.bonds.pair_factor);
 }
 
-TEST_CASE("3D clean-up: a plate one cell thick and a strut hanging by an edge go, blocks stay") {
-  // A 4 x 4 x 4 block held at x = 0, with a one-cell-thick plate beside it (in no 2 x 2 x 2 block)
-  // and, beyond a gap, a 2 x 2 x 2 cube that touches the block along one edge only.
+TEST_CASE("3D clean-up: a plate one cell thick and a cube hanging by an edge go, the block stays") {
+  // A 4 x 4 x 4 block held at x = 0, with a one-cell-thick plate beside it, and a 2 x 2 x 2 cube
+  // that touches the block along one edge only. The plate's first column is bonded to two layers
+  // of the block (three directions that span space): attached; the rest of the plate lies in one
+  // plane with it, and the cube meets the block along a line: not attached.
   Body3<double> body(test::steel_like(), l0, 2.0, SurfaceCorrection::directional);
   body.fill({0, 0, 0, 4 * l0, 4 * l0, 4 * l0});
   body.fill({4 * l0, 0, 0, 7 * l0, 4 * l0, 1 * l0});            // the plate, z in [0, l0)
@@ -97,7 +99,7 @@ TEST_CASE("3D clean-up: a plate one cell thick and a strut hanging by an edge go
       CHECK(attached[q]);
       ++block;
     } else if (c.j < 4) {
-      CHECK(!attached[q]);
+      CHECK(attached[q] == (c.i == 4));
       ++plate;
     } else {
       CHECK(!attached[q]);  // joined through one line of particles: it would turn about it
@@ -110,6 +112,13 @@ TEST_CASE("3D clean-up: a plate one cell thick and a strut hanging by an edge go
   // Joined through faces all the same: that is connectivity, not rigidity.
   const std::vector<bool> faces = joined_through_faces(body);
   CHECK(std::count(faces.begin(), faces.end(), true) == 64 + 12);
+
+  // A block held along one edge only (a bearing: a line of clamped particles) is anchored by it,
+  // as a clamped particle's rotation holds its bonds: all of it attached.
+  Body3<double> beam = test::block(6, 3, 3, l0);
+  fix(beam, Box3{0, 0, 0, 0.5 * l0, 0.5 * l0, 3 * l0});
+  const std::vector<bool> held = rigidly_attached(beam);
+  CHECK(std::all_of(held.begin(), held.end(), [](bool a) { return a; }));
 }
 
 TEST_CASE("3D distance transform and filter: equal to brute force") {
@@ -212,4 +221,42 @@ TEST_CASE("a 3D cantilever design: on the target, attached, better than a beam o
   bool same = design_one.size() == design.size();
   for (std::size_t q = 0; same && q < design.size(); ++q) same = cell_of(design, q) == cell_of(design_one, q);
   CHECK(same);
+}
+
+TEST_CASE(
+    "3D symmetry about the mid-plane normal to z: a design under a load on one side only stays mirrored") {
+  // The load on the free end's lowest corner cell at k = 0 only: without the mirror the design
+  // leans to that side; with symmetry = "z" each cell's image in k is there.
+  Body3<double> body = test::block(20, 10, 6, l0);
+  fix(body, Box3{0, 0, 0, 0.5 * l0, 10 * l0, 6 * l0});
+  apply_force(body, Box3{19.5 * l0, 0, 0, 20 * l0, 0.5 * l0, 0.5 * l0}, {0, -1e4, 0});
+  const DesignDomain domain(body, {});
+  domain.mark_frozen(body);
+  const DesignSymmetry mirror(Symmetry::xyz, domain);
+  CHECK(mirror.images(0, 0, 0).size() == 7);
+  CHECK(mirror.images(0, 0, 0).back() == LatticeCell{19, 9, 5});
+  CHECK(DesignSymmetry(Symmetry::z, domain).images(3, 4, 1) == std::vector<LatticeCell>{{3, 4, 4}});
+  const auto unmatched_cells = [&](Symmetry symmetry) {
+    Body3<double> design = body;
+    OptimizeSettings o;
+    o.rule.target_mass_ratio = 0.5;
+    o.rule.filter_radius = 1.6 * l0;
+    o.symmetry = symmetry;
+    StaticSettings solver;
+    solver.kinematics = Kinematics::small;
+    const OptimizeResult r = optimize(design, domain, o, solver);
+    CHECK(r.converged);
+    std::map<LatticeCell, bool> cells;
+    for (std::size_t q = 0; q < design.size(); ++q) cells[cell_of(design, q)] = true;
+    std::size_t unmatched = 0;
+    for (const auto& [c, present] : cells)
+      if (!(design.particles.flags[std::size_t(find_cell(design, c))] &
+            loaded_3d))  // the load is the asymmetry
+        unmatched += !cells.count({c.i, c.j, 5 - c.k});
+    MESSAGE("symmetry " << int(symmetry) << ": " << cells.size() << " cells, " << unmatched
+                        << " without their image in z, " << r.stop_reason);
+    return unmatched;
+  };
+  CHECK(unmatched_cells(Symmetry::z) == 0);
+  CHECK(unmatched_cells(Symmetry::none) > 10);  // the problem itself is not symmetric
 }

@@ -16,7 +16,7 @@ add_executable(accuracy_sweep accuracy_sweep.cpp)
 target_link_libraries(accuracy_sweep PRIVATE mpstopo::io mpstopo_options)
 
 # Reference optimiser (SIMP) for the benchmark comparison.
-add_library(mpstopo_reference STATIC reference/simp.cpp)
+add_library(mpstopo_reference STATIC reference/simp.cpp reference/simp_3d.cpp)
 target_include_directories(mpstopo_reference PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(mpstopo_reference PUBLIC Eigen3::Eigen PRIVATE TBB::tbb mpstopo_suitesparse mpstopo_options)
 

@@ -139,6 +139,21 @@ std::string tick_label(double v) {
   return buf;
 }
 
+void draw_load_arrow(const Figure& f, double tx, double ty, double dx, double dy, double length) {
+  cairo_t* cr = f.context();
+  const double head = 10;
+  f.colour({214, 39, 40});
+  cairo_set_line_width(cr, 3);
+  cairo_move_to(cr, tx - dx * length, ty - dy * length);
+  cairo_line_to(cr, tx - dx * head, ty - dy * head);
+  cairo_stroke(cr);
+  cairo_move_to(cr, tx, ty);
+  cairo_line_to(cr, tx - dx * head - dy * head * 0.5, ty - dy * head + dx * head * 0.5);
+  cairo_line_to(cr, tx - dx * head + dy * head * 0.5, ty - dy * head - dx * head * 0.5);
+  cairo_close_path(cr);
+  cairo_fill(cr);
+}
+
 void draw_colour_bar(const Figure& f, double x, double y, double w, double h, double vmin, double vmax,
                      const std::string& label, double label_offset) {
   cairo_t* cr = f.context();

@@ -58,6 +58,10 @@ class Figure {
 std::vector<double> axis_ticks(double lo, double hi, int count, bool log = false);
 std::string tick_label(double v);
 
+// A red load arrow `length` pixels long ending with its head at (tx, ty), along the unit direction
+// (dx, dy) on the page (y down).
+void draw_load_arrow(const Figure& f, double tx, double ty, double dx, double dy, double length);
+
 // A vertical bar of colour_map from vmin (bottom) to vmax (top), w x h at (x, y), with ticks on
 // its right and `label` turned up beside them, centred label_offset right of the bar's left edge.
 void draw_colour_bar(const Figure& f, double x, double y, double w, double h, double vmin, double vmax,

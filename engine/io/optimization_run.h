@@ -39,7 +39,10 @@ struct OptimizationOutcome {
 // topology_stage_NNNN.png with stage_NNNN.vtu and stages.pvd, and at the end
 // final_particles.csv, final.vtu, topology.png, relative_std.png (the history of the relative
 // standard deviation and the mass ratio) and the design's geometry: design.svg, design.dxf
-// (outline) and design.stl (solid), engine/io/design_files.h. Every file is written whole
+// (outline) and design.stl (solid), engine/io/design_files.h. A 3D scene's run writes the same
+// with the cubic lattice's pictures (the rendered view for topology and the stages, deformed.png
+// and section_x/y/z.png) and, for the geometry, design.stl (the cells' closed surface) and
+// design_smooth.stl (a smooth one of the same volume). Every file is written whole
 // (engine/io/output_file.h). Progress (engine/io/progress.h) goes to `log` unless it is null. Throws
 // InputError for a bad scene or checkpoint, EnvironmentError when a file cannot be written.
 OptimizationOutcome run_optimization(const Scene& scene, const std::filesystem::path& out_dir,

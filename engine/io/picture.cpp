@@ -85,18 +85,7 @@ void write_picture(const std::filesystem::path& file, const std::vector<Particle
   for (const LoadArrow& a : o.loads) {
     const double n = std::hypot(a.fx, a.fy);
     if (!(n > 0)) continue;
-    const double dx = a.fx / n, dy = -a.fy / n, len = 42, head = 10;
-    const double tx = X(a.x), ty = Y(a.y);
-    f.colour({214, 39, 40});
-    cairo_set_line_width(cr, 3);
-    cairo_move_to(cr, tx - dx * len, ty - dy * len);
-    cairo_line_to(cr, tx - dx * head, ty - dy * head);
-    cairo_stroke(cr);
-    cairo_move_to(cr, tx, ty);
-    cairo_line_to(cr, tx - dx * head - dy * head * 0.5, ty - dy * head + dx * head * 0.5);
-    cairo_line_to(cr, tx - dx * head + dy * head * 0.5, ty - dy * head - dx * head * 0.5);
-    cairo_close_path(cr);
-    cairo_fill(cr);
+    draw_load_arrow(f, X(a.x), Y(a.y), a.fx / n, -a.fy / n, 42);
   }
   // Axes in the length unit, below and left of the drawing.
   f.colour({0, 0, 0});

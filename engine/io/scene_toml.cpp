@@ -594,6 +594,9 @@ void read_optimize(TableReader& top, Scene& scene) {
     scene.optimize = std::move(o);
     return;
   }
+  if (int(o.symmetry) & int(Symmetry::z))
+    t.fail(t.find("symmetry"), "symmetry",
+           "\"none\", \"x\", \"y\" or \"xy\" in a 2D scene (a mirror normal to z is the cubic lattice's)");
   if (const toml::node* f = t.find("frozen")) {
     const toml::array* arr = f->as_array();
     if (!arr) t.fail(f, "frozen", "a list of boxes [[xmin, ymin, xmax, ymax], ...]");

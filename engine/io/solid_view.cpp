@@ -227,19 +227,8 @@ void write_solid_view(const std::filesystem::path& file, const std::vector<Solid
     const std::array<double, 2> d = view.page(a.direction);
     const double n = std::hypot(d[0], d[1]);
     if (!(n > 1e-9 * std::sqrt(dot(a.direction, a.direction)))) continue;  // along the line of sight
-    const double dx = d[0] / n, dy = -d[1] / n, len = 46, head = 10;
     const std::array<double, 2> p = view.page(a.at);
-    const double tx = X(p[0]), ty = Y(p[1]);
-    f.colour({214, 39, 40});
-    cairo_set_line_width(cr, 3);
-    cairo_move_to(cr, tx - dx * len, ty - dy * len);
-    cairo_line_to(cr, tx - dx * head, ty - dy * head);
-    cairo_stroke(cr);
-    cairo_move_to(cr, tx, ty);
-    cairo_line_to(cr, tx - dx * head - dy * head * 0.5, ty - dy * head + dx * head * 0.5);
-    cairo_line_to(cr, tx - dx * head + dy * head * 0.5, ty - dy * head - dx * head * 0.5);
-    cairo_close_path(cr);
-    cairo_fill(cr);
+    draw_load_arrow(f, X(p[0]), Y(p[1]), d[0] / n, -d[1] / n, 46);
   }
   // The axes' directions, bottom left.
   const double ox = 30, oyy = height - 24;

@@ -1,6 +1,7 @@
 #include "engine/model/connectivity.h"
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <cstdint>
 #include <stdexcept>
@@ -180,8 +181,15 @@ std::vector<bool> rigidly_attached(const Body<Real>& body) {
   return std::vector<bool>(attached.begin(), attached.end());
 }
 
+namespace {
+
+// The particles of blocks of 2 x 2 x 2 (all 28 pairs bonded: rigid) joined through shared squares
+// (blocks one cell apart along an axis; further apart they share a line or a point, a hinge) to a
+// block with a supported particle, and the supported particles: a rigid body anchored where it
+// holds a support (a clamped particle's rotation holds its bonds' directions, as in 2D a triangle
+// with a supported vertex).
 template <class Real>
-std::vector<bool> rigidly_attached(const Body3<Real>& body) {
+std::vector<char> attached_blocks(const Body3<Real>& body) {
   const std::size_t n = body.size();
   const auto& p = body.particles;
   // The blocks of 2 x 2 x 2 particles, each numbered by its particle of the lowest cell; -1 where
@@ -224,13 +232,59 @@ std::vector<bool> rigidly_attached(const Body3<Real>& body) {
     for (int c = 0; c < 8; ++c)
       if (is_supported(body, corner(q, c))) attached_root[find(q)] = 1;
   }
-  std::vector<bool> attached(n, false);
+  std::vector<char> attached(n, 0);
   for (std::size_t q = 0; q < n; ++q) {
-    if (is_supported(body, q)) attached[q] = true;
+    if (is_supported(body, q)) attached[q] = 1;
     if (!block[q] || !attached_root[find(q)]) continue;
-    for (int c = 0; c < 8; ++c) attached[corner(q, c)] = true;
+    for (int c = 0; c < 8; ++c) attached[corner(q, c)] = 1;
   }
   return attached;
+}
+
+}  // namespace
+
+template <class Real>
+std::vector<bool> rigidly_attached(const Body3<Real>& body) {
+  const std::size_t n = body.size();
+  const auto& stencil = body.stencil();
+  const int slots = body.bonds.slots;
+  // The anchored blocks, then grown: a particle joins once it is bonded to attached particles in
+  // three directions that span space (its offsets to them not coplanar). Each particle keeps a
+  // basis of the directions it has met so far: one vector, two not parallel, three not coplanar.
+  std::vector<char> attached = attached_blocks(body);
+  std::vector<std::array<std::array<int, 3>, 2>> basis(n);
+  std::vector<unsigned char> rank(n, 0);
+  std::vector<std::size_t> queue;
+  for (std::size_t q = 0; q < n; ++q)
+    if (attached[q]) queue.push_back(q);
+  const auto cross = [](const std::array<int, 3>& a, const std::array<int, 3>& b) {
+    return std::array<int, 3>{a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2],
+                              a[0] * b[1] - a[1] * b[0]};
+  };
+  // Processed in the order they joined (first the anchored blocks in index order): the set reached
+  // is the same whatever the order, as joining only ever adds directions.
+  for (std::size_t head = 0; head < queue.size(); ++head) {
+    const std::size_t a = queue[head];
+    for (int k = 0; k < slots; ++k) {
+      if (!body.bonds.has(k, a)) continue;
+      const std::size_t q = std::size_t(body.bonds.at(k, a));
+      if (attached[q]) continue;
+      // The direction from q to its newly attached neighbour a: minus slot k's offset from a.
+      const LatticeOffset o = stencil.offset(k);
+      const std::array<int, 3> d{-o.di, -o.dj, -o.dk};
+      auto& b = basis[q];
+      if (rank[q] == 0) {
+        b[0] = d, rank[q] = 1;
+      } else if (rank[q] == 1) {
+        const auto c = cross(b[0], d);
+        if (c[0] != 0 || c[1] != 0 || c[2] != 0) b[1] = d, rank[q] = 2;
+      } else {
+        const auto c = cross(b[0], b[1]);
+        if (c[0] * d[0] + c[1] * d[1] + c[2] * d[2] != 0) rank[q] = 3, attached[q] = 1, queue.push_back(q);
+      }
+    }
+  }
+  return std::vector<bool>(attached.begin(), attached.end());
 }
 
 template std::vector<bool> rigidly_attached(const Body3<float>&);

@@ -48,12 +48,14 @@ std::vector<bool> in_a_triangle(const B& body);
 template <class Real>
 std::vector<bool> rigidly_attached(const Body<Real>& body);
 
-// On the cubic lattice, where triangles sharing bonds still fold about the bonds they share, the
-// rigid unit is a block of 2 x 2 x 2 particles (all 28 of its pairs bonded) and blocks join
-// rigidly through a square of four particles they share (blocks one cell apart along an axis):
-// attached[p]: p is supported, or a particle of a block joined so to a block with a supported
-// particle. A member thinner than two cells is not attached (it would turn about its axis or
-// fold about a line), which a design with a length scale of several cells does not miss.
+// On the cubic lattice, where triangles sharing bonds still fold about the bonds they share:
+// attached[p]: p is supported; or a particle of a block of 2 x 2 x 2 particles (a rigid cluster)
+// joined through squares of four shared particles to a block that holds a supported particle; or
+// reached from those by adding one particle at a time that is bonded to attached particles in three
+// directions that span space (the 3D counterpart of a triangle: with three of them it makes a
+// tetrahedron on a rigid base, so its place and, through its bonds' shear, its rotation are fixed).
+// A plate one cell thick beyond its first row, a chain, and a part that meets the rest along a
+// line or at a point are not attached.
 template <class Real>
 std::vector<bool> rigidly_attached(const Body3<Real>& body);
 

@@ -10,7 +10,8 @@ namespace mpstopo {
 DesignSymmetry::DesignSymmetry(Symmetry symmetry, const DesignDomain& domain)
     : symmetry_(symmetry),
       mirror_i_((long long)domain.imin() + domain.imax()),
-      mirror_j_((long long)domain.jmin() + domain.jmax()) {
+      mirror_j_((long long)domain.jmin() + domain.jmax()),
+      mirror_k_((long long)domain.kmin() + domain.kmax()) {
   if (!active()) return;
   for (int k = domain.kmin(); k <= domain.kmax(); ++k)
     for (int j = domain.jmin(); j <= domain.jmax(); ++j)
@@ -26,14 +27,14 @@ DesignSymmetry::DesignSymmetry(Symmetry symmetry, const DesignDomain& domain)
 
 std::vector<LatticeCell> DesignSymmetry::images(int i, int j, int k) const {
   std::vector<LatticeCell> out;
-  const int mi = int(mirror_i_ - i), mj = int(mirror_j_ - j);
-  const auto add = [&](int a, int b) {
-    const LatticeCell c{a, b, k};
+  const int mirrored = int(symmetry_);
+  // Each non-empty set of the mirrored axes, in the order x, y, xy, z, xz, yz, xyz.
+  for (int set = 1; set < 8; ++set) {
+    if ((set & mirrored) != set) continue;
+    const LatticeCell c{set & 1 ? int(mirror_i_ - i) : i, set & 2 ? int(mirror_j_ - j) : j,
+                        set & 4 ? int(mirror_k_ - k) : k};
     if (!(c == LatticeCell{i, j, k}) && std::find(out.begin(), out.end(), c) == out.end()) out.push_back(c);
-  };
-  if (symmetry_ == Symmetry::x || symmetry_ == Symmetry::xy) add(mi, j);
-  if (symmetry_ == Symmetry::y || symmetry_ == Symmetry::xy) add(i, mj);
-  if (symmetry_ == Symmetry::xy) add(mi, mj);
+  }
   return out;
 }
 

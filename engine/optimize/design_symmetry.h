@@ -19,8 +19,8 @@ class DesignSymmetry {
   DesignSymmetry(Symmetry symmetry, const DesignDomain& domain);
 
   bool active() const { return symmetry_ != Symmetry::none; }
-  // The other cells of (i, j, k)'s orbit: one image for x or y, three for xy (fewer where images
-  // coincide); the mirrors are planes normal to x and y on the cubic lattice, k is kept.
+  // The other cells of (i, j, k)'s orbit: one image for each mirror, three for two mirrors, seven
+  // for three (fewer where images coincide); on the cubic lattice the mirrors are mid-planes.
   std::vector<LatticeCell> images(int i, int j, int k = 0) const;
   std::vector<LatticeCell> images(const LatticeCell& c) const { return images(c.i, c.j, c.k); }
 
@@ -44,7 +44,7 @@ class DesignSymmetry {
 
  private:
   Symmetry symmetry_ = Symmetry::none;
-  long long mirror_i_ = 0, mirror_j_ = 0;  // i -> mirror_i_ - i, j -> mirror_j_ - j
+  long long mirror_i_ = 0, mirror_j_ = 0, mirror_k_ = 0;  // i -> mirror_i_ - i, and so on
   std::size_t unmatched_ = 0;
 };
 

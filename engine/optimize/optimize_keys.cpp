@@ -59,8 +59,16 @@ const SettingsSchema<OptimizeSettings>& optimize_settings_schema() {
                    "[solver] tolerance"));
     s.keys.push_back(word_key<O, Symmetry>(
         "symmetry", &O::symmetry,
-        {{"none", Symmetry::none}, {"x", Symmetry::x}, {"y", Symmetry::y}, {"xy", Symmetry::xy}},
-        "mirror symmetry about the domain's vertical (x), horizontal (y) or both mid-lines"));
+        {{"none", Symmetry::none},
+         {"x", Symmetry::x},
+         {"y", Symmetry::y},
+         {"xy", Symmetry::xy},
+         {"z", Symmetry::z},
+         {"xz", Symmetry::xz},
+         {"yz", Symmetry::yz},
+         {"xyz", Symmetry::xyz}},
+        "mirror symmetry about the domain's vertical (x), horizontal (y) or both mid-lines; in 3D also "
+        "about the mid-plane normal to z (z, xz, yz, xyz)"));
     return s;
   }();
   return schema;

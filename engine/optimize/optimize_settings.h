@@ -27,8 +27,10 @@ struct LoadCase {
 };
 
 // x: the design is the same on both sides of the domain's vertical mid-line (x mirrored about
-// it); y: about the horizontal mid-line; xy: both (engine/optimize/design_symmetry.h).
-enum class Symmetry { none, x, y, xy };
+// it); y: about the horizontal mid-line; xy: both (engine/optimize/design_symmetry.h). On the cubic
+// lattice these are the mid-planes normal to x and y, and z, xz, yz and xyz add the one normal to
+// z. The bits of the value name the mirrored axes (x 1, y 2, z 4).
+enum class Symmetry { none = 0, x = 1, y = 2, xy = 3, z = 4, xz = 5, yz = 6, xyz = 7 };
 
 // Which design a run ends on: the best it met at the target mass (by compliance x mass ratio),
 // stopping once none better has come for a while; or the last, as the stages left it.

@@ -173,11 +173,11 @@ bool compliance_settled(const std::vector<StageRecord>& history, const StageReco
   return std::abs(recent - before) <= s.compliance_tolerance * std::abs(recent);
 }
 
-// The loads of a case on the body's particles, replacing those it had (the square lattice's: the
-// cubic lattice's optimiser takes the body's own loads, validate() of a 3D run says so).
+// The loads of a case on the body's particles, replacing those it had. The cubic lattice's
+// optimiser takes the body's own loads only (a 3D scene has no load cases).
 template <class Real>
 void set_case_loads(Body3<Real>&, const LoadCase&) {
-  throw std::invalid_argument("load cases: not yet on the cubic lattice");
+  throw std::invalid_argument("OptimizeSettings::load_cases: not yet on the cubic lattice (Body3)");
 }
 template <class Real>
 void set_case_loads(Body<Real>& body, const LoadCase& load_case) {
@@ -201,7 +201,10 @@ void evaluate_rule_von_mises(Body<Real>& body, Kinematics kinematics, BondVonMis
   evaluate_von_mises(body, kinematics, form);
 }
 template <class Real>
-void evaluate_rule_von_mises(Body3<Real>& body, Kinematics kinematics, BondVonMises) {
+void evaluate_rule_von_mises(Body3<Real>& body, Kinematics kinematics, BondVonMises form) {
+  if (form != BondVonMises::invariant)
+    throw std::invalid_argument(
+        "RuleSettings::von_mises: only the invariant form on the cubic lattice (Body3)");
   evaluate_von_mises(body, kinematics);
 }
 
