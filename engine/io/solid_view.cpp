@@ -65,9 +65,12 @@ std::vector<std::uint8_t> surface_faces(const std::vector<std::int32_t>& i,
   const std::size_t n = i.size();
   std::vector<std::uint8_t> faces(n, 0);
   if (n == 0) return faces;
-  const auto [ilo, ihi] = std::minmax_element(i.begin(), i.end());
-  const auto [jlo, jhi] = std::minmax_element(j.begin(), j.end());
-  const auto [klo, khi] = std::minmax_element(k.begin(), k.end());
+  // (Iterators, not structured bindings: clang 14, the fuzz build's, does not capture those.)
+  const auto irange = std::minmax_element(i.begin(), i.end());
+  const auto jrange = std::minmax_element(j.begin(), j.end());
+  const auto krange = std::minmax_element(k.begin(), k.end());
+  const auto ilo = irange.first, ihi = irange.second, jlo = jrange.first, jhi = jrange.second;
+  const auto klo = krange.first, khi = krange.second;
   // A grid of the cells' bounding box with a layer of empty cells around it.
   const long long nx = (long long)*ihi - *ilo + 3, ny = (long long)*jhi - *jlo + 3,
                   nz = (long long)*khi - *klo + 3;

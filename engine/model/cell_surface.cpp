@@ -48,9 +48,12 @@ CellSurface cell_surface(const std::vector<std::int32_t>& i, const std::vector<s
     throw std::invalid_argument("cell_surface: i, j and k differ in length");
   CellSurface out;
   if (n == 0) return out;
-  const auto [ilo, ihi] = std::minmax_element(i.begin(), i.end());
-  const auto [jlo, jhi] = std::minmax_element(j.begin(), j.end());
-  const auto [klo, khi] = std::minmax_element(k.begin(), k.end());
+  // (Iterators, not structured bindings: clang 14, the fuzz build's, does not capture those.)
+  const auto irange = std::minmax_element(i.begin(), i.end());
+  const auto jrange = std::minmax_element(j.begin(), j.end());
+  const auto krange = std::minmax_element(k.begin(), k.end());
+  const auto ilo = irange.first, ihi = irange.second, jlo = jrange.first, jhi = jrange.second;
+  const auto klo = krange.first, khi = krange.second;
   const long long nx = (long long)*ihi - *ilo + 3, ny = (long long)*jhi - *jlo + 3,
                   nz = (long long)*khi - *klo + 3;
   std::vector<char> full(std::size_t(nx * ny * nz), 0);
