@@ -104,6 +104,6 @@ TEST_CASE("3D design quality: a 24 x 12 x 12 cantilever within 5 % of SIMP's by 
           << " stages); SIMP " << theirs.size() << " cells, " << c_theirs << " J (" << simp.iterations
           << " iterations); ratio " << ratio);
   // The issue's bound: mpstopo's volume-normalised compliance within 5 % of SIMP's 0/1 design
-  // (measured: 3.5 % above it, 38 stages against 69 iterations; with a radius of 2 cells 8 %).
+  // (measured: 3.5 % above it, 38 stages against 69 iterations).
   CHECK(ratio < 1.05);
 }
