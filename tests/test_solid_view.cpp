@@ -13,6 +13,7 @@
 #include "engine/io/body_pictures.h"
 #include "engine/io/colour.h"
 #include "engine/io/solid_view.h"
+#include "engine/model/cell_surface.h"
 #include "kernels/bond_model_3d.h"
 #include "tests/test_support_3d.h"
 

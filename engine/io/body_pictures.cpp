@@ -7,6 +7,7 @@
 
 #include "engine/io/picture.h"
 #include "engine/io/solid_view.h"
+#include "engine/model/cell_surface.h"
 #include "engine/model/conditions.h"
 #include "engine/model/conditions_3d.h"
 #include "engine/model/probe.h"
@@ -133,9 +134,7 @@ std::string scale_words(double magnification) {
 template <class Real>
 std::vector<SolidCell> solid_cells(const Body3<Real>& body, double m) {
   const auto& p = body.particles;
-  const std::vector<std::uint8_t> faces = surface_faces(std::vector<std::int32_t>(p.i.begin(), p.i.end()),
-                                                        std::vector<std::int32_t>(p.j.begin(), p.j.end()),
-                                                        std::vector<std::int32_t>(p.k.begin(), p.k.end()));
+  const std::vector<std::uint8_t> faces = surface_faces(p.i, p.j, p.k);
   std::vector<SolidCell> cells(body.size());
   // Each lattice vertex of the surface where the surface cells around it put it, on average: cell
   // c moves it rigidly, to x_c + m u_c + R(m theta_c) (v - x_c). So the drawn surface has no seams

@@ -84,7 +84,7 @@ class OptimizationRun {
         log_(log),
         setup_start_(Clock::now()),
         settings_(optimize_settings_of(scene)),
-        body_(scene_body(scene)),
+        body_(build_lattice_body<Real, Dimension>(scene)),
         domain_(prepare_domain()),
         progress_(log, options.terminal, options.verbosity, settings_.rule.target_mass_ratio) {}
 
@@ -266,13 +266,6 @@ class OptimizationRun {
  private:
   // The load cases on the body, the scene's marks, and the design domain with its frozen cells
   // marked; refuses --resume for several cases.
-  static BodyType scene_body(const Scene& scene) {
-    if constexpr (solid)
-      return build_body_3d<Real>(scene);
-    else
-      return build_body<Real>(scene);
-  }
-
   DesignDomain prepare_domain() {
     if constexpr (solid) {
       DesignDomain domain(body_, settings_.frozen_3d);

@@ -6,7 +6,9 @@
 #include <vector>
 
 #include "engine/io/scene.h"
+#include "engine/io/scene_setup.h"
 #include "engine/model/body_3d.h"
+#include "engine/model/lattice_body.h"
 #include "engine/model/probe.h"
 
 namespace mpstopo {
@@ -15,6 +17,16 @@ namespace mpstopo {
 // when a void box, support, load or probe selects no particle, naming it.
 template <class Real>
 Body3<Real> build_body_3d(const Scene& scene);
+
+// The body of a scene of either lattice (engine/model/lattice_body.h): build_body for Dimension 2,
+// build_body_3d for 3.
+template <class Real, int Dimension>
+LatticeBody<Real, Dimension> build_lattice_body(const Scene& scene) {
+  if constexpr (Dimension == 3)
+    return build_body_3d<Real>(scene);
+  else
+    return build_body<Real>(scene);
+}
 
 template <class Real>
 std::vector<ProbeSelection> select_probes(const Scene& scene, const Body3<Real>& body);

@@ -43,19 +43,6 @@ class ProgressThrottle {
   Clock::time_point last_;
 };
 
-// The body a scene of each dimension builds: the square lattice's or the cubic lattice's. Every
-// step below is the same code for both, through the overloads of the two bodies.
-template <class Real, int Dimension>
-struct LatticeOf {
-  using Type = Body<Real>;
-  static Type build(const Scene& scene) { return build_body<Real>(scene); }
-};
-template <class Real>
-struct LatticeOf<Real, 3> {
-  using Type = Body3<Real>;
-  static Type build(const Scene& scene) { return build_body_3d<Real>(scene); }
-};
-
 // The run's pictures: the deformed body coloured by von Mises (von_mises.png); in 3D the rendered
 // view, and beside it the three sections through the middle at the same magnification.
 template <class Real>
@@ -83,7 +70,7 @@ class Simulation {
         interrupt_(interrupt),
         start_(Clock::now()),
         throttle_(log),
-        body_(LatticeOf<Real, Dimension>::build(scene)) {}
+        body_(build_lattice_body<Real, Dimension>(scene)) {}
 
   // The body's probes and warnings; then (the scene is good) the folder and a summary that says
   // "running".
@@ -236,7 +223,9 @@ class Simulation {
   const std::atomic<bool>* interrupt_;
   const Clock::time_point start_;
   ProgressThrottle throttle_;
-  typename LatticeOf<Real, Dimension>::Type body_;
+  // The square lattice's or the cubic lattice's: every step is the same code for both, through
+  // the overloads of the two bodies.
+  LatticeBody<Real, Dimension> body_;
   std::vector<ProbeSelection> probes_;
   std::vector<std::string> warnings_;
   nlohmann::json summary_;

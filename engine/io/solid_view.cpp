@@ -59,34 +59,6 @@ std::array<double, 2> ViewBasis::page(const std::array<double, 3>& x) const {
   return {dot(right, x), dot(up, x)};
 }
 
-std::vector<std::uint8_t> surface_faces(const std::vector<std::int32_t>& i,
-                                        const std::vector<std::int32_t>& j,
-                                        const std::vector<std::int32_t>& k) {
-  const std::size_t n = i.size();
-  std::vector<std::uint8_t> faces(n, 0);
-  if (n == 0) return faces;
-  // (Iterators, not structured bindings: clang 14, the fuzz build's, does not capture those.)
-  const auto irange = std::minmax_element(i.begin(), i.end());
-  const auto jrange = std::minmax_element(j.begin(), j.end());
-  const auto krange = std::minmax_element(k.begin(), k.end());
-  const auto ilo = irange.first, ihi = irange.second, jlo = jrange.first, jhi = jrange.second;
-  const auto klo = krange.first, khi = krange.second;
-  // A grid of the cells' bounding box with a layer of empty cells around it.
-  const long long nx = (long long)*ihi - *ilo + 3, ny = (long long)*jhi - *jlo + 3,
-                  nz = (long long)*khi - *klo + 3;
-  std::vector<char> full(std::size_t(nx * ny * nz), 0);
-  const auto at = [&](long long a, long long b, long long c) {
-    return std::size_t(((c - *klo + 1) * ny + (b - *jlo + 1)) * nx + (a - *ilo + 1));
-  };
-  for (std::size_t q = 0; q < n; ++q) full[at(i[q], j[q], k[q])] = 1;
-  constexpr int step[6][3] = {{-1, 0, 0}, {1, 0, 0}, {0, -1, 0}, {0, 1, 0}, {0, 0, -1}, {0, 0, 1}};
-  for (std::size_t q = 0; q < n; ++q)
-    for (int d = 0; d < 6; ++d)
-      if (!full[at((long long)i[q] + step[d][0], (long long)j[q] + step[d][1], (long long)k[q] + step[d][2])])
-        faces[q] |= std::uint8_t(1u << d);
-  return faces;
-}
-
 std::array<std::array<double, 3>, 8> cube_corners(const std::array<double, 3>& centre, double spacing,
                                                   const std::array<double, 3>& rotation) {
   const std::array<Vec3, 3> turn = rotation_matrix(rotation);

@@ -39,12 +39,6 @@ struct SolidCell {
 std::array<std::array<double, 3>, 8> cube_corners(const std::array<double, 3>& centre, double spacing,
                                                   const std::array<double, 3>& rotation = {});
 
-// The faces of each cell in its reference lattice that no neighbour covers: bit d of the result
-// for cell c says that the cell beside c across face d (-x, +x, -y, +y, -z, +z) is empty.
-std::vector<std::uint8_t> surface_faces(const std::vector<std::int32_t>& i,
-                                        const std::vector<std::int32_t>& j,
-                                        const std::vector<std::int32_t>& k);
-
 struct SolidArrow {
   std::array<double, 3> at, direction;  // where a load acts and its direction (any length)
 };

@@ -41,39 +41,50 @@ struct EdgeHash {
 
 }  // namespace
 
-CellSurface cell_surface(const std::vector<std::int32_t>& i, const std::vector<std::int32_t>& j,
-                         const std::vector<std::int32_t>& k, double spacing) {
+std::vector<std::uint8_t> surface_faces(std::span<const std::int32_t> i, std::span<const std::int32_t> j,
+                                        std::span<const std::int32_t> k) {
   const std::size_t n = i.size();
   if (j.size() != n || k.size() != n)
-    throw std::invalid_argument("cell_surface: i, j and k differ in length");
-  CellSurface out;
-  if (n == 0) return out;
+    throw std::invalid_argument("surface_faces: i, j and k differ in length");
+  std::vector<std::uint8_t> faces(n, 0);
+  if (n == 0) return faces;
   // (Iterators, not structured bindings: clang 14, the fuzz build's, does not capture those.)
   const auto irange = std::minmax_element(i.begin(), i.end());
   const auto jrange = std::minmax_element(j.begin(), j.end());
   const auto krange = std::minmax_element(k.begin(), k.end());
   const auto ilo = irange.first, ihi = irange.second, jlo = jrange.first, jhi = jrange.second;
   const auto klo = krange.first, khi = krange.second;
+  // A grid of the cells' bounding box with a layer of empty cells around it.
   const long long nx = (long long)*ihi - *ilo + 3, ny = (long long)*jhi - *jlo + 3,
                   nz = (long long)*khi - *klo + 3;
   std::vector<char> full(std::size_t(nx * ny * nz), 0);
   const auto at = [&](long long a, long long b, long long c) {
     return std::size_t(((c - *klo + 1) * ny + (b - *jlo + 1)) * nx + (a - *ilo + 1));
   };
-  for (std::size_t c = 0; c < n; ++c) {
-    char& cell = full[at(i[c], j[c], k[c])];
-    if (cell) throw std::invalid_argument("cell_surface: a cell listed twice");
+  for (std::size_t q = 0; q < n; ++q) {
+    char& cell = full[at(i[q], j[q], k[q])];
+    if (cell) throw std::invalid_argument("surface_faces: a cell listed twice");
     cell = 1;
   }
+  constexpr int step[6][3] = {{-1, 0, 0}, {1, 0, 0}, {0, -1, 0}, {0, 1, 0}, {0, 0, -1}, {0, 0, 1}};
+  for (std::size_t q = 0; q < n; ++q)
+    for (int d = 0; d < 6; ++d)
+      if (!full[at((long long)i[q] + step[d][0], (long long)j[q] + step[d][1], (long long)k[q] + step[d][2])])
+        faces[q] |= std::uint8_t(1u << d);
+  return faces;
+}
 
+CellSurface cell_surface(const std::vector<std::int32_t>& i, const std::vector<std::int32_t>& j,
+                         const std::vector<std::int32_t>& k, double spacing) {
+  CellSurface out;
+  const std::vector<std::uint8_t> surface = surface_faces(i, j, k);
+  const std::size_t n = i.size();
   // The faces between a cell and an empty one.
   std::vector<Quad> quads;
   for (std::size_t c = 0; c < n; ++c)
     for (int d = 0; d < 6; ++d) {
+      if (!(surface[c] & (1u << d))) continue;
       const int a = d / 2, b = (a + 1) % 3, e = (a + 2) % 3;
-      std::array<long long, 3> next{i[c], j[c], k[c]};
-      next[std::size_t(a)] += d % 2 ? 1 : -1;
-      if (full[at(next[0], next[1], next[2])]) continue;
       constexpr int around[4][2] = {{0, 0}, {1, 0}, {1, 1}, {0, 1}};
       Quad q{c, d, {}};
       for (int v = 0; v < 4; ++v) {

@@ -12,6 +12,7 @@
 
 #include <array>
 #include <cstdint>
+#include <span>
 #include <vector>
 
 namespace mpstopo {
@@ -29,6 +30,12 @@ struct CellSurface {
   std::vector<SurfaceTriangle> triangles;
   std::size_t split_edges = 0;  // edges of four faces, split into two
 };
+
+// The faces of each cell that no neighbour covers: bit d of the result for cell c says that the
+// cell beside c across face d (-x, +x, -y, +y, -z, +z) is empty. Throws std::invalid_argument for a
+// cell listed twice or columns of different lengths.
+std::vector<std::uint8_t> surface_faces(std::span<const std::int32_t> i, std::span<const std::int32_t> j,
+                                        std::span<const std::int32_t> k);
 
 // Cell (i[c], j[c], k[c]) spans [i l0, (i + 1) l0] x [j l0, (j + 1) l0] x [k l0, (k + 1) l0]. Each
 // cell at most once. The triangles come in the cells' order, faces -x, +x, -y, +y, -z, +z.

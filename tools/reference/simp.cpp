@@ -7,6 +7,8 @@
 #include <cmath>
 #include <numeric>
 
+#include "tools/reference/optimality_criteria.h"
+
 namespace mpstopo::reference {
 namespace {
 
@@ -154,22 +156,7 @@ SimpResult solve_simp(const SimpProblem& pr) {
     filter(product, dcf);
     for (std::size_t e = 0; e < ne; ++e) dcf[e] /= std::max(1e-3, x[e]) * weight_sum[e];
     // Optimality criteria: bisection on the Lagrange multiplier of the volume constraint.
-    double lo = 0, hi = 1e9;
-    std::vector<double> next(ne);
-    const double move = 0.2;
-    while ((hi - lo) / (hi + lo) > 1e-3) {
-      const double mid = 0.5 * (lo + hi);
-      double volume = 0;
-      for (std::size_t e = 0; e < ne; ++e) {
-        const double be = x[e] * std::sqrt(-dcf[e] / mid);
-        next[e] = passive(e) ? 1.0 : std::clamp(be, std::max(0.0, x[e] - move), std::min(1.0, x[e] + move));
-        volume += next[e];
-      }
-      (volume > target_volume ? lo : hi) = mid;
-    }
-    double change = 0;
-    for (std::size_t e = 0; e < ne; ++e) change = std::max(change, std::abs(next[e] - x[e]));
-    x = next;
+    const double change = optimality_criteria_update(x, dcf, pr.passive_solid, target_volume);
     if (change < pr.change_tolerance) break;
   }
   res.density = x;

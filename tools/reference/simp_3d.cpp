@@ -6,6 +6,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "tools/reference/optimality_criteria.h"
+
 namespace mpstopo::reference {
 namespace {
 
@@ -157,22 +159,8 @@ SimpResult3 solve_simp(const SimpProblem3& pr) {
     for (std::size_t e = 0; e < ne; ++e) product[e] = x[e] * dc[e];
     filter(product, dcf);
     for (std::size_t e = 0; e < ne; ++e) dcf[e] /= std::max(1e-3, x[e]) * weight_sum[e];
-    double lo = 0, hi = 1e9;
-    std::vector<double> next(ne);
-    const double move = 0.2;
-    while ((hi - lo) / (hi + lo) > 1e-3) {
-      const double mid = 0.5 * (lo + hi);
-      double volume = 0;
-      for (std::size_t e = 0; e < ne; ++e) {
-        const double be = x[e] * std::sqrt(-dcf[e] / mid);
-        next[e] = passive(e) ? 1.0 : std::clamp(be, std::max(0.0, x[e] - move), std::min(1.0, x[e] + move));
-        volume += next[e];
-      }
-      (volume > target_volume ? lo : hi) = mid;
-    }
-    double change = 0;
-    for (std::size_t e = 0; e < ne; ++e) change = std::max(change, std::abs(next[e] - x[e]));
-    x = next;
+    // Optimality criteria: bisection on the Lagrange multiplier of the volume constraint.
+    const double change = optimality_criteria_update(x, dcf, pr.passive_solid, target_volume);
     if (change < pr.change_tolerance) break;
   }
   res.density = x;
