@@ -24,6 +24,9 @@ option(MPSTOPO_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSaniti
 option(MPSTOPO_CHECKS "MPSTOPO_ASSERT on (engine/model/checks.h); always on in the Debug build type" OFF)
 option(MPSTOPO_FUZZ "Build the scene reader's libFuzzer target (clang; the fuzz preset)" OFF)
 option(MPSTOPO_TOOLS "Build the mpstopo program, the file formats and the studies" ON)
+# The studies (tools/: accuracy sweeps, the 80 x 50 benchmark, length-scale and Case 2 studies)
+# and the slow tests that run them; the presets that run no slow test leave them out.
+option(MPSTOPO_STUDIES "Build the study programs of tools/ (with MPSTOPO_TOOLS)" ON)
 option(MPSTOPO_TESTS "Build the tests" ${PROJECT_IS_TOP_LEVEL})
 option(MPSTOPO_BENCH "Build the benchmarks (needs Google Benchmark)" ${PROJECT_IS_TOP_LEVEL})
 option(MPSTOPO_EXAMPLES "Build the examples (examples/)" ${PROJECT_IS_TOP_LEVEL})

@@ -41,6 +41,8 @@ target_link_libraries(mpstopo_tests PRIVATE mpstopo::io mpstopo_calculix mpstopo
 include(doctest)
 doctest_discover_tests(mpstopo_tests TEST_PREFIX "unit: " ADD_LABELS 1
                        PROPERTIES FAIL_REGULAR_EXPRESSION "test cases: *0 [|]")
+add_test(NAME slow_labels
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/labels_test.sh $<TARGET_FILE:mpstopo_tests> ${PROJECT_BINARY_DIR})
 add_test(NAME mpstopo_cli
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:mpstopo>
                  ${PROJECT_SOURCE_DIR}/scenes ${CMAKE_CURRENT_BINARY_DIR}/cli_work)
@@ -62,15 +64,20 @@ set_tests_properties(outputs PROPERTIES SKIP_RETURN_CODE 77)
 add_test(NAME scenes
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/scenes_test.sh $<TARGET_FILE:mpstopo> ${PROJECT_SOURCE_DIR}/scenes
                  ${CMAKE_CURRENT_BINARY_DIR}/scenes_work)
-add_test(NAME case2_cross_evaluation
-         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/case2_cross_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR}
-                 ${CMAKE_CURRENT_BINARY_DIR}/case2_work)
-set_tests_properties(case2_cross_evaluation PROPERTIES SKIP_RETURN_CODE 77)
-# The README's error figures cannot drift from what the engine computes.
-add_test(NAME readme_figures
-         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/readme_figures_test.sh $<TARGET_FILE:accuracy_sweep> ${PROJECT_SOURCE_DIR}
-                 ${CMAKE_CURRENT_BINARY_DIR}/readme_figures_work)
-set_tests_properties(robustness full_device scenes case2_cross_evaluation readme_figures PROPERTIES LABELS slow)
+set_tests_properties(robustness full_device scenes PROPERTIES LABELS slow)
+# The studies' programs (MPSTOPO_STUDIES) run whole designs and sweeps: slow, and not built where
+# no slow test runs (the portable and sanitizer presets).
+if(MPSTOPO_STUDIES)
+  add_test(NAME case2_cross_evaluation
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/case2_cross_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR}
+                   ${CMAKE_CURRENT_BINARY_DIR}/case2_work)
+  set_tests_properties(case2_cross_evaluation PROPERTIES SKIP_RETURN_CODE 77)
+  # The README's error figures cannot drift from what the engine computes.
+  add_test(NAME readme_figures
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/readme_figures_test.sh $<TARGET_FILE:accuracy_sweep> ${PROJECT_SOURCE_DIR}
+                   ${CMAKE_CURRENT_BINARY_DIR}/readme_figures_work)
+  set_tests_properties(case2_cross_evaluation readme_figures PROPERTIES LABELS slow)
+endif()
 set_tests_properties(full_device PROPERTIES SKIP_RETURN_CODE 77)
 if(TARGET embed_cantilever)
   add_test(NAME examples

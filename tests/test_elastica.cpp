@@ -16,7 +16,7 @@ TEST_CASE("the elastica reference reproduces the classical table") {
   CHECK(-tip.horizontal == doctest::Approx(0.05643).epsilon(1e-3));
 }
 
-TEST_CASE("large-deflection cantilever against the elastica, PL^2/EI = 1 and 3") {
+TEST_CASE("large-deflection cantilever against the elastica at PL^2/EI = 1 and 3" * doctest::test_suite("slow")) {
   const double depth = 0.05, length = 20 * depth;
   const int n = 10;
   // The README's figures: horizontal and vertical at PL^2/EI = 1, then at 3.

@@ -73,7 +73,7 @@ Scene with_only(const Scene& scene, const std::string& name) {
 }  // namespace
 
 TEST_CASE(
-    "load cases: the design for two cases beats in its worst case the single-load designs, and the loads together" *
+    "load cases: the design for two cases beats in its worst case the single-load designs and the loads together" *
     doctest::test_suite("slow")) {
   const Scene scene = load_scene(scene_file);
   const Body<double> full = build_body<double>(scene);

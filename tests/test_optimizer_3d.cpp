@@ -165,8 +165,8 @@ TEST_CASE("3D distance transform and filter: equal to brute force") {
   CHECK(worst_field < 1e-13);
 }
 
-TEST_CASE("a 3D cantilever design: on the target, attached, better than a beam of its mass, symmetric in z" *
-          doctest::timeout(300)) {
+TEST_CASE("a 3D cantilever design: on the target and attached and better than a beam of its mass and symmetric in z" *
+          doctest::test_suite("slow") * doctest::timeout(300)) {
   const int nx = 24, ny = 12, nz = 6;
   const double force = 2e4;
   OptimizeSettings settings;
@@ -224,7 +224,8 @@ TEST_CASE("a 3D cantilever design: on the target, attached, better than a beam o
 }
 
 TEST_CASE(
-    "3D symmetry about the mid-plane normal to z: a design under a load on one side only stays mirrored") {
+    "3D symmetry about the mid-plane normal to z: a design under a load on one side only stays mirrored" *
+    doctest::test_suite("slow")) {
   // The load on the free end's lowest corner cell at k = 0 only: without the mirror the design
   // leans to that side; with symmetry = "z" each cell's image in k is there.
   Body3<double> body = test::block(20, 10, 6, l0);

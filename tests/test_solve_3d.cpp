@@ -127,7 +127,7 @@ TEST_CASE(
 }
 
 TEST_CASE(
-    "3D torsion of a square bar with 8 particles a side: the rate of twist against Saint-Venant's, J = 0.1406 a^4" *
+    "3D torsion of a square bar with 8 particles a side: the rate of twist against Saint-Venant's with J = 0.1406 a^4" *
     doctest::test_suite("slow")) {
   const double a = 0.1, length = 0.6, torque = 2e4;
   const int n = 8;
@@ -396,7 +396,8 @@ TEST_CASE("3D square-section cantilever against CalculiX C3D20R bricks on the sa
   }
 }
 
-TEST_CASE("3D suddenly applied tip load: oscillation about the static deflection at the first frequency") {
+TEST_CASE("3D suddenly applied tip load: oscillation about the static deflection at the first frequency" *
+          doctest::test_suite("slow")) {
   // 4 particles through the depth, L/H = 10, finite kinematics at a small load: the response
   // crosses the model's own static deflection at the model's own first frequency (inverse
   // iteration), the period and the mean being what the dynamic run must get right.

@@ -4,21 +4,30 @@ include_directories(${PROJECT_SOURCE_DIR})
 add_executable(mpstopo mpstopo/main.cpp)
 target_link_libraries(mpstopo PRIVATE mpstopo::io mpstopo_options)
 
-add_executable(surface_correction_study surface_correction_study.cpp)
-target_link_libraries(surface_correction_study PRIVATE mpstopo::io mpstopo_options)
-
 # The CalculiX reference (writes plane-element models of lattice cells and runs ccx).
 add_library(mpstopo_calculix STATIC calculix/calculix_model.cpp)
 target_include_directories(mpstopo_calculix PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(mpstopo_calculix PRIVATE mpstopo_options)
 
-add_executable(accuracy_sweep accuracy_sweep.cpp)
-target_link_libraries(accuracy_sweep PRIVATE mpstopo::io mpstopo_options)
-
 # Reference optimiser (SIMP) for the benchmark comparison.
 add_library(mpstopo_reference STATIC reference/simp.cpp reference/simp_3d.cpp)
 target_include_directories(mpstopo_reference PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(mpstopo_reference PUBLIC Eigen3::Eigen PRIVATE TBB::tbb mpstopo_suitesparse mpstopo_options)
+
+# A design's measures (members, thickness, grey) for the tests and the length-scale study.
+add_library(mpstopo_design_metrics STATIC design_metrics.cpp)
+target_include_directories(mpstopo_design_metrics PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(mpstopo_design_metrics PUBLIC mpstopo::io PRIVATE mpstopo_options)
+
+if(NOT MPSTOPO_STUDIES)
+  return()
+endif()
+
+add_executable(surface_correction_study surface_correction_study.cpp)
+target_link_libraries(surface_correction_study PRIVATE mpstopo::io mpstopo_options)
+
+add_executable(accuracy_sweep accuracy_sweep.cpp)
+target_link_libraries(accuracy_sweep PRIVATE mpstopo::io mpstopo_options)
 
 add_executable(benchmark_80x50 benchmark_80x50.cpp)
 target_link_libraries(benchmark_80x50 PRIVATE mpstopo_reference mpstopo_calculix nlohmann_json::nlohmann_json mpstopo_options)
@@ -30,9 +39,6 @@ add_executable(scaling_plots scaling_plots.cpp)
 target_link_libraries(scaling_plots PRIVATE mpstopo::io nlohmann_json::nlohmann_json mpstopo_options)
 
 # Designs of one scene at several spacings, measured and evaluated by CalculiX beside SIMP.
-add_library(mpstopo_design_metrics STATIC design_metrics.cpp)
-target_include_directories(mpstopo_design_metrics PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(mpstopo_design_metrics PUBLIC mpstopo::io PRIVATE mpstopo_options)
 add_executable(length_scale_study length_scale_study.cpp)
 target_link_libraries(length_scale_study PRIVATE mpstopo_design_metrics mpstopo_calculix mpstopo_reference
                       nlohmann_json::nlohmann_json mpstopo_options)
