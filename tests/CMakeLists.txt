@@ -9,6 +9,7 @@ add_executable(mpstopo_tests
   test_kernels.cpp
   test_length_scale.cpp
   test_load_cases.cpp
+  test_load_cases_3d.cpp
   test_main.cpp
   test_solid_view.cpp
   test_solve_3d.cpp

@@ -134,4 +134,36 @@ force = [0, -1]
   CHECK_MESSAGE(
       message.find("case = \"b\": expected a case on every [[load]] or on none") != std::string::npos,
       message);
+  // The same in a 3D scene, whose loads are read by their own reader.
+  const std::string solid = R"(
+[material]
+young_modulus = 1e9
+poisson_ratio = 0.3
+density = 1000
+[lattice]
+dimension = 3
+spacing = 0.1
+[domain]
+boxes = [[0, 0, 0, 1, 0.5, 0.5]]
+[[support]]
+box = [0, 0, 0, 0.1, 0.5, 0.5]
+[[load]]
+case = "a"
+box = [0.9, 0, 0, 1, 0.5, 0.5]
+force = [0, -1, 0]
+[[load]]
+box = [0.9, 0, 0, 1, 0.5, 0.5]
+force = [0, 0, 1]
+)";
+  message.clear();
+  try {
+    parse_scene(solid, "solid.toml");
+  } catch (const InputError& e) {
+    message = e.what();
+  }
+  const bool names_it =
+      message.find("solid.toml") != std::string::npos &&
+      message.find("expected a case on every [[load]] or on none (the first load has one)") !=
+          std::string::npos;
+  CHECK_MESSAGE(names_it, message);
 }

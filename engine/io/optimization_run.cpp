@@ -67,8 +67,8 @@ std::vector<std::pair<double, std::string>> stage_files_before(const std::filesy
 }
 
 // One `mpstopo optimize` run, step by step: prepare, announce, run the stages, write the final
-// files, summarise. Dimension 2: the square lattice, 3: the cubic lattice (no load cases or
-// outline files there yet; the pictures are the rendered view and its sections).
+// files, summarise. Dimension 2: the square lattice, 3: the cubic lattice (no outline files there;
+// the pictures are the rendered view and its sections).
 template <class Real, int Dimension>
 class OptimizationRun {
  public:
@@ -267,19 +267,19 @@ class OptimizationRun {
   // The load cases on the body, the scene's marks, and the design domain with its frozen cells
   // marked; refuses --resume for several cases.
   DesignDomain prepare_domain() {
+    settings_.load_cases = load_cases(scene_, body_);
+    if (settings_.load_cases.size() < 2)
+      settings_.load_cases.clear();  // one named case is the body's own loads
+    if (options_.resume && settings_.load_cases.size() >= 2)
+      throw InputError(scene_.source +
+                       ": [[load]] case: --resume is not available for a scene with several load "
+                       "cases (their equilibria are not in the checkpoint): run it again without --resume");
     if constexpr (solid) {
       DesignDomain domain(body_, settings_.frozen_3d);
       domain.mark_frozen(body_);
       return domain;
     } else {
-      settings_.load_cases = load_cases(scene_, body_);
-      if (settings_.load_cases.size() < 2)
-        settings_.load_cases.clear();  // one named case is the body's own loads
       marks_ = scene_marks(scene_, body_);
-      if (options_.resume && settings_.load_cases.size() >= 2)
-        throw InputError(scene_.source +
-                         ": [[load]] case: --resume is not available for a scene with several load "
-                         "cases (their equilibria are not in the checkpoint): run it again without --resume");
       DesignDomain domain(body_, settings_.frozen);
       domain.mark_frozen(body_);
       return domain;

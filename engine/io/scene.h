@@ -93,6 +93,13 @@ struct Scene {
   std::vector<std::string> warnings;
 };
 
+// Whether the scene's loads name load cases ([[load]] case: on every load or on none).
+inline bool has_load_cases(const Scene& scene) {
+  if (scene.lattice.dimension == 3)
+    return !scene.solid.loads.empty() && !scene.solid.loads.front().load_case.empty();
+  return !scene.loads.empty() && !scene.loads.front().load_case.empty();
+}
+
 // A scene file above this size is refused before it is read further.
 inline constexpr std::size_t max_scene_bytes = std::size_t(16) << 20;
 

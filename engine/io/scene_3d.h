@@ -21,6 +21,7 @@ struct Load3 {
   enum class Kind { force, traction } kind = Kind::force;
   // force: N in total, shared equally; traction: Pa on each selected particle's face of l0^2.
   std::array<double, 3> value{0, 0, 0};
+  std::string load_case;  // the load case it belongs to ([[load]] case); empty: the only one
 };
 
 struct Probe3 {

@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <sstream>
@@ -49,6 +50,17 @@ void check_domain_fits(const Scene& scene) {
   }
 }
 
+// Adds a load to the particles its box selects; false when it selects none. A traction acts on
+// each selected particle's face of l0^2: the force it makes is the total.
+template <class Real>
+bool apply_load(Body3<Real>& body, const Load3& load, double spacing) {
+  const std::size_t count = particles_in(body, load.box).size();
+  if (count == 0) return false;
+  const double scale = load.kind == Load3::Kind::traction ? spacing * spacing * double(count) : 1.0;
+  apply_force(body, load.box, {scale * load.value[0], scale * load.value[1], scale * load.value[2]});
+  return true;
+}
+
 }  // namespace
 
 template <class Real>
@@ -90,18 +102,34 @@ Body3<Real> build_body_3d(const Scene& scene) {
     if (fix(body, s.supports[k].box, s.supports[k].fix) == 0)
       throw InputError(scene.source + ": [[support]] #" + std::to_string(k + 1) + " " +
                        describe(s.supports[k].box) + ": expected a box that contains particle centres");
-  const double face = scene.lattice.spacing * scene.lattice.spacing;
-  for (std::size_t k = 0; k < s.loads.size(); ++k) {
-    const Load3& load = s.loads[k];
-    const std::size_t count = particles_in(body, load.box).size();
-    if (count == 0)
-      throw InputError(scene.source + ": [[load]] #" + std::to_string(k + 1) + " " + describe(load.box) +
-                       ": expected a box that contains particle centres");
-    // A traction acts on each selected particle's face of l0^2: the force it makes is the total.
-    const double scale = load.kind == Load3::Kind::traction ? face * double(count) : 1.0;
-    apply_force(body, load.box, {scale * load.value[0], scale * load.value[1], scale * load.value[2]});
-  }
+  for (std::size_t k = 0; k < s.loads.size(); ++k)
+    if (!apply_load(body, s.loads[k], scene.lattice.spacing))
+      throw InputError(scene.source + ": [[load]] #" + std::to_string(k + 1) + " " +
+                       describe(s.loads[k].box) + ": expected a box that contains particle centres");
   return body;
+}
+
+template <class Real>
+std::vector<LoadCase> load_cases(const Scene& scene, const Body3<Real>& full) {
+  std::vector<LoadCase> cases;
+  for (const Load3& load : scene.solid.loads) {
+    if (load.load_case.empty()) return {};
+    const auto named = [&](const LoadCase& c) { return c.name == load.load_case; };
+    if (std::find_if(cases.begin(), cases.end(), named) == cases.end()) cases.push_back({load.load_case, {}});
+  }
+  for (LoadCase& c : cases) {
+    // The case's loads alone, through the same function that loads the body.
+    Body3<Real> alone = full;
+    auto& p = alone.particles;
+    for (auto* column : {&p.load_x, &p.load_y, &p.load_z}) std::fill(column->begin(), column->end(), Real(0));
+    for (const Load3& load : scene.solid.loads)
+      if (load.load_case == c.name) apply_load(alone, load, scene.lattice.spacing);
+    for (std::size_t q = 0; q < alone.size(); ++q)
+      if (p.load_x[q] != 0 || p.load_y[q] != 0 || p.load_z[q] != 0)
+        c.loads.push_back(
+            {p.i[q], p.j[q], double(p.load_x[q]), double(p.load_y[q]), p.k[q], double(p.load_z[q])});
+  }
+  return cases;
 }
 
 template <class Real>
@@ -124,6 +152,8 @@ std::vector<std::string> scene_warnings(const Scene& scene, const Body3<Real>&) 
 
 template Body3<float> build_body_3d(const Scene&);
 template Body3<double> build_body_3d(const Scene&);
+template std::vector<LoadCase> load_cases(const Scene&, const Body3<float>&);
+template std::vector<LoadCase> load_cases(const Scene&, const Body3<double>&);
 template std::vector<ProbeSelection> select_probes(const Scene&, const Body3<float>&);
 template std::vector<ProbeSelection> select_probes(const Scene&, const Body3<double>&);
 template std::vector<std::string> scene_warnings(const Scene&, const Body3<float>&);

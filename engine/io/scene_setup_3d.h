@@ -28,6 +28,11 @@ LatticeBody<Real, Dimension> build_lattice_body(const Scene& scene) {
     return build_body<Real>(scene);
 }
 
+// The scene's load cases ([[load]] case) on the cubic lattice, each load as the force on a cell
+// (engine/io/scene_setup.h says the same of the square lattice); empty when the loads name none.
+template <class Real>
+std::vector<LoadCase> load_cases(const Scene& scene, const Body3<Real>& full);
+
 template <class Real>
 std::vector<ProbeSelection> select_probes(const Scene& scene, const Body3<Real>& body);
 

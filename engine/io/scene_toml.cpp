@@ -432,6 +432,24 @@ void read_supports_3d(TableReader& top, Scene& scene) {
   }
 }
 
+// [[load]] case: the name of the load case the load belongs to, or empty. Either every load names
+// its case or none does: a load without one would belong nowhere. `first` is the scene's first
+// load, if this is not it.
+std::string read_load_case(TableReader& t, const std::string* first, const char* value_key) {
+  std::string name;
+  if (t.find("case")) {
+    name = t.string("case", std::nullopt, "the name of a load case, letters, digits and _");
+    bool ok = !name.empty() && name.size() <= 64;
+    for (const char ch : name) ok = ok && (std::isalnum(static_cast<unsigned char>(ch)) || ch == '_');
+    if (!ok) t.fail(t.find("case"), "case", "the name of a load case, letters, digits and _");
+  }
+  if (first && first->empty() != name.empty())
+    t.fail(t.find("case") ? t.find("case") : t.find(value_key), "case",
+           "a case on every [[load]] or on none (the first load " +
+               std::string(first->empty() ? "has none" : "has one") + ")");
+  return name;
+}
+
 void read_loads_3d(TableReader& top, Scene& scene) {
   for (const toml::table* table : table_array(top, "load")) {
     TableReader t(*table, "[load]", top.file());
@@ -446,8 +464,9 @@ void read_loads_3d(TableReader& top, Scene& scene) {
         t.numbers(force ? force : traction, force ? "force" : "traction", 3, "three numbers [x, y, z]");
     load.kind = force ? Load3::Kind::force : Load3::Kind::traction;
     load.value = {v[0], v[1], v[2]};
-    if (const toml::node* c = t.find("case"))
-      t.fail(c, "case", "no load case in a 3D scene (load cases are for `mpstopo optimize`, 2D for now)");
+    const auto& loads = scene.solid.loads;
+    load.load_case =
+        read_load_case(t, loads.empty() ? nullptr : &loads.front().load_case, force ? "force" : "traction");
     t.finish();
     scene.solid.loads.push_back(load);
   }
@@ -498,18 +517,8 @@ void read_loads(TableReader& top, Scene& scene) {
     load.kind = force ? Load::Kind::force : Load::Kind::traction;
     load.x = v[0];
     load.y = v[1];
-    if (t.find("case")) {
-      load.load_case = t.string("case", std::nullopt, "the name of a load case, letters, digits and _");
-      bool ok = !load.load_case.empty() && load.load_case.size() <= 64;
-      for (const char ch : load.load_case)
-        ok = ok && (std::isalnum(static_cast<unsigned char>(ch)) || ch == '_');
-      if (!ok) t.fail(t.find("case"), "case", "the name of a load case, letters, digits and _");
-    }
-    // Either every load names its case or none does: a load without one would belong nowhere.
-    if (!scene.loads.empty() && scene.loads.front().load_case.empty() != load.load_case.empty())
-      t.fail(t.find("case") ? t.find("case") : t.find(force ? "force" : "traction"), "case",
-             "a case on every [[load]] or on none (the first load " +
-                 std::string(scene.loads.front().load_case.empty() ? "has none" : "has one") + ")");
+    load.load_case = read_load_case(t, scene.loads.empty() ? nullptr : &scene.loads.front().load_case,
+                                    force ? "force" : "traction");
     t.finish();
     scene.loads.push_back(load);
   }

@@ -77,7 +77,7 @@ class Simulation {
   void prepare() {
     probes_ = select_probes(scene_, body_);
     warnings_ = scene_warnings(scene_, body_);
-    if (Dimension == 2 && !scene_.loads.empty() && !scene_.loads.front().load_case.empty())
+    if (has_load_cases(scene_))
       warnings_.push_back(scene_.source +
                           ": [[load]] case: the analysis applies the loads of every case together "
                           "(only `mpstopo optimize` solves the cases one at a time)");

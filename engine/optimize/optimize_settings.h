@@ -16,6 +16,8 @@ namespace mpstopo {
 struct CellLoad {
   std::int32_t i = 0, j = 0;
   double x = 0, y = 0;
+  std::int32_t k = 0;  // on the cubic lattice: the cell's third index and the load's z component
+  double z = 0;
 };
 
 // Loads that act together. The cases of an optimisation act one at a time: each is solved at every

@@ -173,24 +173,23 @@ bool compliance_settled(const std::vector<StageRecord>& history, const StageReco
   return std::abs(recent - before) <= s.compliance_tolerance * std::abs(recent);
 }
 
-// The loads of a case on the body's particles, replacing those it had. The cubic lattice's
-// optimiser takes the body's own loads only (a 3D scene has no load cases).
-template <class Real>
-void set_case_loads(Body3<Real>&, const LoadCase&) {
-  throw std::invalid_argument("OptimizeSettings::load_cases: not yet on the cubic lattice (Body3)");
-}
-template <class Real>
-void set_case_loads(Body<Real>& body, const LoadCase& load_case) {
+// The loads of a case on the body's particles, replacing those it had.
+template <class B>
+void set_case_loads(B& body, const LoadCase& load_case) {
+  constexpr bool solid = Lattice<B>::dimension == 3;
   auto& p = body.particles;
-  std::fill(p.load_x.begin(), p.load_x.end(), Real(0));
-  std::fill(p.load_y.begin(), p.load_y.end(), Real(0));
+  std::fill(p.load_x.begin(), p.load_x.end(), 0);
+  std::fill(p.load_y.begin(), p.load_y.end(), 0);
+  if constexpr (solid) std::fill(p.load_z.begin(), p.load_z.end(), 0);
   for (const CellLoad& l : load_case.loads) {
-    const std::int32_t q = body.index.find(l.i, l.j);
-    if (q < 0 || !(p.flags[std::size_t(q)] & loaded))
+    const std::int32_t q = find_cell(body, {l.i, l.j, solid ? l.k : 0});
+    if (q < 0 || !(p.flags[std::size_t(q)] & Lattice<B>::loaded_flag))
       throw std::invalid_argument("load case " + load_case.name +
                                   ": a load on a cell without a loaded particle");
+    using Real = typename std::decay_t<decltype(p.load_x)>::value_type;
     p.load_x[std::size_t(q)] += Real(l.x);
     p.load_y[std::size_t(q)] += Real(l.y);
+    if constexpr (solid) p.load_z[std::size_t(q)] += Real(l.z);
   }
 }
 

@@ -252,7 +252,7 @@ extern template class Optimizer<double, 3>;
 template <class Real>
 OptimizeResult optimize(Body<Real>& body, const DesignDomain& domain, const OptimizeSettings& settings,
                         const StaticSettings& solver, const StageObserver<Real>& observer = {});
-// The same on the cubic lattice (no load cases there yet: std::invalid_argument).
+// The same on the cubic lattice.
 template <class Real>
 OptimizeResult optimize(Body3<Real>& body, const DesignDomain& domain, const OptimizeSettings& settings,
                         const StaticSettings& solver, const StageObserver<Real, 3>& observer = {});
