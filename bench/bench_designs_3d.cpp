@@ -5,15 +5,23 @@
 // (bench/bench_designs.cpp): stages, the final compliance, and where a stage's time goes, in ms a stage; the
 // process's peak resident memory a cell of the full domain. n = 32 (65 536 cells) and 64 (524 288) only with
 // MPSTOPO_BENCH_LONG=1.
+// simp3d/...: the 3D SIMP reference (tools/reference/simp_3d.h) on the same cantilever, 2n x n x n
+// bricks, volume 0.3, the same filter radius in elements, the nodes of the back face clamped and
+// the load on the free end's lower edge; its CHOLMOD on one BLAS thread as mpstopo's direct solves.
+// n = 16; 32 with MPSTOPO_BENCH_LONG=1 (at 64, 1.6 million unknowns, each iteration's
+// factorisation would not fit the 20 minutes of the whole mpstopo design).
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
+#include <chrono>
 
 #include "bench/long_runs.h"
 #include "bench/stage_counters.h"
 #include "engine/model/conditions_3d.h"
 #include "engine/optimize/design_domain.h"
 #include "engine/optimize/optimizer.h"
+#include "engine/solve/blas_threads.h"
+#include "tools/reference/simp_3d.h"
 
 using namespace mpstopo;
 
@@ -64,11 +72,40 @@ void design3d(benchmark::State& state) {
   }
 }
 
+void simp3d(benchmark::State& state) {
+  limit_blas_to_one_thread();
+  const int n = int(state.range(0));
+  reference::SimpProblem3 p;
+  p.nx = 2 * n, p.ny = n, p.nz = n;
+  p.volume_fraction = 0.3;
+  p.filter_radius = std::max(2.0, 0.075 * n);
+  for (int k = 0; k <= n; ++k)
+    for (int j = 0; j <= n; ++j) p.clamped_nodes.push_back({0, j, k});
+  for (int k = 0; k <= n; ++k)
+    p.point_loads.push_back({{2 * n, 0, k}, {0, (k == 0 || k == n ? -0.5 : -1.0) / n, 0}});
+  for (auto _ : state) {
+    const auto start = std::chrono::steady_clock::now();
+    const reference::SimpResult3 r = reference::solve_simp(p);
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    state.PauseTiming();
+    state.counters["cells"] = double(p.nx) * p.ny * p.nz;
+    state.counters["iterations"] = r.iterations;
+    state.counters["grey_compliance"] = r.compliance;
+    state.counters["ms_per_iteration"] = 1e3 * seconds / std::max(1, r.iterations);
+    state.counters["peak_bytes_per_cell"] = bench::peak_resident_bytes() / (double(p.nx) * p.ny * p.nz);
+    state.ResumeTiming();
+  }
+}
+
 const bool registered = [] {
   auto* b = benchmark::RegisterBenchmark("design3d/cantilever / small", design3d);
   b->ArgName("n")->Arg(16);
   if (long_runs()) b->Arg(32)->Arg(64);
   b->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
+  auto* reference = benchmark::RegisterBenchmark("simp3d/cantilever", simp3d);
+  reference->ArgName("n")->Arg(16);
+  if (long_runs()) reference->Arg(32);
+  reference->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
   return true;
 }();
 

@@ -32,7 +32,7 @@ add_executable(mpstopo_tests
 )
 target_include_directories(mpstopo_tests PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(mpstopo_tests PRIVATE MPSTOPO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-target_link_libraries(mpstopo_tests PRIVATE mpstopo::io mpstopo_calculix mpstopo_reference mpstopo_design_metrics mpstopo_options doctest::doctest PNG::PNG)
+target_link_libraries(mpstopo_tests PRIVATE mpstopo::io mpstopo_calculix mpstopo_reference mpstopo_design_metrics mpstopo_cantilever_3d mpstopo_options doctest::doctest PNG::PNG)
 # One CTest test per doctest test case, so ctest reports and times each and can run them in
 # parallel. Cases in the doctest test suite "slow" (decorator `* doctest::test_suite("slow")`) take
 # minutes under the sanitizers, and those in "optimised_only" assert what only the optimised build

@@ -19,6 +19,11 @@ add_library(mpstopo_design_metrics STATIC design_metrics.cpp)
 target_include_directories(mpstopo_design_metrics PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(mpstopo_design_metrics PUBLIC mpstopo::io PRIVATE mpstopo_options)
 
+# The 3D cantilever of the SIMP comparison at any size (its test and tools/cantilever_3d_study).
+add_library(mpstopo_cantilever_3d STATIC cantilever_3d_comparison.cpp)
+target_include_directories(mpstopo_cantilever_3d PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(mpstopo_cantilever_3d PUBLIC mpstopo::io PRIVATE mpstopo_calculix mpstopo_reference mpstopo_options)
+
 if(NOT MPSTOPO_STUDIES)
   return()
 endif()
@@ -45,3 +50,7 @@ target_link_libraries(length_scale_study PRIVATE mpstopo_design_metrics mpstopo_
 # Time against compliance for the filter radii of several length_scale_study runs.
 add_executable(filter_radius_plot filter_radius_plot.cpp)
 target_link_libraries(filter_radius_plot PRIVATE mpstopo::io nlohmann_json::nlohmann_json mpstopo_options)
+# The 3D cantilever against SIMP at a size of one's choice, timed.
+add_executable(cantilever_3d_study cantilever_3d_study.cpp)
+target_link_libraries(cantilever_3d_study PRIVATE mpstopo_cantilever_3d mpstopo_calculix nlohmann_json::nlohmann_json
+                      mpstopo_options)

@@ -1,0 +1,54 @@
+// The 3D cantilever of the SIMP comparison (tools/cantilever_3d_comparison.h) at a size of one's
+// choice: both designs, CalculiX's compliances, the ratio and each method's time, as JSON.
+//
+//   cantilever_3d_study NX NY NZ [--volume V] [--filter CELLS]
+#include <cstdio>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <stdexcept>
+#include <string>
+
+#include "tools/calculix/calculix_model.h"
+#include "tools/cantilever_3d_comparison.h"
+
+int main(int argc, char** argv) {
+  if (argc < 4) {
+    std::fprintf(stderr, "usage: cantilever_3d_study NX NY NZ [--volume V] [--filter CELLS]\n");
+    return 2;
+  }
+  try {
+    const int nx = std::stoi(argv[1]), ny = std::stoi(argv[2]), nz = std::stoi(argv[3]);
+    double volume = 0.3, filter = 1.5;
+    for (int k = 4; k < argc; ++k) {
+      const std::string a = argv[k];
+      if (a == "--volume" && k + 1 < argc)
+        volume = std::stod(argv[++k]);
+      else if (a == "--filter" && k + 1 < argc)
+        filter = std::stod(argv[++k]);
+      else
+        throw std::invalid_argument("unknown argument " + a);
+    }
+    if (nx < 2 || ny < 1 || nz < 1 || !(volume > 0 && volume < 1) || !(filter >= 0))
+      throw std::invalid_argument("expected NX >= 2, NY, NZ >= 1, 0 < V < 1 and CELLS >= 0");
+    if (!mpstopo::calculix::available())
+      throw std::runtime_error("CalculiX (ccx) is needed: run tools/setup.sh");
+    const auto c = mpstopo::study::compare_cantilever_3d(nx, ny, nz, volume, filter);
+    nlohmann::json out;
+    out["size"] = {nx, ny, nz};
+    out["volume_fraction"] = volume;
+    out["filter_cells"] = filter;
+    out["mpstopo"] = {
+        {"cells", c.cells}, {"compliance", c.compliance}, {"stages", c.stages}, {"seconds", c.seconds}};
+    out["simp"] = {{"cells", c.simp_cells},
+                   {"compliance", c.simp_compliance},
+                   {"iterations", c.simp_iterations},
+                   {"seconds", c.simp_seconds}};
+    out["ratio"] = c.ratio;
+    out["calculix_seconds"] = c.calculix_seconds;
+    std::cout << out.dump(2) << '\n';
+    return 0;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "cantilever_3d_study: %s\n", e.what());
+    return 2;
+  }
+}
