@@ -73,11 +73,16 @@ if(MPSTOPO_STUDIES)
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/case2_cross_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR}
                    ${CMAKE_CURRENT_BINARY_DIR}/case2_work)
   set_tests_properties(case2_cross_evaluation PROPERTIES SKIP_RETURN_CODE 77)
+  # The same of the 3D pair, by CalculiX NLGEOM on 20-node bricks.
+  add_test(NAME case2_3d_cross_evaluation
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/case2_cross_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR}
+                   ${CMAKE_CURRENT_BINARY_DIR}/case2_3d_work scenes/3d)
+  set_tests_properties(case2_3d_cross_evaluation PROPERTIES SKIP_RETURN_CODE 77)
   # The README's error figures cannot drift from what the engine computes.
   add_test(NAME readme_figures
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/readme_figures_test.sh $<TARGET_FILE:accuracy_sweep> ${PROJECT_SOURCE_DIR}
                    ${CMAKE_CURRENT_BINARY_DIR}/readme_figures_work)
-  set_tests_properties(case2_cross_evaluation readme_figures PROPERTIES LABELS slow)
+  set_tests_properties(case2_cross_evaluation case2_3d_cross_evaluation readme_figures PROPERTIES LABELS slow)
 endif()
 set_tests_properties(full_device PROPERTIES SKIP_RETURN_CODE 77)
 if(TARGET embed_cantilever)

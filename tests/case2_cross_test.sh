@@ -2,10 +2,13 @@
 # The paper's Case 2 under finite kinematics: the designs for the small (2.1) and the large (2.3)
 # load, each analysed under both loads by the engine and by CalculiX NLGEOM
 # (tools/case2_cross_evaluation.sh). Each design must deflect least under its own load, by both,
-# and the README's table must say what was computed.
-# usage: case2_cross_test.sh BUILD_DIR SOURCE_DIR WORK_DIR
+# and the README's table must say what was computed. With SCENES = scenes/3d, the 3D pair (the
+# README's rows "3D Case 2.1" and "3D Case 2.3" and its sentence "In 3D each performs best ...").
+# usage: case2_cross_test.sh BUILD_DIR SOURCE_DIR WORK_DIR [SCENES]
 set -u
-build=$1 source_dir=$2 work=$3
+build=$1 source_dir=$2 work=$3 scenes=${4:-scenes}
+label=""
+[ "$scenes" = scenes/3d ] && label="3D "
 rm -rf "$work" && mkdir -p "$work"
 source "$(dirname "$0")/test_helpers.sh"
 if ! command -v ccx > /dev/null; then
@@ -13,15 +16,15 @@ if ! command -v ccx > /dev/null; then
   echo "SKIP: no ccx (CalculiX: apt-get install calculix-ccx)"
   exit 77
 fi
-(cd "$source_dir" && tools/case2_cross_evaluation.sh "$build" "$work") > "$work/table.txt" 2> "$work/err.txt" ||
+(cd "$source_dir" && tools/case2_cross_evaluation.sh "$build" "$work" "$scenes") > "$work/table.txt" 2> "$work/err.txt" ||
   { cat "$work/err.txt"; fail "tools/case2_cross_evaluation.sh"; finish "Case 2"; }
 cat "$work/table.txt"
 # Each design best under its own load; and the README's table of these deflections and its
 # margins (by how much each design is better under its own load, of the other design's
 # deflection) what was computed, to the digits shown.
-python3 - "$work" "$source_dir/README.md" <<'PY' || fail "the Case 2 cross-evaluation"
+python3 - "$work" "$source_dir/README.md" "$label" <<'PY' || fail "the ${label}Case 2 cross-evaluation"
 import json, re, sys
-work, readme = sys.argv[1], open(sys.argv[2]).read()
+work, readme, label = sys.argv[1], open(sys.argv[2]).read(), sys.argv[3]
 uy = {}  # mm
 for d in (1, 3):
     for l in (1, 3):
@@ -39,9 +42,9 @@ def same(text, value):
     decimals = len(text.split(".")[1]) if "." in text else 0
     return abs(float(text) - value) <= 0.5 * 10 ** -decimals + 1e-12
 for d in (1, 3):
-    row = re.search(r"\| Case 2\.%d \| (.*) \|\s*$" % d, readme, re.M)
+    row = re.search(r"^\| %sCase 2\.%d \| (.*) \|\s*$" % (re.escape(label), d), readme, re.M)
     if not row:
-        bad.append("README.md: no row for the Case 2.%d design" % d)
+        bad.append("README.md: no row for the %sCase 2.%d design" % (label, d))
         continue
     cells = re.findall(r"([\d.]+) / ([\d.]+) mm", row.group(1))
     if len(cells) != 2:
@@ -51,9 +54,10 @@ for d in (1, 3):
         for text, solver in ((engine, "engine"), (calculix, "calculix")):
             if not same(text, uy[(solver, d, load)]):
                 bad.append("README.md: design 2.%d under load 2.%d, %s: %s mm, computed %.5g mm" % (d, load, solver, text, uy[(solver, d, load)]))
-m = re.search(r"Each performs best under its own load \(by ([\d.]+) % and ([\d.]+) %; CalculiX: ([\d.]+) % and ([\d.]+) %\)", readme)
+lead = "In 3D each" if label else "Each"
+m = re.search(lead + r" performs best under its own load \(by ([\d.]+) % and ([\d.]+) %; CalculiX: ([\d.]+) % and ([\d.]+) %\)", readme)
 if not m:
-    bad.append("README.md: no sentence 'Each performs best under its own load (by ...)'")
+    bad.append("README.md: no sentence '%s performs best under its own load (by ...)'" % lead)
 else:
     for k, (solver, load, other) in enumerate((("engine", 1, 3), ("engine", 3, 1), ("calculix", 1, 3), ("calculix", 3, 1))):
         own, foreign = uy[(solver, load, load)], uy[(solver, other, load)]
@@ -63,4 +67,4 @@ else:
 for b in bad: print("FAIL: " + b)
 sys.exit(1 if bad else 0)
 PY
-finish "Case 2 cross-evaluation"
+finish "${label}Case 2 cross-evaluation"

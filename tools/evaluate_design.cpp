@@ -1,12 +1,14 @@
 // Analyses a design under a scene's loads and supports: the cells of the design (the i, j
-// columns of a particles CSV, e.g. final_particles.csv of `mpstopo optimize`) plus the scene's
-// supports, solved by the particle engine (the scene's kinematics, or --kinematics) and, with
-// --calculix, by CalculiX with one 8-node plane element per particle (NLGEOM for finite
-// kinematics). Prints the probes' mean displacements and the external work F.u as JSON.
+// columns of a particles CSV, e.g. final_particles.csv of `mpstopo optimize`, and k for a 3D
+// scene) plus the scene's supports, solved by the particle engine (the scene's kinematics, or
+// --kinematics) and, with --calculix, by CalculiX with one element per particle (8-node plane
+// elements, or 20-node bricks C3D20R in 3D; NLGEOM for finite kinematics). Prints the probes'
+// mean displacements and the external work F.u as JSON.
 //
 //   evaluate_design SCENE.toml DESIGN.csv [--kinematics small|finite] [--calculix] [--work DIR]
 #include <unistd.h>
 
+#include <array>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -18,27 +20,89 @@
 #include "engine/io/scene.h"
 #include "engine/io/scene_keys.h"
 #include "engine/io/scene_setup.h"
+#include "engine/io/scene_setup_3d.h"
+#include "engine/model/conditions_3d.h"
 #include "engine/model/energy.h"
 #include "engine/optimize/topology_change.h"
 #include "engine/solve/solver_keys.h"
 #include "engine/solve/static_solver.h"
+#include "engine/solve/static_solver_3d.h"
 #include "tools/calculix/calculix_model.h"
 
 using namespace mpstopo;
 
 namespace {
 
-std::set<std::pair<int, int>> read_cells(const std::string& file) {
+// The cells (i, j, k) of a particles CSV; k = 0 when its header has no k column.
+std::set<std::array<int, 3>> read_cells(const std::string& file) {
   std::ifstream in(file);
   if (!in) throw std::runtime_error(file + ": cannot open");
   std::string line;
   std::getline(in, line);
-  std::set<std::pair<int, int>> cells;
+  const bool solid = line.rfind("i,j,k,", 0) == 0;
+  std::set<std::array<int, 3>> cells;
   while (std::getline(in, line)) {
-    int i = 0, j = 0;
-    if (std::sscanf(line.c_str(), "%d,%d", &i, &j) == 2) cells.insert({i, j});
+    int i = 0, j = 0, k = 0;
+    if (std::sscanf(line.c_str(), "%d,%d,%d", &i, &j, &k) == (solid ? 3 : 2))
+      cells.insert({i, j, solid ? k : 0});
   }
   return cells;
+}
+
+// The 3D counterpart of main's analysis: the design on the cubic lattice, and by C3D20R bricks.
+int evaluate_3d(const Scene& scene, const std::set<std::array<int, 3>>& cells, const std::string& design,
+                bool use_calculix, const std::filesystem::path& work) {
+  Body3<double> body = build_body_3d<double>(scene);
+  std::vector<bool> keep(body.size());
+  const auto& p = body.particles;
+  for (std::size_t q = 0; q < body.size(); ++q)
+    keep[q] = (p.flags[q] & fixed_dof_3d) || cells.count({p.i[q], p.j[q], p.k[q]});
+  change_topology(body, keep, {});
+  const auto probes = select_probes(scene, body);
+  // The scene's solver settings (its linear solver too: scenes/3d/case2_*.toml ask for GMRES).
+  StaticSettings s = scene.solver.statics;
+  s.kinematics = scene.solver.kinematics();
+  const StaticResult r = solve_static(body, s);
+  nlohmann::json out;
+  out["scene"] = scene.source;
+  out["design"] = design;
+  out["particles"] = body.size();
+  out["kinematics"] = word_of(s.kinematics);
+  out["converged"] = r.converged;
+  out["work"] = load_work(body);
+  for (const auto& probe : probes) out["probes"][probe.name] = mean_displacement(body, probe.particles);
+  if (use_calculix) {
+    calculix::SolidModel m;
+    m.spacing = body.spacing();
+    m.young_modulus = scene.material.young_modulus;
+    m.poisson_ratio = scene.material.poisson_ratio;
+    m.nonlinear_geometry = s.kinematics == Kinematics::finite;
+    for (std::size_t q = 0; q < body.size(); ++q) {
+      const calculix::SolidCell c{p.i[q], p.j[q], p.k[q]};
+      m.cells.push_back(c);
+      // A support that holds some of a particle's unknowns is held whole here (the scenes this
+      // tool serves hold their supports whole).
+      if (p.flags[q] & fixed_dof_3d) m.fixed_cells.push_back(c);
+      if (p.load_x[q] != 0 || p.load_y[q] != 0 || p.load_z[q] != 0)
+        m.loads.push_back({c, {p.load_x[q], p.load_y[q], p.load_z[q]}});
+    }
+    std::vector<std::size_t> probe_start;
+    for (const auto& probe : probes) {
+      probe_start.push_back(m.probes.size());
+      for (std::size_t q : probe.particles) m.probes.push_back({p.i[q], p.j[q], p.k[q]});
+    }
+    const auto fe = calculix::solve(m, work, "design");
+    for (std::size_t k = 0; k < probes.size(); ++k) {
+      std::array<double, 3> mean{0, 0, 0};
+      const std::size_t count = probes[k].particles.size();
+      for (std::size_t q = 0; q < count; ++q)
+        for (int a = 0; a < 3; ++a)
+          mean[std::size_t(a)] += fe[probe_start[k] + q][std::size_t(a)] / double(count);
+      out["calculix"]["probes"][probes[k].name] = mean;
+    }
+  }
+  std::cout << out.dump(2) << '\n';
+  return r.converged ? 0 : 1;
 }
 
 }  // namespace
@@ -68,11 +132,12 @@ int main(int argc, char** argv) {
       else
         throw InputError("unknown argument " + a);
     }
+    if (scene.lattice.dimension == 3) return evaluate_3d(scene, cells, argv[2], use_calculix, work);
     Body<double> body = build_body<double>(scene);
     std::vector<bool> keep(body.size());
     for (std::size_t p = 0; p < body.size(); ++p)
       keep[p] = (body.particles.flags[p] & (fixed_x | fixed_y | fixed_rotation)) ||
-                cells.count({body.particles.i[p], body.particles.j[p]});
+                cells.count({body.particles.i[p], body.particles.j[p], 0});
     change_topology(body, keep, {});
     const auto probes = select_probes(scene, body);
     StaticSettings s;

@@ -265,7 +265,10 @@ std::vector<std::array<double, 3>> solve(const SolidModel& m, const std::filesys
   inp << "*NSET, NSET=OUT\n";
   for (const int id : out) inp << id << '\n';
   inp << "*MATERIAL, NAME=M\n*ELASTIC\n" << m.young_modulus << ", " << m.poisson_ratio << '\n';
-  inp << "*SOLID SECTION, ELSET=EALL, MATERIAL=M\n*STEP\n*STATIC\n*BOUNDARY\nFIXED, 1, 3\n";
+  inp << "*SOLID SECTION, ELSET=EALL, MATERIAL=M\n";
+  inp << "*STEP" << (m.nonlinear_geometry ? ", NLGEOM, INC=1000" : "") << "\n*STATIC\n";
+  if (m.nonlinear_geometry) inp << "0.05, 1.0, 1e-6, 0.1\n";
+  inp << "*BOUNDARY\nFIXED, 1, 3\n";
   const double per_volume = 1 / (m.spacing * m.spacing * m.spacing);
   if (!m.loads.empty()) inp << "*DLOAD\n";
   for (const SolidCellLoad& l : m.loads) {

@@ -54,7 +54,8 @@ struct Result {
 
 // The same for cubic cells (i, j, k) of side l0, each one 20-node brick with reduced integration
 // (C3D20R), for the 3D particle model: a particle's load a uniform body force over its cell, the
-// fixed cells' nodes held in x, y and z, a probe cell's displacement the mean of its 8 corners.
+// fixed cells' nodes held in x, y and z, a probe cell's displacement the mean of its 8 corners
+// (under NLGEOM, of the last increment).
 struct SolidCell {
   int i = 0, j = 0, k = 0;
 };
@@ -67,6 +68,7 @@ struct SolidCellLoad {
 struct SolidModel {
   double spacing = 0;
   double young_modulus = 0, poisson_ratio = 0;
+  bool nonlinear_geometry = false;  // *STATIC with NLGEOM, as Model's
   std::vector<SolidCell> cells, fixed_cells, probes;
   std::vector<SolidCellLoad> loads;
 };
