@@ -178,15 +178,15 @@ template <class B>
 void set_case_loads(B& body, const LoadCase& load_case) {
   constexpr bool solid = Lattice<B>::dimension == 3;
   auto& p = body.particles;
-  std::fill(p.load_x.begin(), p.load_x.end(), 0);
-  std::fill(p.load_y.begin(), p.load_y.end(), 0);
-  if constexpr (solid) std::fill(p.load_z.begin(), p.load_z.end(), 0);
+  using Real = typename std::decay_t<decltype(p.load_x)>::value_type;
+  std::fill(p.load_x.begin(), p.load_x.end(), Real(0));
+  std::fill(p.load_y.begin(), p.load_y.end(), Real(0));
+  if constexpr (solid) std::fill(p.load_z.begin(), p.load_z.end(), Real(0));
   for (const CellLoad& l : load_case.loads) {
     const std::int32_t q = find_cell(body, {l.i, l.j, solid ? l.k : 0});
     if (q < 0 || !(p.flags[std::size_t(q)] & Lattice<B>::loaded_flag))
       throw std::invalid_argument("load case " + load_case.name +
                                   ": a load on a cell without a loaded particle");
-    using Real = typename std::decay_t<decltype(p.load_x)>::value_type;
     p.load_x[std::size_t(q)] += Real(l.x);
     p.load_y[std::size_t(q)] += Real(l.y);
     if constexpr (solid) p.load_z[std::size_t(q)] += Real(l.z);
