@@ -161,9 +161,8 @@ force = [0, 0, 1]
   } catch (const InputError& e) {
     message = e.what();
   }
-  const bool names_it =
-      message.find("solid.toml") != std::string::npos &&
-      message.find("expected a case on every [[load]] or on none (the first load has one)") !=
-          std::string::npos;
-  CHECK_MESSAGE(names_it, message);
+  // The load without a case is named by its table's line (it has no case to point at).
+  CHECK_MESSAGE(message.find("solid.toml:17: [[load]] case: expected a case on every [[load]] or on none "
+                             "(the first load has one)") != std::string::npos,
+                message);
 }

@@ -435,7 +435,7 @@ void read_supports_3d(TableReader& top, Scene& scene) {
 // [[load]] case: the name of the load case the load belongs to, or empty. Either every load names
 // its case or none does: a load without one would belong nowhere. `first` is the scene's first
 // load, if this is not it.
-std::string read_load_case(TableReader& t, const std::string* first, const char* value_key) {
+std::string read_load_case(TableReader& t, const std::string* first) {
   std::string name;
   if (t.find("case")) {
     name = t.string("case", std::nullopt, "the name of a load case, letters, digits and _");
@@ -444,7 +444,7 @@ std::string read_load_case(TableReader& t, const std::string* first, const char*
     if (!ok) t.fail(t.find("case"), "case", "the name of a load case, letters, digits and _");
   }
   if (first && first->empty() != name.empty())
-    t.fail(t.find("case") ? t.find("case") : t.find(value_key), "case",
+    t.fail(t.find("case"), "case",  // a load without the key: the message names the table's line
            "a case on every [[load]] or on none (the first load " +
                std::string(first->empty() ? "has none" : "has one") + ")");
   return name;
@@ -465,8 +465,7 @@ void read_loads_3d(TableReader& top, Scene& scene) {
     load.kind = force ? Load3::Kind::force : Load3::Kind::traction;
     load.value = {v[0], v[1], v[2]};
     const auto& loads = scene.solid.loads;
-    load.load_case =
-        read_load_case(t, loads.empty() ? nullptr : &loads.front().load_case, force ? "force" : "traction");
+    load.load_case = read_load_case(t, loads.empty() ? nullptr : &loads.front().load_case);
     t.finish();
     scene.solid.loads.push_back(load);
   }
@@ -517,8 +516,7 @@ void read_loads(TableReader& top, Scene& scene) {
     load.kind = force ? Load::Kind::force : Load::Kind::traction;
     load.x = v[0];
     load.y = v[1];
-    load.load_case = read_load_case(t, scene.loads.empty() ? nullptr : &scene.loads.front().load_case,
-                                    force ? "force" : "traction");
+    load.load_case = read_load_case(t, scene.loads.empty() ? nullptr : &scene.loads.front().load_case);
     t.finish();
     scene.loads.push_back(load);
   }
