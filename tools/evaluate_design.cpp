@@ -43,7 +43,8 @@ std::set<std::array<int, 3>> read_cells(const std::string& file) {
   std::set<std::array<int, 3>> cells;
   while (std::getline(in, line)) {
     int i = 0, j = 0, k = 0;
-    if (std::sscanf(line.c_str(), "%d,%d,%d", &i, &j, &k) == (solid ? 3 : 2))
+    // A 2D row's third field is x0, of which %d reads the integer part: counted, not used.
+    if (std::sscanf(line.c_str(), "%d,%d,%d", &i, &j, &k) >= (solid ? 3 : 2))
       cells.insert({i, j, solid ? k : 0});
   }
   return cells;
