@@ -66,7 +66,7 @@ double calculix_compliance(int nx, int ny, int nz, const std::vector<calculix::S
 }  // namespace
 
 Cantilever3dComparison compare_cantilever_3d(int nx, int ny, int nz, double volume_fraction,
-                                             double filter_cells) {
+                                             double filter_cells, bool with_simp) {
   Cantilever3dComparison out;
   // mpstopo: the design cells, and the held layer at i = -1 (the support, outside the mass ratio).
   auto start = std::chrono::steady_clock::now();
@@ -90,6 +90,13 @@ Cantilever3dComparison compare_cantilever_3d(int nx, int ny, int nz, double volu
   for (std::size_t q = 0; q < body.size(); ++q)
     if (body.particles.i[q] >= 0)
       ours.push_back({body.particles.i[q], body.particles.j[q], body.particles.k[q]});
+  out.cells = ours.size();
+  if (!with_simp) {
+    start = std::chrono::steady_clock::now();
+    out.compliance = calculix_compliance(nx, ny, nz, ours, "mpstopo_3d");
+    out.calculix_seconds = seconds_since(start);
+    return out;
+  }
 
   // SIMP: the same mesh of bricks, the nodes of x = 0 clamped, the load on the lower edge of the
   // free end's face (the loaded cells' lowest corners), those cells kept solid; its CHOLMOD on one
@@ -121,7 +128,6 @@ Cantilever3dComparison compare_cantilever_3d(int nx, int ny, int nz, double volu
   out.compliance = calculix_compliance(nx, ny, nz, ours, "mpstopo_3d");
   out.simp_compliance = calculix_compliance(nx, ny, nz, theirs, "simp_3d");
   out.calculix_seconds = seconds_since(start);
-  out.cells = ours.size();
   out.simp_cells = theirs.size();
   // Volume-normalised: compliance times the cells, so that a design a few cells heavier gains nothing.
   out.ratio = (out.compliance * double(out.cells)) / (out.simp_compliance * double(out.simp_cells));

@@ -20,7 +20,8 @@ struct Cantilever3dComparison {
   double calculix_seconds = 0;           // the two CalculiX solves
 };
 
+// Without `with_simp`, mpstopo's design only (the SIMP members stay zero, the ratio too).
 Cantilever3dComparison compare_cantilever_3d(int nx, int ny, int nz, double volume_fraction,
-                                             double filter_cells);
+                                             double filter_cells, bool with_simp = true);
 
 }  // namespace mpstopo::study

@@ -1,7 +1,9 @@
 // The 3D cantilever of the SIMP comparison (tools/cantilever_3d_comparison.h) at a size of one's
 // choice: both designs, CalculiX's compliances, the ratio and each method's time, as JSON.
 //
-//   cantilever_3d_study NX NY NZ [--volume V] [--filter CELLS]
+//   cantilever_3d_study NX NY NZ [--volume V] [--filter CELLS] [--no-simp]
+//
+// --no-simp: mpstopo's design and its compliance only (SIMP at 48 x 24 x 24 takes 38 minutes here).
 #include <cstdio>
 #include <iostream>
 #include <nlohmann/json.hpp>
@@ -13,18 +15,21 @@
 
 int main(int argc, char** argv) {
   if (argc < 4) {
-    std::fprintf(stderr, "usage: cantilever_3d_study NX NY NZ [--volume V] [--filter CELLS]\n");
+    std::fprintf(stderr, "usage: cantilever_3d_study NX NY NZ [--volume V] [--filter CELLS] [--no-simp]\n");
     return 2;
   }
   try {
     const int nx = std::stoi(argv[1]), ny = std::stoi(argv[2]), nz = std::stoi(argv[3]);
     double volume = 0.3, filter = 1.5;
+    bool with_simp = true;
     for (int k = 4; k < argc; ++k) {
       const std::string a = argv[k];
       if (a == "--volume" && k + 1 < argc)
         volume = std::stod(argv[++k]);
       else if (a == "--filter" && k + 1 < argc)
         filter = std::stod(argv[++k]);
+      else if (a == "--no-simp")
+        with_simp = false;
       else
         throw std::invalid_argument("unknown argument " + a);
     }
@@ -32,18 +37,20 @@ int main(int argc, char** argv) {
       throw std::invalid_argument("expected NX >= 2, NY, NZ >= 1, 0 < V < 1 and CELLS >= 0");
     if (!mpstopo::calculix::available())
       throw std::runtime_error("CalculiX (ccx) is needed: run tools/setup.sh");
-    const auto c = mpstopo::study::compare_cantilever_3d(nx, ny, nz, volume, filter);
+    const auto c = mpstopo::study::compare_cantilever_3d(nx, ny, nz, volume, filter, with_simp);
     nlohmann::json out;
     out["size"] = {nx, ny, nz};
     out["volume_fraction"] = volume;
     out["filter_cells"] = filter;
     out["mpstopo"] = {
         {"cells", c.cells}, {"compliance", c.compliance}, {"stages", c.stages}, {"seconds", c.seconds}};
-    out["simp"] = {{"cells", c.simp_cells},
-                   {"compliance", c.simp_compliance},
-                   {"iterations", c.simp_iterations},
-                   {"seconds", c.simp_seconds}};
-    out["ratio"] = c.ratio;
+    if (with_simp) {
+      out["simp"] = {{"cells", c.simp_cells},
+                     {"compliance", c.simp_compliance},
+                     {"iterations", c.simp_iterations},
+                     {"seconds", c.simp_seconds}};
+      out["ratio"] = c.ratio;
+    }
     out["calculix_seconds"] = c.calculix_seconds;
     std::cout << out.dump(2) << '\n';
     return 0;
