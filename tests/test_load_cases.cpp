@@ -9,9 +9,8 @@
 
 #include "engine/io/scene.h"
 #include "engine/io/scene_setup.h"
-#include "engine/model/energy.h"
 #include "engine/optimize/optimizer.h"
-#include "engine/solve/static_solver.h"
+#include "tests/load_case_support.h"
 #include "tests/test_support.h"
 
 using namespace mpstopo;
@@ -35,26 +34,6 @@ Design optimised(const Scene& scene, bool with_cases) {
   const OptimizeResult r = optimize(body, domain, settings, scene.solver.statics);
   REQUIRE(r.converged);
   return {std::move(body), r.design.mass_ratio};
-}
-
-// The compliance of each case acting alone on the design, solved from rest.
-std::vector<double> case_compliances(const Design& design, const std::vector<LoadCase>& cases,
-                                     const StaticSettings& solver) {
-  std::vector<double> out;
-  for (const LoadCase& c : cases) {
-    Body<double> b = design.body;
-    auto& p = b.particles;
-    for (auto* column : {&p.load_x, &p.load_y, &p.ux, &p.uy, &p.theta})
-      std::fill(column->begin(), column->end(), 0.0);
-    for (const CellLoad& l : c.loads) {
-      const std::int32_t q = b.index.find(l.i, l.j);
-      REQUIRE(q >= 0);
-      p.load_x[std::size_t(q)] += l.x, p.load_y[std::size_t(q)] += l.y;
-    }
-    REQUIRE(solve_static(b, solver).converged);
-    out.push_back(load_work(b));
-  }
-  return out;
 }
 
 // The scene with only the loads of one case (as a scene with no cases). The other loads' cells
@@ -93,7 +72,7 @@ TEST_CASE(
 
   std::vector<double> c_cases;
   const auto worst = [&](const Design& d) {
-    const std::vector<double> c = case_compliances(d, cases, solver);
+    const std::vector<double> c = test::case_compliances(d.body, cases, solver);
     MESSAGE("compliance top " << c[0] << ", bottom " << c[1]);
     if (&d == &both_cases) c_cases = c;
     return *std::max_element(c.begin(), c.end());

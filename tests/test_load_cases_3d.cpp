@@ -10,9 +10,8 @@
 
 #include "engine/io/scene.h"
 #include "engine/io/scene_setup_3d.h"
-#include "engine/model/energy.h"
 #include "engine/optimize/optimizer.h"
-#include "engine/solve/static_solver_3d.h"
+#include "tests/load_case_support.h"
 
 using namespace mpstopo;
 
@@ -25,45 +24,18 @@ struct Design {
   double mass_ratio = 0;
 };
 
-// The body's loads replaced by those of one case.
-void set_loads(Body3<double>& body, const LoadCase& c) {
-  auto& p = body.particles;
-  for (auto* column : {&p.load_x, &p.load_y, &p.load_z}) std::fill(column->begin(), column->end(), 0.0);
-  for (const CellLoad& l : c.loads) {
-    const std::int32_t q = body.index.find(l.i, l.j, l.k);
-    REQUIRE(q >= 0);
-    p.load_x[std::size_t(q)] += l.x, p.load_y[std::size_t(q)] += l.y, p.load_z[std::size_t(q)] += l.z;
-  }
-}
-
 // Optimises the scene's design: for `cases` when there are two or more, each acting alone; for
 // the one case's loads when there is one; for the scene's loads together when there is none.
 Design optimised(const Scene& scene, const std::vector<LoadCase>& cases) {
   Body3<double> body = build_body_3d<double>(scene);
-  OptimizeSettings settings = *scene.optimize;
-  if (cases.size() == 1) set_loads(body, cases[0]);
+  OptimizeSettings settings = optimize_settings_of(scene);
+  if (cases.size() == 1) test::set_loads(body, cases[0]);
   if (cases.size() >= 2) settings.load_cases = cases;
   const DesignDomain domain(body, settings.frozen_3d);
   domain.mark_frozen(body);
   const OptimizeResult r = optimize(body, domain, settings, scene.solver.statics);
   REQUIRE(r.converged);
   return {std::move(body), r.design.mass_ratio};
-}
-
-// The compliance of each case acting alone on the design, solved from rest.
-std::vector<double> case_compliances(const Design& design, const std::vector<LoadCase>& cases,
-                                     const StaticSettings& solver) {
-  std::vector<double> out;
-  for (const LoadCase& c : cases) {
-    Body3<double> b = design.body;
-    auto& p = b.particles;
-    for (auto* column : {&p.ux, &p.uy, &p.uz, &p.tx, &p.ty, &p.tz})
-      std::fill(column->begin(), column->end(), 0.0);
-    set_loads(b, c);
-    REQUIRE(solve_static(b, solver).converged);
-    out.push_back(load_work(b));
-  }
-  return out;
 }
 
 }  // namespace
@@ -98,7 +70,7 @@ TEST_CASE(
 
   std::vector<double> c_down, c_side;
   const auto worst = [&](const Design& d, const char* name) {
-    const std::vector<double> c = case_compliances(d, cases, solver);
+    const std::vector<double> c = test::case_compliances(d.body, cases, solver);
     MESSAGE(name << ": compliance down " << c[0] << " J, side " << c[1] << " J");
     if (&d == &down_only) c_down = c;
     if (&d == &side_only) c_side = c;
