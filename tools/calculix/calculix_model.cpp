@@ -62,6 +62,12 @@ std::map<int, std::array<double, 3>> last_block(const std::string& dat, const st
   return out;
 }
 
+// The step of a static analysis; under NLGEOM in increments from 5 % of the load, at most 10 %.
+void static_step(std::ostream& inp, bool nonlinear_geometry) {
+  inp << "*STEP" << (nonlinear_geometry ? ", NLGEOM, INC=1000" : "") << "\n*STATIC\n";
+  if (nonlinear_geometry) inp << "0.05, 1.0, 1e-6, 0.1\n";
+}
+
 }  // namespace
 
 bool available() { return std::system("command -v ccx > /dev/null 2>&1") == 0; }
@@ -145,8 +151,7 @@ Result solve(const Model& m, const std::filesystem::path& dir, const std::string
   inp.precision(12);
   inp << "*MATERIAL, NAME=M\n*ELASTIC\n" << m.young_modulus << ", " << m.poisson_ratio << '\n';
   inp << "*SOLID SECTION, ELSET=EALL, MATERIAL=M\n" << layer << '\n';
-  inp << "*STEP" << (m.nonlinear_geometry ? ", NLGEOM, INC=1000" : "") << "\n*STATIC\n";
-  if (m.nonlinear_geometry) inp << "0.05, 1.0, 1e-6, 0.1\n";
+  static_step(inp, m.nonlinear_geometry);
   inp << "*BOUNDARY\n";
   if (!fixed.empty()) inp << "FIXED, 1, 2, 0\n";
   for (int id : fixed_x) inp << id << ", 1, 1, 0\n";
@@ -266,8 +271,7 @@ std::vector<std::array<double, 3>> solve(const SolidModel& m, const std::filesys
   for (const int id : out) inp << id << '\n';
   inp << "*MATERIAL, NAME=M\n*ELASTIC\n" << m.young_modulus << ", " << m.poisson_ratio << '\n';
   inp << "*SOLID SECTION, ELSET=EALL, MATERIAL=M\n";
-  inp << "*STEP" << (m.nonlinear_geometry ? ", NLGEOM, INC=1000" : "") << "\n*STATIC\n";
-  if (m.nonlinear_geometry) inp << "0.05, 1.0, 1e-6, 0.1\n";
+  static_step(inp, m.nonlinear_geometry);
   inp << "*BOUNDARY\nFIXED, 1, 3\n";
   const double per_volume = 1 / (m.spacing * m.spacing * m.spacing);
   if (!m.loads.empty()) inp << "*DLOAD\n";
