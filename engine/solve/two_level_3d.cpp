@@ -5,6 +5,8 @@
 #include <array>
 #include <chrono>
 #include <limits>
+#include <stdexcept>
+#include <string>
 
 #include "engine/model/force_evaluator.h"
 
@@ -102,13 +104,35 @@ bool TwoLevelPreconditioner3::build(const Body3<Real>& body, const DofMap3& dofs
       for (int d = 0; d < 6; ++d) any = any || dofs.at(members_[m], d) >= 0;
     if (any) coarse_first_[a] = coarse_dofs_, coarse_dofs_ += 6;
   }
-  // Probing: for each colour and mode, v = the sum of the mode over the colour's aggregates.
+  // Probing: for each colour and mode, v = the sum of the mode over the colour's aggregates, and
+  // w = K v. A row of aggregate b reaches the cells within `extent` of it (two bonds), so it sees
+  // at most one aggregate of the colour (see the header); its entries of T_b^T w are summed
+  // separately for each aggregate a beside b, giving A_c(b, a) for the aggregate its rows see.
+  const int extent = 2 * body.stencil().reach();
+  if (block < extent)
+    throw std::logic_error("TwoLevelPreconditioner3: aggregates of " + std::to_string(block) +
+                           " cells are narrower than K's reach of " + std::to_string(extent));
+  const int period = block >= 2 * extent ? 2 : 3;  // colours per axis
+  const auto reached = [&](std::size_t q, std::size_t b, int d, int colour_d) {
+    // The block offset (-1, 0 or 1) along axis d of the aggregate of colour_d that particle q of
+    // aggregate b reaches, or 2 if none.
+    const int at = (*cell[d])[q] - lo[std::size_t(d)] - block * where[b][std::size_t(d)];
+    for (int o = -1; o <= 1; ++o) {
+      const long long c = where[b][std::size_t(d)] + o;
+      if (((c % period) + period) % period != colour_d) continue;
+      if ((o == -1 && at < extent) || o == 0 || (o == 1 && at > block - 1 - extent)) return o;
+    }
+    return 2;
+  };
+  std::vector<std::array<double, 6 * 27>> sums(aggregates);
   std::vector<Eigen::Triplet<double>> entries;
-  Eigen::VectorXd v(dofs.count), w, c;
-  for (int colour = 0; colour < 27; ++colour) {
-    const int ci = colour % 3, cj = (colour / 3) % 3, ck = colour / 9;
+  Eigen::VectorXd v(dofs.count), w;
+  const int colours = period * period * period;
+  for (int colour = 0; colour < colours; ++colour) {
+    const int want[3] = {colour % period, (colour / period) % period, colour / (period * period)};
     const auto coloured = [&](std::size_t a) {
-      return where[a][0] % 3 == ci && where[a][1] % 3 == cj && where[a][2] % 3 == ck && coarse_first_[a] >= 0;
+      return where[a][0] % period == want[0] && where[a][1] % period == want[1] &&
+             where[a][2] % period == want[2] && coarse_first_[a] >= 0;
     };
     bool present = false;
     for (std::size_t a = 0; a < aggregates && !present; ++a) present = coloured(a);
@@ -125,25 +149,42 @@ bool TwoLevelPreconditioner3::build(const Body3<Real>& body, const DofMap3& dofs
         }
       });
       stiffness(v, w);
-      restrict_to(w, c);
-      // Aggregate b sees the one aggregate of this colour beside it (or itself).
+      // T_b^T w, a sum for each block offset (in the order of restrict_to's single sum).
+      for_each_chunk(aggregates, [&](std::size_t begin, std::size_t end) {
+        for (std::size_t b = begin; b < end; ++b) {
+          if (coarse_first_[b] < 0) continue;
+          auto& sum = sums[b];
+          sum.fill(0.0);
+          for (std::uint32_t m = member_start_[b]; m < member_start_[b + 1]; ++m) {
+            const std::size_t q = members_[m];
+            int o[3];
+            for (int d = 0; d < 3; ++d) o[d] = reached(q, b, d, want[d]);
+            if (o[0] == 2 || o[1] == 2 || o[2] == 2) continue;  // its row of K meets no coloured cell
+            double* s = &sum[std::size_t(6 * (((o[2] + 1) * 3 + o[1] + 1) * 3 + o[0] + 1))];
+            for (int row = 0; row < 6; ++row) {
+              double t[6];
+              mode_at(row, &arm_[3 * q], t);
+              for (int d = 0; d < 6; ++d)
+                if (const int e = dofs.at(q, d); e >= 0) s[row] += t[d] * w[e];
+            }
+          }
+        }
+      });
       for (std::size_t b = 0; b < aggregates; ++b) {
         if (coarse_first_[b] < 0) continue;
-        long long at[3];
-        const int want[3] = {ci, cj, ck};
-        for (int d = 0; d < 3; ++d) {
-          const long long first = where[b][std::size_t(d)] - 1;
-          at[d] = first + (((want[d] - first) % 3) + 3) % 3;
-        }
-        if (at[0] < 0 || at[1] < 0 || at[2] < 0 || at[0] >= blocks[0] || at[1] >= blocks[1] ||
-            at[2] >= blocks[2])
-          continue;
-        const std::int32_t a = number[grid_index(at[0], at[1], at[2])];
-        if (a < 0 || coarse_first_[std::size_t(a)] < 0) continue;
-        for (int row = 0; row < 6; ++row) {
-          const double value = c[coarse_first_[b] + row];
-          if (value != 0)
-            entries.emplace_back(coarse_first_[b] + row, coarse_first_[std::size_t(a)] + mode, value);
+        for (int offset = 0; offset < 27; ++offset) {
+          const long long at[3] = {where[b][0] + offset % 3 - 1, where[b][1] + (offset / 3) % 3 - 1,
+                                   where[b][2] + offset / 9 - 1};
+          if (at[0] < 0 || at[1] < 0 || at[2] < 0 || at[0] >= blocks[0] || at[1] >= blocks[1] ||
+              at[2] >= blocks[2])
+            continue;
+          const std::int32_t a = number[grid_index(at[0], at[1], at[2])];
+          if (a < 0 || !coloured(std::size_t(a))) continue;
+          for (int row = 0; row < 6; ++row) {
+            const double value = sums[b][std::size_t(6 * offset + row)];
+            if (value != 0)
+              entries.emplace_back(coarse_first_[b] + row, coarse_first_[std::size_t(a)] + mode, value);
+          }
         }
       }
     }
@@ -210,7 +251,10 @@ void TwoLevelPreconditioner3::apply(const Eigen::VectorXd& r, Eigen::VectorXd& z
         }
     }
   });
-  // The coarse correction T A_c^-1 T^T r.
+  add_coarse_correction(r, z);
+}
+
+void TwoLevelPreconditioner3::add_coarse_correction(const Eigen::VectorXd& r, Eigen::VectorXd& z) const {
   if (coarse_dofs_ == 0) return;
   Eigen::VectorXd c, y;
   restrict_to(r, c);

@@ -10,10 +10,14 @@
 // (engine/solve/multilevel_preconditioner.h), without its splitting of aggregates at holes and
 // without its coarser levels: a solid body, and a coarse matrix small enough to factorise.
 //
-// A_c is found by probing: K couples particles at most two cells apart, so for B >= 2 an
-// aggregate meets only the 26 aggregates around it, and the aggregates coloured by
-// (ai mod 3, aj mod 3, ak mod 3) leave at most one of a colour beside any other: 27 x 6 products
-// K v give every entry. Additive, so symmetric positive definite when K is (conjugate gradients).
+// A_c is found by probing: K couples particles at most E = 2 reach cells apart (two bonds), so for
+// B >= E an aggregate meets only the 26 aggregates around it, and with the aggregates coloured by
+// (ai mod 3, aj mod 3, ak mod 3) each of its rows meets at most one of a colour: 27 x 6 products
+// K v give every entry. For B >= 2 E (always, with re = 2 l0 and B >= 4) two colours an axis
+// suffice: a row of K within E of one face of its aggregate meets no cell of the aggregate beyond
+// the opposite face, so the rows of T_b^T K v are summed apart by the face they lie near, and
+// 8 x 6 products give the same entries, to the last bit (README, "Three dimensions": the setup's
+// time). Additive, so symmetric positive definite when K is (conjugate gradients).
 #pragma once
 
 #include <Eigen/Core>
@@ -35,6 +39,8 @@ class TwoLevelPreconditioner3 {
   bool build(const Body3<Real>& body, const DofMap3& dofs, int block, const LinearOperator& stiffness);
 
   void apply(const Eigen::VectorXd& r, Eigen::VectorXd& z) const;
+  // z += T A_c^-1 T^T r, the coarse part of apply (z sized as r).
+  void add_coarse_correction(const Eigen::VectorXd& r, Eigen::VectorXd& z) const;
 
   std::size_t coarse_size() const { return std::size_t(coarse_dofs_); }
   double setup_seconds() const { return setup_seconds_; }
