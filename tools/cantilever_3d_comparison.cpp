@@ -66,7 +66,7 @@ double calculix_compliance(int nx, int ny, int nz, const std::vector<calculix::S
 }  // namespace
 
 Cantilever3dComparison compare_cantilever_3d(int nx, int ny, int nz, double volume_fraction,
-                                             double filter_cells, bool with_simp) {
+                                             double filter_cells, bool with_simp, const RuleSettings& rule) {
   Cantilever3dComparison out;
   // mpstopo: the design cells, and the held layer at i = -1 (the support, outside the mass ratio).
   auto start = std::chrono::steady_clock::now();
@@ -78,6 +78,7 @@ Cantilever3dComparison compare_cantilever_3d(int nx, int ny, int nz, double volu
   const DesignDomain domain(body, {});
   domain.mark_frozen(body);
   OptimizeSettings o;
+  o.rule = rule;
   o.rule.target_mass_ratio = volume_fraction;
   o.rule.filter_radius = filter_cells * l0;  // the same radius as the reference's sensitivity filter
   StaticSettings solver;

@@ -8,6 +8,8 @@
 
 #include <cstddef>
 
+#include "engine/optimize/ca_eso_rule.h"
+
 namespace mpstopo::study {
 
 struct Cantilever3dComparison {
@@ -20,8 +22,10 @@ struct Cantilever3dComparison {
   double calculix_seconds = 0;           // the two CalculiX solves
 };
 
-// Without `with_simp`, mpstopo's design only (the SIMP members stay zero, the ratio too).
+// Without `with_simp`, mpstopo's design only (the SIMP members stay zero, the ratio too). `rule`:
+// mpstopo's rule but its target and filter radius, which the two arguments set.
 Cantilever3dComparison compare_cantilever_3d(int nx, int ny, int nz, double volume_fraction,
-                                             double filter_cells, bool with_simp = true);
+                                             double filter_cells, bool with_simp = true,
+                                             const RuleSettings& rule = {});
 
 }  // namespace mpstopo::study
