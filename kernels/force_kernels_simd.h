@@ -1,9 +1,10 @@
-// xsimd kernels of the two force passes: the same equations as force_kernels_scalar.h (both
-// instantiate kernels/bond_model.h), with one particle per lane. A lane reads slot k of its
-// own particle. The neighbours of a batch are loaded with one plain load when they are a
-// contiguous run (in a row-major lattice, all but the batches at row ends and surfaces) and
-// gathered otherwise; a missing bond (pair factor 0) is masked out. 1 / |r|^2 and 1 / |r| come
-// from the instruction set's estimates refined to full precision.
+// xsimd kernels of the two force passes on both lattices: the same equations as
+// force_kernels_scalar.h (both instantiate kernels/bond_model.h and kernels/bond_model_3d.h), with
+// one particle per lane, and like them written once over the state view (the lattice's bond_at and
+// force type). A lane reads slot k of its own particle. The neighbours of a batch are loaded with
+// one plain load when they are a contiguous run (in a row-major lattice, all but the batches at row
+// ends and surfaces) and gathered otherwise; a missing bond (pair factor 0) is masked out. 1 / |r|^2
+// and 1 / |r| come from the instruction set's estimates refined to full precision.
 //
 // Ranges are processed in whole batches and the remainder by the scalar twin, so a particle's
 // result does not depend on where a thread's range begins, as long as ranges start at
@@ -30,8 +31,8 @@ void half_angles(const Real* theta, std::size_t begin, std::size_t end, Real* ha
   scalar::half_angles(theta, i, end, half_sin, half_vers);
 }
 
-// What a lane needs of its own particle: displacement, and the half-angle sine and versine
-// (finite) or the rotation (small).
+// What a lane needs of its own particle on the square lattice: displacement, and the half-angle
+// sine and versine (finite) or the rotation (small).
 template <class Real>
 struct Own {
   Batch<Real> ux, uy, a, b;
@@ -43,6 +44,63 @@ inline Own<Real> load_own(const StateView<Real>& s, std::size_t i) {
     return {load(s.ux + i), load(s.uy + i), load(s.half_sin + i), load(s.half_vers + i)};
   else
     return {load(s.ux + i), load(s.uy + i), load(s.theta + i), Batch<Real>(Real(0))};
+}
+
+// kernels::quaternion_of for a batch: the series and the closed form, selected per lane.
+template <class Real>
+inline Quaternion<Batch<Real>> quaternion_of(const Batch<Real>& tx, const Batch<Real>& ty,
+                                             const Batch<Real>& tz) {
+  using B = Batch<Real>;
+  const B a2 = tx * tx + ty * ty + tz * tz;
+  const auto small = a2 < B(Real(0.04));
+  const B x2 = B(Real(0.25)) * a2;
+  const B c_series =
+      B(Real(1)) -
+      x2 * (B(Real(1) / 2) - x2 * (B(Real(1) / 24) - x2 * (B(Real(1) / 720) - x2 * B(Real(1) / 40320))));
+  const B s_series =
+      B(Real(0.5)) *
+      (B(Real(1)) -
+       x2 * (B(Real(1) / 6) - x2 * (B(Real(1) / 120) - x2 * (B(Real(1) / 5040) - x2 * B(Real(1) / 362880)))));
+  // Lanes on the series take a = 1 here, so that the closed form divides by no zero.
+  const B a = xsimd::select(small, B(Real(1)), xsimd::sqrt(a2));
+  const auto [sin_half, cos_half] = xsimd::sincos(B(Real(0.5)) * a);
+  const B c = xsimd::select(small, c_series, cos_half);
+  const B s = xsimd::select(small, s_series, sin_half / a);
+  return {c, s * tx, s * ty, s * tz};
+}
+
+template <class Real>
+void quaternions(const Real* tx, const Real* ty, const Real* tz, std::size_t begin, std::size_t end, Real* qw,
+                 Real* qx, Real* qy, Real* qz) {
+  constexpr std::size_t W = lanes<Real>;
+  std::size_t i = begin;
+  for (; i + W <= end; i += W) {
+    const auto q = quaternion_of<Real>(load(tx + i), load(ty + i), load(tz + i));
+    store(qw + i, q.w), store(qx + i, q.x), store(qy + i, q.y), store(qz + i, q.z);
+  }
+  scalar::quaternions(tx, ty, tz, i, end, qw, qx, qy, qz);
+}
+
+// What a lane needs of its own particle on the cubic lattice: displacement, and the quaternion (finite) or
+// the rotation vector in x, y, z of the quaternion's vector part (small; w unused).
+template <class Real>
+struct Own3 {
+  Batch<Real> ux, uy, uz;
+  Quaternion<Batch<Real>> q;
+};
+
+template <Kinematics K, class Real>
+inline Own3<Real> load_own(const StateView3<Real>& s, std::size_t i) {
+  if constexpr (K == Kinematics::finite)
+    return {load(s.ux + i),
+            load(s.uy + i),
+            load(s.uz + i),
+            {load(s.qw + i), load(s.qx + i), load(s.qy + i), load(s.qz + i)}};
+  else
+    return {load(s.ux + i),
+            load(s.uy + i),
+            load(s.uz + i),
+            {Batch<Real>(Real(0)), load(s.tx + i), load(s.ty + i), load(s.tz + i)}};
 }
 
 // The bond of slot k for the lanes of particles [i, i + W); j points at their neighbours (the
@@ -58,6 +116,25 @@ inline BondKinematics<Batch<Real>> bond_at(const StateView<Real>& s, const SlotC
   else
     return small_bond(Batch<Real>(c.r0x), Batch<Real>(c.r0y), Batch<Real>(c.len0_2), dux, duy,
                       Batch<Real>(Real(0.5)) * (own.a + fetch(s.theta, j, run)));
+}
+
+template <Kinematics K, class Real>
+inline BondKinematics3<Batch<Real>> bond_at(const StateView3<Real>& s, const SlotConstants<Real>& c,
+                                            const std::int32_t* j, bool run, const Own3<Real>& own) {
+  using B = Batch<Real>;
+  const B dux = fetch(s.ux, j, run) - own.ux;
+  const B duy = fetch(s.uy, j, run) - own.uy;
+  const B duz = fetch(s.uz, j, run) - own.uz;
+  if constexpr (K == Kinematics::finite) {
+    const Quaternion<B> qj{fetch(s.qw, j, run), fetch(s.qx, j, run), fetch(s.qy, j, run),
+                           fetch(s.qz, j, run)};
+    return finite_bond(B(c.r0x), B(c.r0y), B(c.r0z), dux, duy, duz, own.q, qj);
+  } else {
+    const B h(Real(0.5));
+    return small_bond(B(c.r0x), B(c.r0y), B(c.r0z), B(c.len0_2), dux, duy, duz,
+                      h * (own.q.x + fetch(s.tx, j, run)), h * (own.q.y + fetch(s.ty, j, run)),
+                      h * (own.q.z + fetch(s.tz, j, run)));
+  }
 }
 
 // Where the neighbours of slot k of the batch at particle i are, and whether the slot is bulk
@@ -91,8 +168,8 @@ inline BondView<Real> masks_for_this_width(BondView<Real> bonds) {
   return bonds;
 }
 
-template <Kinematics K, class Real>
-inline Batch<Real> inverse_length2(const BondKinematics<Batch<Real>>& b, const SlotConstants<Real>& c) {
+template <Kinematics K, class Bond, class Real>
+inline Batch<Real> inverse_length2(const Bond& b, const SlotConstants<Real>& c) {
   if constexpr (K == Kinematics::finite)
     return fast_inverse(b.len2);
   else
@@ -100,15 +177,15 @@ inline Batch<Real> inverse_length2(const BondKinematics<Batch<Real>>& b, const S
 }
 
 // Pass 1, (7).
-template <Kinematics K, class Real>
-void hydrostatic_pass(const StateView<Real>& s, const BondView<Real>& table, std::size_t begin,
-                      std::size_t end, Real* sigma_m) {
+template <Kinematics K, class Real, class State>
+void hydrostatic_pass(const State& s, const BondView<Real>& table, std::size_t begin, std::size_t end,
+                      Real* sigma_m) {
   constexpr std::size_t W = lanes<Real>;
   const BondView<Real> bonds = masks_for_this_width(table);
   const Batch<Real> zero(Real(0));
   std::size_t i = begin;
   for (; i + W <= end; i += W) {
-    const Own<Real> own = load_own<K>(s, i);
+    const auto own = load_own<K>(s, i);
     Batch<Real> sum = zero;
     for (int k = 0; k < bonds.slots; ++k) {
       const std::size_t at = std::size_t(k) * bonds.stride + i;
@@ -128,18 +205,19 @@ void hydrostatic_pass(const StateView<Real>& s, const BondView<Real>& table, std
   scalar::hydrostatic_pass<K>(s, bonds, i, end, sigma_m);
 }
 
-// Pass 2, (8)-(14).
-template <Kinematics K, class Real>
-void force_pass(const StateView<Real>& s, const BondView<Real>& table, const Real* sigma_m, std::size_t begin,
-                std::size_t end, Real* fx, Real* fy, Real* torque) {
+// Pass 2, (8)-(14), for the whole batches of [begin, end): store(i, sum) writes the lanes of the
+// batch at i; returns where the batches end (the remainder is the scalar twin's).
+template <Kinematics K, class Real, class State, class Store>
+std::size_t force_pass_with(const State& s, const BondView<Real>& table, const Real* sigma_m,
+                            std::size_t begin, std::size_t end, const Store& store_sum) {
   constexpr std::size_t W = lanes<Real>;
   const BondView<Real> bonds = masks_for_this_width(table);
   const Batch<Real> zero(Real(0));
   std::size_t i = begin;
   for (; i + W <= end; i += W) {
-    const Own<Real> own = load_own<K>(s, i);
+    const auto own = load_own<K>(s, i);
     const Batch<Real> p_i = load(sigma_m + i);
-    BondForce<Batch<Real>> sum{zero, zero, zero};
+    auto sum = zero_force(s, zero);
     for (int k = 0; k < bonds.slots; ++k) {
       const std::size_t at = std::size_t(k) * bonds.stride + i;
       const SlotConstants<Real>& c = bonds.slot[k];
@@ -153,23 +231,45 @@ void force_pass(const StateView<Real>& s, const BondView<Real>& table, const Rea
       if (!a.present) hyd = xsimd::select(g != zero, hyd, zero);
       add_bond_force(b, kd, hyd, sum);
     }
-    store(fx + i, sum.x);
-    store(fy + i, sum.y);
-    store(torque + i, sum.torque);
+    store_sum(i, sum);
   }
-  scalar::force_pass<K>(s, bonds, sigma_m, i, end, fx, fy, torque);
+  return i;
 }
 
-// (18)-(19), von Mises stress.
 template <Kinematics K, class Real>
-void von_mises_pass(const StateView<Real>& s, const BondView<Real>& table, std::size_t begin, std::size_t end,
-                    Real cross, Real* von_mises) {
+void force_pass(const StateView<Real>& s, const BondView<Real>& table, const Real* sigma_m, std::size_t begin,
+                std::size_t end, Real* fx, Real* fy, Real* torque) {
+  const std::size_t i = force_pass_with<K>(s, table, sigma_m, begin, end,
+                                           [&](std::size_t at, const BondForce<Batch<Real>>& sum) {
+                                             store(fx + at, sum.x);
+                                             store(fy + at, sum.y);
+                                             store(torque + at, sum.torque);
+                                           });
+  scalar::force_pass<K>(s, masks_for_this_width(table), sigma_m, i, end, fx, fy, torque);
+}
+
+template <Kinematics K, class Real>
+void force_pass(const StateView3<Real>& s, const BondView<Real>& table, const ForceView3<Real>& out,
+                std::size_t begin, std::size_t end) {
+  const std::size_t i = force_pass_with<K>(
+      s, table, out.sigma_m, begin, end, [&](std::size_t at, const BondForce3<Batch<Real>>& sum) {
+        store(out.fx + at, sum.x), store(out.fy + at, sum.y), store(out.fz + at, sum.z);
+        store(out.tx + at, sum.tx), store(out.ty + at, sum.ty), store(out.tz + at, sum.tz);
+      });
+  scalar::force_pass<K>(s, masks_for_this_width(table), out, i, end);
+}
+
+// (18)-(19), von Mises stress, for the whole batches of [begin, end): the weighted mean of the
+// bonds' bond_vm(b, scale); returns where the batches end (the remainder is the scalar twin's).
+template <Kinematics K, class Real, class State, class BondVonMises>
+std::size_t von_mises_pass_with(const State& s, const BondView<Real>& table, std::size_t begin,
+                                std::size_t end, Real* von_mises, const BondVonMises& bond_vm) {
   constexpr std::size_t W = lanes<Real>;
   const BondView<Real> bonds = masks_for_this_width(table);
-  const Batch<Real> zero(Real(0)), three(Real(3)), cross_weight(cross);
+  const Batch<Real> zero(Real(0));
   std::size_t i = begin;
   for (; i + W <= end; i += W) {
-    const Own<Real> own = load_own<K>(s, i);
+    const auto own = load_own<K>(s, i);
     Batch<Real> sum = zero;
     for (int k = 0; k < bonds.slots; ++k) {
       const std::size_t at = std::size_t(k) * bonds.stride + i;
@@ -178,15 +278,35 @@ void von_mises_pass(const StateView<Real>& s, const BondView<Real>& table, std::
       const auto b = bond_at<K>(s, c, a.index, a.run, own);
       const Batch<Real> g = a.unit ? Batch<Real>(Real(1)) : load_factor<Real>(bonds.pair_factor + at);
       const Batch<Real> scale = g * Batch<Real>(c.bond_stress) * inverse_length2<K>(b, c);
-      const Batch<Real> stretch = stretch_times_length(b) * scale;
-      const Batch<Real> snx = stretch * b.rx, sny = stretch * b.ry;
-      const Batch<Real> ss = shear_times_length(b) * scale * xsimd::sqrt(b.len2);
-      const Batch<Real> vm = xsimd::sqrt(snx * snx + sny * sny - cross_weight * snx * sny + three * ss * ss);
-      sum = xsimd::fma(Batch<Real>(c.vm_weight), vm, sum);  // a missing bond has g = 0: vm = 0
+      sum = xsimd::fma(Batch<Real>(c.vm_weight), bond_vm(b, scale), sum);  // a missing bond has g = 0: vm = 0
     }
     store(von_mises + i, sum);
   }
-  scalar::von_mises_pass<K>(s, bonds, i, end, cross, von_mises);
+  return i;
+}
+
+template <Kinematics K, class Real>
+void von_mises_pass(const StateView<Real>& s, const BondView<Real>& table, std::size_t begin, std::size_t end,
+                    Real cross, Real* von_mises) {
+  const Batch<Real> three(Real(3)), cross_weight(cross);
+  const std::size_t i = von_mises_pass_with<K>(
+      s, table, begin, end, von_mises, [&](const BondKinematics<Batch<Real>>& b, const Batch<Real>& scale) {
+        const Batch<Real> stretch = stretch_times_length(b) * scale;
+        const Batch<Real> snx = stretch * b.rx, sny = stretch * b.ry;
+        const Batch<Real> ss = shear_times_length(b) * scale * xsimd::sqrt(b.len2);
+        return xsimd::sqrt(snx * snx + sny * sny - cross_weight * snx * sny + three * ss * ss);
+      });
+  scalar::von_mises_pass<K>(s, masks_for_this_width(table), i, end, cross, von_mises);
+}
+
+template <Kinematics K, class Real>
+void von_mises_pass(const StateView3<Real>& s, const BondView<Real>& table, std::size_t begin,
+                    std::size_t end, Real* von_mises) {
+  const std::size_t i = von_mises_pass_with<K>(
+      s, table, begin, end, von_mises, [](const BondKinematics3<Batch<Real>>& b, const Batch<Real>& scale) {
+        return bond_von_mises(b, scale);
+      });
+  scalar::von_mises_pass<K>(s, masks_for_this_width(table), i, end, von_mises);
 }
 
 }  // namespace simd

@@ -14,7 +14,7 @@
 #include <cstdint>
 
 #include "kernels/bond_model.h"
-#include "kernels/force_kernels_3d_simd.h"
+#include "kernels/force_kernels_simd.h"
 #include "kernels/integrate_kernel.h"
 
 namespace mpstopo::kernels {

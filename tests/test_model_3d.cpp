@@ -12,7 +12,7 @@
 #include "engine/model/force_evaluator_3d.h"
 #include "engine/model/simd_dispatch.h"
 #include "engine/solve/time_integration_3d.h"
-#include "kernels/force_kernels_3d_scalar.h"
+#include "kernels/force_kernels_scalar.h"
 #include "tests/test_support_3d.h"
 
 using namespace mpstopo;

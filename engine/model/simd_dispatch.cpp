@@ -7,7 +7,6 @@
 #include <xsimd/xsimd.hpp>
 
 #include "engine/model/errors.h"
-#include "kernels/force_kernels_3d_scalar.h"
 #include "kernels/force_kernels_scalar.h"
 
 namespace mpstopo {

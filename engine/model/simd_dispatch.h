@@ -38,7 +38,8 @@ struct SimdKernels {
   void (*integrate)(const kernels::IntegrateView<Real>&, const kernels::IntegrateConstants<Real>&,
                     std::size_t begin, std::size_t end) = nullptr;
 
-  // The cubic lattice's passes (kernels/force_kernels_3d_simd.h), indexed the same way.
+  // The cubic lattice's passes (kernels/force_kernels_simd.h, written once for both lattices), indexed the
+  // same way.
   using StateView3 = kernels::StateView3<Real>;
   using ForceView3 = kernels::ForceView3<Real>;
   void (*quaternions)(const Real* tx, const Real* ty, const Real* tz, std::size_t begin, std::size_t end,

@@ -6,7 +6,6 @@
 #include <type_traits>
 
 #include "engine/model/simd_dispatch.h"
-#include "kernels/force_kernels_3d_simd.h"
 #include "kernels/force_kernels_simd.h"
 #include "kernels/integrate_kernel.h"
 
