@@ -8,8 +8,9 @@
 // simp3d/...: the 3D SIMP reference (tools/reference/simp_3d.h) on the same cantilever, 2n x n x n
 // bricks, volume 0.3, the same filter radius in elements, the nodes of the back face clamped and
 // the load on the free end's lower edge; its CHOLMOD on one BLAS thread as mpstopo's direct solves.
-// n = 16; 32 with MPSTOPO_BENCH_LONG=1 (at 64, 1.6 million unknowns, each iteration's
-// factorisation would not fit the 20 minutes of the whole mpstopo design).
+// n = 16; 32 with MPSTOPO_BENCH_LONG=1. simp3d_iterations/...: its first three iterations only, for
+// the time of an iteration where the whole run is out of reach: n = 16; 32 and 64 (1.6 million
+// unknowns) with MPSTOPO_BENCH_LONG=1.
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
@@ -72,9 +73,8 @@ void design3d(benchmark::State& state) {
   }
 }
 
-void simp3d(benchmark::State& state) {
-  limit_blas_to_one_thread();
-  const int n = int(state.range(0));
+// The SIMP reference's problem for the 2n x n x n cantilever.
+reference::SimpProblem3 simp_cantilever(int n) {
   reference::SimpProblem3 p;
   p.nx = 2 * n, p.ny = n, p.nz = n;
   p.volume_fraction = 0.3;
@@ -83,6 +83,15 @@ void simp3d(benchmark::State& state) {
     for (int j = 0; j <= n; ++j) p.clamped_nodes.push_back({0, j, k});
   for (int k = 0; k <= n; ++k)
     p.point_loads.push_back({{2 * n, 0, k}, {0, (k == 0 || k == n ? -0.5 : -1.0) / n, 0}});
+  return p;
+}
+
+// The whole SIMP design, or with `iterations` > 0 only that many of its iterations (their time, where
+// the whole run would take hours: each iteration factorises the stiffness anew).
+void simp3d(benchmark::State& state, int iterations) {
+  limit_blas_to_one_thread();
+  reference::SimpProblem3 p = simp_cantilever(int(state.range(0)));
+  if (iterations > 0) p.max_iterations = iterations;
   for (auto _ : state) {
     const auto start = std::chrono::steady_clock::now();
     const reference::SimpResult3 r = reference::solve_simp(p);
@@ -102,10 +111,15 @@ const bool registered = [] {
   b->ArgName("n")->Arg(16);
   if (long_runs()) b->Arg(32)->Arg(64);
   b->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
-  auto* reference = benchmark::RegisterBenchmark("simp3d/cantilever", simp3d);
+  auto* reference = benchmark::RegisterBenchmark("simp3d/cantilever", simp3d, 0);
   reference->ArgName("n")->Arg(16);
   if (long_runs()) reference->Arg(32);
   reference->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
+  // Three iterations: the time of one at the sizes where the whole run is out of reach.
+  auto* iterations = benchmark::RegisterBenchmark("simp3d_iterations/cantilever", simp3d, 3);
+  iterations->ArgName("n")->Arg(16);
+  if (long_runs()) iterations->Arg(32)->Arg(64);
+  iterations->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
   return true;
 }();
 
