@@ -15,6 +15,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <exception>
 
 #include "bench/long_runs.h"
 #include "bench/stage_counters.h"
@@ -94,7 +95,13 @@ void simp3d(benchmark::State& state, int iterations) {
   if (iterations > 0) p.max_iterations = iterations;
   for (auto _ : state) {
     const auto start = std::chrono::steady_clock::now();
-    const reference::SimpResult3 r = reference::solve_simp(p);
+    reference::SimpResult3 r;
+    try {
+      r = reference::solve_simp(p);
+    } catch (const std::exception& e) {  // at 128 x 64 x 64 CHOLMOD runs out of memory
+      state.SkipWithError(e.what());
+      break;
+    }
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     state.PauseTiming();
     state.counters["cells"] = double(p.nx) * p.ny * p.nz;

@@ -4,6 +4,7 @@
 #include <Eigen/UmfPackSupport>
 
 #include "engine/solve/blas_threads.h"
+#include "engine/solve/cholmod_factorise.h"
 
 namespace mpstopo {
 
@@ -32,8 +33,7 @@ bool SparseSolver::factor(const SparseTransposed& kt, bool symmetric) {
   if (symmetric) {
     // A held body has a positive definite K; a mechanism makes it singular and the Cholesky
     // factorisation reports it.
-    f.cholesky.compute(kt);
-    return f.cholesky.info() == Eigen::Success;
+    return factorise_checked(f.cholesky, kt);
   }
   f.k = kt.transpose();
   f.lu.compute(f.k);

@@ -6,7 +6,10 @@
 #include <algorithm>
 #include <cmath>
 #include <numeric>
+#include <stdexcept>
+#include <string>
 
+#include "engine/solve/cholmod_factorise.h"
 #include "tools/reference/optimality_criteria.h"
 
 namespace mpstopo::reference {
@@ -84,8 +87,13 @@ std::pair<Eigen::VectorXd, double> solve(const SimpProblem& pr, const Matrix8& k
     for (int c = 0; c < 2; ++c)
       if (const int e = eq[std::size_t(2 * mesh.node(n[0], n[1]) + c)]; e >= 0) f[e] += force[std::size_t(c)];
   // CHOLMOD's supernodal Cholesky, as the published code's sparse solve in Octave uses.
-  Eigen::CholmodSupernodalLLT<Eigen::SparseMatrix<double>> llt(k);
+  Eigen::CholmodSupernodalLLT<Eigen::SparseMatrix<double>> llt;
+  if (!factorise_checked(llt, k))
+    throw std::runtime_error("SIMP reference: CHOLMOD could not factorise the stiffness of " +
+                             std::to_string(free) + " unknowns (out of memory, or not positive definite)");
   const Eigen::VectorXd uf = llt.solve(f);
+  if (llt.info() != Eigen::Success || !uf.allFinite())
+    throw std::runtime_error("SIMP reference: the solve of " + std::to_string(free) + " unknowns failed");
   Eigen::VectorXd u = Eigen::VectorXd::Zero(dofs);
   for (int d = 0; d < dofs; ++d)
     if (eq[std::size_t(d)] >= 0) u[d] = uf[eq[std::size_t(d)]];

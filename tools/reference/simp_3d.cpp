@@ -5,7 +5,10 @@
 #include <Eigen/CholmodSupport>
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
+#include <string>
 
+#include "engine/solve/cholmod_factorise.h"
 #include "tools/reference/optimality_criteria.h"
 
 namespace mpstopo::reference {
@@ -90,8 +93,13 @@ std::pair<Eigen::VectorXd, double> solve(const SimpProblem3& pr, const Matrix24&
     for (int c = 0; c < 3; ++c)
       if (const int e = eq[std::size_t(3 * mesh.node(n[0], n[1], n[2]) + c)]; e >= 0)
         f[e] += force[std::size_t(c)];
-  Eigen::CholmodSupernodalLLT<Eigen::SparseMatrix<double>> llt(k);
+  Eigen::CholmodSupernodalLLT<Eigen::SparseMatrix<double>> llt;
+  if (!factorise_checked(llt, k))
+    throw std::runtime_error("3D SIMP reference: CHOLMOD could not factorise the stiffness of " +
+                             std::to_string(free) + " unknowns (out of memory, or not positive definite)");
   const Eigen::VectorXd uf = llt.solve(f);
+  if (llt.info() != Eigen::Success || !uf.allFinite())
+    throw std::runtime_error("3D SIMP reference: the solve of " + std::to_string(free) + " unknowns failed");
   Eigen::VectorXd u = Eigen::VectorXd::Zero(dofs);
   for (int d = 0; d < dofs; ++d)
     if (eq[std::size_t(d)] >= 0) u[d] = uf[eq[std::size_t(d)]];
