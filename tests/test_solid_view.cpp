@@ -4,10 +4,12 @@
 #include <doctest/doctest.h>
 #include <png.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <random>
 #include <set>
 
 #include "engine/io/body_pictures.h"
@@ -173,4 +175,93 @@ TEST_CASE("solid view: the picture holds the block's three shades of its colour"
   }
   // And the load's arrow, in red.
   CHECK(count[{214, 39, 40}] > 50);
+}
+
+TEST_CASE("solid view: drawing the faces far to near shows the nearest cell everywhere") {
+  // The painter's order is exact for cells on the lattice: at every point of the page the face
+  // drawn last is one of the cell that a ray from the eye meets first. Checked on random sets of
+  // unit cells from many directions, at a grid of points on the page (those within 1e-6 of a
+  // face's edge, or where two cells are met at the same depth, are passed over).
+  std::mt19937 rng(5);
+  std::bernoulli_distribution filled(0.5);
+  std::vector<std::int32_t> i, j, k;
+  for (int c = 0; c < 5; ++c)
+    for (int b = 0; b < 6; ++b)
+      for (int a = 0; a < 7; ++a)
+        if (filled(rng)) i.push_back(a), j.push_back(b), k.push_back(c);
+  const std::vector<std::uint8_t> surface = surface_faces(i, j, k);
+  std::vector<SolidCell> cells(i.size());
+  for (std::size_t q = 0; q < i.size(); ++q) {
+    cells[q].corners = cube_corners({i[q] + 0.5, j[q] + 0.5, k[q] + 0.5}, 1.0);
+    cells[q].surface_faces = surface[q];
+  }
+  // Strictly inside a convex quadrilateral of the page, by more than `margin`; `near` is set when
+  // the point is within the margin of one of its edges.
+  const auto inside = [](const std::array<std::array<double, 2>, 4>& p, double x, double y, bool& near) {
+    constexpr double margin = 1e-6;
+    int positive = 0, negative = 0;
+    for (int e = 0; e < 4; ++e) {
+      const auto& a = p[std::size_t(e)];
+      const auto& b = p[std::size_t((e + 1) % 4)];
+      const double length = std::hypot(b[0] - a[0], b[1] - a[1]);
+      const double side = ((b[0] - a[0]) * (y - a[1]) - (b[1] - a[1]) * (x - a[0])) / length;
+      if (std::abs(side) < margin) near = true;
+      positive += side > margin, negative += side < -margin;
+    }
+    return positive == 4 || negative == 4;
+  };
+  std::size_t checked = 0, wrong = 0;
+  for (const double azimuth : {0.3, 0.5236, 1.1, 2.0, 3.5, 5.0})
+    for (const double elevation : {-0.5, 0.2, 0.4363, 0.9}) {
+      const ViewBasis view = ViewBasis::oblique(azimuth, elevation);
+      const std::vector<ViewFace> faces = visible_faces(cells, view);
+      double lo[2] = {HUGE_VAL, HUGE_VAL}, hi[2] = {-HUGE_VAL, -HUGE_VAL};
+      for (const ViewFace& f : faces)
+        for (const auto& c : f.corners)
+          for (int a = 0; a < 2; ++a)
+            lo[a] = std::min(lo[a], c[std::size_t(a)]), hi[a] = std::max(hi[a], c[std::size_t(a)]);
+      constexpr int samples = 80;
+      for (int sx = 0; sx < samples; ++sx)
+        for (int sy = 0; sy < samples; ++sy) {
+          const double x = lo[0] + (hi[0] - lo[0]) * (sx + 0.5) / samples;
+          const double y = lo[1] + (hi[1] - lo[1]) * (sy + 0.5) / samples;
+          bool near = false;
+          std::size_t painted = cells.size();
+          for (const ViewFace& f : faces)
+            if (inside(f.corners, x, y, near)) painted = f.cell;
+          // The ray x right + y up + t eye: each cube it crosses, entered at the largest t of its
+          // slabs' far ends; the nearest cell is the one entered at the largest t.
+          std::size_t truth = cells.size();
+          double best = -HUGE_VAL, second = -HUGE_VAL;
+          const std::array<double, 3> origin{x * view.right[0] + y * view.up[0],
+                                             x * view.right[1] + y * view.up[1],
+                                             x * view.right[2] + y * view.up[2]};
+          for (std::size_t q = 0; q < cells.size(); ++q) {
+            double enter = HUGE_VAL, leave = -HUGE_VAL;
+            const double low[3] = {double(i[q]), double(j[q]), double(k[q])};
+            for (int a = 0; a < 3; ++a) {
+              const double d = view.eye[std::size_t(a)], o = origin[std::size_t(a)];
+              if (std::abs(d) < 1e-12) {
+                if (o <= low[a] || o >= low[a] + 1) enter = -HUGE_VAL, leave = HUGE_VAL;
+                continue;
+              }
+              const double t0 = (low[a] - o) / d, t1 = (low[a] + 1 - o) / d;
+              enter = std::min(enter, std::max(t0, t1)), leave = std::max(leave, std::min(t0, t1));
+            }
+            if (!(enter > leave)) continue;  // the ray misses the cube
+            if (enter > best)
+              second = best, best = enter, truth = q;
+            else
+              second = std::max(second, enter);
+          }
+          if (near || (truth < cells.size() && best - second < 1e-9)) continue;
+          if (painted == cells.size() && truth == cells.size()) continue;
+          ++checked;
+          if (painted != truth) ++wrong;
+        }
+    }
+  MESSAGE(cells.size() << " cells, " << checked << " points of the page from 24 directions, " << wrong
+                       << " showing a cell behind the nearest");
+  CHECK(checked > 50000);
+  CHECK(wrong == 0);
 }
