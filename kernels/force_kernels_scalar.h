@@ -20,6 +20,7 @@
 #include "kernels/kernel_views.h"
 
 namespace mpstopo::kernels {
+inline namespace MPSTOPO_KERNEL_ABI {
 
 // The force and torque a particle's bonds sum to, on each lattice, from zero.
 template <class T, class Real>
@@ -31,7 +32,6 @@ inline BondForce3<T> zero_force(const StateView3<Real>&, const T& zero) {
   return {zero, zero, zero, zero, zero, zero};
 }
 
-inline namespace MPSTOPO_KERNEL_ABI {
 namespace scalar {
 
 // sin(theta/2) and 1 - cos(theta/2) = 2 sin^2(theta/4) per particle (finite kinematics).
