@@ -118,6 +118,7 @@ inline BondKinematics<Batch<Real>> bond_at(const StateView<Real>& s, const SlotC
                       Batch<Real>(Real(0.5)) * (own.a + fetch(s.theta, j, run)));
 }
 
+// The same on the cubic lattice, from the quaternions (finite) or the rotation vectors (small).
 template <Kinematics K, class Real>
 inline BondKinematics3<Batch<Real>> bond_at(const StateView3<Real>& s, const SlotConstants<Real>& c,
                                             const std::int32_t* j, bool run, const Own3<Real>& own) {
