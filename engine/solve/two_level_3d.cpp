@@ -125,6 +125,7 @@ bool TwoLevelPreconditioner3::build(const Body3<Real>& body, const DofMap3& dofs
     return 2;
   };
   std::vector<std::array<double, 6 * 27>> sums(aggregates);
+  std::vector<std::int8_t> sees(n);
   std::vector<Eigen::Triplet<double>> entries;
   Eigen::VectorXd v(dofs.count), w;
   const int colours = period * period * period;
@@ -137,6 +138,19 @@ bool TwoLevelPreconditioner3::build(const Body3<Real>& body, const DofMap3& dofs
     bool present = false;
     for (std::size_t a = 0; a < aggregates && !present; ++a) present = coloured(a);
     if (!present) continue;
+    // Which block offset each particle's row of K sees of this colour (0 .. 26), or -1: the
+    // colour's, not the mode's, so found once for its six products.
+    for_each_chunk(aggregates, [&](std::size_t begin, std::size_t end) {
+      for (std::size_t b = begin; b < end; ++b)
+        for (std::uint32_t m = member_start_[b]; m < member_start_[b + 1]; ++m) {
+          const std::size_t q = members_[m];
+          int o[3];
+          for (int d = 0; d < 3; ++d) o[d] = reached(q, b, d, want[d]);
+          sees[q] = o[0] == 2 || o[1] == 2 || o[2] == 2
+                        ? std::int8_t(-1)
+                        : std::int8_t(((o[2] + 1) * 3 + o[1] + 1) * 3 + o[0] + 1);
+        }
+    });
     for (int mode = 0; mode < 6; ++mode) {
       v.setZero();
       for_each_chunk(n, [&](std::size_t begin, std::size_t end) {
@@ -157,10 +171,8 @@ bool TwoLevelPreconditioner3::build(const Body3<Real>& body, const DofMap3& dofs
           sum.fill(0.0);
           for (std::uint32_t m = member_start_[b]; m < member_start_[b + 1]; ++m) {
             const std::size_t q = members_[m];
-            int o[3];
-            for (int d = 0; d < 3; ++d) o[d] = reached(q, b, d, want[d]);
-            if (o[0] == 2 || o[1] == 2 || o[2] == 2) continue;  // its row of K meets no coloured cell
-            double* s = &sum[std::size_t(6 * (((o[2] + 1) * 3 + o[1] + 1) * 3 + o[0] + 1))];
+            if (sees[q] < 0) continue;  // its row of K meets no coloured cell
+            double* s = &sum[std::size_t(6 * sees[q])];
             for (int row = 0; row < 6; ++row) {
               double t[6];
               mode_at(row, &arm_[3 * q], t);
