@@ -50,6 +50,36 @@ std::set<std::array<int, 3>> read_cells(const std::string& file) {
   return cells;
 }
 
+// What both lattices' analyses print first: the run, and the engine's external work.
+template <class B>
+nlohmann::json analysis(const Scene& scene, const std::string& design, const B& body, Kinematics kinematics,
+                        const StaticResult& r) {
+  nlohmann::json out;
+  out["scene"] = scene.source;
+  out["design"] = design;
+  out["particles"] = body.size();
+  out["kinematics"] = word_of(kinematics);
+  out["converged"] = r.converged;
+  out["work"] = load_work(body);
+  return out;
+}
+
+// CalculiX's probe displacements: `fe` lists the cells of every probe, probe after probe; each
+// probe's mean of the first `components` of theirs.
+template <class Displacements>
+void add_calculix_probes(nlohmann::json& out, const std::vector<ProbeSelection>& probes,
+                         const Displacements& fe, std::size_t components) {
+  std::size_t at = 0;
+  for (const ProbeSelection& probe : probes) {
+    std::vector<double> sum(components, 0.0);
+    const std::size_t count = probe.particles.size();
+    for (std::size_t q = 0; q < count; ++q, ++at)
+      for (std::size_t a = 0; a < components; ++a) sum[a] += fe[at][a];
+    for (double& v : sum) v /= double(count);
+    out["calculix"]["probes"][probe.name] = sum;
+  }
+}
+
 // The 3D counterpart of main's analysis: the design on the cubic lattice, and by C3D20R bricks.
 int evaluate_3d(const Scene& scene, const std::set<std::array<int, 3>>& cells, const std::string& design,
                 bool use_calculix, const std::filesystem::path& work) {
@@ -64,13 +94,7 @@ int evaluate_3d(const Scene& scene, const std::set<std::array<int, 3>>& cells, c
   StaticSettings s = scene.solver.statics;
   s.kinematics = scene.solver.kinematics();
   const StaticResult r = solve_static(body, s);
-  nlohmann::json out;
-  out["scene"] = scene.source;
-  out["design"] = design;
-  out["particles"] = body.size();
-  out["kinematics"] = word_of(s.kinematics);
-  out["converged"] = r.converged;
-  out["work"] = load_work(body);
+  nlohmann::json out = analysis(scene, design, body, s.kinematics, r);
   for (const auto& probe : probes) out["probes"][probe.name] = mean_displacement(body, probe.particles);
   if (use_calculix) {
     calculix::SolidModel m;
@@ -87,20 +111,9 @@ int evaluate_3d(const Scene& scene, const std::set<std::array<int, 3>>& cells, c
       if (p.load_x[q] != 0 || p.load_y[q] != 0 || p.load_z[q] != 0)
         m.loads.push_back({c, {p.load_x[q], p.load_y[q], p.load_z[q]}});
     }
-    std::vector<std::size_t> probe_start;
-    for (const auto& probe : probes) {
-      probe_start.push_back(m.probes.size());
+    for (const auto& probe : probes)
       for (std::size_t q : probe.particles) m.probes.push_back({p.i[q], p.j[q], p.k[q]});
-    }
-    const auto fe = calculix::solve(m, work, "design");
-    for (std::size_t k = 0; k < probes.size(); ++k) {
-      std::array<double, 3> mean{0, 0, 0};
-      const std::size_t count = probes[k].particles.size();
-      for (std::size_t q = 0; q < count; ++q)
-        for (int a = 0; a < 3; ++a)
-          mean[std::size_t(a)] += fe[probe_start[k] + q][std::size_t(a)] / double(count);
-      out["calculix"]["probes"][probes[k].name] = mean;
-    }
+    add_calculix_probes(out, probes, calculix::solve(m, work, "design"), 3);
   }
   std::cout << out.dump(2) << '\n';
   return r.converged ? 0 : 1;
@@ -125,10 +138,11 @@ int main(int argc, char** argv) {
       const std::string a = argv[k];
       if (a == "--calculix")
         use_calculix = true;
-      else if (a == "--kinematics" && k + 1 < argc)
-        scene.solver.set_kinematics(std::string(argv[++k]) == "small" ? Kinematics::small
-                                                                      : Kinematics::finite);
-      else if (a == "--work" && k + 1 < argc)
+      else if (a == "--kinematics" && k + 1 < argc) {
+        const std::string w = argv[++k];
+        if (w != "small" && w != "finite") throw InputError("--kinematics takes small or finite, not " + w);
+        scene.solver.set_kinematics(w == "small" ? Kinematics::small : Kinematics::finite);
+      } else if (a == "--work" && k + 1 < argc)
         work = argv[++k];
       else
         throw InputError("unknown argument " + a);
@@ -145,13 +159,7 @@ int main(int argc, char** argv) {
     s.kinematics = scene.solver.kinematics();
     s.tolerance = scene.solver.statics.tolerance;
     const StaticResult r = solve_static(body, s);
-    nlohmann::json out;
-    out["scene"] = scene.source;
-    out["design"] = argv[2];
-    out["particles"] = body.size();
-    out["kinematics"] = word_of(s.kinematics);
-    out["converged"] = r.converged;
-    out["work"] = load_work(body);
+    nlohmann::json out = analysis(scene, argv[2], body, s.kinematics, r);
     for (const auto& probe : probes) {
       const auto d = probe_displacement(body, probe);
       out["probes"][probe.name] = {d[0], d[1]};
@@ -172,20 +180,10 @@ int main(int argc, char** argv) {
         if (body.particles.load_x[p] != 0 || body.particles.load_y[p] != 0)
           m.loads.push_back({c, body.particles.load_x[p], body.particles.load_y[p]});
       }
-      std::vector<std::size_t> probe_start;
-      for (const auto& probe : probes) {
-        probe_start.push_back(m.probes.size());
+      for (const auto& probe : probes)
         for (std::size_t q : probe.particles) m.probes.push_back({body.particles.i[q], body.particles.j[q]});
-      }
       const calculix::Result fe = calculix::solve(m, work, "design");
-      for (std::size_t k = 0; k < probes.size(); ++k) {
-        double x = 0, y = 0;
-        const std::size_t count = probes[k].particles.size();
-        for (std::size_t q = 0; q < count; ++q)
-          x += fe.probe_displacement[probe_start[k] + q][0],
-              y += fe.probe_displacement[probe_start[k] + q][1];
-        out["calculix"]["probes"][probes[k].name] = {x / double(count), y / double(count)};
-      }
+      add_calculix_probes(out, probes, fe.probe_displacement, 2);
       out["calculix"]["strain_energy"] = fe.strain_energy;
     }
     std::cout << out.dump(2) << '\n';
