@@ -53,8 +53,11 @@ struct BondForce {
 
 inline namespace MPSTOPO_KERNEL_ABI {
 
-// 1 / x and 1 / sqrt(x). Exact here; the SIMD kernels overload them for batches with the
-// instruction set's reciprocal estimates refined to full precision (kernels/simd_ops.h).
+// 1 / x and 1 / sqrt(x), exact, for every value type. Where the SIMD kernels invert a batch
+// themselves (1 / |r|^2, 1 / |r|) they call simd::fast_inverse and fast_inverse_sqrt instead, the
+// instruction set's estimates refined to full precision (kernels/simd_ops.h); the 3D bond's
+// quaternion scale keeps this division in every kernel (measured: the estimate there left the 3D
+// kernel's speed as it was).
 template <class T>
 inline T inverse(const T& x) {
   return T(1) / x;

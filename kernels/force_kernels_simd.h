@@ -3,8 +3,10 @@
 // one particle per lane, and like them written once over the state view (the lattice's bond_at and
 // force type). A lane reads slot k of its own particle. The neighbours of a batch are loaded with
 // one plain load when they are a contiguous run (in a row-major lattice, all but the batches at row
-// ends and surfaces) and gathered otherwise; a missing bond (pair factor 0) is masked out. 1 / |r|^2
-// and 1 / |r| come from the instruction set's estimates refined to full precision.
+// ends and surfaces), with one plain load and the missing lanes given their own particle's values
+// when the present ones are (row ends and flat surfaces), and gathered otherwise; a missing bond
+// (pair factor 0) is masked out. 1 / |r|^2 and 1 / |r| come from the instruction set's estimates
+// refined to full precision.
 //
 // Ranges are processed in whole batches and the remainder by the scalar twin, so a particle's
 // result does not depend on where a thread's range begins, as long as ranges start at
@@ -30,6 +32,23 @@ void half_angles(const Real* theta, std::size_t begin, std::size_t end, Real* ha
   }
   scalar::half_angles(theta, i, end, half_sin, half_vers);
 }
+
+// How a batch reads a column at its neighbours in one slot: gathered (a missing bond's index is its
+// own particle), one plain load of a run, or one plain load of a partial run whose lanes outside
+// `keep` take the lane's own value, which is what the gather would have read.
+template <class Real>
+struct Neighbours {
+  const std::int32_t* index;  // the lanes' neighbours, or the first of a run
+  bool run;
+  bool masked;
+  typename Batch<Real>::batch_bool_type keep;
+
+  MPSTOPO_KERNEL_INLINE Batch<Real> operator()(const Real* base, const Batch<Real>& own) const {
+    if (!run) return gather(base, index);
+    const Batch<Real> v = load(base + index[0]);
+    return masked ? xsimd::select(keep, v, own) : v;
+  }
+};
 
 // What a lane needs of its own particle on the square lattice: displacement, and the half-angle
 // sine and versine (finite) or the rotation (small).
@@ -107,34 +126,33 @@ inline Own3<Real> load_own(const StateView3<Real>& s, std::size_t i) {
 // first of them for a contiguous run).
 template <Kinematics K, class Real>
 inline BondKinematics<Batch<Real>> bond_at(const StateView<Real>& s, const SlotConstants<Real>& c,
-                                           const std::int32_t* j, bool run, const Own<Real>& own) {
-  const Batch<Real> dux = fetch(s.ux, j, run) - own.ux;
-  const Batch<Real> duy = fetch(s.uy, j, run) - own.uy;
+                                           const Neighbours<Real>& at, const Own<Real>& own) {
+  const Batch<Real> dux = at(s.ux, own.ux) - own.ux;
+  const Batch<Real> duy = at(s.uy, own.uy) - own.uy;
   if constexpr (K == Kinematics::finite)
-    return finite_bond(Batch<Real>(c.r0x), Batch<Real>(c.r0y), dux, duy, own.a, own.b,
-                       fetch(s.half_sin, j, run), fetch(s.half_vers, j, run));
+    return finite_bond(Batch<Real>(c.r0x), Batch<Real>(c.r0y), dux, duy, own.a, own.b, at(s.half_sin, own.a),
+                       at(s.half_vers, own.b));
   else
     return small_bond(Batch<Real>(c.r0x), Batch<Real>(c.r0y), Batch<Real>(c.len0_2), dux, duy,
-                      Batch<Real>(Real(0.5)) * (own.a + fetch(s.theta, j, run)));
+                      Batch<Real>(Real(0.5)) * (own.a + at(s.theta, own.a)));
 }
 
 // The same on the cubic lattice, from the quaternions (finite) or the rotation vectors (small).
 template <Kinematics K, class Real>
 inline BondKinematics3<Batch<Real>> bond_at(const StateView3<Real>& s, const SlotConstants<Real>& c,
-                                            const std::int32_t* j, bool run, const Own3<Real>& own) {
+                                            const Neighbours<Real>& at, const Own3<Real>& own) {
   using B = Batch<Real>;
-  const B dux = fetch(s.ux, j, run) - own.ux;
-  const B duy = fetch(s.uy, j, run) - own.uy;
-  const B duz = fetch(s.uz, j, run) - own.uz;
+  const B dux = at(s.ux, own.ux) - own.ux;
+  const B duy = at(s.uy, own.uy) - own.uy;
+  const B duz = at(s.uz, own.uz) - own.uz;
   if constexpr (K == Kinematics::finite) {
-    const Quaternion<B> qj{fetch(s.qw, j, run), fetch(s.qx, j, run), fetch(s.qy, j, run),
-                           fetch(s.qz, j, run)};
+    const Quaternion<B> qj{at(s.qw, own.q.w), at(s.qx, own.q.x), at(s.qy, own.q.y), at(s.qz, own.q.z)};
     return finite_bond(B(c.r0x), B(c.r0y), B(c.r0z), dux, duy, duz, own.q, qj);
   } else {
     const B h(Real(0.5));
     return small_bond(B(c.r0x), B(c.r0y), B(c.r0z), B(c.len0_2), dux, duy, duz,
-                      h * (own.q.x + fetch(s.tx, j, run)), h * (own.q.y + fetch(s.ty, j, run)),
-                      h * (own.q.z + fetch(s.tz, j, run)));
+                      h * (own.q.x + at(s.tx, own.q.x)), h * (own.q.y + at(s.ty, own.q.y)),
+                      h * (own.q.z + at(s.tz, own.q.z)));
   }
 }
 
@@ -145,10 +163,12 @@ struct SlotAccess {
   bool run;                   // contiguous: index[0], index[0] + 1, ...
   bool present;               // every lane has the bond: no masking needed
   bool unit;                  // present, and every pair factor is 1
+  bool masked = false;        // a partial run: the lanes without the bond read their own particle
 };
 
 template <class Real>
-inline SlotAccess slot_access(const BondView<Real>& bonds, std::size_t i, int k, std::size_t at) {
+MPSTOPO_KERNEL_INLINE SlotAccess slot_access(const BondView<Real>& bonds, std::size_t i, int k,
+                                             std::size_t at) {
   if (!bonds.runs) {
     // Tested here on the indices alone, which says nothing of presence: a missing bond points
     // at its own particle, and a batch of those is contiguous too.
@@ -156,16 +176,29 @@ inline SlotAccess slot_access(const BondView<Real>& bonds, std::size_t i, int k,
     return {j, contiguous<Real>(j), false, false};
   }
   const std::size_t b = i / lanes<Real>;
+  const std::int32_t* start = bonds.run_start + b * std::size_t(bonds.slots) + std::size_t(k);
   const bool run = (bonds.runs[b] >> k) & 1u;  // the table's runs are of present bonds
-  if (!run) return {bonds.neighbour + at, false, false, false};
-  return {bonds.run_start + b * std::size_t(bonds.slots) + std::size_t(k), true, true,
-          bool((bonds.unit[b] >> k) & 1u)};
+  if (!run) {
+    if (bonds.partial && ((bonds.partial[b] >> k) & 1u)) return {start, true, false, false, true};
+    return {bonds.neighbour + at, false, false, false};
+  }
+  return {start, true, true, bool((bonds.unit[b] >> k) & 1u)};
+}
+
+// The loads of slot k for a batch: the partial run's lanes to keep are those with a bond.
+template <class Real>
+MPSTOPO_KERNEL_INLINE Neighbours<Real> neighbours(const SlotAccess& a, const BondView<Real>& bonds,
+                                                  std::size_t at) {
+  Neighbours<Real> n{a.index, a.run, a.masked, {}};
+  if (a.masked) n.keep = load_factor<Real>(bonds.pair_factor + at) != Batch<Real>(Real(0));
+  return n;
 }
 
 // Batch masks found for another lane count say nothing about these batches: test each batch.
 template <class Real>
 inline BondView<Real> masks_for_this_width(BondView<Real> bonds) {
-  if (bonds.run_lanes != lanes<Real>) bonds.runs = nullptr, bonds.unit = nullptr, bonds.run_start = nullptr;
+  if (bonds.run_lanes != lanes<Real>)
+    bonds.runs = nullptr, bonds.unit = nullptr, bonds.run_start = nullptr, bonds.partial = nullptr;
   return bonds;
 }
 
@@ -192,7 +225,7 @@ void hydrostatic_pass(const State& s, const BondView<Real>& table, std::size_t b
       const std::size_t at = std::size_t(k) * bonds.stride + i;
       const SlotConstants<Real>& c = bonds.slot[k];
       const SlotAccess a = slot_access(bonds, i, k, at);
-      const auto b = bond_at<K>(s, c, a.index, a.run, own);
+      const auto b = bond_at<K>(s, c, neighbours(a, bonds, at), own);
       Batch<Real> strain;
       if constexpr (K == Kinematics::finite)
         strain = stretch_times_length(b) * fast_inverse_sqrt(b.len2) * Batch<Real>(c.inv_len0);
@@ -223,10 +256,11 @@ std::size_t force_pass_with(const State& s, const BondView<Real>& table, const R
       const std::size_t at = std::size_t(k) * bonds.stride + i;
       const SlotConstants<Real>& c = bonds.slot[k];
       const SlotAccess a = slot_access(bonds, i, k, at);
-      const auto b = bond_at<K>(s, c, a.index, a.run, own);
+      const Neighbours<Real> nb = neighbours(a, bonds, at);
+      const auto b = bond_at<K>(s, c, nb, own);
       const Batch<Real> g = a.unit ? Batch<Real>(Real(1)) : load_factor<Real>(bonds.pair_factor + at);
       const Batch<Real> kd = g * Batch<Real>(c.dev_stiffness);
-      const Batch<Real> p_j = fetch(sigma_m, a.index, a.run);
+      const Batch<Real> p_j = nb(sigma_m, p_i);
       // A missing bond has g = 0: kd vanishes, and the hydrostatic term is masked.
       Batch<Real> hyd = (p_i + p_j) * Batch<Real>(c.hydro_weight) * inverse_length2<K>(b, c);
       if (!a.present) hyd = xsimd::select(g != zero, hyd, zero);
@@ -276,7 +310,7 @@ std::size_t von_mises_pass_with(const State& s, const BondView<Real>& table, std
       const std::size_t at = std::size_t(k) * bonds.stride + i;
       const SlotConstants<Real>& c = bonds.slot[k];
       const SlotAccess a = slot_access(bonds, i, k, at);
-      const auto b = bond_at<K>(s, c, a.index, a.run, own);
+      const auto b = bond_at<K>(s, c, neighbours(a, bonds, at), own);
       const Batch<Real> g = a.unit ? Batch<Real>(Real(1)) : load_factor<Real>(bonds.pair_factor + at);
       const Batch<Real> scale = g * Batch<Real>(c.bond_stress) * inverse_length2<K>(b, c);
       sum = xsimd::fma(Batch<Real>(c.vm_weight), bond_vm(b, scale), sum);  // a missing bond has g = 0: vm = 0

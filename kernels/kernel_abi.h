@@ -25,3 +25,13 @@
 #else
 #define MPSTOPO_KERNEL_ABI abi_generic
 #endif
+
+// The kernels' small helpers (where a slot's neighbours are, how a batch loads them) must be
+// inlined into the loops over slots: called out of line they cost a call a slot and, because every
+// vector register is the caller's to save, spill the batch's own values to the stack and back
+// (measured: GCC 12 kept slot_access out of line in the 3D passes, a third of their time).
+#if defined(__GNUC__) || defined(__clang__)
+#define MPSTOPO_KERNEL_INLINE inline __attribute__((always_inline))
+#else
+#define MPSTOPO_KERNEL_INLINE inline
+#endif

@@ -45,6 +45,12 @@ struct BondView {
   const std::uint32_t* unit = nullptr;
   const std::int32_t* run_start = nullptr;
   std::size_t run_lanes = 0;
+  // Optional as well: bit k of partial[b] is set when slot k of batch b has missing bonds and its
+  // present ones are lanes of a contiguous run from run_start[b * slots + k] (that run inside the
+  // particles): a row's end, or a surface. The kernels then load the run and give the missing
+  // lanes their own particle's values, which is what a gather through the missing bonds' own
+  // indices reads, so the results are the same to the bit.
+  const std::uint32_t* partial = nullptr;
 };
 
 // Particle state the force passes read.

@@ -52,10 +52,12 @@ void BondTable<Real>::find_runs() {
   run_lanes = w;
   runs.clear();
   unit.clear();
+  partial.clear();
   run_start.clear();
   if (slots > 32) return;  // wider stencils: the kernels test each batch
   runs.assign(stride / w, 0u);
   unit.assign(stride / w, 0u);
+  partial.assign(stride / w, 0u);
   run_start.assign(runs.size() * std::size_t(slots), 0);
   for_each_chunk(runs.size(), [&](std::size_t begin, std::size_t end) {
     for (std::size_t b = begin; b < end; ++b)
@@ -66,9 +68,25 @@ void BondTable<Real>::find_runs() {
           run = neighbour[at + l] == neighbour[at] + std::int32_t(l) && pair_factor[at + l] != 0.0f;
           ones = ones && pair_factor[at + l] == 1.0f;
         }
+        std::int32_t start = neighbour[at];
+        if (!run) {
+          // Missing bonds among the lanes: a partial run when the present ones lie on one run
+          // (inside the particles); with none present, the batch's own particles.
+          start = std::int32_t(b * w);
+          bool first = true, on_run = true;
+          for (std::size_t l = 0; l < w && on_run; ++l) {
+            if (pair_factor[at + l] == 0.0f) continue;
+            if (first) start = neighbour[at + l] - std::int32_t(l), first = false;
+            on_run = neighbour[at + l] == start + std::int32_t(l);
+          }
+          if (on_run && start >= 0 && std::size_t(start) + w <= stride)
+            partial[b] |= 1u << k;
+          else
+            start = neighbour[at];
+        }
         if (run) runs[b] |= 1u << k;
         if (run && ones) unit[b] |= 1u << k;
-        run_start[b * std::size_t(slots) + std::size_t(k)] = neighbour[at];
+        run_start[b * std::size_t(slots) + std::size_t(k)] = start;
       }
   });
 }

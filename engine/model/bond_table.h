@@ -21,6 +21,7 @@ struct BondTable {
   // Per SIMD batch, the slots whose neighbours are a contiguous run, and those that are also
   // all pair factor 1 (kernels::BondView::runs, unit).
   std::vector<std::uint32_t> runs, unit;
+  std::vector<std::uint32_t> partial;   // runs with missing bonds (kernels::BondView::partial)
   std::vector<std::int32_t> run_start;  // [batch * slots + k]
   std::size_t run_lanes = 0;            // the lane count of the batches: the dispatched kernels'
 
@@ -35,7 +36,7 @@ struct BondTable {
   // Undirected bonds (each stored once per end).
   std::size_t count() const;
 
-  // Recomputes `runs` and `unit` for the lane count of the SIMD kernels the engine runs
+  // Recomputes `runs`, `unit` and `partial` for the lane count of the SIMD kernels the engine runs
   // (engine/model/simd_dispatch.h); called whenever the neighbours or pair factors change.
   void find_runs();
 
@@ -48,7 +49,8 @@ struct BondTable {
             runs.empty() ? nullptr : runs.data(),
             unit.empty() ? nullptr : unit.data(),
             run_start.empty() ? nullptr : run_start.data(),
-            run_lanes};
+            run_lanes,
+            partial.empty() ? nullptr : partial.data()};
   }
 };
 
