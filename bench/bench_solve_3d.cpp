@@ -4,7 +4,8 @@
 // docs/SCALING.md and the README's "Three dimensions" report). One iteration each. Counters: the
 // conjugate-gradient iterations, seconds per million particles, and the process's peak resident
 // memory per particle so far (VmHWM: the sizes run from small to large, so it is the largest
-// solve's). 100^3 only with MPSTOPO_BENCH_LONG=1.
+// solve's). 100^3 only with MPSTOPO_BENCH_LONG=1, and 160^3 (4.1 million particles, about 5 GB,
+// small kinematics) only with MPSTOPO_BENCH_LONG=2.
 #include <benchmark/benchmark.h>
 
 #include <fstream>
@@ -58,6 +59,7 @@ const bool registered = [] {
     auto* b = benchmark::RegisterBenchmark(name, solve_cube, kinematics);
     b->ArgName("side")->Arg(25)->Arg(50);
     if (long_runs()) b->Arg(100);
+    if (largest_runs() && kinematics == Kinematics::small) b->Arg(160);
     b->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
   }
   return true;

@@ -12,17 +12,46 @@ namespace {
 
 // A node whose rows hold nothing but their diagonal (an aggregate inside a support, whose rows
 // the first level made identity) is solved exactly by the smoother and joins no aggregate.
-std::vector<bool> coupled_nodes(const RowMatrix& a) {
-  std::vector<bool> coupled(std::size_t(a.rows() / 3), false);
+std::vector<bool> coupled_nodes(const RowMatrix& a, int dofs_per_node) {
+  std::vector<bool> coupled(std::size_t(a.rows() / dofs_per_node), false);
   for (int row = 0; row < a.rows(); ++row)
     for (RowMatrix::InnerIterator it(a, row); it; ++it)
-      if (it.col() != row && it.value() != 0) coupled[std::size_t(row / 3)] = true;
+      if (it.col() != row && it.value() != 0) coupled[std::size_t(row / dofs_per_node)] = true;
   return coupled;
+}
+
+// T on the cubic lattice: a node's translation t + psi x arm and rotation psi from its aggregate's
+// (t, psi), arm = the node's centroid less the aggregate's.
+RowMatrix tentative_prolongator_3d(const AggregateNodes& nodes, const AggregateNodes& next,
+                                   const std::vector<std::int32_t>& aggregate_of) {
+  RowMatrix t(Eigen::Index(6 * nodes.size()), Eigen::Index(6 * next.size()));
+  t.reserve(Eigen::VectorXi::Constant(t.rows(), 3));
+  for (std::size_t k = 0; k < nodes.size(); ++k) {
+    const int a = aggregate_of[k];
+    if (a < 0) continue;
+    const int row = int(6 * k), col = 6 * a;
+    const double arm[3] = {nodes.x[k] - next.x[std::size_t(a)], nodes.y[k] - next.y[std::size_t(a)],
+                           nodes.z[k] - next.z[std::size_t(a)]};
+    // (psi x arm)_d = psi_{d+1} arm_{d+2} - psi_{d+2} arm_{d+1}: columns in ascending order.
+    for (int d = 0; d < 3; ++d) {
+      const int d1 = (d + 1) % 3, d2 = (d + 2) % 3;
+      double entry[6] = {0, 0, 0, 0, 0, 0};
+      entry[d] = 1;
+      entry[3 + d1] = arm[d2];
+      entry[3 + d2] = -arm[d1];
+      for (int c = 0; c < 6; ++c)
+        if (entry[c] != 0) t.insert(row + d, col + c) = entry[c];
+    }
+    for (int d = 0; d < 3; ++d) t.insert(row + 3 + d, col + 3 + d) = 1;
+  }
+  t.makeCompressed();
+  return t;
 }
 
 // T: each node's dofs from its aggregate's rigid motion (see the header).
 RowMatrix tentative_prolongator(const AggregateNodes& nodes, const AggregateNodes& next,
                                 const std::vector<std::int32_t>& aggregate_of) {
+  if (nodes.dimension == 3) return tentative_prolongator_3d(nodes, next, aggregate_of);
   RowMatrix t(Eigen::Index(3 * nodes.size()), Eigen::Index(3 * next.size()));
   t.reserve(Eigen::VectorXi::Constant(t.rows(), 2));
   for (std::size_t k = 0; k < nodes.size(); ++k) {
@@ -147,19 +176,23 @@ void restrict_residual(const RowMatrix& p, const Eigen::VectorXd& v, Eigen::Vect
 void AggregationHierarchy::colour_nodes(Level& level, const AggregateNodes& nodes) {
   // The widest coupling on this level's lattice: nodes further apart than it share no entry, so
   // the nodes of one colour (i mod s, j mod s), s = reach + 1, can be relaxed at once.
+  level.dofs_per_node = nodes.dofs_per_node();
+  const int dofs = level.dofs_per_node;
+  const bool cubic = nodes.dimension == 3;
   int reach = 0;
   for (int row = 0; row < level.a.rows(); ++row)
     for (RowMatrix::InnerIterator it(level.a, row); it; ++it) {
-      const std::size_t m = std::size_t(row / 3), k = std::size_t(it.col() / 3);
-      reach = std::max({reach, std::abs(nodes.i[m] - nodes.i[k]), std::abs(nodes.j[m] - nodes.j[k])});
+      const std::size_t m = std::size_t(row / dofs), k = std::size_t(it.col() / dofs);
+      reach = std::max({reach, std::abs(nodes.i[m] - nodes.i[k]), std::abs(nodes.j[m] - nodes.j[k]),
+                        cubic ? std::abs(nodes.k[m] - nodes.k[k]) : 0});
     }
   // The parts of one block share its lattice position, so each part has colours of its own.
-  const int s = reach + 1;
-  const auto colour = [s, &nodes](std::size_t k) {
-    const int i = nodes.i[k], j = nodes.j[k];
-    return nodes.part[k] * s * s + ((j % s + s) % s) * s + ((i % s + s) % s);
+  const int s = reach + 1, per_part = cubic ? s * s * s : s * s;
+  const auto colour = [s, per_part, cubic, &nodes](std::size_t k) {
+    const int i = nodes.i[k], j = nodes.j[k], kk = cubic ? nodes.k[k] : 0;
+    return nodes.part[k] * per_part + ((kk % s + s) % s) * s * s + ((j % s + s) % s) * s + ((i % s + s) % s);
   };
-  level.colour_start.assign(std::size_t(nodes.parts() * s * s) + 1, 0);
+  level.colour_start.assign(std::size_t(nodes.parts() * per_part) + 1, 0);
   for (std::size_t k = 0; k < nodes.size(); ++k) ++level.colour_start[std::size_t(colour(k)) + 1];
   for (std::size_t c = 0; c + 1 < level.colour_start.size(); ++c)
     level.colour_start[c + 1] += level.colour_start[c];
@@ -185,8 +218,8 @@ void AggregationHierarchy::gauss_seidel(const Level& level, const Eigen::VectorX
     const std::size_t first = level.colour_start[c], count = level.colour_start[c + 1] - first;
     for_each_chunk(count, [&](std::size_t begin, std::size_t end) {
       for (std::size_t k = begin; k < end; ++k) {
-        const int node = int(level.colour_nodes[first + k]);
-        for (int d = 0; d < 3; ++d) relax(3 * node + (forward ? d : 2 - d));
+        const int node = int(level.colour_nodes[first + k]), dofs = level.dofs_per_node;
+        for (int d = 0; d < dofs; ++d) relax(dofs * node + (forward ? d : dofs - 1 - d));
       }
     });
   }
@@ -205,17 +238,25 @@ bool AggregationHierarchy::build(RowMatrix&& a, AggregateNodes nodes, bool symme
     Level& fine = levels_.back();
     // The next level's nodes: aggregates of factor x factor nodes of this one, of the coupled
     // nodes only, split into the parts joined through the material.
-    const std::vector<bool> coupled = coupled_nodes(fine.a);
+    const bool cubic = nodes.dimension == 3;
+    const std::vector<bool> coupled = coupled_nodes(fine.a, nodes.dofs_per_node());
     LatticeAggregates blocks = group_into_aggregates(
         nodes.size(), settings.factor,
         [&](std::size_t k) {
-          return LatticePoint{nodes.i[k], nodes.j[k],      nodes.x[k],
-                              nodes.y[k], nodes.weight[k], bool(coupled[k])};
+          return LatticePoint{nodes.i[k],
+                              nodes.j[k],
+                              nodes.x[k],
+                              nodes.y[k],
+                              nodes.weight[k],
+                              bool(coupled[k]),
+                              cubic ? nodes.k[k] : 0,
+                              cubic ? nodes.z[k] : 0.0};
         },
         [&](std::size_t k, auto&& joined) {
           for (std::uint32_t e = nodes.adjacent_start[k]; e < nodes.adjacent_start[k + 1]; ++e)
             joined(std::size_t(nodes.adjacent[e]));
-        });
+        },
+        nodes.dimension);
     const std::vector<std::int32_t>& aggregate_of = blocks.aggregate_of;
     AggregateNodes& next = blocks.nodes;
     // No coarsening left (every node its own aggregate): this level is the coarsest.

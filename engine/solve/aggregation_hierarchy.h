@@ -1,15 +1,18 @@
-// An approximate inverse of the coarse matrix of the multilevel preconditioner
-// (engine/solve/multilevel_preconditioner.h), whose cost is linear in its size: one V-cycle of
-// smoothed aggregation (Vanek, Mandel and Brezina 1996) over assembled matrices, with a direct
-// factorisation only at the coarsest level.
+// An approximate inverse of the coarse matrix of the multilevel preconditioners
+// (engine/solve/multilevel_preconditioner.h, and engine/solve/two_level_3d.h for large bodies),
+// whose cost is linear in its size: one V-cycle of smoothed aggregation (Vanek, Mandel and
+// Brezina 1996) over assembled matrices, with a direct factorisation only at the coarsest level.
 //
-// The nodes of every level carry three dofs, the two translations and the rotation of a rigid
-// motion about the node's centroid, as the aggregates of particles below them do. Nodes are
-// grouped into aggregates of `factor` x `factor` of their lattice, each split into the parts whose
-// nodes are joined through the material (engine/solve/lattice_aggregates.h), and the tentative prolongator
-// T takes an aggregate's rigid motion (tx, ty, psi about its centroid C) to each of its nodes n:
+// The nodes of every level carry the dofs of a rigid motion about the node's centroid, as the
+// aggregates of particles below them do: on the square lattice three (two translations and the
+// rotation), on the cubic lattice six (three translations, three rotations). Nodes are grouped
+// into aggregates of `factor` x `factor` (x `factor`) of their lattice, each split into the parts
+// whose nodes are joined through the material (engine/solve/lattice_aggregates.h), and the
+// tentative prolongator T takes an aggregate's rigid motion (t, psi about its centroid C) to each
+// of its nodes n:
 //
-//   u_n = tx - psi (y_n - y_C),  v_n = ty + psi (x_n - x_C),  phi_n = psi,
+//   2D:  u_n = tx - psi (y_n - y_C),  v_n = ty + psi (x_n - x_C),  phi_n = psi,
+//   3D:  u_n = t + psi x (x_n - x_C),  phi_n = psi,
 //
 // so that the rigid motions of the body lie in every coarse space (the near-null space of
 // elasticity). The prolongator is T smoothed by one damped Jacobi step,
@@ -71,10 +74,12 @@ class AggregationHierarchy {
     RowMatrix prolongator;  // to this level from the next coarser one (its transpose restricts)
     // The nodes by colour, colour_start[c] .. colour_start[c + 1]: no two of a colour are coupled.
     std::vector<std::uint32_t> colour_start, colour_nodes;
+    int dofs_per_node = 3;  // 6 on the cubic lattice
   };
   static void colour_nodes(Level& level, const AggregateNodes& nodes);
-  // One sweep, the colours in order and each node's rows x, y, rotation (forward), or all in the
-  // reverse order (backward, the forward sweep's adjoint).
+  // One sweep, the colours in order and each node's rows in order (x, y, rotation; on the cubic
+  // lattice x, y, z and the rotations) (forward), or all in the reverse order (backward, the
+  // forward sweep's adjoint).
   static void gauss_seidel(const Level& level, const Eigen::VectorXd& b, Eigen::VectorXd& x, bool forward);
   void cycle(std::size_t level, const Eigen::VectorXd& b, Eigen::VectorXd& x) const;
 

@@ -1,7 +1,7 @@
-// The aggregates of the multilevel preconditioner's coarse spaces: points of a lattice (the
+// The aggregates of the multilevel preconditioners' coarse spaces: points of a lattice (the
 // particles, or the nodes of a coarse level) grouped into blocks of factor x factor lattice
-// cells, and each block split into its parts, the sets of its points joined to each other
-// through neighbours inside the block.
+// cells (factor^3 on the cubic lattice), and each block split into its parts, the sets of its
+// points joined to each other through neighbours inside the block.
 //
 // Why the split: the coarse space of an aggregate is its rigid motions, which is a good
 // approximation of the low-energy motions of a piece of solid, but not of two pieces. A block that
@@ -20,16 +20,19 @@
 
 namespace mpstopo {
 
-// The nodes of a level, three dofs each (3 n, 3 n + 1, 3 n + 2: x, y, rotation).
+// The nodes of a level. On the square lattice three dofs each (3 n, 3 n + 1, 3 n + 2: x, y,
+// rotation); on the cubic lattice six (6 n .. 6 n + 5: x, y, z, and the rotation about x, y, z).
 struct AggregateNodes {
-  std::vector<std::int32_t> i, j;  // the block the node is a part of, on its level's block lattice
-  std::vector<std::int32_t> part;  // which part of its block (0 for the first met)
-  std::vector<double> x, y;        // its centroid, about which its rotation turns
-  std::vector<double> weight;      // particles it stands for (the weights of centroids)
+  int dimension = 2;
+  std::vector<std::int32_t> i, j, k;  // the block the node is a part of, on its level's block lattice
+  std::vector<std::int32_t> part;     // which part of its block (0 for the first met)
+  std::vector<double> x, y, z;        // its centroid, about which its rotation turns (z = 0 in 2D)
+  std::vector<double> weight;         // particles it stands for (the weights of centroids)
   // Nodes whose points are neighbours (share a face, for particles), as lists:
   // adjacent[adjacent_start[k] .. adjacent_start[k + 1]] for node k, ascending.
   std::vector<std::uint32_t> adjacent_start, adjacent;
   std::size_t size() const { return i.size(); }
+  int dofs_per_node() const { return dimension == 3 ? 6 : 3; }
   int parts() const { return part.empty() ? 0 : 1 + *std::max_element(part.begin(), part.end()); }
 };
 
@@ -38,10 +41,12 @@ struct LatticePoint {
   double x = 0, y = 0;   // where it is
   double weight = 1;     // of its position in the centroid
   bool included = true;  // false: it joins no aggregate
+  int k = 0;             // the cubic lattice's third index and coordinate (0 in 2D)
+  double z = 0;
 };
 
 struct LatticeAggregates {
-  AggregateNodes nodes;                    // (i, j) of a node: its block on the block lattice
+  AggregateNodes nodes;                    // (i, j, k) of a node: its block on the block lattice
   std::vector<std::int32_t> aggregate_of;  // each point's aggregate, -1 for a point left out
 };
 
@@ -50,25 +55,28 @@ inline int floor_div(int a, int b) { return a >= 0 ? a / b : -((-a + b - 1) / b)
 // point_of(k) -> LatticePoint for k = 0 .. n - 1; neighbours_of(k, f) calls f(l) for every point
 // l joined to k (the relation must be symmetric). Aggregates are numbered in the order their
 // first point comes, each at the weighted centroid of its points; the parts of a block are
-// numbered the same way.
+// numbered the same way. dimension 3: the blocks are cubes, the points' k and z count.
 template <class PointOf, class NeighboursOf>
 LatticeAggregates group_into_aggregates(std::size_t n, int factor, PointOf&& point_of,
-                                        NeighboursOf&& neighbours_of) {
+                                        NeighboursOf&& neighbours_of, int dimension = 2) {
   LatticeAggregates g;
+  g.nodes.dimension = dimension;
   g.aggregate_of.assign(n, -1);
   if (n == 0) return g;
-  std::vector<std::int32_t> bi(n), bj(n);
+  std::vector<std::int32_t> bi(n), bj(n), bk(n);
   std::vector<char> included(n);
-  int imin = 0, imax = 0, jmin = 0, jmax = 0;
+  int imin = 0, imax = 0, jmin = 0, jmax = 0, kmin = 0, kmax = 0;
   bool first = true;
   for (std::size_t k = 0; k < n; ++k) {
     const LatticePoint pt = point_of(k);
     included[k] = pt.included;
     bi[k] = floor_div(pt.i, factor), bj[k] = floor_div(pt.j, factor);
+    bk[k] = dimension == 3 ? floor_div(pt.k, factor) : 0;
     if (!pt.included) continue;
-    if (first) imin = imax = bi[k], jmin = jmax = bj[k], first = false;
+    if (first) imin = imax = bi[k], jmin = jmax = bj[k], kmin = kmax = bk[k], first = false;
     imin = std::min(imin, bi[k]), imax = std::max(imax, bi[k]);
     jmin = std::min(jmin, bj[k]), jmax = std::max(jmax, bj[k]);
+    kmin = std::min(kmin, bk[k]), kmax = std::max(kmax, bk[k]);
   }
   // The parts: union-find over the joins inside a block, each part's root its first point.
   std::vector<std::uint32_t> root(n);
@@ -80,13 +88,14 @@ LatticeAggregates group_into_aggregates(std::size_t n, int factor, PointOf&& poi
   for (std::size_t k = 0; k < n; ++k) {
     if (!included[k]) continue;
     neighbours_of(k, [&](std::size_t l) {
-      if (l >= n || !included[l] || bi[l] != bi[k] || bj[l] != bj[k]) return;
+      if (l >= n || !included[l] || bi[l] != bi[k] || bj[l] != bj[k] || bk[l] != bk[k]) return;
       const std::uint32_t a = find(std::uint32_t(k)), b = find(std::uint32_t(l));
       if (a != b) root[std::max(a, b)] = std::min(a, b);
     });
   }
-  const std::size_t width = std::size_t(imax - imin + 1), height = std::size_t(jmax - jmin + 1);
-  std::vector<std::int32_t> parts_met(first ? 0 : width * height, 0);
+  const std::size_t width = std::size_t(imax - imin + 1), height = std::size_t(jmax - jmin + 1),
+                    depth = std::size_t(kmax - kmin + 1);
+  std::vector<std::int32_t> parts_met(first ? 0 : width * height * depth, 0);
   std::vector<std::int32_t> aggregate_of_root(n, -1);
   AggregateNodes& nodes = g.nodes;
   for (std::size_t k = 0; k < n; ++k) {
@@ -98,19 +107,25 @@ LatticeAggregates group_into_aggregates(std::size_t n, int factor, PointOf&& poi
       a = std::int32_t(nodes.size());
       nodes.i.push_back(bi[k]);
       nodes.j.push_back(bj[k]);
-      nodes.part.push_back(parts_met[std::size_t(bj[k] - jmin) * width + std::size_t(bi[k] - imin)]++);
+      nodes.k.push_back(bk[k]);
+      const std::size_t block = (std::size_t(bk[k] - kmin) * height + std::size_t(bj[k] - jmin)) * width +
+                                std::size_t(bi[k] - imin);
+      nodes.part.push_back(parts_met[block]++);
       nodes.x.push_back(0);
       nodes.y.push_back(0);
+      nodes.z.push_back(0);
       nodes.weight.push_back(0);
     }
     g.aggregate_of[k] = a;
     nodes.x[std::size_t(a)] += pt.weight * pt.x;
     nodes.y[std::size_t(a)] += pt.weight * pt.y;
+    nodes.z[std::size_t(a)] += pt.weight * pt.z;
     nodes.weight[std::size_t(a)] += pt.weight;
   }
   for (std::size_t a = 0; a < nodes.size(); ++a) {
     nodes.x[a] /= nodes.weight[a];
     nodes.y[a] /= nodes.weight[a];
+    nodes.z[a] /= nodes.weight[a];
   }
   // The aggregates' own neighbours: two are joined when any of their points are.
   std::vector<std::vector<std::uint32_t>> joined(nodes.size());

@@ -271,11 +271,12 @@ class StepSolver {
   // About the body's current state; the linear model's (small kinematics) once is enough.
   bool prepare() {
     if (method_ == StepMethod::matrix_free) {
-      // Aggregates of 4^3 cells, larger where that would give a coarse matrix of more than about
-      // 30 000 unknowns: its factorisation's fill grows faster than its size (measured at 10^6
-      // particles: 4^3 gave 94 000 coarse unknowns and 4.7 GB at the peak).
-      int block = 4;
-      while (6.0 * double(body_.size()) / (double(block) * block * block) > 30000) ++block;
+      // Aggregates of 4^3 cells, 5^3 where that would give a coarse matrix of more than 30 000
+      // unknowns, which is factorised up to 30 000 and inverted by a V-cycle above
+      // (engine/solve/two_level_3d.h). Measured at 4.1 million particles (160^3, README "Three
+      // dimensions"): 4^3 and the V-cycle 139 s, 5^3 118 s, 6^3 126 s; aggregates grown until the
+      // factorisation fits (10^3) 148 s, their coarse space too poor (115 iterations against 76).
+      const int block = 6.0 * double(body_.size()) / 64.0 > 30000 ? 5 : 4;
       if (!prepared_)
         prepared_ = two_level_.build(
             body_, dofs_, block,

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <array>
 #include <chrono>
+#include <cstdlib>
 #include <limits>
 #include <stdexcept>
 #include <string>
@@ -29,11 +30,117 @@ inline void mode_at(int m, const float* a, double out[6]) {
   out[3 + axis] = 1;
 }
 
+// A_c from the probed blocks (dense[(27 b + o) 36 + 6 row + mode], the rows of aggregate b
+// against the modes of its neighbour at offset o), symmetrised (the probes give K's symmetry to
+// round-off only, and the V-cycle is symmetric for a symmetric matrix), in compressed rows at
+// its exact size, and the hierarchy over it: its nodes the aggregates with coarse unknowns, at
+// their blocks and centroids, joined when two of their particles share a face.
+template <class Real, class Neighbour>
+bool build_hierarchy(const Body3<Real>& body, const std::vector<std::array<std::int32_t, 3>>& where,
+                     const std::vector<std::int32_t>& coarse_first,
+                     const std::vector<std::int32_t>& aggregate, const std::vector<double>& dense,
+                     const Neighbour& neighbour, int coarse_dofs, const HierarchySettings& settings,
+                     AggregationHierarchy& hierarchy) {
+  const std::size_t aggregates = where.size();
+  const auto row_entries = [&](std::size_t b, int row, auto&& f) {
+    std::array<std::pair<std::int32_t, int>, 27> columns{};  // (first coarse unknown, offset)
+    int count = 0;
+    for (int offset = 0; offset < 27; ++offset)
+      if (const std::int32_t a = neighbour(b, offset); a >= 0 && coarse_first[std::size_t(a)] >= 0)
+        columns[std::size_t(count++)] = {coarse_first[std::size_t(a)], offset};
+    std::sort(columns.begin(), columns.begin() + count);
+    bool used = false;
+    for (int c = 0; c < count; ++c) {
+      const auto [first, offset] = columns[std::size_t(c)];
+      const std::size_t a = std::size_t(neighbour(b, offset));
+      for (int mode = 0; mode < 6; ++mode) {
+        const double here = dense[(27 * b + std::size_t(offset)) * 36 + std::size_t(6 * row + mode)];
+        const double there = dense[(27 * a + std::size_t(26 - offset)) * 36 + std::size_t(6 * mode + row)];
+        if (const double value = 0.5 * (here + there); value != 0) f(first + mode, value), used = true;
+      }
+    }
+    if (!used) f(coarse_first[b] + row, 1.0);  // a mode no free unknown moves: identity
+  };
+  RowMatrix a(coarse_dofs, coarse_dofs);
+  {
+    std::vector<int> start(std::size_t(coarse_dofs) + 1, 0);
+    for_each_chunk(aggregates, [&](std::size_t begin, std::size_t end) {
+      for (std::size_t b = begin; b < end; ++b)
+        if (coarse_first[b] >= 0)
+          for (int row = 0; row < 6; ++row) {
+            int count = 0;
+            row_entries(b, row, [&](int, double) { ++count; });
+            start[std::size_t(coarse_first[b] + row) + 1] = count;
+          }
+    });
+    for (std::size_t r = 0; r + 1 < start.size(); ++r) start[r + 1] += start[r];
+    a.resizeNonZeros(start.back());
+    std::copy(start.begin(), start.end(), a.outerIndexPtr());
+    for_each_chunk(aggregates, [&](std::size_t begin, std::size_t end) {
+      for (std::size_t b = begin; b < end; ++b)
+        if (coarse_first[b] >= 0)
+          for (int row = 0; row < 6; ++row) {
+            int at = start[std::size_t(coarse_first[b] + row)];
+            row_entries(b, row, [&](int column, double value) {
+              a.innerIndexPtr()[at] = column;
+              a.valuePtr()[at] = value;
+              ++at;
+            });
+          }
+    });
+  }
+  // The nodes: node coarse_first / 6 for each aggregate with coarse unknowns.
+  AggregateNodes nodes;
+  nodes.dimension = 3;
+  const std::size_t count = std::size_t(coarse_dofs / 6);
+  nodes.i.resize(count), nodes.j.resize(count), nodes.k.resize(count), nodes.part.assign(count, 0);
+  nodes.x.assign(count, 0.0), nodes.y.assign(count, 0.0), nodes.z.assign(count, 0.0);
+  nodes.weight.assign(count, 0.0);
+  const auto node_of = [&](std::size_t q) -> std::int32_t {
+    const std::int32_t first = coarse_first[std::size_t(aggregate[q])];
+    return first < 0 ? -1 : first / 6;
+  };
+  for (std::size_t b = 0; b < aggregates; ++b)
+    if (coarse_first[b] >= 0) {
+      const std::size_t node = std::size_t(coarse_first[b] / 6);
+      nodes.i[node] = where[b][0], nodes.j[node] = where[b][1], nodes.k[node] = where[b][2];
+    }
+  for (std::size_t q = 0; q < body.size(); ++q)
+    if (const std::int32_t node = node_of(q); node >= 0) {
+      const std::size_t m = std::size_t(node);
+      nodes.x[m] += body.x0(q), nodes.y[m] += body.y0(q), nodes.z[m] += body.z0(q), nodes.weight[m] += 1;
+    }
+  for (std::size_t m = 0; m < count; ++m)
+    nodes.x[m] /= nodes.weight[m], nodes.y[m] /= nodes.weight[m], nodes.z[m] /= nodes.weight[m];
+  std::vector<std::vector<std::uint32_t>> joined(count);
+  const LatticeStencil& stencil = body.stencil();
+  for (int slot = 0; slot < stencil.size(); ++slot) {
+    const LatticeOffset& o = stencil.offset(slot);
+    if (std::abs(o.di) + std::abs(o.dj) + std::abs(o.dk) != 1) continue;  // faces only
+    for (std::size_t q = 0; q < body.size(); ++q) {
+      if (!body.bonds.has(slot, q)) continue;
+      const std::int32_t m = node_of(q), l = node_of(std::size_t(body.bonds.at(slot, q)));
+      if (m >= 0 && l >= 0 && m != l) joined[std::size_t(m)].push_back(std::uint32_t(l));
+    }
+  }
+  nodes.adjacent_start.assign(count + 1, 0);
+  for (std::size_t m = 0; m < count; ++m) {
+    auto& list = joined[m];
+    std::sort(list.begin(), list.end());
+    list.erase(std::unique(list.begin(), list.end()), list.end());
+    nodes.adjacent_start[m + 1] = nodes.adjacent_start[m] + std::uint32_t(list.size());
+  }
+  nodes.adjacent.reserve(nodes.adjacent_start.back());
+  for (const auto& list : joined) nodes.adjacent.insert(nodes.adjacent.end(), list.begin(), list.end());
+  return hierarchy.build(std::move(a), std::move(nodes), true, settings);
+}
+
 }  // namespace
 
 template <class Real>
 bool TwoLevelPreconditioner3::build(const Body3<Real>& body, const DofMap3& dofs, int block,
-                                    const LinearOperator& stiffness) {
+                                    const LinearOperator& stiffness, std::size_t direct_limit,
+                                    const HierarchySettings& hierarchy) {
   const auto start = std::chrono::steady_clock::now();
   dofs_ = &dofs;
   const std::size_t n = body.size();
@@ -124,9 +231,23 @@ bool TwoLevelPreconditioner3::build(const Body3<Real>& body, const DofMap3& dofs
     }
     return 2;
   };
+  // The neighbour of aggregate b at block offset o (0 .. 26, o = ((dk + 1) 3 + dj + 1) 3 + di + 1),
+  // or -1.
+  const auto neighbour = [&](std::size_t b, int offset) -> std::int32_t {
+    const long long at[3] = {where[b][0] + offset % 3 - 1, where[b][1] + (offset / 3) % 3 - 1,
+                             where[b][2] + offset / 9 - 1};
+    if (at[0] < 0 || at[1] < 0 || at[2] < 0 || at[0] >= blocks[0] || at[1] >= blocks[1] || at[2] >= blocks[2])
+      return -1;
+    return number[grid_index(at[0], at[1], at[2])];
+  };
+  // The entries found: as triplets for the factorisation, or, for the hierarchy, in a block of
+  // 6 x 6 for each aggregate and offset (dense_[(27 b + o) 36 + 6 row + mode]), from which A_c is
+  // laid out row by row at its exact size.
+  multilevel_ = std::size_t(coarse_dofs_) > direct_limit;
+  std::vector<Eigen::Triplet<double>> entries;
+  std::vector<double> dense(multilevel_ ? aggregates * 27 * 36 : 0, 0.0);
   std::vector<std::array<double, 6 * 27>> sums(aggregates);
   std::vector<std::int8_t> sees(n);
-  std::vector<Eigen::Triplet<double>> entries;
   Eigen::VectorXd v(dofs.count), w;
   const int colours = period * period * period;
   for (int colour = 0; colour < colours; ++colour) {
@@ -185,25 +306,30 @@ bool TwoLevelPreconditioner3::build(const Body3<Real>& body, const DofMap3& dofs
       for (std::size_t b = 0; b < aggregates; ++b) {
         if (coarse_first_[b] < 0) continue;
         for (int offset = 0; offset < 27; ++offset) {
-          const long long at[3] = {where[b][0] + offset % 3 - 1, where[b][1] + (offset / 3) % 3 - 1,
-                                   where[b][2] + offset / 9 - 1};
-          if (at[0] < 0 || at[1] < 0 || at[2] < 0 || at[0] >= blocks[0] || at[1] >= blocks[1] ||
-              at[2] >= blocks[2])
-            continue;
-          const std::int32_t a = number[grid_index(at[0], at[1], at[2])];
+          const std::int32_t a = neighbour(b, offset);
           if (a < 0 || !coloured(std::size_t(a))) continue;
           for (int row = 0; row < 6; ++row) {
             const double value = sums[b][std::size_t(6 * offset + row)];
-            if (value != 0)
+            if (multilevel_)
+              dense[(27 * b + std::size_t(offset)) * 36 + std::size_t(6 * row + mode)] = value;
+            else if (value != 0)
               entries.emplace_back(coarse_first_[b] + row, coarse_first_[std::size_t(a)] + mode, value);
           }
         }
       }
     }
   }
-  SparseTransposed coarse(coarse_dofs_, coarse_dofs_);
-  coarse.setFromTriplets(entries.begin(), entries.end());
-  const bool ok = coarse_.factor(coarse, true);
+  std::vector<std::array<double, 6 * 27>>().swap(sums);
+  bool ok = false;
+  if (!multilevel_) {
+    SparseTransposed coarse(coarse_dofs_, coarse_dofs_);
+    coarse.setFromTriplets(entries.begin(), entries.end());
+    ok = coarse_.factor(coarse, true);
+  } else {
+    ok = build_hierarchy(
+        body, where, coarse_first_, aggregate_, dense,
+        [&](std::size_t b, int offset) { return neighbour(b, offset); }, coarse_dofs_, hierarchy, hierarchy_);
+  }
   setup_seconds_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return ok;
 }
@@ -270,12 +396,16 @@ void TwoLevelPreconditioner3::add_coarse_correction(const Eigen::VectorXd& r, Ei
   if (coarse_dofs_ == 0) return;
   Eigen::VectorXd c, y;
   restrict_to(r, c);
-  if (!coarse_.solve(c, y)) return;
+  if (multilevel_)
+    hierarchy_.apply(c, y);
+  else if (!coarse_.solve(c, y))
+    return;
   prolong(y, z);
 }
 
-template bool TwoLevelPreconditioner3::build(const Body3<float>&, const DofMap3&, int, const LinearOperator&);
-template bool TwoLevelPreconditioner3::build(const Body3<double>&, const DofMap3&, int,
-                                             const LinearOperator&);
+template bool TwoLevelPreconditioner3::build(const Body3<float>&, const DofMap3&, int, const LinearOperator&,
+                                             std::size_t, const HierarchySettings&);
+template bool TwoLevelPreconditioner3::build(const Body3<double>&, const DofMap3&, int, const LinearOperator&,
+                                             std::size_t, const HierarchySettings&);
 
 }  // namespace mpstopo

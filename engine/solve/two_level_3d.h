@@ -18,6 +18,12 @@
 // the opposite face, so the rows of T_b^T K v are summed apart by the face they lie near, and
 // 8 x 6 products give the same entries, to the last bit (README, "Three dimensions": the setup's
 // time). Additive, so symmetric positive definite when K is (conjugate gradients).
+//
+// A_c^-1 is CHOLMOD's factorisation up to `direct_limit` coarse unknowns. Above, where the
+// factorisation's fill would grow faster than A_c (at 10^6 particles and 4^3 cells, 94 000
+// unknowns and 4.7 GB at the peak), it is one V-cycle of smoothed aggregation over A_c and coarser
+// levels (engine/solve/aggregation_hierarchy.h, its nodes the aggregates with six dofs each):
+// the preconditioner is then multilevel, and its cost linear in the body's size.
 #pragma once
 
 #include <Eigen/Core>
@@ -26,6 +32,7 @@
 
 #include "engine/model/body_3d.h"
 #include "engine/model/tangent_3d.h"
+#include "engine/solve/aggregation_hierarchy.h"
 #include "engine/solve/krylov.h"
 #include "engine/solve/sparse_solver.h"
 
@@ -36,13 +43,17 @@ class TwoLevelPreconditioner3 {
   // stiffness: K v over the free unknowns (dofs' numbering), K the linear stiffness about the
   // reference. False if the coarse matrix is singular.
   template <class Real>
-  bool build(const Body3<Real>& body, const DofMap3& dofs, int block, const LinearOperator& stiffness);
+  bool build(const Body3<Real>& body, const DofMap3& dofs, int block, const LinearOperator& stiffness,
+             std::size_t direct_limit = 30000, const HierarchySettings& hierarchy = {});
 
   void apply(const Eigen::VectorXd& r, Eigen::VectorXd& z) const;
   // z += T A_c^-1 T^T r, the coarse part of apply (z sized as r).
   void add_coarse_correction(const Eigen::VectorXd& r, Eigen::VectorXd& z) const;
 
   std::size_t coarse_size() const { return std::size_t(coarse_dofs_); }
+  // The levels below the particles': 1 when A_c is factorised, more for the V-cycle.
+  int coarse_levels() const { return multilevel_ ? hierarchy_.levels() : 1; }
+  const AggregationHierarchy& hierarchy() const { return hierarchy_; }
   double setup_seconds() const { return setup_seconds_; }
 
  private:
@@ -58,6 +69,8 @@ class TwoLevelPreconditioner3 {
   std::vector<std::int32_t> coarse_first_;             // per aggregate: its first coarse unknown, -1: none
   int coarse_dofs_ = 0;
   SparseSolver coarse_;
+  bool multilevel_ = false;  // A_c^-1 by hierarchy_'s V-cycle instead of coarse_
+  AggregationHierarchy hierarchy_;
   double setup_seconds_ = 0;
 };
 
