@@ -52,6 +52,20 @@ struct LatticeAggregates {
 
 inline int floor_div(int a, int b) { return a >= 0 ? a / b : -((-a + b - 1) / b); }
 
+// nodes.adjacent from each node's list of the nodes joined to it (sorted and made unique here).
+inline void set_adjacency(AggregateNodes& nodes, std::vector<std::vector<std::uint32_t>>& joined) {
+  nodes.adjacent_start.assign(joined.size() + 1, 0);
+  for (std::size_t a = 0; a < joined.size(); ++a) {
+    auto& list = joined[a];
+    std::sort(list.begin(), list.end());
+    list.erase(std::unique(list.begin(), list.end()), list.end());
+    nodes.adjacent_start[a + 1] = nodes.adjacent_start[a] + std::uint32_t(list.size());
+  }
+  nodes.adjacent.clear();
+  nodes.adjacent.reserve(nodes.adjacent_start.back());
+  for (const auto& list : joined) nodes.adjacent.insert(nodes.adjacent.end(), list.begin(), list.end());
+}
+
 // point_of(k) -> LatticePoint for k = 0 .. n - 1; neighbours_of(k, f) calls f(l) for every point
 // l joined to k (the relation must be symmetric). Aggregates are numbered in the order their
 // first point comes, each at the weighted centroid of its points; the parts of a block are
@@ -137,15 +151,7 @@ LatticeAggregates group_into_aggregates(std::size_t n, int factor, PointOf&& poi
       if (b >= 0 && b != a) joined[std::size_t(a)].push_back(std::uint32_t(b));
     });
   }
-  nodes.adjacent_start.assign(nodes.size() + 1, 0);
-  for (std::size_t a = 0; a < nodes.size(); ++a) {
-    auto& list = joined[a];
-    std::sort(list.begin(), list.end());
-    list.erase(std::unique(list.begin(), list.end()), list.end());
-    nodes.adjacent_start[a + 1] = nodes.adjacent_start[a] + std::uint32_t(list.size());
-  }
-  nodes.adjacent.reserve(nodes.adjacent_start.back());
-  for (const auto& list : joined) nodes.adjacent.insert(nodes.adjacent.end(), list.begin(), list.end());
+  set_adjacency(nodes, joined);
   return g;
 }
 

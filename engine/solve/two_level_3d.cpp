@@ -123,15 +123,7 @@ bool build_hierarchy(const Body3<Real>& body, const std::vector<std::array<std::
       if (m >= 0 && l >= 0 && m != l) joined[std::size_t(m)].push_back(std::uint32_t(l));
     }
   }
-  nodes.adjacent_start.assign(count + 1, 0);
-  for (std::size_t m = 0; m < count; ++m) {
-    auto& list = joined[m];
-    std::sort(list.begin(), list.end());
-    list.erase(std::unique(list.begin(), list.end()), list.end());
-    nodes.adjacent_start[m + 1] = nodes.adjacent_start[m] + std::uint32_t(list.size());
-  }
-  nodes.adjacent.reserve(nodes.adjacent_start.back());
-  for (const auto& list : joined) nodes.adjacent.insert(nodes.adjacent.end(), list.begin(), list.end());
+  set_adjacency(nodes, joined);
   return hierarchy.build(std::move(a), std::move(nodes), true, settings);
 }
 
