@@ -175,7 +175,8 @@ void restrict_residual(const RowMatrix& p, const Eigen::VectorXd& v, Eigen::Vect
 
 void AggregationHierarchy::colour_nodes(Level& level, const AggregateNodes& nodes) {
   // The widest coupling on this level's lattice: nodes further apart than it share no entry, so
-  // the nodes of one colour (i mod s, j mod s), s = reach + 1, can be relaxed at once.
+  // the nodes of one colour (i mod s, j mod s, and k mod s on the cubic lattice), s = reach + 1, can
+  // be relaxed at once.
   level.dofs_per_node = nodes.dofs_per_node();
   const int dofs = level.dofs_per_node;
   const bool cubic = nodes.dimension == 3;

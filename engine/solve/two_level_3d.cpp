@@ -233,7 +233,7 @@ bool TwoLevelPreconditioner3::build(const Body3<Real>& body, const DofMap3& dofs
     return number[grid_index(at[0], at[1], at[2])];
   };
   // The entries found: as triplets for the factorisation, or, for the hierarchy, in a block of
-  // 6 x 6 for each aggregate and offset (dense_[(27 b + o) 36 + 6 row + mode]), from which A_c is
+  // 6 x 6 for each aggregate and offset (dense[(27 b + o) 36 + 6 row + mode]), from which A_c is
   // laid out row by row at its exact size.
   multilevel_ = std::size_t(coarse_dofs_) > direct_limit;
   std::vector<Eigen::Triplet<double>> entries;
