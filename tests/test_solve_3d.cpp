@@ -470,6 +470,39 @@ TEST_CASE(
   CHECK(rd.krylov_iterations == 0);
 }
 
+TEST_CASE("3D matrix-free Newton at a large deflection: the preconditioner rebuilt about the iterate" *
+          doctest::test_suite("slow")) {
+  // L/H = 10, 4 through the depth, at PL^2/EI = 3 of the lattice beam's own bending stiffness (from
+  // its linear solve): the tip turns by more than a radian. The reference's preconditioner stops
+  // serving GMRES on the way (without the rebuild this solve failed: "the linear solve of the Newton
+  // step failed"); rebuilt about the iterate, matrix-free Newton gives the direct Newton's answer.
+  const double depth = 0.05, length = 10 * depth;
+  const int n = 4;
+  const double xc = length - 0.5 * depth / n, probe = -1e3;
+  const auto solve = [&](double force, Kinematics kin, LinearSolver linear) {
+    test::Cantilever3 beam = test::cantilever3(length, depth, n, {0, force, 0});
+    StaticSettings s;
+    s.kinematics = kin;
+    s.linear_solver = linear;
+    s.tolerance = 1e-8;
+    const StaticResult r = solve_static(beam.body, s);
+    REQUIRE_MESSAGE(r.converged, r.failure);
+    return std::pair{tip_of(beam), r};
+  };
+  const double ei =
+      probe * xc * xc * xc / (3 * solve(probe, Kinematics::small, LinearSolver::direct).first[1]);
+  const double force = -3 * ei / (xc * xc);
+  const auto [direct, rd] = solve(force, Kinematics::finite, LinearSolver::direct);
+  const auto [free, rf] = solve(force, Kinematics::finite, LinearSolver::matrix_free);
+  MESSAGE("tip: direct (" << direct[0] << ", " << direct[1] << ") m in " << rd.iterations
+                          << " Newton iterations, matrix-free (" << free[0] << ", " << free[1] << ") m in "
+                          << rf.iterations << " (" << rf.load_steps << " load steps, " << rf.krylov_iterations
+                          << " GMRES iterations, " << rf.wall_seconds << " s)");
+  CHECK(-direct[1] > 0.5 * xc);  // the elastica's 0.60 of the length
+  CHECK(free[1] == doctest::Approx(direct[1]).epsilon(1e-6));
+  CHECK(free[0] == doctest::Approx(direct[0]).epsilon(1e-6));
+}
+
 TEST_CASE("3D matrix-free Newton under finite kinematics: the direct Newton's answer") {
   // GMRES on central differences of the finite-kinematics forces, preconditioned by the linear
   // stiffness's two-level preconditioner, against Newton with LU steps: a cantilever of 4 through

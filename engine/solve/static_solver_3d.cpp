@@ -271,15 +271,12 @@ class StepSolver {
   // About the body's current state; the linear model's (small kinematics) once is enough.
   bool prepare() {
     if (method_ == StepMethod::matrix_free) {
-      // Aggregates of 4^3 cells, 5^3 where that would give a coarse matrix of more than 30 000
-      // unknowns, which is factorised up to 30 000 and inverted by a V-cycle above
-      // (engine/solve/two_level_3d.h). Measured at 4.1 million particles (160^3, README "Three
-      // dimensions"): 4^3 and the V-cycle 139 s, 5^3 118 s, 6^3 126 s; aggregates grown until the
-      // factorisation fits (10^3) 148 s, their coarse space too poor (115 iterations against 76).
-      const int block = 6.0 * double(body_.size()) / 64.0 > 30000 ? 5 : 4;
+      // The linear stiffness's preconditioner, once; a finite-kinematics step that it no longer
+      // serves rebuilds one about its iterate (solve).
+      ++iterate_;
       if (!prepared_)
         prepared_ = two_level_.build(
-            body_, dofs_, block,
+            body_, dofs_, block(),
             [this](const Eigen::VectorXd& v, Eigen::VectorXd& out) { (*stiffness_)(v, out); });
       return prepared_;
     }
@@ -313,7 +310,9 @@ class StepSolver {
         a = [this](const Eigen::VectorXd& v, Eigen::VectorXd& out) { (*stiffness_)(v, out); };
       else
         a = [this](const Eigen::VectorXd& v, Eigen::VectorXd& out) { (*tangent_)(v, out); };
-      m = [this](const Eigen::VectorXd& v, Eigen::VectorXd& out) { two_level_.apply(v, out); };
+      m = [this](const Eigen::VectorXd& v, Eigen::VectorXd& out) {
+        (use_state_ ? at_state_ : two_level_).apply(v, out);
+      };
     } else {
       a = [this](const Eigen::VectorXd& v, Eigen::VectorXd& out) { out = kt_.transpose() * v; };
       m = [this](const Eigen::VectorXd& v, Eigen::VectorXd& out) {
@@ -327,18 +326,49 @@ class StepSolver {
     k.max_iterations = 20000;
     k.stop = stop;
     dq = Eigen::VectorXd::Zero(r.size());
-    const KrylovResult result =
+    KrylovResult result =
         kinematics_ == Kinematics::small ? conjugate_gradients(a, m, r, dq, k) : gmres(a, m, r, dq, k);
     krylov_iterations += result.iterations;
     // An inexact Newton step converges for any forcing term below one: a GMRES solve that stalls
     // short of its tolerance but below 1e-2 is still taken (as in 2D).
-    const bool good_enough = kinematics_ == Kinematics::finite && result.relative_residual <= 1e-2;
-    return (result.converged || good_enough) && dq.allFinite();
+    const auto taken = [&] {
+      return (result.converged || (kinematics_ == Kinematics::finite && result.relative_residual <= 1e-2)) &&
+             dq.allFinite();
+    };
+    if (taken() || result.stopped || method_ != StepMethod::matrix_free || kinematics_ != Kinematics::finite)
+      return taken();
+    // The preconditioner of the reference (or of an earlier iterate) no longer serves a body that
+    // has turned far from it: once an iterate, rebuild it about the body's state, the 2D engine's
+    // remedy (engine/solve/newton_step.cpp), and solve again.
+    if (rebuilt_at_ != iterate_) {
+      rebuilt_at_ = iterate_;
+      const auto t0 = std::chrono::steady_clock::now();
+      const bool built = at_state_.build(
+          body_, dofs_, block(),
+          [this](const Eigen::VectorXd& v, Eigen::VectorXd& out) { (*tangent_)(v, out); }, 30000, {}, true);
+      rebuild_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      if (built) {
+        use_state_ = true;
+        dq.setZero();
+        result = gmres(a, m, r, dq, k);
+        krylov_iterations += result.iterations;
+        if (taken() || result.stopped) return taken();
+      }
+    }
+    return false;
   }
 
   long long krylov_iterations = 0;
+  double rebuild_seconds = 0;  // building preconditioners about iterates
 
  private:
+  // Aggregates of 4^3 cells, 5^3 where that would give a coarse matrix of more than 30 000
+  // unknowns, which is factorised up to 30 000 and inverted by a V-cycle above
+  // (engine/solve/two_level_3d.h). Measured at 4.1 million particles (160^3, README "Three
+  // dimensions"): 4^3 and the V-cycle 139 s, 5^3 118 s, 6^3 126 s; aggregates grown until the
+  // factorisation fits (10^3) 148 s, their coarse space too poor (115 iterations against 76).
+  int block() const { return 6.0 * double(body_.size()) / 64.0 > 30000 ? 5 : 4; }
+
   const Body3<Real>& body_;
   const DofMap3& dofs_;
   Kinematics kinematics_;
@@ -347,6 +377,9 @@ class StepSolver {
   std::optional<TangentProducts3<Real>> tangent_;
   TwoLevelPreconditioner3 two_level_;
   bool prepared_ = false;
+  TwoLevelPreconditioner3 at_state_;  // about an iterate, once the reference's fails
+  bool use_state_ = false;
+  long long iterate_ = 0, rebuilt_at_ = -1;
   SparseTransposed kt_;
   SparseSolver factor_;
   std::vector<int> same_particle_;
@@ -485,7 +518,7 @@ StaticResult newton(Body3<Real>& body, const StaticSettings& s, const SolveBudge
     evaluate(body, s);
   }
   result.krylov_iterations = step.krylov_iterations;
-  result.setup_seconds = setup;
+  result.setup_seconds = setup + step.rebuild_seconds;
   result.residual = f_ext > 0 ? residual_norm(body, 1.0) / f_ext : residual_norm(body, 1.0);
   return result;
 }

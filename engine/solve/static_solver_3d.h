@@ -12,9 +12,11 @@
 //   (engine/solve/two_level_3d.h: block Jacobi and the six rigid modes of aggregates of 4 x 4 x 4
 //   cells, 5 x 5 x 5 above about 5 000 aggregates, their coarse matrix factorised up to 30 000
 //   unknowns and inverted by a V-cycle of smoothed aggregation above: multilevel for bodies of more
-//   than 625 000 particles). In single precision the Krylov solves run on the
-//   assembled tangent with its 6 x 6 diagonal blocks. "auto": direct up to 3 000 free unknowns for
-//   small kinematics (30 000 for finite), matrix-free above.
+//   than 625 000 particles); a finite-kinematics step whose GMRES solve that preconditioner no
+//   longer serves rebuilds it once about its iterate, from the tangent there, and solves again).
+//   In single precision the Krylov solves run on the assembled tangent with its 6 x 6 diagonal
+//   blocks. "auto": direct up to 3 000 free unknowns for small kinematics (30 000 for finite),
+//   matrix-free above.
 // - "dynamic_relaxation": symplectic Euler with Underwood's adaptive damping, as in 2D.
 #pragma once
 

@@ -31,16 +31,17 @@ inline void mode_at(int m, const float* a, double out[6]) {
 }
 
 // A_c from the probed blocks (dense[(27 b + o) 36 + 6 row + mode], the rows of aggregate b
-// against the modes of its neighbour at offset o), symmetrised (the probes give K's symmetry to
-// round-off only, and the V-cycle is symmetric for a symmetric matrix), in compressed rows at
-// its exact size, and the hierarchy over it: its nodes the aggregates with coarse unknowns, at
-// their blocks and centroids, joined when two of their particles share a face.
-template <class Real, class Neighbour>
+// against the modes of its neighbour at offset o), symmetrised for a symmetric K (the probes give
+// its symmetry to round-off only, and the V-cycle is symmetric for a symmetric matrix), in
+// compressed rows at its exact size, and the hierarchy over it: its nodes the aggregates with
+// coarse unknowns, at their blocks and the centroids of their particles' positions, joined when
+// two of their particles share a face.
+template <class Real, class Neighbour, class Position>
 bool build_hierarchy(const Body3<Real>& body, const std::vector<std::array<std::int32_t, 3>>& where,
                      const std::vector<std::int32_t>& coarse_first,
                      const std::vector<std::int32_t>& aggregate, const std::vector<double>& dense,
-                     const Neighbour& neighbour, int coarse_dofs, const HierarchySettings& settings,
-                     AggregationHierarchy& hierarchy) {
+                     const Neighbour& neighbour, const Position& position, int coarse_dofs, bool symmetric,
+                     const HierarchySettings& settings, AggregationHierarchy& hierarchy) {
   const std::size_t aggregates = where.size();
   const auto row_entries = [&](std::size_t b, int row, auto&& f) {
     std::array<std::pair<std::int32_t, int>, 27> columns{};  // (first coarse unknown, offset)
@@ -56,7 +57,8 @@ bool build_hierarchy(const Body3<Real>& body, const std::vector<std::array<std::
       for (int mode = 0; mode < 6; ++mode) {
         const double here = dense[(27 * b + std::size_t(offset)) * 36 + std::size_t(6 * row + mode)];
         const double there = dense[(27 * a + std::size_t(26 - offset)) * 36 + std::size_t(6 * mode + row)];
-        if (const double value = 0.5 * (here + there); value != 0) f(first + mode, value), used = true;
+        if (const double value = symmetric ? 0.5 * (here + there) : here; value != 0)
+          f(first + mode, value), used = true;
       }
     }
     if (!used) f(coarse_first[b] + row, 1.0);  // a mode no free unknown moves: identity
@@ -108,7 +110,8 @@ bool build_hierarchy(const Body3<Real>& body, const std::vector<std::array<std::
   for (std::size_t q = 0; q < body.size(); ++q)
     if (const std::int32_t node = node_of(q); node >= 0) {
       const std::size_t m = std::size_t(node);
-      nodes.x[m] += body.x0(q), nodes.y[m] += body.y0(q), nodes.z[m] += body.z0(q), nodes.weight[m] += 1;
+      const std::array<double, 3> x = position(q);
+      nodes.x[m] += x[0], nodes.y[m] += x[1], nodes.z[m] += x[2], nodes.weight[m] += 1;
     }
   for (std::size_t m = 0; m < count; ++m)
     nodes.x[m] /= nodes.weight[m], nodes.y[m] /= nodes.weight[m], nodes.z[m] /= nodes.weight[m];
@@ -124,7 +127,7 @@ bool build_hierarchy(const Body3<Real>& body, const std::vector<std::array<std::
     }
   }
   set_adjacency(nodes, joined);
-  return hierarchy.build(std::move(a), std::move(nodes), true, settings);
+  return hierarchy.build(std::move(a), std::move(nodes), symmetric, settings);
 }
 
 }  // namespace
@@ -132,24 +135,35 @@ bool build_hierarchy(const Body3<Real>& body, const std::vector<std::array<std::
 template <class Real>
 bool TwoLevelPreconditioner3::build(const Body3<Real>& body, const DofMap3& dofs, int block,
                                     const LinearOperator& stiffness, std::size_t direct_limit,
-                                    const HierarchySettings& hierarchy) {
+                                    const HierarchySettings& hierarchy, bool about_state) {
   const auto start = std::chrono::steady_clock::now();
   dofs_ = &dofs;
   const std::size_t n = body.size();
   const auto& p = body.particles;
+  const bool symmetric = !about_state;
+  // Where the particles are in the configuration K belongs to: the rotation modes turn about the
+  // aggregates' centroids there (about the reference, they are no rigid motion of a body that
+  // has turned).
+  const auto position = [&](std::size_t q) {
+    std::array<double, 3> x{body.x0(q), body.y0(q), body.z0(q)};
+    if (about_state) x[0] += double(p.ux[q]), x[1] += double(p.uy[q]), x[2] += double(p.uz[q]);
+    return x;
+  };
   // Block Jacobi: each particle's free 6 x 6 block inverted (identity on its fixed unknowns).
   jacobi_.assign(36 * n, 0.0f);
-  tangent_diagonal_blocks(body, Kinematics::small, [&](std::size_t q, const double* b) {
-    Eigen::Matrix<double, 6, 6> k;
-    for (int r = 0; r < 6; ++r)
-      for (int c = 0; c < 6; ++c) {
-        const bool free = dofs.at(q, r) >= 0 && dofs.at(q, c) >= 0;
-        k(r, c) = free ? b[6 * r + c] : (r == c ? 1.0 : 0.0);
-      }
-    const Eigen::Matrix<double, 6, 6> inverse = k.inverse();
-    for (int r = 0; r < 6; ++r)
-      for (int c = 0; c < 6; ++c) jacobi_[36 * q + std::size_t(6 * r + c)] = float(inverse(r, c));
-  });
+  tangent_diagonal_blocks(body, about_state ? Kinematics::finite : Kinematics::small,
+                          [&](std::size_t q, const double* b) {
+                            Eigen::Matrix<double, 6, 6> k;
+                            for (int r = 0; r < 6; ++r)
+                              for (int c = 0; c < 6; ++c) {
+                                const bool free = dofs.at(q, r) >= 0 && dofs.at(q, c) >= 0;
+                                k(r, c) = free ? b[6 * r + c] : (r == c ? 1.0 : 0.0);
+                              }
+                            const Eigen::Matrix<double, 6, 6> inverse = k.inverse();
+                            for (int r = 0; r < 6; ++r)
+                              for (int c = 0; c < 6; ++c)
+                                jacobi_[36 * q + std::size_t(6 * r + c)] = float(inverse(r, c));
+                          });
   // Aggregates: the cells of each block of B^3 on a dense grid of blocks.
   std::array<std::int32_t, 3> lo{}, hi{};
   lo.fill(std::numeric_limits<std::int32_t>::max());
@@ -185,13 +199,28 @@ bool TwoLevelPreconditioner3::build(const Body3<Real>& body, const DofMap3& dofs
   for (std::size_t a = 0; a < aggregates; ++a) {
     double c[3] = {0, 0, 0};
     const double count = double(member_start_[a + 1] - member_start_[a]);
-    for (std::uint32_t m = member_start_[a]; m < member_start_[a + 1]; ++m)
-      c[0] += body.x0(members_[m]) / count, c[1] += body.y0(members_[m]) / count,
-          c[2] += body.z0(members_[m]) / count;
+    // The reference's expressions apart from the state's: the compiler fuses x0 - c into one
+    // rounding there, and the linear preconditioner (every 3D design's) keeps its bits.
+    if (!about_state) {
+      for (std::uint32_t m = member_start_[a]; m < member_start_[a + 1]; ++m)
+        c[0] += body.x0(members_[m]) / count, c[1] += body.y0(members_[m]) / count,
+            c[2] += body.z0(members_[m]) / count;
+      for (std::uint32_t m = member_start_[a]; m < member_start_[a + 1]; ++m) {
+        const std::size_t q = members_[m];
+        arm_[3 * q] = float(body.x0(q) - c[0]), arm_[3 * q + 1] = float(body.y0(q) - c[1]),
+                 arm_[3 * q + 2] = float(body.z0(q) - c[2]);
+      }
+      continue;
+    }
+    for (std::uint32_t m = member_start_[a]; m < member_start_[a + 1]; ++m) {
+      const std::array<double, 3> x = position(members_[m]);
+      c[0] += x[0] / count, c[1] += x[1] / count, c[2] += x[2] / count;
+    }
     for (std::uint32_t m = member_start_[a]; m < member_start_[a + 1]; ++m) {
       const std::size_t q = members_[m];
-      arm_[3 * q] = float(body.x0(q) - c[0]), arm_[3 * q + 1] = float(body.y0(q) - c[1]),
-               arm_[3 * q + 2] = float(body.z0(q) - c[2]);
+      const std::array<double, 3> x = position(q);
+      arm_[3 * q] = float(x[0] - c[0]), arm_[3 * q + 1] = float(x[1] - c[1]),
+               arm_[3 * q + 2] = float(x[2] - c[2]);
     }
   }
   // An aggregate whose every unknown is held (a clamp) has no coarse unknowns; the others six.
@@ -316,11 +345,15 @@ bool TwoLevelPreconditioner3::build(const Body3<Real>& body, const DofMap3& dofs
   if (!multilevel_) {
     SparseTransposed coarse(coarse_dofs_, coarse_dofs_);
     coarse.setFromTriplets(entries.begin(), entries.end());
-    ok = coarse_.factor(coarse, true);
+    // The factorisation reads K^T column by column: A_c^T, which for a symmetric K is A_c (one
+    // triangle read).
+    ok = symmetric ? coarse_.factor(coarse, true)
+                   : coarse_.factor(SparseTransposed(coarse.transpose()), false);
   } else {
     ok = build_hierarchy(
         body, where, coarse_first_, aggregate_, dense,
-        [&](std::size_t b, int offset) { return neighbour(b, offset); }, coarse_dofs_, hierarchy, hierarchy_);
+        [&](std::size_t b, int offset) { return neighbour(b, offset); }, position, coarse_dofs_, symmetric,
+        hierarchy, hierarchy_);
   }
   setup_seconds_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return ok;
@@ -396,8 +429,8 @@ void TwoLevelPreconditioner3::add_coarse_correction(const Eigen::VectorXd& r, Ei
 }
 
 template bool TwoLevelPreconditioner3::build(const Body3<float>&, const DofMap3&, int, const LinearOperator&,
-                                             std::size_t, const HierarchySettings&);
+                                             std::size_t, const HierarchySettings&, bool);
 template bool TwoLevelPreconditioner3::build(const Body3<double>&, const DofMap3&, int, const LinearOperator&,
-                                             std::size_t, const HierarchySettings&);
+                                             std::size_t, const HierarchySettings&, bool);
 
 }  // namespace mpstopo

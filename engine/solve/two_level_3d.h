@@ -41,10 +41,13 @@ namespace mpstopo {
 class TwoLevelPreconditioner3 {
  public:
   // stiffness: K v over the free unknowns (dofs' numbering), K the linear stiffness about the
-  // reference. False if the coarse matrix is singular.
+  // reference; or, about_state, the finite-kinematics tangent about the body's state (not
+  // symmetric: the diagonal blocks are that tangent's, the rigid modes turn about the particles'
+  // positions, A_c is factorised by LU and not symmetrised). False if the coarse matrix is singular.
   template <class Real>
   bool build(const Body3<Real>& body, const DofMap3& dofs, int block, const LinearOperator& stiffness,
-             std::size_t direct_limit = 30000, const HierarchySettings& hierarchy = {});
+             std::size_t direct_limit = 30000, const HierarchySettings& hierarchy = {},
+             bool about_state = false);
 
   void apply(const Eigen::VectorXd& r, Eigen::VectorXd& z) const;
   // z += T A_c^-1 T^T r, the coarse part of apply (z sized as r).
