@@ -473,9 +473,12 @@ TEST_CASE(
 TEST_CASE("3D matrix-free Newton at a large deflection: the preconditioner rebuilt about the iterate" *
           doctest::test_suite("slow")) {
   // L/H = 10, 4 through the depth, at PL^2/EI = 3 of the lattice beam's own bending stiffness (from
-  // its linear solve): the tip turns by more than a radian. The reference's preconditioner stops
-  // serving GMRES on the way (without the rebuild this solve failed: "the linear solve of the Newton
-  // step failed"); rebuilt about the iterate, matrix-free Newton gives the direct Newton's answer.
+  // its linear solve): the tip turns by more than a radian. Matrix-free Newton must give the direct
+  // Newton's answer in as many iterations (the tangent's products are about the iterate, as the
+  // factorisation is: taken about the trial state of the monotonicity test, it took 125 iterations
+  // over 15 load steps), and the preconditioner, rebuilt about an iterate once the reference's
+  // needs twice its first solve's GMRES iterations, keeps GMRES short (measured 1 194 iterations
+  // in all; the reference's alone took 9 032).
   const double depth = 0.05, length = 10 * depth;
   const int n = 4;
   const double xc = length - 0.5 * depth / n, probe = -1e3;
@@ -501,6 +504,8 @@ TEST_CASE("3D matrix-free Newton at a large deflection: the preconditioner rebui
   CHECK(-direct[1] > 0.5 * xc);  // the elastica's 0.60 of the length
   CHECK(free[1] == doctest::Approx(direct[1]).epsilon(1e-6));
   CHECK(free[0] == doctest::Approx(direct[0]).epsilon(1e-6));
+  CHECK(rf.iterations <= rd.iterations + 2);
+  CHECK(rf.krylov_iterations < 3000);
 }
 
 TEST_CASE("3D matrix-free Newton under finite kinematics: the direct Newton's answer") {

@@ -1,6 +1,7 @@
 #include "engine/solve/static_solver_3d.h"
 
 #include <Eigen/LU>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <memory>
@@ -120,8 +121,8 @@ void restore(Particles3<Real>& p, const std::vector<Column<Real>>& saved) {
 }
 
 // A state of its own over a body's particles and the forces of it: base + h v on the free
-// unknowns (base the body's state, or zero), its quaternions, and the force kernel's two passes,
-// with the body's bonds. What the matrix-free products below evaluate.
+// unknowns (base six columns ux .. tz, or zero), its quaternions, and the force kernel's two
+// passes, with the body's bonds. What the matrix-free products below evaluate.
 template <class Real>
 class WorkState3 {
  public:
@@ -134,16 +135,17 @@ class WorkState3 {
       for (auto* c : {&qw, &qx, &qy, &qz}) c->assign(body.size(), Real(0));
   }
 
-  // The forces at (from the body's state, or zero) + h v, under the kinematics it was made for.
-  void evaluate(const Eigen::VectorXd& v, double h, bool from_body, Kinematics kinematics) {
-    const auto& p = body_.particles;
-    const Column<Real>* base[6] = {&p.ux, &p.uy, &p.uz, &p.tx, &p.ty, &p.tz};
+  // The forces at (base, or zero if null) + h v, under the kinematics it was made for.
+  void evaluate(const Eigen::VectorXd& v, double h, const std::array<Column<Real>, 6>* base,
+                Kinematics kinematics) {
+    const bool from_base = base != nullptr;
     Column<Real>* to[6] = {&ux, &uy, &uz, &tx, &ty, &tz};
     for_each_chunk(body_.size(), [&](std::size_t begin, std::size_t end) {
       for (std::size_t q = begin; q < end; ++q)
         for (int d = 0; d < 6; ++d) {
           const int e = dofs_.at(q, d);
-          (*to[d])[q] = Real((from_body ? double((*base[d])[q]) : 0.0) + (e >= 0 ? h * v[e] : 0.0));
+          (*to[d])[q] =
+              Real((from_base ? double((*base)[std::size_t(d)][q]) : 0.0) + (e >= 0 ? h * v[e] : 0.0));
         }
     });
     if (kinematics == Kinematics::finite) {
@@ -184,7 +186,7 @@ class LinearStiffness3 {
   LinearStiffness3(const Body3<Real>& body, const DofMap3& dofs, KernelPath kernel)
       : dofs_(dofs), work_(body, dofs, kernel, Kinematics::small) {}
   void operator()(const Eigen::VectorXd& v, Eigen::VectorXd& out) {
-    work_.evaluate(v, 1.0, false, Kinematics::small);
+    work_.evaluate(v, 1.0, nullptr, Kinematics::small);
     out.setZero(dofs_.count);
     work_.add_forces(out, -1.0);
   }
@@ -202,7 +204,19 @@ template <class Real>
 class TangentProducts3 {
  public:
   TangentProducts3(const Body3<Real>& body, const DofMap3& dofs, KernelPath kernel)
-      : body_(body), dofs_(dofs), work_(body, dofs, kernel, Kinematics::finite) {}
+      : body_(body), dofs_(dofs), work_(body, dofs, kernel, Kinematics::finite) {
+    hold();
+  }
+  // The products from now on are the tangent's about the body's present state, as a factorisation
+  // of it would be, whatever the body's state when they are taken: the natural monotonicity test's
+  // simplified steps are then J(x_k)^-1 F(x_trial), as with the direct solve. (Taken about the
+  // trial state instead, the test rejected steps the direct solve's accepted: a cantilever at
+  // PL^2/EI = 3 took 125 Newton iterations over 15 load steps where it now takes 17 in one.)
+  void hold() {
+    const auto& p = body_.particles;
+    const Column<Real>* from[6] = {&p.ux, &p.uy, &p.uz, &p.tx, &p.ty, &p.tz};
+    for (std::size_t d = 0; d < 6; ++d) state_[d] = *from[d];
+  }
   void operator()(const Eigen::VectorXd& v, Eigen::VectorXd& out) {
     const double l0 = body_.spacing();
     double largest = 0;
@@ -213,9 +227,9 @@ class TangentProducts3 {
     out.setZero(dofs_.count);
     if (!(largest > 0)) return;
     const double h = 1e-6 * l0 / largest;
-    work_.evaluate(v, h, true, Kinematics::finite);
+    work_.evaluate(v, h, &state_, Kinematics::finite);
     work_.add_forces(out, -0.5 / h);
-    work_.evaluate(v, -h, true, Kinematics::finite);
+    work_.evaluate(v, -h, &state_, Kinematics::finite);
     work_.add_forces(out, 0.5 / h);
   }
 
@@ -223,6 +237,7 @@ class TangentProducts3 {
   const Body3<Real>& body_;
   const DofMap3& dofs_;
   WorkState3<Real> work_;
+  std::array<Column<Real>, 6> state_;  // ux, uy, uz, tx, ty, tz of the iterate
 };
 
 // How the step K dq = r is solved (engine/solve/static_solver_3d.h).
@@ -274,6 +289,8 @@ class StepSolver {
       // The linear stiffness's preconditioner, once; a finite-kinematics step that it no longer
       // serves rebuilds one about its iterate (solve).
       ++iterate_;
+      if (tangent_) tangent_->hold();
+      if (tangent_ && stale_) rebuild_about_state();
       if (!prepared_)
         prepared_ = two_level_.build(
             body_, dofs_, block(),
@@ -335,27 +352,36 @@ class StepSolver {
       return (result.converged || (kinematics_ == Kinematics::finite && result.relative_residual <= 1e-2)) &&
              dq.allFinite();
     };
-    if (taken() || result.stopped || method_ != StepMethod::matrix_free || kinematics_ != Kinematics::finite)
-      return taken();
+    if (method_ != StepMethod::matrix_free || kinematics_ != Kinematics::finite) return taken();
+    // Stale once a solve needs twice the iterations of the first one it served (and more than a
+    // handful), as in 2D: the next iterate rebuilds it.
+    if (baseline_ < 0) baseline_ = result.iterations;
+    if (result.iterations > std::max(30, 2 * baseline_)) stale_ = true;
+    if (taken() || result.stopped) return taken();
     // The preconditioner of the reference (or of an earlier iterate) no longer serves a body that
     // has turned far from it: once an iterate, rebuild it about the body's state, the 2D engine's
     // remedy (engine/solve/newton_step.cpp), and solve again.
-    if (rebuilt_at_ != iterate_) {
-      rebuilt_at_ = iterate_;
-      const auto t0 = std::chrono::steady_clock::now();
-      const bool built = at_state_.build(
-          body_, dofs_, block(),
-          [this](const Eigen::VectorXd& v, Eigen::VectorXd& out) { (*tangent_)(v, out); }, 30000, {}, true);
-      rebuild_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      if (built) {
-        use_state_ = true;
-        dq.setZero();
-        result = gmres(a, m, r, dq, k);
-        krylov_iterations += result.iterations;
-        if (taken() || result.stopped) return taken();
-      }
+    if (rebuilt_at_ != iterate_ && rebuild_about_state()) {
+      dq.setZero();
+      result = gmres(a, m, r, dq, k);
+      krylov_iterations += result.iterations;
+      if (taken() || result.stopped) return taken();
     }
     return false;
+  }
+
+  // The preconditioner about the body's present state, from the tangent's products there.
+  bool rebuild_about_state() {
+    rebuilt_at_ = iterate_;
+    stale_ = false;
+    baseline_ = -1;
+    const auto t0 = std::chrono::steady_clock::now();
+    const bool built = at_state_.build(
+        body_, dofs_, block(),
+        [this](const Eigen::VectorXd& v, Eigen::VectorXd& out) { (*tangent_)(v, out); }, 30000, {}, true);
+    rebuild_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    use_state_ = use_state_ || built;
+    return built;
   }
 
   long long krylov_iterations = 0;
@@ -380,6 +406,8 @@ class StepSolver {
   TwoLevelPreconditioner3 at_state_;  // about an iterate, once the reference's fails
   bool use_state_ = false;
   long long iterate_ = 0, rebuilt_at_ = -1;
+  bool stale_ = false;
+  int baseline_ = -1;  // GMRES iterations of the first solve the present preconditioner served
   SparseTransposed kt_;
   SparseSolver factor_;
   std::vector<int> same_particle_;
