@@ -286,8 +286,9 @@ class StepSolver {
   // About the body's current state; the linear model's (small kinematics) once is enough.
   bool prepare() {
     if (method_ == StepMethod::matrix_free) {
-      // The linear stiffness's preconditioner, once; a finite-kinematics step that it no longer
-      // serves rebuilds one about its iterate (solve).
+      // The linear stiffness's preconditioner, once; under finite kinematics the tangent's
+      // products about this iterate, and the preconditioner rebuilt about it if solve() found the
+      // last one stale (a failed solve rebuilds at once).
       ++iterate_;
       if (tangent_) tangent_->hold();
       if (tangent_ && stale_) rebuild_about_state();
