@@ -119,12 +119,6 @@ inline bool contiguous(const std::int32_t* index) {
   return true;
 }
 
-// base[index[0..lanes)], by one load when the indices are contiguous.
-template <class Real>
-inline Batch<Real> fetch(const Real* base, const std::int32_t* index, bool is_contiguous) {
-  return is_contiguous ? load(base + index[0]) : gather(base, index);
-}
-
 // 1 / x and 1 / sqrt(x) to full precision: the instruction set's 14-bit estimate and Newton
 // steps (two for double, one for float), instead of a division and a square root. Where there
 // is no such estimate, the exact operations.

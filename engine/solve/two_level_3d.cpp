@@ -34,13 +34,15 @@ inline void mode_at(int m, const float* a, double out[6]) {
 // against the modes of its neighbour at offset o), symmetrised for a symmetric K (the probes give
 // its symmetry to round-off only, and the V-cycle is symmetric for a symmetric matrix), in
 // compressed rows at its exact size, and the hierarchy over it: its nodes the aggregates with
-// coarse unknowns, at their blocks and the centroids of their particles' positions, joined when
-// two of their particles share a face.
-template <class Real, class Neighbour, class Position>
+// coarse unknowns, at their blocks and centroids (those the rigid modes turn about), weighed by
+// their particles, joined when two of their particles share a face.
+template <class Real, class Neighbour>
 bool build_hierarchy(const Body3<Real>& body, const std::vector<std::array<std::int32_t, 3>>& where,
+                     const std::vector<std::array<double, 3>>& centroid,
+                     const std::vector<std::uint32_t>& member_start,
                      const std::vector<std::int32_t>& coarse_first,
                      const std::vector<std::int32_t>& aggregate, const std::vector<double>& dense,
-                     const Neighbour& neighbour, const Position& position, int coarse_dofs, bool symmetric,
+                     const Neighbour& neighbour, int coarse_dofs, bool symmetric,
                      const HierarchySettings& settings, AggregationHierarchy& hierarchy) {
   const std::size_t aggregates = where.size();
   const auto row_entries = [&](std::size_t b, int row, auto&& f) {
@@ -106,15 +108,9 @@ bool build_hierarchy(const Body3<Real>& body, const std::vector<std::array<std::
     if (coarse_first[b] >= 0) {
       const std::size_t node = std::size_t(coarse_first[b] / 6);
       nodes.i[node] = where[b][0], nodes.j[node] = where[b][1], nodes.k[node] = where[b][2];
+      nodes.x[node] = centroid[b][0], nodes.y[node] = centroid[b][1], nodes.z[node] = centroid[b][2];
+      nodes.weight[node] = double(member_start[b + 1] - member_start[b]);
     }
-  for (std::size_t q = 0; q < body.size(); ++q)
-    if (const std::int32_t node = node_of(q); node >= 0) {
-      const std::size_t m = std::size_t(node);
-      const std::array<double, 3> x = position(q);
-      nodes.x[m] += x[0], nodes.y[m] += x[1], nodes.z[m] += x[2], nodes.weight[m] += 1;
-    }
-  for (std::size_t m = 0; m < count; ++m)
-    nodes.x[m] /= nodes.weight[m], nodes.y[m] /= nodes.weight[m], nodes.z[m] /= nodes.weight[m];
   std::vector<std::vector<std::uint32_t>> joined(count);
   const LatticeStencil& stencil = body.stencil();
   for (int slot = 0; slot < stencil.size(); ++slot) {
@@ -141,14 +137,6 @@ bool TwoLevelPreconditioner3::build(const Body3<Real>& body, const DofMap3& dofs
   const std::size_t n = body.size();
   const auto& p = body.particles;
   const bool symmetric = !about_state;
-  // Where the particles are in the configuration K belongs to: the rotation modes turn about the
-  // aggregates' centroids there (about the reference, they are no rigid motion of a body that
-  // has turned).
-  const auto position = [&](std::size_t q) {
-    std::array<double, 3> x{body.x0(q), body.y0(q), body.z0(q)};
-    if (about_state) x[0] += double(p.ux[q]), x[1] += double(p.uy[q]), x[2] += double(p.uz[q]);
-    return x;
-  };
   // Block Jacobi: each particle's free 6 x 6 block inverted (identity on its fixed unknowns).
   jacobi_.assign(36 * n, 0.0f);
   tangent_diagonal_blocks(body, about_state ? Kinematics::finite : Kinematics::small,
@@ -195,34 +183,35 @@ bool TwoLevelPreconditioner3::build(const Body3<Real>& body, const DofMap3& dofs
   members_.assign(n, 0);
   std::vector<std::uint32_t> fill(member_start_.begin(), member_start_.end() - 1);
   for (std::size_t q = 0; q < n; ++q) members_[fill[std::size_t(aggregate_[q])]++] = std::uint32_t(q);
+  // Each aggregate's centroid and its particles' arms from it, in the configuration K belongs to:
+  // the rotation modes turn about the centroids there (about the reference, they are no rigid
+  // motion of a body that has turned). One loop for either configuration, given the coordinates
+  // as three functions, so that the reference's x0 - c keeps the rounding it had before the
+  // deformed one existed (the compiler fuses it; through a shared conditional it did not, and the
+  // linear preconditioner, every 3D design's, would have changed in its last bits).
   arm_.assign(3 * n, 0.0f);
-  for (std::size_t a = 0; a < aggregates; ++a) {
-    double c[3] = {0, 0, 0};
-    const double count = double(member_start_[a + 1] - member_start_[a]);
-    // The reference's expressions apart from the state's: the compiler fuses x0 - c into one
-    // rounding there, and the linear preconditioner (every 3D design's) keeps its bits.
-    if (!about_state) {
+  std::vector<std::array<double, 3>> centroid(aggregates);
+  const auto place = [&](const auto& px, const auto& py, const auto& pz) {
+    for (std::size_t a = 0; a < aggregates; ++a) {
+      double c[3] = {0, 0, 0};
+      const double count = double(member_start_[a + 1] - member_start_[a]);
       for (std::uint32_t m = member_start_[a]; m < member_start_[a + 1]; ++m)
-        c[0] += body.x0(members_[m]) / count, c[1] += body.y0(members_[m]) / count,
-            c[2] += body.z0(members_[m]) / count;
+        c[0] += px(members_[m]) / count, c[1] += py(members_[m]) / count, c[2] += pz(members_[m]) / count;
       for (std::uint32_t m = member_start_[a]; m < member_start_[a + 1]; ++m) {
         const std::size_t q = members_[m];
-        arm_[3 * q] = float(body.x0(q) - c[0]), arm_[3 * q + 1] = float(body.y0(q) - c[1]),
-                 arm_[3 * q + 2] = float(body.z0(q) - c[2]);
+        arm_[3 * q] = float(px(q) - c[0]), arm_[3 * q + 1] = float(py(q) - c[1]),
+                 arm_[3 * q + 2] = float(pz(q) - c[2]);
       }
-      continue;
+      centroid[a] = {c[0], c[1], c[2]};
     }
-    for (std::uint32_t m = member_start_[a]; m < member_start_[a + 1]; ++m) {
-      const std::array<double, 3> x = position(members_[m]);
-      c[0] += x[0] / count, c[1] += x[1] / count, c[2] += x[2] / count;
-    }
-    for (std::uint32_t m = member_start_[a]; m < member_start_[a + 1]; ++m) {
-      const std::size_t q = members_[m];
-      const std::array<double, 3> x = position(q);
-      arm_[3 * q] = float(x[0] - c[0]), arm_[3 * q + 1] = float(x[1] - c[1]),
-               arm_[3 * q + 2] = float(x[2] - c[2]);
-    }
-  }
+  };
+  if (about_state)
+    place([&](std::size_t q) { return body.x0(q) + double(p.ux[q]); },
+          [&](std::size_t q) { return body.y0(q) + double(p.uy[q]); },
+          [&](std::size_t q) { return body.z0(q) + double(p.uz[q]); });
+  else
+    place([&](std::size_t q) { return body.x0(q); }, [&](std::size_t q) { return body.y0(q); },
+          [&](std::size_t q) { return body.z0(q); });
   // An aggregate whose every unknown is held (a clamp) has no coarse unknowns; the others six.
   coarse_first_.assign(aggregates, -1);
   coarse_dofs_ = 0;
@@ -351,9 +340,9 @@ bool TwoLevelPreconditioner3::build(const Body3<Real>& body, const DofMap3& dofs
                    : coarse_.factor(SparseTransposed(coarse.transpose()), false);
   } else {
     ok = build_hierarchy(
-        body, where, coarse_first_, aggregate_, dense,
-        [&](std::size_t b, int offset) { return neighbour(b, offset); }, position, coarse_dofs_, symmetric,
-        hierarchy, hierarchy_);
+        body, where, centroid, member_start_, coarse_first_, aggregate_, dense,
+        [&](std::size_t b, int offset) { return neighbour(b, offset); }, coarse_dofs_, symmetric, hierarchy,
+        hierarchy_);
   }
   setup_seconds_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return ok;
