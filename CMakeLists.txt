@@ -98,23 +98,18 @@ target_compile_features(mpstopo_kernels INTERFACE cxx_std_20)
 # factorisations) it does not.
 set(engine_public_headers
   engine/model/body.h
-  engine/model/body_3d.h
   engine/model/bond_table.h
   engine/model/box.h
-  engine/model/box_3d.h
   engine/model/conditions.h
-  engine/model/conditions_3d.h
   engine/model/energy.h
   engine/model/errors.h
   engine/model/force_evaluator.h
-  engine/model/force_evaluator_3d.h
   engine/model/lattice_body.h
   engine/model/lattice_cell.h
   engine/model/lattice_index.h
   engine/model/lattice_stencil.h
   engine/model/material.h
   engine/model/particles.h
-  engine/model/particles_3d.h
   engine/model/probe.h
   engine/model/region.h
   engine/model/settings_schema.h
@@ -131,11 +126,9 @@ set(engine_public_headers
   engine/optimize/topology_change.h
   engine/solve/dynamic_solver.h
   engine/solve/frequencies.h
-  engine/solve/frequencies_3d.h
   engine/solve/linear_solver.h
   engine/solve/solver_keys.h
-  engine/solve/static_solver.h
-  engine/solve/static_solver_3d.h)
+  engine/solve/static_solver.h)
 set(io_public_headers
   engine/io/body_pictures.h
   engine/io/colour.h

@@ -42,7 +42,7 @@ reference::SimpProblem element_problem(int refinement) {
   return p;
 }
 
-double element_compliance(const reference::SimpProblem& p, const Body<double>& body) {
+double element_compliance(const reference::SimpProblem& p, const Body<double, 2>& body) {
   std::vector<bool> solid(std::size_t(p.nx) * std::size_t(p.ny), false);
   for (std::size_t q = 0; q < body.size(); ++q) {
     const int i = body.particles.i[q], j = body.particles.j[q];
@@ -58,11 +58,11 @@ void design(benchmark::State& state, Kinematics kinematics) {
   const Scene s = refined_cantilever(refinement, kinematics);
   const StaticSettings solver = s.solver.statics;
   for (auto _ : state) {
-    Body<double> body = build_body<double>(s);
+    Body<double, 2> body = build_body<double>(s);
     const OptimizeSettings& o = optimize_settings_of(s);
     const DesignDomain domain(body, o.frozen);
     bench::StageSums sums;
-    const StageObserver<double> observer = [&sums](const StageRecord& rec, const Body<double>&) {
+    const StageObserver<double> observer = [&sums](const StageRecord& rec, const Body<double, 2>&) {
       sums.add(rec);
     };
     const OptimizeResult r = optimize(body, domain, o, solver, observer);

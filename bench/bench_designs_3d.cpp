@@ -19,7 +19,7 @@
 
 #include "bench/long_runs.h"
 #include "bench/stage_counters.h"
-#include "engine/model/conditions_3d.h"
+#include "engine/model/conditions.h"
 #include "engine/optimize/design_domain.h"
 #include "engine/optimize/optimizer.h"
 #include "engine/solve/blas_threads.h"
@@ -46,15 +46,15 @@ void design3d(benchmark::State& state) {
   solver.tolerance = 1e-6;
   for (auto _ : state) {
     state.PauseTiming();
-    Body3<double> body(m, l0, 2.0, SurfaceCorrection::directional);
+    Body<double, 3> body(m, l0, 2.0, SurfaceCorrection::directional);
     body.fill({0, 0, 0, length, side, side});
     body.rebuild_bonds();
-    fix(body, Box3{0, 0, 0, l0, side, side});
-    apply_force(body, Box3{length - l0, 0, 0, length, l0, side}, {0, -2e4, 0});
+    fix(body, Box<3>{0, 0, 0, l0, side, side});
+    apply_force(body, Box<3>{length - l0, 0, 0, length, l0, side}, {0, -2e4, 0});
     const DesignDomain domain(body, {});
     domain.mark_frozen(body);
     bench::StageSums sums;
-    const StageObserver<double, 3> observer = [&sums](const StageRecord& rec, const Body3<double>&) {
+    const StageObserver<double, 3> observer = [&sums](const StageRecord& rec, const Body<double, 3>&) {
       sums.add(rec);
     };
     const double cells = double(body.size());

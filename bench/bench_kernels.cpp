@@ -14,14 +14,14 @@ using namespace mpstopo;
 namespace {
 
 template <class Real>
-Body<Real> square_body(std::size_t particles) {
+Body<Real, 2> square_body(std::size_t particles) {
   Material m;
   m.young_modulus = 100e9;
   m.poisson_ratio = 0.3;
   m.density = 5000;
   const int side = int(std::lround(std::sqrt(double(particles))));
   const double l0 = 0.01;
-  Body<Real> body(m, l0, 2.0, SurfaceCorrection::directional);
+  Body<Real, 2> body(m, l0, 2.0, SurfaceCorrection::directional);
   body.fill({{0, 0, side * l0, side * l0}});
   body.rebuild_bonds();
   // A smooth deformation with rotation, so the kernels do representative work.
@@ -35,15 +35,15 @@ Body<Real> square_body(std::size_t particles) {
 }
 
 template <class Real>
-void step(Body<Real>& body, Kinematics kin, KernelPath path, double dt) {
+void step(Body<Real, 2>& body, Kinematics kin, KernelPath path, double dt) {
   evaluate_forces(body, kin, path);
-  integrate_step(body, {dt, 0.0, 1.0, path});
+  integrate_step(body, {dt, 0.0, 1.0, path}, kin);
 }
 
 template <class Real, Kinematics K, KernelPath P, int Threads>
 void BM_step(benchmark::State& state) {
   tbb::global_control threads(tbb::global_control::max_allowed_parallelism, Threads);
-  Body<Real> body = square_body<Real>(std::size_t(state.range(0)));
+  Body<Real, 2> body = square_body<Real>(std::size_t(state.range(0)));
   for (auto _ : state) {
     step(body, K, P, 1e-8);
     benchmark::DoNotOptimize(body.particles.ux.data());

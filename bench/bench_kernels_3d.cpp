@@ -7,23 +7,23 @@
 
 #include <cmath>
 
-#include "engine/model/body_3d.h"
-#include "engine/model/force_evaluator_3d.h"
-#include "engine/solve/time_integration_3d.h"
+#include "engine/model/body.h"
+#include "engine/model/force_evaluator.h"
+#include "engine/solve/time_integration.h"
 
 using namespace mpstopo;
 
 namespace {
 
 template <class Real>
-Body3<Real> cube_body(std::size_t particles) {
+Body<Real, 3> cube_body(std::size_t particles) {
   Material m;
   m.young_modulus = 100e9;
   m.poisson_ratio = 0.3;
   m.density = 5000;
   const int side = int(std::lround(std::cbrt(double(particles))));
   const double l0 = 0.01;
-  Body3<Real> body(m, l0, 2.0, SurfaceCorrection::directional);
+  Body<Real, 3> body(m, l0, 2.0, SurfaceCorrection::directional);
   body.fill({0, 0, 0, side * l0, side * l0, side * l0});
   body.rebuild_bonds();
   // A smooth deformation with rotation, so the kernels do representative work.
@@ -44,7 +44,7 @@ Body3<Real> cube_body(std::size_t particles) {
 template <class Real, Kinematics K, KernelPath P, int Threads>
 void BM_step3(benchmark::State& state) {
   tbb::global_control threads(tbb::global_control::max_allowed_parallelism, Threads);
-  Body3<Real> body = cube_body<Real>(std::size_t(state.range(0)));
+  Body<Real, 3> body = cube_body<Real>(std::size_t(state.range(0)));
   for (auto _ : state) {
     evaluate_forces(body, K, P);
     integrate_step(body, {1e-8, 0.0, 1.0, P}, K);

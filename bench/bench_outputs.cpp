@@ -15,11 +15,11 @@ using namespace mpstopo;
 
 namespace {
 
-Body<double>& big_body() {
-  static Body<double> body = [] {
+Body<double, 2>& big_body() {
+  static Body<double, 2> body = [] {
     Material m;
     m.young_modulus = 1, m.poisson_ratio = 0.3, m.density = 1;
-    Body<double> b(m, 1.0, 2.0, SurfaceCorrection::directional);
+    Body<double, 2> b(m, 1.0, 2.0, SurfaceCorrection::directional);
     b.fill({{0, 0, 1000, 1000}});
     auto& p = b.particles;
     for (std::size_t q = 0; q < b.size(); ++q) {
@@ -37,7 +37,7 @@ Body<double>& big_body() {
 std::filesystem::path scratch(const char* name) { return std::filesystem::temp_directory_path() / name; }
 
 void BM_write_vtu_1M(benchmark::State& state) {
-  const Body<double>& body = big_body();
+  const Body<double, 2>& body = big_body();
   const auto file = scratch("mpstopo_bench.vtu");
   for (auto _ : state) write_vtu(file, body);
   const double bytes = double(std::filesystem::file_size(file));
@@ -48,7 +48,7 @@ void BM_write_vtu_1M(benchmark::State& state) {
 BENCHMARK(BM_write_vtu_1M)->Unit(benchmark::kMillisecond)->Iterations(3);
 
 void BM_outline_1M(benchmark::State& state) {
-  const Body<double>& body = big_body();
+  const Body<double, 2>& body = big_body();
   // A design with holes: every cell of a 1000 x 1000 lattice but a grid of 10 x 10 holes.
   std::vector<std::int32_t> i, j;
   for (std::size_t q = 0; q < body.size(); ++q)
@@ -64,7 +64,7 @@ void BM_outline_1M(benchmark::State& state) {
 BENCHMARK(BM_outline_1M)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->Iterations(3);
 
 void BM_design_file_1M(benchmark::State& state) {
-  const Body<double>& body = big_body();
+  const Body<double, 2>& body = big_body();
   DesignCells cells;
   cells.i.assign(body.particles.i.begin(), body.particles.i.end());
   cells.j.assign(body.particles.j.begin(), body.particles.j.end());

@@ -19,7 +19,7 @@ namespace {
 
 void solve_from_rest(benchmark::State& state, Kinematics kinematics, LinearSolver linear) {
   const Scene s = refined_cantilever(int(state.range(0)), kinematics);
-  const Body<double> start = build_body<double>(s);
+  const Body<double, 2> start = build_body<double>(s);
   StaticSettings ss;
   ss.kinematics = kinematics;
   ss.linear_solver = linear;
@@ -27,7 +27,7 @@ void solve_from_rest(benchmark::State& state, Kinematics kinematics, LinearSolve
   ss.max_seconds = 1800;
   for (auto _ : state) {
     state.PauseTiming();
-    Body<double> body = start;
+    Body<double, 2> body = start;
     state.ResumeTiming();
     const StaticResult r = solve_static(body, ss);
     state.PauseTiming();

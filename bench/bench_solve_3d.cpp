@@ -14,8 +14,8 @@
 
 #include "bench/long_runs.h"
 #include "bench/stage_counters.h"
-#include "engine/model/conditions_3d.h"
-#include "engine/solve/static_solver_3d.h"
+#include "engine/model/conditions.h"
+#include "engine/solve/static_solver.h"
 
 using namespace mpstopo;
 
@@ -30,11 +30,11 @@ void solve_cube(benchmark::State& state, Kinematics kinematics) {
   m.density = 5000;
   for (auto _ : state) {
     state.PauseTiming();
-    Body3<double> body(m, l0, 2.0, SurfaceCorrection::directional);
+    Body<double, 3> body(m, l0, 2.0, SurfaceCorrection::directional);
     body.fill({0, 0, 0, side, side, side});
     body.rebuild_bonds();
-    fix(body, Box3{0, 0, 0, l0, side, side});
-    apply_force(body, Box3{side - l0, 0, 0, side, side, side}, {0, -1e6, 0});
+    fix(body, Box<3>{0, 0, 0, l0, side, side});
+    apply_force(body, Box<3>{side - l0, 0, 0, side, side, side}, {0, -1e6, 0});
     StaticSettings s;
     s.kinematics = kinematics;
     s.tolerance = 1e-6;

@@ -35,7 +35,7 @@ StaticSettings settings(const Scene& s, StaticMethod method, LinearSolver linear
   return ss;
 }
 
-void report(benchmark::State& state, const Body<double>& body, const Scene& s, const StaticResult& r) {
+void report(benchmark::State& state, const Body<double, 2>& body, const Scene& s, const StaticResult& r) {
   state.counters["iterations"] = double(r.iterations);
   state.counters["krylov"] = double(r.krylov_iterations);
   state.counters["residual"] = r.residual;
@@ -48,8 +48,8 @@ void report(benchmark::State& state, const Body<double>& body, const Scene& s, c
 
 // The design after one optimisation stage of the optimiser itself (its plan, applied and cleaned
 // up), at the previous equilibrium (the warm start).
-Body<double> after_one_stage(const Scene& s) {
-  Body<double> body = build_body<double>(s);
+Body<double, 2> after_one_stage(const Scene& s) {
+  Body<double, 2> body = build_body<double>(s);
   const OptimizeSettings& o = optimize_settings_of(s);
   const DesignDomain domain(body, o.frozen);
   Optimizer<double> run(body, domain, o, settings(s, StaticMethod::newton, LinearSolver::automatic));
@@ -59,10 +59,10 @@ Body<double> after_one_stage(const Scene& s) {
 void static_solve(benchmark::State& state, Kinematics kin, StaticMethod method, LinearSolver linear,
                   bool warm) {
   const Scene s = scene("cantilever_160x100.toml", kin);
-  const Body<double> start = warm ? after_one_stage(s) : build_body<double>(s);
+  const Body<double, 2> start = warm ? after_one_stage(s) : build_body<double>(s);
   for (auto _ : state) {
     state.PauseTiming();
-    Body<double> body = start;
+    Body<double, 2> body = start;
     state.ResumeTiming();
     const StaticResult r = solve_static(body, settings(s, method, linear));
     state.PauseTiming();
@@ -76,7 +76,7 @@ void static_solve(benchmark::State& state, Kinematics kin, StaticMethod method, 
 void one_stage(benchmark::State& state, Kinematics kin) {
   const Scene s = scene("cantilever_160x100.toml", kin);
   for (auto _ : state) {
-    Body<double> body = build_body<double>(s);
+    Body<double, 2> body = build_body<double>(s);
     const OptimizeSettings& o = optimize_settings_of(s);
     const DesignDomain domain(body, o.frozen);
     Optimizer<double> run(body, domain, o, settings(s, StaticMethod::newton, LinearSolver::automatic));

@@ -13,11 +13,8 @@ target_link_libraries(mpstopo_suitesparse INTERFACE ${CHOLMOD_LIBRARY} ${UMFPACK
 
 add_library(mpstopo_engine STATIC
   model/body.cpp
-  model/body_3d.cpp
-  model/force_evaluator_3d.cpp
   model/bond_table.cpp
   model/conditions.cpp
-  model/conditions_3d.cpp
   model/cell_outline.cpp
   model/cell_surface.cpp
   model/smooth_surface.cpp
@@ -40,9 +37,6 @@ add_library(mpstopo_engine STATIC
   model/tangent_3d.cpp
   solve/blas_threads.cpp
   solve/dynamic_solver.cpp
-  solve/frequencies_3d.cpp
-  solve/static_solver_3d.cpp
-  solve/time_integration_3d.cpp
   solve/two_level_3d.cpp
   solve/frequencies.cpp
   solve/krylov.cpp

@@ -11,12 +11,12 @@
 //
 //      mpstopo::Material steel{100e9, 0.3, 5000.0};     // E (Pa), nu, rho (kg/m^3); thickness 1 m,
 //                                                       // plane strain unless .plane says stress
-//      mpstopo::Body<double> body(steel, 0.01, 2.0,     // spacing l0 (m), influence radius re / l0,
-//                                 mpstopo::SurfaceCorrection::directional);
+//      mpstopo::Body<double, 2> body(steel, 0.01, 2.0,  // spacing l0 (m), influence radius re / l0,
+//                                    mpstopo::SurfaceCorrection::directional);
 //      body.fill({{-0.02, 0.0, 1.0, 0.1}});             // every lattice cell whose centre is in a box
 //      body.rebuild_bonds();                            // bonds, once, from the reference lattice
 //      mpstopo::fix(body, {-0.02, 0.0, 0.0, 0.1});      // support: x, y and rotation held at zero
-//      mpstopo::apply_force(body, {0.99, 0.0, 1.0, 0.1}, 0.0, -1e5);  // N in total, shared
+//      mpstopo::apply_force(body, {0.99, 0.0, 1.0, 0.1}, {0.0, -1e5});  // N in total, shared
 //
 //    fix() and apply_force() / apply_traction() return how many particles their box selected.
 //    Particle p sits at (body.x0(p), body.y0(p)) in the reference configuration; its columns are
@@ -56,7 +56,7 @@
 //
 //    plan() reads the solved design (statistics, CA radius, the rule's removals and births, the
 //    stopping test) and apply() moves to the next design, solved. The observer, a
-//    std::function<void(const StageRecord&, const Body<Real>&)>, sees each stage's record and
+//    std::function<void(const StageRecord&, const Body<Real, 2>&)>, sees each stage's record and
 //    design; run.result() holds the history and the stop reason, and the body the final design.
 //
 // 5. The kernels alone (header-only, mpstopo::kernels): kernels/force_kernels_scalar.h and
@@ -71,11 +71,10 @@
 //    solve_dynamic and the Optimizer call it first. material_schema(), static_settings_schema(),
 //    ... list every key with its default, range and unit.
 //
-// 7. Three dimensions (engine/model/body_3d.h, engine/model/conditions_3d.h,
-//    engine/solve/static_solver_3d.h, docs/MODEL.md section 6): a Body3 on the cubic lattice with
-//    the same calls, boxes of six numbers and forces of three,
+// 7. Three dimensions (docs/MODEL.md section 6): a Body<Real, 3> on the cubic lattice with the
+//    same calls and headers, boxes of six numbers and forces of three,
 //
-//      mpstopo::Body3<double> solid(steel, 0.0125, 2.0, mpstopo::SurfaceCorrection::directional);
+//      mpstopo::Body<double, 3> solid(steel, 0.0125, 2.0, mpstopo::SurfaceCorrection::directional);
 //      solid.fill({-0.025, 0.0, 0.0, 1.0, 0.1, 0.1});  // [xmin, ymin, zmin, xmax, ymax, zmax]
 //      solid.rebuild_bonds();
 //      mpstopo::fix(solid, {-0.025, 0.0, 0.0, 0.0, 0.1, 0.1});          // all six unknowns
@@ -97,12 +96,9 @@
 #include <mpstopo/version.h>
 
 #include "engine/model/body.h"
-#include "engine/model/body_3d.h"
 #include "engine/model/conditions.h"
-#include "engine/model/conditions_3d.h"
 #include "engine/model/energy.h"
 #include "engine/model/force_evaluator.h"
-#include "engine/model/force_evaluator_3d.h"
 #include "engine/model/material.h"
 #include "engine/model/probe.h"
 #include "engine/model/simd_dispatch.h"
@@ -111,7 +107,5 @@
 #include "engine/optimize/optimizer.h"
 #include "engine/solve/dynamic_solver.h"
 #include "engine/solve/frequencies.h"
-#include "engine/solve/frequencies_3d.h"
 #include "engine/solve/solver_keys.h"
 #include "engine/solve/static_solver.h"
-#include "engine/solve/static_solver_3d.h"

@@ -6,7 +6,7 @@
 //    file")
 //
 //      const mpstopo::Scene scene = mpstopo::load_scene("scenes/cantilever.toml");
-//      mpstopo::Body<double> body = mpstopo::build_body<double>(scene);   // supports, loads applied
+//      mpstopo::Body<double, 2> body = mpstopo::build_body<double>(scene);   // supports, loads applied
 //      const auto probes = mpstopo::select_probes(scene, body);
 //      const mpstopo::StaticSettings s = scene.solver.statics;
 //      const mpstopo::OptimizeSettings& o = mpstopo::optimize_settings_of(scene);  // [optimize]

@@ -15,12 +15,12 @@ int main() {
   material.plane = mpstopo::PlaneModel::strain;
 
   const double spacing = 0.01;  // l0, m
-  mpstopo::Body<double> body(material, spacing, 2.0, mpstopo::SurfaceCorrection::directional);
+  mpstopo::Body<double, 2> body(material, spacing, 2.0, mpstopo::SurfaceCorrection::directional);
   body.fill({{-0.02, 0.0, 1.0, 0.1}});
   body.rebuild_bonds();
-  const mpstopo::Box clamp{-0.02, 0.0, 0.0, 0.1}, tip{0.99, 0.0, 1.0, 0.1};
+  const mpstopo::Box<2> clamp{-0.02, 0.0, 0.0, 0.1}, tip{0.99, 0.0, 1.0, 0.1};
   mpstopo::fix(body, clamp);  // x, y and rotation
-  mpstopo::apply_force(body, tip, 0.0, -1.0e5);
+  mpstopo::apply_force(body, tip, {0.0, -1.0e5});
 
   mpstopo::StaticSettings settings;
   settings.kinematics = mpstopo::Kinematics::finite;

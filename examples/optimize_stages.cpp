@@ -10,11 +10,11 @@ int main() {
   material.poisson_ratio = 0.3;
   material.density = 5000.0;
 
-  mpstopo::Body<double> body(material, 0.01, 2.0, mpstopo::SurfaceCorrection::directional);
+  mpstopo::Body<double, 2> body(material, 0.01, 2.0, mpstopo::SurfaceCorrection::directional);
   body.fill({{-0.02, 0.0, 0.3, 0.15}});
   body.rebuild_bonds();
   mpstopo::fix(body, {-0.02, 0.0, 0.0, 0.15});
-  mpstopo::apply_force(body, {0.29, 0.07, 0.3, 0.08}, 0.0, -1e5);
+  mpstopo::apply_force(body, {0.29, 0.07, 0.3, 0.08}, {0.0, -1e5});
 
   mpstopo::StaticSettings solver;
   solver.kinematics = mpstopo::Kinematics::small;

@@ -12,7 +12,6 @@
 #include "engine/model/lattice_body.h"
 #include "engine/optimize/optimizer.h"
 #include "engine/solve/static_solver.h"
-#include "engine/solve/static_solver_3d.h"
 
 namespace mpstopo::test {
 
@@ -33,7 +32,7 @@ void set_loads(B& body, const LoadCase& c) {
   }
 }
 
-// The compliance F.u of each case acting alone on `design` (a Body or Body3), solved from rest.
+// The compliance F.u of each case acting alone on `design` (a Body of either lattice), solved from rest.
 template <class B>
 std::vector<double> case_compliances(const B& design, const std::vector<LoadCase>& cases,
                                      const StaticSettings& solver) {

@@ -9,8 +9,8 @@
 namespace mpstopo::test {
 
 // The final design's body; the run's result in `result` if given.
-inline Body<double> optimised(const Scene& s, OptimizeResult* result = nullptr) {
-  Body<double> body = build_body<double>(s);
+inline Body<double, 2> optimised(const Scene& s, OptimizeResult* result = nullptr) {
+  Body<double, 2> body = build_body<double>(s);
   const OptimizeSettings& o = optimize_settings_of(s);
   const DesignDomain domain(body, o.frozen);
   domain.mark_frozen(body);

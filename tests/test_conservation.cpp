@@ -14,8 +14,8 @@ using namespace mpstopo;
 
 namespace {
 
-Body<double> spinning_body(std::uint32_t seed) {
-  Body<double> body = test::rectangle(16, 9, 0.01);
+Body<double, 2> spinning_body(std::uint32_t seed) {
+  Body<double, 2> body = test::rectangle(16, 9, 0.01);
   std::mt19937 rng(seed);
   std::uniform_real_distribution<double> u(-1, 1);
   // Velocities of 0.1 m/s and spins of 100 rad/s: strains of order 1e-4 to 1e-3.
@@ -28,7 +28,7 @@ Body<double> spinning_body(std::uint32_t seed) {
 }
 
 // Runs `steps` steps of symplectic Euler at `factor` of the stability limit.
-void run(Body<double>& body, Kinematics kin, long steps, double factor, double& dt) {
+void run(Body<double, 2>& body, Kinematics kin, long steps, double factor, double& dt) {
   DynamicSettings s;
   s.kinematics = kin;
   dt = factor * stable_time_step(body);
@@ -43,7 +43,7 @@ void run(Body<double>& body, Kinematics kin, long steps, double factor, double& 
 // Symplectic Euler (kick, then drift) conserves KE + U + (dt/2) v . F(x) exactly for a linear
 // model, where v is the velocity that brought the particles to x. The plain KE + U oscillates
 // by about omega dt / 2 in every excited mode, which is O(1) for the fastest ones.
-double modified_energy(Body<double>& body, Kinematics kin, double dt) {
+double modified_energy(Body<double, 2>& body, Kinematics kin, double dt) {
   evaluate_forces(body, kin);
   const auto& p = body.particles;
   double vf = 0;
@@ -55,7 +55,7 @@ double modified_energy(Body<double>& body, Kinematics kin, double dt) {
 }  // namespace
 
 TEST_CASE("free body, finite kinematics: linear and angular momentum conserved to round-off") {
-  Body<double> body = spinning_body(7);
+  Body<double, 2> body = spinning_body(7);
   const Momenta before = momenta(body);
   double dt = 0;
   run(body, Kinematics::finite, 4000, 0.5, dt);
@@ -75,7 +75,7 @@ TEST_CASE("free body, finite kinematics: linear and angular momentum conserved t
 }
 
 TEST_CASE("free body, finite kinematics: energy drift measured and bounded") {
-  Body<double> body = spinning_body(11);
+  Body<double, 2> body = spinning_body(11);
   // The translation of the centre of mass carries a constant share of the energy (momentum is
   // conserved), so the change is judged against the rest: deformation, spin and rotation.
   const Momenta m = momenta(body);
@@ -101,7 +101,7 @@ TEST_CASE("free body, finite kinematics: energy drift measured and bounded") {
 }
 
 TEST_CASE("free body, small kinematics: the modified energy of symplectic Euler is exact") {
-  Body<double> body = spinning_body(3);
+  Body<double, 2> body = spinning_body(3);
   for (std::size_t q = 0; q < body.size(); ++q) {  // no rigid drift: the linear model is not objective
     body.particles.vx[q] -= 2.0;
     body.particles.vy[q] += 1.0;

@@ -26,7 +26,7 @@ TEST_CASE("design quality: the 80 x 50 cantilever within 3 % of SIMP's complianc
   REQUIRE_MESSAGE(calculix::available(), "CalculiX (ccx) is needed: run tools/setup.sh");
   const Scene s = load_scene(std::string(MPSTOPO_SOURCE_DIR) + "/scenes/cantilever_80x50.toml");
   OptimizeResult r;
-  const Body<double> body = test::optimised(s, &r);
+  const Body<double, 2> body = test::optimised(s, &r);
   REQUIRE(r.converged);
   // The design's cells (the clamp's columns at x < 0 are the elements' fixed edge).
   std::vector<bool> ours(std::size_t(nx * ny), false);

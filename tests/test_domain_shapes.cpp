@@ -61,7 +61,7 @@ void_circles = [[0.2, 0.1, 0.05]]
 void_boxes = [[0.55, 0.05, 0.65, 0.15]]
 )"),
                               "scene.toml");
-  const Body<double> body = build_body<double>(s);
+  const Body<double, 2> body = build_body<double>(s);
   // The same set, decided by plain geometry at each centre (a 1e-9 l0 tolerance on the boundary,
   // as the reader has; no centre here lies that close to one).
   const auto in_triangle = [](double x, double y) {
@@ -88,7 +88,7 @@ TEST_CASE("domain shapes: frozen circles and polygons keep their cells, void sha
                              "[optimize]\ntarget_mass_ratio = 0.5\nfrozen_circles = [[0.2, 0.1, 0.06]]\n"
                              "frozen_polygons = [[[0.35, 0], [0.4, 0], [0.4, 0.05]]]"),
                   "scene.toml");
-  const Body<double> body = build_body<double>(s);
+  const Body<double, 2> body = build_body<double>(s);
   const DesignDomain domain(body, optimize_settings_of(s).frozen);
   std::size_t frozen = 0, hole = 0;
   for (std::size_t q = 0; q < body.size(); ++q) {
@@ -140,7 +140,7 @@ TEST_CASE("domain picture: one pixel a cell, dark material, red frozen, the rest
   std::ofstream(dir / "scene.toml") << scene_with("image = \"domain.png\"\nimage_origin = [0.1, -0.02]",
                                                   "[optimize]\ntarget_mass_ratio = 0.5");
   const Scene s = load_scene((dir / "scene.toml").string());
-  const Body<double> body = build_body<double>(s);
+  const Body<double, 2> body = build_body<double>(s);
   CHECK(body.size() == 24 - 4);
   const DesignDomain domain(body, optimize_settings_of(s).frozen);
   for (std::size_t q = 0; q < body.size(); ++q) {

@@ -20,7 +20,7 @@ TEST_CASE("suddenly applied tip load: oscillation about the static deflection at
   const int n = 10;
   test::Cantilever beam = test::cantilever(length, depth, n, force);
   // The static deflection of the same model.
-  Body<double> statics = beam.body;
+  Body<double, 2> statics = beam.body;
   StaticSettings ss;
   ss.kinematics = Kinematics::finite;
   REQUIRE(solve_static(statics, ss).converged);
@@ -79,14 +79,14 @@ TEST_CASE("suddenly applied tip load: oscillation about the static deflection at
 TEST_CASE("the derived stability limit is the real one: stable at 1.0, unstable at 1.1") {
   // A free lattice started with a small random state excites every mode, the fastest included.
   const auto grows = [](double factor) {
-    Body<double> body = test::rectangle(20, 12, 0.01);
+    Body<double, 2> body = test::rectangle(20, 12, 0.01);
     test::randomise_state(body, 1e-6, 1e-6);
     const double dt = factor * stable_time_step(body);
     const auto& p = body.particles;
     double start = 0, end = 0;
     for (int step = 0; step < 3000; ++step) {
       evaluate_forces(body, Kinematics::small);
-      integrate_step(body, {dt, 0.0, 1.0, KernelPath::simd});
+      integrate_step(body, {dt, 0.0, 1.0, KernelPath::simd}, Kinematics::small);
       double amplitude = 0;
       for (std::size_t q = 0; q < body.size(); ++q) {
         if (!std::isfinite(p.theta[q])) return HUGE_VAL;  // overflowed: unbounded growth
@@ -109,7 +109,7 @@ TEST_CASE("damping: the tip's oscillation about the static deflection decays at 
   // is the damping's alone.
   const double depth = 0.05, length = 10 * depth, force = -2e4, zeta = 0.05;
   test::Cantilever beam = test::cantilever(length, depth, 4, force);
-  Body<double> statics = beam.body;
+  Body<double, 2> statics = beam.body;
   StaticSettings ss;
   ss.kinematics = Kinematics::small;
   REQUIRE(solve_static(statics, ss).converged);

@@ -19,9 +19,9 @@ namespace {
 // A body with holes, so that masked (missing) bonds occur in every batch; 37 x 23 particles
 // leave a remainder for the scalar tail of every lane width.
 template <class Real>
-Body<Real> holey_body(double influence_radius = 2.0) {
-  Body<Real> body = test::rectangle<Real>(37, 23, 0.01, SurfaceCorrection::directional, PlaneModel::strain,
-                                          influence_radius);
+Body<Real, 2> holey_body(double influence_radius = 2.0) {
+  Body<Real, 2> body = test::rectangle<Real>(37, 23, 0.01, SurfaceCorrection::directional, PlaneModel::strain,
+                                             influence_radius);
   std::vector<bool> keep(body.size(), true);
   for (std::size_t p = 0; p < body.size(); ++p) {
     const int i = body.particles.i[p], j = body.particles.j[p];
@@ -35,8 +35,8 @@ Body<Real> holey_body(double influence_radius = 2.0) {
 
 template <class Real>
 void compare(Kinematics kin, double tolerance, double influence_radius = 2.0) {
-  Body<Real> a = holey_body<Real>(influence_radius);
-  Body<Real> b = a;
+  Body<Real, 2> a = holey_body<Real>(influence_radius);
+  Body<Real, 2> b = a;
   evaluate_forces(a, kin, KernelPath::scalar);
   evaluate_forces(b, kin, KernelPath::simd);
   // Forces are sums of bond terms of either sign; judge each against the sum of magnitudes of
@@ -70,7 +70,7 @@ TEST_CASE("SIMD kernels agree with the scalar twins") {
 TEST_CASE("SIMD kernels agree with the scalar twins on a wide stencil (no batch masks)") {
   // re = 4 l0 has more than 32 slots: the bond table keeps no batch masks, and the SIMD kernels
   // test contiguity on the indices themselves.
-  Body<double> probe = holey_body<double>(4.0);
+  Body<double, 2> probe = holey_body<double>(4.0);
   REQUIRE(probe.stencil().size() > 32);
   REQUIRE(probe.bonds.runs.empty());
   compare<double>(Kinematics::finite, 1e-12, 4.0);
@@ -78,12 +78,12 @@ TEST_CASE("SIMD kernels agree with the scalar twins on a wide stencil (no batch 
 }
 
 TEST_CASE("SIMD integration and von Mises agree with the scalar twins") {
-  Body<double> a = holey_body<double>();
+  Body<double, 2> a = holey_body<double>();
   for (std::size_t p = 0; p < a.size(); p += 5) a.particles.flags[p] = std::uint8_t(p % 8);  // fixed dofs
   evaluate_forces(a, Kinematics::finite);
-  Body<double> b = a;
-  integrate_step(a, {1e-7, 300.0, 0.7, KernelPath::scalar});
-  integrate_step(b, {1e-7, 300.0, 0.7, KernelPath::simd});
+  Body<double, 2> b = a;
+  integrate_step(a, {1e-7, 300.0, 0.7, KernelPath::scalar}, Kinematics::finite);
+  integrate_step(b, {1e-7, 300.0, 0.7, KernelPath::simd}, Kinematics::finite);
   double worst = 0, scale = 0;
   for (std::size_t p = 0; p < a.size(); ++p) {
     worst = std::max({worst, std::abs(a.particles.vx[p] - b.particles.vx[p]),
@@ -122,7 +122,7 @@ namespace {
 
 // The passes of one instruction set's table over a whole body, into the body's columns.
 template <class Real>
-void evaluate_with(const SimdKernels<Real>& k, Body<Real>& body, Kinematics kin, Real cross) {
+void evaluate_with(const SimdKernels<Real>& k, Body<Real, 2>& body, Kinematics kin, Real cross) {
   auto& p = body.particles;
   const std::size_t n = body.size();
   const int kk = int(kin);
@@ -146,10 +146,10 @@ void compare_every_instruction_set(double tolerance) {
   for (const SimdKernels<Real>* k : tables)
     for (Kinematics kin : {Kinematics::finite, Kinematics::small}) {
       const Real cross = kin == Kinematics::finite ? Real(1) : Real(0);  // each form of (18) once
-      Body<Real> a = holey_body<Real>();
+      Body<Real, 2> a = holey_body<Real>();
       // The bond table's batch masks are for the widest kernel's lanes; a narrower one must
       // notice and test each batch itself.
-      Body<Real> b = a;
+      Body<Real, 2> b = a;
       evaluate_forces(a, kin, KernelPath::scalar);  // also the half angles of the state
       kin == Kinematics::finite
           ? kernels::scalar::von_mises_pass<Kinematics::finite>(a.state_view(), a.bond_view(), 0, a.size(),
@@ -189,9 +189,9 @@ TEST_CASE("the kernels of every instruction set this processor runs agree with t
 
 TEST_CASE("forces are identical for 1 and 2 threads") {
   for (Kinematics kin : {Kinematics::finite, Kinematics::small}) {
-    Body<double> body = test::rectangle(80, 60, 0.01);  // several parallel chunks
+    Body<double, 2> body = test::rectangle(80, 60, 0.01);  // several parallel chunks
     test::randomise_state(body, 0.01, 0.2);
-    Body<double> other = body;
+    Body<double, 2> other = body;
     {
       tbb::global_control one(tbb::global_control::max_allowed_parallelism, 1);
       evaluate_forces(body, kin);

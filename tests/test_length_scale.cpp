@@ -68,7 +68,7 @@ double bar_value_by_definition(int cells, int width, double radius_cells) {
 
 TEST_CASE("the stress filter: a uniform stress stays, a thin member is diluted as the definition says") {
   const double l0 = 0.01;
-  Body<double> full = test::rectangle(40, 12, l0);
+  Body<double, 2> full = test::rectangle(40, 12, l0);
   const DesignDomain domain(full, {});
   const StressFilter filter(domain, l0, 4 * l0);
   REQUIRE(filter.active());
@@ -83,7 +83,7 @@ TEST_CASE("the stress filter: a uniform stress stays, a thin member is diluted a
   // at a bar's centre is the share of the weights that fall in it (0.47 and 0.98 here).
   for (const int width : {2, 8}) {
     CAPTURE(width);
-    Body<double> bar = full;
+    Body<double, 2> bar = full;
     std::vector<bool> keep(bar.size());
     for (std::size_t q = 0; q < bar.size(); ++q)
       keep[q] = bar.particles.i[q] >= (40 - width) / 2 && bar.particles.i[q] < (40 - width) / 2 + width;
@@ -102,7 +102,7 @@ TEST_CASE("the stress filter: a uniform stress stays, a thin member is diluted a
 
 TEST_CASE("the stress filter is symmetric and does not depend on the number of threads") {
   const double l0 = 0.01;
-  Body<double> body = test::rectangle(50, 30, l0);
+  Body<double, 2> body = test::rectangle(50, 30, l0);
   const DesignDomain domain(body, {});
   const StressFilter filter(domain, l0, 6 * l0);
   std::vector<double> stress(body.size());
@@ -143,7 +143,7 @@ Scene benchmark_cantilever(double spacing) {
 
 TEST_CASE("with the filter, births grow from the material and outrank every removal") {
   const Scene s = benchmark_cantilever(0.5);
-  Body<double> body = build_body<double>(s);
+  Body<double, 2> body = build_body<double>(s);
   const OptimizeSettings& o = optimize_settings_of(s);
   const DesignDomain domain(body, o.frozen);
   domain.mark_frozen(body);
@@ -188,7 +188,7 @@ TEST_CASE("with the filter, births grow from the material and outrank every remo
 namespace {
 
 // FNV-1a of the design's cells as "i,j\n" lines in row-major order: a design's fingerprint.
-std::uint64_t design_fingerprint(const Body<double>& body) {
+std::uint64_t design_fingerprint(const Body<double, 2>& body) {
   std::vector<std::pair<int, int>> cells;
   for (std::size_t q = 0; q < body.size(); ++q) cells.push_back({body.particles.j[q], body.particles.i[q]});
   std::sort(cells.begin(), cells.end());
@@ -282,7 +282,7 @@ TEST_CASE("the default length scale: the 80 x 50 cantilever has one design at sp
           doctest::test_suite("slow")) {
   std::vector<DesignCells> designs;
   for (const double spacing : {1.0, 0.5, 0.25}) {
-    const Body<double> body = optimised(benchmark_cantilever(spacing));
+    const Body<double, 2> body = optimised(benchmark_cantilever(spacing));
     DesignCells cells;
     cells.i.assign(body.particles.i.begin(), body.particles.i.end());
     cells.j.assign(body.particles.j.begin(), body.particles.j.end());
@@ -309,13 +309,13 @@ TEST_CASE(
     CAPTURE(name);
     const Scene s = load_scene(std::string(MPSTOPO_SOURCE_DIR) + "/scenes/" + name + ".toml");
     OptimizeResult r;
-    const Body<double> body = optimised(s, &r);
+    const Body<double, 2> body = optimised(s, &r);
     CHECK(r.converged);
     CHECK(r.design.mass_ratio ==
           doctest::Approx(optimize_settings_of(s).rule.target_mass_ratio).epsilon(0.01));
     CHECK(design_connectivity(body).connected);
     // The frozen material (the bracket's ring, the picture's red pad) is all still there.
-    const Body<double> full = build_body<double>(s);
+    const Body<double, 2> full = build_body<double>(s);
     const DesignDomain domain(full, optimize_settings_of(s).frozen);
     std::size_t frozen_full = 0, frozen_kept = 0;
     for (std::size_t q = 0; q < full.size(); ++q)

@@ -20,13 +20,13 @@ namespace {
 const std::string scene_file = std::string(MPSTOPO_SOURCE_DIR) + "/scenes/cantilever_two_cases.toml";
 
 struct Design {
-  Body<double> body;
+  Body<double, 2> body;
   double mass_ratio = 0;
 };
 
 // Optimises the scene's design: for its load cases if `with_cases`, else for its loads together.
 Design optimised(const Scene& scene, bool with_cases) {
-  Body<double> body = build_body<double>(scene);
+  Body<double, 2> body = build_body<double>(scene);
   OptimizeSettings settings = optimize_settings_of(scene);
   if (with_cases) settings.load_cases = load_cases(scene, body);
   const DesignDomain domain(body, settings.frozen);
@@ -55,7 +55,7 @@ TEST_CASE(
     "load cases: the design for two cases beats in its worst case the single-load designs and the loads together" *
     doctest::test_suite("slow")) {
   const Scene scene = load_scene(scene_file);
-  const Body<double> full = build_body<double>(scene);
+  const Body<double, 2> full = build_body<double>(scene);
   const std::vector<LoadCase> cases = load_cases(scene, full);
   REQUIRE(cases.size() == 2);
   CHECK(cases[0].name == "top");

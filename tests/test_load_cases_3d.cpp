@@ -20,14 +20,14 @@ namespace {
 const std::string scene_file = std::string(MPSTOPO_SOURCE_DIR) + "/scenes/3d/design_two_cases.toml";
 
 struct Design {
-  Body3<double> body;
+  Body<double, 3> body;
   double mass_ratio = 0;
 };
 
 // Optimises the scene's design: for `cases` when there are two or more, each acting alone; for
 // the one case's loads when there is one; for the scene's loads together when there is none.
 Design optimised(const Scene& scene, const std::vector<LoadCase>& cases) {
-  Body3<double> body = build_body_3d<double>(scene);
+  Body<double, 3> body = build_body_3d<double>(scene);
   OptimizeSettings settings = optimize_settings_of(scene);
   if (cases.size() == 1) test::set_loads(body, cases[0]);
   if (cases.size() >= 2) settings.load_cases = cases;
@@ -44,7 +44,7 @@ TEST_CASE(
     "3D load cases: the design for two cases beats in its worst case the single-load designs and the loads together" *
     doctest::test_suite("slow")) {
   const Scene scene = load_scene(scene_file);
-  const Body3<double> full = build_body_3d<double>(scene);
+  const Body<double, 3> full = build_body_3d<double>(scene);
   const std::vector<LoadCase> cases = load_cases(scene, full);
   REQUIRE(cases.size() == 2);
   CHECK(cases[0].name == "down");

@@ -9,9 +9,9 @@
 #include <cmath>
 #include <string>
 
-#include "engine/model/force_evaluator_3d.h"
+#include "engine/model/force_evaluator.h"
 #include "engine/model/simd_dispatch.h"
-#include "engine/solve/time_integration_3d.h"
+#include "engine/solve/time_integration.h"
 #include "kernels/force_kernels_scalar.h"
 #include "tests/test_support_3d.h"
 
@@ -21,9 +21,9 @@ namespace {
 
 using Vec = Eigen::Vector3d;
 
-Vec force_of(const Particles3<double>& p, std::size_t q) { return {p.fx[q], p.fy[q], p.fz[q]}; }
-Vec torque_of(const Particles3<double>& p, std::size_t q) { return {p.mx[q], p.my[q], p.mz[q]}; }
-Vec position_of(const Body3<double>& b, std::size_t q) {
+Vec force_of(const Particles<double, 3>& p, std::size_t q) { return {p.fx[q], p.fy[q], p.fz[q]}; }
+Vec torque_of(const Particles<double, 3>& p, std::size_t q) { return {p.mx[q], p.my[q], p.mz[q]}; }
+Vec position_of(const Body<double, 3>& b, std::size_t q) {
   return {b.x0(q) + b.particles.ux[q], b.y0(q) + b.particles.uy[q], b.z0(q) + b.particles.uz[q]};
 }
 
@@ -64,7 +64,7 @@ TEST_CASE(
   // their bonds and all of their neighbours' bonds, so they see the bulk model alone.
   const double e[3][3] = {{1.0e-3, 0.4e-3, -0.3e-3}, {0.4e-3, -0.6e-3, 0.2e-3}, {-0.3e-3, 0.2e-3, 0.5e-3}};
   for (const Kinematics kin : {Kinematics::small, Kinematics::finite}) {
-    Body3<double> body = test::block(7, 7, 7);
+    Body<double, 3> body = test::block(7, 7, 7);
     auto& p = body.particles;
     for (std::size_t q = 0; q < body.size(); ++q) {
       const double x[3] = {body.x0(q), body.y0(q), body.z0(q)};
@@ -116,7 +116,7 @@ TEST_CASE(
 
 TEST_CASE("3D forces balance: sum of forces and of moments about the origin vanish for any state") {
   for (const Kinematics kin : {Kinematics::finite, Kinematics::small}) {
-    Body3<double> body = test::block(6, 5, 4);
+    Body<double, 3> body = test::block(6, 5, 4);
     test::randomise_state(body, 0.05, 0.8);
     evaluate_forces(body, kin);
     Vec force = Vec::Zero(), moment = Vec::Zero();
@@ -138,10 +138,10 @@ TEST_CASE("3D forces balance: sum of forces and of moments about the origin vani
 
 TEST_CASE(
     "3D objectivity: a rigid rotation of 170 degrees about a skew axis turns forces and torques with it") {
-  Body3<double> body = test::block(5, 4, 4);
+  Body<double, 3> body = test::block(5, 4, 4);
   test::randomise_state(body, 0.03, 0.4);
   evaluate_forces(body, Kinematics::finite);
-  const Particles3<double> before = body.particles;
+  const Particles<double, 3> before = body.particles;
   const Eigen::Quaterniond turn(Eigen::AngleAxisd(170.0 / 180.0 * M_PI, Vec(1, -2, 0.7).normalized()));
   const Eigen::Matrix3d r = turn.toRotationMatrix();
   auto& p = body.particles;
@@ -169,7 +169,7 @@ TEST_CASE(
 
 TEST_CASE(
     "3D rigid motion: a body translated and rotated as a whole, its particles turned with it, carries nothing") {
-  Body3<double> body = test::block(4, 4, 3);
+  Body<double, 3> body = test::block(4, 4, 3);
   const Eigen::AngleAxisd turn(2.5, Vec(0.3, 0.9, -0.4).normalized());
   const Eigen::Matrix3d r = turn.toRotationMatrix();
   const Vec axis = turn.axis() * turn.angle();
@@ -245,11 +245,11 @@ namespace {
 template <class Real>
 void compare_3d(const SimdKernels<Real>& simd, Kinematics kin, double tolerance) {
   // 9 x 7 x 5 with holes: masked bonds in every batch, and a remainder for every lane width.
-  Body3<Real> body = test::block<Real>(9, 7, 5);
+  Body<Real, 3> body = test::block<Real>(9, 7, 5);
   test::randomise_state(body, 0.02, 0.3);
   const auto& scalar = kernel_table<Real>(KernelPath::scalar);
   const std::size_t n = body.size();
-  Particles3<Real> a = body.particles, b = body.particles;
+  Particles<Real, 3> a = body.particles, b = body.particles;
   const auto state = body.state_view();
   const auto bonds = body.bond_view();
   const int k = int(kin);
@@ -266,14 +266,14 @@ void compare_3d(const SimdKernels<Real>& simd, Kinematics kin, double tolerance)
   const double stress_scale = body.material().solid_lame_lambda() * 0.02;
   double worst_f = 0, worst_s = 0, worst_q = 0;
   for (std::size_t q = 0; q < n; ++q) {
-    for (const auto col : {&Particles3<Real>::fx, &Particles3<Real>::fy, &Particles3<Real>::fz})
+    for (const auto col : {&Particles<Real, 3>::fx, &Particles<Real, 3>::fy, &Particles<Real, 3>::fz})
       worst_f = std::max(worst_f, std::abs(double((a.*col)[q]) - (b.*col)[q]));
-    for (const auto col : {&Particles3<Real>::mx, &Particles3<Real>::my, &Particles3<Real>::mz})
+    for (const auto col : {&Particles<Real, 3>::mx, &Particles<Real, 3>::my, &Particles<Real, 3>::mz})
       worst_f = std::max(worst_f, std::abs(double((a.*col)[q]) - (b.*col)[q]) / body.spacing());
     worst_s = std::max({worst_s, std::abs(double(a.sigma_m[q]) - b.sigma_m[q]),
                         std::abs(double(a.von_mises[q]) - b.von_mises[q])});
     for (const auto col :
-         {&Particles3<Real>::qw, &Particles3<Real>::qx, &Particles3<Real>::qy, &Particles3<Real>::qz})
+         {&Particles<Real, 3>::qw, &Particles<Real, 3>::qx, &Particles<Real, 3>::qy, &Particles<Real, 3>::qz})
       worst_q = std::max(worst_q, std::abs(double((a.*col)[q]) - (b.*col)[q]));
   }
   INFO(std::string(simd.instruction_set)
@@ -298,7 +298,7 @@ TEST_CASE("3D SIMD kernels match their scalar twins for every instruction set an
 TEST_CASE(
     "3D integration step: the SIMD kernel matches its scalar twin, fixed unknowns held, both kinematics") {
   for (const Kinematics kin : {Kinematics::finite, Kinematics::small}) {
-    Body3<double> a = test::block(9, 7, 5);
+    Body<double, 3> a = test::block(9, 7, 5);
     test::randomise_state(a, 0.02, 0.3);
     std::mt19937 rng(5);
     std::uniform_real_distribution<double> u(-1, 1);
@@ -310,18 +310,19 @@ TEST_CASE(
       if (q % 7 == 0) p.flags[q] = std::uint8_t(1u << (q % 6));  // one unknown held, each in turn
     }
     evaluate_forces(a, kin);
-    Body3<double> b = a;
-    const Particles3<double> before = a.particles;
+    Body<double, 3> b = a;
+    const Particles<double, 3> before = a.particles;
     const StepSettings step{1e-6, 50.0, 0.7, KernelPath::scalar};
     integrate_step(a, step, kin);
     integrate_step(b, {step.dt, step.damping, step.load_scale, KernelPath::simd}, kin);
     double worst = 0;
     bool held = true;
-    const auto columns = {
-        &Particles3<double>::ux, &Particles3<double>::uy, &Particles3<double>::uz, &Particles3<double>::vx,
-        &Particles3<double>::vy, &Particles3<double>::vz, &Particles3<double>::wx, &Particles3<double>::wy,
-        &Particles3<double>::wz, &Particles3<double>::tx, &Particles3<double>::ty, &Particles3<double>::tz,
-        &Particles3<double>::qw, &Particles3<double>::qx, &Particles3<double>::qy, &Particles3<double>::qz};
+    const auto columns = {&Particles<double, 3>::ux, &Particles<double, 3>::uy, &Particles<double, 3>::uz,
+                          &Particles<double, 3>::vx, &Particles<double, 3>::vy, &Particles<double, 3>::vz,
+                          &Particles<double, 3>::wx, &Particles<double, 3>::wy, &Particles<double, 3>::wz,
+                          &Particles<double, 3>::tx, &Particles<double, 3>::ty, &Particles<double, 3>::tz,
+                          &Particles<double, 3>::qw, &Particles<double, 3>::qx, &Particles<double, 3>::qy,
+                          &Particles<double, 3>::qz};
     for (std::size_t q = 0; q < a.size(); ++q) {
       for (const auto c : columns)
         worst = std::max(
@@ -342,9 +343,9 @@ TEST_CASE(
 
 TEST_CASE("3D forces and steps are identical for 1 and 2 threads") {
   for (const Kinematics kin : {Kinematics::finite, Kinematics::small}) {
-    Body3<double> body = test::block(16, 12, 12);  // several parallel chunks
+    Body<double, 3> body = test::block(16, 12, 12);  // several parallel chunks
     test::randomise_state(body, 0.01, 0.2);
-    Body3<double> other = body;
+    Body<double, 3> other = body;
     {
       tbb::global_control one(tbb::global_control::max_allowed_parallelism, 1);
       evaluate_forces(body, kin);

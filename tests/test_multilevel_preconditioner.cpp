@@ -18,7 +18,7 @@ using namespace mpstopo;
 namespace {
 
 // The dense linear stiffness K over the free dofs (K is symmetric for small kinematics).
-Eigen::MatrixXd dense_stiffness(const Body<double>& body, const DofMap& dofs) {
+Eigen::MatrixXd dense_stiffness(const Body<double, 2>& body, const DofMap<2>& dofs) {
   return Eigen::MatrixXd(assemble_tangent(body, Kinematics::small, dofs)).transpose();
 }
 
@@ -26,9 +26,9 @@ Eigen::MatrixXd dense_stiffness(const Body<double>& body, const DofMap& dofs) {
 
 TEST_CASE("probed diagonal blocks invert the assembled stiffness's blocks") {
   test::Cantilever beam = test::cantilever(0.18, 0.06, 6, -1e5);
-  const DofMap dofs = DofMap::of(beam.body.particles);
+  const DofMap<2> dofs = DofMap<2>::of(beam.body.particles);
   const Eigen::MatrixXd k = dense_stiffness(beam.body, dofs);
-  ForceOperator<double> work(beam.body);
+  ForceOperator<double, 2> work(beam.body);
   const std::vector<float> inverse = inverted_diagonal_blocks(work, Kinematics::small, dofs);
   double worst = 0;
   int checked = 0;
@@ -75,9 +75,9 @@ test::Cantilever beam_with_holes() {
 // come from the assembled K, independently of the force kernel.
 void check_coarse_correction(Kinematics kinematics, bool holes, std::size_t expected_aggregates) {
   test::Cantilever beam = holes ? beam_with_holes() : test::cantilever(0.3, 0.06, 6, -1e5);
-  Body<double>& body = beam.body;
+  Body<double, 2>& body = beam.body;
   if (kinematics == Kinematics::finite) test::randomise_state(body, 0.02, 0.4);  // far from the reference
-  const DofMap dofs = DofMap::of(body.particles);
+  const DofMap<2> dofs = DofMap<2>::of(body.particles);
   const Eigen::MatrixXd k = Eigen::MatrixXd(assemble_tangent(body, kinematics, dofs)).transpose();
 
   // The tangent's rigid modes turn about the deformed positions.
@@ -129,7 +129,7 @@ void check_coarse_correction(Kinematics kinematics, bool holes, std::size_t expe
   }
   const Eigen::VectorXd r = k * pc;
 
-  ForceOperator<double> work(body);
+  ForceOperator<double, 2> work(body);
   const std::vector<float> jacobi = inverted_diagonal_blocks(work, kinematics, dofs);
   MultilevelPreconditioner m;
   const LinearOperator product = [&](const Eigen::VectorXd& v, Eigen::VectorXd& out) { out = k * v; };
@@ -175,16 +175,16 @@ namespace {
 // forced deeper than the default, which factorises anything this small.
 struct ForcedHierarchy {
   test::Cantilever beam;
-  DofMap dofs;
+  DofMap<2> dofs;
   // K assembled, sparse: K^T column by column is K row by row, and K is symmetric.
   SparseTransposed k;
   MultilevelPreconditioner m;
   std::vector<float> jacobi;
   explicit ForcedHierarchy(std::size_t coarsest_dofs, bool holes = false)
       : beam(holes ? beam_with_holes() : test::cantilever(0.6, 0.12, 24, -1e5)),
-        dofs(DofMap::of(beam.body.particles)) {
+        dofs(DofMap<2>::of(beam.body.particles)) {
     k = assemble_tangent(beam.body, Kinematics::small, dofs);
-    ForceOperator<double> work(beam.body);
+    ForceOperator<double, 2> work(beam.body);
     jacobi = inverted_diagonal_blocks(work, Kinematics::small, dofs);
     const LinearOperator product = [&](const Eigen::VectorXd& v, Eigen::VectorXd& out) { out = k * v; };
     HierarchySettings settings;

@@ -20,8 +20,8 @@ using namespace mpstopo;
 namespace {
 
 // nx x ny particles; the left column supported, particle (nx-1, 0) loaded.
-Body<double> plate(int nx, int ny) {
-  Body<double> body = test::rectangle(nx, ny, 0.01);
+Body<double, 2> plate(int nx, int ny) {
+  Body<double, 2> body = test::rectangle(nx, ny, 0.01);
   for (std::size_t p = 0; p < body.size(); ++p) {
     if (body.particles.i[p] == 0) body.particles.flags[p] = fixed_x | fixed_y | fixed_rotation;
     if (body.particles.i[p] == nx - 1 && body.particles.j[p] == 0) {
@@ -32,9 +32,9 @@ Body<double> plate(int nx, int ny) {
   return body;
 }
 
-std::size_t index_of(const Body<double>& body, int i, int j) { return std::size_t(body.index.find(i, j)); }
+std::size_t index_of(const Body<double, 2>& body, int i, int j) { return std::size_t(body.index.find(i, j)); }
 
-std::set<std::pair<int, int>> cells_of(const Body<double>& body) {
+std::set<std::pair<int, int>> cells_of(const Body<double, 2>& body) {
   std::set<std::pair<int, int>> out;
   for (std::size_t p = 0; p < body.size(); ++p) out.insert({body.particles.i[p], body.particles.j[p]});
   return out;
@@ -70,7 +70,7 @@ TEST_CASE("statistics and threshold (20)-(21): the standard deviation or the pri
 }
 
 TEST_CASE("the local rule: removals below the threshold, births within rc at empty design cells") {
-  Body<double> body = plate(9, 7);
+  Body<double, 2> body = plate(9, 7);
   const DesignDomain domain(body, {{0.065, 0.0, 0.09, 0.02}});  // cells (6..8, 0..1) frozen
   // Empty cells (4, 3) and (4, 4) so that births are possible.
   std::vector<bool> keep(body.size(), true);
@@ -123,7 +123,7 @@ TEST_CASE("mass control: the evolution rate, lowest stresses removed first, ties
   CHECK(plan_mass(50, 100, rule).next == 50);
   CHECK(plan_mass(45, 100, rule).next == 50);
 
-  Body<double> body = plate(8, 4);
+  Body<double, 2> body = plate(8, 4);
   const DesignDomain domain(body, {});
   for (std::size_t p = 0; p < body.size(); ++p) body.particles.von_mises[p] = 10 + double(p % 7);
   // Two equal lowest stresses at mirror-like places: both go or both stay.
@@ -144,7 +144,7 @@ TEST_CASE("mass control: the evolution rate, lowest stresses removed first, ties
 }
 
 TEST_CASE("compaction: every column moves with its particle, and the bonds equal a fresh build") {
-  Body<double> body = test::rectangle(12, 9, 0.01);
+  Body<double, 2> body = test::rectangle(12, 9, 0.01);
   // Tag every column with the particle's cell.
   auto& p = body.particles;
   for (std::size_t q = 0; q < body.size(); ++q) {
@@ -184,7 +184,7 @@ TEST_CASE("compaction: every column moves with its particle, and the bonds equal
     CHECK(p.load_y[b] == 0);
   }
   // The bond table (and the surface correction) equal one built from scratch.
-  Body<double> fresh = body;
+  Body<double, 2> fresh = body;
   fresh.rebuild_bonds();
   CHECK(std::equal(body.bonds.neighbour.begin(), body.bonds.neighbour.end(), fresh.bonds.neighbour.begin(),
                    fresh.bonds.neighbour.end()));
@@ -198,7 +198,7 @@ TEST_CASE("a cluster of births starts from its neighbours' state, filled from it
   // translation (the mean of any neighbours in it), not only the rim (until 0.4.0 the inner
   // ones started at zero: under finite kinematics a strain of order 1 that defeated the warm
   // start of the next solve, measured on the 320 x 200 cantilever).
-  Body<double> body = test::rectangle(8, 6, 0.01);
+  Body<double, 2> body = test::rectangle(8, 6, 0.01);
   auto& p = body.particles;
   for (std::size_t q = 0; q < body.size(); ++q) p.ux[q] = 0.003, p.uy[q] = -0.002, p.theta[q] = 0;
   std::vector<LatticeCell> born;
@@ -218,7 +218,7 @@ TEST_CASE("a cluster of births starts from its neighbours' state, filled from it
 TEST_CASE("clean-up: islands, hinges and chains go, rigid parts stay") {
   // A supported block, a block joined to it at one corner particle (a hinge), a chain one
   // particle wide, and an island.
-  Body<double> body(test::steel_like(), 0.01, 2.0, SurfaceCorrection::directional);
+  Body<double, 2> body(test::steel_like(), 0.01, 2.0, SurfaceCorrection::directional);
   body.fill({{0, 0, 0.05, 0.05}});        // cells (0..4, 0..4): supported block
   body.fill({{0.05, 0.05, 0.09, 0.09}});  // cells (5..8, 5..8): touches (4, 4) at a corner only
   body.fill({{0.05, 0.0, 0.10, 0.01}});   // cells (5..9, 0): a chain off the block's bottom row
@@ -269,8 +269,8 @@ target_mass_ratio = 0.5
   return s;
 }
 
-Body<double> optimise(const Scene& scene, OptimizeResult& result) {
-  Body<double> body = build_body<double>(scene);
+Body<double, 2> optimise(const Scene& scene, OptimizeResult& result) {
+  Body<double, 2> body = build_body<double>(scene);
   const OptimizeSettings settings = optimize_settings_of(scene);
   const DesignDomain domain(body, settings.frozen);
   StaticSettings solver;
@@ -283,7 +283,7 @@ Body<double> optimise(const Scene& scene, OptimizeResult& result) {
 
 TEST_CASE("a whole optimisation lands on the target mass, in one connected piece, every solve converged") {
   OptimizeResult r;
-  const Body<double> body = optimise(small_cantilever(-1e5), r);
+  const Body<double, 2> body = optimise(small_cantilever(-1e5), r);
   MESSAGE("stages " << r.history.size() << ", stop: " << r.stop_reason << ", mass ratio "
                     << r.design.mass_ratio << ", relative std " << r.history.front().stress.relative_std()
                     << " -> " << r.design.stress.relative_std());
@@ -301,16 +301,16 @@ TEST_CASE("a whole optimisation lands on the target mass, in one connected piece
 TEST_CASE("stage by stage: plan and apply give the design of optimize, and planning does not change it") {
   const Scene scene = small_cantilever(-1e5);
   OptimizeResult whole;
-  const Body<double> reference = optimise(scene, whole);
+  const Body<double, 2> reference = optimise(scene, whole);
 
-  Body<double> body = build_body<double>(scene);
+  Body<double, 2> body = build_body<double>(scene);
   const OptimizeSettings& settings = optimize_settings_of(scene);
   const DesignDomain domain(body, settings.frozen);
   StaticSettings solver;
   solver.kinematics = scene.solver.kinematics();
   int observed = 0;
   Optimizer<double> run(body, domain, settings, solver,
-                        [&](const StageRecord& r, const Body<double>&) { CHECK(r.stage == observed++); });
+                        [&](const StageRecord& r, const Body<double, 2>&) { CHECK(r.stage == observed++); });
   while (!run.finished()) {
     const StagePlan first = run.plan();
     const StagePlan again = run.plan();  // a plan reads the design; it does not move it
@@ -319,7 +319,7 @@ TEST_CASE("stage by stage: plan and apply give the design of optimize, and plann
     CHECK(first.changes.born == again.changes.born);
     if (first.stop == StopReason::running) {
       // The next design the stage would solve: the plan's removals gone, its births there.
-      const Body<double> next = run.next_design(first, 1.0);
+      const Body<double, 2> next = run.next_design(first, 1.0);
       CHECK(next.size() <= body.size() - first.changes.removed() + first.changes.born.size());
     }
     run.apply(first);
@@ -333,8 +333,8 @@ TEST_CASE("stage by stage: plan and apply give the design of optimize, and plann
 
 TEST_CASE("small kinematics is scale-free: a load 100 times larger gives the same topology") {
   OptimizeResult a, b;
-  const Body<double> small = optimise(small_cantilever(-1e5), a);
-  const Body<double> large = optimise(small_cantilever(-1e7), b);
+  const Body<double, 2> small = optimise(small_cantilever(-1e5), a);
+  const Body<double, 2> large = optimise(small_cantilever(-1e7), b);
   CHECK(a.history.size() == b.history.size());
   CHECK(cells_of(small) == cells_of(large));
 }
@@ -346,8 +346,8 @@ Scene scene_file(const std::string& name) {
 }
 
 // The load-point deflection of `design` (its cells) under the loads of `scene`.
-double deflection_under(const Body<double>& design, const Scene& scene) {
-  Body<double> body = build_body<double>(scene);
+double deflection_under(const Body<double, 2>& design, const Scene& scene) {
+  Body<double, 2> body = build_body<double>(scene);
   const auto cells = cells_of(design);
   std::vector<bool> keep(body.size());
   for (std::size_t p = 0; p < body.size(); ++p)
@@ -366,7 +366,7 @@ TEST_CASE("finite kinematics: Case 2.1 and 2.3 differ and each design is best un
           doctest::test_suite("slow")) {
   OptimizeResult a, b;
   const Scene low = scene_file("case2_1.toml"), high = scene_file("case2_3.toml");
-  const Body<double> d_low = optimise(low, a), d_high = optimise(high, b);
+  const Body<double, 2> d_low = optimise(low, a), d_high = optimise(high, b);
   REQUIRE(a.converged);
   REQUIRE(b.converged);
   CHECK(std::abs(a.design.mass_ratio - b.design.mass_ratio) < 0.01);  // equal mass

@@ -1,5 +1,5 @@
 // The optimiser on the cubic lattice: the 2D code of the rule, compaction, clean-up and stages over
-// a Body3. Compaction against a fresh build, the rigidity of the clean-up, the filter and distance
+// a Body<Real, 3>. Compaction against a fresh build, the rigidity of the clean-up, the filter and distance
 // transform against brute force, and whole designs: on the target mass, attached, better than a
 // prismatic beam of the same mass, symmetric where the problem is, and the same on any number of
 // threads.
@@ -10,14 +10,14 @@
 #include <cmath>
 #include <map>
 
-#include "engine/model/conditions_3d.h"
+#include "engine/model/conditions.h"
 #include "engine/model/connectivity.h"
 #include "engine/model/distance_transform.h"
 #include "engine/model/energy.h"
 #include "engine/model/lattice_body.h"
 #include "engine/optimize/optimizer.h"
 #include "engine/optimize/stress_filter.h"
-#include "engine/solve/static_solver_3d.h"
+#include "engine/solve/static_solver.h"
 #include "tests/test_support_3d.h"
 
 using namespace mpstopo;
@@ -28,10 +28,10 @@ constexpr double l0 = 0.01;
 
 // A cantilever of nx x ny x nz cells held at x = 0 and loaded down along its free end's lower edge
 // (every particle of the last column's lowest row, across the width).
-Body3<double> cantilever(int nx, int ny, int nz, double force) {
-  Body3<double> body = test::block(nx, ny, nz, l0);
-  fix(body, Box3{0, 0, 0, 0.5 * l0, ny * l0, nz * l0});
-  apply_force(body, Box3{(nx - 0.5) * l0, 0, 0, nx * l0, 0.5 * l0, nz * l0}, {0, -force, 0});
+Body<double, 3> cantilever(int nx, int ny, int nz, double force) {
+  Body<double, 3> body = test::block(nx, ny, nz, l0);
+  fix(body, Box<3>{0, 0, 0, 0.5 * l0, ny * l0, nz * l0});
+  apply_force(body, Box<3>{(nx - 0.5) * l0, 0, 0, nx * l0, 0.5 * l0, nz * l0}, {0, -force, 0});
   return body;
 }
 
@@ -45,7 +45,7 @@ StaticSettings small_statics() {
 }  // namespace
 
 TEST_CASE("3D compaction: columns move with their particles, and the bonds equal a fresh build") {
-  Body3<double> body = test::block(6, 5, 4, l0);
+  Body<double, 3> body = test::block(6, 5, 4, l0);
   auto& p = body.particles;
   for (std::size_t q = 0; q < body.size(); ++q) {
     const double tag = 10000.0 * p.i[q] + 100.0 * p.j[q] + p.k[q];
@@ -74,7 +74,7 @@ TEST_CASE("3D compaction: columns move with their particles, and the bonds equal
     CHECK(p.load_z[b] == 0);
     CHECK(p.qw[b] == 1);  // at rest: the identity rotation
   }
-  Body3<double> fresh = body;
+  Body<double, 3> fresh = body;
   fresh.rebuild_bonds();
   CHECK(body.bonds.neighbour == fresh.bonds.neighbour);
   CHECK(body.bonds.pair_factor == fresh.bonds.pair_factor);
@@ -85,12 +85,12 @@ TEST_CASE("3D clean-up: a plate one cell thick and a cube hanging by an edge go,
   // that touches the block along one edge only. The plate's first column is bonded to two layers
   // of the block (three directions that span space): attached; the rest of the plate lies in one
   // plane with it, and the cube meets the block along a line: not attached.
-  Body3<double> body(test::steel_like(), l0, 2.0, SurfaceCorrection::directional);
+  Body<double, 3> body(test::steel_like(), l0, 2.0, SurfaceCorrection::directional);
   body.fill({0, 0, 0, 4 * l0, 4 * l0, 4 * l0});
   body.fill({4 * l0, 0, 0, 7 * l0, 4 * l0, 1 * l0});            // the plate, z in [0, l0)
   body.fill({4 * l0, 4 * l0, 2 * l0, 6 * l0, 6 * l0, 4 * l0});  // the cube on the block's edge
   body.rebuild_bonds();
-  fix(body, Box3{0, 0, 0, 0.5 * l0, 4 * l0, 4 * l0});
+  fix(body, Box<3>{0, 0, 0, 0.5 * l0, 4 * l0, 4 * l0});
   const std::vector<bool> attached = rigidly_attached(body);
   std::size_t block = 0, plate = 0, cube = 0;
   for (std::size_t q = 0; q < body.size(); ++q) {
@@ -115,8 +115,8 @@ TEST_CASE("3D clean-up: a plate one cell thick and a cube hanging by an edge go,
 
   // A block held along one edge only (a bearing: a line of clamped particles) is anchored by it,
   // as a clamped particle's rotation holds its bonds: all of it attached.
-  Body3<double> beam = test::block(6, 3, 3, l0);
-  fix(beam, Box3{0, 0, 0, 0.5 * l0, 0.5 * l0, 3 * l0});
+  Body<double, 3> beam = test::block(6, 3, 3, l0);
+  fix(beam, Box<3>{0, 0, 0, 0.5 * l0, 0.5 * l0, 3 * l0});
   const std::vector<bool> held = rigidly_attached(beam);
   CHECK(std::all_of(held.begin(), held.end(), [](bool a) { return a; }));
 }
@@ -140,7 +140,7 @@ TEST_CASE("3D distance transform and filter: equal to brute force") {
   CHECK(worst == 0);
 
   // The separable filter of a stress field on a block equals the direct weighted mean.
-  Body3<double> body = test::block(8, 6, 5, l0);
+  Body<double, 3> body = test::block(8, 6, 5, l0);
   const DesignDomain domain(body, {});
   const double radius = 2.2 * l0;
   const StressFilter filter(domain, l0, radius);
@@ -165,8 +165,9 @@ TEST_CASE("3D distance transform and filter: equal to brute force") {
   CHECK(worst_field < 1e-13);
 }
 
-TEST_CASE("a 3D cantilever design: on the target and attached and better than a beam of its mass and symmetric in z" *
-          doctest::test_suite("slow") * doctest::timeout(300)) {
+TEST_CASE(
+    "a 3D cantilever design: on the target and attached and better than a beam of its mass and symmetric in z" *
+    doctest::test_suite("slow") * doctest::timeout(300)) {
   const int nx = 24, ny = 12, nz = 6;
   const double force = 2e4;
   OptimizeSettings settings;
@@ -175,7 +176,7 @@ TEST_CASE("a 3D cantilever design: on the target and attached and better than a 
   settings.max_stages = 60;
   const auto run = [&](int threads) {
     tbb::global_control limit(tbb::global_control::max_allowed_parallelism, std::size_t(threads));
-    Body3<double> body = cantilever(nx, ny, nz, force);
+    Body<double, 3> body = cantilever(nx, ny, nz, force);
     const DesignDomain domain(body, {});
     domain.mark_frozen(body);
     const OptimizeResult result = optimize(body, domain, settings, small_statics());
@@ -185,7 +186,7 @@ TEST_CASE("a 3D cantilever design: on the target and attached and better than a 
   MESSAGE("3D cantilever: " << result.stop_reason << " after " << result.history.size() << " stages, mass "
                             << result.design.mass_ratio << ", compliance " << result.design.compliance);
   CHECK(result.converged);
-  const Body3<double> full = cantilever(nx, ny, nz, force);
+  const Body<double, 3> full = cantilever(nx, ny, nz, force);
   const DesignDomain domain(full, {});
   const double cells = double(domain.structural_cells());
   // On the target, within the optimiser's tolerance (0.2 % of the cells, at least one).
@@ -194,15 +195,16 @@ TEST_CASE("a 3D cantilever design: on the target and attached and better than a 
   const std::vector<bool> attached = rigidly_attached(design);
   CHECK(std::all_of(attached.begin(), attached.end(), [](bool a) { return a; }));
   std::size_t loaded = 0;
-  for (std::size_t q = 0; q < design.size(); ++q) loaded += (design.particles.flags[q] & loaded_3d) != 0;
+  for (std::size_t q = 0; q < design.size(); ++q)
+    loaded += (design.particles.flags[q] & ParticleFlags<3>::loaded) != 0;
   CHECK(loaded == std::size_t(nz));
   // A prismatic beam of the same mass (the middle half of the depth, the load on its lowest row)
   // is several times softer: the design puts its material where the bending is.
-  Body3<double> beam(test::steel_like(), l0, 2.0, SurfaceCorrection::directional);
+  Body<double, 3> beam(test::steel_like(), l0, 2.0, SurfaceCorrection::directional);
   beam.fill({0, 3 * l0, 0, nx * l0, 9 * l0, nz * l0});
   beam.rebuild_bonds();
-  fix(beam, Box3{0, 0, 0, 0.5 * l0, ny * l0, nz * l0});
-  apply_force(beam, Box3{(nx - 0.5) * l0, 3 * l0, 0, nx * l0, 3.5 * l0, nz * l0}, {0, -force, 0});
+  fix(beam, Box<3>{0, 0, 0, 0.5 * l0, ny * l0, nz * l0});
+  apply_force(beam, Box<3>{(nx - 0.5) * l0, 3 * l0, 0, nx * l0, 3.5 * l0, nz * l0}, {0, -force, 0});
   REQUIRE(solve_static(beam, small_statics()).converged);
   const double beam_compliance = load_work(beam);
   MESSAGE("beam of the same mass: compliance " << beam_compliance);
@@ -228,9 +230,9 @@ TEST_CASE(
     doctest::test_suite("slow")) {
   // The load on the free end's lowest corner cell at k = 0 only: without the mirror the design
   // leans to that side; with symmetry = "z" each cell's image in k is there.
-  Body3<double> body = test::block(20, 10, 6, l0);
-  fix(body, Box3{0, 0, 0, 0.5 * l0, 10 * l0, 6 * l0});
-  apply_force(body, Box3{19.5 * l0, 0, 0, 20 * l0, 0.5 * l0, 0.5 * l0}, {0, -1e4, 0});
+  Body<double, 3> body = test::block(20, 10, 6, l0);
+  fix(body, Box<3>{0, 0, 0, 0.5 * l0, 10 * l0, 6 * l0});
+  apply_force(body, Box<3>{19.5 * l0, 0, 0, 20 * l0, 0.5 * l0, 0.5 * l0}, {0, -1e4, 0});
   const DesignDomain domain(body, {});
   domain.mark_frozen(body);
   const DesignSymmetry mirror(Symmetry::xyz, domain);
@@ -238,7 +240,7 @@ TEST_CASE(
   CHECK(mirror.images(0, 0, 0).back() == LatticeCell{19, 9, 5});
   CHECK(DesignSymmetry(Symmetry::z, domain).images(3, 4, 1) == std::vector<LatticeCell>{{3, 4, 4}});
   const auto unmatched_cells = [&](Symmetry symmetry) {
-    Body3<double> design = body;
+    Body<double, 3> design = body;
     OptimizeSettings o;
     o.rule.target_mass_ratio = 0.5;
     o.rule.filter_radius = 1.6 * l0;
@@ -252,7 +254,7 @@ TEST_CASE(
     std::size_t unmatched = 0;
     for (const auto& [c, present] : cells)
       if (!(design.particles.flags[std::size_t(find_cell(design, c))] &
-            loaded_3d))  // the load is the asymmetry
+            ParticleFlags<3>::loaded))  // the load is the asymmetry
         unmatched += !cells.count({c.i, c.j, 5 - c.k});
     MESSAGE("symmetry " << int(symmetry) << ": " << cells.size() << " cells, " << unmatched
                         << " without their image in z, " << r.stop_reason);

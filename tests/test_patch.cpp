@@ -16,7 +16,7 @@ namespace {
 
 // Particles two bonds away from any surface: their neighbours' hydrostatic stress is a bulk
 // value too, so nothing of the surface reaches their force.
-std::vector<std::size_t> deep_interior(const Body<double>& body) {
+std::vector<std::size_t> deep_interior(const Body<double, 2>& body) {
   const auto full = [&](std::size_t p) {
     for (int k = 0; k < body.bonds.slots; ++k)
       if (!body.bonds.has(k, p)) return false;
@@ -34,7 +34,7 @@ std::vector<std::size_t> deep_interior(const Body<double>& body) {
 // Virial stress of particle i, (1/2V) sum_j f_ij (x) r_ij, from the pair forces of (8)-(11):
 // f_ij = g K_dev u_ij + (sigma_i + sigma_j) H r_ij / |r_ij|^2 (interior: a = 1).
 template <kernels::Kinematics K>
-std::array<double, 4> virial_stress(const Body<double>& body, std::size_t i) {
+std::array<double, 4> virial_stress(const Body<double, 2>& body, std::size_t i) {
   const auto s = body.state_view();
   const auto b = body.bond_view();
   std::array<double, 4> sigma{};  // xx, xy, yx, yy
@@ -60,7 +60,7 @@ std::array<double, 4> virial_stress(const Body<double>& body, std::size_t i) {
 
 TEST_CASE("uniform strain patch: zero interior force, virial stress = lambda tr(eps) I + 2 mu eps") {
   for (PlaneModel plane : {PlaneModel::strain, PlaneModel::stress}) {
-    Body<double> body = test::rectangle(12, 10, 0.01, SurfaceCorrection::directional, plane);
+    Body<double, 2> body = test::rectangle(12, 10, 0.01, SurfaceCorrection::directional, plane);
     const double exx = 2e-4, eyy = -1.3e-4, exy = 0.7e-4;  // symmetric: no rotation
     for (std::size_t p = 0; p < body.size(); ++p) {
       const double x = body.x0(p), y = body.y0(p);
@@ -102,7 +102,7 @@ TEST_CASE("uniform strain patch: zero interior force, virial stress = lambda tr(
 
 TEST_CASE("rigid rotation: finite kinematics is strain-free, small kinematics is not") {
   for (double degrees : {30.0, 90.0}) {
-    Body<double> body = test::rectangle(9, 7, 0.01);
+    Body<double, 2> body = test::rectangle(9, 7, 0.01);
     const double a = degrees * M_PI / 180, c = std::cos(a), s = std::sin(a);
     for (std::size_t p = 0; p < body.size(); ++p) {
       const double x = body.x0(p) - 0.03, y = body.y0(p) - 0.02;  // about an inner point

@@ -42,7 +42,7 @@ std::string read(const std::filesystem::path& file) {
 // The scene's full domain as run_optimization prepares it.
 struct Prepared {
   Scene scene;
-  Body<double> body;
+  Body<double, 2> body;
   DesignDomain domain;
   StaticSettings solver;
   explicit Prepared(const std::string& file)
@@ -55,7 +55,7 @@ struct Prepared {
 };
 
 // Every column of two bodies, byte for byte.
-bool same_columns(Body<double>& a, Body<double>& b) {
+bool same_columns(Body<double, 2>& a, Body<double, 2>& b) {
   std::vector<std::string> ca, cb;
   const auto bytes = [](std::vector<std::string>& out) {
     return [&out](const auto& column) {
@@ -71,7 +71,7 @@ const std::string hard = std::string(MPSTOPO_SOURCE_DIR) + "/scenes/hard/";
 
 // Why read_checkpoint refuses `checkpoint` for `scene` and a body of it, or "accepted".
 template <class Real>
-std::string refusal(const std::filesystem::path& checkpoint, const Scene& scene, Body<Real> body) {
+std::string refusal(const std::filesystem::path& checkpoint, const Scene& scene, Body<Real, 2> body) {
   OptimizerState<Real> state;
   try {
     read_checkpoint(checkpoint, scene, body, state);
@@ -134,11 +134,11 @@ TEST_CASE("a nearly incompressible body (Poisson's ratio 0.49999) converges in t
     CAPTURE(int(k));
     Material m = test::steel_like();
     m.poisson_ratio = 0.49999;
-    Body<double> body(m, 0.01, 2.0, SurfaceCorrection::directional);
+    Body<double, 2> body(m, 0.01, 2.0, SurfaceCorrection::directional);
     body.fill({{-0.02, 0, 0.6, 0.06}});
     body.rebuild_bonds();
-    fix(body, {-0.02, 0, 0, 0.06}, Fixity{});
-    apply_force(body, {0.59, 0, 0.6, 0.06}, 0.0, -1e5);
+    fix(body, {-0.02, 0, 0, 0.06});
+    apply_force(body, {0.59, 0, 0.6, 0.06}, {0.0, -1e5});
     StaticSettings s;
     s.kinematics = k;
     const StaticResult r = solve_static(body, s);
@@ -339,7 +339,8 @@ target_mass_ratio = 0.6
 TEST_CASE("a frozen block that is an island is reported as not connected") {
   // A support column, a bar to x = 10, and a frozen block at x 12..15 beyond a gap of one cell
   // that bonds of reach 3 l0 bridge but the material does not.
-  Body<double> body = test::rectangle(16, 4, 0.01, SurfaceCorrection::directional, PlaneModel::strain, 3.0);
+  Body<double, 2> body =
+      test::rectangle(16, 4, 0.01, SurfaceCorrection::directional, PlaneModel::strain, 3.0);
   std::vector<bool> keep(body.size(), true);
   for (std::size_t p = 0; p < body.size(); ++p) {
     const int i = body.particles.i[p];
@@ -356,7 +357,7 @@ TEST_CASE("a frozen block that is an island is reported as not connected") {
   CHECK(c.apart == 16);
   CHECK(c.frozen_apart == 16);
   CHECK(c.why.find("16 particles (16 frozen, 0 loaded)") == 0);
-  Body<double> whole = test::rectangle(16, 4, 0.01);
+  Body<double, 2> whole = test::rectangle(16, 4, 0.01);
   for (std::size_t p = 0; p < whole.size(); ++p)
     if (whole.particles.i[p] == 0) whole.particles.flags[p] = fixed_x | fixed_y | fixed_rotation;
   CHECK(design_connectivity(whole).connected);

@@ -53,7 +53,7 @@ TEST_CASE("a minimal scene takes the documented defaults") {
   CHECK(s.solver.statics.time_step_factor == 0.5);
   CHECK(s.solver.dynamics.damping_ratio == 0.0);
   REQUIRE(s.domain.shapes.size() == 1);
-  CHECK(std::get<mpstopo::Box>(s.domain.shapes[0]).xmax == 1.0);
+  CHECK(std::get<mpstopo::Box<2>>(s.domain.shapes[0]).xmax == 1.0);
 }
 
 TEST_CASE("every key of the issue's example is read") {
@@ -83,9 +83,9 @@ target_mass_ratio = 0.5
 )";
   const Scene s = parse_scene(text, "scene.toml");
   REQUIRE(s.supports.size() == 1);
-  CHECK(!s.supports[0].fix.x);
-  CHECK(s.supports[0].fix.y);
-  CHECK(!s.supports[0].fix.rotation);
+  CHECK(!(s.supports[0].fix & ParticleFlags<2>::fixed(0)));
+  CHECK((s.supports[0].fix & ParticleFlags<2>::fixed(1)) != 0);
+  CHECK(!(s.supports[0].fix & ParticleFlags<2>::fixed(2)));
   REQUIRE(s.loads.size() == 1);
   CHECK(s.loads[0].kind == Load::Kind::traction);
   CHECK(s.loads[0].y == -2.0);
@@ -289,16 +289,16 @@ TEST_CASE("a 3D scene: boxes of six numbers, forces of three, supports by unknow
                                   "[[probe]]\nname = \"tip\"\nbox = [0.9, 0, 0, 1, 0.5, 0.3]\n",
                               "s");
   CHECK(s.lattice.dimension == 3);
-  const Body3<double> body = build_body_3d<double>(s);
+  const Body<double, 3> body = build_body_3d<double>(s);
   CHECK(body.size() == 10 * 5 * 3 - 2 * 5);  // the void box takes the cells of x0 = 0.45, 0.55 at z0 = 0.05
   CHECK(body.stencil().size() == 26);
   double fy = 0, fz = 0;
   int held = 0;
   for (std::size_t q = 0; q < body.size(); ++q) {
     fy += body.particles.load_y[q], fz += body.particles.load_z[q];
-    if (body.particles.flags[q] & fixed_dof_3d) {
+    if (body.particles.flags[q] & ParticleFlags<3>::support) {
       ++held;
-      CHECK(int(body.particles.flags[q] & fixed_dof_3d) == (1 | 32));
+      CHECK(int(body.particles.flags[q] & ParticleFlags<3>::support) == (1 | 32));
     }
   }
   CHECK(held == 15);
@@ -316,7 +316,7 @@ TEST_CASE("a 3D scene: boxes of six numbers, forces of three, supports by unknow
 
 TEST_CASE("loads: a force is shared, a traction acts on each particle's face") {
   const Scene force = parse_scene(minimal + "[[load]]\nbox = [0.9, 0, 1, 0.5]\nforce = [0, -10]\n", "s");
-  const Body<double> a = build_body<double>(force);
+  const Body<double, 2> a = build_body<double>(force);
   double total = 0;
   int loaded = 0;
   for (std::size_t p = 0; p < a.size(); ++p)
@@ -325,7 +325,7 @@ TEST_CASE("loads: a force is shared, a traction acts on each particle's face") {
   CHECK(total == doctest::Approx(-10));
   const Scene traction =
       parse_scene(minimal + "[[load]]\nbox = [0.9, 0, 1, 0.5]\ntraction = [0, -10]\n", "s");
-  const Body<double> b = build_body<double>(traction);
+  const Body<double, 2> b = build_body<double>(traction);
   // Each particle of the column x0 = 0.95, and no other, carries the traction on its face l0 x t.
   for (std::size_t p = 0; p < b.size(); ++p) {
     const bool in_box = b.x0(p) > 0.9;

@@ -100,7 +100,7 @@ TEST_CASE("a program's settings get the reader's checks") {
         "[solver] method = 7: expected one of \"newton\" | \"dynamic_relaxation\"");
 
   // The solver itself refuses, before it touches the body.
-  Body<double> body = test::rectangle(10, 3);
+  Body<double, 2> body = test::rectangle(10, 3);
   statics = StaticSettings{};
   statics.time_step_factor = 0;
   CHECK(error_of([&] { solve_static(body, statics); }) ==

@@ -102,7 +102,7 @@ TEST_CASE("solid view: a cell nearer the eye is drawn over one behind it") {
 }
 
 TEST_CASE("solid view: a body turned rigidly is drawn as its cells turned, without seams") {
-  Body3<double> body = test::block(4, 3, 2, 0.01);
+  Body<double, 3> body = test::block(4, 3, 2, 0.01);
   // A rigid rotation about the origin: u = (R - I) x0 and every particle's rotation vector theta.
   const std::array<double, 3> theta{0.3, -0.5, 0.7};
   const auto r = kernels::quaternion_of(theta[0], theta[1], theta[2]);

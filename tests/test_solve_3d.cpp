@@ -12,14 +12,13 @@
 #include <cmath>
 #include <mutex>
 
-#include "engine/model/conditions_3d.h"
-#include "engine/model/force_evaluator_3d.h"
+#include "engine/model/conditions.h"
+#include "engine/model/force_evaluator.h"
 #include "engine/model/tangent_3d.h"
 #include "engine/solve/dynamic_solver.h"
-#include "engine/solve/frequencies_3d.h"
+#include "engine/solve/frequencies.h"
 #include "engine/solve/static_solver.h"
-#include "engine/solve/static_solver_3d.h"
-#include "engine/solve/time_integration_3d.h"
+#include "engine/solve/time_integration.h"
 #include "tests/test_support_3d.h"
 #include "tools/calculix/calculix_model.h"
 #include "tools/reference/beam_theory.h"
@@ -39,10 +38,10 @@ double seconds_since(std::chrono::steady_clock::time_point t) {
 
 TEST_CASE("3D tangent: K v equals the central difference of the forces along v, both kinematics") {
   for (const Kinematics kin : {Kinematics::finite, Kinematics::small}) {
-    Body3<double> body = test::block(5, 4, 3);
+    Body<double, 3> body = test::block(5, 4, 3);
     test::randomise_state(body, 0.03, 0.5);
-    fix(body, Box3{0, 0, 0, body.spacing(), 1, 1});
-    const DofMap3 dofs = DofMap3::of(body.particles);
+    fix(body, Box<3>{0, 0, 0, body.spacing(), 1, 1});
+    const DofMap<3> dofs = DofMap<3>::of(body.particles);
     const SparseTransposed kt = assemble_tangent(body, kin, dofs);
     std::mt19937 rng(7);
     std::uniform_real_distribution<double> u(-1, 1);
@@ -51,7 +50,7 @@ TEST_CASE("3D tangent: K v equals the central difference of the forces along v, 
       for (int d = 0; d < 6; ++d)
         if (const int e = dofs.at(q, d); e >= 0) v[e] = u(rng) * (d < 3 ? body.spacing() : 1.0);
     const auto forces_at = [&](double h) {
-      Body3<double> b = body;
+      Body<double, 3> b = body;
       auto& p = b.particles;
       Column<double>* q[6] = {&p.ux, &p.uy, &p.uz, &p.tx, &p.ty, &p.tz};
       for (std::size_t i = 0; i < b.size(); ++i)
@@ -132,12 +131,12 @@ TEST_CASE(
   const double a = 0.1, length = 0.6, torque = 2e4;
   const int n = 8;
   const double l0 = a / n;
-  Body3<double> body(test::steel_like(), l0, 2.0, SurfaceCorrection::directional);
+  Body<double, 3> body(test::steel_like(), l0, 2.0, SurfaceCorrection::directional);
   body.fill({-2 * l0, 0, 0, length, a, a});
   body.rebuild_bonds();
-  fix(body, Box3{-2 * l0, 0, 0, 0, a, a});
+  fix(body, Box<3>{-2 * l0, 0, 0, 0, a, a});
   // The couple as forces across the last layer, proportional to e_x x r: no net force, moment T.
-  const auto end = particles_in(body, Box3{length - l0, 0, 0, length, a, a});
+  const auto end = particles_in(body, Box<3>{length - l0, 0, 0, length, a, a});
   double r2 = 0;
   for (const std::size_t p : end) r2 += std::pow(body.y0(p) - a / 2, 2) + std::pow(body.z0(p) - a / 2, 2);
   for (const std::size_t p : end) {
@@ -151,7 +150,7 @@ TEST_CASE(
   // The twist of a layer: sum (r x u)_x / sum r^2 over its particles.
   const auto twist_at = [&](double x) {
     double moment = 0, inertia = 0;
-    for (const std::size_t p : particles_in(body, Box3{x - l0 / 2, 0, 0, x + l0 / 2, a, a})) {
+    for (const std::size_t p : particles_in(body, Box<3>{x - l0 / 2, 0, 0, x + l0 / 2, a, a})) {
       const double ry = body.y0(p) - a / 2, rz = body.z0(p) - a / 2;
       moment += ry * body.particles.uz[p] - rz * body.particles.uy[p];
       inertia += ry * ry + rz * rz;
@@ -197,16 +196,17 @@ TEST_CASE("3D slab held in z against the 2D plane-strain cantilever at 8 particl
   s.kinematics = Kinematics::small;
   REQUIRE(solve_static(beam2.body, s).converged);
   const double tip2 = test::mean_displacement(beam2.body, beam2.tip)[1];
-  Body3<double> body(test::steel_like(), l0, 2.0, SurfaceCorrection::directional);
+  Body<double, 3> body(test::steel_like(), l0, 2.0, SurfaceCorrection::directional);
   body.fill({-2 * l0, 0, 0, length, depth, thickness});
   body.rebuild_bonds();
-  fix(body, Box3{-2 * l0, 0, 0, 0, depth, thickness});
+  fix(body, Box<3>{-2 * l0, 0, 0, 0, depth, thickness});
   // Both faces held in z (uz and the rotations that would tilt them), as plane strain holds them.
-  const unsigned in_plane = (1u << 2) | (1u << 3) | (1u << 4);
-  fix(body, Box3{-2 * l0, 0, 0, length, depth, l0}, in_plane);
-  fix(body, Box3{-2 * l0, 0, thickness - l0, length, depth, thickness}, in_plane);
-  const auto tip = particles_in(body, Box3{length - l0, 0, 0, length, depth, thickness});
-  apply_force(body, Box3{length - l0, 0, 0, length, depth, thickness},
+  const unsigned in_plane =
+      ParticleFlags<3>::fixed(2) | ParticleFlags<3>::fixed(3) | ParticleFlags<3>::fixed(4);
+  fix(body, Box<3>{-2 * l0, 0, 0, length, depth, l0}, in_plane);
+  fix(body, Box<3>{-2 * l0, 0, thickness - l0, length, depth, thickness}, in_plane);
+  const auto tip = particles_in(body, Box<3>{length - l0, 0, 0, length, depth, thickness});
+  apply_force(body, Box<3>{length - l0, 0, 0, length, depth, thickness},
               {0, force_per_thickness * thickness, 0});
   const StaticResult r = solve_static(body, s);
   REQUIRE_MESSAGE(r.converged, r.failure);
@@ -222,7 +222,7 @@ TEST_CASE("3D slab held in z against the 2D plane-strain cantilever at 8 particl
 }
 
 TEST_CASE("3D free motion with spin: linear and angular momentum kept to round-off by symplectic Euler") {
-  Body3<double> body = test::block(5, 4, 6);
+  Body<double, 3> body = test::block(5, 4, 6);
   auto& p = body.particles;
   // A spin about a skew axis of a turn in 1000 steps (the body's surface at 100 m/s; centrifugal
   // strains of 1e-4) and random velocities of 1 m/s.
@@ -403,7 +403,7 @@ TEST_CASE("3D suddenly applied tip load: oscillation about the static deflection
   // iteration), the period and the mean being what the dynamic run must get right.
   const double depth = 0.05, length = 10 * depth, force = -2e3;
   test::Cantilever3 beam = test::cantilever3(length, depth, 4, {0, force, 0});
-  Body3<double> statics = beam.body;
+  Body<double, 3> statics = beam.body;
   StaticSettings ss;
   ss.kinematics = Kinematics::finite;
   REQUIRE(solve_static(statics, ss).converged);

@@ -24,7 +24,7 @@ Scene cantilever_160x100(int refinement) {
 }
 
 // Conjugate-gradient iterations of a solve from rest, to the tolerance of the stages' solves.
-long long iterations_from_rest(Body<double> body, const Scene& s) {
+long long iterations_from_rest(Body<double, 2> body, const Scene& s) {
   StaticSettings ss = s.solver.statics;
   ss.tolerance = std::max(ss.tolerance, optimize_settings_of(s).stage_tolerance);
   const StaticResult r = solve_static(body, ss);
@@ -40,13 +40,13 @@ TEST_CASE(
   // The design of 160 x 100 cells, and the CG iterations of its stages' solves, each from the
   // previous stage's equilibrium.
   const Scene coarse = cantilever_160x100(1);
-  Body<double> design = build_body<double>(coarse);
-  const Body<double> full = design;
+  Body<double, 2> design = build_body<double>(coarse);
+  const Body<double, 2> full = design;
   const OptimizeSettings& o = optimize_settings_of(coarse);
   const DesignDomain domain(design, o.frozen);
   domain.mark_frozen(design);
   long long stage_iterations = 0, stages = 0;
-  const StageObserver<double> observer = [&](const StageRecord& rec, const Body<double>&) {
+  const StageObserver<double> observer = [&](const StageRecord& rec, const Body<double, 2>&) {
     stage_iterations += rec.krylov_iterations;
     ++stages;
   };
@@ -64,8 +64,8 @@ TEST_CASE(
   for (const int refinement : {2, 4}) {
     CAPTURE(refinement);
     const Scene s = cantilever_160x100(refinement);
-    Body<double> body = build_body<double>(s);
-    const Body<double> fine_full = body;
+    Body<double, 2> body = build_body<double>(s);
+    const Body<double, 2> fine_full = body;
     std::vector<bool> in_design(std::size_t(160 * 100), false);
     for (std::size_t q = 0; q < design.size(); ++q)
       if (design.particles.i[q] >= 0)

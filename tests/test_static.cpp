@@ -81,10 +81,10 @@ TEST_CASE("a Newton step leaves the body as it was: products and probes run in w
       test::randomise_state(beam.body, 0.01, 0.1);  // an iterate away from the reference
       evaluate_forces(beam.body, kin);
       for (std::size_t q = 0; q < beam.body.size(); ++q) beam.body.particles.vx[q] = double(q);
-      const Body<double> before = beam.body;
-      const DofMap dofs = DofMap::of(beam.body.particles);
+      const Body<double, 2> before = beam.body;
+      const DofMap<2> dofs = DofMap<2>::of(beam.body.particles);
       // NewtonStep takes the body as const: this loop also checks that every column survives.
-      NewtonStep<double> step(beam.body, kin, linear, KernelPath::simd, dofs);
+      NewtonStep<double, 2> step(beam.body, kin, linear, KernelPath::simd, dofs);
       std::string failure;
       REQUIRE(step.prepare(failure));
       Eigen::VectorXd x;
@@ -100,7 +100,7 @@ TEST_CASE("a Newton step leaves the body as it was: products and probes run in w
 }
 
 TEST_CASE("a body without supports is reported as not converged, naming the reason") {
-  Body<double> body = test::rectangle(6, 4, 0.01);
+  Body<double, 2> body = test::rectangle(6, 4, 0.01);
   body.particles.load_y[0] = -1e3;
   for (Kinematics kin : {Kinematics::small, Kinematics::finite}) {
     StaticSettings s;
@@ -143,9 +143,9 @@ void check_float_against_double(const char* name) {
   StaticSettings s;
   s.kinematics = scene.solver.kinematics();
   s.tolerance = scene.solver.statics.tolerance;
-  Body<double> reference = build_body<double>(scene);
+  Body<double, 2> reference = build_body<double>(scene);
   REQUIRE(solve_static(reference, s).converged);
-  Body<float> single = build_body<float>(scene);
+  Body<float, 2> single = build_body<float>(scene);
   const StaticResult r = solve_static(single, s);
   REQUIRE_MESSAGE(r.converged, r.failure);
   CHECK(r.at_working_precision);
@@ -186,7 +186,7 @@ TEST_CASE("a body twice as thick is twice as stiff, its stresses halved, under t
   for (int k = 0; k < 2; ++k) {
     Scene s = parse_scene(text, "thickness.toml");
     s.material.thickness = k == 0 ? 1.0 : 2.0;
-    Body<double> body = build_body<double>(s);
+    Body<double, 2> body = build_body<double>(s);
     StaticSettings ss = s.solver.statics;
     ss.tolerance = 1e-10;
     REQUIRE(solve_static(body, ss).converged);

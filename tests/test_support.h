@@ -37,10 +37,10 @@ inline Material steel_like(PlaneModel plane = PlaneModel::strain) {
 
 // A rectangle of nx x ny particles with spacing l0, cells (0..nx-1, 0..ny-1).
 template <class Real = double>
-Body<Real> rectangle(int nx, int ny, double l0 = 0.01,
-                     SurfaceCorrection correction = SurfaceCorrection::directional,
-                     PlaneModel plane = PlaneModel::strain, double influence_radius = 2.0) {
-  Body<Real> body(steel_like(plane), l0, influence_radius, correction);
+Body<Real, 2> rectangle(int nx, int ny, double l0 = 0.01,
+                        SurfaceCorrection correction = SurfaceCorrection::directional,
+                        PlaneModel plane = PlaneModel::strain, double influence_radius = 2.0) {
+  Body<Real, 2> body(steel_like(plane), l0, influence_radius, correction);
   body.fill({{0, 0, nx * l0, ny * l0}});
   body.rebuild_bonds();
   return body;
@@ -49,7 +49,7 @@ Body<Real> rectangle(int nx, int ny, double l0 = 0.01,
 // Fills the state with random displacements of relative size `strain` and rotations up to
 // `angle`, from a fixed seed.
 template <class Real>
-void randomise_state(Body<Real>& body, double strain, double angle, std::uint32_t seed = 12345) {
+void randomise_state(Body<Real, 2>& body, double strain, double angle, std::uint32_t seed = 12345) {
   std::mt19937 rng(seed);
   std::uniform_real_distribution<double> u(-1, 1);
   auto& p = body.particles;
@@ -67,7 +67,7 @@ namespace mpstopo::test {
 // The cantilever of the engine issue: length L from x = 0, depth H, `depth_particles` through
 // the depth, clamped by two fixed columns at x < 0, a total tip force on the last column.
 struct Cantilever {
-  Body<double> body;
+  Body<double, 2> body;
   std::vector<std::size_t> tip;  // the last column: loaded and probed
   double length, depth, spacing;
   double load_x() const { return length - 0.5 * spacing; }  // where the tip load acts
@@ -77,7 +77,7 @@ inline Cantilever cantilever(double length, double depth, int depth_particles, d
                              SurfaceCorrection correction = SurfaceCorrection::directional,
                              PlaneModel plane = PlaneModel::strain, double force_x = 0) {
   const double l0 = depth / depth_particles;
-  Body<double> body(steel_like(plane), l0, 2.0, correction);
+  Body<double, 2> body(steel_like(plane), l0, 2.0, correction);
   body.fill({{-2 * l0, 0, length, depth}});
   body.rebuild_bonds();
   std::vector<std::size_t> tip;
@@ -92,7 +92,7 @@ inline Cantilever cantilever(double length, double depth, int depth_particles, d
   return {std::move(body), tip, length, depth, l0};
 }
 
-inline std::array<double, 2> mean_displacement(const Body<double>& body,
+inline std::array<double, 2> mean_displacement(const Body<double, 2>& body,
                                                const std::vector<std::size_t>& set) {
   double x = 0, y = 0;
   for (std::size_t p : set) x += body.particles.ux[p], y += body.particles.uy[p];

@@ -12,7 +12,7 @@
 using namespace mpstopo;
 
 TEST_CASE("pair factors: 1 in the bulk, symmetric, larger than 1 at surfaces") {
-  Body<double> body = test::rectangle(8, 6, 0.01);
+  Body<double, 2> body = test::rectangle(8, 6, 0.01);
   int bulk = 0, surface = 0;
   for (std::size_t p = 0; p < body.size(); ++p)
     for (int k = 0; k < body.bonds.slots; ++k) {
@@ -36,7 +36,7 @@ TEST_CASE("pair factors: 1 in the bulk, symmetric, larger than 1 at surfaces") {
 }
 
 TEST_CASE("with the correction: action = reaction, angular momentum, symmetric stiffness") {
-  Body<double> body = test::rectangle(9, 7, 0.01);
+  Body<double, 2> body = test::rectangle(9, 7, 0.01);
   test::randomise_state(body, 0.01, 0.2);
   evaluate_forces(body, Kinematics::finite);
   double fx = 0, fy = 0, moment = 0, scale = 0;
@@ -50,7 +50,7 @@ TEST_CASE("with the correction: action = reaction, angular momentum, symmetric s
   CHECK(std::abs(fx) < 1e-12 * scale);
   CHECK(std::abs(fy) < 1e-12 * scale);
   CHECK(std::abs(moment) < 1e-12 * scale * 0.1);  // lever arms up to 0.1 m
-  const DofMap dofs = DofMap::of(body.particles);
+  const DofMap<2> dofs = DofMap<2>::of(body.particles);
   const Eigen::MatrixXd k = Eigen::MatrixXd(assemble_tangent(body, Kinematics::small, dofs));
   CHECK((k - k.transpose()).cwiseAbs().maxCoeff() < 1e-12 * k.cwiseAbs().maxCoeff());
 }

@@ -49,7 +49,7 @@ struct Outcome {
 // The design's asymmetry under the mirrors of `compared_with`.
 Outcome optimise(const std::string& text, Symmetry compared_with) {
   const Scene scene = parse_scene(text, "beam.toml");
-  Body<double> body = build_body<double>(scene);
+  Body<double, 2> body = build_body<double>(scene);
   const OptimizeSettings& settings = optimize_settings_of(scene);
   const DesignDomain domain(body, settings.frozen);
   domain.mark_frozen(body);
@@ -107,7 +107,7 @@ TEST_CASE("symmetry: the design is mirror-symmetric under a load off the mid-lin
 
 TEST_CASE("symmetry: images about the domain's mid-lines") {
   const Scene scene = parse_scene(beam("xy", false), "beam.toml");
-  const Body<double> body = build_body<double>(scene);
+  const Body<double, 2> body = build_body<double>(scene);
   const DesignDomain domain(body, optimize_settings_of(scene).frozen);
   const DesignSymmetry xy(Symmetry::xy, domain);
   // Cells 0..39 x 0..19: the images of (3, 5) are (36, 5), (3, 14) and (36, 14).
@@ -116,7 +116,7 @@ TEST_CASE("symmetry: images about the domain's mid-lines") {
   CHECK(DesignSymmetry(Symmetry::y, domain).images(3, 5) == std::vector<LatticeCell>{{3, 14}});
   // The beam's box is symmetric; with one more box on the right it is not: cells without images.
   CHECK(xy.unmatched_cells() == 0);
-  Body<double> wider = build_body<double>(scene);
+  Body<double, 2> wider = build_body<double>(scene);
   wider.fill({{40, 0, 42, 3}});
   wider.rebuild_bonds();
   CHECK(DesignSymmetry(Symmetry::x, DesignDomain(wider, {})).unmatched_cells() > 0);

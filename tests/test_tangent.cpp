@@ -13,7 +13,7 @@ using namespace mpstopo;
 namespace {
 
 // -dF/dq of dof (p, dof) by central differences of the scalar kernel, as a dense column.
-Eigen::VectorXd fd_column(Body<double> body, Kinematics kin, const DofMap& dofs, std::size_t p, int dof,
+Eigen::VectorXd fd_column(Body<double, 2> body, Kinematics kin, const DofMap<2>& dofs, std::size_t p, int dof,
                           double h) {
   auto& s = body.particles;
   Column<double>* col = dof == 0 ? &s.ux : dof == 1 ? &s.uy : &s.theta;
@@ -33,11 +33,11 @@ Eigen::VectorXd fd_column(Body<double> body, Kinematics kin, const DofMap& dofs,
 }
 
 void check_tangent(Kinematics kin, double strain, double angle) {
-  Body<double> body = test::rectangle(6, 5, 0.01);
+  Body<double, 2> body = test::rectangle(6, 5, 0.01);
   test::randomise_state(body, strain, angle);
   body.particles.flags[0] = fixed_x | fixed_y | fixed_rotation;  // a few fixed dofs
   body.particles.flags[7] = fixed_y;
-  const DofMap dofs = DofMap::of(body.particles);
+  const DofMap<2> dofs = DofMap<2>::of(body.particles);
   const Eigen::MatrixXd k = Eigen::MatrixXd(assemble_tangent(body, kin, dofs)).transpose();
   double worst = 0, scale = k.cwiseAbs().maxCoeff();
   for (std::size_t p = 0; p < body.size(); ++p)
@@ -59,9 +59,9 @@ void check_tangent(Kinematics kin, double strain, double angle) {
 
 TEST_CASE("the diagonal blocks equal the assembled tangent's") {
   for (Kinematics kin : {Kinematics::small, Kinematics::finite}) {
-    Body<double> body = test::rectangle(6, 5, 0.01);
+    Body<double, 2> body = test::rectangle(6, 5, 0.01);
     test::randomise_state(body, 0.02, 0.4);
-    DofMap all;  // every dof free, so that every block appears in K
+    DofMap<2> all;  // every dof free, so that every block appears in K
     all.equation.resize(3 * body.size());
     for (std::size_t e = 0; e < all.equation.size(); ++e) all.equation[e] = int(e);
     all.count = int(all.equation.size());

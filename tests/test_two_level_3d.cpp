@@ -26,24 +26,24 @@ namespace {
 constexpr double l0 = 0.01;
 
 // 13 x 9 x 10 cells, less a hole of 3 x 3 cells through z; clamped at x = 0, held in uy beside it.
-Body3<double> holed_block() {
-  Body3<double> body(test::steel_like(), l0, 2.0, SurfaceCorrection::directional);
+Body<double, 3> holed_block() {
+  Body<double, 3> body(test::steel_like(), l0, 2.0, SurfaceCorrection::directional);
   body.fill({0, 0, 0, 13 * l0, 9 * l0, 10 * l0}, [&](double x, double y, double) {
     return !(x > 5 * l0 && x < 8 * l0 && y > 3 * l0 && y < 6 * l0);
   });
   body.rebuild_bonds();
   auto& p = body.particles;
   for (std::size_t q = 0; q < body.size(); ++q) {
-    if (body.x0(q) < l0) p.flags[q] = fixed_dof_3d;
+    if (body.x0(q) < l0) p.flags[q] = ParticleFlags<3>::support;
     if (body.x0(q) > l0 && body.x0(q) < 2 * l0 && body.y0(q) < 3 * l0) p.flags[q] = 1u << 1;
   }
   return body;
 }
 
 void check_coarse_matrix(int block, std::size_t expected_aggregates) {
-  Body3<double> body = holed_block();
+  Body<double, 3> body = holed_block();
   const auto& p = body.particles;
-  const DofMap3 dofs = DofMap3::of(p);
+  const DofMap<3> dofs = DofMap<3>::of(p);
   const SparseTransposed k = assemble_tangent(body, Kinematics::small, dofs);  // symmetric here
 
   // T: each B^3 block of cells an aggregate, arms from its centroid in single precision (as the
@@ -106,9 +106,9 @@ TEST_CASE("3D two-level coarse matrix equals T^T K T: aggregates of 4 and 5 cell
 }
 
 TEST_CASE("3D multilevel coarse solve: A_c equals T^T K T and conjugate gradients find the direct answer") {
-  Body3<double> body = holed_block();
+  Body<double, 3> body = holed_block();
   const auto& p = body.particles;
-  const DofMap3 dofs = DofMap3::of(p);
+  const DofMap<3> dofs = DofMap<3>::of(p);
   const SparseTransposed k = assemble_tangent(body, Kinematics::small, dofs);
   const int block = 3;
   // T assembled: the aggregates numbered as the preconditioner numbers them (in the order of

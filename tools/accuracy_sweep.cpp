@@ -46,9 +46,9 @@ Scene make_scene(const Case& c, int n, SurfaceCorrection correction, Precision p
   s.source = s.name + ".toml";
   s.material = {100e9, 0.3, 5000, 1.0, PlaneModel::strain};
   s.lattice = {l0, 2.0, correction};
-  s.domain.shapes = {Box{-2 * l0, 0, c.length, c.depth}};
-  s.supports = {{{-2 * l0, 0, 0, c.depth}, true, true, true}};
-  const Box last{c.length - l0, 0, c.length, c.depth};
+  s.domain.shapes = {Box<2>{-2 * l0, 0, c.length, c.depth}};
+  s.supports = {{{-2 * l0, 0, 0, c.depth}, all_unknowns<2>}};
+  const Box<2> last{c.length - l0, 0, c.length, c.depth};
   const double xc = c.length - 0.5 * l0;
   double force = -1e5;
   if (c.alpha > 0) force = -c.alpha * s.material.bending_modulus() * std::pow(c.depth, 3) / 12 / (xc * xc);
@@ -74,7 +74,7 @@ std::array<double, 2> reference_tip(const Case& c, const Scene& s) {
 std::string toml_of(const Scene& s, const std::string& comment) {
   std::ostringstream o;
   o.precision(12);
-  const auto box = [&](const Box& b) {
+  const auto box = [&](const Box<2>& b) {
     std::ostringstream t;
     t.precision(12);
     t << "[" << b.xmin << ", " << b.ymin << ", " << b.xmax << ", " << b.ymax << "]";
@@ -87,7 +87,7 @@ std::string toml_of(const Scene& s, const std::string& comment) {
     << "\nplane = \"strain\"\n\n"
     << "[lattice]\nspacing = " << s.lattice.spacing << "\nsurface_correction = \""
     << word_of(s.lattice.surface_correction) << "\"\n\n"
-    << "[domain]\nboxes = [" << box(std::get<Box>(s.domain.shapes[0])) << "]\n\n"
+    << "[domain]\nboxes = [" << box(std::get<Box<2>>(s.domain.shapes[0])) << "]\n\n"
     << "[[support]]\nbox = " << box(s.supports[0].box) << "\n\n"
     << "[[load]]\nbox = " << box(s.loads[0].box) << "\nforce = [0.0, " << s.loads[0].y << "]\n\n"
     << "[[probe]]\nname = \"tip\"\nbox = " << box(s.probes[0].box) << "\n\n"
@@ -110,7 +110,7 @@ struct Row {
 template <class Real>
 Row run(const Case& c, const Scene& s, int n) {
   const auto t0 = std::chrono::steady_clock::now();
-  Body<Real> body = build_body<Real>(s);
+  Body<Real, 2> body = build_body<Real>(s);
   const auto probes = select_probes(s, body);
   StaticSettings ss;
   ss.kinematics = s.solver.kinematics();

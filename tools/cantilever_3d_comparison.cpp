@@ -8,8 +8,8 @@
 #include <string>
 #include <vector>
 
-#include "engine/model/body_3d.h"
-#include "engine/model/conditions_3d.h"
+#include "engine/model/body.h"
+#include "engine/model/conditions.h"
 #include "engine/optimize/design_domain.h"
 #include "engine/optimize/optimizer.h"
 #include "engine/solve/blas_threads.h"
@@ -70,11 +70,11 @@ Cantilever3dComparison compare_cantilever_3d(int nx, int ny, int nz, double volu
   Cantilever3dComparison out;
   // mpstopo: the design cells, and the held layer at i = -1 (the support, outside the mass ratio).
   auto start = std::chrono::steady_clock::now();
-  Body3<double> body(steel_like(), l0, 2.0, SurfaceCorrection::directional);
+  Body<double, 3> body(steel_like(), l0, 2.0, SurfaceCorrection::directional);
   body.fill({-l0, 0, 0, nx * l0, ny * l0, nz * l0});
   body.rebuild_bonds();
-  fix(body, Box3{-l0, 0, 0, 0, ny * l0, nz * l0});
-  apply_force(body, Box3{(nx - 1) * l0, 0, 0, nx * l0, l0, nz * l0}, {0, force, 0});
+  fix(body, Box<3>{-l0, 0, 0, 0, ny * l0, nz * l0});
+  apply_force(body, Box<3>{(nx - 1) * l0, 0, 0, nx * l0, l0, nz * l0}, {0, force, 0});
   const DesignDomain domain(body, {});
   domain.mark_frozen(body);
   OptimizeSettings o;

@@ -66,7 +66,7 @@ cat > "$tmp/io_consumer/read_scene.cpp" <<'CPP'
 #include <cstdio>
 int main(int, char** argv) {
   const mpstopo::Scene scene = mpstopo::load_scene(argv[1]);
-  mpstopo::Body<double> body = mpstopo::build_body<double>(scene);
+  mpstopo::Body<double, 2> body = mpstopo::build_body<double>(scene);
   const auto probes = mpstopo::select_probes(scene, body);
   const mpstopo::StaticResult r = mpstopo::solve_static(body, scene.solver.statics);
   std::printf("%s %zu particles, converged %d, %s uy = %.9g m\n", mpstopo::version, body.size(), r.converged,

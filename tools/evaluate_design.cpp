@@ -21,12 +21,11 @@
 #include "engine/io/scene_keys.h"
 #include "engine/io/scene_setup.h"
 #include "engine/io/scene_setup_3d.h"
-#include "engine/model/conditions_3d.h"
+#include "engine/model/conditions.h"
 #include "engine/model/energy.h"
 #include "engine/optimize/topology_change.h"
 #include "engine/solve/solver_keys.h"
 #include "engine/solve/static_solver.h"
-#include "engine/solve/static_solver_3d.h"
 #include "tools/calculix/calculix_model.h"
 
 using namespace mpstopo;
@@ -83,11 +82,11 @@ void add_calculix_probes(nlohmann::json& out, const std::vector<ProbeSelection>&
 // The 3D counterpart of main's analysis: the design on the cubic lattice, and by C3D20R bricks.
 int evaluate_3d(const Scene& scene, const std::set<std::array<int, 3>>& cells, const std::string& design,
                 bool use_calculix, const std::filesystem::path& work) {
-  Body3<double> body = build_body_3d<double>(scene);
+  Body<double, 3> body = build_body_3d<double>(scene);
   std::vector<bool> keep(body.size());
   const auto& p = body.particles;
   for (std::size_t q = 0; q < body.size(); ++q)
-    keep[q] = (p.flags[q] & fixed_dof_3d) || cells.count({p.i[q], p.j[q], p.k[q]});
+    keep[q] = (p.flags[q] & ParticleFlags<3>::support) || cells.count({p.i[q], p.j[q], p.k[q]});
   change_topology(body, keep, {});
   const auto probes = select_probes(scene, body);
   // The scene's solver settings (its linear solver too: scenes/3d/case2_*.toml ask for GMRES).
@@ -107,7 +106,7 @@ int evaluate_3d(const Scene& scene, const std::set<std::array<int, 3>>& cells, c
       m.cells.push_back(c);
       // A support that holds some of a particle's unknowns is held whole here (the scenes this
       // tool serves hold their supports whole).
-      if (p.flags[q] & fixed_dof_3d) m.fixed_cells.push_back(c);
+      if (p.flags[q] & ParticleFlags<3>::support) m.fixed_cells.push_back(c);
       if (p.load_x[q] != 0 || p.load_y[q] != 0 || p.load_z[q] != 0)
         m.loads.push_back({c, {p.load_x[q], p.load_y[q], p.load_z[q]}});
     }
@@ -148,7 +147,7 @@ int main(int argc, char** argv) {
         throw InputError("unknown argument " + a);
     }
     if (scene.lattice.dimension == 3) return evaluate_3d(scene, cells, argv[2], use_calculix, work);
-    Body<double> body = build_body<double>(scene);
+    Body<double, 2> body = build_body<double>(scene);
     std::vector<bool> keep(body.size());
     for (std::size_t p = 0; p < body.size(); ++p)
       keep[p] = (body.particles.flags[p] & (fixed_x | fixed_y | fixed_rotation)) ||

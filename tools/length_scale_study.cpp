@@ -98,7 +98,7 @@ Scene refined_scene(const Options& o, int refinement) {
   return s;
 }
 
-DesignCells cells_of(const Body<double>& body) {
+DesignCells cells_of(const Body<double, 2>& body) {
   DesignCells c;
   c.i.assign(body.particles.i.begin(), body.particles.i.end());
   c.j.assign(body.particles.j.begin(), body.particles.j.end());
@@ -108,8 +108,8 @@ DesignCells cells_of(const Body<double>& body) {
 
 // The full body of the scene reduced to `cells` (supports always kept): the design with the
 // scene's supports and loads.
-Body<double> design_body(const Scene& scene, const DesignCells& cells) {
-  Body<double> body = build_body<double>(scene);
+Body<double, 2> design_body(const Scene& scene, const DesignCells& cells) {
+  Body<double, 2> body = build_body<double>(scene);
   std::vector<std::pair<int, int>> sorted;
   for (std::size_t k = 0; k < cells.i.size(); ++k) sorted.push_back({cells.i[k], cells.j[k]});
   std::sort(sorted.begin(), sorted.end());
@@ -126,7 +126,7 @@ Body<double> design_body(const Scene& scene, const DesignCells& cells) {
 }
 
 // Compliance F.u = 2 U of a design body by CalculiX, every cell split `subdivisions` times a side.
-double calculix_compliance(const Scene& scene, const Body<double>& body, int subdivisions,
+double calculix_compliance(const Scene& scene, const Body<double, 2>& body, int subdivisions,
                            const std::filesystem::path& dir, const std::string& name) {
   calculix::Model m;
   m.spacing = body.spacing();
@@ -157,7 +157,7 @@ struct SimpSetup {
   std::size_t solid_count = 0;  // elements of the 0/1 design
 };
 
-SimpSetup simp_setup(const Scene& scene, const Body<double>& full, const DesignDomain& domain) {
+SimpSetup simp_setup(const Scene& scene, const Body<double, 2>& full, const DesignDomain& domain) {
   SimpSetup s;
   reference::SimpProblem& pr = s.problem;
   s.i0 = domain.imin(), s.j0 = domain.jmin();
@@ -257,11 +257,11 @@ int main(int argc, char** argv) {
     const int finest = *std::max_element(o.refinements.begin(), o.refinements.end());
     const int coarsest = *std::min_element(o.refinements.begin(), o.refinements.end());
     const Scene base = refined_scene(o, 1);
-    const Body<double> base_full = build_body<double>(base);
+    const Body<double, 2> base_full = build_body<double>(base);
     const double radius = requested_filter_radius(
         base.optimize->rule, DesignDomain(base_full, base.optimize->frozen), base.lattice.spacing);
     const Scene finest_scene = refined_scene(o, finest);
-    const Body<double> finest_full = build_body<double>(finest_scene);
+    const Body<double, 2> finest_full = build_body<double>(finest_scene);
     const DesignDomain finest_domain(finest_full, finest_scene.optimize->frozen);
     const double thin = o.thin > 0 ? o.thin : radius;
     const double target = base.optimize->rule.target_mass_ratio;
@@ -276,7 +276,7 @@ int main(int argc, char** argv) {
       Row row;
       row.refinement = k;
       row.spacing = s.lattice.spacing;
-      const Body<double> full = build_body<double>(s);
+      const Body<double, 2> full = build_body<double>(s);
       const DesignDomain domain(full, s.optimize->frozen);
       if (k == coarsest) {
         x0 = domain.imin() * s.lattice.spacing, y0 = domain.jmin() * s.lattice.spacing;
@@ -319,7 +319,7 @@ int main(int argc, char** argv) {
         if (o.calculix) {
           r.compliance = calculix_compliance(s, design_body(s, cells), finest / k, o.out / "calculix", name);
           r.normalised = r.compliance * r.mass_ratio / target;
-          const Body<double> smooth =
+          const Body<double, 2> smooth =
               design_body(finest_scene, metrics::smoothed_on_finer_lattice(cells, finest / k));
           std::size_t structural = 0;
           for (std::size_t q = 0; q < smooth.size(); ++q)

@@ -23,7 +23,7 @@ double tip_deflection(int depth_particles, const CorrectionRecipe& recipe, Plane
   m.density = 5000;
   m.plane = plane;
   const double h = 0.1, length = length_over_depth * h, l0 = h / depth_particles;
-  Body<double> body(m, l0, 2.0, SurfaceCorrection::none);
+  Body<double, 2> body(m, l0, 2.0, SurfaceCorrection::none);
   body.fill({{-2 * l0, 0, length, h}});
   body.rebuild_bonds();
   apply_surface_correction(recipe, body.stencil(), body.particles, body.bonds);
@@ -66,7 +66,7 @@ double bar_modulus_error(int rows, const CorrectionRecipe& recipe) {
   m.young_modulus = 100e9;
   m.poisson_ratio = 0.3;
   m.density = 5000;
-  Body<double> body(m, l0, 2.0, SurfaceCorrection::none);
+  Body<double, 2> body(m, l0, 2.0, SurfaceCorrection::none);
   body.fill({{-2 * l0, 0, length, rows * l0}});
   body.rebuild_bonds();
   apply_surface_correction(recipe, body.stencil(), body.particles, body.bonds);

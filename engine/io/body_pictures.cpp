@@ -9,7 +9,6 @@
 #include "engine/io/solid_view.h"
 #include "engine/model/cell_surface.h"
 #include "engine/model/conditions.h"
-#include "engine/model/conditions_3d.h"
 #include "engine/model/probe.h"
 
 namespace mpstopo {
@@ -40,7 +39,7 @@ double round_down_125(double v) {
 }  // namespace
 
 template <class Real>
-SceneMarks scene_marks(const Scene& scene, const Body<Real>& full) {
+SceneMarks scene_marks(const Scene& scene, const Body<Real, 2>& full) {
   SceneMarks m;
   const auto& p = full.particles;
   for (std::size_t q = 0; q < full.size(); ++q) {
@@ -58,7 +57,7 @@ SceneMarks scene_marks(const Scene& scene, const Body<Real>& full) {
 }
 
 template <class Real>
-void write_topology_picture(const std::filesystem::path& file, const Body<Real>& body, const Scene& scene,
+void write_topology_picture(const std::filesystem::path& file, const Body<Real, 2>& body, const Scene& scene,
                             const SceneMarks& marks, const std::string& what) {
   std::vector<ParticleSquare> squares;
   squares.reserve(body.size());
@@ -68,8 +67,9 @@ void write_topology_picture(const std::filesystem::path& file, const Body<Real>&
 }
 
 template <class Real>
-double write_deformed_picture(const std::filesystem::path& file, const Body<Real>& body, const Scene& scene,
-                              const SceneMarks& marks, const std::string& what, double magnification) {
+double write_deformed_picture(const std::filesystem::path& file, const Body<Real, 2>& body,
+                              const Scene& scene, const SceneMarks& marks, const std::string& what,
+                              double magnification) {
   const auto& p = body.particles;
   if (!(magnification > 0)) {
     double umax = 0, xmin = HUGE_VAL, xmax = -HUGE_VAL, ymin = HUGE_VAL, ymax = -HUGE_VAL;
@@ -110,7 +110,7 @@ std::int32_t middle_layer(const Column<std::int32_t>& layer) {
 // 5 % of the body's largest side over its largest displacement, rounded down to 1, 2 or 5 times
 // a power of ten (1 when the displacements are already that large: true scale).
 template <class Real>
-double automatic_magnification(const Body3<Real>& body) {
+double automatic_magnification(const Body<Real, 3>& body) {
   const auto& p = body.particles;
   double umax = 0, side = 0;
   for (const Column<std::int32_t>* c : {&p.i, &p.j, &p.k}) {
@@ -132,7 +132,7 @@ std::string scale_words(double magnification) {
 }  // namespace
 
 template <class Real>
-std::vector<SolidCell> solid_cells(const Body3<Real>& body, double m) {
+std::vector<SolidCell> solid_cells(const Body<Real, 3>& body, double m) {
   const auto& p = body.particles;
   const std::vector<std::uint8_t> faces = surface_faces(p.i, p.j, p.k);
   std::vector<SolidCell> cells(body.size());
@@ -153,7 +153,7 @@ std::vector<SolidCell> solid_cells(const Body3<Real>& body, double m) {
     SolidCell& cell = cells[q];
     cell.value = double(p.von_mises[q]);
     cell.surface_faces = faces[q];
-    cell.support = p.flags[q] & fixed_dof_3d;
+    cell.support = p.flags[q] & ParticleFlags<3>::support;
     if (!faces[q]) continue;
     const std::array<double, 3> centre{body.x0(q) + m * double(p.ux[q]), body.y0(q) + m * double(p.uy[q]),
                                        body.z0(q) + m * double(p.uz[q])};
@@ -177,7 +177,7 @@ std::vector<SolidCell> solid_cells(const Body3<Real>& body, double m) {
 }
 
 template <class Real>
-double write_solid_picture(const std::filesystem::path& file, const Body3<Real>& body, const Scene& scene,
+double write_solid_picture(const std::filesystem::path& file, const Body<Real, 3>& body, const Scene& scene,
                            const std::string& what, double magnification, bool deformed) {
   const auto& p = body.particles;
   const double m = !deformed ? 0 : magnification > 0 ? magnification : automatic_magnification(body);
@@ -216,7 +216,7 @@ double write_solid_picture(const std::filesystem::path& file, const Body3<Real>&
 }
 
 template <class Real>
-double write_section_picture(const std::filesystem::path& file, const Body3<Real>& body, const Scene& scene,
+double write_section_picture(const std::filesystem::path& file, const Body<Real, 3>& body, const Scene& scene,
                              int normal, const std::string& what, double magnification) {
   const auto& p = body.particles;
   const Column<std::int32_t>& layer_of = normal == 0 ? p.i : normal == 1 ? p.j : p.k;
@@ -236,7 +236,7 @@ double write_section_picture(const std::filesystem::path& file, const Body3<Real
     if (layer_of[q] != layer) continue;
     squares.push_back({x0(q, across) + m * double((*u[across])[q]), x0(q, along) + m * double((*u[along])[q]),
                        double(p.von_mises[q]), (normal == 2 ? m : -m) * double((*turn[normal])[q])});
-    if (p.flags[q] & fixed_dof_3d) o.supports.push_back({x0(q, across), x0(q, along)});
+    if (p.flags[q] & ParticleFlags<3>::support) o.supports.push_back({x0(q, across), x0(q, along)});
   }
   const char* const names[3] = {"x", "y", "z"};
   char section[64];
@@ -251,25 +251,25 @@ double write_section_picture(const std::filesystem::path& file, const Body3<Real
   return m;
 }
 
-template std::vector<SolidCell> solid_cells(const Body3<float>&, double);
-template std::vector<SolidCell> solid_cells(const Body3<double>&, double);
-template double write_solid_picture(const std::filesystem::path&, const Body3<float>&, const Scene&,
+template std::vector<SolidCell> solid_cells(const Body<float, 3>&, double);
+template std::vector<SolidCell> solid_cells(const Body<double, 3>&, double);
+template double write_solid_picture(const std::filesystem::path&, const Body<float, 3>&, const Scene&,
                                     const std::string&, double, bool);
-template double write_solid_picture(const std::filesystem::path&, const Body3<double>&, const Scene&,
+template double write_solid_picture(const std::filesystem::path&, const Body<double, 3>&, const Scene&,
                                     const std::string&, double, bool);
-template double write_section_picture(const std::filesystem::path&, const Body3<float>&, const Scene&, int,
+template double write_section_picture(const std::filesystem::path&, const Body<float, 3>&, const Scene&, int,
                                       const std::string&, double);
-template double write_section_picture(const std::filesystem::path&, const Body3<double>&, const Scene&, int,
+template double write_section_picture(const std::filesystem::path&, const Body<double, 3>&, const Scene&, int,
                                       const std::string&, double);
-template SceneMarks scene_marks(const Scene&, const Body<float>&);
-template SceneMarks scene_marks(const Scene&, const Body<double>&);
-template void write_topology_picture(const std::filesystem::path&, const Body<float>&, const Scene&,
+template SceneMarks scene_marks(const Scene&, const Body<float, 2>&);
+template SceneMarks scene_marks(const Scene&, const Body<double, 2>&);
+template void write_topology_picture(const std::filesystem::path&, const Body<float, 2>&, const Scene&,
                                      const SceneMarks&, const std::string&);
-template void write_topology_picture(const std::filesystem::path&, const Body<double>&, const Scene&,
+template void write_topology_picture(const std::filesystem::path&, const Body<double, 2>&, const Scene&,
                                      const SceneMarks&, const std::string&);
-template double write_deformed_picture(const std::filesystem::path&, const Body<float>&, const Scene&,
+template double write_deformed_picture(const std::filesystem::path&, const Body<float, 2>&, const Scene&,
                                        const SceneMarks&, const std::string&, double);
-template double write_deformed_picture(const std::filesystem::path&, const Body<double>&, const Scene&,
+template double write_deformed_picture(const std::filesystem::path&, const Body<double, 2>&, const Scene&,
                                        const SceneMarks&, const std::string&, double);
 
 }  // namespace mpstopo

@@ -11,7 +11,6 @@
 #include "engine/io/scene.h"
 #include "engine/io/solid_view.h"
 #include "engine/model/body.h"
-#include "engine/model/body_3d.h"
 
 namespace mpstopo {
 
@@ -25,11 +24,11 @@ struct SceneMarks {
   std::vector<Arrow> loads;  // one a [[load]], at its particles' centre
 };
 template <class Real>
-SceneMarks scene_marks(const Scene& scene, const Body<Real>& full);
+SceneMarks scene_marks(const Scene& scene, const Body<Real, 2>& full);
 
 // The design in its reference configuration.
 template <class Real>
-void write_topology_picture(const std::filesystem::path& file, const Body<Real>& body, const Scene& scene,
+void write_topology_picture(const std::filesystem::path& file, const Body<Real, 2>& body, const Scene& scene,
                             const SceneMarks& marks, const std::string& what);
 
 // The design deformed: each square moved by its displacement and turned by its rotation, both
@@ -37,8 +36,9 @@ void write_topology_picture(const std::filesystem::path& file, const Body<Real>&
 // larger side (1 when it already is more: true scale). The title states the magnification.
 // Returns the magnification used.
 template <class Real>
-double write_deformed_picture(const std::filesystem::path& file, const Body<Real>& body, const Scene& scene,
-                              const SceneMarks& marks, const std::string& what, double magnification = 0);
+double write_deformed_picture(const std::filesystem::path& file, const Body<Real, 2>& body,
+                              const Scene& scene, const SceneMarks& marks, const std::string& what,
+                              double magnification = 0);
 
 // The cubic lattice's rendered view (engine/io/solid_view.h): the body's cells seen obliquely,
 // their faces on its surface shaded and coloured by von Mises, the supports dark, the loads as
@@ -46,20 +46,20 @@ double write_deformed_picture(const std::filesystem::path& file, const Body<Real
 // `magnification` (0 picks one as the 2D picture does); else the reference configuration.
 // Returns the magnification used (0 for the reference).
 template <class Real>
-double write_solid_picture(const std::filesystem::path& file, const Body3<Real>& body, const Scene& scene,
+double write_solid_picture(const std::filesystem::path& file, const Body<Real, 3>& body, const Scene& scene,
                            const std::string& what, double magnification = 0, bool deformed = true);
 // The cells that view draws: each surface cell's corners where the surface cells around a lattice
 // vertex move it (each rigidly, by its displacement and rotation times `magnification`), on
 // average, so that cells turned against each other leave no seam; 0 is the reference.
 template <class Real>
-std::vector<SolidCell> solid_cells(const Body3<Real>& body, double magnification);
+std::vector<SolidCell> solid_cells(const Body<Real, 3>& body, double magnification);
 
 // The section of the cubic lattice's body at its middle layer normal to axis `normal` (0, 1, 2 for
 // x, y, z), seen along that axis with the other two on the page ((z, y), (x, z) or (x, y)): each
 // particle of the layer a square moved by its in-plane displacement and turned by its rotation
 // about the normal, times `magnification` (0 picks one). Returns the magnification used.
 template <class Real>
-double write_section_picture(const std::filesystem::path& file, const Body3<Real>& body, const Scene& scene,
+double write_section_picture(const std::filesystem::path& file, const Body<Real, 3>& body, const Scene& scene,
                              int normal, const std::string& what, double magnification = 0);
 
 }  // namespace mpstopo

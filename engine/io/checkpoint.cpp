@@ -130,7 +130,7 @@ namespace {
 
 template <class Real, int Dimension>
 void write_lattice_checkpoint(const std::filesystem::path& file, const Scene& scene,
-                              const LatticeBody<Real, Dimension>& body,
+                              const Body<Real, Dimension>& body,
                               const OptimizerState<Real, Dimension>& state) {
   Writer w;
   w.bytes = magic;
@@ -162,7 +162,7 @@ void write_lattice_checkpoint(const std::filesystem::path& file, const Scene& sc
 
 template <class Real, int Dimension>
 void read_lattice_checkpoint(const std::filesystem::path& file, const Scene& scene,
-                             LatticeBody<Real, Dimension>& body, OptimizerState<Real, Dimension>& state) {
+                             Body<Real, Dimension>& body, OptimizerState<Real, Dimension>& state) {
   std::ifstream in_file(file, std::ios::binary);
   if (!in_file) throw InputError(file.string() + ": no checkpoint to resume from (was the run started?)");
   std::ostringstream buffer;
@@ -215,41 +215,41 @@ void read_lattice_checkpoint(const std::filesystem::path& file, const Scene& sce
 }  // namespace
 
 template <class Real>
-void write_checkpoint(const std::filesystem::path& file, const Scene& scene, const Body<Real>& body,
+void write_checkpoint(const std::filesystem::path& file, const Scene& scene, const Body<Real, 2>& body,
                       const OptimizerState<Real>& state) {
   write_lattice_checkpoint<Real, 2>(file, scene, body, state);
 }
 template <class Real>
-void write_checkpoint(const std::filesystem::path& file, const Scene& scene, const Body3<Real>& body,
+void write_checkpoint(const std::filesystem::path& file, const Scene& scene, const Body<Real, 3>& body,
                       const OptimizerState<Real, 3>& state) {
   write_lattice_checkpoint<Real, 3>(file, scene, body, state);
 }
 template <class Real>
-void read_checkpoint(const std::filesystem::path& file, const Scene& scene, Body<Real>& body,
+void read_checkpoint(const std::filesystem::path& file, const Scene& scene, Body<Real, 2>& body,
                      OptimizerState<Real>& state) {
   read_lattice_checkpoint<Real, 2>(file, scene, body, state);
 }
 template <class Real>
-void read_checkpoint(const std::filesystem::path& file, const Scene& scene, Body3<Real>& body,
+void read_checkpoint(const std::filesystem::path& file, const Scene& scene, Body<Real, 3>& body,
                      OptimizerState<Real, 3>& state) {
   read_lattice_checkpoint<Real, 3>(file, scene, body, state);
 }
 
-template void write_checkpoint(const std::filesystem::path&, const Scene&, const Body<float>&,
+template void write_checkpoint(const std::filesystem::path&, const Scene&, const Body<float, 2>&,
                                const OptimizerState<float>&);
-template void write_checkpoint(const std::filesystem::path&, const Scene&, const Body<double>&,
+template void write_checkpoint(const std::filesystem::path&, const Scene&, const Body<double, 2>&,
                                const OptimizerState<double>&);
-template void read_checkpoint(const std::filesystem::path&, const Scene&, Body<float>&,
+template void read_checkpoint(const std::filesystem::path&, const Scene&, Body<float, 2>&,
                               OptimizerState<float>&);
-template void read_checkpoint(const std::filesystem::path&, const Scene&, Body<double>&,
+template void read_checkpoint(const std::filesystem::path&, const Scene&, Body<double, 2>&,
                               OptimizerState<double>&);
-template void write_checkpoint(const std::filesystem::path&, const Scene&, const Body3<float>&,
+template void write_checkpoint(const std::filesystem::path&, const Scene&, const Body<float, 3>&,
                                const OptimizerState<float, 3>&);
-template void write_checkpoint(const std::filesystem::path&, const Scene&, const Body3<double>&,
+template void write_checkpoint(const std::filesystem::path&, const Scene&, const Body<double, 3>&,
                                const OptimizerState<double, 3>&);
-template void read_checkpoint(const std::filesystem::path&, const Scene&, Body3<float>&,
+template void read_checkpoint(const std::filesystem::path&, const Scene&, Body<float, 3>&,
                               OptimizerState<float, 3>&);
-template void read_checkpoint(const std::filesystem::path&, const Scene&, Body3<double>&,
+template void read_checkpoint(const std::filesystem::path&, const Scene&, Body<double, 3>&,
                               OptimizerState<double, 3>&);
 
 }  // namespace mpstopo

@@ -16,7 +16,6 @@
 
 #include "engine/io/scene.h"
 #include "engine/model/body.h"
-#include "engine/model/body_3d.h"
 #include "engine/optimize/optimizer.h"
 
 namespace mpstopo {
@@ -24,21 +23,21 @@ namespace mpstopo {
 inline constexpr const char* checkpoint_file_name = "checkpoint.bin";
 
 template <class Real>
-void write_checkpoint(const std::filesystem::path& file, const Scene& scene, const Body<Real>& body,
+void write_checkpoint(const std::filesystem::path& file, const Scene& scene, const Body<Real, 2>& body,
                       const OptimizerState<Real>& state);
 
 // Reads `file` into `body` (a body of the scene as build_body makes it: its columns are replaced
 // and its bonds rebuilt) and `state`. Throws InputError naming the file and what is wrong.
 template <class Real>
-void read_checkpoint(const std::filesystem::path& file, const Scene& scene, Body<Real>& body,
+void read_checkpoint(const std::filesystem::path& file, const Scene& scene, Body<Real, 2>& body,
                      OptimizerState<Real>& state);
 
-// The same of a design on the cubic lattice (a Body3 and its optimiser's state).
+// The same of a design on the cubic lattice (a Body<Real, 3> and its optimiser's state).
 template <class Real>
-void write_checkpoint(const std::filesystem::path& file, const Scene& scene, const Body3<Real>& body,
+void write_checkpoint(const std::filesystem::path& file, const Scene& scene, const Body<Real, 3>& body,
                       const OptimizerState<Real, 3>& state);
 template <class Real>
-void read_checkpoint(const std::filesystem::path& file, const Scene& scene, Body3<Real>& body,
+void read_checkpoint(const std::filesystem::path& file, const Scene& scene, Body<Real, 3>& body,
                      OptimizerState<Real, 3>& state);
 
 }  // namespace mpstopo

@@ -18,7 +18,7 @@
 #include "engine/io/scene_setup.h"
 #include "engine/io/scene_setup_3d.h"
 #include "engine/io/vtk_files.h"
-#include "engine/model/conditions_3d.h"
+#include "engine/model/conditions.h"
 #include "engine/model/connectivity.h"
 #include "engine/model/force_evaluator.h"
 #include "engine/model/lattice_body.h"
@@ -73,7 +73,7 @@ template <class Real, int Dimension>
 class OptimizationRun {
  public:
   using Clock = std::chrono::steady_clock;
-  using BodyType = LatticeBody<Real, Dimension>;
+  using BodyType = Body<Real, Dimension>;
   static constexpr bool solid = Dimension == 3;
 
   OptimizationRun(const Scene& scene, const std::filesystem::path& out_dir,

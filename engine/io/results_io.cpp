@@ -89,7 +89,7 @@ void write_rows(const std::filesystem::path& file, const char* header, std::size
 }  // namespace
 
 template <class Real>
-void write_particles_csv(const std::filesystem::path& file, const Body<Real>& body) {
+void write_particles_csv(const std::filesystem::path& file, const Body<Real, 2>& body) {
   const auto& p = body.particles;
   write_rows(file, "i,j,x0,y0,ux,uy,rotation,von_mises,hydrostatic\n", body.size(),
              [&](RowText& t, std::size_t q) {
@@ -100,7 +100,7 @@ void write_particles_csv(const std::filesystem::path& file, const Body<Real>& bo
 }
 
 template <class Real>
-void write_particles_csv(const std::filesystem::path& file, const Body3<Real>& body) {
+void write_particles_csv(const std::filesystem::path& file, const Body<Real, 3>& body) {
   const auto& p = body.particles;
   write_rows(file, "i,j,k,x0,y0,z0,ux,uy,uz,rotation_x,rotation_y,rotation_z,von_mises,hydrostatic\n",
              body.size(), [&](RowText& t, std::size_t q) {
@@ -141,9 +141,9 @@ void write_json(const std::filesystem::path& file, const nlohmann::json& value) 
   file_out.commit();
 }
 
-template void write_particles_csv(const std::filesystem::path&, const Body<float>&);
-template void write_particles_csv(const std::filesystem::path&, const Body<double>&);
-template void write_particles_csv(const std::filesystem::path&, const Body3<float>&);
-template void write_particles_csv(const std::filesystem::path&, const Body3<double>&);
+template void write_particles_csv(const std::filesystem::path&, const Body<float, 2>&);
+template void write_particles_csv(const std::filesystem::path&, const Body<double, 2>&);
+template void write_particles_csv(const std::filesystem::path&, const Body<float, 3>&);
+template void write_particles_csv(const std::filesystem::path&, const Body<double, 3>&);
 
 }  // namespace mpstopo

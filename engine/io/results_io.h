@@ -9,7 +9,6 @@
 
 #include "engine/io/scene_setup.h"
 #include "engine/model/body.h"
-#include "engine/model/body_3d.h"
 #include "engine/solve/dynamic_solver.h"
 
 namespace mpstopo {
@@ -25,10 +24,10 @@ void ensure_directory(const std::filesystem::path& dir);
 
 // i,j,x0,y0,ux,uy,rotation,von_mises,hydrostatic: one row per particle.
 template <class Real>
-void write_particles_csv(const std::filesystem::path& file, const Body<Real>& body);
+void write_particles_csv(const std::filesystem::path& file, const Body<Real, 2>& body);
 // The cubic lattice's: i, j, k, x0, y0, z0, ux, uy, uz, the rotation vector, von_mises, hydrostatic.
 template <class Real>
-void write_particles_csv(const std::filesystem::path& file, const Body3<Real>& body);
+void write_particles_csv(const std::filesystem::path& file, const Body<Real, 3>& body);
 
 // time, then NAME_ux,NAME_uy for every probe.
 void write_probes_csv(const std::filesystem::path& file, const std::vector<ProbeSelection>& probes,

@@ -5,7 +5,7 @@
 #include <ostream>
 
 #include "engine/io/scene_keys.h"
-#include "engine/model/conditions_3d.h"
+#include "engine/model/conditions.h"
 
 namespace mpstopo {
 
@@ -23,7 +23,7 @@ nlohmann::json summary_head(const Scene& scene, const std::string& status,
 }
 
 template <class Real>
-nlohmann::json probes_summary(const Body<Real>& body, const std::vector<ProbeSelection>& probes) {
+nlohmann::json probes_summary(const Body<Real, 2>& body, const std::vector<ProbeSelection>& probes) {
   nlohmann::json out = nlohmann::json::object();
   for (const ProbeSelection& probe : probes) {
     if (probe.particles.empty()) continue;
@@ -34,7 +34,7 @@ nlohmann::json probes_summary(const Body<Real>& body, const std::vector<ProbeSel
 }
 
 template <class Real>
-nlohmann::json probes_summary(const Body3<Real>& body, const std::vector<ProbeSelection>& probes) {
+nlohmann::json probes_summary(const Body<Real, 3>& body, const std::vector<ProbeSelection>& probes) {
   nlohmann::json out = nlohmann::json::object();
   for (const ProbeSelection& probe : probes) {
     if (probe.particles.empty()) continue;
@@ -49,9 +49,9 @@ void log_warnings(std::ostream* log, const std::vector<std::string>& warnings) {
     for (const std::string& w : warnings) *log << "mpstopo: warning: " << w << '\n';
 }
 
-template nlohmann::json probes_summary(const Body<float>&, const std::vector<ProbeSelection>&);
-template nlohmann::json probes_summary(const Body<double>&, const std::vector<ProbeSelection>&);
-template nlohmann::json probes_summary(const Body3<float>&, const std::vector<ProbeSelection>&);
-template nlohmann::json probes_summary(const Body3<double>&, const std::vector<ProbeSelection>&);
+template nlohmann::json probes_summary(const Body<float, 2>&, const std::vector<ProbeSelection>&);
+template nlohmann::json probes_summary(const Body<double, 2>&, const std::vector<ProbeSelection>&);
+template nlohmann::json probes_summary(const Body<float, 3>&, const std::vector<ProbeSelection>&);
+template nlohmann::json probes_summary(const Body<double, 3>&, const std::vector<ProbeSelection>&);
 
 }  // namespace mpstopo

@@ -10,7 +10,6 @@
 
 #include "engine/io/scene.h"
 #include "engine/model/body.h"
-#include "engine/model/body_3d.h"
 #include "engine/model/probe.h"
 
 namespace mpstopo {
@@ -22,9 +21,9 @@ nlohmann::json summary_head(const Scene& scene, const std::string& status,
 
 // NAME: {displacement: [ux, uy], particles: N} of each probe that selects a particle.
 template <class Real>
-nlohmann::json probes_summary(const Body<Real>& body, const std::vector<ProbeSelection>& probes);
+nlohmann::json probes_summary(const Body<Real, 2>& body, const std::vector<ProbeSelection>& probes);
 template <class Real>
-nlohmann::json probes_summary(const Body3<Real>& body, const std::vector<ProbeSelection>& probes);
+nlohmann::json probes_summary(const Body<Real, 3>& body, const std::vector<ProbeSelection>& probes);
 
 // "mpstopo: warning: ..." a line each; nothing when log is null.
 void log_warnings(std::ostream* log, const std::vector<std::string>& warnings);

@@ -34,12 +34,12 @@ struct LatticeSettings {
 };
 
 struct Support {
-  Box box;
-  Fixity fix;  // default: all three dofs
+  Box<2> box;
+  unsigned fix = all_unknowns<2>;  // bit d holds unknown d (engine/model/conditions.h): x, y, rotation
 };
 
 struct Load {
-  Box box;
+  Box<2> box;
   enum class Kind { force, traction } kind = Kind::force;
   // force: N in total, shared equally; traction: Pa on each selected particle's face.
   double x = 0, y = 0;
@@ -48,7 +48,7 @@ struct Load {
 
 struct Probe {
   std::string name;
-  Box box;
+  Box<2> box;
 };
 
 // The [solver] table: the analysis, the precision and each solver's own settings, which a run

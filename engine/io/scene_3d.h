@@ -7,17 +7,17 @@
 #include <string>
 #include <vector>
 
-#include "engine/model/box_3d.h"
+#include "engine/model/box.h"
 
 namespace mpstopo {
 
 struct Support3 {
-  Box3 box;
+  Box<3> box;
   unsigned fix = 0x3f;  // bit d holds unknown d: 0-2 x, y, z; 3-5 the rotation about x, y, z
 };
 
 struct Load3 {
-  Box3 box;
+  Box<3> box;
   enum class Kind { force, traction } kind = Kind::force;
   // force: N in total, shared equally; traction: Pa on each selected particle's face of l0^2.
   std::array<double, 3> value{0, 0, 0};
@@ -26,11 +26,11 @@ struct Load3 {
 
 struct Probe3 {
   std::string name;
-  Box3 box;
+  Box<3> box;
 };
 
 struct SolidScene {
-  std::vector<Box3> boxes, void_boxes;  // [domain]: the union of boxes less the void ones
+  std::vector<Box<3>> boxes, void_boxes;  // [domain]: the union of boxes less the void ones
   std::vector<Support3> supports;
   std::vector<Load3> loads;
   std::vector<Probe3> probes;

@@ -14,7 +14,7 @@
 namespace mpstopo {
 namespace {
 
-std::string describe(const Box& b) {
+std::string describe(const Box<2>& b) {
   std::ostringstream out;
   out << "box = [" << b.xmin << ", " << b.ymin << ", " << b.xmax << ", " << b.ymax << "]";
   return out.str();
@@ -22,7 +22,7 @@ std::string describe(const Box& b) {
 
 std::string describe(const Shape& shape) {
   std::ostringstream out;
-  if (const Box* b = std::get_if<Box>(&shape)) {
+  if (const Box<2>* b = std::get_if<Box<2>>(&shape)) {
     out << describe(*b);
   } else if (const Circle* c = std::get_if<Circle>(&shape)) {
     out << "circle [" << c->x << ", " << c->y << ", " << c->radius << "]";
@@ -37,7 +37,7 @@ std::string describe(const Shape& shape) {
 // A void shape that cuts away no cell of the domain, or a frozen shape that holds no particle,
 // is most likely a typing error (a box in the wrong unit, say), as a support that fixes nothing is.
 template <class Real>
-void check_selections(const Scene& scene, const Body<Real>& body) {
+void check_selections(const Scene& scene, const Body<Real, 2>& body) {
   const double tol = 1e-9 * scene.lattice.spacing;
   if (!scene.domain.cut.empty()) {
     Region uncut = scene.domain;
@@ -47,7 +47,7 @@ void check_selections(const Scene& scene, const Body<Real>& body) {
     for (std::size_t k = 0; k < scene.domain.cut.size(); ++k) {
       const Shape& cut = scene.domain.cut[k];
       // The shape's bounding box first: a polygon's test costs its points.
-      const Box around = shape_bounds(cut);
+      const Box<2> around = shape_bounds(cut);
       const bool cuts = std::any_of(cells.begin(), cells.end(), [&](const CellIndex& c) {
         const double x = (c.i + 0.5) * l0, y = (c.j + 0.5) * l0;
         return around.contains(x, y, tol) && shape_contains(cut, x, y, tol);
@@ -62,7 +62,7 @@ void check_selections(const Scene& scene, const Body<Real>& body) {
   const std::vector<Shape>& frozen = scene.optimize->frozen.shapes;
   for (std::size_t k = 0; k < frozen.size(); ++k) {
     bool holds = false;
-    const Box around = shape_bounds(frozen[k]);
+    const Box<2> around = shape_bounds(frozen[k]);
     for (std::size_t q = 0; q < body.size() && !holds; ++q)
       holds = around.contains(body.x0(q), body.y0(q), tol) &&
               shape_contains(frozen[k], body.x0(q), body.y0(q), tol);
@@ -114,12 +114,13 @@ void check_domain_fits(const Scene& scene) {
 }  // namespace
 
 template <class Real>
-Body<Real> build_body(const Scene& scene) {
+Body<Real, 2> build_body(const Scene& scene) {
   if (scene.lattice.dimension != 2)
-    throw std::invalid_argument(scene.source + ": a 3D scene builds a Body3 (build_body_3d), not a Body");
+    throw std::invalid_argument(scene.source +
+                                ": a 3D scene builds a Body<Real, 3> (build_body_3d), not a Body<Real, 2>");
   check_domain_fits(scene);
-  Body<Real> body(scene.material, scene.lattice.spacing, scene.lattice.influence_radius,
-                  scene.lattice.surface_correction);
+  Body<Real, 2> body(scene.material, scene.lattice.spacing, scene.lattice.influence_radius,
+                     scene.lattice.surface_correction);
   body.fill(scene.domain);
   if (body.size() == 0)
     throw InputError(scene.source +
@@ -133,7 +134,7 @@ Body<Real> build_body(const Scene& scene) {
 }
 
 template <class Real>
-void apply_conditions(const Scene& scene, Body<Real>& body) {
+void apply_conditions(const Scene& scene, Body<Real, 2>& body) {
   clear_conditions(body);
   for (std::size_t s = 0; s < scene.supports.size(); ++s) {
     const Support& sup = scene.supports[s];
@@ -144,8 +145,8 @@ void apply_conditions(const Scene& scene, Body<Real>& body) {
   for (std::size_t l = 0; l < scene.loads.size(); ++l) {
     const Load& load = scene.loads[l];
     const std::size_t chosen = load.kind == Load::Kind::force
-                                   ? apply_force(body, load.box, load.x, load.y)
-                                   : apply_traction(body, load.box, load.x, load.y);
+                                   ? apply_force(body, load.box, {load.x, load.y})
+                                   : apply_traction(body, load.box, {load.x, load.y});
     if (chosen == 0)
       throw InputError(scene.source + ": [[load]] #" + std::to_string(l + 1) + " " + describe(load.box) +
                        ": expected a box that contains particle centres");
@@ -153,7 +154,7 @@ void apply_conditions(const Scene& scene, Body<Real>& body) {
 }
 
 template <class Real>
-std::vector<LoadCase> load_cases(const Scene& scene, const Body<Real>& full) {
+std::vector<LoadCase> load_cases(const Scene& scene, const Body<Real, 2>& full) {
   std::vector<LoadCase> cases;
   for (const Load& load : scene.loads) {
     if (load.load_case.empty()) return {};
@@ -162,15 +163,15 @@ std::vector<LoadCase> load_cases(const Scene& scene, const Body<Real>& full) {
   }
   for (LoadCase& c : cases) {
     // The case's loads alone, through the same functions that load the body.
-    Body<Real> alone = full;
+    Body<Real, 2> alone = full;
     std::fill(alone.particles.load_x.begin(), alone.particles.load_x.end(), Real(0));
     std::fill(alone.particles.load_y.begin(), alone.particles.load_y.end(), Real(0));
     for (const Load& load : scene.loads)
       if (load.load_case == c.name) {
         if (load.kind == Load::Kind::force)
-          apply_force(alone, load.box, load.x, load.y);
+          apply_force(alone, load.box, {load.x, load.y});
         else
-          apply_traction(alone, load.box, load.x, load.y);
+          apply_traction(alone, load.box, {load.x, load.y});
       }
     const auto& p = alone.particles;
     for (std::size_t q = 0; q < alone.size(); ++q)
@@ -181,7 +182,7 @@ std::vector<LoadCase> load_cases(const Scene& scene, const Body<Real>& full) {
 }
 
 template <class Real>
-std::vector<ProbeSelection> select_probes(const Scene& scene, const Body<Real>& body) {
+std::vector<ProbeSelection> select_probes(const Scene& scene, const Body<Real, 2>& body) {
   std::vector<ProbeSelection> out;
   for (const Probe& probe : scene.probes) {
     auto chosen = particles_in(body, probe.box);
@@ -194,7 +195,7 @@ std::vector<ProbeSelection> select_probes(const Scene& scene, const Body<Real>& 
 }
 
 template <class Real>
-std::vector<std::string> scene_warnings(const Scene& scene, const Body<Real>& body) {
+std::vector<std::string> scene_warnings(const Scene& scene, const Body<Real, 2>& body) {
   std::vector<std::string> out = scene.warnings;
   const auto& p = body.particles;
   for (std::size_t l = 0; l < scene.loads.size(); ++l) {
@@ -215,15 +216,15 @@ std::vector<std::string> scene_warnings(const Scene& scene, const Body<Real>& bo
   return out;
 }
 
-template Body<float> build_body(const Scene&);
-template Body<double> build_body(const Scene&);
-template void apply_conditions(const Scene&, Body<float>&);
-template void apply_conditions(const Scene&, Body<double>&);
-template std::vector<ProbeSelection> select_probes(const Scene&, const Body<float>&);
-template std::vector<LoadCase> load_cases(const Scene&, const Body<float>&);
-template std::vector<LoadCase> load_cases(const Scene&, const Body<double>&);
-template std::vector<std::string> scene_warnings(const Scene&, const Body<float>&);
-template std::vector<std::string> scene_warnings(const Scene&, const Body<double>&);
-template std::vector<ProbeSelection> select_probes(const Scene&, const Body<double>&);
+template Body<float, 2> build_body(const Scene&);
+template Body<double, 2> build_body(const Scene&);
+template void apply_conditions(const Scene&, Body<float, 2>&);
+template void apply_conditions(const Scene&, Body<double, 2>&);
+template std::vector<ProbeSelection> select_probes(const Scene&, const Body<float, 2>&);
+template std::vector<LoadCase> load_cases(const Scene&, const Body<float, 2>&);
+template std::vector<LoadCase> load_cases(const Scene&, const Body<double, 2>&);
+template std::vector<std::string> scene_warnings(const Scene&, const Body<float, 2>&);
+template std::vector<std::string> scene_warnings(const Scene&, const Body<double, 2>&);
+template std::vector<ProbeSelection> select_probes(const Scene&, const Body<double, 2>&);
 
 }  // namespace mpstopo

@@ -16,26 +16,26 @@ namespace mpstopo {
 
 // Throws InputError when a support, load or probe selects no particle, naming it.
 template <class Real>
-Body<Real> build_body(const Scene& scene);
+Body<Real, 2> build_body(const Scene& scene);
 
 // Fixed dofs from the supports and dead loads from the loads; clears the previous ones.
 // The frozen flags of an optimisation are kept.
 template <class Real>
-void apply_conditions(const Scene& scene, Body<Real>& body);
+void apply_conditions(const Scene& scene, Body<Real, 2>& body);
 
 // The scene's load cases ([[load]] case) on the full body, in the order their names first
 // appear; empty when the loads name no case. A body built from the scene carries every case's
 // loads at once (what `mpstopo simulate` solves).
 template <class Real>
-std::vector<LoadCase> load_cases(const Scene& scene, const Body<Real>& full);
+std::vector<LoadCase> load_cases(const Scene& scene, const Body<Real, 2>& full);
 
 template <class Real>
-std::vector<ProbeSelection> select_probes(const Scene& scene, const Body<Real>& body);
+std::vector<ProbeSelection> select_probes(const Scene& scene, const Body<Real, 2>& body);
 
 // The scene's warnings (Scene::warnings) and those its body shows: a load whose every particle
 // is fixed in the load's directions (the supports take it, nothing deforms), damping on a body
 // without supports (a free body has no lowest frequency to damp).
 template <class Real>
-std::vector<std::string> scene_warnings(const Scene& scene, const Body<Real>& body);
+std::vector<std::string> scene_warnings(const Scene& scene, const Body<Real, 2>& body);
 
 }  // namespace mpstopo

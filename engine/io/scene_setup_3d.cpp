@@ -7,12 +7,12 @@
 #include <cstdio>
 #include <sstream>
 
-#include "engine/model/conditions_3d.h"
+#include "engine/model/conditions.h"
 
 namespace mpstopo {
 namespace {
 
-std::string describe(const Box3& b) {
+std::string describe(const Box<3>& b) {
   std::ostringstream out;
   out << "box = [" << b.xmin << ", " << b.ymin << ", " << b.zmin << ", " << b.xmax << ", " << b.ymax << ", "
       << b.zmax << "]";
@@ -28,7 +28,7 @@ constexpr double bytes_per_particle_3d = 1400;
 void check_domain_fits(const Scene& scene) {
   const double l0 = scene.lattice.spacing;
   double cells = 0;
-  for (const Box3& b : scene.solid.boxes) {
+  for (const Box<3>& b : scene.solid.boxes) {
     const double nx = std::floor((b.xmax - b.xmin) / l0 + 1), ny = std::floor((b.ymax - b.ymin) / l0 + 1),
                  nz = std::floor((b.zmax - b.zmin) / l0 + 1);
     cells += std::max(nx, 0.0) * std::max(ny, 0.0) * std::max(nz, 0.0);
@@ -53,7 +53,7 @@ void check_domain_fits(const Scene& scene) {
 // Adds a load to the particles its box selects; false when it selects none. A traction acts on
 // each selected particle's face of l0^2: the force it makes is the total.
 template <class Real>
-bool apply_load(Body3<Real>& body, const Load3& load, double spacing) {
+bool apply_load(Body<Real, 3>& body, const Load3& load, double spacing) {
   const std::size_t count = particles_in(body, load.box).size();
   if (count == 0) return false;
   const double scale = load.kind == Load3::Kind::traction ? spacing * spacing * double(count) : 1.0;
@@ -64,30 +64,31 @@ bool apply_load(Body3<Real>& body, const Load3& load, double spacing) {
 }  // namespace
 
 template <class Real>
-Body3<Real> build_body_3d(const Scene& scene) {
+Body<Real, 3> build_body_3d(const Scene& scene) {
   check_domain_fits(scene);
   const SolidScene& s = scene.solid;
-  Body3<Real> body(scene.material, scene.lattice.spacing, scene.lattice.influence_radius,
-                   scene.lattice.surface_correction);
+  Body<Real, 3> body(scene.material, scene.lattice.spacing, scene.lattice.influence_radius,
+                     scene.lattice.surface_correction);
   const double tolerance = 1e-9 * scene.lattice.spacing;
   const auto in_void = [&](double x, double y, double z) {
-    for (const Box3& v : s.void_boxes)
+    for (const Box<3>& v : s.void_boxes)
       if (v.contains(x, y, z, tolerance)) return true;
     return false;
   };
-  for (const Box3& b : s.boxes) body.fill(b, [&](double x, double y, double z) { return !in_void(x, y, z); });
+  for (const Box<3>& b : s.boxes)
+    body.fill(b, [&](double x, double y, double z) { return !in_void(x, y, z); });
   if (body.size() == 0)
     throw InputError(scene.source +
                      ": [domain]: expected boxes that contain at least one cell centre at spacing " +
                      std::to_string(scene.lattice.spacing));
   for (std::size_t k = 0; k < s.void_boxes.size(); ++k) {
-    Body3<Real> uncut(scene.material, scene.lattice.spacing, scene.lattice.influence_radius,
-                      scene.lattice.surface_correction);
+    Body<Real, 3> uncut(scene.material, scene.lattice.spacing, scene.lattice.influence_radius,
+                        scene.lattice.surface_correction);
     bool cuts = false;
-    for (const Box3& b : s.boxes) {
-      const Box3& v = s.void_boxes[k];
-      const Box3 overlap{std::max(b.xmin, v.xmin), std::max(b.ymin, v.ymin), std::max(b.zmin, v.zmin),
-                         std::min(b.xmax, v.xmax), std::min(b.ymax, v.ymax), std::min(b.zmax, v.zmax)};
+    for (const Box<3>& b : s.boxes) {
+      const Box<3>& v = s.void_boxes[k];
+      const Box<3> overlap{std::max(b.xmin, v.xmin), std::max(b.ymin, v.ymin), std::max(b.zmin, v.zmin),
+                           std::min(b.xmax, v.xmax), std::min(b.ymax, v.ymax), std::min(b.zmax, v.zmax)};
       if (overlap.xmin > overlap.xmax || overlap.ymin > overlap.ymax || overlap.zmin > overlap.zmax) continue;
       uncut.fill(overlap);
       cuts = cuts || uncut.size() > 0;
@@ -110,7 +111,7 @@ Body3<Real> build_body_3d(const Scene& scene) {
 }
 
 template <class Real>
-std::vector<LoadCase> load_cases(const Scene& scene, const Body3<Real>& full) {
+std::vector<LoadCase> load_cases(const Scene& scene, const Body<Real, 3>& full) {
   std::vector<LoadCase> cases;
   for (const Load3& load : scene.solid.loads) {
     if (load.load_case.empty()) return {};
@@ -119,7 +120,7 @@ std::vector<LoadCase> load_cases(const Scene& scene, const Body3<Real>& full) {
   }
   for (LoadCase& c : cases) {
     // The case's loads alone, through the same function that loads the body.
-    Body3<Real> alone = full;
+    Body<Real, 3> alone = full;
     auto& p = alone.particles;
     for (auto* column : {&p.load_x, &p.load_y, &p.load_z}) std::fill(column->begin(), column->end(), Real(0));
     for (const Load3& load : scene.solid.loads)
@@ -133,7 +134,7 @@ std::vector<LoadCase> load_cases(const Scene& scene, const Body3<Real>& full) {
 }
 
 template <class Real>
-std::vector<ProbeSelection> select_probes(const Scene& scene, const Body3<Real>& body) {
+std::vector<ProbeSelection> select_probes(const Scene& scene, const Body<Real, 3>& body) {
   std::vector<ProbeSelection> out;
   for (const Probe3& probe : scene.solid.probes) {
     ProbeSelection p{probe.name, particles_in(body, probe.box)};
@@ -146,17 +147,17 @@ std::vector<ProbeSelection> select_probes(const Scene& scene, const Body3<Real>&
 }
 
 template <class Real>
-std::vector<std::string> scene_warnings(const Scene& scene, const Body3<Real>&) {
+std::vector<std::string> scene_warnings(const Scene& scene, const Body<Real, 3>&) {
   return scene.warnings;
 }
 
-template Body3<float> build_body_3d(const Scene&);
-template Body3<double> build_body_3d(const Scene&);
-template std::vector<LoadCase> load_cases(const Scene&, const Body3<float>&);
-template std::vector<LoadCase> load_cases(const Scene&, const Body3<double>&);
-template std::vector<ProbeSelection> select_probes(const Scene&, const Body3<float>&);
-template std::vector<ProbeSelection> select_probes(const Scene&, const Body3<double>&);
-template std::vector<std::string> scene_warnings(const Scene&, const Body3<float>&);
-template std::vector<std::string> scene_warnings(const Scene&, const Body3<double>&);
+template Body<float, 3> build_body_3d(const Scene&);
+template Body<double, 3> build_body_3d(const Scene&);
+template std::vector<LoadCase> load_cases(const Scene&, const Body<float, 3>&);
+template std::vector<LoadCase> load_cases(const Scene&, const Body<double, 3>&);
+template std::vector<ProbeSelection> select_probes(const Scene&, const Body<float, 3>&);
+template std::vector<ProbeSelection> select_probes(const Scene&, const Body<double, 3>&);
+template std::vector<std::string> scene_warnings(const Scene&, const Body<float, 3>&);
+template std::vector<std::string> scene_warnings(const Scene&, const Body<double, 3>&);
 
 }  // namespace mpstopo

@@ -157,7 +157,7 @@ class TableReader {
     return out;
   }
 
-  Box box_value(const toml::node* node, const std::string& key) const {
+  Box<2> box_value(const toml::node* node, const std::string& key) const {
     if (const toml::array* arr = node ? node->as_array() : nullptr; arr && arr->size() == 6)
       fail(node, key,
            "[xmin, ymin, xmax, ymax] (a box of six numbers is a 3D scene's: [lattice] dimension = 3)");
@@ -167,13 +167,13 @@ class TableReader {
     return {v[0], v[1], v[2], v[3]};
   }
 
-  Box box(const std::string& key) {
+  Box<2> box(const std::string& key) {
     const toml::node* node = find(key);
     if (!node) fail_missing(key, "a box [xmin, ymin, xmax, ymax]");
     return box_value(node, key);
   }
 
-  Box3 box3_value(const toml::node* node, const std::string& key) const {
+  Box<3> box3_value(const toml::node* node, const std::string& key) const {
     const std::string expected =
         "[xmin, ymin, zmin, xmax, ymax, zmax] with each min <= max (a 3D scene's box: six numbers)";
     const auto v = numbers(node, key, 6, expected);
@@ -181,7 +181,7 @@ class TableReader {
     return {v[0], v[1], v[2], v[3], v[4], v[5]};
   }
 
-  Box3 box3(const std::string& key) {
+  Box<3> box3(const std::string& key) {
     const toml::node* node = find(key);
     if (!node) fail_missing(key, "a box [xmin, ymin, zmin, xmax, ymax, zmax]");
     return box3_value(node, key);
@@ -481,16 +481,16 @@ void read_supports(TableReader& top, Scene& scene) {
       const toml::array* arr = fix->as_array();
       const std::string expected = R"(a list of "x", "y", "rotation")";
       if (!arr || arr->empty()) t.fail(fix, "fix", expected);
-      s.fix = {false, false, false};
+      s.fix = 0;
       for (const auto& item : *arr) {
         const auto word = item.value<std::string>();
         if (!item.is_string() || !word) t.fail(fix, "fix", expected);
         if (*word == "x")
-          s.fix.x = true;
+          s.fix |= ParticleFlags<2>::fixed(0);
         else if (*word == "y")
-          s.fix.y = true;
+          s.fix |= ParticleFlags<2>::fixed(1);
         else if (*word == "rotation")
-          s.fix.rotation = true;
+          s.fix |= ParticleFlags<2>::fixed(2);
         else
           t.fail(fix, "fix", expected);
       }
@@ -585,7 +585,7 @@ void read_optimize(TableReader& top, Scene& scene) {
       const toml::array* arr = f->as_array();
       if (!arr) t.fail(f, "frozen", "a list of boxes [[xmin, ymin, zmin, xmax, ymax, zmax], ...]");
       for (const auto& item : *arr) {
-        const Box3 b = t.box3_value(&item, "frozen");
+        const Box<3> b = t.box3_value(&item, "frozen");
         if (!(b.xmax > b.xmin && b.ymax > b.ymin && b.zmax > b.zmin))
           t.fail(&item, "frozen",
                  "a box [xmin, ymin, zmin, xmax, ymax, zmax] with each min < max (not empty)");
@@ -608,7 +608,7 @@ void read_optimize(TableReader& top, Scene& scene) {
     const toml::array* arr = f->as_array();
     if (!arr) t.fail(f, "frozen", "a list of boxes [[xmin, ymin, xmax, ymax], ...]");
     for (const auto& item : *arr) {
-      const Box b = t.box_value(&item, "frozen");
+      const Box<2> b = t.box_value(&item, "frozen");
       // An empty box freezes nothing: most likely a typing error (README: an error).
       if (!(b.xmax > b.xmin && b.ymax > b.ymin))
         t.fail(&item, "frozen",

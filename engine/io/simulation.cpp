@@ -13,13 +13,10 @@
 #include "engine/io/scene_setup_3d.h"
 #include "engine/io/vtk_files.h"
 #include "engine/model/force_evaluator.h"
-#include "engine/model/force_evaluator_3d.h"
 #include "engine/solve/dynamic_solver.h"
 #include "engine/solve/frequencies.h"
-#include "engine/solve/frequencies_3d.h"
 #include "engine/solve/solver_keys.h"
 #include "engine/solve/static_solver.h"
-#include "engine/solve/static_solver_3d.h"
 
 namespace mpstopo {
 namespace {
@@ -46,12 +43,12 @@ class ProgressThrottle {
 // The run's pictures: the deformed body coloured by von Mises (von_mises.png); in 3D the rendered
 // view, and beside it the three sections through the middle at the same magnification.
 template <class Real>
-void write_state_pictures(const std::filesystem::path& dir, const Body<Real>& body, const Scene& scene) {
+void write_state_pictures(const std::filesystem::path& dir, const Body<Real, 2>& body, const Scene& scene) {
   write_deformed_picture(dir / "von_mises.png", body, scene, scene_marks(scene, body),
                          "von Mises stress, deformed");
 }
 template <class Real>
-void write_state_pictures(const std::filesystem::path& dir, const Body3<Real>& body, const Scene& scene) {
+void write_state_pictures(const std::filesystem::path& dir, const Body<Real, 3>& body, const Scene& scene) {
   const double m = write_solid_picture(dir / "von_mises.png", body, scene, "von Mises stress, deformed");
   for (int normal = 0; normal < 3; ++normal)
     write_section_picture(dir / (std::string("section_") + "xyz"[normal] + ".png"), body, scene, normal,
@@ -225,7 +222,7 @@ class Simulation {
   ProgressThrottle throttle_;
   // The square lattice's or the cubic lattice's: every step is the same code for both, through
   // the overloads of the two bodies.
-  LatticeBody<Real, Dimension> body_;
+  Body<Real, Dimension> body_;
   std::vector<ProbeSelection> probes_;
   std::vector<std::string> warnings_;
   nlohmann::json summary_;

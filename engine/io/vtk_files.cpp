@@ -132,7 +132,7 @@ ParticleRole particle_role(std::uint8_t flags) {
 }
 
 template <class Real>
-void write_vtu(const std::filesystem::path& file, const Body<Real>& body) {
+void write_vtu(const std::filesystem::path& file, const Body<Real, 2>& body) {
   const auto& p = body.particles;
   const std::size_t n = body.size();
   const double l0 = body.spacing();
@@ -209,7 +209,7 @@ void write_pvd(const std::filesystem::path& file,
 }
 
 template <class Real>
-void write_vtu(const std::filesystem::path& file, const Body3<Real>& body) {
+void write_vtu(const std::filesystem::path& file, const Body<Real, 3>& body) {
   const auto& p = body.particles;
   const std::size_t n = body.size();
   const double l0 = body.spacing();
@@ -252,10 +252,10 @@ void write_vtu(const std::filesystem::path& file, const Body3<Real>& body) {
                  rotation[3 * q + 2] = double(p.tz[q]);
     von_mises[q] = double(p.von_mises[q]), hydrostatic[q] = double(p.sigma_m[q]);
     const std::uint8_t f = p.flags[q];
-    role[q] = std::uint8_t((f & fixed_dof_3d) ? ParticleRole::support
-                           : (f & loaded_3d)  ? ParticleRole::load
-                           : (f & frozen_3d)  ? ParticleRole::frozen
-                                              : ParticleRole::design);
+    role[q] = std::uint8_t((f & ParticleFlags<3>::support)  ? ParticleRole::support
+                           : (f & ParticleFlags<3>::loaded) ? ParticleRole::load
+                           : (f & ParticleFlags<3>::frozen) ? ParticleRole::frozen
+                                                            : ParticleRole::design);
     for (int k = 0; k < 8; ++k) {
       const std::size_t c = std::size_t(connectivity[8 * q + std::size_t(k)]);
       for (int a = 0; a < 3; ++a) corner_u[3 * c + std::size_t(a)] += u[3 * q + std::size_t(a)];
@@ -277,9 +277,9 @@ void write_vtu(const std::filesystem::path& file, const Body3<Real>& body) {
   write_grid(file, xml, arrays, points, connectivity, offsets, types);
 }
 
-template void write_vtu(const std::filesystem::path&, const Body3<float>&);
-template void write_vtu(const std::filesystem::path&, const Body3<double>&);
-template void write_vtu(const std::filesystem::path&, const Body<float>&);
-template void write_vtu(const std::filesystem::path&, const Body<double>&);
+template void write_vtu(const std::filesystem::path&, const Body<float, 3>&);
+template void write_vtu(const std::filesystem::path&, const Body<double, 3>&);
+template void write_vtu(const std::filesystem::path&, const Body<float, 2>&);
+template void write_vtu(const std::filesystem::path&, const Body<double, 2>&);
 
 }  // namespace mpstopo

@@ -8,7 +8,6 @@
 #include <vector>
 
 #include "engine/model/body.h"
-#include "engine/model/body_3d.h"
 
 namespace mpstopo {
 
@@ -23,11 +22,11 @@ ParticleRole particle_role(std::uint8_t flags);
 // that meet at the corner, so that Warp By Vector shows the deformed shape. Field data: spacing.
 // Appended binary data, zlib-compressed: a 10^6-particle file is tens of MB.
 template <class Real>
-void write_vtu(const std::filesystem::path& file, const Body<Real>& body);
+void write_vtu(const std::filesystem::path& file, const Body<Real, 2>& body);
 // The same for the cubic lattice: one cube (VTK_VOXEL) per particle; the rotation has three
 // components (the rotation vector).
 template <class Real>
-void write_vtu(const std::filesystem::path& file, const Body3<Real>& body);
+void write_vtu(const std::filesystem::path& file, const Body<Real, 3>& body);
 
 // A ParaView collection of (time or stage, file) pairs.
 void write_pvd(const std::filesystem::path& file, const std::vector<std::pair<double, std::string>>& entries);

@@ -1,7 +1,13 @@
 // A body: the particles of a lattice, their fixed bond list, and the constants every kernel
-// needs. It is what a solver works on and what the optimiser compacts and grows.
+// needs. It is what a solver works on and what the optimiser compacts and grows. Dimension 2 is
+// the square lattice (a plate of thickness t, three unknowns a particle), 3 the cubic one (the 26
+// neighbours within re = 2 l0, six unknowns a particle); both share the stencil, bond table and
+// surface correction.
 #pragma once
 
+#include <array>
+#include <functional>
+#include <type_traits>
 #include <vector>
 
 #include "engine/model/bond_table.h"
@@ -24,15 +30,28 @@ template <class Real>
 std::vector<kernels::SlotConstants<Real>> make_slot_constants(const LatticeStencil& stencil,
                                                               const Material& material, double spacing);
 
-template <class Real>
+// The particle state the force passes of a lattice read.
+template <class Real, int Dimension>
+using StateViewOf = std::conditional_t<Dimension == 2, kernels::StateView<Real>, kernels::StateView3<Real>>;
+
+template <class Real, int Dimension>
 class Body {
  public:
+  static constexpr int dimension = Dimension;
+  using ParticlesType = Particles<Real, Dimension>;
+
   Body(const Material& material, double spacing, double influence_radius, SurfaceCorrection correction);
 
   // Adds a particle at every empty cell whose centre lies in the region (engine/model/region.h;
   // body.fill({{xmin, ymin, xmax, ymax}, ...}) for a union of boxes), in row-major (j, then i)
-  // order. Bonds are not built: call rebuild_bonds() once the cells are placed.
-  void fill(const Region& region);
+  // order after the particles already there. Bonds are not built: call rebuild_bonds() once the
+  // cells are placed.
+  void fill(const Region& region) requires(Dimension == 2);
+  // Adds a particle at every empty cell whose centre lies in the box and, if given, satisfies
+  // inside(x, y, z). All particles are then ordered by k, then j, then i (existing ones keep their
+  // state), so that the neighbours of a row are contiguous for the SIMD kernels.
+  void fill(const Box<3>& box,
+            const std::function<bool(double, double, double)>& inside = {}) requires(Dimension == 3);
   // Rebuilds the lattice index, the bond table and the surface correction from the cells.
   void rebuild_bonds();
   // Recomputes the surface correction of the current bonds.
@@ -41,19 +60,27 @@ class Body {
   std::size_t size() const { return particles.size(); }
   double x0(std::size_t p) const { return (particles.i[p] + 0.5) * spacing_; }
   double y0(std::size_t p) const { return (particles.j[p] + 0.5) * spacing_; }
+  double z0(std::size_t p) const requires(Dimension == 3) { return (particles.k[p] + 0.5) * spacing_; }
+  // The reference centre of particle p.
+  std::array<double, Dimension> reference(std::size_t p) const {
+    if constexpr (Dimension == 3)
+      return {x0(p), y0(p), z0(p)};
+    else
+      return {x0(p), y0(p)};
+  }
 
   const Material& material() const { return material_; }
   const LatticeStencil& stencil() const { return stencil_; }
   double spacing() const { return spacing_; }
   SurfaceCorrection correction() const { return correction_; }
-  double mass() const { return mass_; }                  // m = rho l0^2 t
-  double spin_inertia() const { return spin_inertia_; }  // I = m l0^2 / 6, (14)
+  double mass() const { return mass_; }                  // m = rho l0^2 t, or rho l0^3 in 3D
+  double spin_inertia() const { return spin_inertia_; }  // I = m l0^2 / 6 (about any axis in 3D), (14)
   const std::vector<kernels::SlotConstants<Real>>& slots() const { return slots_; }
 
-  kernels::StateView<Real> state_view() const;
+  StateViewOf<Real, Dimension> state_view() const;
   kernels::BondView<Real> bond_view() const { return bonds.view(slots_.data()); }
 
-  Particles<Real> particles;
+  ParticlesType particles;
   BondTable<Real> bonds;
   LatticeIndex index;
 
@@ -66,7 +93,9 @@ class Body {
   std::vector<kernels::SlotConstants<Real>> slots_;
 };
 
-extern template class Body<float>;
-extern template class Body<double>;
+extern template class Body<float, 2>;
+extern template class Body<double, 2>;
+extern template class Body<float, 3>;
+extern template class Body<double, 3>;
 
 }  // namespace mpstopo

@@ -29,7 +29,7 @@ void fill_neighbours(BondTable<Real>& table, int slots, std::size_t n, const Fin
 }  // namespace
 
 template <class Real>
-void BondTable<Real>::build(const LatticeStencil& stencil, const Particles<Real>& particles,
+void BondTable<Real>::build(const LatticeStencil& stencil, const Particles<Real, 2>& particles,
                             const LatticeIndex& index) {
   fill_neighbours(*this, stencil.size(), particles.size(), [&](int k, std::size_t p) {
     const LatticeOffset o = stencil.offset(k);
@@ -38,7 +38,7 @@ void BondTable<Real>::build(const LatticeStencil& stencil, const Particles<Real>
 }
 
 template <class Real>
-void BondTable<Real>::build(const LatticeStencil& stencil, const Particles3<Real>& particles,
+void BondTable<Real>::build(const LatticeStencil& stencil, const Particles<Real, 3>& particles,
                             const LatticeIndex& index) {
   fill_neighbours(*this, stencil.size(), particles.size(), [&](int k, std::size_t p) {
     const LatticeOffset o = stencil.offset(k);

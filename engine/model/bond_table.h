@@ -7,7 +7,6 @@
 #include "engine/model/lattice_index.h"
 #include "engine/model/lattice_stencil.h"
 #include "engine/model/particles.h"
-#include "engine/model/particles_3d.h"
 #include "kernels/kernel_views.h"
 
 namespace mpstopo {
@@ -26,9 +25,9 @@ struct BondTable {
   std::size_t run_lanes = 0;            // the lane count of the batches: the dispatched kernels'
 
   // From scratch, all pair factors 1.
-  void build(const LatticeStencil& stencil, const Particles<Real>& particles, const LatticeIndex& index);
+  void build(const LatticeStencil& stencil, const Particles<Real, 2>& particles, const LatticeIndex& index);
   // The same on the cubic lattice (a 3D stencil).
-  void build(const LatticeStencil& stencil, const Particles3<Real>& particles, const LatticeIndex& index);
+  void build(const LatticeStencil& stencil, const Particles<Real, 3>& particles, const LatticeIndex& index);
 
   bool has(int k, std::size_t p) const { return pair_factor[std::size_t(k) * stride + p] != 0; }
   std::int32_t at(int k, std::size_t p) const { return neighbour[std::size_t(k) * stride + p]; }

@@ -91,7 +91,7 @@ std::vector<bool> in_a_triangle(const B& body) {
 }
 
 template <class Real>
-std::vector<bool> rigidly_attached(const Body<Real>& body) {
+std::vector<bool> rigidly_attached(const Body<Real, 2>& body) {
   const std::size_t n = body.size();
   const auto& stencil = body.stencil();
   const auto& p = body.particles;
@@ -189,7 +189,7 @@ namespace {
 // holds a support (a clamped particle's rotation holds its bonds' directions, as in 2D a triangle
 // with a supported vertex).
 template <class Real>
-std::vector<char> attached_blocks(const Body3<Real>& body) {
+std::vector<char> attached_blocks(const Body<Real, 3>& body) {
   const std::size_t n = body.size();
   const auto& p = body.particles;
   // The blocks of 2 x 2 x 2 particles, each numbered by its particle of the lowest cell; -1 where
@@ -244,7 +244,7 @@ std::vector<char> attached_blocks(const Body3<Real>& body) {
 }  // namespace
 
 template <class Real>
-std::vector<bool> rigidly_attached(const Body3<Real>& body) {
+std::vector<bool> rigidly_attached(const Body<Real, 3>& body) {
   const std::size_t n = body.size();
   const auto& stencil = body.stencil();
   const int slots = body.bonds.slots;
@@ -287,25 +287,25 @@ std::vector<bool> rigidly_attached(const Body3<Real>& body) {
   return std::vector<bool>(attached.begin(), attached.end());
 }
 
-template std::vector<bool> rigidly_attached(const Body3<float>&);
-template std::vector<bool> rigidly_attached(const Body3<double>&);
-template std::vector<bool> connected_to_supports(const Body3<float>&);
-template std::vector<bool> connected_to_supports(const Body3<double>&);
-template std::vector<bool> joined_through_faces(const Body3<float>&);
-template std::vector<bool> joined_through_faces(const Body3<double>&);
-template DesignConnectivity design_connectivity(const Body3<float>&);
-template DesignConnectivity design_connectivity(const Body3<double>&);
-template std::vector<bool> in_a_triangle(const Body3<float>&);
-template std::vector<bool> in_a_triangle(const Body3<double>&);
-template std::vector<bool> rigidly_attached(const Body<float>&);
-template std::vector<bool> rigidly_attached(const Body<double>&);
-template std::vector<bool> connected_to_supports(const Body<float>&);
-template std::vector<bool> connected_to_supports(const Body<double>&);
-template std::vector<bool> joined_through_faces(const Body<float>&);
-template std::vector<bool> joined_through_faces(const Body<double>&);
-template DesignConnectivity design_connectivity(const Body<float>&);
-template DesignConnectivity design_connectivity(const Body<double>&);
-template std::vector<bool> in_a_triangle(const Body<float>&);
-template std::vector<bool> in_a_triangle(const Body<double>&);
+template std::vector<bool> rigidly_attached(const Body<float, 3>&);
+template std::vector<bool> rigidly_attached(const Body<double, 3>&);
+template std::vector<bool> connected_to_supports(const Body<float, 3>&);
+template std::vector<bool> connected_to_supports(const Body<double, 3>&);
+template std::vector<bool> joined_through_faces(const Body<float, 3>&);
+template std::vector<bool> joined_through_faces(const Body<double, 3>&);
+template DesignConnectivity design_connectivity(const Body<float, 3>&);
+template DesignConnectivity design_connectivity(const Body<double, 3>&);
+template std::vector<bool> in_a_triangle(const Body<float, 3>&);
+template std::vector<bool> in_a_triangle(const Body<double, 3>&);
+template std::vector<bool> rigidly_attached(const Body<float, 2>&);
+template std::vector<bool> rigidly_attached(const Body<double, 2>&);
+template std::vector<bool> connected_to_supports(const Body<float, 2>&);
+template std::vector<bool> connected_to_supports(const Body<double, 2>&);
+template std::vector<bool> joined_through_faces(const Body<float, 2>&);
+template std::vector<bool> joined_through_faces(const Body<double, 2>&);
+template DesignConnectivity design_connectivity(const Body<float, 2>&);
+template DesignConnectivity design_connectivity(const Body<double, 2>&);
+template std::vector<bool> in_a_triangle(const Body<float, 2>&);
+template std::vector<bool> in_a_triangle(const Body<double, 2>&);
 
 }  // namespace mpstopo

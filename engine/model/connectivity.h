@@ -12,11 +12,11 @@
 #include <vector>
 
 #include "engine/model/body.h"
-#include "engine/model/body_3d.h"
 
 namespace mpstopo {
 
-// B: Body or Body3 (engine/model/lattice_body.h) in what follows, unless it says Body.
+// B: a Body of either lattice (engine/model/lattice_body.h) in what follows, unless it says
+// Body<Real, 2>.
 
 // reached[p]: p is joined to a supported particle through bonds.
 template <class B>
@@ -46,7 +46,7 @@ std::vector<bool> in_a_triangle(const B& body);
 // attached[p]: p is supported, or a vertex of a triangle reached from a triangle with a
 // supported vertex through a chain of triangles each sharing a bond with the next.
 template <class Real>
-std::vector<bool> rigidly_attached(const Body<Real>& body);
+std::vector<bool> rigidly_attached(const Body<Real, 2>& body);
 
 // On the cubic lattice, where triangles sharing bonds still fold about the bonds they share:
 // attached[p]: p is supported; or a particle of a block of 2 x 2 x 2 particles (a rigid cluster)
@@ -57,6 +57,6 @@ std::vector<bool> rigidly_attached(const Body<Real>& body);
 // A plate one cell thick beyond its first row, a chain, and a part that meets the rest along a
 // line or at a point are not attached.
 template <class Real>
-std::vector<bool> rigidly_attached(const Body3<Real>& body);
+std::vector<bool> rigidly_attached(const Body<Real, 3>& body);
 
 }  // namespace mpstopo

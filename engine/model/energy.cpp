@@ -6,7 +6,7 @@
 namespace mpstopo {
 
 template <class Real>
-double kinetic_energy(const Body<Real>& body) {
+double kinetic_energy(const Body<Real, 2>& body) {
   const auto& p = body.particles;
   const double m = body.mass(), inertia = body.spin_inertia();
   return 0.5 * deterministic_sum(body.size(), [&](std::size_t q) {
@@ -16,7 +16,7 @@ double kinetic_energy(const Body<Real>& body) {
 }
 
 template <class Real>
-double strain_energy(const Body<Real>& body, Kinematics kinematics) {
+double strain_energy(const Body<Real, 2>& body, Kinematics kinematics) {
   const auto state = body.state_view();
   const auto bonds = body.bond_view();
   const double lambda = body.material().lame_lambda();
@@ -44,7 +44,7 @@ double strain_energy(const Body<Real>& body, Kinematics kinematics) {
 }
 
 template <class Real>
-Momenta momenta(const Body<Real>& body) {
+Momenta momenta(const Body<Real, 2>& body) {
   const auto& p = body.particles;
   const double m = body.mass(), inertia = body.spin_inertia();
   Momenta out;
@@ -58,7 +58,7 @@ Momenta momenta(const Body<Real>& body) {
 }
 
 template <class Real>
-double load_work(const Body<Real>& body) {
+double load_work(const Body<Real, 2>& body) {
   const auto& p = body.particles;
   return deterministic_sum(body.size(), [&](std::size_t q) {
     return double(p.load_x[q]) * p.ux[q] + double(p.load_y[q]) * p.uy[q];
@@ -66,22 +66,22 @@ double load_work(const Body<Real>& body) {
 }
 
 template <class Real>
-double load_work(const Body3<Real>& body) {
+double load_work(const Body<Real, 3>& body) {
   const auto& p = body.particles;
   return deterministic_sum(body.size(), [&](std::size_t q) {
     return double(p.load_x[q]) * p.ux[q] + double(p.load_y[q]) * p.uy[q] + double(p.load_z[q]) * p.uz[q];
   });
 }
 
-template double kinetic_energy(const Body<float>&);
-template double kinetic_energy(const Body<double>&);
-template double strain_energy(const Body<float>&, Kinematics);
-template double strain_energy(const Body<double>&, Kinematics);
-template Momenta momenta(const Body<float>&);
-template Momenta momenta(const Body<double>&);
-template double load_work(const Body<float>&);
-template double load_work(const Body<double>&);
-template double load_work(const Body3<float>&);
-template double load_work(const Body3<double>&);
+template double kinetic_energy(const Body<float, 2>&);
+template double kinetic_energy(const Body<double, 2>&);
+template double strain_energy(const Body<float, 2>&, Kinematics);
+template double strain_energy(const Body<double, 2>&, Kinematics);
+template Momenta momenta(const Body<float, 2>&);
+template Momenta momenta(const Body<double, 2>&);
+template double load_work(const Body<float, 2>&);
+template double load_work(const Body<double, 2>&);
+template double load_work(const Body<float, 3>&);
+template double load_work(const Body<double, 3>&);
 
 }  // namespace mpstopo

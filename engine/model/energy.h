@@ -10,7 +10,6 @@
 #include <array>
 
 #include "engine/model/body.h"
-#include "engine/model/body_3d.h"
 #include "kernels/bond_model.h"
 
 namespace mpstopo {
@@ -21,20 +20,20 @@ struct Momenta {
 };
 
 template <class Real>
-double kinetic_energy(const Body<Real>& body);
+double kinetic_energy(const Body<Real, 2>& body);
 
 // Needs the half angles of the current state for finite kinematics (evaluate_forces sets them).
 template <class Real>
-double strain_energy(const Body<Real>& body, Kinematics kinematics);
+double strain_energy(const Body<Real, 2>& body, Kinematics kinematics);
 
 template <class Real>
-Momenta momenta(const Body<Real>& body);
+Momenta momenta(const Body<Real, 2>& body);
 
 // Work of the dead loads on the current displacement: sum load . u.
 template <class Real>
-double load_work(const Body<Real>& body);
+double load_work(const Body<Real, 2>& body);
 // The same on the cubic lattice.
 template <class Real>
-double load_work(const Body3<Real>& body);
+double load_work(const Body<Real, 3>& body);
 
 }  // namespace mpstopo

@@ -10,12 +10,12 @@ CellRange cell_range(double lo, double hi, double spacing) {
   return {std::ceil((lo - tol) / spacing - 0.5), std::floor((hi + tol) / spacing - 0.5)};
 }
 
-LatticeExtent lattice_extent(const std::vector<Box>& boxes, double spacing) {
+LatticeExtent lattice_extent(const std::vector<Box<2>>& boxes, double spacing) {
   constexpr double limit = 1073741824.0;  // 2^30
   LatticeExtent e;
   if (boxes.empty()) return e;
   double imin = HUGE_VAL, imax = -HUGE_VAL, jmin = HUGE_VAL, jmax = -HUGE_VAL;
-  for (const Box& b : boxes) {
+  for (const Box<2>& b : boxes) {
     const CellRange x = cell_range(b.xmin, b.xmax, spacing), y = cell_range(b.ymin, b.ymax, spacing);
     for (const double k : {x.first, x.last, y.first, y.last})
       if (!(std::abs(k) < limit)) e.indices_fit = false;

@@ -21,7 +21,7 @@ struct LatticeExtent {
   bool indexable() const { return indices_fit && cells <= 2e9 && bounding_cells <= 4e9; }
 };
 
-LatticeExtent lattice_extent(const std::vector<Box>& boxes, double spacing);
+LatticeExtent lattice_extent(const std::vector<Box<2>>& boxes, double spacing);
 
 // The first and last cell index whose centre (k + 1/2) l0 lies in [lo, hi] (with the same
 // tolerance Body::fill uses), as doubles.

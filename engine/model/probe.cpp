@@ -2,29 +2,36 @@
 
 namespace mpstopo {
 
-template <class Real>
-std::vector<std::size_t> particles_in(const Body<Real>& body, const Box& box) {
+template <class Real, int Dimension>
+std::vector<std::size_t> particles_in(const Body<Real, Dimension>& body, const Box<Dimension>& box) {
   std::vector<std::size_t> out;
-  const double tol = 1e-9 * body.spacing();
+  const double tolerance = 1e-9 * body.spacing();
   for (std::size_t p = 0; p < body.size(); ++p)
-    if (box.contains(body.x0(p), body.y0(p), tol)) out.push_back(p);
+    if (box.contains(body.reference(p), tolerance)) out.push_back(p);
   return out;
 }
 
-template <class Real>
-std::array<double, 2> probe_displacement(const Body<Real>& body, const ProbeSelection& probe) {
-  double x = 0, y = 0;
-  for (std::size_t q : probe.particles) {
-    x += body.particles.ux[q];
-    y += body.particles.uy[q];
+template <class Real, int Dimension>
+Vector<Dimension> mean_displacement(const Body<Real, Dimension>& body,
+                                    const std::vector<std::size_t>& particles) {
+  Vector<Dimension> sum{};
+  const auto& p = body.particles;
+  for (const std::size_t q : particles) {
+    sum[0] += p.ux[q];
+    sum[1] += p.uy[q];
+    if constexpr (Dimension == 3) sum[2] += p.uz[q];
   }
-  const double n = double(probe.particles.size());
-  return {x / n, y / n};
+  for (double& s : sum) s /= particles.empty() ? 1.0 : double(particles.size());
+  return sum;
 }
 
-template std::vector<std::size_t> particles_in(const Body<float>&, const Box&);
-template std::vector<std::size_t> particles_in(const Body<double>&, const Box&);
-template std::array<double, 2> probe_displacement(const Body<float>&, const ProbeSelection&);
-template std::array<double, 2> probe_displacement(const Body<double>&, const ProbeSelection&);
+template std::vector<std::size_t> particles_in(const Body<float, 2>&, const Box<2>&);
+template std::vector<std::size_t> particles_in(const Body<double, 2>&, const Box<2>&);
+template std::vector<std::size_t> particles_in(const Body<float, 3>&, const Box<3>&);
+template std::vector<std::size_t> particles_in(const Body<double, 3>&, const Box<3>&);
+template std::array<double, 2> mean_displacement(const Body<float, 2>&, const std::vector<std::size_t>&);
+template std::array<double, 2> mean_displacement(const Body<double, 2>&, const std::vector<std::size_t>&);
+template std::array<double, 3> mean_displacement(const Body<float, 3>&, const std::vector<std::size_t>&);
+template std::array<double, 3> mean_displacement(const Body<double, 3>&, const std::vector<std::size_t>&);
 
 }  // namespace mpstopo

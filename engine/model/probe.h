@@ -16,11 +16,17 @@ struct ProbeSelection {
 };
 
 // The particles whose reference centre lies in the box (bounds inclusive, to 1e-9 l0).
-template <class Real>
-std::vector<std::size_t> particles_in(const Body<Real>& body, const Box& box);
+template <class Real, int Dimension>
+std::vector<std::size_t> particles_in(const Body<Real, Dimension>& body, const Box<Dimension>& box);
 
-// Mean displacement of the selected particles.
-template <class Real>
-std::array<double, 2> probe_displacement(const Body<Real>& body, const ProbeSelection& probe);
+// Mean displacement of the selected particles (zero for none).
+template <class Real, int Dimension>
+Vector<Dimension> mean_displacement(const Body<Real, Dimension>& body,
+                                    const std::vector<std::size_t>& particles);
+
+template <class Real, int Dimension>
+Vector<Dimension> probe_displacement(const Body<Real, Dimension>& body, const ProbeSelection& probe) {
+  return mean_displacement(body, probe.particles);
+}
 
 }  // namespace mpstopo

@@ -32,17 +32,17 @@ bool polygon_contains(const Polygon& poly, double x, double y, double tolerance)
 }  // namespace
 
 bool shape_contains(const Shape& shape, double x, double y, double tolerance) {
-  if (const Box* b = std::get_if<Box>(&shape)) return b->contains(x, y, tolerance);
+  if (const Box<2>* b = std::get_if<Box<2>>(&shape)) return b->contains(x, y, tolerance);
   if (const Circle* c = std::get_if<Circle>(&shape))
     return std::hypot(x - c->x, y - c->y) <= c->radius + tolerance;
   return polygon_contains(std::get<Polygon>(shape), x, y, tolerance);
 }
 
-Box shape_bounds(const Shape& shape) {
-  if (const Box* b = std::get_if<Box>(&shape)) return *b;
+Box<2> shape_bounds(const Shape& shape) {
+  if (const Box<2>* b = std::get_if<Box<2>>(&shape)) return *b;
   if (const Circle* c = std::get_if<Circle>(&shape))
     return {c->x - c->radius, c->y - c->radius, c->x + c->radius, c->y + c->radius};
-  Box b{HUGE_VAL, HUGE_VAL, -HUGE_VAL, -HUGE_VAL};
+  Box<2> b{HUGE_VAL, HUGE_VAL, -HUGE_VAL, -HUGE_VAL};
   for (const auto& p : std::get<Polygon>(shape).points)
     b = {std::min(b.xmin, p[0]), std::min(b.ymin, p[1]), std::max(b.xmax, p[0]), std::max(b.ymax, p[1])};
   return b;
@@ -60,8 +60,8 @@ void Region::normalise() {
   cells.erase(std::unique(cells.begin(), cells.end()), cells.end());
 }
 
-std::vector<Box> Region::bounds(double spacing) const {
-  std::vector<Box> out;
+std::vector<Box<2>> Region::bounds(double spacing) const {
+  std::vector<Box<2>> out;
   for (const Shape& s : shapes) out.push_back(shape_bounds(s));
   if (!cells.empty()) {
     std::int32_t imin = cells[0].i, imax = imin, jmin = cells[0].j, jmax = jmin;
@@ -79,7 +79,7 @@ std::vector<CellIndex> region_cells(const Region& region, double spacing) {
   const double tol = 1e-9 * spacing;
   std::vector<CellIndex> out;
   for (const Shape& s : region.shapes) {
-    const Box b = shape_bounds(s);
+    const Box<2> b = shape_bounds(s);
     const CellRange x = cell_range(b.xmin, b.xmax, spacing), y = cell_range(b.ymin, b.ymax, spacing);
     for (auto j = std::int32_t(y.first); j <= std::int32_t(y.last); ++j)
       for (auto i = std::int32_t(x.first); i <= std::int32_t(x.last); ++i)

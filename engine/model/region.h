@@ -23,11 +23,11 @@ struct Polygon {
   std::vector<std::array<double, 2>> points;  // m
 };
 
-using Shape = std::variant<Box, Circle, Polygon>;
+using Shape = std::variant<Box<2>, Circle, Polygon>;
 
-// Whether (x, y) lies in the shape, its boundary widened by `tolerance` (m), as Box::contains.
+// Whether (x, y) lies in the shape, its boundary widened by `tolerance` (m), as Box<2>::contains.
 bool shape_contains(const Shape& shape, double x, double y, double tolerance);
-Box shape_bounds(const Shape& shape);
+Box<2> shape_bounds(const Shape& shape);
 
 // A lattice cell (i, j), ordered row-major.
 struct CellIndex {
@@ -39,7 +39,7 @@ struct CellIndex {
 struct Region {
   Region() = default;
   // A union of boxes, the most common region: Region{{xmin, ymin, xmax, ymax}, ...}.
-  Region(std::initializer_list<Box> boxes) : shapes(boxes.begin(), boxes.end()) {}
+  Region(std::initializer_list<Box<2>> boxes) : shapes(boxes.begin(), boxes.end()) {}
 
   std::vector<Shape> shapes;     // their union
   std::vector<CellIndex> cells;  // added to it, one by one
@@ -47,13 +47,13 @@ struct Region {
 
   bool empty() const { return shapes.empty() && cells.empty(); }
   // Whether cell (i, j), centred at (x, y), lies in the region (a cell centre on a shape's
-  // boundary lies in it, as Box::contains decides). `cells` must be sorted (normalise()).
+  // boundary lies in it, as Box<2>::contains decides). `cells` must be sorted (normalise()).
   bool contains_cell(std::int32_t i, std::int32_t j, double x, double y, double tolerance) const;
   // Sorts `cells` and removes repeats.
   void normalise();
   // A box around each shape and one around the cells at `spacing`: what the lattice extent of
   // the region is found from.
-  std::vector<Box> bounds(double spacing) const;
+  std::vector<Box<2>> bounds(double spacing) const;
 };
 
 // The cells a region covers at a spacing, row-major, each once. The caller has checked the

@@ -4,30 +4,44 @@
 
 namespace mpstopo {
 
-template <class Real>
-double residual_norm(const Body<Real>& body, double load_scale) {
+template <class Real, int Dimension>
+double residual_norm(const Body<Real, Dimension>& body, double load_scale) {
   const auto& p = body.particles;
   const double inv_l0 = 1 / body.spacing();
-  const double sum = deterministic_sum(body.size(), [&](std::size_t q) {
-    const double rx = p.is_fixed(q, 0) ? 0 : load_scale * p.load_x[q] + p.fx[q];
-    const double ry = p.is_fixed(q, 1) ? 0 : load_scale * p.load_y[q] + p.fy[q];
-    const double rt = p.is_fixed(q, 2) ? 0 : p.torque[q] * inv_l0;
-    return rx * rx + ry * ry + rt * rt;
-  });
-  return std::sqrt(sum);
-}
-
-template <class Real>
-double load_norm(const Body<Real>& body) {
-  const auto& p = body.particles;
   return std::sqrt(deterministic_sum(body.size(), [&](std::size_t q) {
-    return double(p.load_x[q]) * p.load_x[q] + double(p.load_y[q]) * p.load_y[q];
+    double r[6];
+    if constexpr (Dimension == 3) {
+      r[0] = load_scale * p.load_x[q] + p.fx[q], r[1] = load_scale * p.load_y[q] + p.fy[q];
+      r[2] = load_scale * p.load_z[q] + p.fz[q];
+      r[3] = p.mx[q] * inv_l0, r[4] = p.my[q] * inv_l0, r[5] = p.mz[q] * inv_l0;
+    } else {
+      r[0] = load_scale * p.load_x[q] + p.fx[q], r[1] = load_scale * p.load_y[q] + p.fy[q];
+      r[2] = p.torque[q] * inv_l0;
+    }
+    double s = 0;
+    for (int d = 0; d < ParticleFlags<Dimension>::dofs; ++d)
+      if (!p.is_fixed(q, d)) s += r[d] * r[d];
+    return s;
   }));
 }
 
-template double residual_norm(const Body<float>&, double);
-template double residual_norm(const Body<double>&, double);
-template double load_norm(const Body<float>&);
-template double load_norm(const Body<double>&);
+template <class Real, int Dimension>
+double load_norm(const Body<Real, Dimension>& body) {
+  const auto& p = body.particles;
+  return std::sqrt(deterministic_sum(body.size(), [&](std::size_t q) {
+    double s = double(p.load_x[q]) * p.load_x[q] + double(p.load_y[q]) * p.load_y[q];
+    if constexpr (Dimension == 3) s += double(p.load_z[q]) * p.load_z[q];
+    return s;
+  }));
+}
+
+template double residual_norm(const Body<float, 2>&, double);
+template double residual_norm(const Body<double, 2>&, double);
+template double residual_norm(const Body<float, 3>&, double);
+template double residual_norm(const Body<double, 3>&, double);
+template double load_norm(const Body<float, 2>&);
+template double load_norm(const Body<double, 2>&);
+template double load_norm(const Body<float, 3>&);
+template double load_norm(const Body<double, 3>&);
 
 }  // namespace mpstopo

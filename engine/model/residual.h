@@ -3,19 +3,20 @@
 // The residual of a free dof is external + internal force (or torque). Torques are divided by
 // l0 so that every component is a force; fixed dofs carry reactions and do not count.
 //   |residual| = sqrt( sum_free (Rx^2 + Ry^2) + sum_free (Rtheta / l0)^2 )
-// A static solve has converged when |residual| <= tolerance * |external force|, with
-//   |external force| = sqrt( sum_p (load_x^2 + load_y^2) ).
+// (on the cubic lattice with Rz and the three torques). A static solve has converged when
+// |residual| <= tolerance * |external force|, with
+//   |external force| = sqrt( sum_p (load_x^2 + load_y^2 [+ load_z^2]) ).
 #pragma once
 
 #include "engine/model/body.h"
 
 namespace mpstopo {
 
-template <class Real>
-double residual_norm(const Body<Real>& body, double load_scale);
+template <class Real, int Dimension>
+double residual_norm(const Body<Real, Dimension>& body, double load_scale);
 
-template <class Real>
-double load_norm(const Body<Real>& body);
+template <class Real, int Dimension>
+double load_norm(const Body<Real, Dimension>& body);
 
 // Sum over particles of a per-particle value, in a fixed order whatever the thread count.
 template <class F>

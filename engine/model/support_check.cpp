@@ -6,7 +6,7 @@
 namespace mpstopo {
 
 template <class Real>
-std::string unsupported_piece(const Body<Real>& body) {
+std::string unsupported_piece(const Body<Real, 2>& body) {
   const std::size_t n = body.size();
   std::vector<int> piece(n, -1);
   std::vector<std::size_t> stack;
@@ -55,7 +55,7 @@ std::string unsupported_piece(const Body<Real>& body) {
   return "";
 }
 
-template std::string unsupported_piece(const Body<float>&);
-template std::string unsupported_piece(const Body<double>&);
+template std::string unsupported_piece(const Body<float, 2>&);
+template std::string unsupported_piece(const Body<double, 2>&);
 
 }  // namespace mpstopo

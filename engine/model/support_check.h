@@ -14,6 +14,6 @@ namespace mpstopo {
 
 // Empty if every piece is held; otherwise a sentence naming the first free piece.
 template <class Real>
-std::string unsupported_piece(const Body<Real>& body);
+std::string unsupported_piece(const Body<Real, 2>& body);
 
 }  // namespace mpstopo

@@ -81,13 +81,13 @@ void correct(const CorrectionRecipe& recipe, const LatticeStencil& stencil, std:
 
 template <class Real>
 void apply_surface_correction(const CorrectionRecipe& recipe, const LatticeStencil& stencil,
-                              Particles<Real>& particles, BondTable<Real>& bonds) {
+                              Particles<Real, 2>& particles, BondTable<Real>& bonds) {
   correct(recipe, stencil, particles.size(), bonds);
 }
 
 template <class Real>
 void apply_surface_correction(SurfaceCorrection correction, const LatticeStencil& stencil,
-                              Particles<Real>& particles, BondTable<Real>& bonds) {
+                              Particles<Real, 2>& particles, BondTable<Real>& bonds) {
   CorrectionRecipe recipe;
   if (correction == SurfaceCorrection::none) recipe.pair_factor = false;
   apply_surface_correction(recipe, stencil, particles, bonds);
@@ -95,23 +95,23 @@ void apply_surface_correction(SurfaceCorrection correction, const LatticeStencil
 
 template <class Real>
 void apply_surface_correction(SurfaceCorrection correction, const LatticeStencil& stencil,
-                              Particles3<Real>& particles, BondTable<Real>& bonds) {
+                              Particles<Real, 3>& particles, BondTable<Real>& bonds) {
   CorrectionRecipe recipe;
   if (correction == SurfaceCorrection::none) recipe.pair_factor = false;
   correct(recipe, stencil, particles.size(), bonds);
 }
 
-template void apply_surface_correction(const CorrectionRecipe&, const LatticeStencil&, Particles<float>&,
+template void apply_surface_correction(const CorrectionRecipe&, const LatticeStencil&, Particles<float, 2>&,
                                        BondTable<float>&);
-template void apply_surface_correction(const CorrectionRecipe&, const LatticeStencil&, Particles<double>&,
+template void apply_surface_correction(const CorrectionRecipe&, const LatticeStencil&, Particles<double, 2>&,
                                        BondTable<double>&);
-template void apply_surface_correction(SurfaceCorrection, const LatticeStencil&, Particles<float>&,
+template void apply_surface_correction(SurfaceCorrection, const LatticeStencil&, Particles<float, 2>&,
                                        BondTable<float>&);
-template void apply_surface_correction(SurfaceCorrection, const LatticeStencil&, Particles<double>&,
+template void apply_surface_correction(SurfaceCorrection, const LatticeStencil&, Particles<double, 2>&,
                                        BondTable<double>&);
-template void apply_surface_correction(SurfaceCorrection, const LatticeStencil&, Particles3<float>&,
+template void apply_surface_correction(SurfaceCorrection, const LatticeStencil&, Particles<float, 3>&,
                                        BondTable<float>&);
-template void apply_surface_correction(SurfaceCorrection, const LatticeStencil&, Particles3<double>&,
+template void apply_surface_correction(SurfaceCorrection, const LatticeStencil&, Particles<double, 3>&,
                                        BondTable<double>&);
 
 }  // namespace mpstopo

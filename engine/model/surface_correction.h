@@ -38,14 +38,14 @@ struct CorrectionRecipe {
 
 template <class Real>
 void apply_surface_correction(const CorrectionRecipe& recipe, const LatticeStencil& stencil,
-                              Particles<Real>& particles, BondTable<Real>& bonds);
+                              Particles<Real, 2>& particles, BondTable<Real>& bonds);
 
 template <class Real>
 void apply_surface_correction(SurfaceCorrection correction, const LatticeStencil& stencil,
-                              Particles<Real>& particles, BondTable<Real>& bonds);
+                              Particles<Real, 2>& particles, BondTable<Real>& bonds);
 // The same on the cubic lattice: N_i is 3 x 3 and the bulk density n0 / 3.
 template <class Real>
 void apply_surface_correction(SurfaceCorrection correction, const LatticeStencil& stencil,
-                              Particles3<Real>& particles, BondTable<Real>& bonds);
+                              Particles<Real, 3>& particles, BondTable<Real>& bonds);
 
 }  // namespace mpstopo

@@ -10,16 +10,6 @@
 
 namespace mpstopo {
 
-template <class Real>
-DofMap DofMap::of(const Particles<Real>& particles) {
-  DofMap map;
-  map.equation.assign(3 * particles.size(), -1);
-  for (std::size_t p = 0; p < particles.size(); ++p)
-    for (int dof = 0; dof < 3; ++dof)
-      if (!particles.is_fixed(p, dof)) map.equation[3 * p + std::size_t(dof)] = map.count++;
-  return map;
-}
-
 namespace {
 
 using D = Dual<6>;  // derivatives with respect to (ux_i, uy_i, theta_i, ux_j, uy_j, theta_j)
@@ -65,7 +55,7 @@ struct SigmaGradient {
 };
 
 template <Kinematics K, class Real>
-SigmaGradient sigma_gradients(const Body<Real>& body, const kernels::StateView<Real>& p,
+SigmaGradient sigma_gradients(const Body<Real, 2>& body, const kernels::StateView<Real>& p,
                               const std::vector<Slot>& slots) {
   const int slot_count = body.stencil().size();
   const std::size_t width = 3 * std::size_t(slot_count + 1);
@@ -94,7 +84,8 @@ SigmaGradient sigma_gradients(const Body<Real>& body, const kernels::StateView<R
 }
 
 template <Kinematics K, class Real>
-SparseTransposed assemble(const Body<Real>& body, const kernels::StateView<Real>& p, const DofMap& dofs) {
+SparseTransposed assemble(const Body<Real, 2>& body, const kernels::StateView<Real>& p,
+                          const DofMap<2>& dofs) {
   const auto& stencil = body.stencil();
   const int slot_count = stencil.size();
   const auto slots = make_slot_constants<double>(stencil, body.material(), body.spacing());
@@ -213,7 +204,7 @@ D sigma_term(const kernels::StateView<Real>& state, const std::vector<Slot>& slo
 }
 
 template <Kinematics K, class Real>
-void diagonal_blocks(const Body<Real>& body, const kernels::StateView<Real>& p,
+void diagonal_blocks(const Body<Real, 2>& body, const kernels::StateView<Real>& p,
                      const std::function<void(std::size_t, const double*)>& sink) {
   const auto& stencil = body.stencil();
   const int slot_count = stencil.size();
@@ -276,7 +267,7 @@ void diagonal_blocks(const Body<Real>& body, const kernels::StateView<Real>& p,
 }  // namespace
 
 template <class Real>
-void tangent_diagonal_blocks(const Body<Real>& body, Kinematics kinematics,
+void tangent_diagonal_blocks(const Body<Real, 2>& body, Kinematics kinematics,
                              const std::function<void(std::size_t, const double*)>& sink,
                              const kernels::StateView<Real>* state) {
   const kernels::StateView<Real> at = state ? *state : body.state_view();
@@ -285,23 +276,21 @@ void tangent_diagonal_blocks(const Body<Real>& body, Kinematics kinematics,
 }
 
 template <class Real>
-SparseTransposed assemble_tangent(const Body<Real>& body, Kinematics kinematics, const DofMap& dofs,
+SparseTransposed assemble_tangent(const Body<Real, 2>& body, Kinematics kinematics, const DofMap<2>& dofs,
                                   const kernels::StateView<Real>* state) {
   const kernels::StateView<Real> at = state ? *state : body.state_view();
   return kinematics == Kinematics::finite ? assemble<Kinematics::finite>(body, at, dofs)
                                           : assemble<Kinematics::small>(body, at, dofs);
 }
 
-template DofMap DofMap::of(const Particles<float>&);
-template DofMap DofMap::of(const Particles<double>&);
-template SparseTransposed assemble_tangent(const Body<float>&, Kinematics, const DofMap&,
+template SparseTransposed assemble_tangent(const Body<float, 2>&, Kinematics, const DofMap<2>&,
                                            const kernels::StateView<float>*);
-template SparseTransposed assemble_tangent(const Body<double>&, Kinematics, const DofMap&,
+template SparseTransposed assemble_tangent(const Body<double, 2>&, Kinematics, const DofMap<2>&,
                                            const kernels::StateView<double>*);
-template void tangent_diagonal_blocks(const Body<float>&, Kinematics,
+template void tangent_diagonal_blocks(const Body<float, 2>&, Kinematics,
                                       const std::function<void(std::size_t, const double*)>&,
                                       const kernels::StateView<float>*);
-template void tangent_diagonal_blocks(const Body<double>&, Kinematics,
+template void tangent_diagonal_blocks(const Body<double, 2>&, Kinematics,
                                       const std::function<void(std::size_t, const double*)>&,
                                       const kernels::StateView<double>*);
 

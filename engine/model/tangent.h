@@ -15,18 +15,9 @@
 #include <vector>
 
 #include "engine/model/body.h"
+#include "engine/model/dof_map.h"
 
 namespace mpstopo {
-
-// Equation number of each (particle, dof), -1 for a fixed dof; dof 0 = x, 1 = y, 2 = theta.
-struct DofMap {
-  std::vector<int> equation;  // [3 p + dof]
-  int count = 0;
-
-  template <class Real>
-  static DofMap of(const Particles<Real>& particles);
-  int at(std::size_t p, int dof) const { return equation[3 * p + std::size_t(dof)]; }
-};
 
 // Column-major storage of K^T, i.e. K row by row: column c of the result holds the
 // derivatives of equation c. Solvers use it directly for symmetric K and through a transpose
@@ -35,14 +26,14 @@ using SparseTransposed = Eigen::SparseMatrix<double, Eigen::ColMajor, int>;
 
 // About `state` (displacement and rotation per particle), or the body's own state if null.
 template <class Real>
-SparseTransposed assemble_tangent(const Body<Real>& body, Kinematics kinematics, const DofMap& dofs,
+SparseTransposed assemble_tangent(const Body<Real, 2>& body, Kinematics kinematics, const DofMap<2>& dofs,
                                   const kernels::StateView<Real>* state = nullptr);
 
 // The 3 x 3 diagonal blocks of K, computed bond by bond without assembling K (the
 // block-Jacobi preconditioner of the matrix-free solves): sink(p, block) is called once per
 // particle, from parallel tasks, with block[3 row + col], rows and columns x, y, theta.
 template <class Real>
-void tangent_diagonal_blocks(const Body<Real>& body, Kinematics kinematics,
+void tangent_diagonal_blocks(const Body<Real, 2>& body, Kinematics kinematics,
                              const std::function<void(std::size_t, const double*)>& sink,
                              const kernels::StateView<Real>* state = nullptr);
 

@@ -10,16 +10,6 @@
 
 namespace mpstopo {
 
-template <class Real>
-DofMap3 DofMap3::of(const Particles3<Real>& particles) {
-  DofMap3 map;
-  map.equation.assign(6 * particles.size(), -1);
-  for (std::size_t p = 0; p < particles.size(); ++p)
-    for (int dof = 0; dof < 6; ++dof)
-      if (!particles.is_fixed(p, dof)) map.equation[6 * p + std::size_t(dof)] = map.count++;
-  return map;
-}
-
 namespace {
 
 using D = Dual<12>;  // derivatives with respect to q_i (0-5) and q_j (6-11)
@@ -31,7 +21,7 @@ struct LocalState {
 };
 
 template <Kinematics K, class Real>
-LocalState local_state(const Particles3<Real>& p, std::size_t n, int first) {
+LocalState local_state(const Particles<Real, 3>& p, std::size_t n, int first) {
   LocalState s;
   const Real* u[3] = {p.ux.data(), p.uy.data(), p.uz.data()};
   const Real* t[3] = {p.tx.data(), p.ty.data(), p.tz.data()};
@@ -69,7 +59,7 @@ struct SigmaGradient {
 };
 
 template <Kinematics K, class Real>
-SigmaGradient sigma_gradients(const Body3<Real>& body, const std::vector<Slot>& slots) {
+SigmaGradient sigma_gradients(const Body<Real, 3>& body, const std::vector<Slot>& slots) {
   const int slot_count = body.stencil().size();
   const std::size_t width = 6 * std::size_t(slot_count + 1);
   SigmaGradient out;
@@ -99,7 +89,7 @@ SigmaGradient sigma_gradients(const Body3<Real>& body, const std::vector<Slot>& 
 using Block = std::array<double, 36>;  // [6 row + col]
 
 template <Kinematics K, class Real>
-SparseTransposed assemble(const Body3<Real>& body, const DofMap3& dofs) {
+SparseTransposed assemble(const Body<Real, 3>& body, const DofMap<3>& dofs) {
   const auto& stencil = body.stencil();
   const int slot_count = stencil.size();
   const auto slots = make_slot_constants<double>(stencil, body.material(), body.spacing());
@@ -206,7 +196,7 @@ SparseTransposed assemble(const Body3<Real>& body, const DofMap3& dofs) {
 using D6 = Dual<6>;
 
 template <Kinematics K, class Real>
-void diagonal_blocks(const Body3<Real>& body, const std::function<void(std::size_t, const double*)>& sink) {
+void diagonal_blocks(const Body<Real, 3>& body, const std::function<void(std::size_t, const double*)>& sink) {
   const auto& stencil = body.stencil();
   const int slot_count = stencil.size();
   const auto slots = make_slot_constants<double>(stencil, body.material(), body.spacing());
@@ -292,25 +282,23 @@ void diagonal_blocks(const Body3<Real>& body, const std::function<void(std::size
 }  // namespace
 
 template <class Real>
-void tangent_diagonal_blocks(const Body3<Real>& body, Kinematics kinematics,
+void tangent_diagonal_blocks(const Body<Real, 3>& body, Kinematics kinematics,
                              const std::function<void(std::size_t, const double*)>& sink) {
   kinematics == Kinematics::finite ? diagonal_blocks<Kinematics::finite>(body, sink)
                                    : diagonal_blocks<Kinematics::small>(body, sink);
 }
 
 template <class Real>
-SparseTransposed assemble_tangent(const Body3<Real>& body, Kinematics kinematics, const DofMap3& dofs) {
+SparseTransposed assemble_tangent(const Body<Real, 3>& body, Kinematics kinematics, const DofMap<3>& dofs) {
   return kinematics == Kinematics::finite ? assemble<Kinematics::finite>(body, dofs)
                                           : assemble<Kinematics::small>(body, dofs);
 }
 
-template DofMap3 DofMap3::of(const Particles3<float>&);
-template DofMap3 DofMap3::of(const Particles3<double>&);
-template SparseTransposed assemble_tangent(const Body3<float>&, Kinematics, const DofMap3&);
-template SparseTransposed assemble_tangent(const Body3<double>&, Kinematics, const DofMap3&);
-template void tangent_diagonal_blocks(const Body3<float>&, Kinematics,
+template SparseTransposed assemble_tangent(const Body<float, 3>&, Kinematics, const DofMap<3>&);
+template SparseTransposed assemble_tangent(const Body<double, 3>&, Kinematics, const DofMap<3>&);
+template void tangent_diagonal_blocks(const Body<float, 3>&, Kinematics,
                                       const std::function<void(std::size_t, const double*)>&);
-template void tangent_diagonal_blocks(const Body3<double>&, Kinematics,
+template void tangent_diagonal_blocks(const Body<double, 3>&, Kinematics,
                                       const std::function<void(std::size_t, const double*)>&);
 
 }  // namespace mpstopo

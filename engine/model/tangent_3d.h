@@ -7,31 +7,20 @@
 #include <functional>
 #include <vector>
 
-#include "engine/model/body_3d.h"
+#include "engine/model/body.h"
 #include "engine/model/tangent.h"
 
 namespace mpstopo {
 
-// Equation number of each (particle, unknown), -1 for a fixed one; unknowns 0-2 displacement,
-// 3-5 rotation.
-struct DofMap3 {
-  std::vector<int> equation;  // [6 p + dof]
-  int count = 0;
-
-  template <class Real>
-  static DofMap3 of(const Particles3<Real>& particles);
-  int at(std::size_t p, int dof) const { return equation[6 * p + std::size_t(dof)]; }
-};
-
 // About the body's own state (displacement and rotation vector; the quaternions are not read).
 template <class Real>
-SparseTransposed assemble_tangent(const Body3<Real>& body, Kinematics kinematics, const DofMap3& dofs);
+SparseTransposed assemble_tangent(const Body<Real, 3>& body, Kinematics kinematics, const DofMap<3>& dofs);
 
 // The 6 x 6 diagonal blocks of K about the body's state, bond by bond without assembling K (the
 // block-Jacobi part of the matrix-free solves): sink(p, block) once a particle, from parallel
 // tasks, block[6 row + col], rows and columns ux, uy, uz, tx, ty, tz.
 template <class Real>
-void tangent_diagonal_blocks(const Body3<Real>& body, Kinematics kinematics,
+void tangent_diagonal_blocks(const Body<Real, 3>& body, Kinematics kinematics,
                              const std::function<void(std::size_t, const double*)>& sink);
 
 }  // namespace mpstopo

@@ -251,21 +251,21 @@ StageChanges apply_rule(const B& body, const DesignDomain& domain, const std::ve
   return out;
 }
 
-template std::vector<double> design_stress(const Body<float>&, StressAverage);
-template std::vector<double> design_stress(const Body<double>&, StressAverage);
-template StageChanges apply_rule(const Body<float>&, const DesignDomain&, const std::vector<double>&,
+template std::vector<double> design_stress(const Body<float, 2>&, StressAverage);
+template std::vector<double> design_stress(const Body<double, 2>&, StressAverage);
+template StageChanges apply_rule(const Body<float, 2>&, const DesignDomain&, const std::vector<double>&,
                                  const StressStatistics&, double, const MassPlan&, const RuleSettings&,
                                  const std::vector<bool>*, const CellField*);
-template StageChanges apply_rule(const Body<double>&, const DesignDomain&, const std::vector<double>&,
+template StageChanges apply_rule(const Body<double, 2>&, const DesignDomain&, const std::vector<double>&,
                                  const StressStatistics&, double, const MassPlan&, const RuleSettings&,
                                  const std::vector<bool>*, const CellField*);
 
-template std::vector<double> design_stress(const Body3<float>&, StressAverage);
-template std::vector<double> design_stress(const Body3<double>&, StressAverage);
-template StageChanges apply_rule(const Body3<float>&, const DesignDomain&, const std::vector<double>&,
+template std::vector<double> design_stress(const Body<float, 3>&, StressAverage);
+template std::vector<double> design_stress(const Body<double, 3>&, StressAverage);
+template StageChanges apply_rule(const Body<float, 3>&, const DesignDomain&, const std::vector<double>&,
                                  const StressStatistics&, double, const MassPlan&, const RuleSettings&,
                                  const std::vector<bool>*, const CellField*);
-template StageChanges apply_rule(const Body3<double>&, const DesignDomain&, const std::vector<double>&,
+template StageChanges apply_rule(const Body<double, 3>&, const DesignDomain&, const std::vector<double>&,
                                  const StressStatistics&, double, const MassPlan&, const RuleSettings&,
                                  const std::vector<bool>*, const CellField*);
 

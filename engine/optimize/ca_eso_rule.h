@@ -26,7 +26,6 @@
 #include <vector>
 
 #include "engine/model/body.h"
-#include "engine/model/body_3d.h"
 #include "engine/model/force_evaluator.h"
 #include "engine/optimize/design_domain.h"
 #include "engine/optimize/stress_filter.h"
@@ -88,7 +87,7 @@ double ca_radius(double initial_radius, double mass_ratio, double target_mass_ra
 
 // The design stress of every particle: von Mises (18)-(19), with the chosen average. Needs the
 // particles' von_mises column evaluated (evaluate_von_mises).
-// B: Body or Body3 (engine/model/lattice_body.h), here and in apply_rule.
+// B: a Body of either lattice (engine/model/lattice_body.h), here and in apply_rule.
 template <class B>
 std::vector<double> design_stress(const B& body, StressAverage average);
 

@@ -41,7 +41,7 @@ void DesignDomain::assign(const B& full, const Frozen& frozen) {
 }
 
 template <class Real>
-DesignDomain::DesignDomain(const Body<Real>& full, const Region& frozen) {
+DesignDomain::DesignDomain(const Body<Real, 2>& full, const Region& frozen) {
   const double tol = 1e-9 * full.spacing();
   const auto& p = full.particles;
   assign(full,
@@ -49,11 +49,11 @@ DesignDomain::DesignDomain(const Body<Real>& full, const Region& frozen) {
 }
 
 template <class Real>
-DesignDomain::DesignDomain(const Body3<Real>& full, const std::vector<Box3>& frozen) {
+DesignDomain::DesignDomain(const Body<Real, 3>& full, const std::vector<Box<3>>& frozen) {
   const double tol = 1e-9 * full.spacing();
   assign(full, [&](std::size_t q) {
     return std::any_of(frozen.begin(), frozen.end(),
-                       [&](const Box3& b) { return b.contains(full.x0(q), full.y0(q), full.z0(q), tol); });
+                       [&](const Box<3>& b) { return b.contains(full.x0(q), full.y0(q), full.z0(q), tol); });
   });
 }
 
@@ -64,13 +64,13 @@ void DesignDomain::mark_frozen(B& body) const {
       body.particles.flags[q] |= Lattice<B>::frozen_flag;
 }
 
-template void DesignDomain::mark_frozen(Body<float>&) const;
-template void DesignDomain::mark_frozen(Body<double>&) const;
-template void DesignDomain::mark_frozen(Body3<float>&) const;
-template void DesignDomain::mark_frozen(Body3<double>&) const;
-template DesignDomain::DesignDomain(const Body<float>&, const Region&);
-template DesignDomain::DesignDomain(const Body<double>&, const Region&);
-template DesignDomain::DesignDomain(const Body3<float>&, const std::vector<Box3>&);
-template DesignDomain::DesignDomain(const Body3<double>&, const std::vector<Box3>&);
+template void DesignDomain::mark_frozen(Body<float, 2>&) const;
+template void DesignDomain::mark_frozen(Body<double, 2>&) const;
+template void DesignDomain::mark_frozen(Body<float, 3>&) const;
+template void DesignDomain::mark_frozen(Body<double, 3>&) const;
+template DesignDomain::DesignDomain(const Body<float, 2>&, const Region&);
+template DesignDomain::DesignDomain(const Body<double, 2>&, const Region&);
+template DesignDomain::DesignDomain(const Body<float, 3>&, const std::vector<Box<3>>&);
+template DesignDomain::DesignDomain(const Body<double, 3>&, const std::vector<Box<3>>&);
 
 }  // namespace mpstopo

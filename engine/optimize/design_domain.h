@@ -7,9 +7,7 @@
 #include <vector>
 
 #include "engine/model/body.h"
-#include "engine/model/body_3d.h"
 #include "engine/model/box.h"
-#include "engine/model/box_3d.h"
 #include "engine/model/lattice_cell.h"
 
 namespace mpstopo {
@@ -21,10 +19,10 @@ class DesignDomain {
   // From the full body (every domain cell filled, supports and loads applied) and the frozen
   // boxes: supports get role `support`, loaded and frozen particles `fixed_material`.
   template <class Real>
-  DesignDomain(const Body<Real>& full, const Region& frozen);
+  DesignDomain(const Body<Real, 2>& full, const Region& frozen);
   // The same on the cubic lattice, the frozen material given as boxes.
   template <class Real>
-  DesignDomain(const Body3<Real>& full, const std::vector<Box3>& frozen);
+  DesignDomain(const Body<Real, 3>& full, const std::vector<Box<3>>& frozen);
 
   CellRole role(int i, int j, int k = 0) const {
     const long long ci = (long long)i - imin_, cj = (long long)j - jmin_, ck = (long long)k - kmin_;
@@ -47,7 +45,7 @@ class DesignDomain {
   bool removable(int i, int j, int k = 0) const { return role(i, j, k) == CellRole::design; }
   bool removable(const LatticeCell& c) const { return role(c) == CellRole::design; }
   // Flags every particle of role fixed_material (loaded, or in a frozen box) `frozen`, so that
-  // the body itself tells which of its particles the optimiser keeps. B: Body or Body3.
+  // the body itself tells which of its particles the optimiser keeps. B: a Body of either lattice.
   template <class B>
   void mark_frozen(B& body) const;
 

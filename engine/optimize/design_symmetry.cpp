@@ -90,18 +90,18 @@ void DesignSymmetry::close(const B& body, const DesignDomain& domain, StageChang
   changes.born = std::move(born);
 }
 
-template void DesignSymmetry::average(const Body<float>&, std::vector<double>&) const;
-template void DesignSymmetry::average(const Body<double>&, std::vector<double>&) const;
-template void DesignSymmetry::close(const Body<float>&, const DesignDomain&, StageChanges&,
+template void DesignSymmetry::average(const Body<float, 2>&, std::vector<double>&) const;
+template void DesignSymmetry::average(const Body<double, 2>&, std::vector<double>&) const;
+template void DesignSymmetry::close(const Body<float, 2>&, const DesignDomain&, StageChanges&,
                                     const std::vector<bool>*) const;
-template void DesignSymmetry::close(const Body<double>&, const DesignDomain&, StageChanges&,
+template void DesignSymmetry::close(const Body<double, 2>&, const DesignDomain&, StageChanges&,
                                     const std::vector<bool>*) const;
 
-template void DesignSymmetry::average(const Body3<float>&, std::vector<double>&) const;
-template void DesignSymmetry::average(const Body3<double>&, std::vector<double>&) const;
-template void DesignSymmetry::close(const Body3<float>&, const DesignDomain&, StageChanges&,
+template void DesignSymmetry::average(const Body<float, 3>&, std::vector<double>&) const;
+template void DesignSymmetry::average(const Body<double, 3>&, std::vector<double>&) const;
+template void DesignSymmetry::close(const Body<float, 3>&, const DesignDomain&, StageChanges&,
                                     const std::vector<bool>*) const;
-template void DesignSymmetry::close(const Body3<double>&, const DesignDomain&, StageChanges&,
+template void DesignSymmetry::close(const Body<double, 3>&, const DesignDomain&, StageChanges&,
                                     const std::vector<bool>*) const;
 
 }  // namespace mpstopo

@@ -24,7 +24,7 @@ class DesignSymmetry {
   std::vector<LatticeCell> images(int i, int j, int k = 0) const;
   std::vector<LatticeCell> images(const LatticeCell& c) const { return images(c.i, c.j, c.k); }
 
-  // Each particle's stress replaced by the mean over the particles of its orbit. B: Body or Body3.
+  // Each particle's stress replaced by the mean over the particles of its orbit. B: a Body of either lattice.
   template <class B>
   void average(const B& body, std::vector<double>& stress) const;
 

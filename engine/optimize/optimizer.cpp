@@ -9,11 +9,11 @@
 #include "engine/model/checks.h"
 #include "engine/model/connectivity.h"
 #include "engine/model/energy.h"
-#include "engine/model/force_evaluator_3d.h"
+#include "engine/model/force_evaluator.h"
 #include "engine/model/lattice_body.h"
 #include "engine/optimize/optimize_keys.h"
 #include "engine/optimize/topology_change.h"
-#include "engine/solve/static_solver_3d.h"
+#include "engine/solve/static_solver.h"
 
 namespace mpstopo {
 namespace {
@@ -195,16 +195,11 @@ void set_case_loads(B& body, const LoadCase& load_case) {
 
 // The von Mises stress the rule ranks: (18)-(19) in the form the rule asks for on the square
 // lattice; on the cubic lattice the invariant form, its only one.
-template <class Real>
-void evaluate_rule_von_mises(Body<Real>& body, Kinematics kinematics, BondVonMises form) {
+template <class Real, int Dimension>
+void evaluate_rule_von_mises(Body<Real, Dimension>& body, Kinematics kinematics, BondVonMises form) {
+  if (Dimension == 3 && form != BondVonMises::invariant)
+    throw std::invalid_argument("RuleSettings::von_mises: only the invariant form on the cubic lattice");
   evaluate_von_mises(body, kinematics, form);
-}
-template <class Real>
-void evaluate_rule_von_mises(Body3<Real>& body, Kinematics kinematics, BondVonMises form) {
-  if (form != BondVonMises::invariant)
-    throw std::invalid_argument(
-        "RuleSettings::von_mises: only the invariant form on the cubic lattice (Body3)");
-  evaluate_von_mises(body, kinematics);
 }
 
 }  // namespace
@@ -572,7 +567,7 @@ void Optimizer<Real, Dimension>::apply(const StagePlan& plan) {
 namespace {
 
 template <class Real, int Dimension>
-OptimizeResult optimize_body(LatticeBody<Real, Dimension>& body, const DesignDomain& domain,
+OptimizeResult optimize_body(Body<Real, Dimension>& body, const DesignDomain& domain,
                              const OptimizeSettings& settings, const StaticSettings& solver,
                              const StageObserver<Real, Dimension>& observer) {
   Optimizer<Real, Dimension> run(body, domain, settings, solver, observer);
@@ -583,12 +578,12 @@ OptimizeResult optimize_body(LatticeBody<Real, Dimension>& body, const DesignDom
 }  // namespace
 
 template <class Real>
-OptimizeResult optimize(Body<Real>& body, const DesignDomain& domain, const OptimizeSettings& settings,
+OptimizeResult optimize(Body<Real, 2>& body, const DesignDomain& domain, const OptimizeSettings& settings,
                         const StaticSettings& solver, const StageObserver<Real>& observer) {
   return optimize_body<Real, 2>(body, domain, settings, solver, observer);
 }
 template <class Real>
-OptimizeResult optimize(Body3<Real>& body, const DesignDomain& domain, const OptimizeSettings& settings,
+OptimizeResult optimize(Body<Real, 3>& body, const DesignDomain& domain, const OptimizeSettings& settings,
                         const StaticSettings& solver, const StageObserver<Real, 3>& observer) {
   return optimize_body<Real, 3>(body, domain, settings, solver, observer);
 }
@@ -597,18 +592,21 @@ template class Optimizer<float>;
 template class Optimizer<double>;
 template class Optimizer<float, 3>;
 template class Optimizer<double, 3>;
-template OptimizeResult optimize(Body<float>&, const DesignDomain&, const OptimizeSettings&,
+template OptimizeResult optimize(Body<float, 2>&, const DesignDomain&, const OptimizeSettings&,
                                  const StaticSettings&, const StageObserver<float>&);
-template OptimizeResult optimize(Body<double>&, const DesignDomain&, const OptimizeSettings&,
+template OptimizeResult optimize(Body<double, 2>&, const DesignDomain&, const OptimizeSettings&,
                                  const StaticSettings&, const StageObserver<double>&);
-template OptimizeResult optimize(Body3<float>&, const DesignDomain&, const OptimizeSettings&,
+template OptimizeResult optimize(Body<float, 3>&, const DesignDomain&, const OptimizeSettings&,
                                  const StaticSettings&, const StageObserver<float, 3>&);
-template OptimizeResult optimize(Body3<double>&, const DesignDomain&, const OptimizeSettings&,
+template OptimizeResult optimize(Body<double, 3>&, const DesignDomain&, const OptimizeSettings&,
                                  const StaticSettings&, const StageObserver<double, 3>&);
-template std::size_t remove_unsupported_and_mechanisms(Body<float>&, const DesignDomain&, std::vector<bool>);
-template std::size_t remove_unsupported_and_mechanisms(Body<double>&, const DesignDomain&, std::vector<bool>);
-template std::size_t remove_unsupported_and_mechanisms(Body3<float>&, const DesignDomain&, std::vector<bool>);
-template std::size_t remove_unsupported_and_mechanisms(Body3<double>&, const DesignDomain&,
+template std::size_t remove_unsupported_and_mechanisms(Body<float, 2>&, const DesignDomain&,
+                                                       std::vector<bool>);
+template std::size_t remove_unsupported_and_mechanisms(Body<double, 2>&, const DesignDomain&,
+                                                       std::vector<bool>);
+template std::size_t remove_unsupported_and_mechanisms(Body<float, 3>&, const DesignDomain&,
+                                                       std::vector<bool>);
+template std::size_t remove_unsupported_and_mechanisms(Body<double, 3>&, const DesignDomain&,
                                                        std::vector<bool>);
 
 }  // namespace mpstopo

@@ -34,7 +34,6 @@
 #include <vector>
 
 #include "engine/model/body.h"
-#include "engine/model/body_3d.h"
 #include "engine/model/lattice_body.h"
 #include "engine/optimize/design_domain.h"
 #include "engine/optimize/design_symmetry.h"
@@ -98,7 +97,7 @@ struct OptimizeResult {
 
 // Everything an optimisation carries from one stage to the next besides its design (the body):
 // with the body it resumes the run exactly where state() was taken, to the bit. Dimension 2: the
-// square lattice (Body), 3: the cubic lattice (Body3), here and below.
+// square lattice, 3: the cubic lattice, here and below.
 template <class Real, int Dimension = 2>
 struct OptimizerState {
   int stage = 0;                              // the next stage to plan
@@ -107,14 +106,14 @@ struct OptimizerState {
   OptimizeResult result;                      // the stages so far
   // The best design at the target so far, its particles and the record of its stage (stage < 0:
   // none yet).
-  typename Lattice<LatticeBody<Real, Dimension>>::Particles best;
+  typename Lattice<Body<Real, Dimension>>::Particles best;
   StageRecord best_record = no_stage_record();
 };
 
 // Called once per stage, with the stage's record and the solved design it was planned on
 // (before its changes are applied).
 template <class Real, int Dimension = 2>
-using StageObserver = std::function<void(const StageRecord&, const LatticeBody<Real, Dimension>&)>;
+using StageObserver = std::function<void(const StageRecord&, const Body<Real, Dimension>&)>;
 
 // The next design as the rule's safety check compacted it (engine/optimize/optimizer.cpp): kept
 // between plan() and apply() so that the stage compacts and tests it once. Valid for the changes
@@ -124,7 +123,7 @@ struct PreparedDesign {
   bool valid = false;
   std::vector<bool> keep;
   std::vector<LatticeCell> born;
-  std::optional<LatticeBody<Real, Dimension>> body;
+  std::optional<Body<Real, Dimension>> body;
   TopologyChange change;
   std::vector<bool> attached;  // rigidly_attached of body
 };
@@ -150,7 +149,7 @@ struct StagePlan {
 template <class Real, int Dimension = 2>
 class Optimizer {
  public:
-  using BodyType = LatticeBody<Real, Dimension>;
+  using BodyType = Body<Real, Dimension>;
 
   // `body`: the full domain with supports and loads applied. Removes what is not rigidly
   // attached to the supports and solves the first design.
@@ -250,17 +249,17 @@ extern template class Optimizer<double, 3>;
 // Optimises `body` (the full domain, supports and loads applied) in place: on return it holds
 // the final design, solved, with its von Mises stress evaluated.
 template <class Real>
-OptimizeResult optimize(Body<Real>& body, const DesignDomain& domain, const OptimizeSettings& settings,
+OptimizeResult optimize(Body<Real, 2>& body, const DesignDomain& domain, const OptimizeSettings& settings,
                         const StaticSettings& solver, const StageObserver<Real>& observer = {});
 // The same on the cubic lattice.
 template <class Real>
-OptimizeResult optimize(Body3<Real>& body, const DesignDomain& domain, const OptimizeSettings& settings,
+OptimizeResult optimize(Body<Real, 3>& body, const DesignDomain& domain, const OptimizeSettings& settings,
                         const StaticSettings& solver, const StageObserver<Real, 3>& observer = {});
 
 // Removes the design particles that are not rigidly attached to the supports, until none is
 // left. Returns how many it removed. `attached`, if it is of the body's size, is rigidly_attached
 // of the body as it is (found already).
-// B: Body or Body3.
+// B: a Body of either lattice.
 template <class B>
 std::size_t remove_unsupported_and_mechanisms(B& body, const DesignDomain& domain,
                                               std::vector<bool> attached = {});

@@ -102,9 +102,9 @@ CellField StressFilter::smooth(const B& body, const std::vector<double>& stress)
   return f;
 }
 
-template CellField StressFilter::smooth(const Body<float>&, const std::vector<double>&) const;
-template CellField StressFilter::smooth(const Body<double>&, const std::vector<double>&) const;
-template CellField StressFilter::smooth(const Body3<float>&, const std::vector<double>&) const;
-template CellField StressFilter::smooth(const Body3<double>&, const std::vector<double>&) const;
+template CellField StressFilter::smooth(const Body<float, 2>&, const std::vector<double>&) const;
+template CellField StressFilter::smooth(const Body<double, 2>&, const std::vector<double>&) const;
+template CellField StressFilter::smooth(const Body<float, 3>&, const std::vector<double>&) const;
+template CellField StressFilter::smooth(const Body<double, 3>&, const std::vector<double>&) const;
 
 }  // namespace mpstopo

@@ -20,7 +20,6 @@
 #include <vector>
 
 #include "engine/model/body.h"
-#include "engine/model/body_3d.h"
 #include "engine/optimize/design_domain.h"
 
 namespace mpstopo {
@@ -51,7 +50,8 @@ class StressFilter {
   bool active() const { return taps_.size() > 1; }
   double radius() const { return radius_; }
   const CellField& weight_sum() const { return weight_sum_; }
-  // The filtered stress of every domain cell, from `stress` per particle of the body (Body or Body3).
+  // The filtered stress of every domain cell, from `stress` per particle of the body (a Body of either
+  // lattice).
   template <class B>
   CellField smooth(const B& body, const std::vector<double>& stress) const;
 

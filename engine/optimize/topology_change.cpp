@@ -150,9 +150,9 @@ TopologyChange change_topology(B& body, const std::vector<bool>& keep, std::vect
   return change;
 }
 
-template TopologyChange change_topology(Body<float>&, const std::vector<bool>&, std::vector<LatticeCell>);
-template TopologyChange change_topology(Body<double>&, const std::vector<bool>&, std::vector<LatticeCell>);
-template TopologyChange change_topology(Body3<float>&, const std::vector<bool>&, std::vector<LatticeCell>);
-template TopologyChange change_topology(Body3<double>&, const std::vector<bool>&, std::vector<LatticeCell>);
+template TopologyChange change_topology(Body<float, 2>&, const std::vector<bool>&, std::vector<LatticeCell>);
+template TopologyChange change_topology(Body<double, 2>&, const std::vector<bool>&, std::vector<LatticeCell>);
+template TopologyChange change_topology(Body<float, 3>&, const std::vector<bool>&, std::vector<LatticeCell>);
+template TopologyChange change_topology(Body<double, 3>&, const std::vector<bool>&, std::vector<LatticeCell>);
 
 }  // namespace mpstopo

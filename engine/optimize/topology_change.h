@@ -24,7 +24,7 @@ struct TopologyChange {
 // keep[p] false removes particle p; `born` lists empty cells to fill (each at most once).
 // A born particle starts at rest with the mean displacement and rotation of the survivors it
 // bonds to (zero if it bonds to none), so the next solve starts near equilibrium.
-// B: Body or Body3 (engine/model/lattice_body.h).
+// B: a Body of either lattice (engine/model/lattice_body.h).
 template <class B>
 TopologyChange change_topology(B& body, const std::vector<bool>& keep, std::vector<LatticeCell> born);
 

@@ -1,103 +1,171 @@
-// Between the particle columns and vectors over the free dofs (engine/model/tangent.h's DofMap).
+// Between the particle columns and vectors over the free unknowns (engine/model/dof_map.h), on
+// either lattice.
 #pragma once
 
 #include <Eigen/Core>
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 #include "engine/model/body.h"
+#include "engine/model/dof_map.h"
 #include "engine/model/force_evaluator.h"
 #include "engine/model/force_operator.h"
-#include "engine/model/tangent.h"
+#include "engine/model/residual.h"
 
 namespace mpstopo {
 
+// The state columns of a body's particles or of a ForceOperator, in the order of the unknowns
+// (ux, uy, theta; ux, uy, uz, tx, ty, tz).
+template <class Columns>
+auto state_columns(Columns& p) {
+  using Real = typename std::remove_cvref_t<decltype(p.ux)>::value_type;
+  using Pointer = std::conditional_t<std::is_const_v<Columns>, const Column<Real>*, Column<Real>*>;
+  if constexpr (requires { p.uz; })
+    return std::array<Pointer, 6>{&p.ux, &p.uy, &p.uz, &p.tx, &p.ty, &p.tz};
+  else
+    return std::array<Pointer, 3>{&p.ux, &p.uy, &p.theta};
+}
+
+// The same of the internal force and torque.
+template <class Columns>
+auto force_columns(Columns& p) {
+  using Real = typename std::remove_cvref_t<decltype(p.fx)>::value_type;
+  using Pointer = std::conditional_t<std::is_const_v<Columns>, const Column<Real>*, Column<Real>*>;
+  if constexpr (requires { p.fz; })
+    return std::array<Pointer, 6>{&p.fx, &p.fy, &p.fz, &p.mx, &p.my, &p.mz};
+  else
+    return std::array<Pointer, 3>{&p.fx, &p.fy, &p.torque};
+}
+
 // The state columns a solve changes, saved and restored.
-template <class Real>
+template <class Real, int Dimension>
 struct SavedState {
-  Column<Real> ux, uy, theta;
-  kernels::StateView<Real> view() const { return {ux.data(), uy.data(), theta.data(), nullptr, nullptr}; }
-  void save(const Particles<Real>& p) {
-    ux = p.ux;
-    uy = p.uy;
-    theta = p.theta;
+  std::array<Column<Real>, std::size_t(ParticleFlags<Dimension>::dofs)> q;
+
+  // The saved state as the force passes read it (finite kinematics: without its half angles or
+  // quaternions, which the reader fills).
+  StateViewOf<Real, Dimension> view() const {
+    if constexpr (Dimension == 3)
+      return {q[0].data(), q[1].data(), q[2].data(), q[3].data(), q[4].data(), q[5].data()};
+    else
+      return {q[0].data(), q[1].data(), q[2].data(), nullptr, nullptr};
   }
-  void restore(Particles<Real>& p) const {
-    p.ux = ux;
-    p.uy = uy;
-    p.theta = theta;
+  template <class Columns>
+  void save(const Columns& p) {
+    const auto from = state_columns(p);
+    for (std::size_t d = 0; d < q.size(); ++d) q[d] = *from[d];
+  }
+  template <class Columns>
+  void restore(Columns& p) const {
+    const auto to = state_columns(p);
+    for (std::size_t d = 0; d < q.size(); ++d) *to[d] = q[d];
   }
 };
 
-// load_scale x external + internal force (and torque) on the free dofs.
-template <class Real>
-Eigen::VectorXd residual_vector(const Body<Real>& body, const DofMap& dofs, double load_scale) {
+// load_scale x external + internal force (and torque) on the free unknowns.
+template <class Real, int Dimension>
+Eigen::VectorXd residual_vector(const Body<Real, Dimension>& body, const DofMap<Dimension>& dofs,
+                                double load_scale) {
   const auto& p = body.particles;
+  const auto f = force_columns(p);
+  const Column<Real>* load[3] = {&p.load_x, &p.load_y, nullptr};
+  if constexpr (Dimension == 3) load[2] = &p.load_z;
   Eigen::VectorXd r(dofs.count);
-  for (std::size_t q = 0; q < body.size(); ++q) {
-    if (const int e = dofs.at(q, 0); e >= 0) r[e] = load_scale * p.load_x[q] + p.fx[q];
-    if (const int e = dofs.at(q, 1); e >= 0) r[e] = load_scale * p.load_y[q] + p.fy[q];
-    if (const int e = dofs.at(q, 2); e >= 0) r[e] = p.torque[q];
-  }
+  for (std::size_t q = 0; q < body.size(); ++q)
+    for (int d = 0; d < dofs.dofs; ++d)
+      if (const int e = dofs.at(q, d); e >= 0)
+        r[e] = d < Dimension ? load_scale * (*load[d])[q] + (*f[std::size_t(d)])[q]
+                             : double((*f[std::size_t(d)])[q]);
   return r;
 }
 
-// out = scale x the internal force (and torque) of a ForceOperator's evaluation on the free dofs,
-// into out's own storage.
-template <class Real>
-void internal_force_into(const ForceOperator<Real>& p, const DofMap& dofs, double scale,
+// out = scale x the internal force (and torque) of a ForceOperator's evaluation on the free
+// unknowns, into out's own storage.
+template <class Real, int Dimension>
+void internal_force_into(const ForceOperator<Real, Dimension>& p, const DofMap<Dimension>& dofs, double scale,
                          Eigen::VectorXd& out) {
   out.resize(dofs.count);
+  const auto f = force_columns(p);
   for_each_chunk(p.body().size(), [&](std::size_t begin, std::size_t end) {
-    for (std::size_t q = begin; q < end; ++q) {
-      if (const int e = dofs.at(q, 0); e >= 0) out[e] = scale * p.fx[q];
-      if (const int e = dofs.at(q, 1); e >= 0) out[e] = scale * p.fy[q];
-      if (const int e = dofs.at(q, 2); e >= 0) out[e] = scale * p.torque[q];
-    }
+    for (std::size_t q = begin; q < end; ++q)
+      for (int d = 0; d < dofs.dofs; ++d)
+        if (const int e = dofs.at(q, d); e >= 0) out[e] = scale * (*f[std::size_t(d)])[q];
   });
 }
 
-// state = from + alpha dq on the free dofs, from elsewhere; of a body's particles or of a
+// out += scale x the internal force (and torque) of a ForceOperator's evaluation on the free
+// unknowns.
+template <class Real, int Dimension>
+void add_internal_force(const ForceOperator<Real, Dimension>& p, const DofMap<Dimension>& dofs, double scale,
+                        Eigen::VectorXd& out) {
+  const auto f = force_columns(p);
+  for_each_chunk(p.body().size(), [&](std::size_t begin, std::size_t end) {
+    for (std::size_t q = begin; q < end; ++q)
+      for (int d = 0; d < dofs.dofs; ++d)
+        if (const int e = dofs.at(q, d); e >= 0) out[e] += scale * double((*f[std::size_t(d)])[q]);
+  });
+}
+
+// The Newton norm of a vector over the free unknowns, torques divided by l0: residual_norm
+// (engine/model/residual.h) of the residual the vector holds, to the bit.
+template <class Real, int Dimension>
+double newton_norm(const Body<Real, Dimension>& body, const DofMap<Dimension>& dofs,
+                   const Eigen::VectorXd& v) {
+  const double inv_l0 = 1 / body.spacing();
+  return std::sqrt(deterministic_sum(body.size(), [&](std::size_t q) {
+    double s = 0;
+    for (int d = 0; d < dofs.dofs; ++d)
+      if (const int e = dofs.at(q, d); e >= 0) {
+        const double x = d < Dimension ? v[e] : v[e] * inv_l0;
+        s += x * x;
+      }
+    return s;
+  }));
+}
+
+// state = from + alpha dq on the free unknowns, from elsewhere; of a body's particles or of a
 // ForceOperator.
-template <class Columns, class Real>
-void set_state(Columns& p, const DofMap& dofs, const SavedState<Real>& from, const Eigen::VectorXd& dq,
-               double alpha) {
-  for_each_chunk(from.ux.size(), [&](std::size_t begin, std::size_t end) {
-    for (std::size_t q = begin; q < end; ++q) {
-      const int ex = dofs.at(q, 0), ey = dofs.at(q, 1), et = dofs.at(q, 2);
-      p.ux[q] = Real(from.ux[q] + (ex >= 0 ? alpha * dq[ex] : 0.0));
-      p.uy[q] = Real(from.uy[q] + (ey >= 0 ? alpha * dq[ey] : 0.0));
-      p.theta[q] = Real(from.theta[q] + (et >= 0 ? alpha * dq[et] : 0.0));
-    }
+template <class Columns, class Real, int Dimension>
+void set_state(Columns& p, const DofMap<Dimension>& dofs, const SavedState<Real, Dimension>& from,
+               const Eigen::VectorXd& dq, double alpha) {
+  const auto to = state_columns(p);
+  for_each_chunk(from.q[0].size(), [&](std::size_t begin, std::size_t end) {
+    for (std::size_t q = begin; q < end; ++q)
+      for (int d = 0; d < dofs.dofs; ++d) {
+        const int e = dofs.at(q, d);
+        (*to[std::size_t(d)])[q] = Real(from.q[std::size_t(d)][q] + (e >= 0 ? alpha * dq[e] : 0.0));
+      }
   });
 }
 
 // |dq| with rotations scaled by l0, so that every component is a length; and the largest such
 // component.
-template <class Real>
-double scaled_norm(const Body<Real>& body, const DofMap& dofs, const Eigen::VectorXd& dq,
-                   bool max_norm = false) {
+template <class Real, int Dimension>
+double scaled_norm(const Body<Real, Dimension>& body, const DofMap<Dimension>& dofs,
+                   const Eigen::VectorXd& dq, bool max_norm = false) {
   double sum = 0, largest = 0;
   for (std::size_t q = 0; q < body.size(); ++q)
-    for (int dof = 0; dof < 3; ++dof)
+    for (int dof = 0; dof < dofs.dofs; ++dof)
       if (const int e = dofs.at(q, dof); e >= 0) {
-        const double v = dof < 2 ? dq[e] : dq[e] * body.spacing();
+        const double v = dof < Dimension ? dq[e] : dq[e] * body.spacing();
         sum += v * v;
         largest = std::max(largest, std::abs(v));
       }
   return max_norm ? largest : std::sqrt(sum);
 }
 
-// The largest free component of the state (ux, uy, theta l0), the norm of scaled_norm.
-template <class Real>
-double state_max_norm(const Body<Real>& body, const DofMap& dofs) {
-  const auto& p = body.particles;
+// The largest free component of the state (displacement, rotation x l0), the norm of scaled_norm.
+template <class Real, int Dimension>
+double state_max_norm(const Body<Real, Dimension>& body, const DofMap<Dimension>& dofs) {
+  const auto q = state_columns(body.particles);
   double largest = 0;
-  for (std::size_t q = 0; q < body.size(); ++q) {
-    if (dofs.at(q, 0) >= 0) largest = std::max(largest, std::abs(double(p.ux[q])));
-    if (dofs.at(q, 1) >= 0) largest = std::max(largest, std::abs(double(p.uy[q])));
-    if (dofs.at(q, 2) >= 0) largest = std::max(largest, std::abs(double(p.theta[q]) * body.spacing()));
-  }
+  for (std::size_t p = 0; p < body.size(); ++p)
+    for (int d = 0; d < dofs.dofs; ++d)
+      if (dofs.at(p, d) >= 0) {
+        const double v = double((*q[std::size_t(d)])[p]);
+        largest = std::max(largest, std::abs(d < Dimension ? v : v * body.spacing()));
+      }
   return largest;
 }
 

@@ -3,79 +3,62 @@
 #include <chrono>
 #include <cmath>
 
-#include "engine/model/conditions_3d.h"
-#include "engine/model/force_evaluator_3d.h"
+#include "engine/model/conditions.h"
+#include "engine/model/force_evaluator.h"
 #include "engine/solve/frequencies.h"
-#include "engine/solve/frequencies_3d.h"
 #include "engine/solve/solver_keys.h"
 #include "engine/solve/time_integration.h"
-#include "engine/solve/time_integration_3d.h"
 
 namespace mpstopo {
 namespace {
 
-// What the run below does differently on the two lattices.
-template <class Real>
-std::array<double, 3> displacement_of(const Body<Real>& body, const ProbeSelection& probe) {
+// A probe's mean displacement as three components (z = 0 on the square lattice).
+template <class Real, int Dimension>
+std::array<double, 3> displacement_of(const Body<Real, Dimension>& body, const ProbeSelection& probe) {
   const auto d = probe_displacement(body, probe);
-  return {d[0], d[1], 0};
-}
-template <class Real>
-std::array<double, 3> displacement_of(const Body3<Real>& body, const ProbeSelection& probe) {
-  return mean_displacement(body, probe.particles);
+  if constexpr (Dimension == 3)
+    return d;
+  else
+    return {d[0], d[1], 0};
 }
 
-template <class Real>
-bool state_finite(const Body<Real>& body) {
+template <class Real, int Dimension>
+bool state_finite(const Body<Real, Dimension>& body) {
   const auto& p = body.particles;
   bool ok = true;
-  for (std::size_t q = 0; q < body.size() && ok; ++q)
-    ok = std::isfinite(p.ux[q]) && std::isfinite(p.uy[q]) && std::isfinite(p.theta[q]);
-  return ok;
-}
-template <class Real>
-bool state_finite(const Body3<Real>& body) {
-  const auto& p = body.particles;
-  bool ok = true;
-  for (std::size_t q = 0; q < body.size() && ok; ++q)
-    ok = std::isfinite(p.ux[q]) && std::isfinite(p.uy[q]) && std::isfinite(p.uz[q]) &&
-         std::isfinite(p.qw[q]) && std::isfinite(p.tx[q]) && std::isfinite(p.ty[q]) && std::isfinite(p.tz[q]);
+  for (std::size_t q = 0; q < body.size() && ok; ++q) {
+    if constexpr (Dimension == 3)
+      ok = std::isfinite(p.ux[q]) && std::isfinite(p.uy[q]) && std::isfinite(p.uz[q]) &&
+           std::isfinite(p.qw[q]) && std::isfinite(p.tx[q]) && std::isfinite(p.ty[q]) &&
+           std::isfinite(p.tz[q]);
+    else
+      ok = std::isfinite(p.ux[q]) && std::isfinite(p.uy[q]) && std::isfinite(p.theta[q]);
+  }
   return ok;
 }
 
-template <class Real>
-void step_once(Body<Real>& body, const DynamicSettings& s, const StepSettings& step) {
-  evaluate_forces(body, s.kinematics, s.kernel);
-  integrate_step(body, step);
+// The rotation a run integrates, from and back to the state's columns: under finite kinematics
+// on the cubic lattice, the quaternions.
+template <class Real, int Dimension>
+void begin_rotations(Body<Real, Dimension>& body, const DynamicSettings& s) {
+  if constexpr (Dimension == 3)
+    if (s.kinematics == Kinematics::finite) evaluate_quaternions(body.particles, s.kernel);
 }
-template <class Real>
-void step_once(Body3<Real>& body, const DynamicSettings& s, const StepSettings& step) {
-  evaluate_forces(body, s.kinematics, s.kernel);
-  integrate_step(body, step, s.kinematics);
-}
-
-// The rotation a run integrates, from and back to the state's columns (finite kinematics in 3D:
-// the quaternions).
-template <class Real>
-void begin_rotations(Body<Real>&, const DynamicSettings&) {}
-template <class Real>
-void end_rotations(Body<Real>&, const DynamicSettings&) {}
-template <class Real>
-void begin_rotations(Body3<Real>& body, const DynamicSettings& s) {
-  if (s.kinematics == Kinematics::finite) evaluate_quaternions(body.particles, s.kernel);
-}
-template <class Real>
-void end_rotations(Body3<Real>& body, const DynamicSettings& s) {
-  if (s.kinematics == Kinematics::finite) rotation_vectors_from_quaternions(body.particles);
+template <class Real, int Dimension>
+void end_rotations(Body<Real, Dimension>& body, const DynamicSettings& s) {
+  if constexpr (Dimension == 3)
+    if (s.kinematics == Kinematics::finite) rotation_vectors_from_quaternions(body.particles);
 }
 
-template <class Bodies>
-DynamicResult run_dynamic(Bodies& body, const DynamicSettings& s, const std::vector<ProbeSelection>& probes,
-                          int components) {
+}  // namespace
+
+template <class Real, int Dimension>
+DynamicResult solve_dynamic(Body<Real, Dimension>& body, const DynamicSettings& s,
+                            const std::vector<ProbeSelection>& probes) {
   validate(s);
   const auto start = std::chrono::steady_clock::now();
   DynamicResult result;
-  result.history.components = components;
+  result.history.components = Dimension;
   const FrequencyEstimate high = highest_frequency(body);
   result.highest_frequency = high.omega;
   result.stability_limit = stability_limit(high);
@@ -123,7 +106,8 @@ DynamicResult run_dynamic(Bodies& body, const DynamicSettings& s, const std::vec
     const StepSettings step{last_partial ? rest / double(steps) : dt, result.damping_coefficient, 1.0,
                             s.kernel};
     for (long long n = 0; n < steps; ++n) {
-      step_once(body, s, step);
+      evaluate_forces(body, s.kinematics, s.kernel);
+      integrate_step(body, step, s.kinematics);
       ++result.steps;
     }
     const double t = last_partial ? s.end_time : double(k) * s.output_interval;
@@ -146,27 +130,13 @@ DynamicResult run_dynamic(Bodies& body, const DynamicSettings& s, const std::vec
   return result;
 }
 
-}  // namespace
-
-template <class Real>
-DynamicResult solve_dynamic(Body<Real>& body, const DynamicSettings& s,
-                            const std::vector<ProbeSelection>& probes) {
-  return run_dynamic(body, s, probes, 2);
-}
-
-template <class Real>
-DynamicResult solve_dynamic(Body3<Real>& body, const DynamicSettings& s,
-                            const std::vector<ProbeSelection>& probes) {
-  return run_dynamic(body, s, probes, 3);
-}
-
-template DynamicResult solve_dynamic(Body<float>&, const DynamicSettings&,
+template DynamicResult solve_dynamic(Body<float, 2>&, const DynamicSettings&,
                                      const std::vector<ProbeSelection>&);
-template DynamicResult solve_dynamic(Body<double>&, const DynamicSettings&,
+template DynamicResult solve_dynamic(Body<double, 2>&, const DynamicSettings&,
                                      const std::vector<ProbeSelection>&);
-template DynamicResult solve_dynamic(Body3<float>&, const DynamicSettings&,
+template DynamicResult solve_dynamic(Body<float, 3>&, const DynamicSettings&,
                                      const std::vector<ProbeSelection>&);
-template DynamicResult solve_dynamic(Body3<double>&, const DynamicSettings&,
+template DynamicResult solve_dynamic(Body<double, 3>&, const DynamicSettings&,
                                      const std::vector<ProbeSelection>&);
 
 }  // namespace mpstopo

@@ -14,7 +14,6 @@
 #include <vector>
 
 #include "engine/model/body.h"
-#include "engine/model/body_3d.h"
 #include "engine/model/force_evaluator.h"
 #include "engine/model/probe.h"
 
@@ -55,14 +54,10 @@ struct DynamicResult {
   ProbeHistory history;
 };
 
-template <class Real>
-DynamicResult solve_dynamic(Body<Real>& body, const DynamicSettings& settings,
-                            const std::vector<ProbeSelection>& probes);
-
-// The same on the cubic lattice. Finite kinematics integrates the particles' quaternions (taken from
-// the rotation vectors at the start) and leaves the rotation vectors of the end state.
-template <class Real>
-DynamicResult solve_dynamic(Body3<Real>& body, const DynamicSettings& settings,
+// On the cubic lattice, finite kinematics integrates the particles' quaternions (taken from the
+// rotation vectors at the start) and leaves the rotation vectors of the end state.
+template <class Real, int Dimension>
+DynamicResult solve_dynamic(Body<Real, Dimension>& body, const DynamicSettings& settings,
                             const std::vector<ProbeSelection>& probes);
 
 }  // namespace mpstopo

@@ -1,5 +1,6 @@
 // Natural frequencies of a body's linearised (small kinematics) model about the reference
-// configuration, K q = omega^2 M q with M = diag(m, m, I) over the free dofs.
+// configuration, K q = omega^2 M q with M = diag(m, m, I) over the free dofs (diag(m, m, m, I, I,
+// I) on the cubic lattice).
 //
 // - highest_frequency: sets the stable time step of symplectic Euler, dt < 2 / omega_max
 //   (docs/MODEL.md section 3). Found by power iteration on M^-1 K with the force kernel itself, so it
@@ -19,18 +20,18 @@ struct FrequencyEstimate {
   int iterations = 0;
 };
 
-template <class Real>
-FrequencyEstimate highest_frequency(const Body<Real>& body, int iterations = 60);
+template <class Real, int Dimension>
+FrequencyEstimate highest_frequency(const Body<Real, Dimension>& body, int iterations = 60);
 
 // omega = 0 if the body has no supports that stop rigid motion.
-template <class Real>
-FrequencyEstimate lowest_frequency(const Body<Real>& body, double relative_tolerance = 1e-10,
+template <class Real, int Dimension>
+FrequencyEstimate lowest_frequency(const Body<Real, Dimension>& body, double relative_tolerance = 1e-10,
                                    int max_iterations = 200);
 
 // The stability limit 2 / omega_max with a margin for the power iteration, which approaches
 // omega_max from below: the returned limit is 2 / (1.02 omega_estimate).
-template <class Real>
-double stable_time_step(const Body<Real>& body);
+template <class Real, int Dimension>
+double stable_time_step(const Body<Real, Dimension>& body);
 
 // The same from an estimate already made.
 double stability_limit(const FrequencyEstimate& highest);

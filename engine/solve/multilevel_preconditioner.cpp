@@ -43,7 +43,7 @@ struct ProbeColours {
 };
 
 template <class Real>
-ProbeColours probe_colours(const Body<Real>& body, int block, const std::vector<std::int32_t>& aggregate,
+ProbeColours probe_colours(const Body<Real, 2>& body, int block, const std::vector<std::int32_t>& aggregate,
                            const AggregateNodes& nodes, const std::vector<std::uint32_t>& member_start,
                            const std::vector<std::uint32_t>& members) {
   const auto& p = body.particles;
@@ -115,7 +115,7 @@ struct LinearBond {
 };
 
 template <class Real>
-LinearBond<Real> linear_bond(const Body<Real>& body, int k, std::size_t i) {
+LinearBond<Real> linear_bond(const Body<Real, 2>& body, int k, std::size_t i) {
   const auto& c = body.slots()[std::size_t(k)];
   const double inv2 = double(c.inv_len0_2);
   return {double(c.r0x), double(c.r0y),
@@ -128,7 +128,7 @@ LinearBond<Real> linear_bond(const Body<Real>& body, int k, std::size_t i) {
 // own sig_m's and its neighbours' dependence on u_i (every term of K_ii; the probes of an earlier
 // version took 51 force evaluations for what is one pass over the bonds).
 template <class Real, class Sink>
-void linear_diagonal_blocks(const Body<Real>& body, Sink&& sink) {
+void linear_diagonal_blocks(const Body<Real, 2>& body, Sink&& sink) {
   const auto& bonds = body.bonds;
   for_each_chunk(body.size(), [&](std::size_t begin, std::size_t end) {
     for (std::size_t i = begin; i < end; ++i) {
@@ -185,7 +185,7 @@ struct CoarseRow {
 // a fixed dof.
 struct ModeRows {
   double x[3], y[3], t[3];
-  ModeRows(const DofMap& dofs, std::size_t q, double arm_x, double arm_y) {
+  ModeRows(const DofMap<2>& dofs, std::size_t q, double arm_x, double arm_y) {
     const double fx = dofs.at(q, 0) >= 0, fy = dofs.at(q, 1) >= 0, ft = dofs.at(q, 2) >= 0;
     x[0] = fx, x[1] = 0, x[2] = -arm_y * fx;
     y[0] = 0, y[1] = fy, y[2] = arm_x * fy;
@@ -194,7 +194,7 @@ struct ModeRows {
 };
 
 template <class Real>
-std::vector<CoarseRow> linear_coarse_rows(const Body<Real>& body, const DofMap& dofs,
+std::vector<CoarseRow> linear_coarse_rows(const Body<Real, 2>& body, const DofMap<2>& dofs,
                                           const std::vector<std::int32_t>& aggregate,
                                           const std::vector<std::uint32_t>& member_start,
                                           const std::vector<std::uint32_t>& members,
@@ -301,7 +301,7 @@ std::vector<CoarseRow> linear_coarse_rows(const Body<Real>& body, const DofMap& 
 
 // A = P^T K P by probing K's products (the header): the coarse rows of every aggregate.
 template <class Real, class Mode>
-std::vector<CoarseRow> probed_coarse_rows(const Body<Real>& body, const DofMap& dofs, int block,
+std::vector<CoarseRow> probed_coarse_rows(const Body<Real, 2>& body, const DofMap<2>& dofs, int block,
                                           const std::vector<std::int32_t>& aggregate,
                                           const AggregateNodes& nodes,
                                           const std::vector<std::uint32_t>& member_start,
@@ -344,9 +344,9 @@ std::vector<CoarseRow> probed_coarse_rows(const Body<Real>& body, const DofMap& 
 }  // namespace
 
 template <class Real>
-std::vector<float> inverted_diagonal_blocks(ForceOperator<Real>& work, Kinematics kinematics,
-                                            const DofMap& dofs, const kernels::StateView<Real>* state) {
-  const Body<Real>& body = work.body();
+std::vector<float> inverted_diagonal_blocks(ForceOperator<Real, 2>& work, Kinematics kinematics,
+                                            const DofMap<2>& dofs, const kernels::StateView<Real>* state) {
+  const Body<Real, 2>& body = work.body();
   std::vector<float> out(9 * body.size(), 0.0f);
   const auto invert = [&](std::size_t q, const double* block) {
     Eigen::Matrix3d b = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(block);
@@ -367,7 +367,7 @@ std::vector<float> inverted_diagonal_blocks(ForceOperator<Real>& work, Kinematic
   return out;
 }
 
-void apply_block_jacobi(const std::vector<float>& blocks, const DofMap& dofs, const Eigen::VectorXd& v,
+void apply_block_jacobi(const std::vector<float>& blocks, const DofMap<2>& dofs, const Eigen::VectorXd& v,
                         Eigen::VectorXd& out) {
   out.resize(v.size());
   for_each_chunk(dofs.equation.size() / 3, [&](std::size_t begin, std::size_t end) {
@@ -384,7 +384,7 @@ void apply_block_jacobi(const std::vector<float>& blocks, const DofMap& dofs, co
 }
 
 template <class Real>
-bool MultilevelPreconditioner::build(const Body<Real>& body, const DofMap& dofs, int block,
+bool MultilevelPreconditioner::build(const Body<Real, 2>& body, const DofMap<2>& dofs, int block,
                                      std::vector<float> jacobi, const LinearOperator& stiffness,
                                      bool symmetric,
                                      const std::type_identity_t<kernels::StateView<Real>>* deformed,
@@ -533,15 +533,15 @@ void MultilevelPreconditioner::apply(const Eigen::VectorXd& r, Eigen::VectorXd& 
   });
 }
 
-template bool MultilevelPreconditioner::build(const Body<float>&, const DofMap&, int, std::vector<float>,
-                                              const LinearOperator&, bool, const kernels::StateView<float>*,
-                                              const HierarchySettings&);
-template bool MultilevelPreconditioner::build(const Body<double>&, const DofMap&, int, std::vector<float>,
-                                              const LinearOperator&, bool, const kernels::StateView<double>*,
-                                              const HierarchySettings&);
-template std::vector<float> inverted_diagonal_blocks(ForceOperator<float>&, Kinematics, const DofMap&,
+template bool MultilevelPreconditioner::build(const Body<float, 2>&, const DofMap<2>&, int,
+                                              std::vector<float>, const LinearOperator&, bool,
+                                              const kernels::StateView<float>*, const HierarchySettings&);
+template bool MultilevelPreconditioner::build(const Body<double, 2>&, const DofMap<2>&, int,
+                                              std::vector<float>, const LinearOperator&, bool,
+                                              const kernels::StateView<double>*, const HierarchySettings&);
+template std::vector<float> inverted_diagonal_blocks(ForceOperator<float, 2>&, Kinematics, const DofMap<2>&,
                                                      const kernels::StateView<float>*);
-template std::vector<float> inverted_diagonal_blocks(ForceOperator<double>&, Kinematics, const DofMap&,
+template std::vector<float> inverted_diagonal_blocks(ForceOperator<double, 2>&, Kinematics, const DofMap<2>&,
                                                      const kernels::StateView<double>*);
 
 }  // namespace mpstopo

@@ -45,7 +45,7 @@ class MultilevelPreconditioner {
   // rigid modes then turn about its positions), or null for the linear stiffness of the
   // reference. False if the coarse matrix is singular.
   template <class Real>
-  bool build(const Body<Real>& body, const DofMap& dofs, int block, std::vector<float> jacobi,
+  bool build(const Body<Real, 2>& body, const DofMap<2>& dofs, int block, std::vector<float> jacobi,
              const LinearOperator& stiffness, bool symmetric,
              const std::type_identity_t<kernels::StateView<Real>>* deformed,
              const HierarchySettings& hierarchy = {});
@@ -56,7 +56,7 @@ class MultilevelPreconditioner {
   const AggregationHierarchy& hierarchy() const { return coarse_; }
 
  private:
-  const DofMap* dofs_ = nullptr;
+  const DofMap<2>* dofs_ = nullptr;
   std::vector<float> jacobi_;                          // inverted diagonal blocks, 9 per particle
   std::vector<std::int32_t> aggregate_;                // per particle
   std::vector<std::uint32_t> member_start_, members_;  // each aggregate's particles, ascending
@@ -73,12 +73,12 @@ class MultilevelPreconditioner {
 // products); for finite kinematics they come from the tangent's bond-by-bond derivatives
 // (engine/model/tangent.h) about `state`, or the body's own state if null. The body is only read.
 template <class Real>
-std::vector<float> inverted_diagonal_blocks(ForceOperator<Real>& work, Kinematics kinematics,
-                                            const DofMap& dofs,
+std::vector<float> inverted_diagonal_blocks(ForceOperator<Real, 2>& work, Kinematics kinematics,
+                                            const DofMap<2>& dofs,
                                             const kernels::StateView<Real>* state = nullptr);
 
 // out = D^-1 v with the blocks above.
-void apply_block_jacobi(const std::vector<float>& blocks, const DofMap& dofs, const Eigen::VectorXd& v,
+void apply_block_jacobi(const std::vector<float>& blocks, const DofMap<2>& dofs, const Eigen::VectorXd& v,
                         Eigen::VectorXd& out);
 
 }  // namespace mpstopo

@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 
+#include "engine/model/tangent_3d.h"
 #include "engine/solve/krylov.h"
 
 namespace mpstopo {
@@ -34,8 +35,8 @@ constexpr int direct_below_dofs = 3000;
 }  // namespace
 
 template <class Real>
-NewtonStep<Real>::NewtonStep(const Body<Real>& body, Kinematics kinematics, LinearSolver choice,
-                             KernelPath kernel, const DofMap& dofs)
+NewtonStep<Real, 2>::NewtonStep(const Body<Real, 2>& body, Kinematics kinematics, LinearSolver choice,
+                                KernelPath kernel, const DofMap<2>& dofs)
     : body_(body), work_(body), kinematics_(kinematics), kernel_(kernel), dofs_(dofs) {
   if (choice == LinearSolver::direct)
     mode_ = Mode::direct;
@@ -50,12 +51,12 @@ NewtonStep<Real>::NewtonStep(const Body<Real>& body, Kinematics kinematics, Line
 }
 
 template <class Real>
-const kernels::StateView<Real>* NewtonStep<Real>::iterate() const {
+const kernels::StateView<Real>* NewtonStep<Real, 2>::iterate() const {
   return kinematics_ == Kinematics::finite ? &base_view_ : nullptr;
 }
 
 template <class Real>
-bool NewtonStep<Real>::factor_direct(std::string& failure) {
+bool NewtonStep<Real, 2>::factor_direct(std::string& failure) {
   if (!direct_.factor(assemble_tangent(body_, kinematics_, dofs_, iterate()),
                       kinematics_ == Kinematics::small)) {
     failure = "the tangent stiffness is singular: a mechanism, a part that can move without resistance";
@@ -85,7 +86,7 @@ class ScopeTimer {
 }  // namespace
 
 template <class Real>
-bool NewtonStep<Real>::prepare(std::string& failure) {
+bool NewtonStep<Real, 2>::prepare(std::string& failure) {
   const ScopeTimer timer(setup_seconds_);
   // The finite-difference products need the iterate; the small model is linear and does not.
   if (kinematics_ == Kinematics::finite) {
@@ -118,7 +119,7 @@ bool NewtonStep<Real>::prepare(std::string& failure) {
 }
 
 template <class Real>
-bool NewtonStep<Real>::build_multilevel_linear() {
+bool NewtonStep<Real, 2>::build_multilevel_linear() {
   multilevel_stale_ = false;
   multilevel_baseline_ = -1;
   const LinearOperator k = [&](const Eigen::VectorXd& v, Eigen::VectorXd& out) { apply_linear(v, out); };
@@ -127,7 +128,7 @@ bool NewtonStep<Real>::build_multilevel_linear() {
 }
 
 template <class Real>
-bool NewtonStep<Real>::build_multilevel_at_iterate() {
+bool NewtonStep<Real, 2>::build_multilevel_at_iterate() {
   multilevel_stale_ = false;
   multilevel_baseline_ = -1;
   if (kinematics_ != Kinematics::finite) return false;
@@ -139,7 +140,7 @@ bool NewtonStep<Real>::build_multilevel_at_iterate() {
 }
 
 template <class Real>
-void NewtonStep<Real>::apply_linear(const Eigen::VectorXd& v, Eigen::VectorXd& out) {
+void NewtonStep<Real, 2>::apply_linear(const Eigen::VectorXd& v, Eigen::VectorXd& out) {
   // The small model is linear: K v = -F_int(v), exactly.
   for_each_chunk(body_.size(), [&](std::size_t begin, std::size_t end) {
     for (std::size_t q = begin; q < end; ++q) {
@@ -154,7 +155,7 @@ void NewtonStep<Real>::apply_linear(const Eigen::VectorXd& v, Eigen::VectorXd& o
 }
 
 template <class Real>
-void NewtonStep<Real>::apply_tangent(const Eigen::VectorXd& v, Eigen::VectorXd& out) {
+void NewtonStep<Real, 2>::apply_tangent(const Eigen::VectorXd& v, Eigen::VectorXd& out) {
   if (kinematics_ == Kinematics::small) {
     apply_linear(v, out);
     return;
@@ -181,7 +182,7 @@ void NewtonStep<Real>::apply_tangent(const Eigen::VectorXd& v, Eigen::VectorXd& 
 }
 
 template <class Real>
-void NewtonStep<Real>::apply_preconditioner(const Eigen::VectorXd& v, Eigen::VectorXd& out) const {
+void NewtonStep<Real, 2>::apply_preconditioner(const Eigen::VectorXd& v, Eigen::VectorXd& out) const {
   if (mode_ == Mode::krylov_multilevel)
     multilevel_.apply(v, out);
   else
@@ -189,7 +190,7 @@ void NewtonStep<Real>::apply_preconditioner(const Eigen::VectorXd& v, Eigen::Vec
 }
 
 template <class Real>
-bool NewtonStep<Real>::solve(Eigen::VectorXd rhs, Eigen::VectorXd& x, double target) {
+bool NewtonStep<Real, 2>::solve(Eigen::VectorXd rhs, Eigen::VectorXd& x, double target) {
   if (mode_ == Mode::direct || direct_ready_) return direct_.solve(rhs, x);
   const double rhs_norm = rhs.norm();
   const bool linear_cg = kinematics_ == Kinematics::small;
@@ -268,7 +269,219 @@ bool NewtonStep<Real>::solve(Eigen::VectorXd rhs, Eigen::VectorXd& x, double tar
   return factored && direct_.solve(rhs, x);
 }
 
-template class NewtonStep<float>;
-template class NewtonStep<double>;
+template class NewtonStep<float, 2>;
+template class NewtonStep<double, 2>;
+
+// The cubic lattice's step.
+
+namespace {
+
+// Under `auto`, the cubic lattice's factorisation up to this many free unknowns (small
+// kinematics; finite kinematics up to direct_below_unknowns_3d_finite), the matrix-free solves
+// above. Measured on the scenes of scenes/3d: the torsion bar's 19 000 unknowns took 2.9 s and
+// 0.64 GB directly, 0.2 s and 0.03 GB matrix-free; below 3 000 the factorisation is as quick.
+// Finite kinematics: its LU is quick below 30 000, where GMRES needs many iterations a step.
+constexpr int direct_below_unknowns_3d_small = 3000;
+constexpr int direct_below_unknowns_3d_finite = 30000;
+
+}  // namespace
+
+template <class Real>
+NewtonStep<Real, 3>::NewtonStep(const Body<Real, 3>& body, Kinematics kinematics, LinearSolver choice,
+                                KernelPath kernel, const DofMap<3>& dofs)
+    : body_(body), dofs_(dofs), kinematics_(kinematics), kernel_(kernel) {
+  // The matrix-free products need double precision: in float they would floor the Krylov
+  // residual near float's resolution (and the finite differences lose their digits); the
+  // assembled tangent then.
+  const Method iterative = std::is_same_v<Real, double> ? Method::matrix_free : Method::assembled_krylov;
+  const int direct_limit =
+      kinematics == Kinematics::small ? direct_below_unknowns_3d_small : direct_below_unknowns_3d_finite;
+  if (choice == LinearSolver::direct || (choice == LinearSolver::automatic && dofs.count <= direct_limit))
+    method_ = Method::direct;
+  else
+    method_ = iterative;
+  // The work columns of the matrix-free products, only for the solves that use them.
+  if (method_ == Method::matrix_free) work_.emplace(body);
+  same_particle_.assign(std::size_t(dofs.count), 0);
+  for (std::size_t e = 0; e < dofs.equation.size(); ++e)
+    if (dofs.equation[e] >= 0) same_particle_[std::size_t(dofs.equation[e])] = int(e / 6);
+}
+
+// Aggregates of 4^3 cells, 5^3 where that would give a coarse matrix of more than 30 000
+// unknowns, which is factorised up to 30 000 and inverted by a V-cycle above
+// (engine/solve/two_level_3d.h; the sizes measured in docs/SCALING.md).
+template <class Real>
+int NewtonStep<Real, 3>::block() const {
+  return 6.0 * double(body_.size()) / 64.0 > 30000 ? 5 : 4;
+}
+
+template <class Real>
+void NewtonStep<Real, 3>::apply_linear(const Eigen::VectorXd& v, Eigen::VectorXd& out) {
+  ForceOperator<Real, 3>& w = *work_;
+  const auto to = state_columns(w);
+  for_each_chunk(body_.size(), [&](std::size_t begin, std::size_t end) {
+    for (std::size_t q = begin; q < end; ++q)
+      for (int d = 0; d < 6; ++d) {
+        const int e = dofs_.at(q, d);
+        (*to[std::size_t(d)])[q] = Real(e >= 0 ? v[e] : 0.0);
+      }
+  });
+  w.evaluate(Kinematics::small, kernel_);
+  out.setZero(dofs_.count);
+  add_internal_force(w, dofs_, -1.0, out);
+}
+
+// K v at the prepared iterate under finite kinematics, by central differences of the kernel's
+// forces, -(F(q + h v) - F(q - h v)) / 2h: the tangent without assembling it. h moves the largest
+// unknown of v by 1e-6 l0 (a rotation by 1e-6 rad): the truncation error (h^2) and the
+// cancellation (1e-16 |F| / h) are both far below the Krylov tolerance. The products are the
+// tangent's about the prepared iterate, as a factorisation of it would be, whatever the body's
+// state when they are taken: the natural monotonicity test's simplified steps are then
+// J(x_k)^-1 F(x_trial), as with the direct solve. (Taken about the trial state instead, the test
+// rejected steps the direct solve's accepted: a cantilever at PL^2/EI = 3 took 125 Newton
+// iterations over 15 load steps where it now takes 17 in one.)
+template <class Real>
+void NewtonStep<Real, 3>::apply_tangent(const Eigen::VectorXd& v, Eigen::VectorXd& out) {
+  if (kinematics_ == Kinematics::small) return apply_linear(v, out);
+  out.setZero(dofs_.count);
+  const double largest = scaled_norm(body_, dofs_, v, true);
+  if (!(largest > 0)) return;
+  const double h = 1e-6 * body_.spacing() / largest;
+  ForceOperator<Real, 3>& w = *work_;
+  set_state(w, dofs_, base_, v, h);
+  w.evaluate(Kinematics::finite, kernel_);
+  add_internal_force(w, dofs_, -0.5 / h, out);
+  set_state(w, dofs_, base_, v, -h);
+  w.evaluate(Kinematics::finite, kernel_);
+  add_internal_force(w, dofs_, 0.5 / h, out);
+}
+
+template <class Real>
+bool NewtonStep<Real, 3>::prepare(std::string& failure) {
+  const ScopeTimer timer(setup_seconds_);
+  inner_pending_ = true;
+  if (method_ == Method::matrix_free) {
+    // The linear stiffness's preconditioner, once; under finite kinematics the tangent's
+    // products about this iterate, and the preconditioner rebuilt about it if solve() found the
+    // last one stale (a failed solve rebuilds at once).
+    ++iterate_;
+    if (kinematics_ == Kinematics::finite) {
+      base_.save(body_.particles);
+      if (stale_) rebuild_about_state();
+    }
+    if (!prepared_)
+      prepared_ =
+          two_level_.build(body_, dofs_, block(),
+                           [this](const Eigen::VectorXd& v, Eigen::VectorXd& out) { apply_linear(v, out); });
+    if (!prepared_)
+      failure = "the preconditioner's coarse matrix is singular (a part that can move without resistance)";
+    return prepared_;
+  }
+  // The linear model's tangent is constant: one factorisation serves every correction.
+  if (kinematics_ == Kinematics::small && factored_once_) return true;
+  kt_ = assemble_tangent(body_, kinematics_, dofs_);
+  if (method_ == Method::direct) {
+    factored_once_ = factor_.factor(kt_, kinematics_ == Kinematics::small);
+    if (!factored_once_)
+      failure =
+          "the tangent's factorisation failed (a part that can move without resistance, or a body too large "
+          "to factorise: linear_solver = \"auto\" solves those iteratively)";
+    return factored_once_;
+  }
+  // Block Jacobi: each particle's free diagonal block inverted (its equations are consecutive).
+  blocks_.clear();
+  const int n = int(kt_.rows());
+  for (int first = 0; first < n;) {
+    int size = 1;
+    while (first + size < n && size < 6 &&
+           same_particle_[std::size_t(first + size)] == same_particle_[std::size_t(first)])
+      ++size;
+    Eigen::MatrixXd b(size, size);
+    for (int r = 0; r < size; ++r)
+      for (int c = 0; c < size; ++c) b(r, c) = kt_.coeff(first + c, first + r);
+    blocks_.push_back({first, b.inverse()});
+    first += size;
+  }
+  factored_once_ = true;
+  return true;
+}
+
+template <class Real>
+bool NewtonStep<Real, 3>::solve(const Eigen::VectorXd& rhs, Eigen::VectorXd& x, double target) {
+  const bool linear = kinematics_ == Kinematics::small;
+  if (inner_pending_) {
+    // The Krylov tolerance: the linear model's one step must reach the target; an inexact Newton
+    // step (finite kinematics) need only reduce the residual by a forcing term between 1e-3 and
+    // 1e-2.
+    inner_pending_ = false;
+    const double r = newton_norm(body_, dofs_, rhs);
+    const double to_target = 0.1 * target / std::max(r, 1e-300);
+    inner_ = linear ? std::min(1e-2, to_target) : std::min(1e-2, std::max(1e-3, to_target));
+  }
+  if (method_ == Method::direct) return factor_.solve(rhs, x);
+  LinearOperator a, m;
+  if (method_ == Method::matrix_free) {
+    // Products of the tangent at the iterate (of the linear stiffness for small kinematics),
+    // preconditioned by the linear stiffness's two-level preconditioner, or the one rebuilt about
+    // an iterate.
+    a = [this](const Eigen::VectorXd& v, Eigen::VectorXd& out) { apply_tangent(v, out); };
+    m = [this](const Eigen::VectorXd& v, Eigen::VectorXd& out) {
+      (use_state_ ? at_state_ : two_level_).apply(v, out);
+    };
+  } else {
+    a = [this](const Eigen::VectorXd& v, Eigen::VectorXd& out) { out = kt_.transpose() * v; };
+    m = [this](const Eigen::VectorXd& v, Eigen::VectorXd& out) {
+      out.resize(v.size());
+      for (const auto& [first, inverse] : blocks_)
+        out.segment(first, inverse.rows()) = inverse * v.segment(first, inverse.rows());
+    };
+  }
+  KrylovSettings k;
+  k.relative_tolerance = inner_;
+  k.max_iterations = 20000;
+  k.stop = stop_;
+  x = Eigen::VectorXd::Zero(rhs.size());
+  KrylovResult result = linear ? conjugate_gradients(a, m, rhs, x, k) : gmres(a, m, rhs, x, k);
+  krylov_iterations_ += result.iterations;
+  // An inexact Newton step converges for any forcing term below one: a GMRES solve that stalls
+  // short of its tolerance but below 1e-2 is still taken (as on the square lattice).
+  const auto taken = [&] {
+    return (result.converged || (!linear && result.relative_residual <= 1e-2)) && x.allFinite();
+  };
+  if (method_ != Method::matrix_free || linear) return taken();
+  // Stale once a solve needs twice the iterations of the first one it served (and more than a
+  // handful): the next iterate rebuilds it.
+  if (baseline_ < 0) baseline_ = result.iterations;
+  if (result.iterations > std::max(30, 2 * baseline_)) stale_ = true;
+  if (taken() || result.stopped) return taken();
+  // The preconditioner of the reference (or of an earlier iterate) no longer serves a body that
+  // has turned far from it: once an iterate, rebuild it about the body's state and solve again.
+  const auto rebuilt = [&] {
+    const ScopeTimer timer(setup_seconds_);
+    return rebuild_about_state();
+  };
+  if (rebuilt_at_ != iterate_ && rebuilt()) {
+    x.setZero();
+    result = gmres(a, m, rhs, x, k);
+    krylov_iterations_ += result.iterations;
+    if (taken() || result.stopped) return taken();
+  }
+  return false;
+}
+
+template <class Real>
+bool NewtonStep<Real, 3>::rebuild_about_state() {
+  rebuilt_at_ = iterate_;
+  stale_ = false;
+  baseline_ = -1;
+  const bool built = at_state_.build(
+      body_, dofs_, block(),
+      [this](const Eigen::VectorXd& v, Eigen::VectorXd& out) { apply_tangent(v, out); }, 30000, {}, true);
+  use_state_ = use_state_ || built;
+  return built;
+}
+
+template class NewtonStep<float, 3>;
+template class NewtonStep<double, 3>;
 
 }  // namespace mpstopo

@@ -5,6 +5,7 @@
 #include <limits>
 #include <type_traits>
 
+#include "engine/model/force_evaluator.h"
 #include "engine/model/residual.h"
 #include "engine/model/support_check.h"
 #include "engine/solve/dof_vectors.h"
@@ -22,8 +23,9 @@ namespace {
 // whose displacements are right to 1e-7). Once a Newton correction is below a few ulps of the
 // state, float holds the state as well as it can: converged at working precision, with the
 // residual reported as it is. Always false in double.
-template <class Real>
-bool below_float_resolution(const Body<Real>& body, const DofMap& dofs, const Eigen::VectorXd& correction) {
+template <class Real, int Dimension>
+bool below_float_resolution(const Body<Real, Dimension>& body, const DofMap<Dimension>& dofs,
+                            const Eigen::VectorXd& correction) {
   if constexpr (std::is_same_v<Real, float>)
     return scaled_norm(body, dofs, correction, true) <=
            4 * std::numeric_limits<float>::epsilon() * state_max_norm(body, dofs);
@@ -39,39 +41,53 @@ struct ResidualShift {
   double scale = 0;
 };
 
-template <class Real>
-Eigen::VectorXd shifted_residual(const Body<Real>& body, const DofMap& dofs, double load_scale,
-                                 const ResidualShift& shift) {
+template <class Real, int Dimension>
+Eigen::VectorXd shifted_residual(const Body<Real, Dimension>& body, const DofMap<Dimension>& dofs,
+                                 double load_scale, const ResidualShift& shift) {
   Eigen::VectorXd r = residual_vector(body, dofs, load_scale);
   if (shift.vector) r -= shift.scale * *shift.vector;
   return r;
 }
 
-template <class Real>
-double shifted_residual_norm(const Body<Real>& body, const DofMap& dofs, double load_scale,
-                             const ResidualShift& shift) {
+template <class Real, int Dimension>
+double shifted_residual_norm(const Body<Real, Dimension>& body, const DofMap<Dimension>& dofs,
+                             double load_scale, const ResidualShift& shift) {
   if (!shift.vector) return residual_norm(body, load_scale);
   const Eigen::VectorXd r = shifted_residual(body, dofs, load_scale, shift);
   const double torque_weight = 1 / (body.spacing() * body.spacing());
   double sum = 0;
   for (std::size_t q = 0; q < body.size(); ++q)
-    for (int dof = 0; dof < 3; ++dof)
-      if (const int e = dofs.at(q, dof); e >= 0) sum += r[e] * r[e] * (dof < 2 ? 1.0 : torque_weight);
+    for (int dof = 0; dof < dofs.dofs; ++dof)
+      if (const int e = dofs.at(q, dof); e >= 0) sum += r[e] * r[e] * (dof < Dimension ? 1.0 : torque_weight);
   return std::sqrt(sum);
 }
 
-// Newton at one load factor from the current state. Returns true on convergence.
-template <class Real>
-bool newton_at(Body<Real>& body, const StaticSettings& s, const SolveBudget& budget, const DofMap& dofs,
-               NewtonStep<Real>& step, double load_scale, double target, int max_iterations,
-               long long& iterations, std::string& failure, bool& at_working_precision,
-               const ResidualShift& shift = {}) {
-  const bool linear = s.kinematics == Kinematics::small;
-  SavedState<Real> start;
+// The forces of the body's state: under finite kinematics on the cubic lattice from the
+// quaternions of its rotation vectors, which a static state does not carry (on the square lattice
+// evaluate_forces finds the half angles itself).
+template <class Real, int Dimension>
+void evaluate_state(Body<Real, Dimension>& body, const StaticSettings& s) {
+  if constexpr (Dimension == 3)
+    if (s.kinematics == Kinematics::finite) evaluate_quaternions(body.particles, s.kernel);
   evaluate_forces(body, s.kinematics, s.kernel);
+}
+
+// Newton at one load factor from the current state. Returns true on convergence.
+template <class Real, int Dimension>
+bool newton_at(Body<Real, Dimension>& body, const StaticSettings& s, const SolveBudget& budget,
+               const DofMap<Dimension>& dofs, NewtonStep<Real, Dimension>& step, double load_scale,
+               double target, int max_iterations, long long& iterations, std::string& failure,
+               bool& at_working_precision, const ResidualShift& shift = {}) {
+  const bool linear = s.kinematics == Kinematics::small;
+  SavedState<Real, Dimension> start;
+  evaluate_state(body, s);
   double r = shifted_residual_norm(body, dofs, load_scale, shift);
   for (int it = 0; it < max_iterations; ++it) {
     if (s.progress) s.progress({iterations, target > 0 ? r * s.tolerance / target : r, load_scale});
+    if (!std::isfinite(r)) {
+      failure = "the state became non-finite";
+      return false;
+    }
     if (r <= target) return true;
     if (iterations >= s.max_iterations) {
       failure = "reached max_iterations (" + std::to_string(s.max_iterations) + ")";
@@ -96,13 +112,11 @@ bool newton_at(Body<Real>& body, const StaticSettings& s, const SolveBudget& bud
     }
     // The linear model needs no line search: its state moves by dq in place.
     if (linear) {
-      auto& p = body.particles;
-      for (std::size_t q = 0; q < body.size(); ++q) {
-        if (const int e = dofs.at(q, 0); e >= 0) p.ux[q] += Real(dq[e]);
-        if (const int e = dofs.at(q, 1); e >= 0) p.uy[q] += Real(dq[e]);
-        if (const int e = dofs.at(q, 2); e >= 0) p.theta[q] += Real(dq[e]);
-      }
-      evaluate_forces(body, s.kinematics, s.kernel);
+      const auto q = state_columns(body.particles);
+      for (std::size_t p = 0; p < body.size(); ++p)
+        for (int d = 0; d < dofs.dofs; ++d)
+          if (const int e = dofs.at(p, d); e >= 0) (*q[std::size_t(d)])[p] += Real(dq[e]);
+      evaluate_state(body, s);
       r = shifted_residual_norm(body, dofs, load_scale, shift);
       continue;
     }
@@ -116,7 +130,7 @@ bool newton_at(Body<Real>& body, const StaticSettings& s, const SolveBudget& bud
     double alpha = 1;
     for (;;) {
       set_state(body.particles, dofs, start, dq, alpha);
-      evaluate_forces(body, s.kinematics, s.kernel);
+      evaluate_state(body, s);
       const double trial = shifted_residual_norm(body, dofs, load_scale, shift);
       bool accept = std::isfinite(trial);
       if (accept && !linear && trial > target) {
@@ -138,7 +152,7 @@ bool newton_at(Body<Real>& body, const StaticSettings& s, const SolveBudget& bud
       alpha *= 0.5;
       if (alpha < 1.0 / 64 || budget.exhausted()) {
         start.restore(body.particles);
-        evaluate_forces(body, s.kinematics, s.kernel);
+        evaluate_state(body, s);
         failure = budget.exhausted()
                       ? budget.reason()
                       : "Newton's steps do not converge (the natural monotonicity test failed)";
@@ -151,11 +165,11 @@ bool newton_at(Body<Real>& body, const StaticSettings& s, const SolveBudget& bud
   return false;
 }
 
-template <class Real>
-StaticResult newton(Body<Real>& body, const StaticSettings& s, const SolveBudget& budget) {
+template <class Real, int Dimension>
+StaticResult newton(Body<Real, Dimension>& body, const StaticSettings& s, const SolveBudget& budget) {
   StaticResult result;
-  const DofMap dofs = DofMap::of(body.particles);
-  NewtonStep<Real> step(body, s.kinematics, s.linear_solver, s.kernel, dofs);
+  const auto dofs = DofMap<Dimension>::of(body.particles);
+  NewtonStep<Real, Dimension> step(body, s.kinematics, s.linear_solver, s.kernel, dofs);
   step.set_stop([&budget] { return budget.exhausted(); });
   const double f_ext = load_norm(body);
   const int per_step = s.kinematics == Kinematics::small ? 4 : 25;
@@ -166,7 +180,7 @@ StaticResult newton(Body<Real>& body, const StaticSettings& s, const SolveBudget
                      result.iterations, failure, result.at_working_precision);
   };
   // The last accepted load increment's state (finite kinematics: saved once the increments start).
-  SavedState<Real> accepted, warm;
+  SavedState<Real, Dimension> accepted, warm;
   // From the state saved in `accepted`, the path parameter t from 0 to 1 in steps that grow by
   // half after a success and halve after a failure (from the last accepted state), down to
   // `smallest`; solve(t) solves at t. Returns whether t reached 1; `steps` counts the successes.
@@ -200,7 +214,7 @@ StaticResult newton(Body<Real>& body, const StaticSettings& s, const SolveBudget
     // rather than load steps from the reference: R(q) - (1 - t) R(q_warm) = 0 for t from 0, where
     // the warm start solves it, to 1, the equilibrium, in steps that halve when one fails.
     warm.restore(body.particles);
-    evaluate_forces(body, s.kinematics, s.kernel);
+    evaluate_state(body, s);
     const Eigen::VectorXd warm_residual = residual_vector(body, dofs, 1.0);
     accepted.save(body.particles);
     const auto shifted = [&](double t) {
@@ -214,12 +228,10 @@ StaticResult newton(Body<Real>& body, const StaticSettings& s, const SolveBudget
   if (!result.converged && s.kinematics == Kinematics::finite && result.iterations < s.max_iterations &&
       !budget.exhausted()) {
     // Load increments from the unloaded reference state, halved when one fails.
-    body.particles.ux.assign(body.size(), Real(0));
-    body.particles.uy.assign(body.size(), Real(0));
-    body.particles.theta.assign(body.size(), Real(0));
+    for (Column<Real>* c : state_columns(body.particles)) c->assign(body.size(), Real(0));
     accepted.save(body.particles);
     result.converged = step_to_one(try_step, 1e-4, result.load_steps);
-    if (!result.converged) evaluate_forces(body, s.kinematics, s.kernel);
+    if (!result.converged) evaluate_state(body, s);
   }
   if (!result.converged) result.failure = failure;
   result.krylov_iterations = step.krylov_iterations();
@@ -229,17 +241,26 @@ StaticResult newton(Body<Real>& body, const StaticSettings& s, const SolveBudget
   return result;
 }
 
-template <class Real>
-StaticResult dynamic_relaxation(Body<Real>& body, const StaticSettings& s, const SolveBudget& budget) {
+template <class Real, int Dimension>
+StaticResult dynamic_relaxation(Body<Real, Dimension>& body, const StaticSettings& s,
+                                const SolveBudget& budget) {
   StaticResult result;
   auto& p = body.particles;
   const std::size_t n = body.size();
   const double f_ext = load_norm(body);
   const double dt = s.time_step_factor * stable_time_step(body);
   const double m = body.mass(), inertia = body.spin_inertia();
-  p.vx.assign(n, Real(0));
-  p.vy.assign(n, Real(0));
-  p.omega.assign(n, Real(0));
+  constexpr bool solid = Dimension == 3;
+  if constexpr (solid)
+    for (auto* c : {&p.vx, &p.vy, &p.vz, &p.wx, &p.wy, &p.wz}) c->assign(n, Real(0));
+  else
+    for (auto* c : {&p.vx, &p.vy, &p.omega}) c->assign(n, Real(0));
+  // On the cubic lattice a run under finite kinematics turns the quaternions (the rotation it
+  // integrates), from the rotation vectors at its start.
+  if constexpr (solid)
+    if (s.kinematics == Kinematics::finite) evaluate_quaternions(p, s.kernel);
+  const auto q = state_columns(p);
+  const auto f = force_columns(p);
   const long long check_every = 50;
   for (long long step = 0;; ++step) {
     evaluate_forces(body, s.kinematics, s.kernel);
@@ -265,34 +286,47 @@ StaticResult dynamic_relaxation(Body<Real>& body, const StaticSettings& s, const
       break;
     }
     // Damping close to critical for the slowest mode: omega^2 from the Rayleigh quotient of the
-    // current displacement, -q.F_int(q) / q.M q.
-    const double qkq = -deterministic_sum(n, [&](std::size_t q) {
-      return double(p.ux[q]) * p.fx[q] + double(p.uy[q]) * p.fy[q] + double(p.theta[q]) * p.torque[q];
+    // current displacement, -q.F_int(q) / q.M q (under finite kinematics on the cubic lattice
+    // with the rotation vectors of the quaternions).
+    if constexpr (solid)
+      if (s.kinematics == Kinematics::finite) rotation_vectors_from_quaternions(p);
+    const double qkq = -deterministic_sum(n, [&](std::size_t i) {
+      double sum = 0;
+      for (std::size_t d = 0; d < q.size(); ++d) sum += double((*q[d])[i]) * (*f[d])[i];
+      return sum;
     });
-    const double qmq = deterministic_sum(n, [&](std::size_t q) {
-      return m * (double(p.ux[q]) * p.ux[q] + double(p.uy[q]) * p.uy[q]) +
-             inertia * double(p.theta[q]) * p.theta[q];
+    const double qmq = deterministic_sum(n, [&](std::size_t i) {
+      double translation = 0, rotation = 0;
+      for (std::size_t d = 0; d < q.size(); ++d)
+        (d < std::size_t(Dimension) ? translation : rotation) += double((*q[d])[i]) * (*q[d])[i];
+      return m * translation + inertia * rotation;
     });
     const double omega = qmq > 0 && qkq > 0 ? std::sqrt(qkq / qmq) : 0;
-    integrate_step(body, {dt, 2 * omega, 1.0, s.kernel});
+    integrate_step(body, {dt, 2 * omega, 1.0, s.kernel}, s.kinematics);
     result.iterations = step + 1;
   }
+  if constexpr (solid)
+    if (s.kinematics == Kinematics::finite) rotation_vectors_from_quaternions(p);
   return result;
 }
 
 }  // namespace
 
-template <class Real>
-StaticResult solve_static(Body<Real>& body, const StaticSettings& settings) {
+template <class Real, int Dimension>
+StaticResult solve_static(Body<Real, Dimension>& body, const StaticSettings& settings) {
   validate(settings);
   const auto start = std::chrono::steady_clock::now();
   StaticResult result;
-  if (std::string why = unsupported_piece(body); !why.empty()) {
-    evaluate_forces(body, settings.kinematics, settings.kernel);
-    const double f_ext = load_norm(body);
-    result.residual = f_ext > 0 ? residual_norm(body, 1.0) / f_ext : 0;
-    result.failure = std::move(why);
-    return result;
+  // A piece no support holds has no unique equilibrium. (On the cubic lattice the check is still
+  // to come: there the solve itself fails, with its own reason.)
+  if constexpr (Dimension == 2) {
+    if (std::string why = unsupported_piece(body); !why.empty()) {
+      evaluate_forces(body, settings.kinematics, settings.kernel);
+      const double f_ext = load_norm(body);
+      result.residual = f_ext > 0 ? residual_norm(body, 1.0) / f_ext : 0;
+      result.failure = std::move(why);
+      return result;
+    }
   }
   const SolveBudget budget(settings.max_seconds, settings.interrupt);
   result = settings.method == StaticMethod::newton ? newton(body, settings, budget)
@@ -302,7 +336,9 @@ StaticResult solve_static(Body<Real>& body, const StaticSettings& settings) {
   return result;
 }
 
-template StaticResult solve_static(Body<float>&, const StaticSettings&);
-template StaticResult solve_static(Body<double>&, const StaticSettings&);
+template StaticResult solve_static(Body<float, 2>&, const StaticSettings&);
+template StaticResult solve_static(Body<double, 2>&, const StaticSettings&);
+template StaticResult solve_static(Body<float, 3>&, const StaticSettings&);
+template StaticResult solve_static(Body<double, 3>&, const StaticSettings&);
 
 }  // namespace mpstopo

@@ -1,19 +1,34 @@
-// Static equilibrium of a body under its dead loads: find q with F_int(q) + F_ext = 0 on the
-// free dofs, to |residual| <= tolerance * |external force| (engine/model/residual.h).
+// Static equilibrium of a body of either lattice under its dead loads: find q with
+// F_int(q) + F_ext = 0 on the free dofs, to |residual| <= tolerance * |external force|
+// (engine/model/residual.h: torques weighed by 1 / l0).
 //
 // Methods ([solver] method):
-// - "newton" (default): Newton's method on the exact tangent (its step solved as
-//   engine/solve/newton_step.h says: a direct factorisation, or GMRES on Jacobian-vector products of
-//   the kernel), globalised by the natural monotonicity test, with load increments that halve
-//   when an increment does not converge (finite kinematics; for small kinematics the model is
-//   linear and one step solves it). Independent of the lowest frequency.
+// - "newton" (default): Newton's method on the exact tangent, globalised by the natural
+//   monotonicity test. For small kinematics the model is linear and one step solves it. For
+//   finite kinematics a warm start whose Newton steps fail continues from itself
+//   (R(q) - (1 - t) R(q_warm) = 0 for t from 0 to 1), and failing that, load increments from the
+//   reference that halve when one does not converge. In single precision a solve whose
+//   corrections fall below float's resolution of the state has converged at working precision.
+//   Independent of the lowest frequency. Its step K dq = R (engine/solve/newton_step.h) is
+//   solved, by lattice:
+//   - square lattice: a direct factorisation, or GMRES (conjugate gradients for small
+//     kinematics) on Jacobian-vector products of the kernel with the multilevel preconditioner
+//     or block Jacobi (engine/solve/linear_solver.h says which "auto" takes);
+//   - cubic lattice: a sparse factorisation ("direct"; CHOLMOD for small kinematics, UMFPACK for
+//     finite), or ("matrix_free", in double precision) conjugate gradients on the linear model's
+//     force kernel (small kinematics) or GMRES on central differences of the finite-kinematics
+//     forces, both preconditioned by the two-level preconditioner of the linear stiffness
+//     (engine/solve/two_level_3d.h), rebuilt once about an iterate whose GMRES solve it no
+//     longer serves; in single precision the Krylov solves run on the assembled tangent with its
+//     6 x 6 diagonal blocks. "auto": direct up to 3 000 free unknowns for small kinematics
+//     (30 000 for finite), matrix-free above.
 // - "dynamic_relaxation": the baseline. The explicit solver of section 3 with viscous damping
 //   c = 2 omega, omega^2 the Rayleigh quotient -q.F_int(q) / q.M q of the current displacement
 //   (which tends to the lowest mode's frequency as the solve settles), so the damping is close to
 //   critical for the slowest mode without knowing it in advance (Underwood's adaptive DR).
 //
 // The solve starts from the body's current state (a warm start) and leaves the equilibrium in
-// it, with fx, fy, torque, sigma_m of that state evaluated.
+// it, with its forces and sigma_m of that state evaluated.
 #pragma once
 
 #include <atomic>
@@ -71,7 +86,7 @@ struct StaticResult {
   bool interrupted = false;  // the interrupt flag ended it
 };
 
-template <class Real>
-StaticResult solve_static(Body<Real>& body, const StaticSettings& settings);
+template <class Real, int Dimension>
+StaticResult solve_static(Body<Real, Dimension>& body, const StaticSettings& settings);
 
 }  // namespace mpstopo

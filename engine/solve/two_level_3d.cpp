@@ -37,7 +37,7 @@ inline void mode_at(int m, const float* a, double out[6]) {
 // coarse unknowns, at their blocks and centroids (those the rigid modes turn about), weighed by
 // their particles, joined when two of their particles share a face.
 template <class Real, class Neighbour>
-bool build_hierarchy(const Body3<Real>& body, const std::vector<std::array<std::int32_t, 3>>& where,
+bool build_hierarchy(const Body<Real, 3>& body, const std::vector<std::array<std::int32_t, 3>>& where,
                      const std::vector<std::array<double, 3>>& centroid,
                      const std::vector<std::uint32_t>& member_start,
                      const std::vector<std::int32_t>& coarse_first,
@@ -129,7 +129,7 @@ bool build_hierarchy(const Body3<Real>& body, const std::vector<std::array<std::
 }  // namespace
 
 template <class Real>
-bool TwoLevelPreconditioner3::build(const Body3<Real>& body, const DofMap3& dofs, int block,
+bool TwoLevelPreconditioner3::build(const Body<Real, 3>& body, const DofMap<3>& dofs, int block,
                                     const LinearOperator& stiffness, std::size_t direct_limit,
                                     const HierarchySettings& hierarchy, bool about_state) {
   const auto start = std::chrono::steady_clock::now();
@@ -417,9 +417,11 @@ void TwoLevelPreconditioner3::add_coarse_correction(const Eigen::VectorXd& r, Ei
   prolong(y, z);
 }
 
-template bool TwoLevelPreconditioner3::build(const Body3<float>&, const DofMap3&, int, const LinearOperator&,
-                                             std::size_t, const HierarchySettings&, bool);
-template bool TwoLevelPreconditioner3::build(const Body3<double>&, const DofMap3&, int, const LinearOperator&,
-                                             std::size_t, const HierarchySettings&, bool);
+template bool TwoLevelPreconditioner3::build(const Body<float, 3>&, const DofMap<3>&, int,
+                                             const LinearOperator&, std::size_t, const HierarchySettings&,
+                                             bool);
+template bool TwoLevelPreconditioner3::build(const Body<double, 3>&, const DofMap<3>&, int,
+                                             const LinearOperator&, std::size_t, const HierarchySettings&,
+                                             bool);
 
 }  // namespace mpstopo

@@ -1,5 +1,5 @@
 // A two-level preconditioner for the matrix-free Krylov solves of the cubic lattice's linear
-// stiffness (engine/solve/static_solver_3d.h):
+// stiffness (engine/solve/newton_step.h, NewtonStep<Real, 3>):
 //
 //   M^-1 r = D^-1 r + T A_c^-1 T^T r,   A_c = T^T K T,
 //
@@ -30,7 +30,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "engine/model/body_3d.h"
+#include "engine/model/body.h"
 #include "engine/model/tangent_3d.h"
 #include "engine/solve/aggregation_hierarchy.h"
 #include "engine/solve/krylov.h"
@@ -45,7 +45,7 @@ class TwoLevelPreconditioner3 {
   // symmetric: the diagonal blocks are that tangent's, the rigid modes turn about the particles'
   // positions, A_c is factorised by LU and not symmetrised). False if the coarse matrix is singular.
   template <class Real>
-  bool build(const Body3<Real>& body, const DofMap3& dofs, int block, const LinearOperator& stiffness,
+  bool build(const Body<Real, 3>& body, const DofMap<3>& dofs, int block, const LinearOperator& stiffness,
              std::size_t direct_limit = 30000, const HierarchySettings& hierarchy = {},
              bool about_state = false);
 
@@ -64,7 +64,7 @@ class TwoLevelPreconditioner3 {
   void prolong(const Eigen::VectorXd& c, Eigen::VectorXd& v) const;
   void restrict_to(const Eigen::VectorXd& v, Eigen::VectorXd& c) const;
 
-  const DofMap3* dofs_ = nullptr;
+  const DofMap<3>* dofs_ = nullptr;
   std::vector<float> jacobi_;                          // inverted diagonal blocks, 36 a particle
   std::vector<std::int32_t> aggregate_;                // per particle
   std::vector<std::uint32_t> member_start_, members_;  // each aggregate's particles, ascending

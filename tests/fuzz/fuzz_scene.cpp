@@ -23,7 +23,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       // A 3D scene's body when its boxes hold 2 000 cells at most.
       double cells = 0;
       const double l0 = scene.lattice.spacing;
-      for (const mpstopo::Box3& b : scene.solid.boxes)
+      for (const mpstopo::Box<3>& b : scene.solid.boxes)
         cells += ((b.xmax - b.xmin) / l0 + 1) * ((b.ymax - b.ymin) / l0 + 1) * ((b.zmax - b.zmin) / l0 + 1);
       if (cells <= 2000) {
         const auto body = mpstopo::build_body_3d<double>(scene);
