@@ -10,6 +10,7 @@
 #include <variant>
 
 #include "engine/model/lattice_extent.h"
+#include "engine/solve/solver_policy.h"
 
 namespace mpstopo {
 namespace {
@@ -72,10 +73,10 @@ void check_selections(const Scene& scene, const Body<Real, 2>& body) {
   }
 }
 
-// Peak resident memory of a static solve, bytes a particle (measured for the 10^6-particle plate,
-// README "Performance"); an optimisation needs more. A lower bound: a domain that needs more
-// than the machine has can only fail later.
-constexpr double bytes_per_particle = 430;
+// Peak resident memory of a static solve, bytes a particle (engine/solve/solver_policy.h; measured
+// for the 10^6-particle plate); an optimisation needs more. A lower bound: a domain that needs
+// more than the machine has can only fail later.
+constexpr double bytes_per_particle = solver_policy<2>.bytes_per_particle;
 
 double physical_memory_bytes() {
   const long pages = ::sysconf(_SC_PHYS_PAGES), page = ::sysconf(_SC_PAGE_SIZE);

@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "engine/model/conditions.h"
+#include "engine/solve/solver_policy.h"
 
 namespace mpstopo {
 namespace {
@@ -19,11 +20,10 @@ std::string describe(const Box<3>& b) {
   return out.str();
 }
 
-// Peak resident memory of a small-kinematics static 3D solve, bytes a particle (measured at 10^6
-// particles: 1.48 kB, README "Three dimensions"); finite kinematics needs far more. A lower bound,
-// checked before anything is allocated: a domain that needs more than the machine has can only
-// fail later.
-constexpr double bytes_per_particle_3d = 1400;
+// Peak resident memory of a small-kinematics static 3D solve, bytes a particle
+// (engine/solve/solver_policy.h); finite kinematics needs far more. A lower bound, checked before
+// anything is allocated: a domain that needs more than the machine has can only fail later.
+constexpr double bytes_per_particle_3d = solver_policy<3>.bytes_per_particle;
 
 void check_domain_fits(const Scene& scene) {
   const double l0 = scene.lattice.spacing;

@@ -7,30 +7,25 @@
 
 #include "engine/model/tangent_3d.h"
 #include "engine/solve/krylov.h"
+#include "engine/solve/solver_policy.h"
 
 namespace mpstopo {
 namespace {
 
-// Krylov tolerance of an inexact Newton step: the residual of the linear solve need only be small
-// next to the nonlinear residual it is reducing. Measured against 1e-4 (one run each): the same
-// Newton iterations, 20 % fewer GMRES iterations on the 160 x 100 cantilever and 35 % less time on
-// the large-deflection cantilever (16 deep, 24 Newton iterations either way); 1e-2 costs an extra
-// Newton iteration.
-constexpr double forcing_term = 1e-3;
-// A step whose Krylov solve stops short of the forcing term is still a Newton step that converges
-// (inexact Newton converges for any forcing term below one, if more slowly): up to this true
-// relative residual it is taken rather than replaced by a factorisation. Measured on the
-// large-deflection cantilever, where central differences of the kernel stall GMRES at ~2e-3.
-constexpr double acceptable_forcing = 1e-2;
-// Lattice cells per side of the multilevel preconditioner's aggregates (measured: see README).
-constexpr int aggregate_block = 4;
+constexpr SolverPolicy square = solver_policy<2>, cubic = solver_policy<3>;
 
-// Under finite kinematics `auto` solves a body of at most this many free dofs directly: its LU
-// takes milliseconds, where GMRES under a probed preconditioner needed hundreds of iterations a
-// Newton step on a slender design. Measured on a 40 x 20 cantilever (E = 1, tip load 0.5, 2 520
-// dofs at full mass, a design to mass ratio 0.5): 4.6 s in 26 stages directly, 16 s in 33 stages
-// (57 000 GMRES iterations in its worst stage) by GMRES.
-constexpr int direct_below_dofs = 3000;
+// The Krylov tolerance of an inexact Newton step: the residual of the linear solve need only be
+// small next to the nonlinear residual it is reducing (engine/solve/solver_policy.h).
+double forcing_term(const SolverPolicy& policy, double target, double residual) {
+  return std::min(policy.forcing_max,
+                  std::max(policy.forcing_min, 0.1 * target / std::max(residual, 1e-300)));
+}
+
+// Whether a preconditioner that served its first solve in `baseline` Krylov iterations is stale
+// after one that took `iterations`.
+bool stale_after(const SolverPolicy& policy, int baseline, int iterations) {
+  return iterations > std::max(policy.stale_minimum, policy.stale_factor * baseline);
+}
 
 }  // namespace
 
@@ -42,7 +37,8 @@ NewtonStep<Real, 2>::NewtonStep(const Body<Real, 2>& body, Kinematics kinematics
     mode_ = Mode::direct;
   else if (choice == LinearSolver::matrix_free)
     mode_ = Mode::krylov_jacobi;
-  else if (kinematics == Kinematics::finite && dofs.count <= direct_below_dofs)
+  else if (dofs.count <=
+           (kinematics == Kinematics::finite ? square.direct_below_finite : square.direct_below_small))
     mode_ = Mode::direct;
   else
     // Finite differences of the kernel need double precision.
@@ -123,7 +119,7 @@ bool NewtonStep<Real, 2>::build_multilevel_linear() {
   multilevel_stale_ = false;
   multilevel_baseline_ = -1;
   const LinearOperator k = [&](const Eigen::VectorXd& v, Eigen::VectorXd& out) { apply_linear(v, out); };
-  return multilevel_.build(body_, dofs_, aggregate_block,
+  return multilevel_.build(body_, dofs_, square.aggregate_block,
                            inverted_diagonal_blocks(work_, Kinematics::small, dofs_), k, true, nullptr);
 }
 
@@ -135,7 +131,7 @@ bool NewtonStep<Real, 2>::build_multilevel_at_iterate() {
   std::vector<float> blocks = inverted_diagonal_blocks(work_, kinematics_, dofs_, iterate());
   const LinearOperator k = [&](const Eigen::VectorXd& v, Eigen::VectorXd& out) { apply_tangent(v, out); };
   multilevel_of_iterate_ =
-      multilevel_.build(body_, dofs_, aggregate_block, std::move(blocks), k, false, iterate());
+      multilevel_.build(body_, dofs_, square.aggregate_block, std::move(blocks), k, false, iterate());
   return multilevel_of_iterate_;
 }
 
@@ -211,10 +207,11 @@ bool NewtonStep<Real, 2>::solve(Eigen::VectorXd rhs, Eigen::VectorXd& x, double 
     };
     ks.relative_tolerance = std::max(1e-15, 0.1 * target / std::max(ks.norm(rhs), 1e-300));
   } else {
-    ks.relative_tolerance = forcing_term;
+    ks.relative_tolerance = forcing_term(square, target, newton_norm(body_, dofs_, rhs));
   }
-  ks.max_iterations = mode_ == Mode::krylov_multilevel && !linear_cg ? 400 : 50000;
-  ks.restart = 80;
+  ks.max_iterations =
+      mode_ == Mode::krylov_multilevel && !linear_cg ? square.gmres_limit : square.krylov_limit;
+  ks.restart = square.gmres_restart;
   ks.stop = stop_;
   // Block Jacobi has no fallback (the body is too large to factorise): its slow but steady
   // cycles go on, and only a cycle that lowers nothing ends the solve.
@@ -252,9 +249,9 @@ bool NewtonStep<Real, 2>::solve(Eigen::VectorXd rhs, Eigen::VectorXd& x, double 
     // Stale once a solve needs twice the iterations of the first one it served (and more than a
     // handful): the next iterate rebuilds it.
     if (multilevel_baseline_ < 0) multilevel_baseline_ = r.iterations;
-    if (!r.converged || r.iterations > std::max(30, 2 * multilevel_baseline_)) multilevel_stale_ = true;
+    if (!r.converged || stale_after(square, multilevel_baseline_, r.iterations)) multilevel_stale_ = true;
   }
-  if (x.allFinite() && (r.converged || r.relative_residual <= acceptable_forcing)) return true;
+  if (x.allFinite() && (r.converged || r.relative_residual <= square.acceptable_forcing)) return true;
   if (mode_ == Mode::krylov_jacobi || r.stopped) return false;  // too large to factorise, or told to stop
   // The step falls back to the assembled tangent of the prepared iterate. After two such steps
   // the preconditioner does not serve this body (measured: a body at Poisson's ratio 0.49999,
@@ -274,18 +271,6 @@ template class NewtonStep<double, 2>;
 
 // The cubic lattice's step.
 
-namespace {
-
-// Under `auto`, the cubic lattice's factorisation up to this many free unknowns (small
-// kinematics; finite kinematics up to direct_below_unknowns_3d_finite), the matrix-free solves
-// above. Measured on the scenes of scenes/3d: the torsion bar's 19 000 unknowns took 2.9 s and
-// 0.64 GB directly, 0.2 s and 0.03 GB matrix-free; below 3 000 the factorisation is as quick.
-// Finite kinematics: its LU is quick below 30 000, where GMRES needs many iterations a step.
-constexpr int direct_below_unknowns_3d_small = 3000;
-constexpr int direct_below_unknowns_3d_finite = 30000;
-
-}  // namespace
-
 template <class Real>
 NewtonStep<Real, 3>::NewtonStep(const Body<Real, 3>& body, Kinematics kinematics, LinearSolver choice,
                                 KernelPath kernel, const DofMap<3>& dofs)
@@ -295,7 +280,7 @@ NewtonStep<Real, 3>::NewtonStep(const Body<Real, 3>& body, Kinematics kinematics
   // assembled tangent then.
   const Method iterative = std::is_same_v<Real, double> ? Method::matrix_free : Method::assembled_krylov;
   const int direct_limit =
-      kinematics == Kinematics::small ? direct_below_unknowns_3d_small : direct_below_unknowns_3d_finite;
+      kinematics == Kinematics::small ? cubic.direct_below_small : cubic.direct_below_finite;
   if (choice == LinearSolver::direct || (choice == LinearSolver::automatic && dofs.count <= direct_limit))
     method_ = Method::direct;
   else
@@ -307,12 +292,14 @@ NewtonStep<Real, 3>::NewtonStep(const Body<Real, 3>& body, Kinematics kinematics
     if (dofs.equation[e] >= 0) same_particle_[std::size_t(dofs.equation[e])] = int(e / 6);
 }
 
-// Aggregates of 4^3 cells, 5^3 where that would give a coarse matrix of more than 30 000
-// unknowns, which is factorised up to 30 000 and inverted by a V-cycle above
-// (engine/solve/two_level_3d.h; the sizes measured in docs/SCALING.md).
+// The larger aggregates where the smaller would give a coarse matrix of more than
+// coarse_direct_limit unknowns (engine/solve/solver_policy.h).
 template <class Real>
 int NewtonStep<Real, 3>::block() const {
-  return 6.0 * double(body_.size()) / 64.0 > 30000 ? 5 : 4;
+  const int b = cubic.aggregate_block;
+  return 6.0 * double(body_.size()) / double(b * b * b) > cubic.coarse_direct_limit
+             ? cubic.large_aggregate_block
+             : b;
 }
 
 template <class Real>
@@ -370,9 +357,10 @@ bool NewtonStep<Real, 3>::prepare(std::string& failure) {
       if (stale_) rebuild_about_state();
     }
     if (!prepared_)
-      prepared_ =
-          two_level_.build(body_, dofs_, block(),
-                           [this](const Eigen::VectorXd& v, Eigen::VectorXd& out) { apply_linear(v, out); });
+      prepared_ = two_level_.build(
+          body_, dofs_, block(),
+          [this](const Eigen::VectorXd& v, Eigen::VectorXd& out) { apply_linear(v, out); },
+          std::size_t(cubic.coarse_direct_limit));
     if (!prepared_)
       failure = "the preconditioner's coarse matrix is singular (a part that can move without resistance)";
     return prepared_;
@@ -410,13 +398,13 @@ template <class Real>
 bool NewtonStep<Real, 3>::solve(const Eigen::VectorXd& rhs, Eigen::VectorXd& x, double target) {
   const bool linear = kinematics_ == Kinematics::small;
   if (inner_pending_) {
-    // The Krylov tolerance: the linear model's one step must reach the target; an inexact Newton
-    // step (finite kinematics) need only reduce the residual by a forcing term between 1e-3 and
-    // 1e-2.
+    // The Krylov tolerance: the linear model's one step must reach the target (to a tenth, held
+    // below forcing_max); an inexact Newton step (finite kinematics) need only reduce the residual
+    // by a forcing term.
     inner_pending_ = false;
     const double r = newton_norm(body_, dofs_, rhs);
-    const double to_target = 0.1 * target / std::max(r, 1e-300);
-    inner_ = linear ? std::min(1e-2, to_target) : std::min(1e-2, std::max(1e-3, to_target));
+    inner_ = linear ? std::min(cubic.forcing_max, 0.1 * target / std::max(r, 1e-300))
+                    : forcing_term(cubic, target, r);
   }
   if (method_ == Method::direct) return factor_.solve(rhs, x);
   LinearOperator a, m;
@@ -438,7 +426,8 @@ bool NewtonStep<Real, 3>::solve(const Eigen::VectorXd& rhs, Eigen::VectorXd& x, 
   }
   KrylovSettings k;
   k.relative_tolerance = inner_;
-  k.max_iterations = 20000;
+  k.max_iterations = linear ? cubic.krylov_limit : cubic.gmres_limit;
+  k.restart = cubic.gmres_restart;
   k.stop = stop_;
   x = Eigen::VectorXd::Zero(rhs.size());
   KrylovResult result = linear ? conjugate_gradients(a, m, rhs, x, k) : gmres(a, m, rhs, x, k);
@@ -446,13 +435,14 @@ bool NewtonStep<Real, 3>::solve(const Eigen::VectorXd& rhs, Eigen::VectorXd& x, 
   // An inexact Newton step converges for any forcing term below one: a GMRES solve that stalls
   // short of its tolerance but below 1e-2 is still taken (as on the square lattice).
   const auto taken = [&] {
-    return (result.converged || (!linear && result.relative_residual <= 1e-2)) && x.allFinite();
+    return (result.converged || (!linear && result.relative_residual <= cubic.acceptable_forcing)) &&
+           x.allFinite();
   };
   if (method_ != Method::matrix_free || linear) return taken();
   // Stale once a solve needs twice the iterations of the first one it served (and more than a
   // handful): the next iterate rebuilds it.
   if (baseline_ < 0) baseline_ = result.iterations;
-  if (result.iterations > std::max(30, 2 * baseline_)) stale_ = true;
+  if (stale_after(cubic, baseline_, result.iterations)) stale_ = true;
   if (taken() || result.stopped) return taken();
   // The preconditioner of the reference (or of an earlier iterate) no longer serves a body that
   // has turned far from it: once an iterate, rebuild it about the body's state and solve again.
@@ -476,7 +466,8 @@ bool NewtonStep<Real, 3>::rebuild_about_state() {
   baseline_ = -1;
   const bool built = at_state_.build(
       body_, dofs_, block(),
-      [this](const Eigen::VectorXd& v, Eigen::VectorXd& out) { apply_tangent(v, out); }, 30000, {}, true);
+      [this](const Eigen::VectorXd& v, Eigen::VectorXd& out) { apply_tangent(v, out); },
+      std::size_t(cubic.coarse_direct_limit), {}, true);
   use_state_ = use_state_ || built;
   return built;
 }

@@ -1,0 +1,89 @@
+// The static solver's thresholds on each lattice, named in one place: what linear_solver = "auto"
+// factorises, the inexact Newton step's forcing terms, the Krylov limits, when a preconditioner
+// is stale, the aggregates of the preconditioners, and what a particle costs in memory. Each is a
+// measured choice (the measurements in docs/SCALING.md and the CHANGELOG); where the two lattices
+// differ, they were measured apart and have not yet been brought to one value.
+#pragma once
+
+namespace mpstopo {
+
+struct SolverPolicy {
+  // "auto": a factorisation of the tangent up to this many free unknowns, by kinematics (-1:
+  // never), the Krylov solves above. Square lattice: under finite kinematics a 40 x 20 cantilever's
+  // design (2 520 unknowns) took 4.6 s directly against 16 s by GMRES; small kinematics is always
+  // iterative. Cubic lattice: the torsion bar's 19 000 unknowns took 2.9 s and 0.64 GB directly,
+  // 0.2 s and 0.03 GB matrix-free, and below 3 000 the factorisation is as quick; finite
+  // kinematics' LU is quick below 30 000, where GMRES needs many iterations a step.
+  int direct_below_small;
+  int direct_below_finite;
+  // The Krylov tolerance of an inexact Newton step (finite kinematics): 0.1 target / |residual|,
+  // held within [forcing_min, forcing_max]. On the square lattice 1e-3 against 1e-4 gave the same
+  // Newton iterations with 20 % fewer GMRES iterations (160 x 100 cantilever) and 35 % less time
+  // (large deflections); 1e-2 cost an extra Newton iteration.
+  double forcing_min;
+  double forcing_max;
+  // A step whose Krylov solve stops short of its tolerance is still taken up to this true
+  // relative residual (inexact Newton converges for any forcing term below one): central
+  // differences of the kernel stall GMRES near 2e-3 on large deflections.
+  double acceptable_forcing;
+  // Krylov iterations a solve (GMRES under the multilevel preconditioner: gmres_limit), and the
+  // GMRES restart.
+  int krylov_limit;
+  int gmres_limit;
+  int gmres_restart;
+  // A preconditioner is stale, rebuilt at the next iterate, once a solve needs more than
+  // stale_factor times the Krylov iterations of the first solve it served, and more than
+  // stale_minimum.
+  int stale_factor;
+  int stale_minimum;
+  // Lattice cells an aggregate side of the preconditioners' coarse space. The cubic lattice's
+  // two-level preconditioner takes the larger side where aggregate_block's would give more than
+  // coarse_direct_limit coarse unknowns, and factorises its coarse matrix up to that many
+  // (inverting it by a V-cycle above); at 160^3 particles 4^3 cells and the V-cycle took 139 s,
+  // 5^3 118 s, 6^3 126 s. The square lattice's multilevel hierarchy has no such switch (its
+  // large_aggregate_block is its aggregate_block, and its limit unused).
+  int aggregate_block;
+  int large_aggregate_block;
+  int coarse_direct_limit;
+  // Peak resident memory of a small-kinematics static solve, bytes a particle: a lower bound the
+  // scene reader checks a domain against before anything is allocated.
+  double bytes_per_particle;
+};
+
+template <int Dimension>
+inline constexpr SolverPolicy solver_policy = {
+    .direct_below_small = -1,
+    .direct_below_finite = 3000,
+    .forcing_min = 1e-3,
+    .forcing_max = 1e-3,
+    .acceptable_forcing = 1e-2,
+    .krylov_limit = 50000,
+    .gmres_limit = 400,
+    .gmres_restart = 80,
+    .stale_factor = 2,
+    .stale_minimum = 30,
+    .aggregate_block = 4,
+    .large_aggregate_block = 4,
+    .coarse_direct_limit = 0,
+    .bytes_per_particle = 430,
+};
+
+template <>
+inline constexpr SolverPolicy solver_policy<3> = {
+    .direct_below_small = 3000,
+    .direct_below_finite = 30000,
+    .forcing_min = 1e-3,
+    .forcing_max = 1e-2,
+    .acceptable_forcing = 1e-2,
+    .krylov_limit = 20000,
+    .gmres_limit = 20000,
+    .gmres_restart = 40,
+    .stale_factor = 2,
+    .stale_minimum = 30,
+    .aggregate_block = 4,
+    .large_aggregate_block = 5,
+    .coarse_direct_limit = 30000,
+    .bytes_per_particle = 1400,
+};
+
+}  // namespace mpstopo
