@@ -317,16 +317,13 @@ StaticResult solve_static(Body<Real, Dimension>& body, const StaticSettings& set
   validate(settings);
   const auto start = std::chrono::steady_clock::now();
   StaticResult result;
-  // A piece no support holds has no unique equilibrium. (On the cubic lattice the check is still
-  // to come: there the solve itself fails, with its own reason.)
-  if constexpr (Dimension == 2) {
-    if (std::string why = unsupported_piece(body); !why.empty()) {
-      evaluate_forces(body, settings.kinematics, settings.kernel);
-      const double f_ext = load_norm(body);
-      result.residual = f_ext > 0 ? residual_norm(body, 1.0) / f_ext : 0;
-      result.failure = std::move(why);
-      return result;
-    }
+  // A piece no support holds has no unique equilibrium.
+  if (std::string why = unsupported_piece(body); !why.empty()) {
+    evaluate_state(body, settings);
+    const double f_ext = load_norm(body);
+    result.residual = f_ext > 0 ? residual_norm(body, 1.0) / f_ext : 0;
+    result.failure = std::move(why);
+    return result;
   }
   const SolveBudget budget(settings.max_seconds, settings.interrupt);
   result = settings.method == StaticMethod::newton ? newton(body, settings, budget)

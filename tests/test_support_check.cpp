@@ -1,0 +1,125 @@
+// The supports' check (engine/model/support_check.h) on both lattices, against an independent
+// criterion: a body's pieces are all held exactly when its small-kinematics stiffness on the free
+// dofs is regular, since the stiffness's null space is the rigid motions the supports leave free.
+#include <doctest/doctest.h>
+
+#include <Eigen/Dense>
+#include <random>
+#include <string>
+
+#include "engine/model/conditions.h"
+#include "engine/model/support_check.h"
+#include "engine/model/tangent.h"
+#include "engine/model/tangent_3d.h"
+#include "engine/solve/static_solver.h"
+#include "tests/test_support.h"
+
+using namespace mpstopo;
+
+namespace {
+
+template <int D>
+struct Lattice {
+  static constexpr int dimension = D;
+};
+using Square = Lattice<2>;
+using Cubic = Lattice<3>;
+
+constexpr double l0 = 0.01;
+
+// A block of nx x ny (x nz) cells from cell `first_i` along x.
+template <int D>
+void add_block(Body<double, D>& body, int first_i, int nx, int ny, int nz) {
+  if constexpr (D == 3)
+    body.fill({first_i * l0, 0, 0, (first_i + nx) * l0, ny * l0, nz * l0});
+  else
+    body.fill({{first_i * l0, 0, (first_i + nx) * l0, ny * l0}});
+}
+
+template <int D>
+Body<double, D> block(int nx, int ny, int nz) {
+  Body<double, D> body(test::steel_like(), l0, 2.0, SurfaceCorrection::directional);
+  add_block(body, 0, nx, ny, nz);
+  body.rebuild_bonds();
+  return body;
+}
+
+// The face of the block at x < l0 (the first column of cells).
+template <int D>
+Box<D> first_face() {
+  if constexpr (D == 3)
+    return {0, 0, 0, l0, 1, 1};
+  else
+    return {0, 0, l0, 1};
+}
+
+// Whether the small-kinematics stiffness on the free dofs is regular: its smallest eigenvalue above
+// 1e-9 of its largest (rigid motions give zeros to rounding, the softest deformation of these
+// blocks is far above 1e-9).
+template <int D>
+bool stiffness_regular(const Body<double, D>& body) {
+  const auto dofs = DofMap<D>::of(body.particles);
+  const Eigen::MatrixXd k = Eigen::MatrixXd(assemble_tangent(body, Kinematics::small, dofs));
+  const Eigen::VectorXd eigenvalues =
+      Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(0.5 * (k + k.transpose())).eigenvalues();
+  return eigenvalues.minCoeff() > 1e-9 * eigenvalues.maxCoeff();
+}
+
+}  // namespace
+
+TEST_CASE_TEMPLATE("supports' check: held exactly when the stiffness on the free dofs is regular", L, Square,
+                   Cubic) {
+  constexpr int D = L::dimension;
+  constexpr int dofs = ParticleFlags<D>::dofs;
+  // Random sets of held (particle, unknown) pairs on a block, from one to three times as many as a
+  // particle has unknowns: many leave a rigid motion free, some hold the block, and every verdict
+  // must be the stiffness's.
+  std::mt19937 rng(2026);
+  const Body<double, D> free = block<D>(4, 3, 3);
+  int held = 0, loose = 0;
+  for (int trial = 0; trial < 80; ++trial) {
+    Body<double, D> body = free;
+    const int count = 1 + int(rng() % unsigned(3 * dofs));
+    for (int n = 0; n < count; ++n) {
+      const std::size_t p = rng() % body.size();
+      body.particles.flags[p] |= ParticleFlags<D>::fixed(int(rng() % unsigned(dofs)));
+    }
+    const bool regular = stiffness_regular(body);
+    const std::string why = unsupported_piece(body);
+    CHECK_MESSAGE(why.empty() == regular, "trial " << trial << ": " << why);
+    (regular ? held : loose) += 1;
+  }
+  // Both verdicts were met, so the comparison could fail either way.
+  MESSAGE(held << " of 80 held");
+  CHECK(held >= 10);
+  CHECK(loose >= 10);
+}
+
+TEST_CASE_TEMPLATE("supports' check: a pin, a clamped face, a second piece held by nothing", L, Square,
+                   Cubic) {
+  constexpr int D = L::dimension;
+  Body<double, D> body = block<D>(6, 3, 3);
+  // One particle held in its displacement: the block turns about it.
+  body.particles.flags[0] |= std::uint8_t(displacement_only<D>);
+  CHECK(!unsupported_piece(body).empty());
+  // The whole first face held in its displacement: nothing moves rigidly.
+  fix(body, first_face<D>(), displacement_only<D>);
+  CHECK(unsupported_piece(body).empty());
+
+  // A second block three cells beyond the first (no bond spans the gap of 3 l0 > re = 2 l0), held
+  // by nothing: the message names it by its size and a cell, and the static solve refuses it.
+  Body<double, D> two(test::steel_like(), l0, 2.0, SurfaceCorrection::directional);
+  add_block(two, 0, 6, 3, 3);
+  add_block(two, 9, 2, 3, 3);
+  two.rebuild_bonds();
+  fix(two, first_face<D>());
+  const std::string why = unsupported_piece(two);
+  const int second = D == 3 ? 2 * 3 * 3 : 2 * 3;
+  CHECK(why.find("piece of " + std::to_string(second) + " particles") != std::string::npos);
+  CHECK(why.find("cell (9, 0") != std::string::npos);
+  StaticSettings s;
+  s.kinematics = Kinematics::small;
+  const StaticResult r = solve_static(two, s);
+  CHECK(!r.converged);
+  CHECK(r.failure == why);
+}
