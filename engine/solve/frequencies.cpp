@@ -16,69 +16,17 @@
 namespace mpstopo {
 namespace {
 
-// The power iteration of each lattice: the same method over the unknowns of its particles.
-template <class Real>
-FrequencyEstimate highest_frequency_of(const Body<Real, 2>& body, int iterations) {
+// The power iteration on M^-1 K over the free unknowns of either lattice.
+template <class Real, int Dimension>
+FrequencyEstimate highest_frequency_of(const Body<Real, Dimension>& body, int iterations) {
   // The iterate q and the forces F = -K q live in work columns, not in the body.
-  ForceOperator<Real, 2> work(body);
+  ForceOperator<Real, Dimension> work(body);
   const auto& p = body.particles;
   const std::size_t n = body.size();
+  constexpr int dofs = ParticleFlags<Dimension>::dofs;
   const double m = body.mass(), inertia = body.spin_inertia(), l0 = body.spacing();
   // A fixed pseudo-random start (a linear congruential sequence), so the estimate is
   // reproducible; every mode has a component in it.
-  std::uint64_t state = 0x9E3779B97F4A7C15ull;
-  const auto next = [&state] {
-    state = state * 6364136223846793005ull + 1442695040888963407ull;
-    return double(state >> 11) / double(1ull << 53) - 0.5;
-  };
-  const auto free_x = [&](std::size_t q) { return p.is_fixed(q, 0) ? 0.0 : 1.0; };
-  const auto free_y = [&](std::size_t q) { return p.is_fixed(q, 1) ? 0.0 : 1.0; };
-  const auto free_t = [&](std::size_t q) { return p.is_fixed(q, 2) ? 0.0 : 1.0; };
-  for (std::size_t q = 0; q < n; ++q) {
-    work.ux[q] = Real(1e-3 * l0 * next() * free_x(q));
-    work.uy[q] = Real(1e-3 * l0 * next() * free_y(q));
-    work.theta[q] = Real(1e-3 * next() * free_t(q));
-  }
-  FrequencyEstimate est;
-  double lambda = 0;
-  for (int it = 0; it < iterations; ++it) {
-    work.evaluate(Kinematics::small);  // F = -K q, exactly linear
-    const double qkq = -deterministic_sum(n, [&](std::size_t q) {
-      return free_x(q) * work.ux[q] * work.fx[q] + free_y(q) * work.uy[q] * work.fy[q] +
-             free_t(q) * work.theta[q] * work.torque[q];
-    });
-    const double qmq = deterministic_sum(n, [&](std::size_t q) {
-      return m * (double(work.ux[q]) * work.ux[q] + double(work.uy[q]) * work.uy[q]) +
-             inertia * double(work.theta[q]) * work.theta[q];
-    });
-    if (!(qmq > 0)) break;  // every dof fixed
-    lambda = qkq / qmq;
-    est.iterations = it + 1;
-    // q <- M^-1 K q, scaled back to a small amplitude.
-    const double norm = deterministic_sum(n, [&](std::size_t q) {
-      const double ax = work.fx[q] / m, ay = work.fy[q] / m, at = work.torque[q] * l0 / inertia;
-      return free_x(q) * ax * ax + free_y(q) * ay * ay + free_t(q) * at * at;
-    });
-    if (!(norm > 0)) break;
-    const double scale = 1e-3 * l0 * std::sqrt(double(3 * n) / norm);
-    for (std::size_t q = 0; q < n; ++q) {
-      work.ux[q] = Real(-scale * free_x(q) * work.fx[q] / m);
-      work.uy[q] = Real(-scale * free_y(q) * work.fy[q] / m);
-      work.theta[q] = Real(-scale * free_t(q) * work.torque[q] / inertia);
-    }
-  }
-  est.omega = std::sqrt(std::max(lambda, 0.0));
-  return est;
-}
-
-template <class Real>
-FrequencyEstimate highest_frequency_of(const Body<Real, 3>& body, int iterations) {
-  // The iterate q and the forces F = -K q live in work columns, not in the body.
-  ForceOperator<Real, 3> work(body);
-  const auto& p = body.particles;
-  const std::size_t n = body.size();
-  const double m = body.mass(), inertia = body.spin_inertia(), l0 = body.spacing();
-  // A fixed pseudo-random start, so that the estimate is reproducible.
   std::uint64_t state = 0x9E3779B97F4A7C15ull;
   const auto next = [&state] {
     state = state * 6364136223846793005ull + 1442695040888963407ull;
@@ -88,36 +36,48 @@ FrequencyEstimate highest_frequency_of(const Body<Real, 3>& body, int iterations
   const auto f = force_columns(work);
   const auto free = [&](std::size_t i, int d) { return p.is_fixed(i, d) ? 0.0 : 1.0; };
   for (std::size_t i = 0; i < n; ++i)
-    for (int d = 0; d < 6; ++d) (*q[d])[i] = Real(1e-3 * (d < 3 ? l0 : 1.0) * next() * free(i, d));
+    for (int d = 0; d < dofs; ++d)
+      (*q[std::size_t(d)])[i] = Real(1e-3 * (d < Dimension ? l0 : 1.0) * next() * free(i, d));
   FrequencyEstimate est;
   double lambda = 0;
   for (int it = 0; it < iterations; ++it) {
-    work.evaluate(Kinematics::small);  // F = -K q
+    work.evaluate(Kinematics::small);  // F = -K q, exactly linear
     const double qkq = -deterministic_sum(n, [&](std::size_t i) {
       double s = 0;
-      for (int d = 0; d < 6; ++d) s += free(i, d) * double((*q[d])[i]) * (*f[d])[i];
+      for (int d = 0; d < dofs; ++d)
+        s += free(i, d) * double((*q[std::size_t(d)])[i]) * (*f[std::size_t(d)])[i];
       return s;
     });
     const double qmq = deterministic_sum(n, [&](std::size_t i) {
-      double s = 0;
-      for (int d = 0; d < 6; ++d) s += (d < 3 ? m : inertia) * double((*q[d])[i]) * (*q[d])[i];
-      return s;
+      double translation = 0, rotation = 0;
+      for (int d = 0; d < dofs; ++d) {
+        const double v = (*q[std::size_t(d)])[i];
+        if (d < Dimension)
+          translation += v * v;
+        else
+          rotation += inertia * v * v;
+      }
+      return m * translation + rotation;
     });
-    if (!(qmq > 0)) break;
+    if (!(qmq > 0)) break;  // every dof fixed
     lambda = qkq / qmq;
     est.iterations = it + 1;
+    // q <- M^-1 K q, scaled back to a small amplitude.
     const double norm = deterministic_sum(n, [&](std::size_t i) {
       double s = 0;
-      for (int d = 0; d < 6; ++d) {
-        const double a = d < 3 ? (*f[d])[i] / m : (*f[d])[i] * l0 / inertia;
+      for (int d = 0; d < dofs; ++d) {
+        const double fd = (*f[std::size_t(d)])[i];
+        const double a = d < Dimension ? fd / m : fd * l0 / inertia;
         s += free(i, d) * a * a;
       }
       return s;
     });
     if (!(norm > 0)) break;
-    const double scale = 1e-3 * l0 * std::sqrt(double(6 * n) / norm);
+    const double scale = 1e-3 * l0 * std::sqrt(double(dofs * n) / norm);
     for (std::size_t i = 0; i < n; ++i)
-      for (int d = 0; d < 6; ++d) (*q[d])[i] = Real(-scale * free(i, d) * (*f[d])[i] / (d < 3 ? m : inertia));
+      for (int d = 0; d < dofs; ++d)
+        (*q[std::size_t(d)])[i] =
+            Real(-scale * free(i, d) * (*f[std::size_t(d)])[i] / (d < Dimension ? m : inertia));
   }
   est.omega = std::sqrt(std::max(lambda, 0.0));
   return est;
