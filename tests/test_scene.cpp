@@ -226,6 +226,28 @@ TEST_CASE("warnings: a load the supports take, damping on a body without support
   CHECK(contains(d[0], "[solver] damping on a body without supports"));
 }
 
+TEST_CASE("warnings in 3D: a load the supports take in its directions, damping on a free body") {
+  const std::string solid =
+      "name = \"t\"\n[material]\nyoung_modulus = 1e9\npoisson_ratio = 0.25\ndensity = 1000\n"
+      "[lattice]\ndimension = 3\nspacing = 0.1\n[domain]\nboxes = [[0, 0, 0, 1, 0.5, 0.3]]\n";
+  // The support holds x and y only: a load along y on it is taken, one with a z part is not.
+  const std::string support = "[[support]]\nbox = [0, 0, 0, 0.1, 0.5, 0.3]\nfix = [\"x\", \"y\"]\n";
+  const Scene held = parse_scene(
+      solid + support + "[[load]]\nbox = [0, 0, 0, 0.1, 0.5, 0.3]\nforce = [0, -1, 0]\n", "s.toml");
+  const auto w = scene_warnings(held, build_body_3d<double>(held));
+  REQUIRE(w.size() == 1);
+  CHECK(
+      contains(w[0], "s.toml: [[load]] #1 box = [0, 0, 0, 0.1, 0.5, 0.3]: every particle it loads is fixed"));
+  const Scene pushed = parse_scene(
+      solid + support + "[[load]]\nbox = [0, 0, 0, 0.1, 0.5, 0.3]\nforce = [0, -1, 1]\n", "s.toml");
+  CHECK(scene_warnings(pushed, build_body_3d<double>(pushed)).empty());
+  const Scene free_body =
+      parse_scene(solid + "[solver]\nanalysis = \"dynamic\"\nend_time = 1.0\ndamping = 0.05\n", "s.toml");
+  const auto d = scene_warnings(free_body, build_body_3d<double>(free_body));
+  REQUIRE(d.size() == 1);
+  CHECK(contains(d[0], "[solver] damping on a body without supports"));
+}
+
 TEST_CASE("a support that selects no particle is an error naming it") {
   const Scene s = parse_scene(minimal + "[[support]]\nbox = [5, 5, 6, 6]\n", "scene.toml");
   try {

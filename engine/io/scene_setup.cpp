@@ -195,28 +195,45 @@ std::vector<ProbeSelection> select_probes(const Scene& scene, const Body<Real, 2
   return out;
 }
 
+template <class Real, int Dimension>
+bool held_by_supports(const Body<Real, Dimension>& body, const Box<Dimension>& box,
+                      const Vector<Dimension>& load) {
+  bool all_held = true;
+  for (const std::size_t q : particles_in(body, box))
+    for (int d = 0; d < Dimension; ++d)
+      all_held = all_held && (load[std::size_t(d)] == 0 || body.particles.is_fixed(q, d));
+  return all_held;
+}
+
+std::string held_load_warning(const Scene& scene, std::size_t number, const std::string& box) {
+  return scene.source + ": [[load]] #" + std::to_string(number) + " " + box +
+         ": every particle it loads is fixed in its direction, so the supports take it and nothing deforms";
+}
+
+std::string undamped_free_body_warning(const Scene& scene) {
+  return scene.source +
+         ": [solver] damping on a body without supports: a free body has no lowest frequency to set the "
+         "damping by, and the run will report that it cannot damp";
+}
+
 template <class Real>
 std::vector<std::string> scene_warnings(const Scene& scene, const Body<Real, 2>& body) {
   std::vector<std::string> out = scene.warnings;
-  const auto& p = body.particles;
   for (std::size_t l = 0; l < scene.loads.size(); ++l) {
     const Load& load = scene.loads[l];
-    bool all_held = true;
-    for (const std::size_t q : particles_in(body, load.box))
-      all_held = all_held && (load.x == 0 || p.is_fixed(q, 0)) && (load.y == 0 || p.is_fixed(q, 1));
-    if (all_held)
-      out.push_back(scene.source + ": [[load]] #" + std::to_string(l + 1) + " " + describe(load.box) +
-                    ": every particle it loads is fixed in its direction, so the supports take it and "
-                    "nothing deforms");
+    if (held_by_supports(body, load.box, {load.x, load.y}))
+      out.push_back(held_load_warning(scene, l + 1, describe(load.box)));
   }
   if (scene.solver.analysis == Analysis::dynamic && scene.solver.dynamics.damping_ratio > 0 &&
       scene.supports.empty())
-    out.push_back(scene.source +
-                  ": [solver] damping on a body without supports: a free body has no lowest "
-                  "frequency to set the damping by, and the run will report that it cannot damp");
+    out.push_back(undamped_free_body_warning(scene));
   return out;
 }
 
+template bool held_by_supports(const Body<float, 2>&, const Box<2>&, const Vector<2>&);
+template bool held_by_supports(const Body<double, 2>&, const Box<2>&, const Vector<2>&);
+template bool held_by_supports(const Body<float, 3>&, const Box<3>&, const Vector<3>&);
+template bool held_by_supports(const Body<double, 3>&, const Box<3>&, const Vector<3>&);
 template Body<float, 2> build_body(const Scene&);
 template Body<double, 2> build_body(const Scene&);
 template void apply_conditions(const Scene&, Body<float, 2>&);

@@ -38,4 +38,13 @@ std::vector<ProbeSelection> select_probes(const Scene& scene, const Body<Real, 2
 template <class Real>
 std::vector<std::string> scene_warnings(const Scene& scene, const Body<Real, 2>& body);
 
+// What scene_warnings finds, on either lattice: whether every particle a load's box selects is
+// fixed in each direction the load pushes; the warnings' sentences, the load's by its number
+// (from 1) and its box as the scene wrote it.
+template <class Real, int Dimension>
+bool held_by_supports(const Body<Real, Dimension>& body, const Box<Dimension>& box,
+                      const Vector<Dimension>& load);
+std::string held_load_warning(const Scene& scene, std::size_t number, const std::string& box);
+std::string undamped_free_body_warning(const Scene& scene);
+
 }  // namespace mpstopo

@@ -147,8 +147,17 @@ std::vector<ProbeSelection> select_probes(const Scene& scene, const Body<Real, 3
 }
 
 template <class Real>
-std::vector<std::string> scene_warnings(const Scene& scene, const Body<Real, 3>&) {
-  return scene.warnings;
+std::vector<std::string> scene_warnings(const Scene& scene, const Body<Real, 3>& body) {
+  std::vector<std::string> out = scene.warnings;
+  for (std::size_t l = 0; l < scene.solid.loads.size(); ++l) {
+    const Load3& load = scene.solid.loads[l];
+    if (held_by_supports(body, load.box, load.value))
+      out.push_back(held_load_warning(scene, l + 1, describe(load.box)));
+  }
+  if (scene.solver.analysis == Analysis::dynamic && scene.solver.dynamics.damping_ratio > 0 &&
+      scene.solid.supports.empty())
+    out.push_back(undamped_free_body_warning(scene));
+  return out;
 }
 
 template Body<float, 3> build_body_3d(const Scene&);

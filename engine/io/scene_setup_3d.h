@@ -36,7 +36,8 @@ std::vector<LoadCase> load_cases(const Scene& scene, const Body<Real, 3>& full);
 template <class Real>
 std::vector<ProbeSelection> select_probes(const Scene& scene, const Body<Real, 3>& body);
 
-// The scene's warnings (Scene::warnings).
+// The scene's warnings (Scene::warnings) and those its body shows, as on the square lattice
+// (engine/io/scene_setup.h).
 template <class Real>
 std::vector<std::string> scene_warnings(const Scene& scene, const Body<Real, 3>& body);
 
