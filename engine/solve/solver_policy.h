@@ -45,6 +45,15 @@ struct SolverPolicy {
   int aggregate_block;
   int large_aggregate_block;
   int coarse_direct_limit;
+  // A finite-kinematics solve from a warm start whose Newton steps fail continues from the warm
+  // start (R(q) - (1 - t) R(q_warm) = 0, t from 0 to 1) before load steps from the reference.
+  // Square lattice: the 320 x 200 cantilever's finite design took 11.6 s this way, 193 s by load
+  // steps. Cubic lattice: off, by measurement: on a 24 x 12 x 4 cantilever's finite design
+  // (scenes/3d/design_cantilever.toml cut to 0.12 x 0.06 x 0.02 m with a 2 MN tip load) the five
+  // stages that restart from the reference took 22 to 35 Newton iterations each; continued from
+  // the warm start one converged in 157 and four failed at the step floor after 95 to 155, then
+  // restarted anyway (the same design in 820 Newton iterations against 286).
+  bool continue_from_warm_start;
   // Peak resident memory of a small-kinematics static solve, bytes a particle: a lower bound the
   // scene reader checks a domain against before anything is allocated.
   double bytes_per_particle;
@@ -65,6 +74,7 @@ inline constexpr SolverPolicy solver_policy = {
     .aggregate_block = 4,
     .large_aggregate_block = 4,
     .coarse_direct_limit = 0,
+    .continue_from_warm_start = true,
     .bytes_per_particle = 430,
 };
 
@@ -83,6 +93,7 @@ inline constexpr SolverPolicy solver_policy<3> = {
     .aggregate_block = 4,
     .large_aggregate_block = 5,
     .coarse_direct_limit = 30000,
+    .continue_from_warm_start = false,
     .bytes_per_particle = 1400,
 };
 

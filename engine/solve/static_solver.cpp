@@ -13,6 +13,7 @@
 #include "engine/solve/newton_step.h"
 #include "engine/solve/solve_budget.h"
 #include "engine/solve/solver_keys.h"
+#include "engine/solve/solver_policy.h"
 #include "engine/solve/time_integration.h"
 
 namespace mpstopo {
@@ -207,7 +208,8 @@ StaticResult newton(Body<Real, Dimension>& body, const StaticSettings& s, const 
     result.load_steps = 1;
     result.converged = true;
   }
-  if (!result.converged && warm_start && result.iterations < s.max_iterations && !budget.exhausted()) {
+  if (!result.converged && warm_start && solver_policy<Dimension>.continue_from_warm_start &&
+      result.iterations < s.max_iterations && !budget.exhausted()) {
     // From a warm start whose Newton steps do not converge (a design whose last change left it
     // far from its new equilibrium, with a tangent close to singular: steps of the size of the
     // body, cut to nothing by the monotonicity test), a continuation from the warm start itself

@@ -6,8 +6,9 @@
 // - "newton" (default): Newton's method on the exact tangent, globalised by the natural
 //   monotonicity test. For small kinematics the model is linear and one step solves it. For
 //   finite kinematics a warm start whose Newton steps fail continues from itself
-//   (R(q) - (1 - t) R(q_warm) = 0 for t from 0 to 1), and failing that, load increments from the
-//   reference that halve when one does not converge. In single precision a solve whose
+//   (R(q) - (1 - t) R(q_warm) = 0 for t from 0 to 1; on the square lattice, where it was measured
+//   to pay: engine/solve/solver_policy.h), and failing that, load increments from the reference
+//   that halve when one does not converge. In single precision a solve whose
 //   corrections fall below float's resolution of the state has converged at working precision.
 //   Independent of the lowest frequency. Its step K dq = R (engine/solve/newton_step.h) is
 //   solved, by lattice:
