@@ -23,7 +23,7 @@ add_executable(mpstopo_tests
   test_scene.cpp
   test_settings_keys.cpp
   test_static.cpp
-  test_support_check.cpp
+  test_supports.cpp
   test_surface_correction.cpp
   test_symmetry.cpp
   test_tangent.cpp

@@ -1,6 +1,7 @@
-// The supports' check (engine/model/support_check.h) on both lattices, against an independent
-// criterion: a body's pieces are all held exactly when its small-kinematics stiffness on the free
-// dofs is regular, since the stiffness's null space is the rigid motions the supports leave free.
+// Supports and loads on either lattice: the conditions' calls (engine/model/conditions.h), and
+// the supports' check (engine/model/support_check.h) against an independent criterion: a body's
+// pieces are all held exactly when its small-kinematics stiffness on the free dofs is regular,
+// since that stiffness's null space is the rigid motions the supports leave free.
 #include <doctest/doctest.h>
 
 #include <Eigen/Dense>
@@ -8,6 +9,7 @@
 #include <string>
 
 #include "engine/model/conditions.h"
+#include "engine/model/probe.h"
 #include "engine/model/support_check.h"
 #include "engine/model/tangent.h"
 #include "engine/model/tangent_3d.h"
@@ -122,4 +124,50 @@ TEST_CASE_TEMPLATE("supports' check: a pin, a clamped face, a second piece held 
   const StaticResult r = solve_static(two, s);
   CHECK(!r.converged);
   CHECK(r.failure == why);
+}
+
+TEST_CASE_TEMPLATE("conditions on either lattice: fix by mask, a force shared, cleared but frozen kept", L,
+                   Square, Cubic) {
+  constexpr int D = L::dimension;
+  using Flags = ParticleFlags<D>;
+  Body<double, D> body = block<D>(5, 3, 3);
+  const Box<D> face = first_face<D>();
+  const std::size_t face_count = D == 3 ? 9 : 3;
+  // The displacement held, the rotation free, on the face's particles and no other.
+  CHECK(fix(body, face, displacement_only<D>) == face_count);
+  std::size_t held = 0;
+  for (std::size_t q = 0; q < body.size(); ++q) {
+    const bool on_face = body.x0(q) < l0;
+    held += on_face;
+    for (int d = 0; d < Flags::dofs; ++d) CHECK(body.particles.is_fixed(q, d) == (on_face && d < D));
+  }
+  CHECK(held == face_count);
+  // A force on the last column, shared equally: the loads add up to it, each particle loaded.
+  Box<D> tip = face;
+  tip.xmin = 4 * l0, tip.xmax = 5 * l0;
+  Vector<D> force{};
+  force[1] = -300;
+  force[D - 1] += 90;  // x of nothing in 2D: y again; z in 3D
+  const auto tip_particles = particles_in(body, tip);
+  CHECK(apply_force(body, tip, force) == tip_particles.size());
+  Vector<D> total{};
+  for (const std::size_t q : tip_particles) {
+    total[0] += body.particles.load_x[q], total[1] += body.particles.load_y[q];
+    if constexpr (D == 3) total[2] += body.particles.load_z[q];
+    CHECK((body.particles.flags[q] & Flags::loaded) != 0);
+  }
+  for (int d = 0; d < D; ++d)
+    CHECK(total[std::size_t(d)] == doctest::Approx(force[std::size_t(d)]).epsilon(1e-12));
+  // A probe of a displaced tip reads the mean of its particles' displacements.
+  for (std::size_t k = 0; k < tip_particles.size(); ++k)
+    body.particles.uy[tip_particles[k]] = -0.001 * double(k + 1);
+  const double mean_uy = -0.001 * double(tip_particles.size() + 1) / 2;
+  CHECK(probe_displacement(body, {"tip", tip_particles})[1] == doctest::Approx(mean_uy).epsilon(1e-12));
+  // Clearing takes supports and loads away and keeps what the optimiser froze.
+  body.particles.flags[0] |= Flags::frozen;
+  clear_conditions(body);
+  for (std::size_t q = 0; q < body.size(); ++q) {
+    CHECK(body.particles.flags[q] == (q == 0 ? Flags::frozen : 0));
+    CHECK(body.particles.load_y[q] == 0);
+  }
 }
