@@ -157,9 +157,21 @@ template std::vector<kernels::SlotConstants<float>> make_slot_constants(const La
                                                                         const Material&, double);
 template std::vector<kernels::SlotConstants<double>> make_slot_constants(const LatticeStencil&,
                                                                          const Material&, double);
-template class Body<float, 2>;
-template class Body<double, 2>;
-template class Body<float, 3>;
-template class Body<double, 3>;
+// Member by member rather than `template class`: clang before 16 instantiates a class's members
+// whose requires-clause fails (the other lattice's fill and z0) in an explicit instantiation.
+#define MPSTOPO_BODY_MEMBERS(Real, D)                                               \
+  template Body<Real, D>::Body(const Material&, double, double, SurfaceCorrection); \
+  template void Body<Real, D>::rebuild_bonds();                                     \
+  template void Body<Real, D>::update_surface_correction();                         \
+  template StateViewOf<Real, D> Body<Real, D>::state_view() const;
+MPSTOPO_BODY_MEMBERS(float, 2)
+MPSTOPO_BODY_MEMBERS(double, 2)
+MPSTOPO_BODY_MEMBERS(float, 3)
+MPSTOPO_BODY_MEMBERS(double, 3)
+#undef MPSTOPO_BODY_MEMBERS
+template void Body<float, 2>::fill(const Region&);
+template void Body<double, 2>::fill(const Region&);
+template void Body<float, 3>::fill(const Box<3>&, const std::function<bool(double, double, double)>&);
+template void Body<double, 3>::fill(const Box<3>&, const std::function<bool(double, double, double)>&);
 
 }  // namespace mpstopo
