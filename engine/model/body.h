@@ -93,9 +93,8 @@ class Body {
   std::vector<kernels::SlotConstants<Real>> slots_;
 };
 
-extern template class Body<float, 2>;
-extern template class Body<double, 2>;
-extern template class Body<float, 3>;
-extern template class Body<double, 3>;
+// The members defined in body.cpp are instantiated there, member by member, for float and double
+// on both lattices; no `extern template class` here, which would let clang leave the inline ones
+// (x0, y0, z0) to that file too.
 
 }  // namespace mpstopo
