@@ -73,6 +73,9 @@ else()
   set_source_files_properties(model/simd_kernels_avx2.cpp PROPERTIES COMPILE_OPTIONS -march=x86-64-v3)
   target_compile_definitions(mpstopo_engine PRIVATE MPSTOPO_PORTABLE_SIMD)
 endif()
+# The same false positive of GCC 12 in Eigen's 6 x 6 eigenvalue solver under -march=native at -O1
+# (the sanitizer build): the supports' check of the cubic lattice.
+set_source_files_properties(model/support_check.cpp PROPERTIES COMPILE_OPTIONS -Wno-uninitialized)
 set_target_properties(mpstopo_engine PROPERTIES EXPORT_NAME engine OUTPUT_NAME mpstopo_engine)
 target_link_libraries(mpstopo_engine
   PUBLIC mpstopo_kernels Eigen3::Eigen TBB::tbb
