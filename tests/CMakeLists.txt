@@ -32,6 +32,9 @@ add_executable(mpstopo_tests
   test_design_quality.cpp
   test_design_quality_3d.cpp
 )
+# GCC 12's false positive in its own AVX-512 headers at -O1 (bug 105593, the sanitizer build) in
+# Eigen's eigenvalue solvers, as in engine/CMakeLists.txt.
+set_source_files_properties(test_supports.cpp PROPERTIES COMPILE_OPTIONS -Wno-uninitialized)
 target_include_directories(mpstopo_tests PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(mpstopo_tests PRIVATE MPSTOPO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(mpstopo_tests PRIVATE mpstopo::io mpstopo_calculix mpstopo_reference mpstopo_design_metrics mpstopo_cantilever_3d mpstopo_options doctest::doctest PNG::PNG)
