@@ -114,6 +114,7 @@ set(engine_public_headers
   engine/model/region.h
   engine/model/settings_schema.h
   engine/model/simd_dispatch.h
+  engine/model/state_columns.h
   engine/model/surface_correction.h
   engine/optimize/ca_eso_rule.h
   engine/optimize/design_domain.h

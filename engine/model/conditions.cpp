@@ -3,17 +3,10 @@
 #include <cstdint>
 
 #include "engine/model/probe.h"
+#include "engine/model/state_columns.h"
 
 namespace mpstopo {
 namespace {
-
-template <class Real, int Dimension>
-auto load_columns(Particles<Real, Dimension>& p) {
-  if constexpr (Dimension == 3)
-    return std::array<Column<Real>*, 3>{&p.load_x, &p.load_y, &p.load_z};
-  else
-    return std::array<Column<Real>*, 2>{&p.load_x, &p.load_y};
-}
 
 // Adds load x share to each particle of `chosen`, and marks it loaded.
 template <class Real, int Dimension>

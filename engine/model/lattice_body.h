@@ -8,6 +8,7 @@
 
 #include "engine/model/body.h"
 #include "engine/model/lattice_cell.h"
+#include "engine/model/state_columns.h"
 
 namespace mpstopo {
 
@@ -46,10 +47,7 @@ struct Lattice<Body<Real, Dimension>> {
   // The columns of the state a static solve starts from: displacement and rotation.
   template <class F>
   static void for_each_state_column(Particles& p, F&& f) {
-    if constexpr (Dimension == 3)
-      f(p.ux), f(p.uy), f(p.uz), f(p.tx), f(p.ty), f(p.tz);
-    else
-      f(p.ux), f(p.uy), f(p.theta);
+    for (Column<Real>* column : mpstopo::state_columns(p)) f(*column);
   }
   static constexpr int state_columns = Flags::dofs;
 };

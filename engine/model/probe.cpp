@@ -1,5 +1,7 @@
 #include "engine/model/probe.h"
 
+#include "engine/model/state_columns.h"
+
 namespace mpstopo {
 
 template <class Real, int Dimension>
@@ -15,12 +17,9 @@ template <class Real, int Dimension>
 Vector<Dimension> mean_displacement(const Body<Real, Dimension>& body,
                                     const std::vector<std::size_t>& particles) {
   Vector<Dimension> sum{};
-  const auto& p = body.particles;
-  for (const std::size_t q : particles) {
-    sum[0] += p.ux[q];
-    sum[1] += p.uy[q];
-    if constexpr (Dimension == 3) sum[2] += p.uz[q];
-  }
+  const auto u = state_columns(body.particles);  // the displacement first
+  for (const std::size_t q : particles)
+    for (std::size_t d = 0; d < sum.size(); ++d) sum[d] += (*u[d])[q];
   for (double& s : sum) s /= particles.empty() ? 1.0 : double(particles.size());
   return sum;
 }

@@ -12,31 +12,9 @@
 #include "engine/model/force_evaluator.h"
 #include "engine/model/force_operator.h"
 #include "engine/model/residual.h"
+#include "engine/model/state_columns.h"
 
 namespace mpstopo {
-
-// The state columns of a body's particles or of a ForceOperator, in the order of the unknowns
-// (ux, uy, theta; ux, uy, uz, tx, ty, tz).
-template <class Columns>
-auto state_columns(Columns& p) {
-  using Real = typename std::remove_cvref_t<decltype(p.ux)>::value_type;
-  using Pointer = std::conditional_t<std::is_const_v<Columns>, const Column<Real>*, Column<Real>*>;
-  if constexpr (requires { p.uz; })
-    return std::array<Pointer, 6>{&p.ux, &p.uy, &p.uz, &p.tx, &p.ty, &p.tz};
-  else
-    return std::array<Pointer, 3>{&p.ux, &p.uy, &p.theta};
-}
-
-// The same of the internal force and torque.
-template <class Columns>
-auto force_columns(Columns& p) {
-  using Real = typename std::remove_cvref_t<decltype(p.fx)>::value_type;
-  using Pointer = std::conditional_t<std::is_const_v<Columns>, const Column<Real>*, Column<Real>*>;
-  if constexpr (requires { p.fz; })
-    return std::array<Pointer, 6>{&p.fx, &p.fy, &p.fz, &p.mx, &p.my, &p.mz};
-  else
-    return std::array<Pointer, 3>{&p.fx, &p.fy, &p.torque};
-}
 
 // The state columns a solve changes, saved and restored.
 template <class Real, int Dimension>
@@ -69,8 +47,7 @@ Eigen::VectorXd residual_vector(const Body<Real, Dimension>& body, const DofMap<
                                 double load_scale) {
   const auto& p = body.particles;
   const auto f = force_columns(p);
-  const Column<Real>* load[3] = {&p.load_x, &p.load_y, nullptr};
-  if constexpr (Dimension == 3) load[2] = &p.load_z;
+  const auto load = load_columns(p);
   Eigen::VectorXd r(dofs.count);
   for (std::size_t q = 0; q < body.size(); ++q)
     for (int d = 0; d < dofs.dofs; ++d)

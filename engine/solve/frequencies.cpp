@@ -14,11 +14,10 @@
 #include "engine/solve/sparse_solver.h"
 
 namespace mpstopo {
-namespace {
 
 // The power iteration on M^-1 K over the free unknowns of either lattice.
 template <class Real, int Dimension>
-FrequencyEstimate highest_frequency_of(const Body<Real, Dimension>& body, int iterations) {
+FrequencyEstimate highest_frequency(const Body<Real, Dimension>& body, int iterations) {
   // The iterate q and the forces F = -K q live in work columns, not in the body.
   ForceOperator<Real, Dimension> work(body);
   const auto& p = body.particles;
@@ -81,13 +80,6 @@ FrequencyEstimate highest_frequency_of(const Body<Real, Dimension>& body, int it
   }
   est.omega = std::sqrt(std::max(lambda, 0.0));
   return est;
-}
-
-}  // namespace
-
-template <class Real, int Dimension>
-FrequencyEstimate highest_frequency(const Body<Real, Dimension>& body, int iterations) {
-  return highest_frequency_of(body, iterations);
 }
 
 template <class Real, int Dimension>

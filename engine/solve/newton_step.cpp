@@ -16,9 +16,12 @@ constexpr SolverPolicy square = solver_policy<2>, cubic = solver_policy<3>;
 
 // The Krylov tolerance of an inexact Newton step: the residual of the linear solve need only be
 // small next to the nonlinear residual it is reducing (engine/solve/solver_policy.h).
-double forcing_term(const SolverPolicy& policy, double target, double residual) {
+// `residual()` gives the Newton residual; a policy whose forcing term is fixed never asks it.
+template <class Residual>
+double forcing_term(const SolverPolicy& policy, double target, Residual&& residual) {
+  if (policy.forcing_min == policy.forcing_max) return policy.forcing_min;
   return std::min(policy.forcing_max,
-                  std::max(policy.forcing_min, 0.1 * target / std::max(residual, 1e-300)));
+                  std::max(policy.forcing_min, 0.1 * target / std::max(residual(), 1e-300)));
 }
 
 // Whether a preconditioner that served its first solve in `baseline` Krylov iterations is stale
@@ -207,7 +210,7 @@ bool NewtonStep<Real, 2>::solve(Eigen::VectorXd rhs, Eigen::VectorXd& x, double 
     };
     ks.relative_tolerance = std::max(1e-15, 0.1 * target / std::max(ks.norm(rhs), 1e-300));
   } else {
-    ks.relative_tolerance = forcing_term(square, target, newton_norm(body_, dofs_, rhs));
+    ks.relative_tolerance = forcing_term(square, target, [&] { return newton_norm(body_, dofs_, rhs); });
   }
   ks.max_iterations =
       mode_ == Mode::krylov_multilevel && !linear_cg ? square.gmres_limit : square.krylov_limit;
@@ -404,7 +407,7 @@ bool NewtonStep<Real, 3>::solve(const Eigen::VectorXd& rhs, Eigen::VectorXd& x, 
     inner_pending_ = false;
     const double r = newton_norm(body_, dofs_, rhs);
     inner_ = linear ? std::min(cubic.forcing_max, 0.1 * target / std::max(r, 1e-300))
-                    : forcing_term(cubic, target, r);
+                    : forcing_term(cubic, target, [r] { return r; });
   }
   if (method_ == Method::direct) return factor_.solve(rhs, x);
   LinearOperator a, m;
