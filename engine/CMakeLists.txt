@@ -37,7 +37,6 @@ add_library(mpstopo_engine STATIC
   model/tangent_3d.cpp
   solve/blas_threads.cpp
   solve/dynamic_solver.cpp
-  solve/two_level_3d.cpp
   solve/frequencies.cpp
   solve/krylov.cpp
   solve/newton_step.cpp

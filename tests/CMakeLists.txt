@@ -13,7 +13,6 @@ add_executable(mpstopo_tests
   test_main.cpp
   test_solid_view.cpp
   test_solve_3d.cpp
-  test_two_level_3d.cpp
   test_model_3d.cpp
   test_optimizer.cpp
   test_optimizer_3d.cpp

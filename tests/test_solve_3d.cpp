@@ -445,7 +445,7 @@ TEST_CASE("3D suddenly applied tip load: oscillation about the static deflection
 }
 
 TEST_CASE(
-    "3D matrix-free solve with the two-level preconditioner: the direct solve's answer in few iterations") {
+    "3D matrix-free solve with the multilevel preconditioner: the direct solve's answer in few iterations") {
   // A square cantilever of 6 through the depth (2 232 particles): the same tip deflection by both
   // linear solvers to the tolerance's order, and conjugate gradients converging in far fewer
   // iterations than unknowns (block Jacobi alone needs hundreds here).
@@ -510,7 +510,7 @@ TEST_CASE("3D matrix-free Newton at a large deflection: the preconditioner rebui
 
 TEST_CASE("3D matrix-free Newton under finite kinematics: the direct Newton's answer") {
   // GMRES on central differences of the finite-kinematics forces, preconditioned by the linear
-  // stiffness's two-level preconditioner, against Newton with LU steps: a cantilever of 4 through
+  // stiffness's multilevel preconditioner, against Newton with LU steps: a cantilever of 4 through
   // the depth, L/H = 10, under a tip load that turns its end by about 0.3 rad.
   const auto solve_with = [](LinearSolver linear) {
     test::Cantilever3 beam = test::cantilever3(0.5, 0.05, 4, {0, -4e4, 0});

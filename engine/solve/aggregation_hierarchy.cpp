@@ -234,8 +234,11 @@ bool AggregationHierarchy::build(RowMatrix&& a, AggregateNodes nodes, bool symme
   levels_.reserve(std::size_t(std::max(1, settings.max_levels)));
   levels_.emplace_back();
   levels_.back().a.swap(a);  // Eigen's move assignment of a sparse matrix copies it
-  while (std::size_t(levels_.back().a.rows()) > settings.coarsest_dofs &&
-         int(levels_.size()) < settings.max_levels) {
+  const auto direct_below = [&] {
+    return levels_.size() == 1 ? std::max(settings.coarsest_dofs, settings.first_level_direct_dofs)
+                               : settings.coarsest_dofs;
+  };
+  while (std::size_t(levels_.back().a.rows()) > direct_below() && int(levels_.size()) < settings.max_levels) {
     Level& fine = levels_.back();
     // The next level's nodes: aggregates of factor x factor nodes of this one, of the coupled
     // nodes only, split into the parts joined through the material.

@@ -1,5 +1,5 @@
 // An approximate inverse of the coarse matrix of the multilevel preconditioners
-// (engine/solve/multilevel_preconditioner.h, and engine/solve/two_level_3d.h for large bodies),
+// (engine/solve/multilevel_preconditioner.h),
 // whose cost is linear in its size: one V-cycle of smoothed aggregation (Vanek, Mandel and
 // Brezina 1996) over assembled matrices, with a direct factorisation only at the coarsest level.
 //
@@ -47,6 +47,10 @@ struct HierarchySettings {
   // 4 000 dofs, 311 ms (113 of setup, 42 iterations), the same design. (Before the aggregates
   // were split where the material is, the cycle had cost twice the iterations.)
   std::size_t coarsest_dofs = 4000;
+  // The first level is factorised up to this many dofs, if more than coarsest_dofs: the cubic
+  // lattice's coarse matrices factorise well past where a V-cycle starts to pay on the square
+  // lattice (engine/solve/solver_policy.h, coarse_direct_limit).
+  std::size_t first_level_direct_dofs = 0;
   int factor = 3;  // nodes per aggregate side
   int max_levels = 12;
 };

@@ -7,6 +7,7 @@
 
 #include "engine/model/tangent_3d.h"
 #include "engine/solve/krylov.h"
+#include "engine/solve/multilevel_preconditioner.h"
 #include "engine/solve/solver_policy.h"
 
 namespace mpstopo {
@@ -22,6 +23,35 @@ double forcing_term(const SolverPolicy& policy, double target, Residual&& residu
   if (policy.forcing_min == policy.forcing_max) return policy.forcing_min;
   return std::min(policy.forcing_max,
                   std::max(policy.forcing_min, 0.1 * target / std::max(residual(), 1e-300)));
+}
+
+// The coarse levels of a lattice's multilevel preconditioner.
+HierarchySettings hierarchy_of(const SolverPolicy& policy) {
+  HierarchySettings settings;
+  settings.first_level_direct_dofs = std::size_t(std::max(0, policy.coarse_direct_limit));
+  return settings;
+}
+
+// The equations of the free rotations, which the Newton norm weighs by 1 / l0.
+template <int Dimension>
+std::vector<int> rotation_equations(const DofMap<Dimension>& dofs) {
+  std::vector<int> rotations;
+  for (std::size_t q = 0; q < dofs.equation.size() / std::size_t(dofs.dofs); ++q)
+    for (int d = Dimension; d < dofs.dofs; ++d)
+      if (const int e = dofs.at(q, d); e >= 0) rotations.push_back(e);
+  return rotations;
+}
+
+// The Newton norm (engine/model/residual.h) of a vector of the free unknowns, for the conjugate
+// gradients' test: |v|^2 + (1 / l0^2 - 1) sum of the rotations' entries squared, from one index a
+// rotation, not a vector of weights (24 bytes a particle at the largest sizes).
+std::function<double(const Eigen::VectorXd&)> newton_norm_of(const std::vector<int>& rotations,
+                                                             double spacing) {
+  return [&rotations, extra = 1 / (spacing * spacing) - 1](const Eigen::VectorXd& v) {
+    double torques = 0;
+    for (const int e : rotations) torques += v[e] * v[e];
+    return std::sqrt(std::max(0.0, v.squaredNorm() + extra * torques));
+  };
 }
 
 // Whether a preconditioner that served its first solve in `baseline` Krylov iterations is stale
@@ -113,7 +143,7 @@ bool NewtonStep<Real, 2>::prepare(std::string& failure) {
   }
   // The small model's blocks are constant: found once.
   if (mode_ == Mode::krylov_jacobi && (kinematics_ == Kinematics::finite || jacobi_.empty()))
-    jacobi_ = inverted_diagonal_blocks(work_, kinematics_, dofs_, iterate());
+    jacobi_ = inverted_diagonal_blocks(body_, kinematics_, dofs_, iterate());
   return true;
 }
 
@@ -123,7 +153,8 @@ bool NewtonStep<Real, 2>::build_multilevel_linear() {
   multilevel_baseline_ = -1;
   const LinearOperator k = [&](const Eigen::VectorXd& v, Eigen::VectorXd& out) { apply_linear(v, out); };
   return multilevel_.build(body_, dofs_, square.aggregate_block,
-                           inverted_diagonal_blocks(work_, Kinematics::small, dofs_), k, true, nullptr);
+                           inverted_diagonal_blocks(body_, Kinematics::small, dofs_), k, true, nullptr,
+                           hierarchy_of(square));
 }
 
 template <class Real>
@@ -131,10 +162,10 @@ bool NewtonStep<Real, 2>::build_multilevel_at_iterate() {
   multilevel_stale_ = false;
   multilevel_baseline_ = -1;
   if (kinematics_ != Kinematics::finite) return false;
-  std::vector<float> blocks = inverted_diagonal_blocks(work_, kinematics_, dofs_, iterate());
+  std::vector<float> blocks = inverted_diagonal_blocks(body_, kinematics_, dofs_, iterate());
   const LinearOperator k = [&](const Eigen::VectorXd& v, Eigen::VectorXd& out) { apply_tangent(v, out); };
-  multilevel_of_iterate_ =
-      multilevel_.build(body_, dofs_, square.aggregate_block, std::move(blocks), k, false, iterate());
+  multilevel_of_iterate_ = multilevel_.build(body_, dofs_, square.aggregate_block, std::move(blocks), k,
+                                             false, iterate(), hierarchy_of(square));
   return multilevel_of_iterate_;
 }
 
@@ -198,16 +229,8 @@ bool NewtonStep<Real, 2>::solve(Eigen::VectorXd rhs, Eigen::VectorXd& x, double 
   // by 1 / l0, engine/model/residual.h), to a tenth of it for the drift of the recursive residual.
   // The nonlinear model is solved inexactly, Newton refines.
   if (linear_cg) {
-    if (torque_dofs_.empty())
-      for (std::size_t q = 0; q < body_.size(); ++q)
-        if (const int e = dofs_.at(q, 2); e >= 0) torque_dofs_.push_back(e);
-    // |v|^2 + (1 / l0^2 - 1) sum of the torques squared: one index a particle, not a vector of
-    // weights (24 bytes a particle at the largest sizes).
-    ks.norm = [this, extra = 1 / (body_.spacing() * body_.spacing()) - 1](const Eigen::VectorXd& v) {
-      double torques = 0;
-      for (const int e : torque_dofs_) torques += v[e] * v[e];
-      return std::sqrt(std::max(0.0, v.squaredNorm() + extra * torques));
-    };
+    if (torque_dofs_.empty()) torque_dofs_ = rotation_equations(dofs_);
+    ks.norm = newton_norm_of(torque_dofs_, body_.spacing());
     ks.relative_tolerance = std::max(1e-15, 0.1 * target / std::max(ks.norm(rhs), 1e-300));
   } else {
     ks.relative_tolerance = forcing_term(square, target, [&] { return newton_norm(body_, dofs_, rhs); });
@@ -360,10 +383,10 @@ bool NewtonStep<Real, 3>::prepare(std::string& failure) {
       if (stale_) rebuild_about_state();
     }
     if (!prepared_)
-      prepared_ = two_level_.build(
-          body_, dofs_, block(),
-          [this](const Eigen::VectorXd& v, Eigen::VectorXd& out) { apply_linear(v, out); },
-          std::size_t(cubic.coarse_direct_limit));
+      prepared_ = linear_.build(
+          body_, dofs_, block(), inverted_diagonal_blocks(body_, Kinematics::small, dofs_),
+          [this](const Eigen::VectorXd& v, Eigen::VectorXd& out) { apply_linear(v, out); }, true, nullptr,
+          hierarchy_of(cubic));
     if (!prepared_)
       failure = "the preconditioner's coarse matrix is singular (a part that can move without resistance)";
     return prepared_;
@@ -406,18 +429,18 @@ bool NewtonStep<Real, 3>::solve(const Eigen::VectorXd& rhs, Eigen::VectorXd& x, 
     // by a forcing term.
     inner_pending_ = false;
     const double r = newton_norm(body_, dofs_, rhs);
-    inner_ = linear ? std::min(cubic.forcing_max, 0.1 * target / std::max(r, 1e-300))
+    inner_ = linear ? std::max(1e-15, 0.1 * target / std::max(r, 1e-300))
                     : forcing_term(cubic, target, [r] { return r; });
   }
   if (method_ == Method::direct) return factor_.solve(rhs, x);
   LinearOperator a, m;
   if (method_ == Method::matrix_free) {
     // Products of the tangent at the iterate (of the linear stiffness for small kinematics),
-    // preconditioned by the linear stiffness's two-level preconditioner, or the one rebuilt about
+    // preconditioned by the linear stiffness's multilevel preconditioner, or the one rebuilt about
     // an iterate.
     a = [this](const Eigen::VectorXd& v, Eigen::VectorXd& out) { apply_tangent(v, out); };
     m = [this](const Eigen::VectorXd& v, Eigen::VectorXd& out) {
-      (use_state_ ? at_state_ : two_level_).apply(v, out);
+      (use_state_ ? at_state_ : linear_).apply(v, out);
     };
   } else {
     a = [this](const Eigen::VectorXd& v, Eigen::VectorXd& out) { out = kt_.transpose() * v; };
@@ -429,6 +452,12 @@ bool NewtonStep<Real, 3>::solve(const Eigen::VectorXd& rhs, Eigen::VectorXd& x, 
   }
   KrylovSettings k;
   k.relative_tolerance = inner_;
+  if (linear) {
+    // As on the square lattice: the linear model's one step is solved to the Newton target at
+    // once, in the Newton norm, to a tenth of it for the drift of the recursive residual.
+    if (rotations_.empty()) rotations_ = rotation_equations(dofs_);
+    k.norm = newton_norm_of(rotations_, body_.spacing());
+  }
   k.max_iterations = linear ? cubic.krylov_limit : cubic.gmres_limit;
   k.restart = cubic.gmres_restart;
   k.stop = stop_;
@@ -467,10 +496,12 @@ bool NewtonStep<Real, 3>::rebuild_about_state() {
   rebuilt_at_ = iterate_;
   stale_ = false;
   baseline_ = -1;
+  // About the body's present state: its diagonal blocks and the arms of the rotation modes.
+  const StateViewOf<Real, 3> state = body_.state_view();
   const bool built = at_state_.build(
-      body_, dofs_, block(),
-      [this](const Eigen::VectorXd& v, Eigen::VectorXd& out) { apply_tangent(v, out); },
-      std::size_t(cubic.coarse_direct_limit), {}, true);
+      body_, dofs_, block(), inverted_diagonal_blocks(body_, Kinematics::finite, dofs_),
+      [this](const Eigen::VectorXd& v, Eigen::VectorXd& out) { apply_tangent(v, out); }, false, &state,
+      hierarchy_of(cubic));
   use_state_ = use_state_ || built;
   return built;
 }

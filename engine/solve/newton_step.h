@@ -20,7 +20,6 @@
 #include "engine/solve/linear_solver.h"
 #include "engine/solve/multilevel_preconditioner.h"
 #include "engine/solve/sparse_solver.h"
-#include "engine/solve/two_level_3d.h"
 
 namespace mpstopo {
 
@@ -54,7 +53,7 @@ class NewtonStep<Real, 2> {
   void set_stop(std::function<bool()> stop) { stop_ = std::move(stop); }
 
   long long krylov_iterations() const { return krylov_iterations_; }
-  int direct_fallbacks() const { return fallbacks_; }
+  int direct_fallbacks() const { return 0; }
   // Wall time spent building preconditioners and factorisations, s: the setup of the solves.
   double setup_seconds() const { return setup_seconds_; }
 
@@ -78,9 +77,9 @@ class NewtonStep<Real, 2> {
   const DofMap<2>& dofs_;
   Mode mode_;
   SparseSolver direct_;
-  bool direct_ready_ = false;            // the direct factors belong to the prepared iterate
-  bool direct_ready_once_ = false;       // small kinematics: the constant K is factorised
-  MultilevelPreconditioner multilevel_;  // krylov_multilevel
+  bool direct_ready_ = false;               // the direct factors belong to the prepared iterate
+  bool direct_ready_once_ = false;          // small kinematics: the constant K is factorised
+  MultilevelPreconditioner<2> multilevel_;  // krylov_multilevel
   bool multilevel_ready_ = false;
   bool multilevel_of_iterate_ = false;  // built from the tangent of the prepared iterate
   bool multilevel_stale_ = false;       // rebuild at the next iterate
@@ -97,10 +96,11 @@ class NewtonStep<Real, 2> {
 
 // The cubic lattice's (engine/solve/static_solver.h says when each is taken): a sparse
 // factorisation; conjugate gradients (small kinematics) or GMRES on central differences of the
-// finite-kinematics forces (finite), without assembling K, preconditioned by the two-level
-// preconditioner of the linear stiffness (engine/solve/two_level_3d.h), rebuilt about the
-// iterate when it no longer serves; in single precision the Krylov solves on the assembled
-// tangent with its diagonal blocks. No fallback to a factorisation yet.
+// finite-kinematics forces (finite), without assembling K, preconditioned by the multilevel
+// preconditioner of the linear stiffness (engine/solve/multilevel_preconditioner.h), rebuilt
+// about the iterate when it no longer serves; in single precision the Krylov solves on the
+// assembled tangent with its diagonal blocks. No fallback to a factorisation yet (tried: a nearly
+// incompressible cantilever of 5 460 particles under finite kinematics still failed after two).
 template <class Real>
 class NewtonStep<Real, 3> {
  public:
@@ -135,15 +135,16 @@ class NewtonStep<Real, 3> {
   Method method_;
   std::optional<ForceOperator<Real, 3>> work_;  // the matrix-free products' columns
   SavedState<Real, 3> base_;                    // the prepared iterate (finite kinematics)
-  TwoLevelPreconditioner3 two_level_;
+  MultilevelPreconditioner<3> linear_;
   bool prepared_ = false;
-  TwoLevelPreconditioner3 at_state_;  // about an iterate, once the reference's fails
+  MultilevelPreconditioner<3> at_state_;  // about an iterate, once the reference's fails
   bool use_state_ = false;
   long long iterate_ = 0, rebuilt_at_ = -1;
   bool stale_ = false;
   int baseline_ = -1;           // GMRES iterations of the first solve the present preconditioner served
   bool factored_once_ = false;  // small kinematics: the constant K is factorised
   double inner_ = 0;            // the Krylov tolerance of the prepared iterate
+  std::vector<int> rotations_;  // the free rotations, weighed by 1 / l0 in the Newton norm
   bool inner_pending_ = true;
   SparseTransposed kt_;
   SparseSolver factor_;

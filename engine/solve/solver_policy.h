@@ -37,11 +37,12 @@ struct SolverPolicy {
   int stale_factor;
   int stale_minimum;
   // Lattice cells an aggregate side of the preconditioners' coarse space. The cubic lattice's
-  // two-level preconditioner takes the larger side where aggregate_block's would give more than
+  // preconditioner takes the larger side where aggregate_block's would give more than
   // coarse_direct_limit coarse unknowns, and factorises its coarse matrix up to that many
   // (inverting it by a V-cycle above); at 160^3 particles 4^3 cells and the V-cycle took 139 s,
-  // 5^3 118 s, 6^3 126 s. The square lattice's multilevel hierarchy has no such switch (its
-  // large_aggregate_block is its aggregate_block, and its limit unused).
+  // 5^3 118 s, 6^3 126 s. The square lattice's hierarchy has no such switch (its
+  // large_aggregate_block is its aggregate_block, and its coarse matrix is factorised only where
+  // it is small enough to be the V-cycle's coarsest level, HierarchySettings::coarsest_dofs).
   int aggregate_block;
   int large_aggregate_block;
   int coarse_direct_limit;

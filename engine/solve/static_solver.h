@@ -18,8 +18,8 @@
 //   - cubic lattice: a sparse factorisation ("direct"; CHOLMOD for small kinematics, UMFPACK for
 //     finite), or ("matrix_free", in double precision) conjugate gradients on the linear model's
 //     force kernel (small kinematics) or GMRES on central differences of the finite-kinematics
-//     forces, both preconditioned by the two-level preconditioner of the linear stiffness
-//     (engine/solve/two_level_3d.h), rebuilt once about an iterate whose GMRES solve it no
+//     forces, both preconditioned by the multilevel preconditioner of the linear stiffness
+//     (engine/solve/multilevel_preconditioner.h), rebuilt once about an iterate whose GMRES solve it no
 //     longer serves; in single precision the Krylov solves run on the assembled tangent with its
 //     6 x 6 diagonal blocks. "auto": direct up to 3 000 free unknowns for small kinematics
 //     (30 000 for finite), matrix-free above.
