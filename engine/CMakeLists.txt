@@ -34,7 +34,6 @@ add_library(mpstopo_engine STATIC
   model/support_check.cpp
   model/surface_correction.cpp
   model/tangent.cpp
-  model/tangent_3d.cpp
   solve/blas_threads.cpp
   solve/dynamic_solver.cpp
   solve/frequencies.cpp

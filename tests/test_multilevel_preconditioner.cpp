@@ -9,7 +9,7 @@
 #include <map>
 #include <random>
 
-#include "engine/model/tangent_3d.h"
+#include "engine/model/tangent.h"
 #include "engine/optimize/topology_change.h"
 #include "engine/solve/dof_vectors.h"
 #include "engine/solve/krylov.h"

@@ -14,7 +14,7 @@
 
 #include "engine/model/conditions.h"
 #include "engine/model/force_evaluator.h"
-#include "engine/model/tangent_3d.h"
+#include "engine/model/tangent.h"
 #include "engine/solve/dynamic_solver.h"
 #include "engine/solve/frequencies.h"
 #include "engine/solve/static_solver.h"

@@ -1,5 +1,5 @@
-// The rows of a sparse matrix assembled chunk by chunk in parallel (the tangents of
-// engine/model/tangent.h and engine/model/tangent_3d.h), and their joining into one matrix in
+// The rows of a sparse matrix assembled chunk by chunk in parallel (the tangent of
+// engine/model/tangent.h), and their joining into one matrix in
 // chunk order, so that the matrix does not depend on the number of threads.
 #pragma once
 

@@ -9,7 +9,7 @@
 
 #include "engine/model/force_evaluator.h"
 #include "engine/model/tangent.h"
-#include "engine/model/tangent_3d.h"
+#include "engine/model/tangent.h"
 
 namespace mpstopo {
 

@@ -5,7 +5,7 @@
 #include <chrono>
 #include <cmath>
 
-#include "engine/model/tangent_3d.h"
+#include "engine/model/tangent.h"
 #include "engine/solve/krylov.h"
 #include "engine/solve/multilevel_preconditioner.h"
 #include "engine/solve/solver_policy.h"
