@@ -140,10 +140,8 @@ set(io_public_headers
   engine/io/progress.h
   engine/io/results_io.h
   engine/io/scene.h
-  engine/io/scene_3d.h
   engine/io/scene_keys.h
   engine/io/scene_setup.h
-  engine/io/scene_setup_3d.h
   engine/io/simulation.h
   engine/io/solid_view.h
   engine/io/vtk_files.h

@@ -21,7 +21,7 @@ Scene scene(const std::string& name, Kinematics kinematics) {
   s.solver.set_kinematics(kinematics);
   // Finite kinematics on the benchmark: a load 100 times smaller keeps the deflection at a few per
   // mille of the span, where a design is meaningful (E = 1, unit load deflects it by half).
-  if (kinematics == Kinematics::finite) s.loads[0].y *= 0.01;
+  if (kinematics == Kinematics::finite) s.conditions<2>().loads[0].value[1] *= 0.01;
   return s;
 }
 

@@ -13,6 +13,6 @@ inline mpstopo::Scene refined_cantilever(int refinement, mpstopo::Kinematics kin
   mpstopo::Scene s = mpstopo::load_scene(std::string(MPSTOPO_SOURCE_DIR) + "/scenes/cantilever_160x100.toml");
   s.lattice.spacing /= refinement;
   s.solver.set_kinematics(kinematics);
-  if (kinematics == mpstopo::Kinematics::finite) s.loads[0].y *= 0.01;
+  if (kinematics == mpstopo::Kinematics::finite) s.conditions<2>().loads[0].value[1] *= 0.01;
   return s;
 }

@@ -102,7 +102,6 @@ if(MPSTOPO_TOOLS)
     io/run_summary.cpp
     io/scene_keys.cpp
     io/scene_setup.cpp
-    io/scene_setup_3d.cpp
     io/scene_toml.cpp
     io/simulation.cpp
     io/solid_view.cpp

@@ -43,7 +43,6 @@
 #include "engine/io/scene.h"
 #include "engine/io/scene_keys.h"
 #include "engine/io/scene_setup.h"
-#include "engine/io/scene_setup_3d.h"
 #include "engine/io/simulation.h"
 #include "engine/io/solid_view.h"
 #include "engine/io/vtk_files.h"

@@ -40,12 +40,13 @@ Design optimised(const Scene& scene, bool with_cases) {
 // stay material (frozen): every design has both load points, so that every case can act on it.
 Scene with_only(const Scene& scene, const std::string& name) {
   Scene s = scene;
-  for (const Load& l : scene.loads)
+  for (const Load<2>& l : scene.conditions<2>().loads)
     if (l.load_case != name) s.optimize->frozen.shapes.push_back(l.box);
-  s.loads.erase(
-      std::remove_if(s.loads.begin(), s.loads.end(), [&](const Load& l) { return l.load_case != name; }),
-      s.loads.end());
-  for (Load& l : s.loads) l.load_case.clear();
+  auto& loads = s.conditions<2>().loads;
+  loads.erase(
+      std::remove_if(loads.begin(), loads.end(), [&](const Load<2>& l) { return l.load_case != name; }),
+      loads.end());
+  for (Load<2>& l : loads) l.load_case.clear();
   return s;
 }
 

@@ -9,7 +9,7 @@
 #include <string>
 
 #include "engine/io/scene.h"
-#include "engine/io/scene_setup_3d.h"
+#include "engine/io/scene_setup.h"
 #include "engine/optimize/optimizer.h"
 #include "tests/load_case_support.h"
 
@@ -27,11 +27,11 @@ struct Design {
 // Optimises the scene's design: for `cases` when there are two or more, each acting alone; for
 // the one case's loads when there is one; for the scene's loads together when there is none.
 Design optimised(const Scene& scene, const std::vector<LoadCase>& cases) {
-  Body<double, 3> body = build_body_3d<double>(scene);
+  Body<double, 3> body = build_body<double, 3>(scene);
   OptimizeSettings settings = optimize_settings_of(scene);
   if (cases.size() == 1) test::set_loads(body, cases[0]);
   if (cases.size() >= 2) settings.load_cases = cases;
-  const DesignDomain domain(body, settings.frozen_3d);
+  const DesignDomain domain(body, settings.frozen_boxes);
   domain.mark_frozen(body);
   const OptimizeResult r = optimize(body, domain, settings, scene.solver.statics);
   REQUIRE(r.converged);
@@ -44,7 +44,7 @@ TEST_CASE(
     "3D load cases: the design for two cases beats in its worst case the single-load designs and the loads together" *
     doctest::test_suite("slow")) {
   const Scene scene = load_scene(scene_file);
-  const Body<double, 3> full = build_body_3d<double>(scene);
+  const Body<double, 3> full = build_body<double, 3>(scene);
   const std::vector<LoadCase> cases = load_cases(scene, full);
   REQUIRE(cases.size() == 2);
   CHECK(cases[0].name == "down");

@@ -265,7 +265,7 @@ kinematics = "small"
 target_mass_ratio = 0.5
 )",
                         "small.toml");
-  s.loads[0].y = force;
+  s.conditions<2>().loads[0].value[1] = force;
   return s;
 }
 

@@ -12,7 +12,6 @@
 #include "engine/io/results_io.h"
 #include "engine/io/scene.h"
 #include "engine/io/scene_setup.h"
-#include "engine/io/scene_setup_3d.h"
 #include "tests/test_support.h"
 
 using namespace mpstopo;
@@ -82,15 +81,16 @@ precision = "float"
 target_mass_ratio = 0.5
 )";
   const Scene s = parse_scene(text, "scene.toml");
-  REQUIRE(s.supports.size() == 1);
-  CHECK(!(s.supports[0].fix & ParticleFlags<2>::fixed(0)));
-  CHECK((s.supports[0].fix & ParticleFlags<2>::fixed(1)) != 0);
-  CHECK(!(s.supports[0].fix & ParticleFlags<2>::fixed(2)));
-  REQUIRE(s.loads.size() == 1);
-  CHECK(s.loads[0].kind == Load::Kind::traction);
-  CHECK(s.loads[0].y == -2.0);
-  REQUIRE(s.probes.size() == 1);
-  CHECK(s.probes[0].name == "tip");
+  const SceneConditions<2>& c = s.conditions<2>();
+  REQUIRE(c.supports.size() == 1);
+  CHECK(!(c.supports[0].fix & ParticleFlags<2>::fixed(0)));
+  CHECK((c.supports[0].fix & ParticleFlags<2>::fixed(1)) != 0);
+  CHECK(!(c.supports[0].fix & ParticleFlags<2>::fixed(2)));
+  REQUIRE(c.loads.size() == 1);
+  CHECK(c.loads[0].kind == LoadKind::traction);
+  CHECK(c.loads[0].value[1] == -2.0);
+  REQUIRE(c.probes.size() == 1);
+  CHECK(c.probes[0].name == "tip");
   CHECK(s.solver.kinematics() == Kinematics::small);
   CHECK(s.solver.analysis == Analysis::dynamic);
   CHECK(s.solver.statics.max_iterations == 50);
@@ -234,16 +234,16 @@ TEST_CASE("warnings in 3D: a load the supports take in its directions, damping o
   const std::string support = "[[support]]\nbox = [0, 0, 0, 0.1, 0.5, 0.3]\nfix = [\"x\", \"y\"]\n";
   const Scene held = parse_scene(
       solid + support + "[[load]]\nbox = [0, 0, 0, 0.1, 0.5, 0.3]\nforce = [0, -1, 0]\n", "s.toml");
-  const auto w = scene_warnings(held, build_body_3d<double>(held));
+  const auto w = scene_warnings(held, build_body<double, 3>(held));
   REQUIRE(w.size() == 1);
   CHECK(
       contains(w[0], "s.toml: [[load]] #1 box = [0, 0, 0, 0.1, 0.5, 0.3]: every particle it loads is fixed"));
   const Scene pushed = parse_scene(
       solid + support + "[[load]]\nbox = [0, 0, 0, 0.1, 0.5, 0.3]\nforce = [0, -1, 1]\n", "s.toml");
-  CHECK(scene_warnings(pushed, build_body_3d<double>(pushed)).empty());
+  CHECK(scene_warnings(pushed, build_body<double, 3>(pushed)).empty());
   const Scene free_body =
       parse_scene(solid + "[solver]\nanalysis = \"dynamic\"\nend_time = 1.0\ndamping = 0.05\n", "s.toml");
-  const auto d = scene_warnings(free_body, build_body_3d<double>(free_body));
+  const auto d = scene_warnings(free_body, build_body<double, 3>(free_body));
   REQUIRE(d.size() == 1);
   CHECK(contains(d[0], "[solver] damping on a body without supports"));
 }
@@ -292,7 +292,7 @@ TEST_CASE("every scene under scenes/ is read and builds its body") {
     if (entry.path().extension() != ".toml") continue;
     CAPTURE(entry.path().string());
     const Scene s = load_scene(entry.path().string());
-    CHECK((s.lattice.dimension == 3 ? build_body_3d<double>(s).size() : build_body<double>(s).size()) > 0);
+    CHECK((s.lattice.dimension == 3 ? build_body<double, 3>(s).size() : build_body<double>(s).size()) > 0);
     ++scenes;
   }
   MESSAGE(scenes << " scenes");
@@ -311,7 +311,7 @@ TEST_CASE("a 3D scene: boxes of six numbers, forces of three, supports by unknow
                                   "[[probe]]\nname = \"tip\"\nbox = [0.9, 0, 0, 1, 0.5, 0.3]\n",
                               "s");
   CHECK(s.lattice.dimension == 3);
-  const Body<double, 3> body = build_body_3d<double>(s);
+  const Body<double, 3> body = build_body<double, 3>(s);
   CHECK(body.size() == 10 * 5 * 3 - 2 * 5);  // the void box takes the cells of x0 = 0.45, 0.55 at z0 = 0.05
   CHECK(body.stencil().size() == 26);
   double fy = 0, fz = 0;

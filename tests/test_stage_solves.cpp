@@ -8,7 +8,6 @@
 
 #include "engine/io/scene.h"
 #include "engine/io/scene_setup.h"
-#include "engine/io/scene_setup_3d.h"
 #include "engine/optimize/optimizer.h"
 #include "engine/optimize/topology_change.h"
 #include "engine/solve/lattice_aggregates.h"
@@ -48,7 +47,7 @@ long long iterations_from_rest(Body<double, D> body, const Scene& s) {
 template <int D>
 DesignDomain design_domain(const Body<double, D>& body, const OptimizeSettings& o) {
   if constexpr (D == 3)
-    return DesignDomain(body, o.frozen_3d);
+    return DesignDomain(body, o.frozen_boxes);
   else
     return DesignDomain(body, o.frozen);
 }
@@ -62,7 +61,7 @@ TEST_CASE_TEMPLATE("a design's solves take at most 1.5 times the iterations of t
   // The design of the coarse lattice, and the CG iterations of its stages' solves, each from the
   // previous stage's equilibrium.
   const Scene coarse = cantilever<D>(1);
-  Body<double, D> design = build_lattice_body<double, D>(coarse);
+  Body<double, D> design = build_body<double, D>(coarse);
   const Body<double, D> full = design;
   const OptimizeSettings& o = optimize_settings_of(coarse);
   const DesignDomain domain = design_domain(design, o);
@@ -108,7 +107,7 @@ TEST_CASE_TEMPLATE("a design's solves take at most 1.5 times the iterations of t
   for (const int refinement : {2, 4}) {
     CAPTURE(refinement);
     const Scene s = cantilever<D>(refinement);
-    Body<double, D> body = build_lattice_body<double, D>(s);
+    Body<double, D> body = build_body<double, D>(s);
     const Body<double, D> fine_full = body;
     std::vector<bool> keep(body.size());
     for (std::size_t q = 0; q < body.size(); ++q) {

@@ -47,13 +47,14 @@ Scene make_scene(const Case& c, int n, SurfaceCorrection correction, Precision p
   s.material = {100e9, 0.3, 5000, 1.0, PlaneModel::strain};
   s.lattice = {l0, 2.0, correction};
   s.domain.shapes = {Box<2>{-2 * l0, 0, c.length, c.depth}};
-  s.supports = {{{-2 * l0, 0, 0, c.depth}, all_unknowns<2>}};
+  SceneConditions<2>& on = s.conditions<2>();
+  on.supports = {{{-2 * l0, 0, 0, c.depth}, all_unknowns<2>}};
   const Box<2> last{c.length - l0, 0, c.length, c.depth};
   const double xc = c.length - 0.5 * l0;
   double force = -1e5;
   if (c.alpha > 0) force = -c.alpha * s.material.bending_modulus() * std::pow(c.depth, 3) / 12 / (xc * xc);
-  s.loads = {{last, Load::Kind::force, 0.0, force, ""}};
-  s.probes = {{"tip", last}};
+  on.loads = {{last, LoadKind::force, {0.0, force}, ""}};
+  on.probes = {{"tip", last}};
   s.solver.set_kinematics(c.kinematics);
   s.solver.precision = precision;
   s.solver.statics.tolerance = precision == Precision::single_precision ? 1e-5 : 1e-8;
@@ -68,7 +69,7 @@ std::array<double, 2> reference_tip(const Case& c, const Scene& s) {
     return {tip.horizontal * xc, tip.vertical * xc};
   }
   const reference::BeamSection section{s.material.bending_modulus(), s.material.shear_modulus(), c.depth};
-  return {0.0, reference::timoshenko_tip_deflection(section, xc, s.loads[0].y)};
+  return {0.0, reference::timoshenko_tip_deflection(section, xc, s.conditions<2>().loads[0].value[1])};
 }
 
 std::string toml_of(const Scene& s, const std::string& comment) {
@@ -88,9 +89,10 @@ std::string toml_of(const Scene& s, const std::string& comment) {
     << "[lattice]\nspacing = " << s.lattice.spacing << "\nsurface_correction = \""
     << word_of(s.lattice.surface_correction) << "\"\n\n"
     << "[domain]\nboxes = [" << box(std::get<Box<2>>(s.domain.shapes[0])) << "]\n\n"
-    << "[[support]]\nbox = " << box(s.supports[0].box) << "\n\n"
-    << "[[load]]\nbox = " << box(s.loads[0].box) << "\nforce = [0.0, " << s.loads[0].y << "]\n\n"
-    << "[[probe]]\nname = \"tip\"\nbox = " << box(s.probes[0].box) << "\n\n"
+    << "[[support]]\nbox = " << box(s.conditions<2>().supports[0].box) << "\n\n"
+    << "[[load]]\nbox = " << box(s.conditions<2>().loads[0].box) << "\nforce = [0.0, "
+    << s.conditions<2>().loads[0].value[1] << "]\n\n"
+    << "[[probe]]\nname = \"tip\"\nbox = " << box(s.conditions<2>().probes[0].box) << "\n\n"
     << "[solver]\nkinematics = \"" << word_of(s.solver.kinematics()) << "\"\n"
     << "precision = \"" << word_of(s.solver.precision) << "\"\n"
     << "tolerance = " << s.solver.statics.tolerance << "\n";

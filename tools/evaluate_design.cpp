@@ -20,7 +20,6 @@
 #include "engine/io/scene.h"
 #include "engine/io/scene_keys.h"
 #include "engine/io/scene_setup.h"
-#include "engine/io/scene_setup_3d.h"
 #include "engine/model/conditions.h"
 #include "engine/model/energy.h"
 #include "engine/optimize/topology_change.h"
@@ -82,7 +81,7 @@ void add_calculix_probes(nlohmann::json& out, const std::vector<ProbeSelection>&
 // The 3D counterpart of main's analysis: the design on the cubic lattice, and by C3D20R bricks.
 int evaluate_3d(const Scene& scene, const std::set<std::array<int, 3>>& cells, const std::string& design,
                 bool use_calculix, const std::filesystem::path& work) {
-  Body<double, 3> body = build_body_3d<double>(scene);
+  Body<double, 3> body = build_body<double, 3>(scene);
   std::vector<bool> keep(body.size());
   const auto& p = body.particles;
   for (std::size_t q = 0; q < body.size(); ++q)

@@ -46,12 +46,12 @@ SceneMarks scene_marks(const Scene& scene, const Body<Real, 2>& full) {
     m.domain.push_back({full.x0(q), full.y0(q)});
     if (p.flags[q] & (fixed_x | fixed_y | fixed_rotation)) m.supports.push_back({full.x0(q), full.y0(q)});
   }
-  for (const Load& load : scene.loads) {
+  for (const Load<2>& load : scene.conditions<2>().loads) {
     const std::vector<std::size_t> chosen = particles_in(full, load.box);
     if (chosen.empty()) continue;
     double x = 0, y = 0;
     for (const std::size_t q : chosen) x += full.x0(q), y += full.y0(q);
-    m.loads.push_back({x / double(chosen.size()), y / double(chosen.size()), load.x, load.y});
+    m.loads.push_back({x / double(chosen.size()), y / double(chosen.size()), load.value[0], load.value[1]});
   }
   return m;
 }
@@ -196,7 +196,7 @@ double write_solid_picture(const std::filesystem::path& file, const Body<Real, 3
           std::max(o.box_hi[std::size_t(a)], x0[std::size_t(a)] + 0.5 * body.spacing());
     }
   }
-  for (const Load3& load : scene.solid.loads) {
+  for (const Load<3>& load : scene.conditions<3>().loads) {
     const std::vector<std::size_t> chosen = particles_in(body, load.box);
     if (chosen.empty()) continue;
     std::array<double, 3> at{0, 0, 0};

@@ -16,7 +16,6 @@
 #include "engine/io/results_io.h"
 #include "engine/io/run_summary.h"
 #include "engine/io/scene_setup.h"
-#include "engine/io/scene_setup_3d.h"
 #include "engine/io/vtk_files.h"
 #include "engine/model/conditions.h"
 #include "engine/model/connectivity.h"
@@ -84,7 +83,7 @@ class OptimizationRun {
         log_(log),
         setup_start_(Clock::now()),
         settings_(optimize_settings_of(scene)),
-        body_(build_lattice_body<Real, Dimension>(scene)),
+        body_(build_body<Real, Dimension>(scene)),
         domain_(prepare_domain()),
         progress_(log, options.terminal, options.verbosity, settings_.rule.target_mass_ratio) {}
 
@@ -234,11 +233,8 @@ class OptimizationRun {
     if (!connectivity.connected) j["not_connected"] = connectivity.why;
     // A probe's particles may have been removed; the probe then averages the survivors.
     std::vector<ProbeSelection> live;
-    if constexpr (solid)
-      for (const Probe3& probe : scene_.solid.probes)
-        live.push_back({probe.name, particles_in(body_, probe.box)});
-    else
-      for (const Probe& probe : scene_.probes) live.push_back({probe.name, particles_in(body_, probe.box)});
+    for (const Probe<Dimension>& probe : scene_.template conditions<Dimension>().probes)
+      live.push_back({probe.name, particles_in(body_, probe.box)});
     j["probes"] = probes_summary(body_, live);
     OptimizationOutcome outcome;
     outcome.interrupted = interrupted;
@@ -275,7 +271,7 @@ class OptimizationRun {
                        ": [[load]] case: --resume is not available for a scene with several load "
                        "cases (their equilibria are not in the checkpoint): run it again without --resume");
     if constexpr (solid) {
-      DesignDomain domain(body_, settings_.frozen_3d);
+      DesignDomain domain(body_, settings_.frozen_boxes);
       domain.mark_frozen(body_);
       return domain;
     } else {

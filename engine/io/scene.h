@@ -5,9 +5,9 @@
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <variant>
 #include <vector>
 
-#include "engine/io/scene_3d.h"
 #include "engine/model/box.h"
 #include "engine/model/conditions.h"
 #include "engine/model/errors.h"
@@ -30,25 +30,42 @@ struct LatticeSettings {
   double spacing = 0;           // l0, m
   double influence_radius = 2;  // re / l0
   SurfaceCorrection surface_correction = SurfaceCorrection::directional;
-  int dimension = 2;  // 2: the square lattice; 3: the cubic lattice (Scene::solid)
+  int dimension = 2;  // 2: the square lattice; 3: the cubic lattice
 };
 
+enum class LoadKind { force, traction };
+
+// The scene's conditions on its lattice, Dimension 2 or 3: boxes of 4 or 6 numbers [xmin, ymin(,
+// zmin), xmax, ymax(, zmax)], forces of 2 or 3.
+template <int Dimension>
 struct Support {
-  Box<2> box;
-  unsigned fix = all_unknowns<2>;  // bit d holds unknown d (engine/model/conditions.h): x, y, rotation
+  Box<Dimension> box;
+  // Bit d holds unknown d (engine/model/conditions.h): x, y(, z), then the rotation(s).
+  unsigned fix = all_unknowns<Dimension>;
 };
 
+template <int Dimension>
 struct Load {
-  Box<2> box;
-  enum class Kind { force, traction } kind = Kind::force;
-  // force: N in total, shared equally; traction: Pa on each selected particle's face.
-  double x = 0, y = 0;
+  using Kind = LoadKind;
+  Box<Dimension> box;
+  Kind kind = Kind::force;
+  // force: N in total, shared equally; traction: Pa on each selected particle's face (of l0 on
+  // the square lattice, whose forces are a unit thickness's; of l0^2 on the cubic one).
+  Vector<Dimension> value{};
   std::string load_case;  // the load case it belongs to ([[load]] case); empty: the only one
 };
 
+template <int Dimension>
 struct Probe {
   std::string name;
-  Box<2> box;
+  Box<Dimension> box;
+};
+
+template <int Dimension>
+struct SceneConditions {
+  std::vector<Support<Dimension>> supports;
+  std::vector<Load<Dimension>> loads;
+  std::vector<Probe<Dimension>> probes;
 };
 
 // The [solver] table: the analysis, the precision and each solver's own settings, which a run
@@ -78,14 +95,22 @@ struct Scene {
   std::vector<InputFile> inputs;  // the other files it read
   Material material;
   LatticeSettings lattice;
-  // [domain]: boxes, circles, polygons and a picture's cells, less the void shapes.
+  // [domain] on the square lattice: boxes, circles, polygons and a picture's cells, less the void
+  // shapes; on the cubic lattice the union of boxes less the void ones.
   Region domain;
   std::vector<CellIndex> domain_frozen_cells;  // the picture's red cells, [optimize] frozen too
-  std::vector<Support> supports;
-  std::vector<Load> loads;
-  std::vector<Probe> probes;
-  // A 3D scene's domain, supports, loads and probes (the 2D members above stay empty).
-  SolidScene solid;
+  std::vector<Box<3>> domain_boxes, void_boxes;
+  // The supports, loads and probes, on the scene's lattice: conditions<2>() or conditions<3>() as
+  // lattice.dimension says (the other throws std::bad_variant_access).
+  std::variant<SceneConditions<2>, SceneConditions<3>> lattice_conditions;
+  template <int Dimension>
+  SceneConditions<Dimension>& conditions() {
+    return std::get<SceneConditions<Dimension>>(lattice_conditions);
+  }
+  template <int Dimension>
+  const SceneConditions<Dimension>& conditions() const {
+    return std::get<SceneConditions<Dimension>>(lattice_conditions);
+  }
   SolverSettings solver;
   std::optional<OptimizeSettings> optimize;  // the [optimize] table, when the scene has one
   // What the reader accepted that most likely is not what was meant (a key the analysis does
@@ -95,9 +120,8 @@ struct Scene {
 
 // Whether the scene's loads name load cases ([[load]] case: on every load or on none).
 inline bool has_load_cases(const Scene& scene) {
-  if (scene.lattice.dimension == 3)
-    return !scene.solid.loads.empty() && !scene.solid.loads.front().load_case.empty();
-  return !scene.loads.empty() && !scene.loads.front().load_case.empty();
+  return std::visit([](const auto& c) { return !c.loads.empty() && !c.loads.front().load_case.empty(); },
+                    scene.lattice_conditions);
 }
 
 // A scene file above this size is refused before it is read further.

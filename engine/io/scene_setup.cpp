@@ -4,12 +4,15 @@
 
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstdio>
 #include <sstream>
 #include <stdexcept>
 #include <variant>
 
+#include "engine/model/conditions.h"
 #include "engine/model/lattice_extent.h"
+#include "engine/model/state_columns.h"
 #include "engine/solve/solver_policy.h"
 
 namespace mpstopo {
@@ -18,6 +21,13 @@ namespace {
 std::string describe(const Box<2>& b) {
   std::ostringstream out;
   out << "box = [" << b.xmin << ", " << b.ymin << ", " << b.xmax << ", " << b.ymax << "]";
+  return out.str();
+}
+
+std::string describe(const Box<3>& b) {
+  std::ostringstream out;
+  out << "box = [" << b.xmin << ", " << b.ymin << ", " << b.zmin << ", " << b.xmax << ", " << b.ymax << ", "
+      << b.zmax << "]";
   return out.str();
 }
 
@@ -73,11 +83,6 @@ void check_selections(const Scene& scene, const Body<Real, 2>& body) {
   }
 }
 
-// Peak resident memory of a static solve, bytes a particle (engine/solve/solver_policy.h; measured
-// for the 10^6-particle plate); an optimisation needs more. A lower bound: a domain that needs
-// more than the machine has can only fail later.
-constexpr double bytes_per_particle = solver_policy<2>.bytes_per_particle;
-
 double physical_memory_bytes() {
   const long pages = ::sysconf(_SC_PHYS_PAGES), page = ::sysconf(_SC_PAGE_SIZE);
   return pages > 0 && page > 0 ? double(pages) * double(page) : 0;
@@ -90,102 +95,170 @@ std::string gigabytes(double bytes) {
 }
 
 // Refuses, before anything is allocated, a domain whose cell indices do not fit or whose
-// particles (or lattice index) need more memory than the machine has.
+// particles (or lattice index) need more memory than the machine has: a lower bound from the
+// peak resident memory of a small-kinematics static solve (SolverPolicy::bytes_per_particle); a
+// domain that needs more than the machine has can only fail later.
+template <int Dimension>
 void check_domain_fits(const Scene& scene) {
-  const LatticeExtent e = lattice_extent(scene.domain.bounds(scene.lattice.spacing), scene.lattice.spacing);
+  constexpr double bytes_per_particle = solver_policy<Dimension>.bytes_per_particle;
+  const double l0 = scene.lattice.spacing;
   std::ostringstream where;
-  where << scene.source << ": [domain] at [lattice] spacing = " << scene.lattice.spacing << " m";
-  if (!e.indices_fit)
-    throw InputError(where.str() +
-                     ": expected a domain within 2^30 cells of the origin in each direction (a cell "
-                     "index does not fit a 32-bit integer: a spacing far too small, or a box far from "
-                     "the origin)");
+  where << scene.source << ": [domain] at [lattice] spacing = " << l0 << " m";
+  double cells = 0, index_cells = 0;
+  bool indexable = true;
+  if constexpr (Dimension == 3) {
+    for (const Box<3>& b : scene.domain_boxes) {
+      const double nx = std::floor((b.xmax - b.xmin) / l0 + 1), ny = std::floor((b.ymax - b.ymin) / l0 + 1),
+                   nz = std::floor((b.zmax - b.zmin) / l0 + 1);
+      cells += std::max(nx, 0.0) * std::max(ny, 0.0) * std::max(nz, 0.0);
+      for (const double v : {b.xmin, b.ymin, b.zmin, b.xmax, b.ymax, b.zmax})
+        if (!(std::abs(v / l0) < 1e9))
+          throw InputError(scene.source + ": [domain] " + describe(b) +
+                           ": expected a box within 10^9 cells of the origin at [lattice] spacing");
+    }
+  } else {
+    const LatticeExtent e = lattice_extent(scene.domain.bounds(l0), l0);
+    if (!e.indices_fit)
+      throw InputError(where.str() +
+                       ": expected a domain within 2^30 cells of the origin in each direction (a cell "
+                       "index does not fit a 32-bit integer: a spacing far too small, or a box far from "
+                       "the origin)");
+    cells = e.cells, index_cells = e.bounding_cells, indexable = e.indexable();
+  }
   char count[64];
-  std::snprintf(count, sizeof count, "%.3g", e.cells);
-  const double need = e.cells * bytes_per_particle + e.bounding_cells * 4;
+  std::snprintf(count, sizeof count, "%.3g", cells);
+  const double need = cells * bytes_per_particle + index_cells * 4;
   const double have = physical_memory_bytes();
-  if (!e.indexable() || (have > 0 && need > have))
-    throw InputError(
-        where.str() + ": about " + count + " particles, needing at least " + gigabytes(need) + " (" +
-        std::to_string(int(bytes_per_particle)) +
-        " bytes a particle, and 4 a cell of the domain's bounding box), where this machine has " +
-        gigabytes(have) + ": expected a coarser spacing or a smaller domain");
+  if (!indexable || (have > 0 && need > have))
+    throw InputError(where.str() + ": about " + count + " particles, needing at least " + gigabytes(need) +
+                     " (" + std::to_string(int(bytes_per_particle)) + " bytes a particle" +
+                     (Dimension == 2 ? ", and 4 a cell of the domain's bounding box" : "") +
+                     "), where this machine has " + gigabytes(have) +
+                     ": expected a coarser spacing or a smaller domain");
+}
+
+// The cubic lattice's domain: the union of boxes less the void ones, each void box cutting away
+// at least one cell centre.
+template <class Real>
+void fill_domain(const Scene& scene, Body<Real, 3>& body) {
+  const double tolerance = 1e-9 * scene.lattice.spacing;
+  const auto in_void = [&](double x, double y, double z) {
+    for (const Box<3>& v : scene.void_boxes)
+      if (v.contains(x, y, z, tolerance)) return true;
+    return false;
+  };
+  for (const Box<3>& b : scene.domain_boxes)
+    body.fill(b, [&](double x, double y, double z) { return !in_void(x, y, z); });
+  for (std::size_t k = 0; k < scene.void_boxes.size(); ++k) {
+    Body<Real, 3> uncut(scene.material, scene.lattice.spacing, scene.lattice.influence_radius,
+                        scene.lattice.surface_correction);
+    bool cuts = false;
+    for (const Box<3>& b : scene.domain_boxes) {
+      const Box<3>& v = scene.void_boxes[k];
+      const Box<3> overlap{std::max(b.xmin, v.xmin), std::max(b.ymin, v.ymin), std::max(b.zmin, v.zmin),
+                           std::min(b.xmax, v.xmax), std::min(b.ymax, v.ymax), std::min(b.zmax, v.zmax)};
+      if (overlap.xmin > overlap.xmax || overlap.ymin > overlap.ymax || overlap.zmin > overlap.zmax) continue;
+      uncut.fill(overlap);
+      cuts = cuts || uncut.size() > 0;
+    }
+    if (!cuts && body.size() > 0)
+      throw InputError(scene.source + ": [domain] void box #" + std::to_string(k + 1) + " " +
+                       describe(scene.void_boxes[k]) +
+                       ": expected a box that cuts away at least one cell centre");
+  }
+}
+
+// Adds a load to the particles its box selects; how many. A traction acts on each selected
+// particle's face (l0 a unit thickness on the square lattice, l0^2 on the cubic one).
+template <class Real, int Dimension>
+std::size_t apply_load(Body<Real, Dimension>& body, const Load<Dimension>& load) {
+  if constexpr (Dimension == 2) {
+    return load.kind == LoadKind::force ? apply_force(body, load.box, load.value)
+                                        : apply_traction(body, load.box, load.value);
+  } else {
+    const std::size_t count = particles_in(body, load.box).size();
+    if (count == 0) return 0;
+    const double l0 = body.spacing();
+    const double scale = load.kind == LoadKind::traction ? l0 * l0 * double(count) : 1.0;
+    apply_force(body, load.box, {scale * load.value[0], scale * load.value[1], scale * load.value[2]});
+    return count;
+  }
 }
 
 }  // namespace
 
-template <class Real>
-Body<Real, 2> build_body(const Scene& scene) {
-  if (scene.lattice.dimension != 2)
-    throw std::invalid_argument(scene.source +
-                                ": a 3D scene builds a Body<Real, 3> (build_body_3d), not a Body<Real, 2>");
-  check_domain_fits(scene);
-  Body<Real, 2> body(scene.material, scene.lattice.spacing, scene.lattice.influence_radius,
-                     scene.lattice.surface_correction);
-  body.fill(scene.domain);
+template <class Real, int Dimension>
+Body<Real, Dimension> build_body(const Scene& scene) {
+  if (scene.lattice.dimension != Dimension)
+    throw std::invalid_argument(
+        scene.source + ": a scene of [lattice] dimension = " + std::to_string(scene.lattice.dimension) +
+        " builds a Body<Real, " + std::to_string(scene.lattice.dimension) + ">");
+  check_domain_fits<Dimension>(scene);
+  Body<Real, Dimension> body(scene.material, scene.lattice.spacing, scene.lattice.influence_radius,
+                             scene.lattice.surface_correction);
+  if constexpr (Dimension == 3)
+    fill_domain(scene, body);
+  else
+    body.fill(scene.domain);
   if (body.size() == 0)
-    throw InputError(scene.source +
-                     ": [domain]: expected shapes that contain at least one "
-                     "cell centre at spacing " +
+    throw InputError(scene.source + ": [domain]: expected " + (Dimension == 3 ? "boxes" : "shapes") +
+                     " that contain at least one cell centre at spacing " +
                      std::to_string(scene.lattice.spacing));
-  check_selections(scene, body);
+  if constexpr (Dimension == 2) check_selections(scene, body);
   body.rebuild_bonds();
   apply_conditions(scene, body);
   return body;
 }
 
-template <class Real>
-void apply_conditions(const Scene& scene, Body<Real, 2>& body) {
+template <class Real, int Dimension>
+void apply_conditions(const Scene& scene, Body<Real, Dimension>& body) {
+  const SceneConditions<Dimension>& c = scene.conditions<Dimension>();
   clear_conditions(body);
-  for (std::size_t s = 0; s < scene.supports.size(); ++s) {
-    const Support& sup = scene.supports[s];
+  for (std::size_t s = 0; s < c.supports.size(); ++s) {
+    const Support<Dimension>& sup = c.supports[s];
     if (fix(body, sup.box, sup.fix) == 0)
       throw InputError(scene.source + ": [[support]] #" + std::to_string(s + 1) + " " + describe(sup.box) +
                        ": expected a box that contains particle centres");
   }
-  for (std::size_t l = 0; l < scene.loads.size(); ++l) {
-    const Load& load = scene.loads[l];
-    const std::size_t chosen = load.kind == Load::Kind::force
-                                   ? apply_force(body, load.box, {load.x, load.y})
-                                   : apply_traction(body, load.box, {load.x, load.y});
-    if (chosen == 0)
-      throw InputError(scene.source + ": [[load]] #" + std::to_string(l + 1) + " " + describe(load.box) +
-                       ": expected a box that contains particle centres");
-  }
+  for (std::size_t l = 0; l < c.loads.size(); ++l)
+    if (apply_load(body, c.loads[l]) == 0)
+      throw InputError(scene.source + ": [[load]] #" + std::to_string(l + 1) + " " +
+                       describe(c.loads[l].box) + ": expected a box that contains particle centres");
 }
 
-template <class Real>
-std::vector<LoadCase> load_cases(const Scene& scene, const Body<Real, 2>& full) {
+template <class Real, int Dimension>
+std::vector<LoadCase> load_cases(const Scene& scene, const Body<Real, Dimension>& full) {
+  const SceneConditions<Dimension>& conditions = scene.conditions<Dimension>();
   std::vector<LoadCase> cases;
-  for (const Load& load : scene.loads) {
+  for (const Load<Dimension>& load : conditions.loads) {
     if (load.load_case.empty()) return {};
     const auto named = [&](const LoadCase& c) { return c.name == load.load_case; };
     if (std::find_if(cases.begin(), cases.end(), named) == cases.end()) cases.push_back({load.load_case, {}});
   }
   for (LoadCase& c : cases) {
     // The case's loads alone, through the same functions that load the body.
-    Body<Real, 2> alone = full;
-    std::fill(alone.particles.load_x.begin(), alone.particles.load_x.end(), Real(0));
-    std::fill(alone.particles.load_y.begin(), alone.particles.load_y.end(), Real(0));
-    for (const Load& load : scene.loads)
-      if (load.load_case == c.name) {
-        if (load.kind == Load::Kind::force)
-          apply_force(alone, load.box, {load.x, load.y});
-        else
-          apply_traction(alone, load.box, {load.x, load.y});
-      }
+    Body<Real, Dimension> alone = full;
+    const auto columns = load_columns(alone.particles);
+    for (auto* column : columns) std::fill(column->begin(), column->end(), Real(0));
+    for (const Load<Dimension>& load : conditions.loads)
+      if (load.load_case == c.name) apply_load(alone, load);
     const auto& p = alone.particles;
-    for (std::size_t q = 0; q < alone.size(); ++q)
-      if (p.load_x[q] != 0 || p.load_y[q] != 0)
-        c.loads.push_back({p.i[q], p.j[q], double(p.load_x[q]), double(p.load_y[q])});
+    for (std::size_t q = 0; q < alone.size(); ++q) {
+      bool loaded = false;
+      for (const auto* column : columns) loaded = loaded || (*column)[q] != 0;
+      if (!loaded) continue;
+      CellLoad l{p.i[q], p.j[q], double(p.load_x[q]), double(p.load_y[q])};
+      if constexpr (Dimension == 3) l.k = p.k[q], l.z = double(p.load_z[q]);
+      c.loads.push_back(l);
+    }
   }
   return cases;
 }
 
-template <class Real>
-std::vector<ProbeSelection> select_probes(const Scene& scene, const Body<Real, 2>& body) {
+template <class Real, int Dimension>
+std::vector<ProbeSelection> select_probes(const Scene& scene, const Body<Real, Dimension>& body) {
   std::vector<ProbeSelection> out;
-  for (const Probe& probe : scene.probes) {
+  for (const Probe<Dimension>& probe : scene.conditions<Dimension>().probes) {
     auto chosen = particles_in(body, probe.box);
     if (chosen.empty())
       throw InputError(scene.source + ": [[probe]] name = \"" + probe.name + "\" " + describe(probe.box) +
@@ -205,44 +278,36 @@ bool held_by_supports(const Body<Real, Dimension>& body, const Box<Dimension>& b
   return all_held;
 }
 
-std::string held_load_warning(const Scene& scene, std::size_t number, const std::string& box) {
-  return scene.source + ": [[load]] #" + std::to_string(number) + " " + box +
-         ": every particle it loads is fixed in its direction, so the supports take it and nothing deforms";
-}
-
-std::string undamped_free_body_warning(const Scene& scene) {
-  return scene.source +
-         ": [solver] damping on a body without supports: a free body has no lowest frequency to set the "
-         "damping by, and the run will report that it cannot damp";
-}
-
-template <class Real>
-std::vector<std::string> scene_warnings(const Scene& scene, const Body<Real, 2>& body) {
+template <class Real, int Dimension>
+std::vector<std::string> scene_warnings(const Scene& scene, const Body<Real, Dimension>& body) {
+  const SceneConditions<Dimension>& c = scene.conditions<Dimension>();
   std::vector<std::string> out = scene.warnings;
-  for (std::size_t l = 0; l < scene.loads.size(); ++l) {
-    const Load& load = scene.loads[l];
-    if (held_by_supports(body, load.box, {load.x, load.y}))
-      out.push_back(held_load_warning(scene, l + 1, describe(load.box)));
-  }
+  for (std::size_t l = 0; l < c.loads.size(); ++l)
+    if (held_by_supports(body, c.loads[l].box, c.loads[l].value))
+      out.push_back(
+          scene.source + ": [[load]] #" + std::to_string(l + 1) + " " + describe(c.loads[l].box) +
+          ": every particle it loads is fixed in its direction, so the supports take it and nothing "
+          "deforms");
   if (scene.solver.analysis == Analysis::dynamic && scene.solver.dynamics.damping_ratio > 0 &&
-      scene.supports.empty())
-    out.push_back(undamped_free_body_warning(scene));
+      c.supports.empty())
+    out.push_back(scene.source +
+                  ": [solver] damping on a body without supports: a free body has no lowest frequency to set "
+                  "the damping by, and the run will report that it cannot damp");
   return out;
 }
 
-template bool held_by_supports(const Body<float, 2>&, const Box<2>&, const Vector<2>&);
-template bool held_by_supports(const Body<double, 2>&, const Box<2>&, const Vector<2>&);
-template bool held_by_supports(const Body<float, 3>&, const Box<3>&, const Vector<3>&);
-template bool held_by_supports(const Body<double, 3>&, const Box<3>&, const Vector<3>&);
-template Body<float, 2> build_body(const Scene&);
-template Body<double, 2> build_body(const Scene&);
-template void apply_conditions(const Scene&, Body<float, 2>&);
-template void apply_conditions(const Scene&, Body<double, 2>&);
-template std::vector<ProbeSelection> select_probes(const Scene&, const Body<float, 2>&);
-template std::vector<LoadCase> load_cases(const Scene&, const Body<float, 2>&);
-template std::vector<LoadCase> load_cases(const Scene&, const Body<double, 2>&);
-template std::vector<std::string> scene_warnings(const Scene&, const Body<float, 2>&);
-template std::vector<std::string> scene_warnings(const Scene&, const Body<double, 2>&);
-template std::vector<ProbeSelection> select_probes(const Scene&, const Body<double, 2>&);
+#define MPSTOPO_SCENE_SETUP(Real, Dimension)                                                      \
+  template bool held_by_supports(const Body<Real, Dimension>&, const Box<Dimension>&,             \
+                                 const Vector<Dimension>&);                                       \
+  template Body<Real, Dimension> build_body<Real, Dimension>(const Scene&);                       \
+  template void apply_conditions(const Scene&, Body<Real, Dimension>&);                           \
+  template std::vector<LoadCase> load_cases(const Scene&, const Body<Real, Dimension>&);          \
+  template std::vector<ProbeSelection> select_probes(const Scene&, const Body<Real, Dimension>&); \
+  template std::vector<std::string> scene_warnings(const Scene&, const Body<Real, Dimension>&);
+MPSTOPO_SCENE_SETUP(float, 2)
+MPSTOPO_SCENE_SETUP(double, 2)
+MPSTOPO_SCENE_SETUP(float, 3)
+MPSTOPO_SCENE_SETUP(double, 3)
+#undef MPSTOPO_SCENE_SETUP
 
 }  // namespace mpstopo

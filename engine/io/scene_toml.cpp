@@ -356,10 +356,10 @@ void read_domain_3d(TableReader& top, Scene& scene) {
     if (!node) continue;
     const toml::array* arr = node->as_array();
     if (!arr || arr->empty()) t.fail(node, key, "a list of boxes [xmin, ymin, zmin, xmax, ymax, zmax]");
-    auto& out = std::string(key) == "boxes" ? scene.solid.boxes : scene.solid.void_boxes;
+    auto& out = std::string(key) == "boxes" ? scene.domain_boxes : scene.void_boxes;
     for (const auto& item : *arr) out.push_back(t.box3_value(&item, key));
   }
-  if (scene.solid.boxes.empty())
+  if (scene.domain_boxes.empty())
     t.fail_missing("boxes", "boxes = [[xmin, ymin, zmin, xmax, ymax, zmax], ...]");
   t.finish();
 }
@@ -405,33 +405,6 @@ void read_domain(TableReader& top, Scene& scene) {
   t.finish();
 }
 
-void read_supports_3d(TableReader& top, Scene& scene) {
-  for (const toml::table* table : table_array(top, "support")) {
-    TableReader t(*table, "[support]", top.file());
-    Support3 s;
-    s.box = t.box3("box");
-    if (const toml::node* fix = t.find("fix")) {
-      const toml::array* arr = fix->as_array();
-      const std::string expected = R"(a list of "x", "y", "z", "rx", "ry", "rz" or "rotation" (all three))";
-      if (!arr || arr->empty()) t.fail(fix, "fix", expected);
-      s.fix = 0;
-      const std::pair<const char*, unsigned> words[] = {
-          {"x", 1u}, {"y", 2u}, {"z", 4u}, {"rx", 8u}, {"ry", 16u}, {"rz", 32u}, {"rotation", 56u}};
-      for (const auto& item : *arr) {
-        const auto word = item.value<std::string>();
-        if (!item.is_string() || !word) t.fail(fix, "fix", expected);
-        unsigned bits = 0;
-        for (const auto& [w, b] : words)
-          if (*word == w) bits = b;
-        if (bits == 0) t.fail(fix, "fix", expected);
-        s.fix |= bits;
-      }
-    }
-    t.finish();
-    scene.solid.supports.push_back(s);
-  }
-}
-
 // [[load]] case: the name of the load case the load belongs to, or empty. Either every load names
 // its case or none does: a load without one would belong nowhere. `first` is the scene's first
 // load, if this is not it.
@@ -450,97 +423,98 @@ std::string read_load_case(TableReader& t, const std::string* first) {
   return name;
 }
 
-void read_loads_3d(TableReader& top, Scene& scene) {
-  for (const toml::table* table : table_array(top, "load")) {
-    TableReader t(*table, "[load]", top.file());
-    Load3 load;
-    load.box = t.box3("box");
-    const toml::node* force = t.find("force");
-    const toml::node* traction = t.find("traction");
-    if ((force != nullptr) == (traction != nullptr))
-      t.fail(force ? force : traction, force ? "force" : "force / traction",
-             "exactly one of force = [fx, fy, fz] (N) or traction = [tx, ty, tz] (Pa)");
-    const auto v =
-        t.numbers(force ? force : traction, force ? "force" : "traction", 3, "three numbers [x, y, z]");
-    load.kind = force ? Load3::Kind::force : Load3::Kind::traction;
-    load.value = {v[0], v[1], v[2]};
-    const auto& loads = scene.solid.loads;
-    load.load_case = read_load_case(t, loads.empty() ? nullptr : &loads.front().load_case);
-    t.finish();
-    scene.solid.loads.push_back(load);
-  }
+// A box of the scene's lattice: four numbers, or six on the cubic one.
+template <int Dimension>
+Box<Dimension> read_box(TableReader& t, const char* key) {
+  if constexpr (Dimension == 3)
+    return t.box3(key);
+  else
+    return t.box(key);
 }
 
-void read_supports(TableReader& top, Scene& scene) {
-  if (scene.lattice.dimension == 3) return read_supports_3d(top, scene);
+template <int Dimension>
+void read_supports(TableReader& top, SceneConditions<Dimension>& conditions) {
+  // The words of `fix` and the unknowns each holds.
+  const std::vector<std::pair<const char*, unsigned>> words =
+      Dimension == 3
+          ? std::vector<std::pair<const char*, unsigned>>{{"x", 1u},        {"y", 2u},   {"z", 4u},
+                                                          {"rx", 8u},       {"ry", 16u}, {"rz", 32u},
+                                                          {"rotation", 56u}}
+          : std::vector<std::pair<const char*, unsigned>>{{"x", 1u}, {"y", 2u}, {"rotation", 4u}};
+  const std::string expected = Dimension == 3
+                                   ? R"(a list of "x", "y", "z", "rx", "ry", "rz" or "rotation" (all three))"
+                                   : R"(a list of "x", "y", "rotation")";
   for (const toml::table* table : table_array(top, "support")) {
     TableReader t(*table, "[support]", top.file());
-    Support s;
-    s.box = t.box("box");
+    Support<Dimension> s;
+    s.box = read_box<Dimension>(t, "box");
     if (const toml::node* fix = t.find("fix")) {
       const toml::array* arr = fix->as_array();
-      const std::string expected = R"(a list of "x", "y", "rotation")";
       if (!arr || arr->empty()) t.fail(fix, "fix", expected);
       s.fix = 0;
       for (const auto& item : *arr) {
         const auto word = item.value<std::string>();
         if (!item.is_string() || !word) t.fail(fix, "fix", expected);
-        if (*word == "x")
-          s.fix |= ParticleFlags<2>::fixed(0);
-        else if (*word == "y")
-          s.fix |= ParticleFlags<2>::fixed(1);
-        else if (*word == "rotation")
-          s.fix |= ParticleFlags<2>::fixed(2);
-        else
-          t.fail(fix, "fix", expected);
+        unsigned bits = 0;
+        for (const auto& [w, b] : words)
+          if (*word == w) bits = b;
+        if (bits == 0) t.fail(fix, "fix", expected);
+        s.fix |= bits;
       }
     }
     t.finish();
-    scene.supports.push_back(s);
+    conditions.supports.push_back(s);
   }
 }
 
-void read_loads(TableReader& top, Scene& scene) {
-  if (scene.lattice.dimension == 3) return read_loads_3d(top, scene);
+template <int Dimension>
+void read_loads(TableReader& top, SceneConditions<Dimension>& conditions) {
+  const char* const forms = Dimension == 3
+                                ? "exactly one of force = [fx, fy, fz] (N) or traction = [tx, ty, tz] (Pa)"
+                                : "exactly one of force = [fx, fy] (N) or traction = [tx, ty] (Pa)";
   for (const toml::table* table : table_array(top, "load")) {
     TableReader t(*table, "[load]", top.file());
-    Load load;
-    load.box = t.box("box");
+    Load<Dimension> load;
+    load.box = read_box<Dimension>(t, "box");
     const toml::node* force = t.find("force");
     const toml::node* traction = t.find("traction");
     if ((force != nullptr) == (traction != nullptr))
-      t.fail(force ? force : traction, force ? "force" : "force / traction",
-             "exactly one of force = [fx, fy] (N) or traction = [tx, ty] (Pa)");
-    const toml::node* node = force ? force : traction;
-    const auto v = t.numbers(node, force ? "force" : "traction", 2, "two numbers [x, y]");
-    load.kind = force ? Load::Kind::force : Load::Kind::traction;
-    load.x = v[0];
-    load.y = v[1];
-    load.load_case = read_load_case(t, scene.loads.empty() ? nullptr : &scene.loads.front().load_case);
+      t.fail(force ? force : traction, force ? "force" : "force / traction", forms);
+    const auto v = t.numbers(force ? force : traction, force ? "force" : "traction", Dimension,
+                             Dimension == 3 ? "three numbers [x, y, z]" : "two numbers [x, y]");
+    load.kind = force ? LoadKind::force : LoadKind::traction;
+    for (int d = 0; d < Dimension; ++d) load.value[std::size_t(d)] = v[std::size_t(d)];
+    const auto& loads = conditions.loads;
+    load.load_case = read_load_case(t, loads.empty() ? nullptr : &loads.front().load_case);
     t.finish();
-    scene.loads.push_back(load);
+    conditions.loads.push_back(load);
   }
 }
 
-void read_probes(TableReader& top, Scene& scene) {
+template <int Dimension>
+void read_probes(TableReader& top, SceneConditions<Dimension>& conditions) {
   std::set<std::string> names;
   for (const toml::table* table : table_array(top, "probe")) {
     TableReader t(*table, "[probe]", top.file());
-    Probe p;
+    Probe<Dimension> p;
     p.name = t.string("name", std::nullopt, "a name of letters, digits and _");
     bool ok = !p.name.empty();
     for (char ch : p.name) ok = ok && (std::isalnum(static_cast<unsigned char>(ch)) || ch == '_');
     if (!ok) t.fail(t.find("name"), "name", "a name of letters, digits and _");
     if (!names.insert(p.name).second) t.fail(t.find("name"), "name", "a name not used before");
-    if (scene.lattice.dimension == 3) {
-      scene.solid.probes.push_back({p.name, t.box3("box")});
-      t.finish();
-      continue;
-    }
-    p.box = t.box("box");
+    p.box = read_box<Dimension>(t, "box");
     t.finish();
-    scene.probes.push_back(p);
+    conditions.probes.push_back(p);
   }
+}
+
+// [[support]], [[load]] and [[probe]] on the scene's lattice.
+template <int Dimension>
+void read_conditions(TableReader& top, Scene& scene) {
+  SceneConditions<Dimension>& conditions = scene.lattice_conditions.emplace<SceneConditions<Dimension>>();
+  read_supports(top, conditions);
+  read_loads(top, conditions);
+  read_probes(top, conditions);
 }
 
 void read_solver(TableReader& top, Scene& scene) {
@@ -589,7 +563,7 @@ void read_optimize(TableReader& top, Scene& scene) {
         if (!(b.xmax > b.xmin && b.ymax > b.ymin && b.zmax > b.zmin))
           t.fail(&item, "frozen",
                  "a box [xmin, ymin, zmin, xmax, ymax, zmax] with each min < max (not empty)");
-        o.frozen_3d.push_back(b);
+        o.frozen_boxes.push_back(b);
       }
     }
     for (const char* key : {"frozen_circles", "frozen_polygons"})
@@ -642,9 +616,10 @@ Scene parse_scene(const std::string& text, const std::string& source) {
   read_material(top, scene);
   read_lattice(top, scene);
   read_domain(top, scene);
-  read_supports(top, scene);
-  read_loads(top, scene);
-  read_probes(top, scene);
+  if (scene.lattice.dimension == 3)
+    read_conditions<3>(top, scene);
+  else
+    read_conditions<2>(top, scene);
   read_solver(top, scene);
   read_optimize(top, scene);
   top.finish();

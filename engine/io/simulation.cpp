@@ -10,7 +10,6 @@
 #include "engine/io/run_summary.h"
 #include "engine/io/scene_keys.h"
 #include "engine/io/scene_setup.h"
-#include "engine/io/scene_setup_3d.h"
 #include "engine/io/vtk_files.h"
 #include "engine/model/force_evaluator.h"
 #include "engine/solve/dynamic_solver.h"
@@ -67,7 +66,7 @@ class Simulation {
         interrupt_(interrupt),
         start_(Clock::now()),
         throttle_(log),
-        body_(build_lattice_body<Real, Dimension>(scene)) {}
+        body_(build_body<Real, Dimension>(scene)) {}
 
   // The body's probes and warnings; then (the scene is good) the folder and a summary that says
   // "running".

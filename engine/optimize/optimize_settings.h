@@ -50,7 +50,7 @@ struct OptimizeSettings {
   // changes 0.5 % of the cells of the 320 x 200 one (README, "Stages that cost little").
   double stage_tolerance = 1e-5;
   Region frozen;  // never removed: boxes, circles, polygons, and the red cells of a domain picture
-  std::vector<Box<3>> frozen_3d;  // on the cubic lattice: boxes never removed
+  std::vector<Box<3>> frozen_boxes;  // on the cubic lattice: boxes never removed
   // Two or more: the design is optimised for them all, each acting alone; none or one: for the
   // body's own loads. Every loaded particle of every case must be flagged `loaded` in the body.
   std::vector<LoadCase> load_cases;

@@ -12,7 +12,6 @@
 
 #include "engine/io/scene.h"
 #include "engine/io/scene_setup.h"
-#include "engine/io/scene_setup_3d.h"
 #include "engine/model/lattice_extent.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
@@ -23,10 +22,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       // A 3D scene's body when its boxes hold 2 000 cells at most.
       double cells = 0;
       const double l0 = scene.lattice.spacing;
-      for (const mpstopo::Box<3>& b : scene.solid.boxes)
+      for (const mpstopo::Box<3>& b : scene.domain_boxes)
         cells += ((b.xmax - b.xmin) / l0 + 1) * ((b.ymax - b.ymin) / l0 + 1) * ((b.zmax - b.zmin) / l0 + 1);
       if (cells <= 2000) {
-        const auto body = mpstopo::build_body_3d<double>(scene);
+        const auto body = mpstopo::build_body<double, 3>(scene);
         (void)mpstopo::select_probes(scene, body);
       }
       return 0;
