@@ -32,10 +32,9 @@
 #include <cmath>
 
 #include "kernels/kernel_abi.h"
+#include "kernels/kernel_views.h"
 
 namespace mpstopo::kernels {
-
-enum class Kinematics { finite, small };
 
 // What a bond contributes, in the order the two passes need it.
 template <class T>

@@ -7,24 +7,10 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "kernels/kernel_views.h"
 #include "kernels/simd_ops.h"
 
 namespace mpstopo::kernels {
-
-template <class Real>
-struct IntegrateView {
-  Real *ux, *uy, *theta, *vx, *vy, *omega;
-  const Real *fx, *fy, *torque, *load_x, *load_y;
-  const std::uint8_t* flags;  // bit 0, 1, 2: x, y, rotation fixed
-};
-
-template <class Real>
-struct IntegrateConstants {
-  Real dt;
-  Real inv_mass, inv_inertia;
-  Real load_scale;  // multiplies the external load
-  Real damping;     // c, 1/s
-};
 
 inline namespace MPSTOPO_KERNEL_ABI {
 namespace scalar {

@@ -19,13 +19,6 @@
 
 namespace mpstopo::kernels {
 
-template <class Real>
-struct IntegrateView3 {
-  Real *ux, *uy, *uz, *tx, *ty, *tz, *vx, *vy, *vz, *wx, *wy, *wz, *qw, *qx, *qy, *qz;
-  const Real *fx, *fy, *fz, *mx, *my, *mz, *load_x, *load_y, *load_z;
-  const std::uint8_t* flags;  // bit d: unknown d fixed (0-2 displacement, 3-5 rotation)
-};
-
 inline namespace MPSTOPO_KERNEL_ABI {
 
 // The quaternion product dq q, renormalised: the rotation q followed by dq.

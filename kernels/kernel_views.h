@@ -7,6 +7,33 @@
 
 namespace mpstopo::kernels {
 
+// The kinematics of the bond model (docs/MODEL.md section 2): finite rotations or linearised.
+enum class Kinematics { finite, small };
+
+// The state the integrators advance, and their constants (kernels/integrate_kernel.h, and
+// kernels/integrate_kernel_3d.h on the cubic lattice).
+template <class Real>
+struct IntegrateView {
+  Real *ux, *uy, *theta, *vx, *vy, *omega;
+  const Real *fx, *fy, *torque, *load_x, *load_y;
+  const std::uint8_t* flags;  // bit 0, 1, 2: x, y, rotation fixed
+};
+
+template <class Real>
+struct IntegrateConstants {
+  Real dt;
+  Real inv_mass, inv_inertia;
+  Real load_scale;  // multiplies the external load
+  Real damping;     // c, 1/s
+};
+
+template <class Real>
+struct IntegrateView3 {
+  Real *ux, *uy, *uz, *tx, *ty, *tz, *vx, *vy, *vz, *wx, *wy, *wz, *qw, *qx, *qy, *qz;
+  const Real *fx, *fy, *fz, *mx, *my, *mz, *load_x, *load_y, *load_z;
+  const std::uint8_t* flags;  // bit d: unknown d fixed (0-2 displacement, 3-5 rotation)
+};
+
 // Constants of one stencil direction (slot). Every particle's bond in slot k has the same
 // reference vector r0, so everything that depends on r0 alone is computed once per slot.
 template <class Real>

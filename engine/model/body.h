@@ -18,7 +18,6 @@
 #include "engine/model/particles.h"
 #include "engine/model/region.h"
 #include "engine/model/surface_correction.h"
-#include "kernels/bond_model.h"
 #include "kernels/kernel_views.h"
 
 namespace mpstopo {

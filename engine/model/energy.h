@@ -10,7 +10,6 @@
 #include <array>
 
 #include "engine/model/body.h"
-#include "kernels/bond_model.h"
 
 namespace mpstopo {
 

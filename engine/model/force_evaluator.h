@@ -7,7 +7,7 @@
 #include <type_traits>
 
 #include "engine/model/body.h"
-#include "kernels/bond_model.h"
+#include "kernels/kernel_views.h"
 
 namespace mpstopo {
 

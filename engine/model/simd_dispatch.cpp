@@ -8,6 +8,8 @@
 
 #include "engine/model/errors.h"
 #include "kernels/force_kernels_scalar.h"
+#include "kernels/integrate_kernel.h"
+#include "kernels/integrate_kernel_3d.h"
 
 namespace mpstopo {
 

@@ -13,9 +13,6 @@
 #include <vector>
 
 #include "engine/model/force_evaluator.h"
-#include "kernels/bond_model.h"
-#include "kernels/integrate_kernel.h"
-#include "kernels/integrate_kernel_3d.h"
 #include "kernels/kernel_views.h"
 
 namespace mpstopo {

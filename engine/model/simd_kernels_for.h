@@ -8,6 +8,7 @@
 #include "engine/model/simd_dispatch.h"
 #include "kernels/force_kernels_simd.h"
 #include "kernels/integrate_kernel.h"
+#include "kernels/integrate_kernel_3d.h"
 
 namespace mpstopo {
 namespace MPSTOPO_KERNEL_ABI {
