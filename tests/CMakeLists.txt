@@ -87,7 +87,13 @@ if(MPSTOPO_STUDIES)
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/readme_figures_test.sh $<TARGET_FILE:accuracy_sweep> ${PROJECT_SOURCE_DIR}
                    ${CMAKE_CURRENT_BINARY_DIR}/readme_figures_work)
   set_tests_properties(case2_cross_evaluation case2_3d_cross_evaluation readme_figures PROPERTIES LABELS slow)
+  # Their seconds on this machine kind (two cores): ctest starts the longest first on a fresh
+  # build, which has no timings of an earlier run, so that they do not end the run alone.
+  set_tests_properties(case2_3d_cross_evaluation PROPERTIES COST 210)
+  set_tests_properties(case2_cross_evaluation PROPERTIES COST 75)
 endif()
+set_tests_properties(scenes PROPERTIES COST 150)
+set_tests_properties(full_device PROPERTIES COST 110)
 set_tests_properties(full_device PROPERTIES SKIP_RETURN_CODE 77)
 if(TARGET embed_cantilever)
   add_test(NAME examples
