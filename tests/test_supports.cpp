@@ -12,7 +12,6 @@
 #include "engine/model/probe.h"
 #include "engine/model/support_check.h"
 #include "engine/model/tangent.h"
-#include "engine/model/tangent.h"
 #include "engine/solve/static_solver.h"
 #include "tests/test_support.h"
 

@@ -9,7 +9,6 @@
 #include "engine/model/force_operator.h"
 #include "engine/model/residual.h"
 #include "engine/model/tangent.h"
-#include "engine/model/tangent.h"
 #include "engine/solve/dof_vectors.h"
 #include "engine/solve/sparse_solver.h"
 

@@ -9,7 +9,6 @@
 
 #include "engine/model/force_evaluator.h"
 #include "engine/model/tangent.h"
-#include "engine/model/tangent.h"
 
 namespace mpstopo {
 
