@@ -391,3 +391,23 @@ TEST_CASE("hard scenes reach the target mass in one connected piece with every s
     CHECK(frozen_left == frozen_full);  // no frozen or loaded particle was lost
   }
 }
+
+TEST_CASE("a Krylov step that stalls falls back to the factorisation, and the result counts it") {
+  // Above the automatic direct limit (3 660 unknowns), so GMRES under the multilevel
+  // preconditioner; at Poisson's ratio 0.49999 it stalls near the whole residual, and the step
+  // falls back to the assembled tangent (measured: two fallbacks, then direct, 3 Newton
+  // iterations). A count that is not carried to the result reads 0.
+  Material m = test::steel_like();
+  m.poisson_ratio = 0.49999;
+  Body<double, 2> body(m, 0.01, 2.0, SurfaceCorrection::directional);
+  body.fill({{-0.02, 0, 1.2, 0.1}});
+  body.rebuild_bonds();
+  fix(body, {-0.02, 0, 0, 0.1});
+  apply_force(body, {1.19, 0, 1.2, 0.1}, {0.0, -1e5});
+  StaticSettings s;
+  s.kinematics = Kinematics::finite;
+  const StaticResult r = solve_static(body, s);
+  CHECK(r.converged);
+  CHECK(r.direct_fallbacks >= 1);
+  CHECK(r.iterations <= 10);
+}

@@ -53,7 +53,7 @@ class NewtonStep<Real, 2> {
   void set_stop(std::function<bool()> stop) { stop_ = std::move(stop); }
 
   long long krylov_iterations() const { return krylov_iterations_; }
-  int direct_fallbacks() const { return 0; }
+  int direct_fallbacks() const { return fallbacks_; }
   // Wall time spent building preconditioners and factorisations, s: the setup of the solves.
   double setup_seconds() const { return setup_seconds_; }
 
