@@ -127,18 +127,29 @@ TEST_CASE("a Krylov solve ends when told to, and says so") {
   CHECK(gm.iterations == 5);
 }
 
+namespace {
+
+// A cantilever at Poisson's ratio 0.49999, l0 = 0.01 m, clamped over x < 0 (two columns) and loaded
+// down by 1e5 N over its last column.
+Body<double, 2> nearly_incompressible_cantilever(double length, double depth) {
+  Material m = test::steel_like();
+  m.poisson_ratio = 0.49999;
+  Body<double, 2> body(m, 0.01, 2.0, SurfaceCorrection::directional);
+  body.fill({{-0.02, 0, length, depth}});
+  body.rebuild_bonds();
+  fix(body, {-0.02, 0, 0, depth});
+  apply_force(body, {length - 0.01, 0, length, depth}, {0.0, -1e5});
+  return body;
+}
+
+}  // namespace
+
 TEST_CASE("a nearly incompressible body (Poisson's ratio 0.49999) converges in the default settings") {
   // Before, GMRES under the two-level preconditioner of the linear stiffness stalled at 0.99 of
   // the residual for 400 iterations a step, and the load stepping tried again and again.
   for (const Kinematics k : {Kinematics::finite, Kinematics::small}) {
     CAPTURE(int(k));
-    Material m = test::steel_like();
-    m.poisson_ratio = 0.49999;
-    Body<double, 2> body(m, 0.01, 2.0, SurfaceCorrection::directional);
-    body.fill({{-0.02, 0, 0.6, 0.06}});
-    body.rebuild_bonds();
-    fix(body, {-0.02, 0, 0, 0.06});
-    apply_force(body, {0.59, 0, 0.6, 0.06}, {0.0, -1e5});
+    Body<double, 2> body = nearly_incompressible_cantilever(0.6, 0.06);
     StaticSettings s;
     s.kinematics = k;
     const StaticResult r = solve_static(body, s);
@@ -397,13 +408,7 @@ TEST_CASE("a Krylov step that stalls falls back to the factorisation, and the re
   // preconditioner; at Poisson's ratio 0.49999 it stalls near the whole residual, and the step
   // falls back to the assembled tangent (measured: two fallbacks, then direct, 3 Newton
   // iterations). A count that is not carried to the result reads 0.
-  Material m = test::steel_like();
-  m.poisson_ratio = 0.49999;
-  Body<double, 2> body(m, 0.01, 2.0, SurfaceCorrection::directional);
-  body.fill({{-0.02, 0, 1.2, 0.1}});
-  body.rebuild_bonds();
-  fix(body, {-0.02, 0, 0, 0.1});
-  apply_force(body, {1.19, 0, 1.2, 0.1}, {0.0, -1e5});
+  Body<double, 2> body = nearly_incompressible_cantilever(1.2, 0.1);
   StaticSettings s;
   s.kinematics = Kinematics::finite;
   const StaticResult r = solve_static(body, s);
