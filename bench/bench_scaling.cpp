@@ -53,7 +53,7 @@ const bool registered = [] {
   };
   add("solve_from_rest/scaling / small / auto", Kinematics::small, LinearSolver::automatic, 8);
   add("solve_from_rest/scaling / finite / auto", Kinematics::finite, LinearSolver::automatic, 8);
-  add("solve_from_rest/scaling / small / matrix_free", Kinematics::small, LinearSolver::matrix_free,
+  add("solve_from_rest/scaling / small / block_jacobi", Kinematics::small, LinearSolver::block_jacobi,
       long_runs() ? 8 : 4);
   return true;
 }();

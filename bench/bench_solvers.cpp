@@ -98,11 +98,11 @@ constexpr auto kRelaxation = StaticMethod::dynamic_relaxation;
 
 SOLVE(160x100 / small / from_rest / newton_auto, kSmall, kNewton, LinearSolver::automatic, false);
 SOLVE(160x100 / small / from_rest / newton_direct, kSmall, kNewton, LinearSolver::direct, false);
-SOLVE(160x100 / small / from_rest / newton_matrix_free, kSmall, kNewton, LinearSolver::matrix_free, false);
+SOLVE(160x100 / small / from_rest / newton_block_jacobi, kSmall, kNewton, LinearSolver::block_jacobi, false);
 SOLVE(160x100 / small / from_rest / dynamic_relaxation, kSmall, kRelaxation, LinearSolver::automatic, false);
 SOLVE(160x100 / small / warm_after_one_stage / newton_auto, kSmall, kNewton, LinearSolver::automatic, true);
 SOLVE(160x100 / small / warm_after_one_stage / newton_direct, kSmall, kNewton, LinearSolver::direct, true);
-SOLVE(160x100 / small / warm_after_one_stage / newton_matrix_free, kSmall, kNewton, LinearSolver::matrix_free,
+SOLVE(160x100 / small / warm_after_one_stage / newton_block_jacobi, kSmall, kNewton, LinearSolver::block_jacobi,
       true);
 SOLVE(160x100 / small / warm_after_one_stage / dynamic_relaxation, kSmall, kRelaxation,
       LinearSolver::automatic, true);

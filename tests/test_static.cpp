@@ -49,34 +49,72 @@ TEST_CASE("dynamic relaxation and Newton reach the same equilibrium") {
   }
 }
 
-TEST_CASE("the Newton step solved matrix-free reaches the equilibrium of the direct solve") {
+TEST_CASE("the Newton step solved by Krylov methods reaches the equilibrium of the direct solve") {
   for (Kinematics kin : {Kinematics::small, Kinematics::finite}) {
     test::Cantilever a = test::cantilever(0.3, 0.1, 6, -1e6);
-    test::Cantilever b = a, c = a;
     StaticSettings s;
     s.kinematics = kin;
     s.tolerance = 1e-8;
     s.linear_solver = LinearSolver::direct;
     REQUIRE(solve_static(a.body, s).converged);
-    s.linear_solver = LinearSolver::matrix_free;
-    const StaticResult mf = solve_static(b.body, s);
-    REQUIRE_MESSAGE(mf.converged, mf.failure);
-    s.linear_solver = LinearSolver::automatic;  // finite: GMRES with the linear Cholesky factor
-    const StaticResult au = solve_static(c.body, s);
-    REQUIRE_MESSAGE(au.converged, au.failure);
-    MESSAGE(std::string(kin == Kinematics::small ? "small" : "finite")
-            << ": matrix-free " << mf.iterations << " Newton iterations, " << mf.krylov_iterations
-            << " Krylov iterations; auto " << au.iterations << " Newton, " << au.krylov_iterations
-            << " Krylov, " << au.direct_fallbacks << " fallbacks");
     const double ref = test::mean_displacement(a.body, a.tip)[1];
-    CHECK(test::mean_displacement(b.body, b.tip)[1] == doctest::Approx(ref).epsilon(1e-6));
-    CHECK(test::mean_displacement(c.body, c.tip)[1] == doctest::Approx(ref).epsilon(1e-6));
+    // auto (this body is small enough to factorise under finite kinematics) and the two Krylov
+    // preconditioners.
+    for (LinearSolver linear :
+         {LinearSolver::automatic, LinearSolver::matrix_free, LinearSolver::block_jacobi}) {
+      test::Cantilever b = test::cantilever(0.3, 0.1, 6, -1e6);
+      s.linear_solver = linear;
+      const StaticResult r = solve_static(b.body, s);
+      REQUIRE_MESSAGE(r.converged, r.failure);
+      MESSAGE(std::string(kin == Kinematics::small ? "small" : "finite")
+              << ", linear solver " << int(linear) << ": " << r.iterations << " Newton iterations, "
+              << r.krylov_iterations << " Krylov iterations, " << r.direct_fallbacks << " fallbacks");
+      CHECK(test::mean_displacement(b.body, b.tip)[1] == doctest::Approx(ref).epsilon(1e-6));
+    }
   }
+}
+
+TEST_CASE("a scene's solver thresholds reach the Newton step: direct_limit, aggregate_block, krylov_limit") {
+  // A cantilever under finite kinematics small enough that "auto" factorises it (the square
+  // lattice's limit is 3 000 free unknowns).
+  test::Cantilever reference = test::cantilever(0.3, 0.1, 6, -1e6);
+  StaticSettings s;
+  s.tolerance = 1e-8;
+  const StaticResult direct = solve_static(reference.body, s);
+  REQUIRE(direct.converged);
+  CHECK(direct.krylov_iterations == 0);
+  const double tip = test::mean_displacement(reference.body, reference.tip)[1];
+  const auto solved = [&](const StaticSettings& settings) {
+    test::Cantilever beam = test::cantilever(0.3, 0.1, 6, -1e6);
+    const StaticResult r = solve_static(beam.body, settings);
+    REQUIRE_MESSAGE(r.converged, r.failure);
+    CHECK(test::mean_displacement(beam.body, beam.tip)[1] == doctest::Approx(tip).epsilon(1e-6));
+    return r;
+  };
+  // Below the body's unknowns: the Krylov solve.
+  s.direct_limit = 0;
+  const StaticResult krylov = solved(s);
+  CHECK(krylov.krylov_iterations > 0);
+  CHECK(krylov.direct_fallbacks == 0);
+  // Aggregates of 8 cells a side: a coarser coarse space, more iterations.
+  s.aggregate_block = 8;
+  const StaticResult coarse = solved(s);
+  CHECK(coarse.krylov_iterations > krylov.krylov_iterations);
+  // One GMRES iteration a solve cannot reach the forcing term: every step falls back to the
+  // factorisation, two of them and then the rest of the solve is direct.
+  s.aggregate_block = -1;
+  s.krylov_limit = 1;
+  const StaticResult limited = solved(s);
+  CHECK(limited.direct_fallbacks == 2);
+  MESSAGE("Krylov iterations: aggregates of 4 "
+          << krylov.krylov_iterations << ", of 8 " << coarse.krylov_iterations << "; limit 1: "
+          << limited.krylov_iterations << " and " << limited.direct_fallbacks << " fallbacks");
 }
 
 TEST_CASE("a Newton step leaves the body as it was: products and probes run in work columns") {
   for (Kinematics kin : {Kinematics::small, Kinematics::finite})
-    for (LinearSolver linear : {LinearSolver::automatic, LinearSolver::matrix_free}) {
+    for (LinearSolver linear :
+         {LinearSolver::automatic, LinearSolver::matrix_free, LinearSolver::block_jacobi}) {
       test::Cantilever beam = test::cantilever(0.3, 0.1, 6, -1e6);
       test::randomise_state(beam.body, 0.01, 0.1);  // an iterate away from the reference
       evaluate_forces(beam.body, kin);

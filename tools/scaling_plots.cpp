@@ -95,7 +95,7 @@ int main(int argc, char** argv) {
         series(now, small, "multilevel, small kinematics", 0, particles, per_particle),
         series(now, finite, "multilevel, finite kinematics", 1, particles, per_particle),
         series(before, small, "two-level (0.4.0), small kinematics", 2, particles, per_particle),
-        series(now, "solve_from_rest/scaling / small / matrix_free", "block Jacobi alone, small kinematics",
+        series(now, "solve_from_rest/scaling / small / block_jacobi", "block Jacobi alone, small kinematics",
                3, particles, per_particle)};
     keep_nonempty(time);
     write_plot(std::filesystem::path(dir) / "scaling_solve.png", time,

@@ -53,6 +53,9 @@ const SettingsSchema<OptimizeSettings>& optimize_settings_schema() {
     s.keys.push_back(number_key("compliance_tolerance", &O::compliance_tolerance,
                                 ValueRange::closed_open(0, 1), "",
                                 "the BESO convergence test at the target mass"));
+    s.keys.push_back(number_key("stall_stages", &O::stall_stages, ValueRange::counts(1, 100000), "",
+                                "final_design = \"best\": stop once the best design has not been bettered "
+                                "for this many stages at the target mass"));
     s.keys.push_back(
         number_key("stage_tolerance", &O::stage_tolerance, ValueRange::open(0, 1), "",
                    "the stages' static solves stop here (relative residual); the final design at "

@@ -43,6 +43,11 @@ struct OptimizeSettings {
   FinalDesign final_design = FinalDesign::best;
   int max_stages = 200;
   double compliance_tolerance = 1e-3;
+  // final_design = "best": at the target mass, the run stops when its best design has not been
+  // bettered for this many stages (the window of BESO's convergence test): the rule then only
+  // trades material between designs no better than the best, and a design left to drift there
+  // can end far worse (README, "Optimisation": the slender cantilever).
+  int stall_stages = 10;
   // The static solves of the stages stop at this residual, relative to the load (or at the
   // scene's tolerance if that is looser); the final design is solved again to the scene's. The
   // rule ranks stresses, which need less accuracy than a deflection: measured on the 160 x 100

@@ -151,12 +151,6 @@ StageChanges safe_changes(const B& body, const DesignDomain& domain, const std::
 // designs a particle or two apart in mass compare fairly.
 double volume_compliance(const StageRecord& r) { return r.compliance * r.mass_ratio; }
 
-// At the target mass, the run stops when its best design has not been bettered for this many
-// stages (the window of BESO's convergence test): the rule then only trades material between
-// designs no better than the best, and a design left to drift there can end far worse (README,
-// "Optimisation": the slender cantilever).
-constexpr int stalled_stages = 10;
-
 // BESO's convergence test: the last ten stages at the target mass, and the sum of the
 // compliance over the last five differs from that over the five before by at most the tolerance.
 bool compliance_settled(const std::vector<StageRecord>& history, const StageRecord& now,
@@ -453,7 +447,7 @@ StagePlan Optimizer<Real, Dimension>::plan() {
       plan.stop = StopReason::settled;
     else if (settings_.final_design == FinalDesign::best && at_target && best_record_.stage >= 0 &&
              !(volume_compliance(rec) < volume_compliance(best_record_)) &&
-             rec.stage - best_record_.stage >= stalled_stages)
+             rec.stage - best_record_.stage >= settings_.stall_stages)
       plan.stop = StopReason::no_better_design;
     else if (stage_ + 1 >= settings_.max_stages)
       plan.stop = StopReason::max_stages;

@@ -584,15 +584,12 @@ std::vector<float> inverted_diagonal_blocks(const Body<Real, Dimension>& body, K
       for (int c = 0; c < n; ++c) out[std::size_t(n * n) * q + std::size_t(n * r + c)] = float(inv(r, c));
   };
   if constexpr (Dimension == 2) {
-    if (kinematics == Kinematics::small)
+    if (kinematics == Kinematics::small) {
       linear_diagonal_blocks(body, invert);
-    else
-      tangent_diagonal_blocks(body, kinematics, invert, state);
-  } else {
-    if (state)
-      throw std::logic_error("inverted_diagonal_blocks: the cubic lattice's are about the body's state");
-    tangent_diagonal_blocks(body, kinematics, invert);
+      return out;
+    }
   }
+  tangent_diagonal_blocks(body, kinematics, invert, state);
   return out;
 }
 

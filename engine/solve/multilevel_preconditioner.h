@@ -90,7 +90,7 @@ extern template class MultilevelPreconditioner<3>;
 // precision, unknowns^2 a particle: the block-Jacobi part of the preconditioners. The square
 // lattice's linear stiffness's blocks are written bond by bond; the others come from the
 // tangent's bond-by-bond derivatives (engine/model/tangent.h) about `state`, or the body's own
-// state if null (on the cubic lattice always the body's own).
+// state if null.
 template <class Real, int Dimension>
 std::vector<float> inverted_diagonal_blocks(
     const Body<Real, Dimension>& body, Kinematics kinematics, const DofMap<Dimension>& dofs,

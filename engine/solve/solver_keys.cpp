@@ -12,27 +12,50 @@ const char* const step_factor_help = "the time step as a fraction of the derived
 
 const SettingsSchema<StaticSettings>& static_settings_schema() {
   using S = StaticSettings;
-  static const SettingsSchema<S> schema{
-      "solver",
-      {word_key<S, Kinematics>("kinematics", &S::kinematics, kinematics_words, kinematics_help),
-       word_key<S, StaticMethod>(
-           "method", &S::method,
-           {{"newton", StaticMethod::newton}, {"dynamic_relaxation", StaticMethod::dynamic_relaxation}},
-           "static: Newton's method, or dynamic relaxation (the baseline)"),
-       word_key<S, LinearSolver>(
-           "linear_solver", &S::linear_solver,
-           {{"auto", LinearSolver::automatic},
-            {"direct", LinearSolver::direct},
-            {"matrix_free", LinearSolver::matrix_free}},
-           "static: how Newton's step is solved (auto: direct for small bodies, else Krylov)"),
-       number_key("tolerance", &S::tolerance, ValueRange::open(0, 1), "",
-                  "static: stop at |residual| <= tolerance x |external force|"),
-       number_key("max_iterations", &S::max_iterations, ValueRange::counts(1, 1e15), "",
-                  "static: Newton iterations, or dynamic-relaxation steps"),
-       number_key("max_seconds", &S::max_seconds, ValueRange::positive(), "s",
-                  "static: the wall-clock bound of a solve"),
-       number_key("time_step_factor", &S::time_step_factor, ValueRange::open_closed(0, 1), "",
-                  step_factor_help)}};
+  static const SettingsSchema<S> schema = [] {
+    SettingsSchema<S> s{
+        "solver",
+        {word_key<S, Kinematics>("kinematics", &S::kinematics, kinematics_words, kinematics_help),
+         word_key<S, StaticMethod>(
+             "method", &S::method,
+             {{"newton", StaticMethod::newton}, {"dynamic_relaxation", StaticMethod::dynamic_relaxation}},
+             "static: Newton's method, or dynamic relaxation (the baseline)"),
+         word_key<S, LinearSolver>(
+             "linear_solver", &S::linear_solver,
+             {{"auto", LinearSolver::automatic},
+              {"direct", LinearSolver::direct},
+              {"matrix_free", LinearSolver::matrix_free},
+              {"block_jacobi", LinearSolver::block_jacobi}},
+             "static: how Newton's step is solved (auto: direct for small bodies, else Krylov)"),
+         number_key("tolerance", &S::tolerance, ValueRange::open(0, 1), "",
+                    "static: stop at |residual| <= tolerance x |external force|"),
+         number_key("max_iterations", &S::max_iterations, ValueRange::counts(1, 1e15), "",
+                    "static: Newton iterations, or dynamic-relaxation steps"),
+         number_key("max_seconds", &S::max_seconds, ValueRange::positive(), "s",
+                    "static: the wall-clock bound of a solve"),
+         number_key("time_step_factor", &S::time_step_factor, ValueRange::open_closed(0, 1), "",
+                    step_factor_help)}};
+    // The lattice's thresholds (engine/solve/solver_policy.h) a scene may change; unset, the
+    // lattice's own (the sentinel -1).
+    const auto lattice_default = [](SettingKey<S> k, std::string shown) {
+      k.sentinel = -1;
+      k.default_text = std::move(shown);
+      return k;
+    };
+    s.keys.push_back(lattice_default(
+        number_key("direct_limit", &S::direct_limit, ValueRange::counts(0, 1e9), "",
+                   "static, auto: factorise the tangent up to this many free unknowns, Krylov above"),
+        "2D: 3000 finite, never small; 3D: 30000 finite, 3000 small"));
+    s.keys.push_back(lattice_default(
+        number_key("aggregate_block", &S::aggregate_block, ValueRange::counts(4, 12), "",
+                   "static, Krylov: lattice cells an aggregate side of the multilevel preconditioner"),
+        "4 (3D: 5 where 4 gives more than 30000 coarse unknowns)"));
+    s.keys.push_back(
+        lattice_default(number_key("krylov_limit", &S::krylov_limit, ValueRange::counts(1, 1e9), "",
+                                   "static: iterations a Krylov solve of a Newton step"),
+                        "2D: 50000 (400 for GMRES under the multilevel preconditioner); 3D: 20000"));
+    return s;
+  }();
   return schema;
 }
 

@@ -16,6 +16,19 @@ struct SolverPolicy {
   // kinematics' LU is quick below 30 000, where GMRES needs many iterations a step.
   int direct_below_small;
   int direct_below_finite;
+  // A single-precision body's Krylov solves run on the assembled tangent (in double) with its
+  // diagonal blocks, instead of on the kernel's float products. Square lattice: no, the small
+  // model's float products serve its conjugate gradients, and finite kinematics (whose central
+  // differences need double precision) is factorised. Cubic lattice: yes, float products floor the
+  // Krylov residual near float's resolution.
+  bool single_precision_assembled;
+  // A multilevel Krylov step ("auto") that fails falls back to factorising the tangent of its
+  // iterate, on bodies of at most this many free unknowns (-1: any). Square lattice: any; at
+  // Poisson's ratio 0.49999 the preconditioner stalls at 0.99 of the residual and the fallback
+  // solves it. Cubic lattice: none; a nearly incompressible (0.49999) cantilever of 5 460
+  // particles under finite kinematics still failed after two fallbacks (4 min 43 s), and the
+  // cubic lattice's LU is what memory forbids above direct_below_finite.
+  int fallback_direct_limit;
   // The Krylov tolerance of an inexact Newton step (finite kinematics): 0.1 target / |residual|,
   // held within [forcing_min, forcing_max]. On the square lattice 1e-3 against 1e-4 gave the same
   // Newton iterations with 20 % fewer GMRES iterations (160 x 100 cantilever) and 35 % less time
@@ -64,6 +77,8 @@ template <int Dimension>
 inline constexpr SolverPolicy solver_policy = {
     .direct_below_small = -1,
     .direct_below_finite = 3000,
+    .single_precision_assembled = false,
+    .fallback_direct_limit = -1,
     .forcing_min = 1e-3,
     .forcing_max = 1e-3,
     .acceptable_forcing = 1e-2,
@@ -83,6 +98,8 @@ template <>
 inline constexpr SolverPolicy solver_policy<3> = {
     .direct_below_small = 3000,
     .direct_below_finite = 30000,
+    .single_precision_assembled = true,
+    .fallback_direct_limit = 0,
     .forcing_min = 1e-3,
     .forcing_max = 1e-2,
     .acceptable_forcing = 1e-2,

@@ -170,7 +170,8 @@ template <class Real, int Dimension>
 StaticResult newton(Body<Real, Dimension>& body, const StaticSettings& s, const SolveBudget& budget) {
   StaticResult result;
   const auto dofs = DofMap<Dimension>::of(body.particles);
-  NewtonStep<Real, Dimension> step(body, s.kinematics, s.linear_solver, s.kernel, dofs);
+  const SolverPolicy policy = solver_policy_for<Dimension>(s);
+  NewtonStep<Real, Dimension> step(body, s.kinematics, s.linear_solver, s.kernel, dofs, policy);
   step.set_stop([&budget] { return budget.exhausted(); });
   const double f_ext = load_norm(body);
   const int per_step = s.kinematics == Kinematics::small ? 4 : 25;
@@ -208,7 +209,7 @@ StaticResult newton(Body<Real, Dimension>& body, const StaticSettings& s, const 
     result.load_steps = 1;
     result.converged = true;
   }
-  if (!result.converged && warm_start && solver_policy<Dimension>.continue_from_warm_start &&
+  if (!result.converged && warm_start && policy.continue_from_warm_start &&
       result.iterations < s.max_iterations && !budget.exhausted()) {
     // From a warm start whose Newton steps do not converge (a design whose last change left it
     // far from its new equilibrium, with a tangent close to singular: steps of the size of the
@@ -335,6 +336,20 @@ StaticResult solve_static(Body<Real, Dimension>& body, const StaticSettings& set
   return result;
 }
 
+template <int Dimension>
+SolverPolicy solver_policy_for(const StaticSettings& settings) {
+  SolverPolicy policy = solver_policy<Dimension>;
+  if (settings.direct_limit >= 0)
+    policy.direct_below_small = policy.direct_below_finite = settings.direct_limit;
+  if (settings.aggregate_block > 0)
+    policy.aggregate_block = policy.large_aggregate_block = settings.aggregate_block;
+  if (settings.krylov_limit > 0)
+    policy.krylov_limit = policy.gmres_limit = int(std::min<long long>(settings.krylov_limit, 1 << 30));
+  return policy;
+}
+
+template SolverPolicy solver_policy_for<2>(const StaticSettings&);
+template SolverPolicy solver_policy_for<3>(const StaticSettings&);
 template StaticResult solve_static(Body<float, 2>&, const StaticSettings&);
 template StaticResult solve_static(Body<double, 2>&, const StaticSettings&);
 template StaticResult solve_static(Body<float, 3>&, const StaticSettings&);

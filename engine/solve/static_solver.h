@@ -11,18 +11,9 @@
 //   that halve when one does not converge. In single precision a solve whose
 //   corrections fall below float's resolution of the state has converged at working precision.
 //   Independent of the lowest frequency. Its step K dq = R (engine/solve/newton_step.h) is
-//   solved, by lattice:
-//   - square lattice: a direct factorisation, or GMRES (conjugate gradients for small
-//     kinematics) on Jacobian-vector products of the kernel with the multilevel preconditioner
-//     or block Jacobi (engine/solve/linear_solver.h says which "auto" takes);
-//   - cubic lattice: a sparse factorisation ("direct"; CHOLMOD for small kinematics, UMFPACK for
-//     finite), or ("matrix_free", in double precision) conjugate gradients on the linear model's
-//     force kernel (small kinematics) or GMRES on central differences of the finite-kinematics
-//     forces, both preconditioned by the multilevel preconditioner of the linear stiffness
-//     (engine/solve/multilevel_preconditioner.h), rebuilt once about an iterate whose GMRES solve it no
-//     longer serves; in single precision the Krylov solves run on the assembled tangent with its
-//     6 x 6 diagonal blocks. "auto": direct up to 3 000 free unknowns for small kinematics
-//     (30 000 for finite), matrix-free above.
+//   solved by a factorisation of the assembled tangent, or by Krylov solves on the kernel's
+//   products with the multilevel preconditioner or block Jacobi (engine/solve/linear_solver.h
+//   says which "auto" takes).
 // - "dynamic_relaxation": the baseline. The explicit solver of section 3 with viscous damping
 //   c = 2 omega, omega^2 the Rayleigh quotient -q.F_int(q) / q.M q of the current displacement
 //   (which tends to the lowest mode's frequency as the solve settles), so the damping is close to
@@ -60,6 +51,13 @@ struct StaticSettings {
   double time_step_factor = 0.5;  // dynamic relaxation
   KernelPath kernel = KernelPath::simd;
   LinearSolver linear_solver = LinearSolver::automatic;  // Newton's step solve (engine/solve/linear_solver.h)
+  // The lattice's thresholds a scene may change (engine/solve/solver_policy.h), -1 for the
+  // lattice's own: "auto" factorises up to direct_limit free unknowns; the multilevel
+  // preconditioner's aggregates are aggregate_block lattice cells a side; a Krylov solve stops
+  // after krylov_limit iterations.
+  int direct_limit = -1;
+  int aggregate_block = -1;
+  long long krylov_limit = -1;
   // A wall-clock bound of the solve, s (<= 0: none), and a flag that interrupts it when set (a
   // signal handler's, say; may be null). Either ends the solve within one iteration, not
   // converged, with the reason in `failure`.
@@ -86,6 +84,12 @@ struct StaticResult {
   std::string failure;       // why it did not converge, if it did not
   bool interrupted = false;  // the interrupt flag ended it
 };
+
+struct SolverPolicy;  // engine/solve/solver_policy.h
+
+// The lattice's SolverPolicy with the scene's changes of it.
+template <int Dimension>
+SolverPolicy solver_policy_for(const StaticSettings& settings);
 
 template <class Real, int Dimension>
 StaticResult solve_static(Body<Real, Dimension>& body, const StaticSettings& settings);
