@@ -1,7 +1,6 @@
 find_package(benchmark REQUIRED)
 add_executable(mpstopo_bench
   bench_kernels.cpp
-  bench_kernels_3d.cpp
   bench_solve_3d.cpp
   bench_outputs.cpp
   bench_designs.cpp

@@ -33,8 +33,8 @@ namespace {
 // The cells of the cantilever's design domain as elements of unit size: the particle at lattice
 // cell (i, j) is element (i, j), the clamp is the nodes of x = 0 (the particles at i < 0 are the
 // scene's clamp) and the unit load acts at the middle node of the right edge.
-reference::SimpProblem element_problem(int refinement) {
-  reference::SimpProblem p;
+reference::SimpProblem<2> element_problem(int refinement) {
+  reference::SimpProblem<2> p;
   p.nx = 160 * refinement;
   p.ny = 100 * refinement;
   for (int j = 0; j <= p.ny; ++j) p.clamped_nodes.push_back({0, j});
@@ -42,7 +42,7 @@ reference::SimpProblem element_problem(int refinement) {
   return p;
 }
 
-double element_compliance(const reference::SimpProblem& p, const Body<double, 2>& body) {
+double element_compliance(const reference::SimpProblem<2>& p, const Body<double, 2>& body) {
   std::vector<bool> solid(std::size_t(p.nx) * std::size_t(p.ny), false);
   for (std::size_t q = 0; q < body.size(); ++q) {
     const int i = body.particles.i[q], j = body.particles.j[q];
@@ -81,7 +81,7 @@ void design(benchmark::State& state, Kinematics kinematics) {
 void simp(benchmark::State& state) {
   // The reference's CHOLMOD calls under the same thread bounds as mpstopo's own solves.
   limit_blas_to_one_thread();
-  const reference::SimpProblem p = element_problem(int(state.range(0)));
+  const reference::SimpProblem<2> p = element_problem(int(state.range(0)));
   for (auto _ : state) {
     const reference::SimpResult r = reference::solve_simp(p);
     state.PauseTiming();

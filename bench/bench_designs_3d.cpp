@@ -5,7 +5,7 @@
 // (bench/bench_designs.cpp): stages, the final compliance, and where a stage's time goes, in ms a stage; the
 // process's peak resident memory a cell of the full domain. n = 32 (65 536 cells) and 64 (524 288) only with
 // MPSTOPO_BENCH_LONG=1.
-// simp3d/...: the 3D SIMP reference (tools/reference/simp_3d.h) on the same cantilever, 2n x n x n
+// simp3d/...: the 3D SIMP reference (tools/reference/simp.h) on the same cantilever, 2n x n x n
 // bricks, volume 0.3, the same filter radius in elements, the nodes of the back face clamped and
 // the load on the free end's lower edge; its CHOLMOD on one BLAS thread as mpstopo's direct solves.
 // n = 16; 32 with MPSTOPO_BENCH_LONG=1. simp3d_iterations/...: its first three iterations only, for
@@ -23,7 +23,7 @@
 #include "engine/optimize/design_domain.h"
 #include "engine/optimize/optimizer.h"
 #include "engine/solve/blas_threads.h"
-#include "tools/reference/simp_3d.h"
+#include "tools/reference/simp.h"
 
 using namespace mpstopo;
 
@@ -75,8 +75,8 @@ void design3d(benchmark::State& state) {
 }
 
 // The SIMP reference's problem for the 2n x n x n cantilever.
-reference::SimpProblem3 simp_cantilever(int n) {
-  reference::SimpProblem3 p;
+reference::SimpProblem<3> simp_cantilever(int n) {
+  reference::SimpProblem<3> p;
   p.nx = 2 * n, p.ny = n, p.nz = n;
   p.volume_fraction = 0.3;
   p.filter_radius = std::max(2.0, 0.075 * n);
@@ -91,11 +91,11 @@ reference::SimpProblem3 simp_cantilever(int n) {
 // the whole run would take hours: each iteration factorises the stiffness anew).
 void simp3d(benchmark::State& state, int iterations) {
   limit_blas_to_one_thread();
-  reference::SimpProblem3 p = simp_cantilever(int(state.range(0)));
+  reference::SimpProblem<3> p = simp_cantilever(int(state.range(0)));
   if (iterations > 0) p.max_iterations = iterations;
   for (auto _ : state) {
     const auto start = std::chrono::steady_clock::now();
-    reference::SimpResult3 r;
+    reference::SimpResult r;
     try {
       r = reference::solve_simp(p);
     } catch (const std::exception& e) {  // at 128 x 64 x 64 CHOLMOD runs out of memory

@@ -1,5 +1,8 @@
-// Force evaluation + integration on a square lattice, per kernel, kinematics and precision.
-// items_per_second counts particle-steps. Single-threaded unless the name says otherwise.
+// Force evaluation + integration on either lattice, per kernel, kinematics and precision: a square
+// of 316^2 particles (step/...) and a cube of 46^3 = 97 336 (step3d/...). items_per_second counts
+// particle-steps; bond_evaluations directed bonds per second, each of the two passes counted, the
+// measure that compares the two lattices' kernels (a particle has 8 bonds on the square lattice, 26
+// on the cubic one). Single-threaded unless the name says otherwise.
 #include <benchmark/benchmark.h>
 #include <tbb/global_control.h>
 
@@ -13,45 +16,56 @@ using namespace mpstopo;
 
 namespace {
 
-template <class Real>
-Body<Real, 2> square_body(std::size_t particles) {
+// A square or cube of about `particles` particles, in a smooth deformation with rotation, so that
+// the kernels do representative work.
+template <class Real, int Dimension>
+Body<Real, Dimension> lattice_body(std::size_t particles) {
   Material m;
   m.young_modulus = 100e9;
   m.poisson_ratio = 0.3;
   m.density = 5000;
-  const int side = int(std::lround(std::sqrt(double(particles))));
   const double l0 = 0.01;
-  Body<Real, 2> body(m, l0, 2.0, SurfaceCorrection::directional);
-  body.fill({{0, 0, side * l0, side * l0}});
-  body.rebuild_bonds();
-  // A smooth deformation with rotation, so the kernels do representative work.
-  for (std::size_t p = 0; p < body.size(); ++p) {
-    const double x = body.x0(p), y = body.y0(p);
-    body.particles.ux[p] = Real(1e-4 * std::sin(3 * x + y));
-    body.particles.uy[p] = Real(1e-4 * std::cos(x - 2 * y));
-    body.particles.theta[p] = Real(1e-3 * std::sin(x * y));
+  Body<Real, Dimension> body(m, l0, 2.0, SurfaceCorrection::directional);
+  auto& p = body.particles;
+  if constexpr (Dimension == 2) {
+    const int side = int(std::lround(std::sqrt(double(particles))));
+    body.fill({{0, 0, side * l0, side * l0}});
+    body.rebuild_bonds();
+    for (std::size_t q = 0; q < body.size(); ++q) {
+      const double x = body.x0(q), y = body.y0(q);
+      p.ux[q] = Real(1e-4 * std::sin(3 * x + y));
+      p.uy[q] = Real(1e-4 * std::cos(x - 2 * y));
+      p.theta[q] = Real(1e-3 * std::sin(x * y));
+    }
+  } else {
+    const int side = int(std::lround(std::cbrt(double(particles))));
+    body.fill({0, 0, 0, side * l0, side * l0, side * l0});
+    body.rebuild_bonds();
+    for (std::size_t q = 0; q < body.size(); ++q) {
+      const double x = body.x0(q), y = body.y0(q), z = body.z0(q);
+      p.ux[q] = Real(1e-4 * std::sin(3 * x + y - z));
+      p.uy[q] = Real(1e-4 * std::cos(x - 2 * y + z));
+      p.uz[q] = Real(1e-4 * std::sin(x + y + 2 * z));
+      p.tx[q] = Real(1e-3 * std::sin(y * z));
+      p.ty[q] = Real(1e-3 * std::sin(x * z));
+      p.tz[q] = Real(1e-3 * std::sin(x * y));
+    }
+    evaluate_quaternions(p);
   }
   return body;
 }
 
-template <class Real>
-void step(Body<Real, 2>& body, Kinematics kin, KernelPath path, double dt) {
-  evaluate_forces(body, kin, path);
-  integrate_step(body, {dt, 0.0, 1.0, path}, kin);
-}
-
-template <class Real, Kinematics K, KernelPath P, int Threads>
+template <class Real, int Dimension, Kinematics K, KernelPath P, int Threads>
 void BM_step(benchmark::State& state) {
   tbb::global_control threads(tbb::global_control::max_allowed_parallelism, Threads);
-  Body<Real, 2> body = square_body<Real>(std::size_t(state.range(0)));
+  Body<Real, Dimension> body = lattice_body<Real, Dimension>(std::size_t(state.range(0)));
   for (auto _ : state) {
-    step(body, K, P, 1e-8);
+    evaluate_forces(body, K, P);
+    integrate_step(body, {1e-8, 0.0, 1.0, P}, K);
     benchmark::DoNotOptimize(body.particles.ux.data());
   }
   state.SetItemsProcessed(state.iterations() * std::int64_t(body.size()));
   state.counters["particles"] = double(body.size());
-  // Directed bonds evaluated per second, each pass counted: to compare with the cubic lattice's
-  // kernels (bench_kernels_3d.cpp), whose particles have 26 bonds instead of 8.
   state.counters["bond_evaluations"] = benchmark::Counter(
       double(state.iterations()) * 2 * double(body.bonds.count()) * 2, benchmark::Counter::kIsRate);
 }
@@ -63,24 +77,24 @@ constexpr KernelPath kSimd = KernelPath::simd;
 
 }  // namespace
 
-BENCHMARK_TEMPLATE(BM_step, double, kFinite, kScalar, 1)
-    ->Name("step/scalar/finite/double/threads:1")
-    ->Arg(100000);
-BENCHMARK_TEMPLATE(BM_step, double, kFinite, kSimd, 1)
-    ->Name("step/simd/finite/double/threads:1")
-    ->Arg(100000);
-BENCHMARK_TEMPLATE(BM_step, double, kSmall, kScalar, 1)
-    ->Name("step/scalar/small/double/threads:1")
-    ->Arg(100000);
-BENCHMARK_TEMPLATE(BM_step, double, kSmall, kSimd, 1)->Name("step/simd/small/double/threads:1")->Arg(100000);
-BENCHMARK_TEMPLATE(BM_step, float, kFinite, kScalar, 1)
-    ->Name("step/scalar/finite/float/threads:1")
-    ->Arg(100000);
-BENCHMARK_TEMPLATE(BM_step, float, kFinite, kSimd, 1)->Name("step/simd/finite/float/threads:1")->Arg(100000);
-BENCHMARK_TEMPLATE(BM_step, float, kSmall, kScalar, 1)
-    ->Name("step/scalar/small/float/threads:1")
-    ->Arg(100000);
-BENCHMARK_TEMPLATE(BM_step, float, kSmall, kSimd, 1)->Name("step/simd/small/float/threads:1")->Arg(100000);
-BENCHMARK_TEMPLATE(BM_step, double, kFinite, kSimd, 2)
-    ->Name("step/simd/finite/double/threads:2")
-    ->Arg(100000);
+// Each lattice's benchmarks, by name.
+#define MPSTOPO_STEP(name, D, real, K, P, threads) \
+  BENCHMARK_TEMPLATE(BM_step, real, D, K, P, threads)->Name(name)->Arg(100000)
+
+MPSTOPO_STEP("step/scalar/finite/double/threads:1", 2, double, kFinite, kScalar, 1);
+MPSTOPO_STEP("step/simd/finite/double/threads:1", 2, double, kFinite, kSimd, 1);
+MPSTOPO_STEP("step/scalar/small/double/threads:1", 2, double, kSmall, kScalar, 1);
+MPSTOPO_STEP("step/simd/small/double/threads:1", 2, double, kSmall, kSimd, 1);
+MPSTOPO_STEP("step/scalar/finite/float/threads:1", 2, float, kFinite, kScalar, 1);
+MPSTOPO_STEP("step/simd/finite/float/threads:1", 2, float, kFinite, kSimd, 1);
+MPSTOPO_STEP("step/scalar/small/float/threads:1", 2, float, kSmall, kScalar, 1);
+MPSTOPO_STEP("step/simd/small/float/threads:1", 2, float, kSmall, kSimd, 1);
+MPSTOPO_STEP("step/simd/finite/double/threads:2", 2, double, kFinite, kSimd, 2);
+
+MPSTOPO_STEP("step3d/scalar/finite/double/threads:1", 3, double, kFinite, kScalar, 1);
+MPSTOPO_STEP("step3d/simd/finite/double/threads:1", 3, double, kFinite, kSimd, 1);
+MPSTOPO_STEP("step3d/scalar/small/double/threads:1", 3, double, kSmall, kScalar, 1);
+MPSTOPO_STEP("step3d/simd/small/double/threads:1", 3, double, kSmall, kSimd, 1);
+MPSTOPO_STEP("step3d/simd/finite/float/threads:1", 3, float, kFinite, kSimd, 1);
+MPSTOPO_STEP("step3d/simd/small/float/threads:1", 3, float, kSmall, kSimd, 1);
+MPSTOPO_STEP("step3d/simd/finite/double/threads:2", 3, double, kFinite, kSimd, 2);

@@ -33,7 +33,7 @@ TEST_CASE("design quality: the 80 x 50 cantilever within 3 % of SIMP's complianc
   for (std::size_t q = 0; q < body.size(); ++q)
     if (body.particles.i[q] >= 0) ours[std::size_t(body.particles.j[q] * nx + body.particles.i[q])] = true;
 
-  const reference::SimpProblem p = cantilever_80x50::simp_problem();
+  const reference::SimpProblem<2> p = cantilever_80x50::simp_problem();
   const reference::SimpResult simp = reference::solve_simp(p);
   const std::vector<bool> theirs =
       reference::attached_to_clamp(p, reference::round_to_volume(simp.density, std::size_t(nx * ny / 2)));

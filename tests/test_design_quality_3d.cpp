@@ -1,6 +1,6 @@
 // The quality of a 3D design, judged by elements no one here wrote: a cantilever of 24 x 12 x 12
 // cells at mass ratio 0.3, mpstopo's design against the 3D SIMP reference's 0/1 design at the same
-// volume (tools/reference/simp_3d.h), both as CalculiX C3D20R bricks on their cells, held and
+// volume (tools/reference/simp.h), both as CalculiX C3D20R bricks on their cells, held and
 // loaded alike (tools/cantilever_3d_comparison.h; tools/cantilever_3d_study runs other sizes).
 #include <doctest/doctest.h>
 

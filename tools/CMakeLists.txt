@@ -10,7 +10,7 @@ target_include_directories(mpstopo_calculix PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(mpstopo_calculix PRIVATE mpstopo_options)
 
 # Reference optimiser (SIMP) for the benchmark comparison.
-add_library(mpstopo_reference STATIC reference/simp.cpp reference/simp_3d.cpp)
+add_library(mpstopo_reference STATIC reference/simp.cpp)
 target_include_directories(mpstopo_reference PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(mpstopo_reference PUBLIC Eigen3::Eigen PRIVATE TBB::tbb mpstopo_suitesparse mpstopo_options)
 

@@ -62,7 +62,7 @@ int main(int argc, char** argv) {
       return 2;
     }
   }
-  const reference::SimpProblem p = cantilever_80x50::simp_problem();
+  const reference::SimpProblem<2> p = cantilever_80x50::simp_problem();
   nlohmann::json out;
   const reference::SimpResult simp = reference::solve_simp(p);
   const std::vector<bool> rounded =

@@ -15,7 +15,6 @@
 #include "engine/solve/blas_threads.h"
 #include "tools/calculix/calculix_model.h"
 #include "tools/reference/simp.h"
-#include "tools/reference/simp_3d.h"
 
 namespace mpstopo::study {
 
@@ -104,7 +103,7 @@ Cantilever3dComparison compare_cantilever_3d(int nx, int ny, int nz, double volu
   // BLAS thread, as mpstopo's direct solves.
   limit_blas_to_one_thread();
   start = std::chrono::steady_clock::now();
-  reference::SimpProblem3 p;
+  reference::SimpProblem<3> p;
   p.nx = nx, p.ny = ny, p.nz = nz;
   p.volume_fraction = volume_fraction;
   p.filter_radius = filter_cells;
@@ -114,7 +113,7 @@ Cantilever3dComparison compare_cantilever_3d(int nx, int ny, int nz, double volu
     p.point_loads.push_back({{nx, 0, k}, {0, (k == 0 || k == nz ? 0.5 : 1.0) / nz, 0}});
   p.passive_solid.assign(std::size_t(nx * ny * nz), 0);
   for (int k = 0; k < nz; ++k) p.passive_solid[std::size_t((k * ny + 0) * nx + nx - 1)] = 1;
-  const reference::SimpResult3 simp = reference::solve_simp(p);
+  const reference::SimpResult simp = reference::solve_simp(p);
   out.simp_seconds = seconds_since(start);
   out.simp_iterations = simp.iterations;
   const std::vector<bool> solid = reference::attached_to_clamp(

@@ -1,6 +1,6 @@
 // The 3D cantilever of the SIMP comparison, at any size: a block of nx x ny x nz cells (l0 = 1 cm) held at
 // its back face and loaded down along the lower edge of its free end, designed to a volume fraction by
-// mpstopo (small kinematics) and by the 3D SIMP reference (tools/reference/simp_3d.h) with the same filter
+// mpstopo (small kinematics) and by the 3D SIMP reference (tools/reference/simp.h) with the same filter
 // radius in cells, both 0/1 designs judged by CalculiX C3D20R bricks on their cells, held and loaded alike.
 // The test (tests/test_design_quality_3d.cpp) runs 24 x 12 x 12; the study program
 // (tools/cantilever_3d_study.cpp) any size, timing each method.

@@ -17,8 +17,8 @@ namespace mpstopo::cantilever_80x50 {
 constexpr int nx = 80, ny = 50;
 
 // The problem for the SIMP reference (tools/reference/simp.h), its default filter radius.
-inline reference::SimpProblem simp_problem() {
-  reference::SimpProblem p;
+inline reference::SimpProblem<2> simp_problem() {
+  reference::SimpProblem<2> p;
   p.nx = nx;
   p.ny = ny;
   for (int j = 0; j <= ny; ++j) p.clamped_nodes.push_back({0, j});

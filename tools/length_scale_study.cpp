@@ -152,14 +152,14 @@ double calculix_compliance(const Scene& scene, const Body<double, 2>& body, int 
 // the particles are, each load shared by its cell's four corners. The volume is the target's
 // share of the structural cells plus the supports.
 struct SimpSetup {
-  reference::SimpProblem problem;
+  reference::SimpProblem<2> problem;
   int i0 = 0, j0 = 0;
   std::size_t solid_count = 0;  // elements of the 0/1 design
 };
 
 SimpSetup simp_setup(const Scene& scene, const Body<double, 2>& full, const DesignDomain& domain) {
   SimpSetup s;
-  reference::SimpProblem& pr = s.problem;
+  reference::SimpProblem<2>& pr = s.problem;
   s.i0 = domain.imin(), s.j0 = domain.jmin();
   pr.nx = domain.imax() - domain.imin() + 1;
   pr.ny = domain.jmax() - domain.jmin() + 1;

@@ -1,5 +1,5 @@
 // The optimality-criteria update of SIMP (Sigmund 2001), shared by the 2D and 3D references
-// (tools/reference/simp.h, simp_3d.h): every designed element's density becomes
+// (tools/reference/simp.h): every designed element's density becomes
 //   clamp(x_e sqrt(-dc_e / lambda), max(0, x_e - move), min(1, x_e + move)),
 // passive elements stay solid, and the Lagrange multiplier lambda of the volume constraint is
 // found by bisection so that the densities sum to the target volume.
