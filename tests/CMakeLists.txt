@@ -48,9 +48,12 @@ doctest_discover_tests(mpstopo_tests TEST_PREFIX "unit: " ADD_LABELS 1
                        PROPERTIES FAIL_REGULAR_EXPRESSION "test cases: *0 [|]")
 add_test(NAME slow_labels
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/labels_test.sh $<TARGET_FILE:mpstopo_tests> ${PROJECT_BINARY_DIR})
+# The sanitizer build leaves out the CLI test's whole design of Case 1 (--sanitized), 20 s
+# there; the release build runs it.
 add_test(NAME mpstopo_cli
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:mpstopo>
-                 ${PROJECT_SOURCE_DIR}/scenes ${CMAKE_CURRENT_BINARY_DIR}/cli_work)
+                 ${PROJECT_SOURCE_DIR}/scenes ${CMAKE_CURRENT_BINARY_DIR}/cli_work
+                 $<$<BOOL:${MPSTOPO_SANITIZE}>:--sanitized>)
 # Interrupted, killed and resumed runs, used folders, bad input (issue 9); and every output file
 # against a full device (a tmpfs mount: root or a user namespace, else skipped). Whole runs of the
 # program, many of them: labelled slow, so that the sanitizer build leaves them out (its unit

@@ -1,9 +1,11 @@
 #!/usr/bin/env bash
 # The command-line contract of `mpstopo`: files, exit status, messages, usage and version, and
 # results that do not depend on the number of threads.
-# usage: cli_test.sh MPSTOPO_BINARY SCENES_DIR WORK_DIR
+# usage: cli_test.sh MPSTOPO_BINARY SCENES_DIR WORK_DIR [--sanitized]
+# --sanitized (the sanitizer build): without the README's first command, a whole design of the
+# paper's Case 1, whose code the small designs here run too; the release build runs it.
 set -u
-bin=$1 scenes=$2 work=$3
+bin=$1 scenes=$2 work=$3 sanitized=${4:-}
 rm -rf "$work" && mkdir -p "$work"
 source "$(dirname "$0")/test_helpers.sh"
 
@@ -78,26 +80,28 @@ expect_status 0 "optimize quietly" "$bin" optimize "$(dirname "$0")/data/small_o
 cmp -s "$work/opt/final_particles.csv" "$work/opt_quiet/final_particles.csv" || fail "the design depends on the output options"
 # The README's first command, the paper's Case 1: exit 0, a valid design at the target, and every
 # file the README lists for it.
-expect_status 0 "README's first command" "$bin" optimize "$scenes/case1_cantilever.toml" -o "$work/case1" --quiet
-for f in topology.png deformed.png relative_std.png topology_stage_0000.png topology_stage_0040.png evolution.png \
-         final.vtu design.dxf design.svg design.stl history.csv summary.json final_particles.csv checkpoint.bin; do
-  [ -s "$work/case1/$f" ] || fail "case 1: $f missing"
-done
-expect_in "$work/case1/summary.json" '"valid": true' "case 1 is valid"
-expect_in "$work/case1/summary.json" '"stop_reason": "settled"' "case 1 settles"
-grep -Eq '"mass_ratio": 0\.(39|40)' "$work/case1/summary.json" || fail "case 1: mass ratio not at the target 0.4"
+if [ "$sanitized" != --sanitized ]; then
+  expect_status 0 "README's first command" "$bin" optimize "$scenes/case1_cantilever.toml" -o "$work/case1" --quiet
+  for f in topology.png deformed.png relative_std.png topology_stage_0000.png topology_stage_0040.png evolution.png \
+           final.vtu design.dxf design.svg design.stl history.csv summary.json final_particles.csv checkpoint.bin; do
+    [ -s "$work/case1/$f" ] || fail "case 1: $f missing"
+  done
+  expect_in "$work/case1/summary.json" '"valid": true' "case 1 is valid"
+  expect_in "$work/case1/summary.json" '"stop_reason": "settled"' "case 1 settles"
+  grep -Eq '"mass_ratio": 0\.(39|40)' "$work/case1/summary.json" || fail "case 1: mass ratio not at the target 0.4"
+fi
 # A design that does not reach the target (stopped by max_stages): exit 1, valid false.
 sed 's/^target_mass_ratio = 0.5$/target_mass_ratio = 0.5\nmax_stages = 3/' "$(dirname "$0")/data/small_optimize.toml" > "$work/three_stages.toml"
 expect_status 1 "optimize short of the target" "$bin" optimize "$work/three_stages.toml" -o "$work/three" --quiet
 expect_in "$work/three/summary.json" '"valid": false' "short of the target: not valid"
 expect_in "$work/three/summary.json" '"stop_reason": "max_stages"' "short of the target: max_stages"
 # Load cases: a compliance column a case, each case's compliance in the summary, and no --resume.
-expect_status 0 "two load cases" "$bin" optimize "$scenes/cantilever_two_cases.toml" -o "$work/cases" --quiet --pictures-every 0
+expect_status 0 "two load cases" "$bin" optimize "$(dirname "$0")/data/small_two_cases.toml" -o "$work/cases" --quiet --pictures-every 0
 head -1 "$work/cases/history.csv" | grep -q ',compliance,compliance_top,compliance_bottom$' ||
   fail "two load cases: history header $(head -1 "$work/cases/history.csv")"
 python3 -c 'import json, sys; c = json.load(open(sys.argv[1]))["case_compliance"]; sys.exit(not (set(c) == {"top", "bottom"} and all(v > 0 for v in c.values())))' \
   "$work/cases/summary.json" || fail "two load cases: case_compliance"
-expect_status 2 "resume with load cases" "$bin" optimize "$scenes/cantilever_two_cases.toml" -o "$work/cases" --resume
+expect_status 2 "resume with load cases" "$bin" optimize "$(dirname "$0")/data/small_two_cases.toml" -o "$work/cases" --resume
 expect_in "$work/err.txt" "--resume is not available for a scene with several load cases" "load cases refuse --resume"
 # A scene without [optimize] cannot be optimised, and says so.
 expect_status 2 "optimize without [optimize]" "$bin" optimize "$scenes/cantilever.toml" -o "$work/x"
@@ -154,7 +158,7 @@ grep -q '0, 0, 0, 1, 0.5, 0.1' "$work/box6.toml" || fail "box6.toml: the sed did
 expect_status 2 "2D scene with a 3D box" "$bin" simulate "$work/box6.toml" -o "$work/x"
 expect_in "$work/err.txt" "dimension = 3" "2D scene with a 3D box"
 # A 3D design: the files of a 2D design, the solid's surface for design.stl, the rendered views.
-expect_status 0 "3D optimize" "$bin" optimize "$scenes/3d/design_cantilever.toml" -o "$work/design3d" --quiet
+expect_status 0 "3D optimize" "$bin" optimize "$(dirname "$0")/data/small_optimize_3d.toml" -o "$work/design3d" --quiet
 for f in summary.json history.csv final_particles.csv final.vtu design.stl design_smooth.stl topology.png deformed.png \
   section_x.png section_y.png section_z.png relative_std.png evolution.png stages.pvd; do
   [ -s "$work/design3d/$f" ] || fail "3D optimize: $f missing"

@@ -64,7 +64,7 @@ cat "$work/check3d.txt"
 # A 3D design: final.vtu read by VTK against final_particles.csv, and design.stl judged by admesh
 # (an independent STL checker): one part, no disconnected facet, nothing it has to fix, and the
 # volume of the cells.
-expect_status 0 "3D optimize" "$mpstopo" optimize "$src/scenes/3d/design_cantilever.toml" -o "$work/design3d" --quiet
+expect_status 0 "3D optimize" "$mpstopo" optimize "$src/tests/data/small_optimize_3d.toml" -o "$work/design3d" --quiet
 "$python" "$src/tests/check_vtu_3d.py" "$work/design3d" final_particles.csv final.vtu > "$work/check3d.txt" 2>&1 ||
   fail "check_vtu_3d.py of the 3D design: $(grep -v '^ok' "$work/check3d.txt")"
 cat "$work/check3d.txt"

@@ -23,8 +23,11 @@ using namespace mpstopo;
 
 TEST_CASE("the distance transform equals the nearest marked cell found by brute force") {
   std::mt19937 rng(3);
-  for (const auto& [w, h, density] : std::vector<std::tuple<int, int, double>>{
+  for (const auto& sizes : std::vector<std::tuple<int, int, double>>{
            {1, 1, 1.0}, {7, 5, 0.1}, {40, 30, 0.02}, {33, 17, 0.3}, {12, 9, 0.0}}) {
+    // Named copies, not structured bindings: CAPTURE's lambda cannot take those in clang 14.
+    const int w = std::get<0>(sizes), h = std::get<1>(sizes);
+    const double density = std::get<2>(sizes);
     CAPTURE(w);
     CAPTURE(h);
     CAPTURE(density);
@@ -205,8 +208,10 @@ using test::optimised;
 
 TEST_CASE("filter_radius = 0, von_mises = printed and final_design = last: the designs of 0.5.0") {
   // The fingerprints of the final designs of mpstopo 0.5.0 (8c7994d), which had neither key.
-  for (const auto& [scene, fingerprint] : std::vector<std::pair<std::string, std::uint64_t>>{
+  for (const auto& entry : std::vector<std::pair<std::string, std::uint64_t>>{
            {"cantilever_80x50", 0xf689105891942d7bull}, {"case1_cantilever", 0xf4079a05d4235dd3ull}}) {
+    const std::string& scene = entry.first;
+    const std::uint64_t fingerprint = entry.second;
     CAPTURE(scene);
     Scene s = load_scene(std::string(MPSTOPO_SOURCE_DIR) + "/scenes/" + scene + ".toml");
     s.optimize->rule.filter_radius = 0;

@@ -86,8 +86,8 @@ std::string refusal(const std::filesystem::path& checkpoint, const Scene& scene,
 TEST_CASE("GMRES gives up after a restart cycle without progress") {
   // The cyclic shift: GMRES restarted every 10 of its 100 dimensions makes no progress at all
   // on b = e_1 (the Krylov space of e_1 holds no part of the solution e_100 until step 100).
-  const int n = 100;
-  const LinearOperator shift = [n](const Eigen::VectorXd& v, Eigen::VectorXd& out) {
+  constexpr int n = 100;
+  const LinearOperator shift = [](const Eigen::VectorXd& v, Eigen::VectorXd& out) {
     out.resize(n);
     for (int k = 0; k < n; ++k) out[(k + 1) % n] = v[k];
   };

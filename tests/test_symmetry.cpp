@@ -92,7 +92,11 @@ TEST_CASE("symmetry: the design is mirror-symmetric under a load off the mid-lin
           doctest::test_suite("slow")) {
   const std::vector<std::tuple<std::string, Symmetry, bool>> runs{
       {"y", Symmetry::y, true}, {"x", Symmetry::x, false}, {"xy", Symmetry::xy, false}};
-  for (const auto& [name, symmetry, clamped] : runs) {
+  for (const auto& run : runs) {
+    // Named copies, not structured bindings: CAPTURE's lambda cannot take those in clang 14.
+    const std::string& name = std::get<0>(run);
+    const Symmetry symmetry = std::get<1>(run);
+    const bool clamped = std::get<2>(run);
     CAPTURE(name);
     const Outcome o = optimise(beam(name, clamped), symmetry);
     CHECK(o.mass_ratio == doctest::Approx(0.5).epsilon(0.01));

@@ -2,7 +2,7 @@
 # Builds and runs every test: the release build (native, all tests); the portable build (no
 # -march=native, SIMD kernels chosen at run time: all tests, then its install used as a package by
 # an outside project, tools/check_install.sh); then an AddressSanitizer + UndefinedBehaviorSanitizer
-# build (all but the tests of the "slow" and "optimised_only" suites); then the scene reader's fuzz
+# build (clang 14; all but the tests of the "slow" and "optimised_only" suites); then the scene reader's fuzz
 # target (clang, libFuzzer) for a fixed number of inputs from a fixed seed.
 set -euo pipefail
 cd "$(dirname "$0")/.."
