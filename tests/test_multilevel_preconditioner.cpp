@@ -216,12 +216,8 @@ void check_coarse_correction(Kinematics kinematics, bool holes, std::size_t expe
   CHECK((jacobi_part - pc).cwiseAbs().maxCoeff() > 0.1 * pc.cwiseAbs().maxCoeff());
 }
 
-template <int D>
-struct Lattice {
-  static constexpr int dimension = D;
-};
-using Square = Lattice<2>;
-using Cubic = Lattice<3>;
+using test::Cubic;
+using test::Square;
 
 }  // namespace
 

@@ -12,17 +12,14 @@
 #include "engine/optimize/topology_change.h"
 #include "engine/solve/lattice_aggregates.h"
 #include "engine/solve/static_solver.h"
+#include "tests/test_support.h"
 
 using namespace mpstopo;
 
 namespace {
 
-template <int D>
-struct Lattice {
-  static constexpr int dimension = D;
-};
-using Square = Lattice<2>;
-using Cubic = Lattice<3>;
+using test::Cubic;
+using test::Square;
 
 // The square lattice's cantilever of scenes/cantilever_160x100.toml, the cubic lattice's of
 // scenes/3d/design_cantilever.toml (32 x 16 x 8 cells), with the spacing divided by `refinement`.

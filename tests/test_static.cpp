@@ -13,8 +13,10 @@
 #include "engine/model/residual.h"
 #include "engine/solve/dof_vectors.h"
 #include "engine/solve/newton_step.h"
+#include "engine/solve/solver_policy.h"
 #include "engine/solve/static_solver.h"
 #include "tests/test_support.h"
+#include "tests/test_support_3d.h"
 
 using namespace mpstopo;
 
@@ -49,91 +51,134 @@ TEST_CASE("dynamic relaxation and Newton reach the same equilibrium") {
   }
 }
 
-TEST_CASE("the Newton step solved by Krylov methods reaches the equilibrium of the direct solve") {
+namespace {
+
+// The Newton step's test body on either lattice: a cantilever 0.3 m long and 0.1 m deep (the
+// cubic lattice's of square section), clamped at one end, a tip force of 1 MN down, with 6
+// particles through the depth (4 on the cubic lattice: 224 particles, which block Jacobi under
+// the sanitizers solves in seconds); and the mean deflection of its tip.
+template <int D>
+auto newton_cantilever() {
+  if constexpr (D == 2)
+    return test::cantilever(0.3, 0.1, 6, -1e6);
+  else
+    return test::cantilever3(0.3, 0.1, 4, {0, -1e6, 0});
+}
+
+template <class Cantilever>
+double tip_deflection(const Cantilever& c) {
+  double sum = 0;
+  for (const std::size_t p : c.tip) sum += c.body.particles.uy[p];
+  return sum / double(c.tip.size());
+}
+
+// Every column of a body's particles, byte by byte.
+template <int D>
+std::string column_bytes(const Body<double, D>& body) {
+  std::string bytes;
+  body.particles.for_each_column([&](const auto& column) {
+    bytes.append(reinterpret_cast<const char*>(column.data()), column.size() * sizeof(column[0]));
+  });
+  return bytes;
+}
+
+}  // namespace
+
+TEST_CASE_TEMPLATE("the Newton step solved by Krylov methods reaches the equilibrium of the direct solve", L,
+                   test::Square, test::Cubic) {
+  constexpr int D = L::dimension;
   for (Kinematics kin : {Kinematics::small, Kinematics::finite}) {
-    test::Cantilever a = test::cantilever(0.3, 0.1, 6, -1e6);
+    auto a = newton_cantilever<D>();
     StaticSettings s;
     s.kinematics = kin;
     s.tolerance = 1e-8;
     s.linear_solver = LinearSolver::direct;
     REQUIRE(solve_static(a.body, s).converged);
-    const double ref = test::mean_displacement(a.body, a.tip)[1];
-    // auto (this body is small enough to factorise under finite kinematics) and the two Krylov
-    // preconditioners.
+    const double ref = tip_deflection(a);
+    // auto (these bodies are small enough to factorise under finite kinematics) and the two
+    // Krylov preconditioners.
     for (LinearSolver linear :
          {LinearSolver::automatic, LinearSolver::matrix_free, LinearSolver::block_jacobi}) {
-      test::Cantilever b = test::cantilever(0.3, 0.1, 6, -1e6);
+      auto b = newton_cantilever<D>();
       s.linear_solver = linear;
       const StaticResult r = solve_static(b.body, s);
       REQUIRE_MESSAGE(r.converged, r.failure);
-      MESSAGE(std::string(kin == Kinematics::small ? "small" : "finite")
-              << ", linear solver " << int(linear) << ": " << r.iterations << " Newton iterations, "
-              << r.krylov_iterations << " Krylov iterations, " << r.direct_fallbacks << " fallbacks");
-      CHECK(test::mean_displacement(b.body, b.tip)[1] == doctest::Approx(ref).epsilon(1e-6));
+      MESSAGE(D << "D, " << std::string(kin == Kinematics::small ? "small" : "finite") << ", linear solver "
+                << int(linear) << ": " << r.iterations << " Newton iterations, " << r.krylov_iterations
+                << " Krylov iterations, " << r.direct_fallbacks << " fallbacks");
+      CHECK(tip_deflection(b) == doctest::Approx(ref).epsilon(1e-6));
     }
   }
 }
 
-TEST_CASE("a scene's solver thresholds reach the Newton step: direct_limit, aggregate_block, krylov_limit") {
-  // A cantilever under finite kinematics small enough that "auto" factorises it (the square
-  // lattice's limit is 3 000 free unknowns).
-  test::Cantilever reference = test::cantilever(0.3, 0.1, 6, -1e6);
+TEST_CASE_TEMPLATE(
+    "a scene's solver thresholds reach the Newton step: direct_limit, aggregate_block, krylov_limit", L,
+    test::Square, test::Cubic) {
+  constexpr int D = L::dimension;
+  // Under finite kinematics these bodies are small enough that "auto" factorises them (limits of
+  // 3 000 and 30 000 free unknowns).
+  auto reference = newton_cantilever<D>();
   StaticSettings s;
   s.tolerance = 1e-8;
   const StaticResult direct = solve_static(reference.body, s);
   REQUIRE(direct.converged);
   CHECK(direct.krylov_iterations == 0);
-  const double tip = test::mean_displacement(reference.body, reference.tip)[1];
-  const auto solved = [&](const StaticSettings& settings) {
-    test::Cantilever beam = test::cantilever(0.3, 0.1, 6, -1e6);
+  const double tip = tip_deflection(reference);
+  const auto solve = [&](const StaticSettings& settings) {
+    auto beam = newton_cantilever<D>();
     const StaticResult r = solve_static(beam.body, settings);
-    REQUIRE_MESSAGE(r.converged, r.failure);
-    CHECK(test::mean_displacement(beam.body, beam.tip)[1] == doctest::Approx(tip).epsilon(1e-6));
+    if (r.converged) CHECK(tip_deflection(beam) == doctest::Approx(tip).epsilon(1e-6));
     return r;
   };
   // Below the body's unknowns: the Krylov solve.
   s.direct_limit = 0;
-  const StaticResult krylov = solved(s);
+  const StaticResult krylov = solve(s);
+  REQUIRE_MESSAGE(krylov.converged, krylov.failure);
   CHECK(krylov.krylov_iterations > 0);
   CHECK(krylov.direct_fallbacks == 0);
   // Aggregates of 8 cells a side: a coarser coarse space, more iterations.
   s.aggregate_block = 8;
-  const StaticResult coarse = solved(s);
+  const StaticResult coarse = solve(s);
+  REQUIRE_MESSAGE(coarse.converged, coarse.failure);
   CHECK(coarse.krylov_iterations > krylov.krylov_iterations);
-  // One GMRES iteration a solve cannot reach the forcing term: every step falls back to the
-  // factorisation, two of them and then the rest of the solve is direct.
+  // One GMRES iteration a solve cannot reach the forcing term. Where the lattice's policy has the
+  // fallback (the square lattice), every step falls back to the factorisation, two of them and
+  // then the rest of the solve is direct; where it has none (the cubic lattice), the solve fails.
   s.aggregate_block = -1;
   s.krylov_limit = 1;
-  const StaticResult limited = solved(s);
-  CHECK(limited.direct_fallbacks == 2);
-  MESSAGE("Krylov iterations: aggregates of 4 "
-          << krylov.krylov_iterations << ", of 8 " << coarse.krylov_iterations << "; limit 1: "
-          << limited.krylov_iterations << " and " << limited.direct_fallbacks << " fallbacks");
+  const StaticResult limited = solve(s);
+  if (solver_policy<D>.fallback_direct_limit != 0) {
+    CHECK_MESSAGE(limited.converged, limited.failure);
+    CHECK(limited.direct_fallbacks == 2);
+  } else {
+    CHECK_FALSE(limited.converged);
+    CHECK(limited.direct_fallbacks == 0);
+  }
+  MESSAGE(D << "D, Krylov iterations: aggregates of 4 " << krylov.krylov_iterations << ", of 8 "
+            << coarse.krylov_iterations << "; limit 1: " << limited.krylov_iterations << " and "
+            << limited.direct_fallbacks << " fallbacks, converged " << limited.converged);
 }
 
-TEST_CASE("a Newton step leaves the body as it was: products and probes run in work columns") {
+TEST_CASE_TEMPLATE("a Newton step leaves the body as it was: products and probes run in work columns", L,
+                   test::Square, test::Cubic) {
+  constexpr int D = L::dimension;
   for (Kinematics kin : {Kinematics::small, Kinematics::finite})
     for (LinearSolver linear :
          {LinearSolver::automatic, LinearSolver::matrix_free, LinearSolver::block_jacobi}) {
-      test::Cantilever beam = test::cantilever(0.3, 0.1, 6, -1e6);
+      auto beam = newton_cantilever<D>();
       test::randomise_state(beam.body, 0.01, 0.1);  // an iterate away from the reference
       evaluate_forces(beam.body, kin);
       for (std::size_t q = 0; q < beam.body.size(); ++q) beam.body.particles.vx[q] = double(q);
-      const Body<double, 2> before = beam.body;
-      const DofMap<2> dofs = DofMap<2>::of(beam.body.particles);
+      const std::string before = column_bytes(beam.body);
+      const DofMap<D> dofs = DofMap<D>::of(beam.body.particles);
       // NewtonStep takes the body as const: this loop also checks that every column survives.
-      NewtonStep<double, 2> step(beam.body, kin, linear, KernelPath::simd, dofs);
+      NewtonStep<double, D> step(beam.body, kin, linear, KernelPath::simd, dofs);
       std::string failure;
       REQUIRE(step.prepare(failure));
       Eigen::VectorXd x;
       REQUIRE(step.solve(residual_vector(beam.body, dofs, 1.0), x, 1e-6 * load_norm(beam.body)));
       CHECK(x.allFinite());
-      const auto& a = before.particles;
-      const auto& b = beam.body.particles;
-      CHECK((a.ux == b.ux && a.uy == b.uy && a.theta == b.theta));
-      CHECK((a.vx == b.vx && a.vy == b.vy && a.omega == b.omega));
-      CHECK((a.fx == b.fx && a.fy == b.fy && a.torque == b.torque && a.sigma_m == b.sigma_m));
-      CHECK((a.half_sin == b.half_sin && a.half_vers == b.half_vers));
+      CHECK(column_bytes(beam.body) == before);
     }
 }
 

@@ -8,8 +8,18 @@
 #include <vector>
 
 #include "engine/model/body.h"
+#include "engine/model/state_columns.h"
+#include "kernels/bond_model_3d.h"
 
 namespace mpstopo::test {
+
+// The lattices of a test written once for both (doctest's TEST_CASE_TEMPLATE).
+template <int D>
+struct LatticeOf {
+  static constexpr int dimension = D;
+};
+using Square = LatticeOf<2>;
+using Cubic = LatticeOf<3>;
 
 // The smallest complete scene file: a material, a lattice and a 10 x 5 domain, the rest defaults.
 // Tests append the tables they are about.
@@ -47,17 +57,22 @@ Body<Real, 2> rectangle(int nx, int ny, double l0 = 0.01,
 }
 
 // Fills the state with random displacements of relative size `strain` and rotations up to
-// `angle`, from a fixed seed.
-template <class Real>
-void randomise_state(Body<Real, 2>& body, double strain, double angle, std::uint32_t seed = 12345) {
+// `angle` (on the cubic lattice rotation vectors, their quaternions filled), from a fixed seed,
+// particle by particle in the order of the unknowns.
+template <class Real, int Dimension>
+void randomise_state(Body<Real, Dimension>& body, double strain, double angle, std::uint32_t seed = 12345) {
   std::mt19937 rng(seed);
   std::uniform_real_distribution<double> u(-1, 1);
   auto& p = body.particles;
-  for (std::size_t q = 0; q < body.size(); ++q) {
-    p.ux[q] = Real(strain * body.spacing() * u(rng));
-    p.uy[q] = Real(strain * body.spacing() * u(rng));
-    p.theta[q] = Real(angle * u(rng));
-  }
+  const auto state = state_columns(p);
+  for (std::size_t q = 0; q < body.size(); ++q)
+    for (std::size_t d = 0; d < state.size(); ++d)
+      (*state[d])[q] = Real((d < std::size_t(Dimension) ? strain * body.spacing() : angle) * u(rng));
+  if constexpr (Dimension == 3)
+    for (std::size_t q = 0; q < body.size(); ++q) {
+      const auto r = kernels::quaternion_of(double(p.tx[q]), double(p.ty[q]), double(p.tz[q]));
+      p.qw[q] = Real(r.w), p.qx[q] = Real(r.x), p.qy[q] = Real(r.y), p.qz[q] = Real(r.z);
+    }
 }
 
 }  // namespace mpstopo::test

@@ -1,12 +1,11 @@
-// Shared helpers of the 3D tests: blocks of the cubic lattice built in code, random states.
+// Shared helpers of the 3D tests: blocks and cantilevers of the cubic lattice built in code (the
+// random states of both lattices are in tests/test_support.h).
 #pragma once
 
 #include <array>
-#include <cstdint>
-#include <random>
+#include <vector>
 
 #include "engine/model/body.h"
-#include "kernels/bond_model_3d.h"
 #include "tests/test_support.h"
 
 namespace mpstopo::test {
@@ -19,27 +18,6 @@ Body<Real, 3> block(int nx, int ny, int nz, double l0 = 0.01,
   body.fill({0, 0, 0, nx * l0, ny * l0, nz * l0});
   body.rebuild_bonds();
   return body;
-}
-
-// Random displacements of relative size `strain` and rotation vectors of components up to `angle`,
-// with the quaternions of the rotations filled, from a fixed seed.
-template <class Real>
-void randomise_state(Body<Real, 3>& body, double strain, double angle, std::uint32_t seed = 12345) {
-  std::mt19937 rng(seed);
-  std::uniform_real_distribution<double> u(-1, 1);
-  auto& p = body.particles;
-  for (std::size_t q = 0; q < body.size(); ++q) {
-    p.ux[q] = Real(strain * body.spacing() * u(rng));
-    p.uy[q] = Real(strain * body.spacing() * u(rng));
-    p.uz[q] = Real(strain * body.spacing() * u(rng));
-    p.tx[q] = Real(angle * u(rng));
-    p.ty[q] = Real(angle * u(rng));
-    p.tz[q] = Real(angle * u(rng));
-  }
-  for (std::size_t q = 0; q < body.size(); ++q) {
-    const auto r = kernels::quaternion_of(double(p.tx[q]), double(p.ty[q]), double(p.tz[q]));
-    p.qw[q] = Real(r.w), p.qx[q] = Real(r.x), p.qy[q] = Real(r.y), p.qz[q] = Real(r.z);
-  }
 }
 
 }  // namespace mpstopo::test

@@ -19,12 +19,8 @@ using namespace mpstopo;
 
 namespace {
 
-template <int D>
-struct Lattice {
-  static constexpr int dimension = D;
-};
-using Square = Lattice<2>;
-using Cubic = Lattice<3>;
+using test::Cubic;
+using test::Square;
 
 constexpr double l0 = 0.01;
 
