@@ -67,9 +67,7 @@ auto newton_cantilever() {
 
 template <class Cantilever>
 double tip_deflection(const Cantilever& c) {
-  double sum = 0;
-  for (const std::size_t p : c.tip) sum += c.body.particles.uy[p];
-  return sum / double(c.tip.size());
+  return mean_displacement(c.body, c.tip)[1];
 }
 
 // Every column of a body's particles, byte by byte.

@@ -1,5 +1,7 @@
 #include "engine/solve/solver_keys.h"
 
+#include "engine/solve/solver_policy.h"
+
 namespace mpstopo {
 namespace {
 
@@ -7,6 +9,30 @@ const std::vector<std::pair<std::string, Kinematics>> kinematics_words{{"finite"
                                                                        {"small", Kinematics::small}};
 const char* const kinematics_help = "finite: objective, for large deformation; small: linearised";
 const char* const step_factor_help = "the time step as a fraction of the derived stability limit";
+
+// The README's defaults of the policy keys, written from the lattices' policies so that they cannot
+// drift from them.
+constexpr SolverPolicy square = solver_policy<2>, cubic = solver_policy<3>;
+
+std::string direct_limit_of(int limit) { return limit < 0 ? "never" : shortest_number(limit); }
+
+std::string direct_limit_default() {
+  return "2D: " + direct_limit_of(square.direct_below_finite) + " finite, " +
+         direct_limit_of(square.direct_below_small) +
+         " small; 3D: " + direct_limit_of(cubic.direct_below_finite) + " finite, " +
+         direct_limit_of(cubic.direct_below_small) + " small";
+}
+
+std::string aggregate_block_default() {
+  return shortest_number(square.aggregate_block) + " (3D: " + shortest_number(cubic.large_aggregate_block) +
+         " where " + shortest_number(cubic.aggregate_block) + " gives more than " +
+         shortest_number(cubic.coarse_direct_limit) + " coarse unknowns)";
+}
+
+std::string krylov_limit_default() {
+  return "2D: " + shortest_number(square.krylov_limit) + " (" + shortest_number(square.gmres_limit) +
+         " for GMRES under the multilevel preconditioner); 3D: " + shortest_number(cubic.krylov_limit);
+}
 
 }  // namespace
 
@@ -45,15 +71,14 @@ const SettingsSchema<StaticSettings>& static_settings_schema() {
     s.keys.push_back(lattice_default(
         number_key("direct_limit", &S::direct_limit, ValueRange::counts(0, 1e9), "",
                    "static, auto: factorise the tangent up to this many free unknowns, Krylov above"),
-        "2D: 3000 finite, never small; 3D: 30000 finite, 3000 small"));
+        direct_limit_default()));
     s.keys.push_back(lattice_default(
         number_key("aggregate_block", &S::aggregate_block, ValueRange::counts(4, 12), "",
                    "static, Krylov: lattice cells an aggregate side of the multilevel preconditioner"),
-        "4 (3D: 5 where 4 gives more than 30000 coarse unknowns)"));
-    s.keys.push_back(
-        lattice_default(number_key("krylov_limit", &S::krylov_limit, ValueRange::counts(1, 1e9), "",
-                                   "static: iterations a Krylov solve of a Newton step"),
-                        "2D: 50000 (400 for GMRES under the multilevel preconditioner); 3D: 20000"));
+        aggregate_block_default()));
+    s.keys.push_back(lattice_default(number_key("krylov_limit", &S::krylov_limit, ValueRange::counts(1, 1e9),
+                                                "", "static: iterations a Krylov solve of a Newton step"),
+                                     krylov_limit_default()));
     return s;
   }();
   return schema;
