@@ -104,8 +104,6 @@ set(engine_public_headers
   engine/model/energy.h
   engine/model/errors.h
   engine/model/force_evaluator.h
-  engine/model/lattice_body.h
-  engine/model/lattice_cell.h
   engine/model/lattice_index.h
   engine/model/lattice_stencil.h
   engine/model/material.h
@@ -114,21 +112,12 @@ set(engine_public_headers
   engine/model/region.h
   engine/model/settings_schema.h
   engine/model/simd_dispatch.h
-  engine/model/state_columns.h
-  engine/model/surface_correction.h
   engine/optimize/ca_eso_rule.h
   engine/optimize/design_domain.h
-  engine/optimize/design_symmetry.h
-  engine/optimize/optimize_keys.h
   engine/optimize/optimize_settings.h
   engine/optimize/optimizer.h
-  engine/optimize/stop_reason.h
-  engine/optimize/stress_filter.h
-  engine/optimize/topology_change.h
   engine/solve/dynamic_solver.h
   engine/solve/frequencies.h
-  engine/solve/linear_solver.h
-  engine/solve/solver_keys.h
   engine/solve/static_solver.h)
 set(io_public_headers
   engine/io/body_pictures.h

@@ -50,7 +50,6 @@ add_library(mpstopo_engine STATIC
   optimize/design_symmetry.cpp
   optimize/optimize_keys.cpp
   optimize/optimizer.cpp
-  optimize/stop_reason.cpp
   optimize/stress_filter.cpp
   optimize/topology_change.cpp
 )

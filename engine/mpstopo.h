@@ -65,10 +65,10 @@
 //    processor has (engine/model/simd_dispatch.h); included directly they are compiled for the
 //    includer's flags.
 //
-// 6. Checks (engine/model/settings_schema.h, engine/solve/solver_keys.h,
-//    engine/optimize/optimize_keys.h): mpstopo::validate(settings) throws mpstopo::InputError
-//    naming the key, the value and its range, as the scene reader would; solve_static,
-//    solve_dynamic and the Optimizer call it first. material_schema(), static_settings_schema(),
+// 6. Checks (engine/model/settings_schema.h, and the header of each settings struct):
+//    mpstopo::validate(settings) throws mpstopo::InputError naming the key, the value and its
+//    range, as the scene reader would; solve_static, solve_dynamic and the Optimizer call it first.
+//    material_schema(), static_settings_schema(),
 //    ... list every key with its default, range and unit.
 //
 // 7. Three dimensions (docs/MODEL.md section 6): a Body<Real, 3> on the cubic lattice with the
@@ -103,9 +103,8 @@
 #include "engine/model/probe.h"
 #include "engine/model/simd_dispatch.h"
 #include "engine/optimize/design_domain.h"
-#include "engine/optimize/optimize_keys.h"
+#include "engine/optimize/optimize_settings.h"
 #include "engine/optimize/optimizer.h"
 #include "engine/solve/dynamic_solver.h"
 #include "engine/solve/frequencies.h"
-#include "engine/solve/solver_keys.h"
 #include "engine/solve/static_solver.h"

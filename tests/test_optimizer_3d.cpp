@@ -15,8 +15,10 @@
 #include "engine/model/distance_transform.h"
 #include "engine/model/energy.h"
 #include "engine/model/lattice_body.h"
+#include "engine/optimize/design_symmetry.h"
 #include "engine/optimize/optimizer.h"
 #include "engine/optimize/stress_filter.h"
+#include "engine/optimize/topology_change.h"
 #include "engine/solve/static_solver.h"
 #include "tests/test_support_3d.h"
 

@@ -10,8 +10,9 @@
 
 #include "engine/io/scene.h"
 #include "engine/io/scene_keys.h"
-#include "engine/optimize/optimize_keys.h"
-#include "engine/solve/solver_keys.h"
+#include "engine/optimize/optimize_settings.h"
+#include "engine/solve/dynamic_solver.h"
+#include "engine/solve/static_solver.h"
 #include "tests/test_support.h"
 
 using namespace mpstopo;

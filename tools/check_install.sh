@@ -38,11 +38,17 @@ for face in mpstopo mpstopo_io; do
   c++ -std=c++20 -M -I"$prefix/include" -I"$prefix/include/mpstopo" -I/usr/include/eigen3 "$tmp/$face.cpp" \
     > "$tmp/$face.deps" || fail "<mpstopo/$face.h> does not compile against the install alone"
 done
+# The weight of the face: <mpstopo/mpstopo.h> pulls at most 25 of the project's headers (itself and
+# version.h counted), the body, its conditions, the solvers and the optimiser with their settings.
+face_budget=25
+face_headers=$(tr ' \\' '\n\n' < "$tmp/mpstopo.deps" | grep "^$prefix/include/mpstopo/" | sort -u | wc -l)
+[ "$face_headers" -le "$face_budget" ] ||
+  fail "<mpstopo/mpstopo.h> pulls $face_headers of the project's headers, more than $face_budget"
 cat "$tmp"/*.deps | tr ' \\' '\n\n' | grep -o "include/mpstopo/engine/.*" | sort -u > "$tmp/included"
 (cd "$prefix" && find include/mpstopo/engine -name '*.h' | sort) > "$tmp/installed"
 extra=$(comm -13 "$tmp/included" "$tmp/installed")
 [ -z "$extra" ] || fail "the install has headers that neither face includes (internals): $extra"
-echo "check_install: installed into a temporary prefix: $(find "$prefix" -type f | wc -l) files, $(wc -l < "$tmp/installed") engine headers, all of them the faces'"
+echo "check_install: installed into a temporary prefix: $(find "$prefix" -type f | wc -l) files, $(wc -l < "$tmp/installed") engine headers, all of them the faces'; <mpstopo/mpstopo.h> pulls $face_headers of the project's headers (at most $face_budget)"
 
 # The examples as an outside project against the installed package, in their default build type.
 cmake -S examples -B "$tmp/examples" -G Ninja -DCMAKE_PREFIX_PATH="$prefix" > "$tmp/examples.log" ||

@@ -22,9 +22,11 @@
 #include "engine/model/force_evaluator.h"
 #include "engine/model/lattice_body.h"
 #include "engine/optimize/design_domain.h"
+#include "engine/optimize/design_symmetry.h"
 #include "engine/optimize/optimizer.h"
 #include "engine/optimize/stress_filter.h"
-#include "engine/solve/solver_keys.h"
+#include "engine/solve/dynamic_solver.h"
+#include "engine/solve/static_solver.h"
 
 namespace mpstopo {
 namespace {

@@ -8,12 +8,12 @@
 #include <variant>
 #include <vector>
 
+#include "engine/model/body.h"
 #include "engine/model/box.h"
 #include "engine/model/conditions.h"
 #include "engine/model/errors.h"
 #include "engine/model/material.h"
 #include "engine/model/region.h"
-#include "engine/model/surface_correction.h"
 #include "engine/optimize/optimize_settings.h"
 #include "engine/solve/dynamic_solver.h"
 #include "engine/solve/static_solver.h"

@@ -1,7 +1,8 @@
 #include "engine/io/scene_keys.h"
 
-#include "engine/optimize/optimize_keys.h"
-#include "engine/solve/solver_keys.h"
+#include "engine/optimize/optimize_settings.h"
+#include "engine/solve/dynamic_solver.h"
+#include "engine/solve/static_solver.h"
 
 namespace mpstopo {
 namespace {

@@ -16,7 +16,7 @@
 #include "engine/io/domain_image.h"
 #include "engine/io/scene.h"
 #include "engine/io/scene_keys.h"
-#include "engine/optimize/optimize_keys.h"
+#include "engine/optimize/optimize_settings.h"
 
 namespace mpstopo {
 namespace {

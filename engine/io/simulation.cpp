@@ -14,7 +14,6 @@
 #include "engine/model/force_evaluator.h"
 #include "engine/solve/dynamic_solver.h"
 #include "engine/solve/frequencies.h"
-#include "engine/solve/solver_keys.h"
 #include "engine/solve/static_solver.h"
 
 namespace mpstopo {

@@ -17,12 +17,15 @@
 #include "engine/model/material.h"
 #include "engine/model/particles.h"
 #include "engine/model/region.h"
-#include "engine/model/surface_correction.h"
 #include "kernels/kernel_views.h"
 
 namespace mpstopo {
 
 using kernels::Kinematics;
+
+// The model of the bonds near a free surface a body is made with: the seed model without
+// correction, or the directional pair factor of engine/model/surface_correction.h (the default).
+enum class SurfaceCorrection { none, directional };
 
 // The per-slot constants of (5)-(14) for a material, spacing and stencil.
 template <class Real>

@@ -7,7 +7,7 @@
 #include <cstdint>
 
 #include "engine/model/body.h"
-#include "engine/model/lattice_cell.h"
+#include "engine/model/lattice_index.h"
 #include "engine/model/state_columns.h"
 
 namespace mpstopo {

@@ -1,11 +1,20 @@
-// (i, j) or (i, j, k) lattice cell -> particle index, as a dense grid over the bounding box of the
-// cells in use. Building bonds, births and island checks look neighbours up here; a solve never does.
+// A lattice cell, and the map (i, j) or (i, j, k) lattice cell -> particle index, as a dense grid
+// over the bounding box of the cells in use. Building bonds, births and island checks look
+// neighbours up here; a solve never does.
 #pragma once
 
 #include <cstdint>
 #include <vector>
 
 namespace mpstopo {
+
+// A cell of the square or cubic lattice: (i, j) or (i, j, k), k = 0 on the square lattice.
+struct LatticeCell {
+  int i = 0, j = 0, k = 0;
+  bool operator==(const LatticeCell&) const = default;
+  // Row-major: by k, then j, then i (the order in which Body::fill places particles).
+  bool operator<(const LatticeCell& o) const { return k != o.k ? k < o.k : j != o.j ? j < o.j : i < o.i; }
+};
 
 class LatticeIndex {
  public:

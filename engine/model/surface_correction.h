@@ -18,15 +18,14 @@
 // resolution; the volumetric factor over-stiffened by 9 to 11 %.
 #pragma once
 
+#include "engine/model/body.h"
 #include "engine/model/bond_table.h"
 #include "engine/model/lattice_stencil.h"
 #include "engine/model/particles.h"
 
 namespace mpstopo {
 
-// The model a scene chooses: the seed model without correction, or the directional pair factor
-// below (the default).
-enum class SurfaceCorrection { none, directional };
+// SurfaceCorrection, the model a scene chooses, is declared with the body (engine/model/body.h).
 
 // Variants measured while choosing the correction (tools/surface_correction_study). The
 // scene selects between SurfaceCorrection::none and the chosen default.

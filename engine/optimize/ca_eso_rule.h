@@ -28,7 +28,6 @@
 #include "engine/model/body.h"
 #include "engine/model/force_evaluator.h"
 #include "engine/optimize/design_domain.h"
-#include "engine/optimize/stress_filter.h"
 
 namespace mpstopo {
 

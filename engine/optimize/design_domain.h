@@ -8,7 +8,7 @@
 
 #include "engine/model/body.h"
 #include "engine/model/box.h"
-#include "engine/model/lattice_cell.h"
+#include "engine/model/lattice_index.h"
 
 namespace mpstopo {
 
@@ -60,6 +60,19 @@ class DesignDomain {
   int dimension_ = 2;
   std::vector<CellRole> roles_;
   std::size_t structural_ = 0;
+};
+
+// A field over the cells of the domain's bounding box (depth 1 on the square lattice).
+struct CellField {
+  int imin = 0, jmin = 0, kmin = 0, width = 0, height = 0, depth = 1;
+  std::vector<double> value;  // [((k - kmin) height + (j - jmin)) width + (i - imin)]
+  double at(int i, int j, int k = 0) const {
+    const long long ci = (long long)i - imin, cj = (long long)j - jmin, ck = (long long)k - kmin;
+    if (ci < 0 || cj < 0 || ck < 0 || ci >= width || cj >= height || ck >= depth) return 0;
+    return value[std::size_t((ck * height + cj) * width + ci)];
+  }
+  double at(const LatticeCell& c) const { return at(c.i, c.j, c.k); }
+  std::size_t cells() const { return std::size_t(width) * std::size_t(height) * std::size_t(depth); }
 };
 
 }  // namespace mpstopo

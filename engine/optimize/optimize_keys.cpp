@@ -1,4 +1,5 @@
-#include "engine/optimize/optimize_keys.h"
+// The keys of an optimisation's settings, declared beside them (engine/optimize/optimize_settings.h).
+#include "engine/optimize/optimize_settings.h"
 
 namespace mpstopo {
 

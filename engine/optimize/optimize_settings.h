@@ -8,6 +8,7 @@
 
 #include "engine/model/box.h"
 #include "engine/model/region.h"
+#include "engine/model/settings_schema.h"
 #include "engine/optimize/ca_eso_rule.h"
 
 namespace mpstopo {
@@ -61,5 +62,16 @@ struct OptimizeSettings {
   std::vector<LoadCase> load_cases;
   Symmetry symmetry = Symmetry::none;
 };
+
+// The keys of a scene's [optimize] table that are these settings, the rule's among them
+// (engine/model/settings_schema.h); the frozen shapes and the load cases are read by the scene
+// reader (engine/io/scene_toml.cpp). validate throws InputError naming the key whose value is out
+// of range; the Optimizer calls the second first.
+const SettingsSchema<RuleSettings>& rule_settings_schema();
+const SettingsSchema<OptimizeSettings>& optimize_settings_schema();
+void validate(const RuleSettings& rule);
+void validate(const OptimizeSettings& settings);
+
+std::string word_of(Symmetry symmetry);
 
 }  // namespace mpstopo

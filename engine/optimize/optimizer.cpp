@@ -1,21 +1,67 @@
 #include "engine/optimize/optimizer.h"
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
+#include <memory>
+#include <optional>
 #include <set>
 #include <stdexcept>
+#include <utility>
 
 #include "engine/model/checks.h"
 #include "engine/model/connectivity.h"
 #include "engine/model/energy.h"
 #include "engine/model/force_evaluator.h"
 #include "engine/model/lattice_body.h"
-#include "engine/optimize/optimize_keys.h"
+#include "engine/optimize/design_symmetry.h"
+#include "engine/optimize/optimize_settings.h"
+#include "engine/optimize/stress_filter.h"
 #include "engine/optimize/topology_change.h"
 #include "engine/solve/static_solver.h"
 
 namespace mpstopo {
+namespace {
+
+// The word of each reason (optimizer.h, the rules).
+constexpr std::array<std::pair<StopReason, std::string_view>, 8> stop_words{{
+    {StopReason::running, ""},
+    {StopReason::settled, "settled"},
+    {StopReason::repeated, "repeated"},
+    {StopReason::no_better_design, "no better design"},
+    {StopReason::max_stages, "max_stages"},
+    {StopReason::solve_failed, "solve failed"},
+    {StopReason::empty, "empty"},
+    {StopReason::interrupted, "interrupted"},
+}};
+
+}  // namespace
+
+std::string_view stop_word(StopReason reason) {
+  for (const auto& [r, word] : stop_words)
+    if (r == reason) return word;
+  return "";
+}
+
+// Kept between plan() and apply(): valid for the changes it was made of.
+template <class Real, int Dimension>
+struct PreparedDesign {
+  bool valid = false;
+  std::vector<bool> keep;
+  std::vector<LatticeCell> born;
+  std::optional<Body<Real, Dimension>> body;
+  TopologyChange change;
+  std::vector<bool> attached;  // rigidly_attached of body
+};
+
+template <class Real, int Dimension>
+struct Optimizer<Real, Dimension>::RuleParts {
+  DesignSymmetry symmetry;
+  StressFilter filter;
+  PreparedDesign<Real, Dimension> prepared;
+};
+
 namespace {
 
 // Every particle of the body lies in a cell of the design domain (MPSTOPO_ASSERT only).
@@ -304,15 +350,25 @@ void Optimizer<Real, Dimension>::set_target() {
   stage_solver_.tolerance = std::max(solver_.tolerance, settings_.stage_tolerance);
   full_ = domain_.structural_cells();
   target_ = std::size_t(std::llround(settings_.rule.target_mass_ratio * double(full_)));
-  symmetry_ = DesignSymmetry(settings_.symmetry, domain_);
-  filter_ = StressFilter(domain_, body_.spacing(),
-                         requested_filter_radius(settings_.rule, domain_, body_.spacing()));
+  parts_ = std::make_unique<RuleParts>();
+  parts_->symmetry = DesignSymmetry(settings_.symmetry, domain_);
+  parts_->filter = StressFilter(domain_, body_.spacing(),
+                                requested_filter_radius(settings_.rule, domain_, body_.spacing()));
   tolerance_ = std::max<std::size_t>(1, std::size_t(0.002 * double(full_)));
 }
 
 template <class Real, int Dimension>
+Optimizer<Real, Dimension>::~Optimizer() = default;
+
+template <class Real, int Dimension>
+double Optimizer<Real, Dimension>::filter_radius() const {
+  return parts_->filter.active() ? parts_->filter.radius() : 0.0;
+}
+
+template <class Real, int Dimension>
 double Optimizer<Real, Dimension>::birth_reach(double ca_radius) const {
-  return filter_.active() ? ca_radius * filter_.radius() / body_.spacing() : ca_radius;
+  const StressFilter& filter = parts_->filter;
+  return filter.active() ? ca_radius * filter.radius() / body_.spacing() : ca_radius;
 }
 
 template <class Real, int Dimension>
@@ -412,9 +468,9 @@ StagePlan Optimizer<Real, Dimension>::plan() {
   const auto stresses_start = std::chrono::steady_clock::now();
   evaluate_design(rec);
   plan.stress = design_stress(body_, rule.stress_average);
-  symmetry_.average(body_, plan.stress);
-  if (filter_.active()) {
-    plan.field = filter_.smooth(body_, plan.stress);
+  parts_->symmetry.average(body_, plan.stress);
+  if (parts_->filter.active()) {
+    plan.field = parts_->filter.smooth(body_, plan.stress);
     for (std::size_t p = 0; p < body_.size(); ++p) plan.stress[p] = plan.field.at(cell_of(body_, p));
   }
   std::vector<bool> design(body_.size());
@@ -435,13 +491,14 @@ StagePlan Optimizer<Real, Dimension>::plan() {
   } else if (rec.stress.count == 0) {
     plan.stop = StopReason::empty;
   } else {
-    prepared_.valid = false;
+    PreparedDesign<Real, Dimension>& prepared = parts_->prepared;
+    prepared.valid = false;
     plan.changes = safe_changes(body_, domain_, plan.stress, rec.stress, birth_reach(rec.ca_radius),
-                                plan_mass(current, full_, rule), rule, symmetry_,
-                                filter_.active() ? &plan.field : nullptr, prepared_);
+                                plan_mass(current, full_, rule), rule, parts_->symmetry,
+                                parts_->filter.active() ? &plan.field : nullptr, prepared);
     // The design checked last is that of the changes returned only if they came from the check.
-    if (prepared_.valid && (prepared_.keep != plan.changes.keep || prepared_.born != plan.changes.born))
-      prepared_.valid = false;
+    if (prepared.valid && (prepared.keep != plan.changes.keep || prepared.born != plan.changes.born))
+      prepared.valid = false;
     if (at_target && ((plan.changes.removed() == 0 && plan.changes.born.empty()) ||
                       compliance_settled(result_.history, rec, settings_)))
       plan.stop = StopReason::settled;
@@ -532,7 +589,7 @@ void Optimizer<Real, Dimension>::apply(const StagePlan& plan) {
   for (double fraction = 1; fraction >= 0.125; fraction *= 0.5) {
     const StageChanges step = scaled(plan.changes, plan.stress, fraction);
     std::size_t cleaned = 0;
-    BodyType trial = changed(body_, step, &cleaned, &rec.times, &prepared_);
+    BodyType trial = changed(body_, step, &cleaned, &rec.times, &parts_->prepared);
     std::vector<BodyType> trial_cases;
     for (const BodyType& other : other_cases_)
       trial_cases.push_back(changed(other, step, nullptr, &rec.times));

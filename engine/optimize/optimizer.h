@@ -21,29 +21,43 @@
 //   - "empty": nothing is left to remove or bear (no design particle remains).
 //   - "interrupted": the solver settings' interrupt flag was set during a solve (the last
 //     solved design is kept; a run resumed from the last state() goes on as if never stopped).
-// Each is a StopReason (engine/optimize/stop_reason.h), the word in quotes its stop_word.
+// Each is a StopReason (below), the word in quotes its stop_word: the word that summary.json, the
+// messages and the checkpoint carry.
 // "At the target" means within max(1, 0.002 N_full) particles of round(target N_full).
 #pragma once
 
 #include <chrono>
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <optional>
 #include <set>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "engine/model/body.h"
-#include "engine/model/lattice_body.h"
 #include "engine/optimize/design_domain.h"
-#include "engine/optimize/design_symmetry.h"
 #include "engine/optimize/optimize_settings.h"
-#include "engine/optimize/stop_reason.h"
-#include "engine/optimize/stress_filter.h"
-#include "engine/optimize/topology_change.h"
 #include "engine/solve/static_solver.h"
 
 namespace mpstopo {
+
+// Why an optimisation stops: one value a rule of the list above.
+enum class StopReason {
+  running,           // not stopped (yet)
+  settled,           // at the target, and the rule changes nothing or the compliance settled
+  repeated,          // at the target, a design already seen there
+  no_better_design,  // ten stages at the target have not bettered the best design
+  max_stages,        // the stage limit
+  solve_failed,      // the first solve, or the next design's at every fraction of its changes
+  empty,             // no design particle remains
+  interrupted,       // the solver settings' interrupt flag was set during a solve
+};
+
+// "settled", "repeated", "no better design", "max_stages", "solve failed", "empty",
+// "interrupted" ("" for running).
+std::string_view stop_word(StopReason reason);
 
 // Where a stage's time went, s of wall clock: what the optimiser did between one stage's solved
 // design and the next's (the files are the program's, summary.json's phases).
@@ -106,7 +120,7 @@ struct OptimizerState {
   OptimizeResult result;                      // the stages so far
   // The best design at the target so far, its particles and the record of its stage (stage < 0:
   // none yet).
-  typename Lattice<Body<Real, Dimension>>::Particles best;
+  Particles<Real, Dimension> best;
   StageRecord best_record = no_stage_record();
 };
 
@@ -115,18 +129,9 @@ struct OptimizerState {
 template <class Real, int Dimension = 2>
 using StageObserver = std::function<void(const StageRecord&, const Body<Real, Dimension>&)>;
 
-// The next design as the rule's safety check compacted it (engine/optimize/optimizer.cpp): kept
-// between plan() and apply() so that the stage compacts and tests it once. Valid for the changes
-// it was made of.
-template <class Real, int Dimension = 2>
-struct PreparedDesign {
-  bool valid = false;
-  std::vector<bool> keep;
-  std::vector<LatticeCell> born;
-  std::optional<Body<Real, Dimension>> body;
-  TopologyChange change;
-  std::vector<bool> attached;  // rigidly_attached of body
-};
+// The next design as the rule's safety check compacted it (engine/optimize/optimizer.cpp).
+template <class Real, int Dimension>
+struct PreparedDesign;
 
 // The first half of a stage: what the rule makes of the solved current design.
 struct StagePlan {
@@ -162,6 +167,7 @@ class Optimizer {
   Optimizer(BodyType& body, const DesignDomain& domain, const OptimizeSettings& settings,
             const StaticSettings& solver, const OptimizerState<Real, Dimension>& resume,
             StageObserver<Real, Dimension> observer = {});
+  ~Optimizer();
 
   // The statistics of the current (solved) design, the CA radius, the rule's changes and the
   // stopping test. Leaves the design as it is (evaluates its von Mises stress; with several load
@@ -183,7 +189,7 @@ class Optimizer {
   bool finished() const { return finished_; }
   // The stress filter's radius R in the scene's length unit (0: none), the rule's own or the
   // automatic one of the domain (filter_radius_of).
-  double filter_radius() const { return filter_.active() ? filter_.radius() : 0.0; }
+  double filter_radius() const;
   const OptimizeResult& result() const { return result_; }
   const BodyType& body() const { return body_; }
 
@@ -196,8 +202,11 @@ class Optimizer {
   StaticSettings stage_solver_;
   StageObserver<Real, Dimension> observer_;
   std::size_t full_ = 0, target_ = 0, tolerance_ = 0;
-  DesignSymmetry symmetry_;
-  StressFilter filter_;
+  // What the rule keeps from stage to stage and a caller never sees (engine/optimize/optimizer.cpp):
+  // the design's symmetry, the stress filter, and the next design as the rule's safety check
+  // compacted it between plan() and apply(), so that a stage compacts and tests it once.
+  struct RuleParts;
+  std::unique_ptr<RuleParts> parts_;
   // How far births reach, in cells, for the CA radius rc of (22): rc l0, or with a filter rc R.
   double birth_reach(double ca_radius) const;
   void set_target();  // full_, target_ and tolerance_ from the domain and the settings
@@ -210,7 +219,6 @@ class Optimizer {
   // compacted when it checked these changes), from it.
   BodyType changed(const BodyType& from, const StageChanges& step, std::size_t* cleaned,
                    StageTimes* times = nullptr, PreparedDesign<Real, Dimension>* prepared = nullptr) const;
-  PreparedDesign<Real, Dimension> prepared_;
 
   // The load cases after the first (whose loads body_ carries), each a copy of the design with
   // its own loads and equilibrium; changed with body_ at every stage. Empty for one case.
@@ -225,8 +233,8 @@ class Optimizer {
 
   // The best design at the target (engine/optimize/optimizer.cpp, "best"): its particles and
   // those of the other load cases, and its stage's record; best_record_.stage < 0 before one.
-  typename Lattice<BodyType>::Particles best_;
-  std::vector<typename Lattice<BodyType>::Particles> best_cases_;
+  Particles<Real, Dimension> best_;
+  std::vector<Particles<Real, Dimension>> best_cases_;
   StageRecord best_record_ = no_stage_record();
   // Remembers the current design (planned as `rec`) if it is at the target and better than the best.
   void remember_if_best(const StageRecord& rec);

@@ -16,6 +16,7 @@
 #include "engine/model/body.h"
 #include "engine/model/force_evaluator.h"
 #include "engine/model/probe.h"
+#include "engine/model/settings_schema.h"
 
 namespace mpstopo {
 
@@ -53,6 +54,12 @@ struct DynamicResult {
   std::string failure;
   ProbeHistory history;
 };
+
+// The keys of [solver] that are these settings (engine/model/settings_schema.h). validate throws
+// InputError naming the key whose value is out of range, or when output_interval is not in
+// (0, end_time]; solve_dynamic calls it first.
+const SettingsSchema<DynamicSettings>& dynamic_settings_schema();
+void validate(const DynamicSettings& settings);
 
 // On the cubic lattice, finite kinematics integrates the particles' quaternions (taken from the
 // rotation vectors at the start) and leaves the rotation vectors of the end state.

@@ -28,10 +28,10 @@
 #include "engine/model/force_operator.h"
 #include "engine/model/tangent.h"
 #include "engine/solve/dof_vectors.h"
-#include "engine/solve/linear_solver.h"
 #include "engine/solve/multilevel_preconditioner.h"
 #include "engine/solve/solver_policy.h"
 #include "engine/solve/sparse_solver.h"
+#include "engine/solve/static_solver.h"
 
 namespace mpstopo {
 

@@ -1,6 +1,8 @@
-#include "engine/solve/solver_keys.h"
-
+// The keys of the static and the dynamic solver's settings, declared beside the settings
+// (engine/solve/static_solver.h, engine/solve/dynamic_solver.h).
+#include "engine/solve/dynamic_solver.h"
 #include "engine/solve/solver_policy.h"
+#include "engine/solve/static_solver.h"
 
 namespace mpstopo {
 namespace {

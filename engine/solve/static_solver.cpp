@@ -9,10 +9,10 @@
 #include "engine/model/residual.h"
 #include "engine/model/support_check.h"
 #include "engine/solve/dof_vectors.h"
+#include "engine/solve/dynamic_solver.h"
 #include "engine/solve/frequencies.h"
 #include "engine/solve/newton_step.h"
 #include "engine/solve/solve_budget.h"
-#include "engine/solve/solver_keys.h"
 #include "engine/solve/solver_policy.h"
 #include "engine/solve/time_integration.h"
 

@@ -12,8 +12,8 @@
 //   corrections fall below float's resolution of the state has converged at working precision.
 //   Independent of the lowest frequency. Its step K dq = R (engine/solve/newton_step.h) is
 //   solved by a factorisation of the assembled tangent, or by Krylov solves on the kernel's
-//   products with the multilevel preconditioner or block Jacobi (engine/solve/linear_solver.h
-//   says which "auto" takes).
+//   products with the multilevel preconditioner or block Jacobi (LinearSolver below says which
+//   "auto" takes).
 // - "dynamic_relaxation": the baseline. The explicit solver of section 3 with viscous damping
 //   c = 2 omega, omega^2 the Rayleigh quotient -q.F_int(q) / q.M q of the current displacement
 //   (which tends to the lowest mode's frequency as the solve settles), so the damping is close to
@@ -29,11 +29,31 @@
 
 #include "engine/model/body.h"
 #include "engine/model/force_evaluator.h"
-#include "engine/solve/linear_solver.h"
+#include "engine/model/settings_schema.h"
 
 namespace mpstopo {
 
 enum class StaticMethod { newton, dynamic_relaxation };
+
+// How the linear solve of a Newton step, K dq = R (K the tangent at the Newton iterate), is done
+// (engine/solve/newton_step.h), as [solver] linear_solver says, on either lattice:
+// - "direct": K assembled (engine/model/tangent.h) and factorised: CHOLMOD for small kinematics
+//   (symmetric), UMFPACK for finite kinematics.
+// - "matrix_free": Krylov solves preconditioned by the multilevel preconditioner
+//   (engine/solve/multilevel_preconditioner.h) of the body's linear stiffness, without assembling K:
+//   conjugate gradients with products of the linear model's force kernel for small kinematics;
+//   GMRES on Jacobian-vector products of the force kernel (central differences: two force
+//   evaluations) for finite kinematics. There the preconditioner is rebuilt from the tangent of the
+//   current iterate (its probes are Jacobian-vector products too) when a solve needs twice the
+//   iterations of the first it served, or fails. The cost of a solve grows linearly with the
+//   particle count. A single-precision body whose float products do not serve (the lattice's
+//   policy, engine/solve/solver_policy.h) solves on the assembled tangent instead.
+// - "auto" (default): "direct" up to the lattice's limits of free unknowns (SolverPolicy), else
+//   "matrix_free", whose failed steps fall back to "direct" where the policy allows.
+// - "block_jacobi": the Krylov solves of "matrix_free" with the block-Jacobi preconditioner of the
+//   tangent's diagonal blocks alone: the least memory, and iterations that grow with the body's
+//   size (the baseline of the benchmarks).
+enum class LinearSolver { automatic, direct, matrix_free, block_jacobi };
 
 // Where a static solve is, for a progress line: at each Newton iteration, or every 50 steps of
 // dynamic relaxation.
@@ -50,7 +70,7 @@ struct StaticSettings {
   long long max_iterations = 1000000;
   double time_step_factor = 0.5;  // dynamic relaxation
   KernelPath kernel = KernelPath::simd;
-  LinearSolver linear_solver = LinearSolver::automatic;  // Newton's step solve (engine/solve/linear_solver.h)
+  LinearSolver linear_solver = LinearSolver::automatic;  // Newton's step solve
   // The lattice's thresholds a scene may change (engine/solve/solver_policy.h), -1 for the
   // lattice's own: "auto" factorises up to direct_limit free unknowns; the multilevel
   // preconditioner's aggregates are aggregate_block lattice cells a side; a Krylov solve stops
@@ -90,6 +110,17 @@ struct SolverPolicy;  // engine/solve/solver_policy.h
 // The lattice's SolverPolicy with the scene's changes of it.
 template <int Dimension>
 SolverPolicy solver_policy_for(const StaticSettings& settings);
+
+// The keys of [solver] that are these settings (engine/model/settings_schema.h; a scene's table
+// adds the analysis and the precision: engine/io/scene_keys.h). validate throws InputError naming
+// the key whose value is out of range; solve_static calls it first.
+const SettingsSchema<StaticSettings>& static_settings_schema();
+void validate(const StaticSettings& settings);
+
+// The words a scene writes for them ("finite", "newton", "auto").
+std::string word_of(Kinematics kinematics);
+std::string word_of(StaticMethod method);
+std::string word_of(LinearSolver solver);
 
 template <class Real, int Dimension>
 StaticResult solve_static(Body<Real, Dimension>& body, const StaticSettings& settings);
