@@ -2,6 +2,7 @@
 // small cantilever.
 #include <doctest/doctest.h>
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
 #include <set>
@@ -213,6 +214,71 @@ TEST_CASE("a cluster of births starts from its neighbours' state, filled from it
     if (p.i[b] >= 10) ++far;  // no survivor within 2 cells
   }
   CHECK(far == 24);
+}
+
+// A block turned rigidly by a large angle (0.6 rad about z on the square lattice; |t| = 0.71 rad
+// about (0.3, -0.4, 0.5) on the cubic one) and translated, and a layer of births along its +x
+// face, whose neighbours are all on one side. BirthStart::rigid must put each born particle where
+// the rigid motion puts its cell (Eigen's rotation, not the engine's formula), to rounding;
+// BirthStart::mean is wrong there by the rotation times the mean offset (about 0.7 l0 x 0.6 rad),
+// the strain that defeats a finite warm start.
+TEST_CASE_TEMPLATE("a birth beside a turned body follows its rigid motion (BirthStart::rigid)", Lattice,
+                   test::Square, test::Cubic) {
+  constexpr int D = Lattice::dimension;
+  const double l0 = 0.01;
+  Body<double, D> body(test::steel_like(), l0, 2.0, SurfaceCorrection::directional);
+  if constexpr (D == 2)
+    body.fill({{0, 0, 0.08, 0.06}});
+  else
+    body.fill({0, 0, 0, 0.06, 0.04, 0.03});
+  body.rebuild_bonds();
+  const Eigen::Vector3d t = D == 2 ? Eigen::Vector3d(0, 0, 0.6) : Eigen::Vector3d(0.3, -0.4, 0.5);
+  const Eigen::Matrix3d R = Eigen::AngleAxisd(t.norm(), t.normalized()).toRotationMatrix();
+  const Eigen::Vector3d shift(0.004, -0.003, D == 3 ? 0.002 : 0.0);
+  const auto rigid = [&](const Eigen::Vector3d& X) -> Eigen::Vector3d {
+    return (R - Eigen::Matrix3d::Identity()) * X + shift;
+  };
+  const auto centre = [&](const Body<double, D>& b, std::size_t q) {
+    const auto x = b.reference(q);
+    return Eigen::Vector3d(x[0], x[1], D == 3 ? x[D - 1] : 0.0);
+  };
+  const int nx = D == 2 ? 8 : 6, ny = D == 2 ? 6 : 4, nz = D == 2 ? 1 : 3;
+  for (std::size_t q = 0; q < body.size(); ++q) {
+    const Eigen::Vector3d u = rigid(centre(body, q));
+    const auto state = state_columns(body.particles);
+    for (int d = 0; d < D; ++d) (*state[std::size_t(d)])[q] = u[d];
+    if constexpr (D == 2)
+      body.particles.theta[q] = t[2];
+    else
+      body.particles.tx[q] = t[0], body.particles.ty[q] = t[1], body.particles.tz[q] = t[2];
+  }
+  std::vector<LatticeCell> born;
+  for (int k = 0; k < nz; ++k)
+    for (int j = 0; j < ny; ++j) born.push_back({nx, j, k});
+  const std::vector<bool> keep(body.size(), true);
+
+  for (const BirthStart start : {BirthStart::rigid, BirthStart::mean}) {
+    CAPTURE(int(start));
+    Body<double, D> next = body;
+    const TopologyChange change = change_topology(next, keep, born, start);
+    REQUIRE(change.born.size() == born.size());
+    double worst_u = 0, worst_rotation = 0;
+    for (const std::size_t b : change.born) {
+      const Eigen::Vector3d expected = rigid(centre(next, b));
+      const auto state = state_columns(next.particles);
+      for (int d = 0; d < D; ++d)
+        worst_u = std::max(worst_u, std::abs((*state[std::size_t(d)])[b] - expected[d]));
+      for (int d = D; d < int(state.size()); ++d)
+        worst_rotation =
+            std::max(worst_rotation, std::abs((*state[std::size_t(d)])[b] - t[D == 2 ? 2 : d - D]));
+    }
+    // The rotation is the neighbours' (all equal) either way.
+    CHECK(worst_rotation < 1e-14);
+    if (start == BirthStart::rigid)
+      CHECK(worst_u < 1e-15);  // m: rounding of displacements of 0.05 m, two formulas' orders
+    else
+      CHECK(worst_u > 0.1 * l0);
+  }
 }
 
 TEST_CASE("clean-up: islands, hinges and chains go, rigid parts stay") {

@@ -280,3 +280,35 @@ TEST_CASE("a body twice as thick is twice as stiff, its stresses halved, under t
   CHECK(tip[1] / tip[0] == doctest::Approx(0.5).epsilon(1e-8));
   CHECK(stress[1] / stress[0] == doctest::Approx(0.5).epsilon(1e-8));
 }
+
+TEST_CASE_TEMPLATE("a warm start Newton cannot take is continued pseudo-transiently, in one load step", L,
+                   test::Square, test::Cubic) {
+  constexpr int D = L::dimension;
+  // Large deflections (the tip deflects by 1.03 and 0.37 of the length on the square and cubic
+  // lattice), and a warm start that mirrors the equilibrium: the body bent the other way. Newton's
+  // steps from it fail the monotonicity test (on the square lattice the continuation from it fails
+  // too); the pseudo-transient continuation reaches the equilibrium of the solve from rest without
+  // restarting from the reference. Measured: 11 and 27 shifted steps.
+  const auto make = [] {
+    if constexpr (D == 2)
+      return test::cantilever(0.6, 0.1, 6, -1e9);
+    else
+      return test::cantilever3(0.3, 0.1, 4, {0, -1e7, 0});
+  };
+  StaticSettings s;
+  s.kinematics = Kinematics::finite;
+  auto from_rest = make();
+  REQUIRE(solve_static(from_rest.body, s).converged);
+  auto mirrored = make();
+  const auto equilibrium = state_columns(from_rest.body.particles);
+  const auto state = state_columns(mirrored.body.particles);
+  for (std::size_t c = 0; c < state.size(); ++c)
+    for (std::size_t q = 0; q < mirrored.body.size(); ++q) (*state[c])[q] = -(*equilibrium[c])[q];
+  const StaticResult r = solve_static(mirrored.body, s);
+  REQUIRE_MESSAGE(r.converged, r.failure);
+  MESSAGE(D << "D: " << r.pseudo_transient_steps << " shifted steps, " << r.continuation_steps
+            << " continuation steps, " << r.iterations << " iterations");
+  CHECK(r.pseudo_transient_steps > 0);
+  CHECK(r.load_steps == 1);
+  CHECK(tip_deflection(mirrored) == doctest::Approx(tip_deflection(from_rest)).epsilon(1e-6));
+}

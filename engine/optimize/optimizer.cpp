@@ -19,6 +19,7 @@
 #include "engine/optimize/optimize_settings.h"
 #include "engine/optimize/stress_filter.h"
 #include "engine/optimize/topology_change.h"
+#include "engine/solve/solver_policy.h"
 #include "engine/solve/static_solver.h"
 
 namespace mpstopo {
@@ -118,11 +119,11 @@ struct Detachment {
 
 template <class B, class Prepared>
 Detachment detachment(const B& body, const DesignDomain& domain, const std::vector<bool>& keep,
-                      const std::vector<LatticeCell>& born, Prepared* prepared = nullptr) {
+                      const std::vector<LatticeCell>& born, BirthStart start, Prepared* prepared = nullptr) {
   Detachment d;
   if (std::all_of(keep.begin(), keep.end(), [](bool k) { return k; })) return d;  // births cut nothing
   B trial = body;
-  TopologyChange change = change_topology(trial, keep, born);
+  TopologyChange change = change_topology(trial, keep, born, start);
   // One pass of the rigidity test is the clean-up's outcome: what the clean-up removes was not
   // reached from the supports, and removing it takes no triangle from what was.
   std::vector<bool> attached = rigidly_attached(trial);
@@ -154,7 +155,7 @@ template <class B, class Prepared>
 StageChanges safe_changes(const B& body, const DesignDomain& domain, const std::vector<double>& stress,
                           const StressStatistics& stats, double radius, const MassPlan& mass,
                           const RuleSettings& rule, const DesignSymmetry& symmetry, const CellField* field,
-                          Prepared& prepared) {
+                          BirthStart start, Prepared& prepared) {
   std::vector<bool> kept(body.size(), false);
   const int reach = body.stencil().reach();
   const int reach_k = Lattice<B>::dimension == 3 ? reach : 0;
@@ -162,7 +163,7 @@ StageChanges safe_changes(const B& body, const DesignDomain& domain, const std::
   for (;;) {
     changes = apply_rule(body, domain, stress, stats, radius, mass, rule, &kept, field);
     symmetry.close(body, domain, changes, &kept);
-    const Detachment cut = detachment(body, domain, changes.keep, changes.born, &prepared);
+    const Detachment cut = detachment(body, domain, changes.keep, changes.born, start, &prepared);
     if (cut.safe()) return changes;
     // A kept particle whose mirror image the rule removes would go with it (DesignSymmetry::close):
     // the images are kept too.
@@ -189,7 +190,7 @@ StageChanges safe_changes(const B& body, const DesignDomain& domain, const std::
     for (std::size_t k = 0; k < allowed; ++k) fewer.keep[removed[k]] = false;
     if (allowed == 0) return fewer;  // no removal at all: nothing to close, nothing cut
     symmetry.close(body, domain, fewer, &kept);
-    if (detachment(body, domain, fewer.keep, fewer.born, &prepared).safe()) return fewer;
+    if (detachment(body, domain, fewer.keep, fewer.born, start, &prepared).safe()) return fewer;
   }
 }
 
@@ -366,6 +367,12 @@ double Optimizer<Real, Dimension>::filter_radius() const {
 }
 
 template <class Real, int Dimension>
+BirthStart Optimizer<Real, Dimension>::birth_start() const {
+  return solver_.kinematics == Kinematics::finite && solver_policy<Dimension>.rigid_births ? BirthStart::rigid
+                                                                                           : BirthStart::mean;
+}
+
+template <class Real, int Dimension>
 double Optimizer<Real, Dimension>::birth_reach(double ca_radius) const {
   const StressFilter& filter = parts_->filter;
   return filter.active() ? ca_radius * filter.radius() / body_.spacing() : ca_radius;
@@ -495,7 +502,7 @@ StagePlan Optimizer<Real, Dimension>::plan() {
     prepared.valid = false;
     plan.changes = safe_changes(body_, domain_, plan.stress, rec.stress, birth_reach(rec.ca_radius),
                                 plan_mass(current, full_, rule), rule, parts_->symmetry,
-                                parts_->filter.active() ? &plan.field : nullptr, prepared);
+                                parts_->filter.active() ? &plan.field : nullptr, birth_start(), prepared);
     // The design checked last is that of the changes returned only if they came from the check.
     if (prepared.valid && (prepared.keep != plan.changes.keep || prepared.born != plan.changes.born))
       prepared.valid = false;
@@ -536,7 +543,7 @@ auto Optimizer<Real, Dimension>::changed(const BodyType& from, const StageChange
     prepared->valid = false;
   } else {
     made = from;
-    change = change_topology(*made, step.keep, step.born);
+    change = change_topology(*made, step.keep, step.born, birth_start());
   }
   BodyType& next = *made;
   for (const std::size_t q : change.born) next.particles.birth_stage[q] = std::int32_t(stage_ + 1);

@@ -130,6 +130,7 @@ template <class Real, int Dimension = 2>
 using StageObserver = std::function<void(const StageRecord&, const Body<Real, Dimension>&)>;
 
 // The next design as the rule's safety check compacted it (engine/optimize/optimizer.cpp).
+enum class BirthStart;  // engine/optimize/topology_change.h
 template <class Real, int Dimension>
 struct PreparedDesign;
 
@@ -209,6 +210,10 @@ class Optimizer {
   std::unique_ptr<RuleParts> parts_;
   // How far births reach, in cells, for the CA radius rc of (22): rc l0, or with a filter rc R.
   double birth_reach(double ca_radius) const;
+  // Where born particles start (engine/optimize/topology_change.h): by their neighbours' rigid
+  // motion under finite kinematics where the lattice's policy says so (SolverPolicy::rigid_births),
+  // else at their mean.
+  BirthStart birth_start() const;
   void set_target();  // full_, target_ and tolerance_ from the domain and the settings
   // The current design with `step` applied, compacted and cleaned up; `cleaned` receives how
   // many particles the clean-up removed.

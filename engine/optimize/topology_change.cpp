@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <stdexcept>
 #include <type_traits>
 
@@ -25,10 +26,40 @@ bool row_major(const B& body, const std::vector<bool>& keep) {
   return true;
 }
 
+// Where q's rigid motion carries a point at `offset` (m) from q's reference centre: q's
+// displacement plus (R - I) offset, R the rotation of q's state (the angle theta on the square
+// lattice, the rotation vector t = theta k on the cubic one, R = exp([t]x) by Rodrigues' formula).
+template <std::size_t Columns, int Dimension>
+std::array<double, Dimension> rigidly_carried(const std::array<double, Columns>& state_q,
+                                              const std::array<double, Dimension>& offset) {
+  std::array<double, Dimension> u;
+  if constexpr (Dimension == 2) {
+    const double c = std::cos(state_q[2]), s = std::sin(state_q[2]);
+    u[0] = state_q[0] + (c - 1) * offset[0] - s * offset[1];
+    u[1] = state_q[1] + s * offset[0] + (c - 1) * offset[1];
+  } else {
+    const std::array<double, 3> t{state_q[3], state_q[4], state_q[5]};
+    const double angle = std::sqrt(t[0] * t[0] + t[1] * t[1] + t[2] * t[2]);
+    // R d - d = a (t x d) + b t x (t x d), a = sin(angle) / angle, b = (1 - cos(angle)) / angle^2
+    // (their series below 1e-4 rad, where the quotients lose digits).
+    const double a = angle < 1e-4 ? 1 - angle * angle / 6 : std::sin(angle) / angle;
+    const double b = angle < 1e-4 ? 0.5 - angle * angle / 24 : (1 - std::cos(angle)) / (angle * angle);
+    const auto cross = [](const std::array<double, 3>& x, const std::array<double, 3>& y) {
+      return std::array<double, 3>{x[1] * y[2] - x[2] * y[1], x[2] * y[0] - x[0] * y[2],
+                                   x[0] * y[1] - x[1] * y[0]};
+    };
+    const std::array<double, 3> td = cross(t, offset), ttd = cross(t, td);
+    for (int d = 0; d < 3; ++d)
+      u[std::size_t(d)] = state_q[std::size_t(d)] + a * td[std::size_t(d)] + b * ttd[std::size_t(d)];
+  }
+  return u;
+}
+
 }  // namespace
 
 template <class B>
-TopologyChange change_topology(B& body, const std::vector<bool>& keep, std::vector<LatticeCell> born) {
+TopologyChange change_topology(B& body, const std::vector<bool>& keep, std::vector<LatticeCell> born,
+                               BirthStart start) {
   using L = Lattice<B>;
   auto& p = body.particles;
   const std::size_t old_n = body.size();
@@ -125,8 +156,19 @@ TopologyChange change_topology(B& body, const std::vector<bool>& keep, std::vect
         if (!bonds.has(k, b)) continue;
         const std::size_t q = std::size_t(bonds.at(k, b));
         if (!has_state[q]) continue;
+        std::array<double, columns> state_q;
         int c = 0;
-        L::for_each_state_column(p, [&](auto& column) { sum[std::size_t(c++)] += column[q]; });
+        L::for_each_state_column(p, [&](auto& column) { state_q[std::size_t(c++)] = column[q]; });
+        if (start == BirthStart::rigid) {
+          // b sits at -offset(k) from q, offset(k) the bond's lattice offset from b to q.
+          const LatticeOffset o = body.stencil().offset(k);
+          std::array<double, L::dimension> from_q;
+          from_q[0] = -o.di * body.spacing(), from_q[1] = -o.dj * body.spacing();
+          if constexpr (L::dimension == 3) from_q[2] = -o.dk * body.spacing();
+          const auto carried = rigidly_carried<columns, L::dimension>(state_q, from_q);
+          for (int d = 0; d < L::dimension; ++d) state_q[std::size_t(d)] = carried[std::size_t(d)];
+        }
+        for (int d = 0; d < columns; ++d) sum[std::size_t(d)] += state_q[std::size_t(d)];
         ++count;
       }
       if (count > 0) {
@@ -150,9 +192,13 @@ TopologyChange change_topology(B& body, const std::vector<bool>& keep, std::vect
   return change;
 }
 
-template TopologyChange change_topology(Body<float, 2>&, const std::vector<bool>&, std::vector<LatticeCell>);
-template TopologyChange change_topology(Body<double, 2>&, const std::vector<bool>&, std::vector<LatticeCell>);
-template TopologyChange change_topology(Body<float, 3>&, const std::vector<bool>&, std::vector<LatticeCell>);
-template TopologyChange change_topology(Body<double, 3>&, const std::vector<bool>&, std::vector<LatticeCell>);
+template TopologyChange change_topology(Body<float, 2>&, const std::vector<bool>&, std::vector<LatticeCell>,
+                                        BirthStart);
+template TopologyChange change_topology(Body<double, 2>&, const std::vector<bool>&, std::vector<LatticeCell>,
+                                        BirthStart);
+template TopologyChange change_topology(Body<float, 3>&, const std::vector<bool>&, std::vector<LatticeCell>,
+                                        BirthStart);
+template TopologyChange change_topology(Body<double, 3>&, const std::vector<bool>&, std::vector<LatticeCell>,
+                                        BirthStart);
 
 }  // namespace mpstopo

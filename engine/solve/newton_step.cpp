@@ -112,8 +112,10 @@ int NewtonStep<Real, Dimension>::aggregate_block() const {
 
 template <class Real, int Dimension>
 bool NewtonStep<Real, Dimension>::factor_direct(std::string& failure) {
-  if (!direct_.factor(assemble_tangent(body_, kinematics_, dofs_, iterate()),
-                      kinematics_ == Kinematics::small)) {
+  SparseTransposed k = assemble_tangent(body_, kinematics_, dofs_, iterate());
+  if (shift_ > 0)
+    for (int e = 0; e < k.outerSize(); ++e) k.coeffRef(e, e) += shift_ * std::abs(k.coeff(e, e));
+  if (!direct_.factor(k, kinematics_ == Kinematics::small)) {
     failure =
         "the tangent stiffness cannot be factorised: a mechanism (a part that can move without "
         "resistance), or a body too large to factorise (linear_solver = \"auto\" solves those "

@@ -55,6 +55,12 @@ class NewtonStep {
   // prepared iterate.
   bool solve(Eigen::VectorXd rhs, Eigen::VectorXd& x, double target);
 
+  // Pseudo-transient continuation (engine/solve/static_solver.cpp): the steps' matrix is
+  // K + shift diag|K| from the next prepare() on, 0 for Newton's own. Only a direct step can
+  // take it (the factorised matrix is assembled); shifted() says whether it does.
+  void set_shift(double shift) { shift_ = shift; }
+  bool shifted() const { return mode_ == Mode::direct; }
+
   // Polled by the Krylov solves: true ends a solve at once, failed (engine/solve/solve_budget.h).
   void set_stop(std::function<bool()> stop) { stop_ = std::move(stop); }
 
@@ -100,6 +106,7 @@ class NewtonStep {
   std::vector<float> jacobi_;           // inverted diagonal blocks (block_jacobi, assembled)
   SavedState<Real, Dimension> base_;    // the prepared iterate (finite kinematics)
   StateViewOf<Real, Dimension> base_view_;
+  double shift_ = 0;    // of the direct steps' matrix (set_shift)
   double forcing_ = 0;  // the Krylov tolerance of the prepared iterate (finite kinematics)
   bool forcing_pending_ = true;
   std::vector<int> rotation_equations_;  // the free rotations, weighed by 1 / l0 in the Newton norm

@@ -166,6 +166,46 @@ bool newton_at(Body<Real, Dimension>& body, const StaticSettings& s, const Solve
   return false;
 }
 
+// Pseudo-transient continuation (Kelley and Keyes, SIAM J. Numer. Anal. 35, 1998) from the current
+// state: whole steps (K + shift diag|K|) dq = R, the shift falling with the square of the
+// residual's ratio, shift_k+1 = shift_k (|R_k+1| / |R_k|)^2 (the square measured faster than
+// switched evolution relaxation's first power: 300 Newton iterations against 336 on the cubic
+// cantilever of SolverPolicy::pseudo_transient_from_warm_start). Far from the equilibrium, where K
+// is near singular or indefinite and Newton's step turns the whole body, a step is a damped one;
+// near it the shift is gone, and newton_at finishes with Newton's own steps. A step that raises
+// the residual tenfold is taken back and the shift raised tenfold. Direct steps only
+// (NewtonStep::shifted).
+template <class Real, int Dimension>
+bool pseudo_transient_at(Body<Real, Dimension>& body, const StaticSettings& s, const SolveBudget& budget,
+                         const DofMap<Dimension>& dofs, NewtonStep<Real, Dimension>& step, double first_shift,
+                         double target, int max_iterations, long long& iterations, int& shifted_steps,
+                         std::string& failure, bool& at_working_precision) {
+  SavedState<Real, Dimension> start;
+  evaluate_state(body, s);
+  double r = residual_norm(body, 1.0), shift = first_shift;
+  for (int it = 0; it < max_iterations && shift > 1e-8 && r > target; ++it) {
+    if (iterations >= s.max_iterations || budget.exhausted()) break;
+    ++iterations, ++shifted_steps;
+    step.set_shift(shift);
+    Eigen::VectorXd dq;
+    if (!step.prepare(failure) || !step.solve(residual_vector(body, dofs, 1.0), dq, target)) break;
+    start.save(body.particles);
+    set_state(body.particles, dofs, start, dq, 1.0);
+    evaluate_state(body, s);
+    const double trial = residual_norm(body, 1.0);
+    if (!std::isfinite(trial) || trial > 10 * r) {
+      start.restore(body.particles);
+      evaluate_state(body, s);
+      shift *= 10;
+      continue;
+    }
+    shift *= (trial / r) * (trial / r);
+    r = trial;
+  }
+  step.set_shift(0);
+  return newton_at(body, s, budget, dofs, step, 1.0, target, 25, iterations, failure, at_working_precision);
+}
+
 template <class Real, int Dimension>
 StaticResult newton(Body<Real, Dimension>& body, const StaticSettings& s, const SolveBudget& budget) {
   StaticResult result;
@@ -226,6 +266,15 @@ StaticResult newton(Body<Real, Dimension>& body, const StaticSettings& s, const 
                        failure, result.at_working_precision, shift);
     };
     result.converged = step_to_one(shifted, 1e-3, result.continuation_steps);
+    if (result.converged) result.load_steps = 1;
+  }
+  if (!result.converged && warm_start && policy.pseudo_transient_from_warm_start && step.shifted() &&
+      result.iterations < s.max_iterations && !budget.exhausted()) {
+    // Still from the warm start, by pseudo-transient continuation (pseudo_transient_at).
+    warm.restore(body.particles);
+    result.converged = pseudo_transient_at(
+        body, s, budget, dofs, step, policy.pseudo_transient_shift, s.tolerance * f_ext, 50,
+        result.iterations, result.pseudo_transient_steps, failure, result.at_working_precision);
     if (result.converged) result.load_steps = 1;
   }
   if (!result.converged && s.kinematics == Kinematics::finite && result.iterations < s.max_iterations &&

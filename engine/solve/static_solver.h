@@ -7,9 +7,10 @@
 //   monotonicity test. For small kinematics the model is linear and one step solves it. For
 //   finite kinematics a warm start whose Newton steps fail continues from itself
 //   (R(q) - (1 - t) R(q_warm) = 0 for t from 0 to 1; on the square lattice, where it was measured
-//   to pay: engine/solve/solver_policy.h), and failing that, load increments from the reference
-//   that halve when one does not converge. In single precision a solve whose
-//   corrections fall below float's resolution of the state has converged at working precision.
+//   to pay: engine/solve/solver_policy.h), then by pseudo-transient continuation from it (shifted
+//   direct steps, (K + shift diag|K|) dq = R, the shift falling as the residual does), and failing
+//   that, load increments from the reference that halve when one does not converge. In single precision a
+//   solve whose corrections fall below float's resolution of the state has converged at working precision.
 //   Independent of the lowest frequency. Its step K dq = R (engine/solve/newton_step.h) is
 //   solved by a factorisation of the assembled tangent, or by Krylov solves on the kernel's
 //   products with the multilevel preconditioner or block Jacobi (LinearSolver below says which
@@ -93,6 +94,8 @@ struct StaticResult {
   int load_steps = 0;        // Newton: accepted load increments (from the reference, when not 1)
   // Newton: steps of the continuation from a warm start whose own Newton steps did not converge.
   int continuation_steps = 0;
+  // Newton: the pseudo-transient continuation's shifted steps from such a warm start.
+  int pseudo_transient_steps = 0;
   double residual = 0;  // |residual| / |external force| at the end
   // Newton in float: converged with the correction below the float resolution of the state,
   // the residual above the tolerance (its floor in float, see static_solver.cpp).
