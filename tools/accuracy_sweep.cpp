@@ -23,7 +23,6 @@
 #include "engine/io/scene.h"
 #include "engine/io/scene_keys.h"
 #include "engine/io/scene_setup.h"
-#include "engine/solve/dynamic_solver.h"
 #include "engine/solve/static_solver.h"
 #include "tools/reference/beam_theory.h"
 #include "tools/reference/elastica.h"

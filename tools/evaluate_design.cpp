@@ -23,7 +23,6 @@
 #include "engine/model/conditions.h"
 #include "engine/model/energy.h"
 #include "engine/optimize/topology_change.h"
-#include "engine/solve/dynamic_solver.h"
 #include "engine/solve/static_solver.h"
 #include "tools/calculix/calculix_model.h"
 

@@ -25,7 +25,6 @@
 #include "engine/optimize/design_symmetry.h"
 #include "engine/optimize/optimizer.h"
 #include "engine/optimize/stress_filter.h"
-#include "engine/solve/dynamic_solver.h"
 #include "engine/solve/static_solver.h"
 
 namespace mpstopo {

@@ -283,9 +283,6 @@ Optimizer<Real, Dimension>::Optimizer(BodyType& body, const DesignDomain& domain
       solver_(solver),
       observer_(std::move(observer)),
       start_(std::chrono::steady_clock::now()) {
-  validate(settings_);
-  MPSTOPO_ASSERT(domain_covers(domain_, body_),
-                 "a design domain of another body: build it from this body's full domain");
   set_target();
   result_.converged = true;
   remove_unsupported_and_mechanisms(body_, domain_);
@@ -337,9 +334,6 @@ Optimizer<Real, Dimension>::Optimizer(BodyType& body, const DesignDomain& domain
       start_(std::chrono::steady_clock::now() -
              std::chrono::duration_cast<std::chrono::steady_clock::duration>(
                  std::chrono::duration<double>(resume.result.wall_seconds))) {
-  validate(settings_);
-  MPSTOPO_ASSERT(domain_covers(domain_, body_),
-                 "a design domain of another body: build it from this body's full domain");
   set_target();
   if (settings_.load_cases.size() >= 2)
     throw std::invalid_argument("Optimizer: a run with several load cases cannot be resumed");
@@ -347,6 +341,9 @@ Optimizer<Real, Dimension>::Optimizer(BodyType& body, const DesignDomain& domain
 
 template <class Real, int Dimension>
 void Optimizer<Real, Dimension>::set_target() {
+  validate(settings_);
+  MPSTOPO_ASSERT(domain_covers(domain_, body_),
+                 "a design domain of another body: build it from this body's full domain");
   stage_solver_ = solver_;
   stage_solver_.tolerance = std::max(solver_.tolerance, settings_.stage_tolerance);
   full_ = domain_.structural_cells();

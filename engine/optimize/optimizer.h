@@ -214,7 +214,8 @@ class Optimizer {
   // motion under finite kinematics where the lattice's policy says so (SolverPolicy::rigid_births),
   // else at their mean.
   BirthStart birth_start() const;
-  void set_target();  // full_, target_ and tolerance_ from the domain and the settings
+  // The settings checked; full_, target_, tolerance_ and the rule's parts from them and the domain.
+  void set_target();
   // The current design with `step` applied, compacted and cleaned up; `cleaned` receives how
   // many particles the clean-up removed.
   BodyType changed(const StageChanges& step, std::size_t* cleaned, StageTimes* times = nullptr) const {

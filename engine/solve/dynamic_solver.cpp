@@ -6,7 +6,6 @@
 #include "engine/model/conditions.h"
 #include "engine/model/force_evaluator.h"
 #include "engine/solve/frequencies.h"
-#include "engine/solve/static_solver.h"
 #include "engine/solve/time_integration.h"
 
 namespace mpstopo {

@@ -57,9 +57,9 @@ class NewtonStep {
 
   // Pseudo-transient continuation (engine/solve/static_solver.cpp): the steps' matrix is
   // K + shift diag|K| from the next prepare() on, 0 for Newton's own. Only a direct step can
-  // take it (the factorised matrix is assembled); shifted() says whether it does.
+  // take it (the factorised matrix is assembled); takes_shift() says whether it does.
   void set_shift(double shift) { shift_ = shift; }
-  bool shifted() const { return mode_ == Mode::direct; }
+  bool takes_shift() const { return mode_ == Mode::direct; }
 
   // Polled by the Krylov solves: true ends a solve at once, failed (engine/solve/solve_budget.h).
   void set_stop(std::function<bool()> stop) { stop_ = std::move(stop); }

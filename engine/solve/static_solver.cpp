@@ -9,7 +9,6 @@
 #include "engine/model/residual.h"
 #include "engine/model/support_check.h"
 #include "engine/solve/dof_vectors.h"
-#include "engine/solve/dynamic_solver.h"
 #include "engine/solve/frequencies.h"
 #include "engine/solve/newton_step.h"
 #include "engine/solve/solve_budget.h"
@@ -174,7 +173,7 @@ bool newton_at(Body<Real, Dimension>& body, const StaticSettings& s, const Solve
 // is near singular or indefinite and Newton's step turns the whole body, a step is a damped one;
 // near it the shift is gone, and newton_at finishes with Newton's own steps. A step that raises
 // the residual tenfold is taken back and the shift raised tenfold. Direct steps only
-// (NewtonStep::shifted).
+// (NewtonStep::takes_shift); below a shift of 1e-8 they are Newton's.
 template <class Real, int Dimension>
 bool pseudo_transient_at(Body<Real, Dimension>& body, const StaticSettings& s, const SolveBudget& budget,
                          const DofMap<Dimension>& dofs, NewtonStep<Real, Dimension>& step, double first_shift,
@@ -268,7 +267,7 @@ StaticResult newton(Body<Real, Dimension>& body, const StaticSettings& s, const 
     result.converged = step_to_one(shifted, 1e-3, result.continuation_steps);
     if (result.converged) result.load_steps = 1;
   }
-  if (!result.converged && warm_start && policy.pseudo_transient_from_warm_start && step.shifted() &&
+  if (!result.converged && warm_start && policy.pseudo_transient_from_warm_start && step.takes_shift() &&
       result.iterations < s.max_iterations && !budget.exhausted()) {
     // Still from the warm start, by pseudo-transient continuation (pseudo_transient_at).
     warm.restore(body.particles);
