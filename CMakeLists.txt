@@ -1,7 +1,7 @@
 cmake_minimum_required(VERSION 3.25)
 # The version lives here alone: the package, `mpstopo --version` and every summary.json take it
 # from project(VERSION) through the generated <mpstopo/version.h>.
-project(mpstopo VERSION 0.8.0 DESCRIPTION "Topology optimisation with a particle (MPS) method"
+project(mpstopo VERSION 0.9.0 DESCRIPTION "Topology optimisation with a particle (MPS) method"
         LANGUAGES CXX)
 
 # A parent project that add_subdirectory()s mpstopo keeps its own build type and flags: the

@@ -5,7 +5,7 @@ cmake_minimum_required(VERSION 3.25)
 project(mpstopo_examples LANGUAGES CXX)
 
 if(NOT TARGET mpstopo::engine)
-  find_package(mpstopo 0.8 REQUIRED)
+  find_package(mpstopo 0.9 REQUIRED)
 endif()
 
 add_executable(embed_cantilever embed_cantilever.cpp)
