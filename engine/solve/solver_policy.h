@@ -72,16 +72,16 @@ struct SolverPolicy {
   // continuation steps from it, (K + shift diag|K|) dq = R, from pseudo_transient_shift down as the
   // residual falls (engine/solve/static_solver.cpp), where its steps are direct, before load steps
   // from the reference. Cubic lattice, the cantilever above (scenes/3d/hard/finite_cantilever.toml):
-  // five stages restarted from the reference, 286 Newton iterations and 34.9 s; with it none, the
-  // same design, in 300 iterations and 33.2 s; none either for a first shift of 0.03 to 0.3
-  // (286 to 311 iterations), one at 0.01. Square lattice: the same rule after its continuation;
-  // no design measured there reaches it.
+  // five stages restarted from the reference, 286 Newton iterations and 35.8 s; with it (and the
+  // rigid births below) none, the same design, in 300 iterations and 32.6 s; none either for a
+  // first shift of 0.03 to 0.3 (286 to 311 iterations), one at 0.01. Square lattice: the same rule
+  // after its continuation; no design measured there reaches it.
   bool pseudo_transient_from_warm_start;
   double pseudo_transient_shift;
   // Under finite kinematics the optimiser starts a born particle where its neighbours' rigid
   // motions carry its cell (BirthStart::rigid, engine/optimize/topology_change.h), not at their
   // mean. Cubic lattice: yes; with the pseudo-transient continuation the cantilever above had
-  // no stage restart from the reference (300 Newton iterations, 32.5 s), with the mean two
+  // no stage restart from the reference (300 Newton iterations, 32.6 s), with the mean two
   // (395, 40.2 s); 3d/case2_1 61 iterations against 65, the same design. Square lattice: no;
   // scenes/case2_3.toml's stage 19 failed its warm start with it (161 Newton iterations against
   // 4): the particle rotation is not the continuum's near a surface, and carrying a birth by it
