@@ -8,6 +8,7 @@
 
 #include "engine/model/force_evaluator.h"
 #include "engine/model/lattice_body.h"
+#include "kernels/bond_model_3d.h"
 
 namespace mpstopo {
 namespace {
@@ -28,7 +29,8 @@ bool row_major(const B& body, const std::vector<bool>& keep) {
 
 // Where q's rigid motion carries a point at `offset` (m) from q's reference centre: q's
 // displacement plus (R - I) offset, R the rotation of q's state (the angle theta on the square
-// lattice, the rotation vector t = theta k on the cubic one, R = exp([t]x) by Rodrigues' formula).
+// lattice; on the cubic one the rotation vector's unit quaternion (w, v) by the kernels' own
+// exponential map, R d - d = 2 w (v x d) + 2 v x (v x d)).
 template <std::size_t Columns, int Dimension>
 std::array<double, Dimension> rigidly_carried(const std::array<double, Columns>& state_q,
                                               const std::array<double, Dimension>& offset) {
@@ -38,19 +40,14 @@ std::array<double, Dimension> rigidly_carried(const std::array<double, Columns>&
     u[0] = state_q[0] + (c - 1) * offset[0] - s * offset[1];
     u[1] = state_q[1] + s * offset[0] + (c - 1) * offset[1];
   } else {
-    const std::array<double, 3> t{state_q[3], state_q[4], state_q[5]};
-    const double angle = std::sqrt(t[0] * t[0] + t[1] * t[1] + t[2] * t[2]);
-    // R d - d = a (t x d) + b t x (t x d), a = sin(angle) / angle, b = (1 - cos(angle)) / angle^2
-    // (their series below 1e-4 rad, where the quotients lose digits).
-    const double a = angle < 1e-4 ? 1 - angle * angle / 6 : std::sin(angle) / angle;
-    const double b = angle < 1e-4 ? 0.5 - angle * angle / 24 : (1 - std::cos(angle)) / (angle * angle);
+    const auto q = kernels::quaternion_of(state_q[3], state_q[4], state_q[5]);
     const auto cross = [](const std::array<double, 3>& x, const std::array<double, 3>& y) {
       return std::array<double, 3>{x[1] * y[2] - x[2] * y[1], x[2] * y[0] - x[0] * y[2],
                                    x[0] * y[1] - x[1] * y[0]};
     };
-    const std::array<double, 3> td = cross(t, offset), ttd = cross(t, td);
-    for (int d = 0; d < 3; ++d)
-      u[std::size_t(d)] = state_q[std::size_t(d)] + a * td[std::size_t(d)] + b * ttd[std::size_t(d)];
+    const std::array<double, 3> v{q.x, q.y, q.z};
+    const std::array<double, 3> vd = cross(v, offset), vvd = cross(v, vd);
+    for (std::size_t d = 0; d < 3; ++d) u[d] = state_q[d] + 2 * (q.w * vd[d] + vvd[d]);
   }
   return u;
 }
