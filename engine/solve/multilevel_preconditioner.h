@@ -37,6 +37,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <cstdint>
 #include <type_traits>
 #include <vector>
@@ -45,6 +46,7 @@
 #include "engine/model/dof_map.h"
 #include "engine/solve/aggregation_hierarchy.h"
 #include "engine/solve/krylov.h"
+#include "engine/solve/solver_policy.h"
 
 namespace mpstopo {
 
@@ -85,6 +87,27 @@ class MultilevelPreconditioner {
 
 extern template class MultilevelPreconditioner<2>;
 extern template class MultilevelPreconditioner<3>;
+
+// The aggregates' side and the coarse levels of a lattice's policy for a body of `particles`
+// particles: the larger aggregates where the smaller would give a coarse matrix of more than
+// coarse_direct_limit unknowns (engine/solve/solver_policy.h), never narrower than the two bonds a
+// row of K reaches across, which the probes of the coarse matrix need; the first coarse level
+// factorised up to coarse_direct_limit unknowns.
+struct MultilevelShape {
+  int block = 4;
+  HierarchySettings hierarchy;
+};
+template <int Dimension>
+MultilevelShape multilevel_shape(const SolverPolicy& policy, std::size_t particles, int reach) {
+  MultilevelShape shape;
+  const int b = policy.aggregate_block;
+  const double cells = Dimension == 3 ? double(b * b * b) : double(b * b);
+  const bool large =
+      double(ParticleFlags<Dimension>::dofs) * double(particles) / cells > policy.coarse_direct_limit;
+  shape.block = std::max(large ? policy.large_aggregate_block : b, 2 * reach);
+  shape.hierarchy.first_level_direct_dofs = std::size_t(std::max(0, policy.coarse_direct_limit));
+  return shape;
+}
 
 // The inverted diagonal blocks of K over the free unknowns (identity on fixed ones), in single
 // precision, unknowns^2 a particle: the block-Jacobi part of the preconditioners. The square

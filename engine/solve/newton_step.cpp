@@ -23,13 +23,6 @@ double forcing_term(const SolverPolicy& policy, double target, Residual&& residu
                   std::max(policy.forcing_min, 0.1 * target / std::max(residual(), 1e-300)));
 }
 
-// The coarse levels of a lattice's multilevel preconditioner.
-HierarchySettings hierarchy_of(const SolverPolicy& policy) {
-  HierarchySettings settings;
-  settings.first_level_direct_dofs = std::size_t(std::max(0, policy.coarse_direct_limit));
-  return settings;
-}
-
 // The equations of the free rotations, which the Newton norm weighs by 1 / l0.
 template <int Dimension>
 std::vector<int> rotation_equations(const DofMap<Dimension>& dofs) {
@@ -98,16 +91,9 @@ const StateViewOf<Real, Dimension>* NewtonStep<Real, Dimension>::iterate() const
   return kinematics_ == Kinematics::finite ? &base_view_ : nullptr;
 }
 
-// The larger aggregates where the smaller would give a coarse matrix of more than
-// coarse_direct_limit unknowns (engine/solve/solver_policy.h); never narrower than the two bonds
-// a row of K reaches across, which the probes of the coarse matrix need.
 template <class Real, int Dimension>
-int NewtonStep<Real, Dimension>::aggregate_block() const {
-  const int b = policy_.aggregate_block;
-  const double cells = Dimension == 3 ? double(b * b * b) : double(b * b);
-  const bool large =
-      double(ParticleFlags<Dimension>::dofs) * double(body_.size()) / cells > policy_.coarse_direct_limit;
-  return std::max(large ? policy_.large_aggregate_block : b, 2 * body_.stencil().reach());
+MultilevelShape NewtonStep<Real, Dimension>::multilevel_shape() const {
+  return mpstopo::multilevel_shape<Dimension>(policy_, body_.size(), body_.stencil().reach());
 }
 
 template <class Real, int Dimension>
@@ -198,9 +184,10 @@ bool NewtonStep<Real, Dimension>::build_multilevel_linear() {
   multilevel_stale_ = false;
   multilevel_baseline_ = -1;
   const LinearOperator k = [&](const Eigen::VectorXd& v, Eigen::VectorXd& out) { apply_linear(v, out); };
-  return multilevel_.build(body_, dofs_, aggregate_block(),
+  const MultilevelShape shape = multilevel_shape();
+  return multilevel_.build(body_, dofs_, shape.block,
                            inverted_diagonal_blocks(body_, Kinematics::small, dofs_), k, true, nullptr,
-                           hierarchy_of(policy_));
+                           shape.hierarchy);
 }
 
 template <class Real, int Dimension>
@@ -210,8 +197,9 @@ bool NewtonStep<Real, Dimension>::build_multilevel_at_iterate() {
   if (kinematics_ != Kinematics::finite) return false;
   std::vector<float> blocks = inverted_diagonal_blocks(body_, kinematics_, dofs_, iterate());
   const LinearOperator k = [&](const Eigen::VectorXd& v, Eigen::VectorXd& out) { apply_tangent(v, out); };
-  multilevel_of_iterate_ = multilevel_.build(body_, dofs_, aggregate_block(), std::move(blocks), k, false,
-                                             iterate(), hierarchy_of(policy_));
+  const MultilevelShape shape = multilevel_shape();
+  multilevel_of_iterate_ =
+      multilevel_.build(body_, dofs_, shape.block, std::move(blocks), k, false, iterate(), shape.hierarchy);
   return multilevel_of_iterate_;
 }
 

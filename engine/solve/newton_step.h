@@ -83,8 +83,8 @@ class NewtonStep {
   bool build_multilevel_linear();
   // From the tangent at the prepared iterate (finite kinematics).
   bool build_multilevel_at_iterate();
-  // Lattice cells an aggregate side.
-  int aggregate_block() const;
+  // The aggregates and coarse levels of the multilevel preconditioner of this body.
+  MultilevelShape multilevel_shape() const;
 
   const Body<Real, Dimension>& body_;
   SolverPolicy policy_;
