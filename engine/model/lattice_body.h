@@ -3,6 +3,7 @@
 // columns of its state.
 #pragma once
 
+#include <algorithm>
 #include <cstddef>
 #include <cstdint>
 
@@ -55,6 +56,16 @@ struct Lattice<Body<Real, Dimension>> {
 template <class B>
 LatticeCell cell_of(const B& body, std::size_t q) {
   return Lattice<B>::cell(body.particles, q);
+}
+// The bounding box of a non-empty body's cells, lo and hi inclusive (k = 0 on the square lattice).
+template <class B>
+void cell_bounds(const B& body, LatticeCell& lo, LatticeCell& hi) {
+  lo = hi = cell_of(body, 0);
+  for (std::size_t q = 1; q < body.size(); ++q) {
+    const LatticeCell c = cell_of(body, q);
+    lo = {std::min(lo.i, c.i), std::min(lo.j, c.j), std::min(lo.k, c.k)};
+    hi = {std::max(hi.i, c.i), std::max(hi.j, c.j), std::max(hi.k, c.k)};
+  }
 }
 template <class B>
 std::int32_t find_cell(const B& body, const LatticeCell& c) {

@@ -1,7 +1,6 @@
 #include "engine/optimize/design_domain.h"
 
 #include <algorithm>
-#include <limits>
 
 #include "engine/model/lattice_body.h"
 
@@ -12,15 +11,8 @@ void DesignDomain::assign(const B& full, const Frozen& frozen) {
   using L = Lattice<B>;
   dimension_ = L::dimension;
   if (full.size() == 0) return;
-  LatticeCell lo{std::numeric_limits<int>::max(), std::numeric_limits<int>::max(),
-                 std::numeric_limits<int>::max()};
-  LatticeCell hi{std::numeric_limits<int>::min(), std::numeric_limits<int>::min(),
-                 std::numeric_limits<int>::min()};
-  for (std::size_t q = 0; q < full.size(); ++q) {
-    const LatticeCell c = cell_of(full, q);
-    lo = {std::min(lo.i, c.i), std::min(lo.j, c.j), std::min(lo.k, c.k)};
-    hi = {std::max(hi.i, c.i), std::max(hi.j, c.j), std::max(hi.k, c.k)};
-  }
+  LatticeCell lo, hi;
+  cell_bounds(full, lo, hi);
   imin_ = lo.i, jmin_ = lo.j, kmin_ = lo.k;
   width_ = (long long)hi.i - lo.i + 1;
   height_ = (long long)hi.j - lo.j + 1;
