@@ -10,6 +10,7 @@
 #include "engine/io/run_summary.h"
 #include "engine/io/scene_keys.h"
 #include "engine/io/scene_setup.h"
+#include "engine/io/static_backend.h"
 #include "engine/io/vtk_files.h"
 #include "engine/model/force_evaluator.h"
 #include "engine/solve/dynamic_solver.h"
@@ -58,11 +59,13 @@ template <class Real, int Dimension>
 class Simulation {
  public:
   Simulation(const Scene& scene, const std::filesystem::path& out_dir, std::ostream* log,
-             const std::atomic<bool>* interrupt)
+             const std::atomic<bool>* interrupt, StaticBackend* backend)
       : scene_(scene),
         out_dir_(out_dir),
-        log_(log),
+        writes_(!backend || backend->writes_files()),
+        log_(writes_ ? log : nullptr),
         interrupt_(interrupt),
+        backend_(backend),
         start_(Clock::now()),
         throttle_(log),
         body_(build_body<Real, Dimension>(scene)) {}
@@ -76,8 +79,14 @@ class Simulation {
       warnings_.push_back(scene_.source +
                           ": [[load]] case: the analysis applies the loads of every case together "
                           "(only `mpstopo optimize` solves the cases one at a time)");
-    prepare_output_folder(out_dir_, false);
+    if (backend_ && scene_.solver.analysis != Analysis::static_equilibrium)
+      throw InputError(scene_.source + ": [solver] analysis = \"dynamic\": the " + backend_->name() +
+                       " backend solves static analyses only (run a dynamic one without --backend)");
     summary_ = summary_head(scene_, "running", warnings_);
+    summary_["backend"] = backend_ ? backend_->name() : "engine";
+    summary_["ranks"] = backend_ ? backend_->ranks() : 1;
+    if (!writes_) return;
+    prepare_output_folder(out_dir_, false);
     write_json(out_dir_ / "summary.json", summary_);
   }
 
@@ -103,6 +112,7 @@ class Simulation {
 
   // The state's stresses, then particles.csv, state.vtu and the pictures.
   void write() {
+    if (!writes_) return;
     evaluate_von_mises(body_, scene_.solver.kinematics());
     const auto files_start = Clock::now();
     write_particles_csv(out_dir_ / "particles.csv", body_);
@@ -126,7 +136,7 @@ class Simulation {
     summary_["phase_seconds"] = {{"solve", solve_seconds},
                                  {"files", files_seconds_},
                                  {"other", seconds_since(start_) - solve_seconds - files_seconds_}};
-    write_json(out_dir_ / "summary.json", summary_);
+    if (writes_) write_json(out_dir_ / "summary.json", summary_);
     outcome_.summary = std::move(summary_);
     return std::move(outcome_);
   }
@@ -147,7 +157,7 @@ class Simulation {
                     seconds_since(start_));
       *log_ << line << std::flush;
     };
-    const StaticResult r = solve_static(body_, settings);
+    const StaticResult r = backend_ ? backend_->solve(body_, settings) : solve_static(body_, settings);
     outcome_.interrupted = r.interrupted;
     outcome_.valid = r.converged;
     // After the solve, so that the power iteration's work columns reuse the solve's freed memory
@@ -214,8 +224,10 @@ class Simulation {
 
   const Scene& scene_;
   const std::filesystem::path out_dir_;
+  const bool writes_;  // this process writes the files and the progress lines
   std::ostream* log_;
   const std::atomic<bool>* interrupt_;
+  StaticBackend* backend_;
   const Clock::time_point start_;
   ProgressThrottle throttle_;
   // The square lattice's or the cubic lattice's: every step is the same code for both, through
@@ -231,7 +243,7 @@ class Simulation {
 }  // namespace
 
 SimulationOutcome simulate(const Scene& scene, const std::filesystem::path& out_dir, std::ostream* log,
-                           const std::atomic<bool>* interrupt) {
+                           const std::atomic<bool>* interrupt, StaticBackend* backend) {
   const auto run = [&](auto simulation) {
     simulation.prepare();
     simulation.announce();
@@ -241,8 +253,9 @@ SimulationOutcome simulate(const Scene& scene, const std::filesystem::path& out_
   };
   return with_precision(scene, [&](auto real) {
     using Real = decltype(real);
-    if (scene.lattice.dimension == 3) return run(Simulation<Real, 3>(scene, out_dir, log, interrupt));
-    return run(Simulation<Real, 2>(scene, out_dir, log, interrupt));
+    if (scene.lattice.dimension == 3)
+      return run(Simulation<Real, 3>(scene, out_dir, log, interrupt, backend));
+    return run(Simulation<Real, 2>(scene, out_dir, log, interrupt, backend));
   });
 }
 

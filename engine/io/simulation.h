@@ -10,6 +10,8 @@
 
 namespace mpstopo {
 
+class StaticBackend;  // engine/io/static_backend.h (not installed: the distributed path's)
+
 struct SimulationOutcome {
   bool valid = false;        // static: converged; dynamic: reached end_time with a finite state
   bool interrupted = false;  // the interrupt flag ended the solve
@@ -21,7 +23,11 @@ struct SimulationOutcome {
 // previous run's files there are removed first); every file whole (engine/io/output_file.h).
 // Progress lines go to `log` unless it is null. `interrupt`, when set (a signal handler's, say),
 // ends the solve: the state reached is written, "status": "interrupted".
+// A backend, when given, solves the statics (engine/io/static_backend.h): the folder, the files
+// and the progress lines are then the work of the process whose backend writes_files() alone;
+// summary.json records its name and ranks ("backend": "engine", "ranks": 1 without one). A
+// dynamic analysis is the engine's own: with a backend it is refused (InputError).
 SimulationOutcome simulate(const Scene& scene, const std::filesystem::path& out_dir, std::ostream* log,
-                           const std::atomic<bool>* interrupt = nullptr);
+                           const std::atomic<bool>* interrupt = nullptr, StaticBackend* backend = nullptr);
 
 }  // namespace mpstopo
