@@ -31,6 +31,10 @@ option(MPSTOPO_TESTS "Build the tests" ${PROJECT_IS_TOP_LEVEL})
 option(MPSTOPO_BENCH "Build the benchmarks (needs Google Benchmark)" ${PROJECT_IS_TOP_LEVEL})
 option(MPSTOPO_EXAMPLES "Build the examples (examples/)" ${PROJECT_IS_TOP_LEVEL})
 option(MPSTOPO_INSTALL "Install the library and its CMake package" ${PROJECT_IS_TOP_LEVEL})
+# The distributed path (engine/distributed/: the static solve on PETSc across MPI ranks), built
+# when PETSc (pkg-config PETSc) and MPI are found; without them, or OFF, everything else builds
+# and tests as before.
+option(MPSTOPO_PETSC "Build the distributed path on PETSc and MPI when they are found" ON)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 # xsimd's CMake package names an optional xtl target that Debian does not ship; the headers
@@ -49,6 +53,18 @@ if(MPSTOPO_TOOLS)
   find_package(ZLIB REQUIRED)  # the compressed binary arrays of the .vtu files
   find_package(PkgConfig REQUIRED)
   pkg_check_modules(cairo REQUIRED IMPORTED_TARGET cairo)  # figures: PNG, SVG and PDF with real text
+endif()
+set(MPSTOPO_HAVE_PETSC OFF)
+if(MPSTOPO_TOOLS AND MPSTOPO_PETSC)
+  pkg_check_modules(PETSc IMPORTED_TARGET PETSc)
+  set(MPI_CXX_SKIP_MPICXX ON)  # the C interface from C++, not the deprecated C++ bindings
+  find_package(MPI COMPONENTS CXX)
+  if(PETSc_FOUND AND MPI_CXX_FOUND)
+    set(MPSTOPO_HAVE_PETSC ON)
+    find_program(MPSTOPO_MPIRUN NAMES mpirun mpiexec)
+  else()
+    message(STATUS "mpstopo: PETSc or MPI not found: the distributed path is not built")
+  endif()
 endif()
 
 # Settings every target of the project shares, never passed on to a consumer.

@@ -4,6 +4,7 @@
 #   optimize/  the CA-ESO optimiser
 #   io/        scene files (TOML, PNG domains), result files (CSV, VTU, JSON, SVG, DXF, STL),
 #              figures (cairo), the runs of the mpstopo program
+#   distributed/  the static solve on PETSc across MPI ranks (mpstopo::distributed; optional)
 # mpstopo::engine is model + solve + optimize and links no TOML, JSON, PNG, zlib or cairo library;
 # mpstopo::io is io/.
 
@@ -112,4 +113,20 @@ if(MPSTOPO_TOOLS)
     PUBLIC mpstopo_engine nlohmann_json::nlohmann_json
     PRIVATE $<BUILD_INTERFACE:mpstopo_options> tomlplusplus::tomlplusplus PNG::PNG ZLIB::ZLIB PkgConfig::cairo)
   target_include_directories(mpstopo_io PRIVATE $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
+endif()
+
+if(MPSTOPO_HAVE_PETSC)
+  add_library(mpstopo_distributed STATIC
+    distributed/distributed.cpp
+    distributed/lattice_partition.cpp
+    distributed/petsc_static_solver.cpp
+    distributed/distributed_multilevel.cpp
+  )
+  add_library(mpstopo::distributed ALIAS mpstopo_distributed)
+  set_target_properties(mpstopo_distributed PROPERTIES EXPORT_NAME distributed)
+  target_link_libraries(mpstopo_distributed
+    PUBLIC mpstopo_io
+    PRIVATE $<BUILD_INTERFACE:mpstopo_options> PkgConfig::PETSc MPI::MPI_CXX)
+  target_include_directories(mpstopo_distributed PRIVATE $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
+  target_compile_definitions(mpstopo_distributed INTERFACE MPSTOPO_HAVE_PETSC)
 endif()

@@ -73,6 +73,12 @@ add_test(NAME scenes
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/scenes_test.sh $<TARGET_FILE:mpstopo> ${PROJECT_SOURCE_DIR}/scenes
                  ${CMAKE_CURRENT_BINARY_DIR}/scenes_work)
 set_tests_properties(robustness full_device scenes PROPERTIES LABELS slow)
+# The PETSc backend on 1 to 4 MPI ranks against the engine (built with PETSc only).
+if(MPSTOPO_HAVE_PETSC AND MPSTOPO_MPIRUN)
+  add_test(NAME distributed
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/distributed_test.sh $<TARGET_FILE:mpstopo> ${MPSTOPO_MPIRUN}
+                   ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/distributed_work)
+endif()
 # The studies' programs (MPSTOPO_STUDIES) run whole designs and sweeps: slow, and not built where
 # no slow test runs (the portable and sanitizer presets).
 if(MPSTOPO_STUDIES)

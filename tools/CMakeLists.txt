@@ -3,6 +3,9 @@ include_directories(${PROJECT_SOURCE_DIR})
 
 add_executable(mpstopo mpstopo/main.cpp)
 target_link_libraries(mpstopo PRIVATE mpstopo::io mpstopo_options)
+if(MPSTOPO_HAVE_PETSC)
+  target_link_libraries(mpstopo PRIVATE mpstopo::distributed)
+endif()
 
 # The CalculiX reference (writes plane-element models of lattice cells and runs ccx).
 add_library(mpstopo_calculix STATIC calculix/calculix_model.cpp)

@@ -15,6 +15,7 @@ packages=(
   python3-vtk9            # VTK's own reader opens the .vtu files in the tests
   python3-ezdxf admesh    # independent readers of the design's DXF outline and STL solid in the tests
   clang-14 libclang-rt-14-dev  # libFuzzer and the sanitizers' runtime for the scene reader's fuzz target
+  petsc-dev libopenmpi-dev openmpi-bin  # the distributed path: PETSc 3.18 across MPI ranks
 )
 
 sudo_cmd=()

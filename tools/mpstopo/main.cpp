@@ -16,6 +16,7 @@
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "engine/io/design_files.h"
@@ -25,6 +26,9 @@
 #include "engine/io/scene.h"
 #include "engine/io/scene_keys.h"
 #include "engine/io/simulation.h"
+#ifdef MPSTOPO_HAVE_PETSC
+#include "engine/distributed/distributed.h"
+#endif
 
 namespace {
 
@@ -54,13 +58,20 @@ const char* general_usage =
     "  keys       the scene file's settings: every key, its default, what it accepts (markdown)\n";
 
 const char* simulate_usage =
-    "usage: mpstopo simulate SCENE.toml -o DIR [--threads N] [--quiet]\n"
+    "usage: mpstopo simulate SCENE.toml -o DIR [--threads N] [--quiet] [--backend engine|petsc]\n"
+    "                        [-- PETSC_OPTIONS...]\n"
     "  Runs the scene's static or dynamic analysis ([solver] analysis) and writes summary.json,\n"
     "  particles.csv, state.vtu, von_mises.png (and probes.csv for a dynamic analysis) into DIR,\n"
     "  created if missing.\n"
     "  -o, --output DIR  where the files go\n"
-    "  --threads N       worker threads (default: all cores); results do not depend on it\n"
-    "  --quiet           no progress lines\n";
+    "  --threads N       worker threads (default: all cores, shared by the ranks on a machine);\n"
+    "                    results do not depend on it\n"
+    "  --quiet           no progress lines\n"
+    "  --backend B       who solves a static analysis: engine (default on one process), or petsc\n"
+    "                    (the default under mpirun: `mpirun -np N mpstopo simulate ...` solves on\n"
+    "                    N ranks); needs a build with PETSc\n"
+    "  -- OPTIONS        the rest of the line goes to PETSc's options database (with petsc):\n"
+    "                    -- -ksp_monitor -log_view -pc_type mg ...\n";
 
 const char* optimize_usage =
     "usage: mpstopo optimize SCENE.toml -o DIR [--resume] [--pictures-every N] [--threads N]\n"
@@ -96,7 +107,8 @@ const char* export_usage =
     "  -o OUT       the folder to write into (default DIR)\n";
 
 struct Arguments {
-  std::string command, scene, out_dir, format;
+  std::string command, scene, out_dir, format, backend;
+  std::vector<std::string> petsc_options;
   std::optional<int> threads;
   int pictures_every = 10;
   std::vector<std::string> figures{"png"};
@@ -226,6 +238,13 @@ Arguments parse(int argc, char** argv) {
       } catch (const std::invalid_argument& e) {
         bad_usage(e.what(), usage);
       }
+    } else if (arg == "--backend" && a.command == "simulate") {
+      a.backend = value();
+      if (a.backend != "engine" && a.backend != "petsc")
+        bad_usage("--backend " + a.backend + ": expected engine or petsc", usage);
+    } else if (arg == "--" && a.command == "simulate") {
+      a.petsc_options.assign(args.begin() + std::ptrdiff_t(k) + 1, args.end());
+      break;
     } else if (arg == "--smooth" && a.command == "export") {
       a.smooth = true;
     } else if (!arg.empty() && arg[0] == '-') {
@@ -246,7 +265,52 @@ Arguments parse(int argc, char** argv) {
   if (a.scene.empty()) bad_usage("no scene file given", usage);
   if (a.out_dir.empty()) bad_usage("no output directory given (-o DIR)", usage);
   if (a.quiet && a.verbose) bad_usage("--quiet and --verbose together", usage);
+  if (!a.petsc_options.empty() && a.backend == "engine")
+    bad_usage("PETSc options after -- are for --backend petsc, not engine", usage);
   return a;
+}
+
+// Under an MPI launcher, how many processes it started, from the environment (before MPI is
+// initialised; 1 without a launcher).
+int launched_ranks() {
+  for (const char* name : {"OMPI_COMM_WORLD_SIZE", "PMI_SIZE"})
+    if (const char* v = std::getenv(name)) return std::max(1, std::atoi(v));
+  return 1;
+}
+int ranks_on_this_machine() {
+  if (const char* v = std::getenv("OMPI_COMM_WORLD_LOCAL_SIZE")) return std::max(1, std::atoi(v));
+  return launched_ranks();
+}
+bool is_first_rank() {
+  for (const char* name : {"OMPI_COMM_WORLD_RANK", "PMIX_RANK", "PMI_RANK"})
+    if (const char* v = std::getenv(name)) return std::atoi(v) == 0;
+  return true;
+}
+
+// The backend `simulate` runs on: the engine's own, or PETSc across the ranks (asked for, or the
+// program started by mpirun on more than one process). What the build or the command cannot do
+// ends the run before anything is read, on every rank, with the message on the first.
+bool wants_petsc(const Arguments& args) {
+  const int ranks = launched_ranks();
+  const bool petsc =
+      args.backend == "petsc" || (args.backend.empty() && ranks > 1 && args.command == "simulate");
+  const auto refuse = [](const std::string& what) {
+    if (is_first_rank()) std::cerr << "mpstopo: " << what << '\n';
+    std::exit(exit_bad_input);
+  };
+  if (ranks > 1 && !petsc)
+    refuse(args.command == "simulate"
+               ? "--backend engine runs on one process: start it without mpirun, or use --backend petsc"
+               : args.command +
+                     " runs on one process (only simulate runs across MPI ranks): start it "
+                     "without mpirun");
+#ifndef MPSTOPO_HAVE_PETSC
+  if (petsc)
+    refuse(
+        "this mpstopo was built without PETSc (-DMPSTOPO_PETSC=OFF, or no petsc-dev): no --backend "
+        "petsc, and one process only");
+#endif
+  return petsc;
 }
 
 }  // namespace
@@ -258,13 +322,51 @@ int main(int argc, char** argv) {
   mallopt(M_MMAP_THRESHOLD, 1 << 30);
   mallopt(M_TRIM_THRESHOLD, 1 << 30);
   const Arguments args = parse(argc, argv);
+  [[maybe_unused]] const bool petsc = wants_petsc(args);
+#ifdef MPSTOPO_HAVE_PETSC
+  std::optional<mpstopo::distributed::Session> session;
+  std::unique_ptr<mpstopo::StaticBackend> backend;
+  if (petsc) {
+    session.emplace(args.petsc_options);
+    backend = mpstopo::distributed::petsc_backend();
+  }
+  const int ranks = session ? session->size() : 1;
+  const bool first_rank = !session || session->rank() == 0;
+  mpstopo::StaticBackend* static_backend = backend.get();
+#else
+  const int ranks = 1;
+  const bool first_rank = true;
+  mpstopo::StaticBackend* static_backend = nullptr;
+#endif
+  // The ranks on a machine share its cores.
   std::optional<tbb::global_control> threads;
-  if (args.threads) threads.emplace(tbb::global_control::max_allowed_parallelism, *args.threads);
+  if (args.threads)
+    threads.emplace(tbb::global_control::max_allowed_parallelism, *args.threads);
+  else if (ranks > 1)
+    threads.emplace(tbb::global_control::max_allowed_parallelism,
+                    std::max<std::size_t>(1, std::thread::hardware_concurrency() /
+                                                 std::size_t(std::max(1, ranks_on_this_machine()))));
   catch_interruptions();
-  const auto interrupted = [] {
-    std::cerr << "mpstopo: interrupted by " << (interrupt_signal == SIGTERM ? "SIGTERM" : "SIGINT")
-              << ": the files of the last solved design are written, summary.json says \"interrupted\"\n";
+  const auto interrupted = [&] {
+    if (first_rank)
+      std::cerr << "mpstopo: interrupted by " << (interrupt_signal == SIGTERM ? "SIGTERM" : "SIGINT")
+                << ": the files of the last solved design are written, summary.json says \"interrupted\"\n";
     return exit_environment;
+  };
+  // A failure of one rank alone (memory, a file only the first writes) ends every rank: the
+  // others would wait for it in a collective.
+  const auto fail = [&](const std::string& what, int status) {
+    if (ranks == 1) {
+      std::cerr << "mpstopo: " << what << '\n';
+      return status;
+    }
+#ifdef MPSTOPO_HAVE_PETSC
+    std::cerr << "mpstopo: rank " << session->rank() << " of " << ranks << ": " << what
+              << " (every rank stops)\n";
+    mpstopo::distributed::abort_all(status);
+#else
+    return status;
+#endif
   };
   try {
     if (args.command == "export") {
@@ -299,7 +401,7 @@ int main(int argc, char** argv) {
     const mpstopo::Scene scene = mpstopo::load_scene(args.scene);
     std::ostream* log = args.quiet ? nullptr : &std::cerr;
     if (args.command == "simulate") {
-      const auto outcome = mpstopo::simulate(scene, args.out_dir, log, &interrupt_requested);
+      const auto outcome = mpstopo::simulate(scene, args.out_dir, log, &interrupt_requested, static_backend);
       if (outcome.interrupted) return interrupted();
       return outcome.valid ? exit_valid : exit_not_valid;
     }
@@ -317,16 +419,15 @@ int main(int argc, char** argv) {
     if (outcome.interrupted) return interrupted();
     return outcome.valid ? exit_valid : exit_not_valid;
   } catch (const mpstopo::InputError& e) {
-    std::cerr << "mpstopo: error: " << e.what() << '\n';
+    // Every rank reads the same scene and refuses it alike; the first says why.
+    if (first_rank) std::cerr << "mpstopo: error: " << e.what() << '\n';
     return exit_bad_input;
   } catch (const mpstopo::EnvironmentError& e) {
-    std::cerr << "mpstopo: error: " << e.what() << '\n';
-    return exit_environment;
+    return fail(std::string("error: ") + e.what(), exit_environment);
   } catch (const std::bad_alloc&) {
-    std::cerr << "mpstopo: error: out of memory (try a coarser [lattice] spacing or a smaller domain)\n";
-    return exit_environment;
+    return fail("error: out of memory (try a coarser [lattice] spacing or a smaller domain)",
+                exit_environment);
   } catch (const std::exception& e) {
-    std::cerr << "mpstopo: internal error: " << e.what() << '\n';
-    return exit_not_valid;
+    return fail(std::string("internal error: ") + e.what(), exit_not_valid);
   }
 }

@@ -1,0 +1,61 @@
+#include "engine/distributed/distributed.h"
+
+#include <petscsys.h>
+
+#include <cstdlib>
+
+#include "engine/distributed/petsc_check.h"
+#include "engine/distributed/petsc_static_solver.h"
+
+namespace mpstopo::distributed {
+
+Session::Session(const std::vector<std::string>& options) {
+  // PETSc reads only the options given, never the program's own command line.
+  std::vector<std::string> words{"mpstopo"};
+  words.insert(words.end(), options.begin(), options.end());
+  std::vector<char*> argv;
+  for (std::string& w : words) argv.push_back(w.data());
+  argv.push_back(nullptr);
+  int argc = int(words.size());
+  char** args = argv.data();
+  MPSTOPO_PETSC(PetscInitialize(&argc, &args, nullptr, nullptr));
+  MPI_Comm_rank(PETSC_COMM_WORLD, &rank_);
+  MPI_Comm_size(PETSC_COMM_WORLD, &size_);
+}
+
+Session::~Session() { PetscFinalize(); }
+
+namespace {
+
+class PetscBackend final : public StaticBackend {
+ public:
+  PetscBackend() {
+    MPI_Comm_rank(PETSC_COMM_WORLD, &rank_);
+    MPI_Comm_size(PETSC_COMM_WORLD, &size_);
+  }
+  std::string name() const override { return "petsc"; }
+  int ranks() const override { return size_; }
+  bool writes_files() const override { return rank_ == 0; }
+  StaticResult solve(Body<float, 2>& b, const StaticSettings& s) override { return run(b, s); }
+  StaticResult solve(Body<double, 2>& b, const StaticSettings& s) override { return run(b, s); }
+  StaticResult solve(Body<float, 3>& b, const StaticSettings& s) override { return run(b, s); }
+  StaticResult solve(Body<double, 3>& b, const StaticSettings& s) override { return run(b, s); }
+
+ private:
+  template <class B>
+  StaticResult run(B& body, const StaticSettings& settings) {
+    return solve_static_petsc(body, settings, PETSC_COMM_WORLD, 0);
+  }
+  int rank_ = 0, size_ = 1;
+};
+
+}  // namespace
+
+std::unique_ptr<StaticBackend> petsc_backend() { return std::make_unique<PetscBackend>(); }
+
+void abort_all(int code) {
+  MPI_Abort(PETSC_COMM_WORLD, code);
+  std::exit(code);
+}
+
+}  // namespace mpstopo::distributed
