@@ -62,10 +62,13 @@ std::map<int, std::array<double, 3>> last_block(const std::string& dat, const st
   return out;
 }
 
-// The step of a static analysis; under NLGEOM in increments from 5 % of the load, at most 10 %.
+// The step of a static analysis; under NLGEOM in increments from a quarter of the load, as large
+// as CalculiX's own control lets them grow. The material is St. Venant-Kirchhoff (linear elastic
+// under NLGEOM), whose equilibrium does not depend on the load path: at most 10 % increments
+// gave the 3D Case 2 deflections to 1e-8 relative with 2.7 times the factorisations.
 void static_step(std::ostream& inp, bool nonlinear_geometry) {
   inp << "*STEP" << (nonlinear_geometry ? ", NLGEOM, INC=1000" : "") << "\n*STATIC\n";
-  if (nonlinear_geometry) inp << "0.05, 1.0, 1e-6, 0.1\n";
+  if (nonlinear_geometry) inp << "0.25, 1.0, 1e-6, 1.0\n";
 }
 
 }  // namespace
