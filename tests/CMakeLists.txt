@@ -78,6 +78,8 @@ if(MPSTOPO_HAVE_PETSC AND MPSTOPO_MPIRUN)
   add_test(NAME distributed
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/distributed_test.sh $<TARGET_FILE:mpstopo> ${MPSTOPO_MPIRUN}
                    ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/distributed_work)
+  # 30 s here; each run inside has its own limit, and a hang must not hold CI for ctest's 1500 s.
+  set_tests_properties(distributed PROPERTIES TIMEOUT 600)
 endif()
 # The studies' programs (MPSTOPO_STUDIES) run whole designs and sweeps: slow, and not built where
 # no slow test runs (the portable and sanitizer presets).

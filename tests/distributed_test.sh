@@ -14,12 +14,15 @@ set -uo pipefail
 mpstopo=$1 mpirun=$2 source=$3 work=$4
 rm -rf "$work" && mkdir -p "$work"
 . "$(dirname "$0")/test_helpers.sh"
-# CI runs as root, and has fewer cores than ranks.
-export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
+# CI runs as root, and has fewer cores than ranks. In a container without ptrace rights Open MPI's
+# single-copy transfers between ranks fail (open-mpi/ompi#4948): the copy through shared memory
+# works everywhere, and the messages here are small.
+export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_btl_vader_single_copy_mechanism=none
 compare="$(dirname "$0")/compare_runs.py"
+# Every run here takes seconds: one that has not ended in two minutes hangs, and fails.
 ranks() {  # N, then the mpstopo arguments
   local n=$1; shift
-  "$mpirun" --oversubscribe -np "$n" "$mpstopo" "$@"
+  timeout 120 "$mpirun" --oversubscribe -np "$n" "$mpstopo" "$@"
 }
 
 # name scene rank-counts [PETSc options]: the engine's run, then PETSc's on each rank count.
@@ -31,7 +34,7 @@ agree() {
   for n in $counts; do
     local out="$work/$name.$n"
     if [ "$n" = 1 ]; then
-      expect_status 0 "$name on 1 process" "$mpstopo" simulate "$scene" -o "$out" --quiet --backend petsc -- "$@"
+      expect_status 0 "$name on 1 process" timeout 120 "$mpstopo" simulate "$scene" -o "$out" --quiet --backend petsc -- "$@"
     else
       expect_status 0 "$name on $n ranks" ranks "$n" simulate "$scene" -o "$out" --quiet -- "$@"
     fi
