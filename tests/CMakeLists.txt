@@ -26,6 +26,7 @@ add_executable(mpstopo_tests
   test_surface_correction.cpp
   test_symmetry.cpp
   test_tangent.cpp
+  test_vtk_files.cpp
   test_multilevel_preconditioner.cpp
   test_stage_solves.cpp
   test_design_quality.cpp

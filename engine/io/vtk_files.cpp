@@ -13,6 +13,7 @@
 
 #include "engine/io/output_file.h"
 #include "engine/io/results_io.h"
+#include "engine/model/lattice_body.h"
 
 namespace mpstopo {
 namespace {
@@ -122,79 +123,161 @@ void write_grid(const std::filesystem::path& file, std::string& xml, AppendedArr
   file_out.commit();
 }
 
-}  // namespace
-
-ParticleRole particle_role(std::uint8_t flags) {
-  if (flags & (fixed_x | fixed_y | fixed_rotation)) return ParticleRole::support;
-  if (flags & loaded) return ParticleRole::load;
-  if (flags & frozen) return ParticleRole::frozen;
+// What a particle is besides material: the highest of its roles (a loaded support is a support).
+template <int Dimension>
+ParticleRole role_of(std::uint8_t flags) {
+  using F = ParticleFlags<Dimension>;
+  if (flags & F::support) return ParticleRole::support;
+  if (flags & F::loaded) return ParticleRole::load;
+  if (flags & F::frozen) return ParticleRole::frozen;
   return ParticleRole::design;
 }
 
-template <class Real>
-void write_vtu(const std::filesystem::path& file, const Body<Real, 2>& body) {
+template <class Real, int Dimension>
+void write_piece(const std::filesystem::path& file, const Body<Real, Dimension>& body,
+                 const std::vector<std::size_t>* selection) {
+  using L = Lattice<Body<Real, Dimension>>;
+  constexpr std::size_t per_cell = std::size_t(1) << Dimension;  // a cell's corners
   const auto& p = body.particles;
-  const std::size_t n = body.size();
+  const std::size_t n = selection ? selection->size() : body.size();
+  const auto particle = [&](std::size_t c) { return selection ? (*selection)[c] : c; };
   const double l0 = body.spacing();
 
   // Corners numbered in the order the cells first reach them, found on a dense grid of the
   // cells' bounding box (a hash table of 4 n lookups took a second at 10^6 cells).
-  std::int32_t imin = 0, imax = -1, jmin = 0, jmax = -1;
-  if (n > 0) {
-    imin = *std::min_element(p.i.begin(), p.i.end()), imax = *std::max_element(p.i.begin(), p.i.end());
-    jmin = *std::min_element(p.j.begin(), p.j.end()), jmax = *std::max_element(p.j.begin(), p.j.end());
+  LatticeCell lo{0, 0, 0}, hi{-1, -1, -1};
+  if (n > 0) lo = hi = L::cell(p, particle(0));
+  for (std::size_t c = 1; c < n; ++c) {
+    const LatticeCell at = L::cell(p, particle(c));
+    lo = {std::min(lo.i, at.i), std::min(lo.j, at.j), std::min(lo.k, at.k)};
+    hi = {std::max(hi.i, at.i), std::max(hi.j, at.j), std::max(hi.k, at.k)};
   }
-  const std::size_t grid_width = std::size_t(std::int64_t(imax) - imin + 2);
-  std::vector<std::int64_t> corner_id(n > 0 ? grid_width * std::size_t(std::int64_t(jmax) - jmin + 2) : 0,
-                                      -1);
-  std::vector<std::int32_t> corner_i, corner_j;
-  std::vector<std::int64_t> connectivity(4 * n), offsets(n);
-  const auto corner = [&](std::int32_t i, std::int32_t j) {
-    std::int64_t& id = corner_id[std::size_t(j - jmin) * grid_width + std::size_t(i - imin)];
-    if (id < 0) id = std::int64_t(corner_i.size()), corner_i.push_back(i), corner_j.push_back(j);
-    return id;
+  const std::size_t wx = std::size_t(std::int64_t(hi.i) - lo.i + 2),
+                    wy = std::size_t(std::int64_t(hi.j) - lo.j + 2),
+                    wz = Dimension == 3 ? std::size_t(std::int64_t(hi.k) - lo.k + 2) : 1;
+  std::vector<std::int64_t> corner_id(n > 0 ? wx * wy * wz : 0, -1);
+  const auto slot = [&](const LatticeCell& c) -> std::int64_t* {
+    if (corner_id.empty() || c.i < lo.i || c.j < lo.j || c.k < lo.k ||
+        std::size_t(std::int64_t(c.i) - lo.i) >= wx || std::size_t(std::int64_t(c.j) - lo.j) >= wy ||
+        std::size_t(std::int64_t(c.k) - lo.k) >= wz)
+      return nullptr;
+    return &corner_id[(std::size_t(c.k - lo.k) * wy + std::size_t(c.j - lo.j)) * wx +
+                      std::size_t(c.i - lo.i)];
   };
-  for (std::size_t q = 0; q < n; ++q) {
-    // VTK_PIXEL's order: (x0, y0), (x1, y0), (x0, y1), (x1, y1).
-    connectivity[4 * q + 0] = corner(p.i[q], p.j[q]);
-    connectivity[4 * q + 1] = corner(p.i[q] + 1, p.j[q]);
-    connectivity[4 * q + 2] = corner(p.i[q], p.j[q] + 1);
-    connectivity[4 * q + 3] = corner(p.i[q] + 1, p.j[q] + 1);
-    offsets[q] = std::int64_t(4 * (q + 1));
+  // VTK_PIXEL's and VTK_VOXEL's order of the corners: x fastest, then y, then z.
+  const auto corner_of = [](const LatticeCell& c, std::size_t v) {
+    return LatticeCell{c.i + int(v & 1), c.j + int((v >> 1) & 1),
+                       Dimension == 3 ? c.k + int((v >> 2) & 1) : 0};
+  };
+  std::vector<LatticeCell> corner_at;
+  std::vector<std::int64_t> connectivity(per_cell * n), offsets(n);
+  for (std::size_t c = 0; c < n; ++c) {
+    const LatticeCell at = L::cell(p, particle(c));
+    for (std::size_t v = 0; v < per_cell; ++v) {
+      const LatticeCell corner = corner_of(at, v);
+      std::int64_t& id = *slot(corner);
+      if (id < 0) id = std::int64_t(corner_at.size()), corner_at.push_back(corner);
+      connectivity[per_cell * c + v] = id;
+    }
+    offsets[c] = std::int64_t(per_cell * (c + 1));
   }
-  const std::size_t corners = corner_i.size();
+  const std::size_t corners = corner_at.size();
   std::vector<double> points(3 * corners), corner_u(3 * corners, 0.0);
-  std::vector<int> cells_at(corners, 0);
   for (std::size_t c = 0; c < corners; ++c)
-    points[3 * c] = corner_i[c] * l0, points[3 * c + 1] = corner_j[c] * l0;
-  std::vector<double> u(3 * n), rotation(n), von_mises(n), hydrostatic(n);
-  std::vector<std::uint8_t> role(n), types(n, 8);  // VTK_PIXEL
-  std::vector<std::int32_t> birth(p.birth_stage.begin(), p.birth_stage.end());
-  for (std::size_t q = 0; q < n; ++q) {
-    u[3 * q] = double(p.ux[q]), u[3 * q + 1] = double(p.uy[q]), u[3 * q + 2] = 0;
-    rotation[q] = double(p.theta[q]), von_mises[q] = double(p.von_mises[q]),
-    hydrostatic[q] = double(p.sigma_m[q]);
-    role[q] = std::uint8_t(particle_role(p.flags[q]));
-    for (int k = 0; k < 4; ++k) {
-      const std::size_t c = std::size_t(connectivity[4 * q + k]);
-      corner_u[3 * c] += u[3 * q], corner_u[3 * c + 1] += u[3 * q + 1], ++cells_at[c];
+    points[3 * c] = corner_at[c].i * l0, points[3 * c + 1] = corner_at[c].j * l0,
+               points[3 * c + 2] = corner_at[c].k * l0;
+  std::vector<LatticeCell>().swap(corner_at);
+  const auto displacement = [&](std::size_t q) {
+    if constexpr (Dimension == 3)
+      return std::array<double, 3>{double(p.ux[q]), double(p.uy[q]), double(p.uz[q])};
+    else
+      return std::array<double, 3>{double(p.ux[q]), double(p.uy[q]), 0.0};
+  };
+  // A corner's displacement is the mean of every cell of the body that meets it, of this piece or
+  // another, so that the pieces of one body join without a seam.
+  std::vector<int> cells_at(corners, 0);
+  for (std::size_t q = 0; q < body.size(); ++q) {
+    const LatticeCell at = L::cell(p, q);
+    const std::array<double, 3> u = displacement(q);
+    for (std::size_t v = 0; v < per_cell; ++v) {
+      const std::int64_t* id = slot(corner_of(at, v));
+      if (!id || *id < 0) continue;
+      const std::size_t c = std::size_t(*id);
+      for (std::size_t a = 0; a < 3; ++a) corner_u[3 * c + a] += u[a];
+      ++cells_at[c];
     }
   }
   for (std::size_t c = 0; c < corners; ++c)
-    corner_u[3 * c] /= cells_at[c], corner_u[3 * c + 1] /= cells_at[c];
+    for (std::size_t a = 0; a < 3; ++a) corner_u[3 * c + a] /= cells_at[c];
   std::vector<std::int64_t>().swap(corner_id);
   std::vector<int>().swap(cells_at);
+
+  constexpr std::size_t rotations = Dimension == 3 ? 3 : 1;
+  std::vector<double> u(3 * n), rotation(rotations * n), von_mises(n), hydrostatic(n);
+  std::vector<std::uint8_t> role(n), types(n, Dimension == 3 ? 11 : 8);  // VTK_VOXEL, VTK_PIXEL
+  std::vector<std::int32_t> birth(n);
+  for (std::size_t c = 0; c < n; ++c) {
+    const std::size_t q = particle(c);
+    const std::array<double, 3> uq = displacement(q);
+    for (std::size_t a = 0; a < 3; ++a) u[3 * c + a] = uq[a];
+    if constexpr (Dimension == 3)
+      rotation[3 * c] = double(p.tx[q]), rotation[3 * c + 1] = double(p.ty[q]),
+                   rotation[3 * c + 2] = double(p.tz[q]);
+    else
+      rotation[c] = double(p.theta[q]);
+    von_mises[c] = double(p.von_mises[q]), hydrostatic[c] = double(p.sigma_m[q]);
+    role[c] = std::uint8_t(role_of<Dimension>(p.flags[q]));
+    birth[c] = p.birth_stage[q];
+  }
 
   AppendedArrays arrays;
   std::string xml = grid_head(l0, corners, n, arrays, corner_u);
   xml += "<CellData Vectors=\"displacement\" Scalars=\"von_mises\">\n";
   xml += arrays.add("displacement", 3, u);
-  xml += arrays.add("rotation", 1, rotation);
+  xml += arrays.add("rotation", int(rotations), rotation);
   xml += arrays.add("von_mises", 1, von_mises);
   xml += arrays.add("hydrostatic", 1, hydrostatic);
   xml += arrays.add("role", 1, role);
   xml += arrays.add("birth_stage", 1, birth);
   write_grid(file, xml, arrays, points, connectivity, offsets, types);
+}
+
+}  // namespace
+
+ParticleRole particle_role(std::uint8_t flags) { return role_of<2>(flags); }
+
+template <class Real, int Dimension>
+void write_vtu(const std::filesystem::path& file, const Body<Real, Dimension>& body) {
+  write_piece(file, body, nullptr);
+}
+
+template <class Real, int Dimension>
+void write_vtu_piece(const std::filesystem::path& file, const Body<Real, Dimension>& body,
+                     const std::vector<std::size_t>& cells) {
+  write_piece(file, body, &cells);
+}
+
+template <int Dimension>
+void write_pvtu(const std::filesystem::path& file, const std::vector<std::string>& pieces) {
+  // The arrays of every piece, as write_piece writes them.
+  const auto array = [](const char* type, const char* name, int components) {
+    return std::string("<PDataArray type=\"") + type + "\" Name=\"" + name + "\" NumberOfComponents=\"" +
+           std::to_string(components) + "\"/>\n";
+  };
+  OutputFile file_out(file);
+  std::ostream& out = file_out.stream();
+  out << "<?xml version=\"1.0\"?>\n<VTKFile type=\"PUnstructuredGrid\" version=\"1.0\" "
+         "byte_order=\"LittleEndian\" header_type=\"UInt64\">\n<PUnstructuredGrid GhostLevel=\"0\">\n"
+      << "<PPointData Vectors=\"displacement\">\n"
+      << array("Float64", "displacement", 3) << "</PPointData>\n"
+      << "<PCellData Vectors=\"displacement\" Scalars=\"von_mises\">\n"
+      << array("Float64", "displacement", 3) << array("Float64", "rotation", Dimension == 3 ? 3 : 1)
+      << array("Float64", "von_mises", 1) << array("Float64", "hydrostatic", 1) << array("UInt8", "role", 1)
+      << array("Int32", "birth_stage", 1) << "</PCellData>\n<PPoints>\n"
+      << array("Float64", "points", 3) << "</PPoints>\n";
+  for (const std::string& piece : pieces) out << "<Piece Source=\"" << piece << "\"/>\n";
+  out << "</PUnstructuredGrid>\n</VTKFile>\n";
+  file_out.commit();
 }
 
 void write_pvd(const std::filesystem::path& file,
@@ -208,78 +291,19 @@ void write_pvd(const std::filesystem::path& file,
   file_out.commit();
 }
 
-template <class Real>
-void write_vtu(const std::filesystem::path& file, const Body<Real, 3>& body) {
-  const auto& p = body.particles;
-  const std::size_t n = body.size();
-  const double l0 = body.spacing();
-  // Corners numbered in the order the cells first reach them, on a dense grid of the bounding box.
-  std::int32_t lo[3] = {0, 0, 0}, hi[3] = {-1, -1, -1};
-  const Column<std::int32_t>* cell[3] = {&p.i, &p.j, &p.k};
-  if (n > 0)
-    for (int a = 0; a < 3; ++a)
-      lo[a] = *std::min_element(cell[a]->begin(), cell[a]->end()),
-      hi[a] = *std::max_element(cell[a]->begin(), cell[a]->end());
-  const std::size_t wx = std::size_t(std::int64_t(hi[0]) - lo[0] + 2),
-                    wy = std::size_t(std::int64_t(hi[1]) - lo[1] + 2);
-  const std::size_t wz = std::size_t(std::int64_t(hi[2]) - lo[2] + 2);
-  std::vector<std::int64_t> corner_id(n > 0 ? wx * wy * wz : 0, -1);
-  std::vector<std::array<std::int32_t, 3>> corner_at;
-  std::vector<std::int64_t> connectivity(8 * n), offsets(n);
-  const auto corner = [&](std::int32_t i, std::int32_t j, std::int32_t k) {
-    std::int64_t& id =
-        corner_id[(std::size_t(k - lo[2]) * wy + std::size_t(j - lo[1])) * wx + std::size_t(i - lo[0])];
-    if (id < 0) id = std::int64_t(corner_at.size()), corner_at.push_back({i, j, k});
-    return id;
-  };
-  for (std::size_t q = 0; q < n; ++q) {
-    // VTK_VOXEL's order: x fastest, then y, then z.
-    for (int c = 0; c < 8; ++c)
-      connectivity[8 * q + std::size_t(c)] =
-          corner(p.i[q] + (c & 1), p.j[q] + ((c >> 1) & 1), p.k[q] + ((c >> 2) & 1));
-    offsets[q] = std::int64_t(8 * (q + 1));
-  }
-  const std::size_t corners = corner_at.size();
-  std::vector<double> points(3 * corners), corner_u(3 * corners, 0.0);
-  std::vector<int> cells_at(corners, 0);
-  for (std::size_t c = 0; c < corners; ++c)
-    for (int a = 0; a < 3; ++a) points[3 * c + std::size_t(a)] = corner_at[c][std::size_t(a)] * l0;
-  std::vector<double> u(3 * n), rotation(3 * n), von_mises(n), hydrostatic(n);
-  std::vector<std::uint8_t> role(n), types(n, 11);  // VTK_VOXEL
-  for (std::size_t q = 0; q < n; ++q) {
-    u[3 * q] = double(p.ux[q]), u[3 * q + 1] = double(p.uy[q]), u[3 * q + 2] = double(p.uz[q]);
-    rotation[3 * q] = double(p.tx[q]), rotation[3 * q + 1] = double(p.ty[q]),
-                 rotation[3 * q + 2] = double(p.tz[q]);
-    von_mises[q] = double(p.von_mises[q]), hydrostatic[q] = double(p.sigma_m[q]);
-    const std::uint8_t f = p.flags[q];
-    role[q] = std::uint8_t((f & ParticleFlags<3>::support)  ? ParticleRole::support
-                           : (f & ParticleFlags<3>::loaded) ? ParticleRole::load
-                           : (f & ParticleFlags<3>::frozen) ? ParticleRole::frozen
-                                                            : ParticleRole::design);
-    for (int k = 0; k < 8; ++k) {
-      const std::size_t c = std::size_t(connectivity[8 * q + std::size_t(k)]);
-      for (int a = 0; a < 3; ++a) corner_u[3 * c + std::size_t(a)] += u[3 * q + std::size_t(a)];
-      ++cells_at[c];
-    }
-  }
-  for (std::size_t c = 0; c < corners; ++c)
-    for (int a = 0; a < 3; ++a) corner_u[3 * c + std::size_t(a)] /= cells_at[c];
-  std::vector<std::int64_t>().swap(corner_id);
-
-  AppendedArrays arrays;
-  std::string xml = grid_head(l0, corners, n, arrays, corner_u);
-  xml += "<CellData Vectors=\"displacement\" Scalars=\"von_mises\">\n";
-  xml += arrays.add("displacement", 3, u);
-  xml += arrays.add("rotation", 3, rotation);
-  xml += arrays.add("von_mises", 1, von_mises);
-  xml += arrays.add("hydrostatic", 1, hydrostatic);
-  xml += arrays.add("role", 1, role);
-  write_grid(file, xml, arrays, points, connectivity, offsets, types);
-}
-
-template void write_vtu(const std::filesystem::path&, const Body<float, 3>&);
-template void write_vtu(const std::filesystem::path&, const Body<double, 3>&);
 template void write_vtu(const std::filesystem::path&, const Body<float, 2>&);
 template void write_vtu(const std::filesystem::path&, const Body<double, 2>&);
+template void write_vtu(const std::filesystem::path&, const Body<float, 3>&);
+template void write_vtu(const std::filesystem::path&, const Body<double, 3>&);
+template void write_vtu_piece(const std::filesystem::path&, const Body<float, 2>&,
+                              const std::vector<std::size_t>&);
+template void write_vtu_piece(const std::filesystem::path&, const Body<double, 2>&,
+                              const std::vector<std::size_t>&);
+template void write_vtu_piece(const std::filesystem::path&, const Body<float, 3>&,
+                              const std::vector<std::size_t>&);
+template void write_vtu_piece(const std::filesystem::path&, const Body<double, 3>&,
+                              const std::vector<std::size_t>&);
+template void write_pvtu<2>(const std::filesystem::path&, const std::vector<std::string>&);
+template void write_pvtu<3>(const std::filesystem::path&, const std::vector<std::string>&);
 
 }  // namespace mpstopo
