@@ -5,7 +5,8 @@
 # for 1e-8 or 1e-6 of the load, and the two solvers' different iterations then differ by 1e-7 at
 # most, measured), with the cells in the engine's order whatever the ranks; on lattices cut so
 # that a rank owns a sliver of two cells, a rank owns no particle, and supports and loads lie on
-# the boundary between ranks; summary.json's "backend" and "ranks"; a bad scene or a dynamic one
+# the boundary between ranks; the state as state.pvtu with one piece a rank, which VTK's reader
+# joins into the engine's grid; summary.json's "backend" and "ranks"; a bad scene or a dynamic one
 # refused on every rank with one message and exit status 2, and a failure of one rank ending all
 # of them with exit status 3.
 #
@@ -19,6 +20,13 @@ rm -rf "$work" && mkdir -p "$work"
 # works everywhere, and the messages here are small.
 export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_btl_vader_single_copy_mechanism=none
 compare="$(dirname "$0")/compare_runs.py"
+# The parallel .vtu opened by VTK's reader (Debian's python3-vtk9, tools/setup.sh).
+vtk_python=/usr/bin/python3
+if ! "$vtk_python" -c "import vtkmodules.vtkIOXML" 2> /dev/null; then
+  [ "${MPSTOPO_NO_SKIP:-0}" = 1 ] && fail "no vtk module for $vtk_python, and MPSTOPO_NO_SKIP=1"
+  echo "note: $vtk_python has no vtk module: the .pvtu files are not read back"
+  vtk_python=
+fi
 # Every run here takes seconds: one that has not ended in two minutes hangs, and fails.
 ranks() {  # N, then the mpstopo arguments
   local n=$1; shift
@@ -39,6 +47,11 @@ agree() {
       expect_status 0 "$name on $n ranks" ranks "$n" simulate "$scene" -o "$out" --quiet -- "$@"
     fi
     python3 "$compare" "$work/$name.engine" "$out" "$probe_limit" || fail "$name on $n ranks differs from the engine"
+    if [ "$n" != 1 ] && [ -n "$vtk_python" ]; then
+      "$vtk_python" "$(dirname "$0")/check_pvtu.py" "$work/$name.engine" "$out" "$n" > "$work/pvtu.txt" 2>&1 ||
+        fail "$name on $n ranks: state.pvtu: $(grep -v '^ok' "$work/pvtu.txt")"
+      [ ! -e "$out/state.vtu" ] || fail "$name on $n ranks: a state.vtu beside state.pvtu"
+    fi
     python3 - "$out/summary.json" "$n" <<'PY' || fail "$name on $n ranks: summary.json's backend or ranks"
 import json, sys
 s = json.load(open(sys.argv[1]))

@@ -3,6 +3,7 @@
 #include <petscsys.h>
 
 #include <cstdlib>
+#include <vector>
 
 #include "engine/distributed/petsc_check.h"
 #include "engine/distributed/petsc_static_solver.h"
@@ -35,18 +36,22 @@ class PetscBackend final : public StaticBackend {
   }
   std::string name() const override { return "petsc"; }
   int ranks() const override { return size_; }
+  int rank() const override { return rank_; }
   bool writes_files() const override { return rank_ == 0; }
   StaticResult solve(Body<float, 2>& b, const StaticSettings& s) override { return run(b, s); }
   StaticResult solve(Body<double, 2>& b, const StaticSettings& s) override { return run(b, s); }
   StaticResult solve(Body<float, 3>& b, const StaticSettings& s) override { return run(b, s); }
   StaticResult solve(Body<double, 3>& b, const StaticSettings& s) override { return run(b, s); }
+  const std::vector<std::size_t>& owned_cells() const override { return owned_; }
+  void barrier() override { MPI_Barrier(PETSC_COMM_WORLD); }
 
  private:
   template <class B>
   StaticResult run(B& body, const StaticSettings& settings) {
-    return solve_static_petsc(body, settings, PETSC_COMM_WORLD, 0);
+    return solve_static_petsc(body, settings, PETSC_COMM_WORLD, &owned_);
   }
   int rank_ = 0, size_ = 1;
+  std::vector<std::size_t> owned_;
 };
 
 }  // namespace

@@ -152,20 +152,19 @@ class RankStatics {
     return result;
   }
 
-  // The owned particles' state into the whole body of `root` (the others' bodies unchanged).
-  void gather(Body<Real, Dimension>& whole, int root) const {
-    int rank = 0;
-    MPI_Comm_rank(comm_, &rank);
-    std::vector<double> mine(whole.size() * unknowns, 0.0), all;
+  // The owned particles' state into the whole body of every rank, with its forces and stresses;
+  // `owned` (if given) receives the whole body's indices of the particles this rank owns.
+  void gather(Body<Real, Dimension>& whole, std::vector<std::size_t>* owned) const {
+    std::vector<double> mine(whole.size() * unknowns, 0.0), all(mine.size());
     const auto columns = state_columns(local_.particles);
+    if (owned) owned->clear();
     for (std::size_t p = 0; p < local_.size(); ++p)
-      if (owned_[p])
+      if (owned_[p]) {
+        if (owned) owned->push_back(std::size_t(source_[p]));
         for (int d = 0; d < unknowns; ++d)
           mine[std::size_t(source_[p]) * unknowns + std::size_t(d)] = double((*columns[std::size_t(d)])[p]);
-    if (rank == root) all.resize(mine.size());
-    MPI_Reduce(mine.data(), rank == root ? all.data() : nullptr, int(mine.size()), MPI_DOUBLE, MPI_SUM, root,
-               comm_);
-    if (rank != root) return;
+      }
+    MPI_Allreduce(mine.data(), all.data(), int(mine.size()), MPI_DOUBLE, MPI_SUM, comm_);
     const auto target = state_columns(whole.particles);
     for (std::size_t p = 0; p < whole.size(); ++p)
       for (int d = 0; d < unknowns; ++d)
@@ -594,7 +593,7 @@ class RankStatics {
 
 template <class Real, int Dimension>
 StaticResult solve_static_petsc(Body<Real, Dimension>& body, const StaticSettings& settings, MPI_Comm comm,
-                                int root) {
+                                std::vector<std::size_t>* owned) {
   validate(settings);
   const auto start = Clock::now();
   StaticResult result;
@@ -610,15 +609,19 @@ StaticResult solve_static_petsc(Body<Real, Dimension>& body, const StaticSetting
   {
     RankStatics<Real, Dimension> statics(body, settings, comm);
     result = statics.solve();
-    statics.gather(body, root);
+    statics.gather(body, owned);
   }
   result.wall_seconds = seconds_since(start);
   return result;
 }
 
-template StaticResult solve_static_petsc(Body<float, 2>&, const StaticSettings&, MPI_Comm, int);
-template StaticResult solve_static_petsc(Body<double, 2>&, const StaticSettings&, MPI_Comm, int);
-template StaticResult solve_static_petsc(Body<float, 3>&, const StaticSettings&, MPI_Comm, int);
-template StaticResult solve_static_petsc(Body<double, 3>&, const StaticSettings&, MPI_Comm, int);
+template StaticResult solve_static_petsc(Body<float, 2>&, const StaticSettings&, MPI_Comm,
+                                         std::vector<std::size_t>*);
+template StaticResult solve_static_petsc(Body<double, 2>&, const StaticSettings&, MPI_Comm,
+                                         std::vector<std::size_t>*);
+template StaticResult solve_static_petsc(Body<float, 3>&, const StaticSettings&, MPI_Comm,
+                                         std::vector<std::size_t>*);
+template StaticResult solve_static_petsc(Body<double, 3>&, const StaticSettings&, MPI_Comm,
+                                         std::vector<std::size_t>*);
 
 }  // namespace mpstopo::distributed

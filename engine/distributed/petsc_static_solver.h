@@ -12,6 +12,9 @@
 
 #include <mpi.h>
 
+#include <cstddef>
+#include <vector>
+
 #include "engine/model/body.h"
 #include "engine/solve/static_solver.h"
 
@@ -19,10 +22,10 @@ namespace mpstopo::distributed {
 
 // Collective over comm. `body` is the whole reference body on every rank, as every rank builds it
 // from the scene; the solve starts from its state. On return the state of the equilibrium is in
-// the body of rank `root`, with its forces and stresses evaluated; the other ranks' bodies are
-// left as they were. The result is the same on every rank.
+// the body of every rank, with its forces and stresses evaluated, and `owned` (if given) holds the
+// indices of the body's particles this rank owns, ascending. The result is the same on every rank.
 template <class Real, int Dimension>
 StaticResult solve_static_petsc(Body<Real, Dimension>& body, const StaticSettings& settings, MPI_Comm comm,
-                                int root = 0);
+                                std::vector<std::size_t>* owned = nullptr);
 
 }  // namespace mpstopo::distributed

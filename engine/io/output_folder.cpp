@@ -34,6 +34,8 @@ bool written_by_a_run(const std::string& name) {
   // A temporary file of a write that did not finish (engine/io/output_file.h).
   if (name.size() > 1 && name[0] == '.' && name.find(".writing-") != std::string::npos) return true;
   if (name == "design_smooth.stl") return true;
+  // A run across MPI ranks: the parallel file of the state and its pieces, one a rank.
+  if (name == "state.pvtu" || stage_file(name, "state_", ".vtu")) return true;
   // The sections of a 3D run's body (section_x.png, and the SVG and PDF of an optimisation's).
   for (const char* axis : {"x", "y", "z"})
     for (const char* ext : {".png", ".svg", ".pdf"})

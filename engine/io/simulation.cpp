@@ -110,15 +110,33 @@ class Simulation {
       solve_dynamics();
   }
 
-  // The state's stresses, then particles.csv, state.vtu and the pictures.
+  // The state's stresses, then particles.csv, state.vtu and the pictures. Across ranks, every
+  // rank writes its piece of the state (state_NNNN.vtu, its owned cells) and, once all are
+  // written, rank 0 the parallel state.pvtu that names them and the other files.
   void write() {
-    if (!writes_) return;
+    const bool pieces = backend_ && backend_->ranks() > 1;
+    if (!writes_ && !pieces) return;
     evaluate_von_mises(body_, scene_.solver.kinematics());
     const auto files_start = Clock::now();
+    if (pieces) {
+      write_vtu_piece(out_dir_ / piece_name(backend_->rank()), body_, backend_->owned_cells());
+      backend_->barrier();
+      if (!writes_) return;
+      std::vector<std::string> names;
+      for (int r = 0; r < backend_->ranks(); ++r) names.push_back(piece_name(r));
+      write_pvtu<Dimension>(out_dir_ / "state.pvtu", names);
+    } else {
+      write_vtu(out_dir_ / "state.vtu", body_);
+    }
     write_particles_csv(out_dir_ / "particles.csv", body_);
-    write_vtu(out_dir_ / "state.vtu", body_);
     write_state_pictures(out_dir_, body_, scene_);
     files_seconds_ = seconds_since(files_start);
+  }
+
+  static std::string piece_name(int rank) {
+    char name[32];
+    std::snprintf(name, sizeof name, "state_%04d.vtu", rank);
+    return name;
   }
 
   SimulationOutcome summarise() {

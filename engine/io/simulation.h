@@ -24,8 +24,10 @@ struct SimulationOutcome {
 // Progress lines go to `log` unless it is null. `interrupt`, when set (a signal handler's, say),
 // ends the solve: the state reached is written, "status": "interrupted".
 // A backend, when given, solves the statics (engine/io/static_backend.h): the folder, the files
-// and the progress lines are then the work of the process whose backend writes_files() alone;
-// summary.json records its name and ranks ("backend": "engine", "ranks": 1 without one). A
+// and the progress lines are then the work of the process whose backend writes_files() alone,
+// except that on more than one rank the state is state.pvtu with one piece a rank
+// (state_NNNN.vtu, each written by its rank); summary.json records the backend's name and ranks
+// ("backend": "engine", "ranks": 1 without one). A
 // dynamic analysis is the engine's own: with a backend it is refused (InputError).
 SimulationOutcome simulate(const Scene& scene, const std::filesystem::path& out_dir, std::ostream* log,
                            const std::atomic<bool>* interrupt = nullptr, StaticBackend* backend = nullptr);

@@ -2,10 +2,12 @@
 // engine/solve/static_solver.h), or another engine behind this interface: the PETSc path across
 // MPI ranks (engine/distributed/), which the io layer does not include. Every rank runs the same
 // simulation on the same reference body; the backend partitions it, solves, and leaves the
-// equilibrium in the body of the rank that writes the files.
+// equilibrium in every rank's body; each rank writes its piece of the .vtu, one rank the rest.
 #pragma once
 
+#include <cstddef>
 #include <string>
+#include <vector>
 
 #include "engine/model/body.h"
 #include "engine/solve/static_solver.h"
@@ -17,14 +19,20 @@ class StaticBackend {
   virtual ~StaticBackend() = default;
   virtual std::string name() const = 0;  // summary.json "backend"
   virtual int ranks() const = 0;         // summary.json "ranks"
+  virtual int rank() const = 0;          // this process's, 0 to ranks() - 1
   // This process writes the run's files and progress lines (rank 0 of a distributed run).
   virtual bool writes_files() const = 0;
   // A solve of solve_static's contract, collective over the ranks; the state it leaves is the
-  // equilibrium on the rank that writes files (and on the others what they own of it).
+  // equilibrium, on every rank.
   virtual StaticResult solve(Body<float, 2>& body, const StaticSettings& settings) = 0;
   virtual StaticResult solve(Body<double, 2>& body, const StaticSettings& settings) = 0;
   virtual StaticResult solve(Body<float, 3>& body, const StaticSettings& settings) = 0;
   virtual StaticResult solve(Body<double, 3>& body, const StaticSettings& settings) = 0;
+  // The body's particles this rank owns in the last solve (indices into its columns, ascending):
+  // its piece of the parallel .vtu.
+  virtual const std::vector<std::size_t>& owned_cells() const = 0;
+  // Returns once every rank has called it (collective): the pieces of a parallel file are written.
+  virtual void barrier() = 0;
 };
 
 }  // namespace mpstopo
