@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The PETSc backend against the engine on one machine (issue 30's numbers): a static solve, small
-# kinematics, to 1e-6 of the load, by the engine on all cores, by PETSc on one process (all cores)
-# and on N ranks (the cores shared among them). Prints, a line a run: the solve's seconds
+# kinematics, to 1e-6 of the load, by the engine on all cores, by PETSc on one process (all cores,
+# then one thread: the single rank of a strong-scaling ratio) and on N ranks (the cores shared
+# among them). Prints, a line a run: the solve's seconds
 # (summary.json "solve_seconds"), the whole run's, the Krylov iterations, and the peak resident
 # memory summed over the processes per particle.
 #
@@ -15,7 +16,7 @@ mpstopo=${MPSTOPO:-build/release/tools/mpstopo}
 ranks=${RANKS:-2}
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
-export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
+export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_btl_vader_single_copy_mechanism=none
 [ $# -gt 0 ] || set -- cube:100 scenes/plate_1m_particles.toml
 
 cube_scene() {  # N -> a scene file
@@ -77,6 +78,8 @@ for body in "$@"; do
     "$mpstopo" simulate "$scene" -o "$work/e" --quiet
   run "petsc, one process" "$work/p1" /usr/bin/time -f "%M" -o "$work/mem.0" \
     "$mpstopo" simulate "$scene" -o "$work/p1" --quiet --backend petsc -- -ksp_converged_reason
+  run "petsc, one process, one thread" "$work/p1t" /usr/bin/time -f "%M" -o "$work/mem.0" \
+    "$mpstopo" simulate "$scene" -o "$work/p1t" --quiet --backend petsc --threads 1
   run "petsc, $ranks ranks" "$work/p$ranks" mpirun --oversubscribe -np "$ranks" \
     sh -c "exec /usr/bin/time -f %M -o $work/mem.\$OMPI_COMM_WORLD_RANK $mpstopo simulate $scene -o $work/p$ranks --quiet"
 done

@@ -7,8 +7,8 @@
 //   mpstopo::simulate(scene, out_dir, &std::cerr, nullptr, backend.get());
 //
 // Every rank reads the same scene and builds the same reference body; the backend cuts the
-// lattice into boxes (a DMDA), solves on every rank's box and gathers the result to rank 0,
-// which alone writes the files (engine/io/static_backend.h).
+// lattice into boxes (a DMDA), solves on every rank's box and gathers the result to every rank;
+// each writes its piece of state.pvtu, rank 0 the other files (engine/io/static_backend.h).
 #pragma once
 
 #include <memory>

@@ -28,7 +28,7 @@ void DistributedMultilevel<Real, Dimension>::release() {
 template <class Real, int Dimension>
 void DistributedMultilevel<Real, Dimension>::mode_at(std::size_t p, int mode, double* out) const {
   const auto& c = centroid_[std::size_t(aggregate_[p])];
-  const auto x = rank_.body->reference(p);
+  const auto& x = position_[p];
   double arm[3] = {0, 0, 0};
   for (int axis = 0; axis < Dimension; ++axis) arm[axis] = x[std::size_t(axis)] - c[std::size_t(axis)];
   rigid_mode<Dimension>(mode, arm, rank_.body->spacing(), out);
@@ -96,7 +96,7 @@ void DistributedMultilevel<Real, Dimension>::aggregate(int block) {
     while (!stack.empty()) {
       const std::size_t q = stack.back();
       stack.pop_back();
-      const auto x = body.reference(q);
+      const auto& x = position_[q];
       for (int axis = 0; axis < Dimension; ++axis) sum[std::size_t(axis)] += x[std::size_t(axis)];
       ++members;
       const LatticeCell c = cell_of(body, q);
@@ -276,6 +276,17 @@ void DistributedMultilevel<Real, Dimension>::build(const Rank& rank, int block, 
   for (std::size_t p = 0; p < n; ++p)
     if ((*rank.owned)[p]) offset_[p] = rank.partition->owned_offset(cell_of(body, p));
   jacobi_ = std::move(jacobi);
+  // The positions now: the products of probe() move the body's state.
+  position_.assign(n, {0, 0, 0});
+  const auto& particles = body.particles;
+  for (std::size_t p = 0; p < n; ++p) {
+    const auto x = body.reference(p);
+    for (int axis = 0; axis < Dimension; ++axis) position_[p][std::size_t(axis)] = x[std::size_t(axis)];
+    if (rank.deformed) {
+      position_[p][0] += double(particles.ux[p]), position_[p][1] += double(particles.uy[p]);
+      if constexpr (Dimension == 3) position_[p][2] += double(particles.uz[p]);
+    }
+  }
   aggregate(block);
   probe(layout, multiply, to_local);
 

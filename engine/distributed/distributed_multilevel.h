@@ -46,6 +46,10 @@ class DistributedMultilevel {
     const double* scale;
     double identity;  // the coefficient of the identity equations (held unknowns, empty cells)
     MPI_Comm comm;
+    // The aggregates' rigid modes about the particles' positions in the body's state at build()
+    // (the tangent at a Newton iterate of a large deflection, whose rigid motions are those of the
+    // deformed body), or about the reference positions (the linear stiffness).
+    bool deformed = false;
   };
   // multiply(v, w): w = A v over all ranks; to_local(v, out): the global vector's values at the
   // rank's particles (halo included), out[p * unknowns + d]. Both collective.
@@ -77,6 +81,7 @@ class DistributedMultilevel {
   std::vector<float> jacobi_;            // inverted diagonal blocks of the rank body's particles
   std::vector<std::int32_t> aggregate_;  // per rank-body particle: the rank's aggregate, -1 if none
   std::vector<PetscInt> offset_;         // per rank-body particle: its owned box position, -1 in the halo
+  std::vector<std::array<double, 3>> position_;  // per rank-body particle: where its modes are taken
   std::vector<std::array<double, 3>> centroid_;  // per own aggregate
   std::vector<int> colour_;                      // per own aggregate
   int colours_ = 0;

@@ -65,7 +65,7 @@ class RankStatics {
     if (matrix_) MatDestroy(&matrix_);
     if (jacobian_) MatDestroy(&jacobian_);
     if (scatter_) VecScatterDestroy(&scatter_);
-    for (Vec* v : {&x_, &f_, &x_local_})
+    for (Vec* v : {&x_, &f_, &x_local_, &base_, &trial_, &minus_})
       if (*v) VecDestroy(v);
   }
   RankStatics(const RankStatics&) = delete;
@@ -283,6 +283,27 @@ class RankStatics {
     lambda_ = load;
   }
 
+  // w = J(x_k) v, the tangent's product about the Newton iterate x_k (base_) by central
+  // differences of the residual, as the engine's matrix-free Newton takes them
+  // (engine/solve/newton_step.cpp): h moves the largest unknown of v by 1e-6 l0 (a rotation, scaled
+  // by l0, by 1e-6 rad), truncation error ~1e-12 and rounding ~1e-10 of the product. PETSc's
+  // forward differences (MFFD) err by ~1e-6 of a product, which GMRES's long recurrences under
+  // this preconditioner amplified into hundreds of iterations a Newton step.
+  void tangent_product(Vec v, Vec w) {
+    PetscReal largest = 0;
+    MPSTOPO_PETSC(VecNorm(v, NORM_INFINITY, &largest));
+    if (!(largest > 0)) {
+      MPSTOPO_PETSC(VecSet(w, 0));
+      return;
+    }
+    const double h = 1e-6 * local_.spacing() / largest;
+    MPSTOPO_PETSC(VecWAXPY(trial_, h, v, base_));
+    evaluate_residual(trial_, w, false);
+    MPSTOPO_PETSC(VecWAXPY(trial_, -h, v, base_));
+    evaluate_residual(trial_, minus_, false);
+    MPSTOPO_PETSC(VecAXPBY(w, -1 / (2 * h), 1 / (2 * h), minus_));
+  }
+
   // z = M^-1 r.
   void precondition(Vec r, Vec z) { multilevel_->apply(r, z); }
 
@@ -292,7 +313,8 @@ class RankStatics {
                         const typename DistributedMultilevel<Real, Dimension>::Multiply& product) {
     const auto start = Clock::now();
     const typename DistributedMultilevel<Real, Dimension>::Rank rank{
-        &local_, &dofs_, &owned_, partition_.get(), scale_, identity_, comm_};
+        &local_, &dofs_,    &owned_, partition_.get(),
+        scale_,  identity_, comm_,   settings_.kinematics == Kinematics::finite};
     const MultilevelShape shape = multilevel_shape<Dimension>(solver_policy_for<Dimension>(settings_),
                                                               local_.size(), local_.stencil().reach());
     multilevel_->build(rank, shape.block, std::move(jacobi), symmetric, x_, product,
@@ -441,9 +463,12 @@ class RankStatics {
     MPSTOPO_PETSC(SNESSetType(snes_, finite ? SNESNEWTONLS : SNESKSPONLY));
     MPSTOPO_PETSC(SNESSetFunction(snes_, f_, &RankStatics::petsc_function, this));
     if (finite && !assembled_) {
-      // Jacobian-vector products by differences of the residual (PETSc's MFFD), preconditioned by
-      // the multilevel preconditioner of the linear stiffness, as the engine's matrix-free Newton.
-      MPSTOPO_PETSC(MatCreateSNESMF(snes_, &jacobian_));
+      // The tangent's products by central differences of the residual about each Newton iterate
+      // (tangent_product), preconditioned by the multilevel preconditioner of the tangent there.
+      for (Vec* v : {&base_, &trial_, &minus_}) MPSTOPO_PETSC(VecDuplicate(x_, v));
+      MPSTOPO_PETSC(MatCreateShell(comm_, rows, rows, PETSC_DETERMINE, PETSC_DETERMINE, this, &jacobian_));
+      MPSTOPO_PETSC(
+          MatShellSetOperation(jacobian_, MATOP_MULT, (void (*)(void))(&RankStatics::petsc_tangent_product)));
       MPSTOPO_PETSC(SNESSetJacobian(snes_, jacobian_, matrix_, &RankStatics::petsc_jacobian, this));
     } else {
       MPSTOPO_PETSC(SNESSetJacobian(snes_, matrix_, matrix_, &RankStatics::petsc_jacobian, this));
@@ -535,6 +560,13 @@ class RankStatics {
       static_cast<RankStatics*>(self)->multiply(x, y);
     });
   }
+  static PetscErrorCode petsc_tangent_product(Mat m, Vec v, Vec w) {
+    return guarded([&] {
+      void* self;
+      MPSTOPO_PETSC(MatShellGetContext(m, &self));
+      static_cast<RankStatics*>(self)->tangent_product(v, w);
+    });
+  }
   static PetscErrorCode petsc_precondition(PC pc, Vec r, Vec z) {
     return guarded([&] {
       void* self;
@@ -551,8 +583,7 @@ class RankStatics {
       if (j != p && !s.stopped_) {
         // The differences' base point moves to x, and the preconditioner to the tangent there
         // (its diagonal blocks exact, its coarse matrix probed with the differences' products).
-        MPSTOPO_PETSC(MatAssemblyBegin(j, MAT_FINAL_ASSEMBLY));
-        MPSTOPO_PETSC(MatAssemblyEnd(j, MAT_FINAL_ASSEMBLY));
+        MPSTOPO_PETSC(VecCopy(x, s.base_));
         s.scatter_state(x);
         s.build_multilevel(inverted_diagonal_blocks(s.local_, Kinematics::finite, s.dofs_), false,
                            [j](Vec v, Vec w) { MPSTOPO_PETSC(MatMult(j, v, w)); });
@@ -582,6 +613,7 @@ class RankStatics {
   double f_ext_ = 0, lambda_ = 1, identity_ = 0, free_norm2_ = 0, assembly_seconds_ = 0;
   bool preallocated_ = false, first_jacobian_ = true;
   Vec x_ = nullptr, f_ = nullptr, x_local_ = nullptr;
+  Vec base_ = nullptr, trial_ = nullptr, minus_ = nullptr;  // the tangent's differences: x_k, x_k +- h v
   VecScatter scatter_ = nullptr;
   Mat matrix_ = nullptr, jacobian_ = nullptr;
   SNES snes_ = nullptr;
