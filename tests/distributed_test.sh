@@ -64,6 +64,7 @@ agree cantilever_finite "$source/scenes/cantilever.toml" "1 2 3"
 agree cantilever_3d "$source/scenes/3d/cantilever.toml" "1 2 3"
 probe_limit=- agree torsion_bar "$source/scenes/3d/torsion_bar.toml" "2 3"
 agree elastica_3 "$source/scenes/validation/elastica_3_n8.toml" "2"
+agree finite_cantilever_3d "$source/tests/data/distributed/finite_cantilever_3d.toml" "2 3"
 agree linear_cantilever "$source/scenes/validation/linear_cantilever_n8.toml" "2"
 agree sliver "$source/tests/data/distributed/sliver_column.toml" "3" -da_processors_x 3 -da_processors_y 1
 agree empty_quarter "$source/tests/data/distributed/empty_quarter.toml" "4" -da_processors_x 2 -da_processors_y 2
