@@ -629,15 +629,22 @@ StaticResult solve_static_petsc(Body<Real, Dimension>& body, const StaticSetting
   validate(settings);
   const auto start = Clock::now();
   StaticResult result;
-  if (settings.method != StaticMethod::newton) {
-    result.failure = "the PETSc backend solves by Newton's method ([solver] method = \"newton\")";
-    return result;
-  }
-  // A piece no support holds has no unique equilibrium (every rank sees the whole body).
-  if (std::string why = unsupported_piece(body); !why.empty()) {
+  // Refused before any partition: the body is left as it was, and rank 0 owns it whole.
+  const auto refuse = [&](std::string why) {
     result.failure = std::move(why);
+    if (owned) {
+      int rank = 0;
+      MPI_Comm_rank(comm, &rank);
+      owned->clear();
+      if (rank == 0)
+        for (std::size_t p = 0; p < body.size(); ++p) owned->push_back(p);
+    }
     return result;
-  }
+  };
+  if (settings.method != StaticMethod::newton)
+    return refuse("the PETSc backend solves by Newton's method ([solver] method = \"newton\")");
+  // A piece no support holds has no unique equilibrium (every rank sees the whole body).
+  if (std::string why = unsupported_piece(body); !why.empty()) return refuse(std::move(why));
   {
     RankStatics<Real, Dimension> statics(body, settings, comm);
     result = statics.solve();
