@@ -84,6 +84,13 @@ expect_status 2 "a bad scene on 2 ranks" ranks 2 simulate "$work/bad.toml" -o "$
 # A dynamic analysis is the engine's alone.
 expect_status 2 "a dynamic scene on 2 ranks" ranks 2 simulate "$source/scenes/cantilever_dynamic.toml" -o "$work/dyn"
 expect_in "$work/err.txt" "static analyses only" "the dynamic scene's message"
+# Finite kinematics in single precision is refused, with a reason: the tangent's differences of
+# float forces keep too few digits.
+sed 's/^kinematics = "finite"$/kinematics = "finite"\nprecision = "float"/' \
+  "$source/tests/data/distributed/finite_cantilever_3d.toml" > "$work/float_finite.toml"
+expect_status 1 "finite kinematics in float on 2 ranks" ranks 2 simulate "$work/float_finite.toml" \
+  -o "$work/float_finite"
+expect_in "$work/float_finite/summary.json" "double precision only" "the float finite scene's failure"
 # A failure on one rank alone (rank 0 cannot create the folder) ends every rank: exit status 3,
 # the message from that rank, no hang.
 touch "$work/a_file"

@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <memory>
+#include <type_traits>
 #include <vector>
 
 #include "engine/distributed/distributed_multilevel.h"
@@ -643,6 +644,12 @@ StaticResult solve_static_petsc(Body<Real, Dimension>& body, const StaticSetting
   };
   if (settings.method != StaticMethod::newton)
     return refuse("the PETSc backend solves by Newton's method ([solver] method = \"newton\")");
+  // The tangent's products are differences of the forces: in single precision they keep too few
+  // digits (a 3D cantilever at PL^2/EI = 3 ran 325 Newton iterations and did not converge).
+  if (std::is_same_v<Real, float> && settings.kinematics == Kinematics::finite)
+    return refuse(
+        "the PETSc backend solves finite kinematics in double precision only ([solver] precision = "
+        "\"double\"): the tangent's differences of single-precision forces lose their digits");
   // A piece no support holds has no unique equilibrium (every rank sees the whole body).
   if (std::string why = unsupported_piece(body); !why.empty()) return refuse(std::move(why));
   {
