@@ -8,6 +8,7 @@
 #include "engine/distributed/petsc_check.h"
 #include "engine/distributed/rigid_mode.h"
 #include "engine/model/lattice_body.h"
+#include "engine/solve/lattice_aggregates.h"
 
 namespace mpstopo::distributed {
 
@@ -72,63 +73,44 @@ void DistributedMultilevel<Real, Dimension>::aggregate(int block) {
     }
   };
 
-  // Face-connected parts of each block, by a search from each particle not yet reached.
-  aggregate_.assign(n, -1);
-  std::vector<int> part;  // per own aggregate: its part index within its block
-  std::vector<std::array<int, 3>> block_position;
-  std::map<std::array<int, 3>, int> parts_of_block;
-  std::vector<std::size_t> stack;
-  for (std::size_t p = 0; p < n; ++p) {
-    if (!(*rank_.owned)[p] || aggregate_[p] >= 0) continue;
-    bool free = false;
-    for (int d = 0; d < unknowns; ++d) free = free || !body.particles.is_fixed(p, d);
-    if (!free) continue;
-    int b[3];
-    block_of(cell_of(body, p), b);
-    const std::array<int, 3> key{b[0], b[1], b[2]};
-    const std::int32_t a = std::int32_t(centroid_.size());
-    part.push_back(parts_of_block[key]++);
-    block_position.push_back(key);
-    std::array<double, 3> sum{0, 0, 0};
-    int members = 0;
-    aggregate_[p] = a;
-    stack.assign(1, p);
-    while (!stack.empty()) {
-      const std::size_t q = stack.back();
-      stack.pop_back();
-      const auto& x = position_[q];
-      for (int axis = 0; axis < Dimension; ++axis) sum[std::size_t(axis)] += x[std::size_t(axis)];
-      ++members;
-      const LatticeCell c = cell_of(body, q);
-      for (int axis = 0; axis < Dimension; ++axis)
-        for (const int step : {-1, 1}) {
-          LatticeCell next = c;
-          (axis == 0 ? next.i : axis == 1 ? next.j : next.k) += step;
-          const std::int32_t r = find_cell(body, next);
-          if (r < 0 || !(*rank_.owned)[std::size_t(r)] || aggregate_[std::size_t(r)] >= 0) continue;
-          int rb[3];
-          block_of(next, rb);
-          if (std::array<int, 3>{rb[0], rb[1], rb[2]} != key) continue;
-          bool r_free = false;
-          for (int d = 0; d < unknowns; ++d) r_free = r_free || !body.particles.is_fixed(std::size_t(r), d);
-          if (!r_free) continue;
-          aggregate_[std::size_t(r)] = a;
-          stack.push_back(std::size_t(r));
-        }
-    }
-    for (double& s : sum) s /= members;
-    centroid_.push_back(sum);
-  }
-  int most_parts = 1, mine = 1;
-  for (const auto& [key, count] : parts_of_block) mine = std::max(mine, count);
+  // The face-connected parts of each block, of the rank's own particles with a free unknown, at
+  // their centroids (engine/solve/lattice_aggregates.h; its blocks are given as the points'
+  // lattice positions, factor 1, for they start at the rank's box).
+  const auto free = [&](std::size_t q) {
+    for (int d = 0; d < unknowns; ++d)
+      if (!body.particles.is_fixed(q, d)) return true;
+    return false;
+  };
+  LatticeAggregates grouped = group_into_aggregates(
+      n, 1,
+      [&](std::size_t q) {
+        int b[3];
+        block_of(cell_of(body, q), b);
+        const auto& x = position_[q];
+        return LatticePoint{b[0], b[1], x[0], x[1], 1.0, (*rank_.owned)[q] && free(q), b[2], x[2]};
+      },
+      [&](std::size_t q, auto&& joined) {
+        const LatticeCell c = cell_of(body, q);
+        for (int axis = 0; axis < Dimension; ++axis)
+          for (const int step : {-1, 1}) {
+            LatticeCell next = c;
+            (axis == 0 ? next.i : axis == 1 ? next.j : next.k) += step;
+            if (const std::int32_t r = find_cell(body, next); r >= 0) joined(std::size_t(r));
+          }
+      },
+      Dimension);
+  aggregate_ = std::move(grouped.aggregate_of);
+  const AggregateNodes& nodes = grouped.nodes;
+  for (std::size_t a = 0; a < nodes.size(); ++a) centroid_.push_back({nodes.x[a], nodes.y[a], nodes.z[a]});
+  int most_parts = 1, mine = std::max(1, nodes.parts());
   MPI_Allreduce(&mine, &most_parts, 1, MPI_INT, MPI_MAX, rank_.comm);
   colour_.resize(centroid_.size());
   for (std::size_t a = 0; a < centroid_.size(); ++a) {
-    const auto& b = block_position[a];
+    const int b[3] = {nodes.i[a], nodes.j[a], nodes.k[a]};
     int c = 0;
     for (int axis = Dimension - 1; axis >= 0; --axis)
-      c = c * modulus[axis] + (first_block[axis] + b[std::size_t(axis)]) % modulus[axis];
-    colour_[a] = c * most_parts + part[a];
+      c = c * modulus[axis] + (first_block[axis] + b[axis]) % modulus[axis];
+    colour_[a] = c * most_parts + nodes.part[a];
   }
   colours_ = modulus[0] * modulus[1] * modulus[2] * most_parts;
   PetscInt count = PetscInt(centroid_.size()), before = 0;
