@@ -85,9 +85,13 @@ class Simulation {
     summary_ = summary_head(scene_, "running", warnings_);
     summary_["backend"] = backend_ ? backend_->name() : "engine";
     summary_["ranks"] = backend_ ? backend_->ranks() : 1;
-    if (!writes_) return;
-    prepare_output_folder(out_dir_, false);
-    write_json(out_dir_ / "summary.json", summary_);
+    if (writes_) {
+      prepare_output_folder(out_dir_, false);
+      write_json(out_dir_ / "summary.json", summary_);
+    }
+    // Every rank writes its piece of the state into the folder: none goes on before it exists
+    // (a solve refused at once has no collective that would hold them back).
+    if (backend_) backend_->barrier();
   }
 
   void announce() {
