@@ -182,14 +182,17 @@ class Simulation {
     const StaticResult r = backend_ ? backend_->solve(body_, settings) : solve_static(body_, settings);
     outcome_.interrupted = r.interrupted;
     outcome_.valid = r.converged;
-    // After the solve, so that the power iteration's work columns reuse the solve's freed memory
-    // instead of adding to its peak (the body is only read: the order changes no result).
-    const double limit = stable_time_step(body_);
     nlohmann::json& j = summary_;
+    // After the solve, so that the power iteration's work columns reuse the solve's freed memory
+    // instead of adding to its peak (the body is only read: the order changes no result). Only
+    // where the summary is written: every rank of a distributed run holds the same whole body.
+    if (writes_) {
+      const double limit = stable_time_step(body_);
+      j["stability_limit"] = limit;
+      j["time_step"] = settings.time_step_factor * limit;
+    }
     j["analysis"] = "static";
     j["method"] = word_of(settings.method);
-    j["stability_limit"] = limit;
-    j["time_step"] = settings.time_step_factor * limit;
     j["steps"] = r.iterations;
     j["iterations"] = r.iterations;
     j["load_steps"] = r.load_steps;

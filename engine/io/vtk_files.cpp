@@ -146,12 +146,7 @@ void write_piece(const std::filesystem::path& file, const Body<Real, Dimension>&
   // Corners numbered in the order the cells first reach them, found on a dense grid of the
   // cells' bounding box (a hash table of 4 n lookups took a second at 10^6 cells).
   LatticeCell lo{0, 0, 0}, hi{-1, -1, -1};
-  if (n > 0) lo = hi = L::cell(p, particle(0));
-  for (std::size_t c = 1; c < n; ++c) {
-    const LatticeCell at = L::cell(p, particle(c));
-    lo = {std::min(lo.i, at.i), std::min(lo.j, at.j), std::min(lo.k, at.k)};
-    hi = {std::max(hi.i, at.i), std::max(hi.j, at.j), std::max(hi.k, at.k)};
-  }
+  if (n > 0) cell_bounds(body, n, particle, lo, hi);
   const std::size_t wx = std::size_t(std::int64_t(hi.i) - lo.i + 2),
                     wy = std::size_t(std::int64_t(hi.j) - lo.j + 2),
                     wz = Dimension == 3 ? std::size_t(std::int64_t(hi.k) - lo.k + 2) : 1;

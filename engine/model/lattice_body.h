@@ -57,15 +57,22 @@ template <class B>
 LatticeCell cell_of(const B& body, std::size_t q) {
   return Lattice<B>::cell(body.particles, q);
 }
-// The bounding box of a non-empty body's cells, lo and hi inclusive (k = 0 on the square lattice).
+// The bounding box of the cells of the particles particle(0 .. count - 1) of a body, count > 0, lo
+// and hi inclusive (k = 0 on the square lattice).
+template <class B, class Particle>
+void cell_bounds(const B& body, std::size_t count, Particle&& particle, LatticeCell& lo, LatticeCell& hi) {
+  lo = hi = cell_of(body, particle(0));
+  for (std::size_t c = 1; c < count; ++c) {
+    const LatticeCell at = cell_of(body, particle(c));
+    lo = {std::min(lo.i, at.i), std::min(lo.j, at.j), std::min(lo.k, at.k)};
+    hi = {std::max(hi.i, at.i), std::max(hi.j, at.j), std::max(hi.k, at.k)};
+  }
+}
+// The bounding box of a non-empty body's cells.
 template <class B>
 void cell_bounds(const B& body, LatticeCell& lo, LatticeCell& hi) {
-  lo = hi = cell_of(body, 0);
-  for (std::size_t q = 1; q < body.size(); ++q) {
-    const LatticeCell c = cell_of(body, q);
-    lo = {std::min(lo.i, c.i), std::min(lo.j, c.j), std::min(lo.k, c.k)};
-    hi = {std::max(hi.i, c.i), std::max(hi.j, c.j), std::max(hi.k, c.k)};
-  }
+  cell_bounds(
+      body, body.size(), [](std::size_t q) { return q; }, lo, hi);
 }
 template <class B>
 std::int32_t find_cell(const B& body, const LatticeCell& c) {
