@@ -66,24 +66,6 @@ void LatticePartition::columns_of(const LatticeCell& c, PetscInt column[3]) cons
   }
 }
 
-int LatticePartition::rank_of(const LatticeCell& c) const {
-  PetscInt column[3];
-  columns_of(c, column);
-  const PetscInt m = PetscInt(cuts_[0].size()) - 1, n = PetscInt(cuts_[1].size()) - 1;
-  return int((column[2] * n + column[1]) * m + column[0]);
-}
-
-void LatticePartition::box_of(int rank, LatticeCell& min, LatticeCell& max) const {
-  const int m = int(cuts_[0].size()) - 1, n = int(cuts_[1].size()) - 1;
-  const int column[3] = {rank % m, (rank / m) % n, rank / (m * n)};
-  int lo[3], hi[3];
-  for (int axis = 0; axis < 3; ++axis) {
-    lo[axis] = cuts_[std::size_t(axis)][std::size_t(column[axis])];
-    hi[axis] = cuts_[std::size_t(axis)][std::size_t(column[axis]) + 1];
-  }
-  min = {lo[0], lo[1], lo[2]}, max = {hi[0], hi[1], hi[2]};
-}
-
 PetscInt LatticePartition::node(const LatticeCell& c) const {
   PetscInt column[3];
   columns_of(c, column);

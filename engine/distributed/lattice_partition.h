@@ -45,14 +45,9 @@ class LatticePartition {
   }
   // The cell of an owned box position.
   LatticeCell owned_cell(PetscInt offset) const;
-  // The rank whose box holds a cell inside the bounding box, and the number of ranks.
-  int rank_of(const LatticeCell& c) const;
-  int ranks() const { return int(rank_first_node_.size()) - 1; }
   // The first cell of each process column along an axis (columns + 1 entries, the last one past
   // the bounding box).
   const std::vector<int>& cuts(int axis) const { return cuts_[std::size_t(axis)]; }
-  // Rank r's box, [min, max) in lattice cells.
-  void box_of(int rank, LatticeCell& min, LatticeCell& max) const;
 
  private:
   DM dm_ = nullptr;
