@@ -8,6 +8,7 @@
 #include <random>
 #include <string>
 
+#include "engine/model/cell_neighbours.h"
 #include "engine/model/conditions.h"
 #include "engine/model/probe.h"
 #include "engine/model/support_check.h"
@@ -119,6 +120,48 @@ TEST_CASE_TEMPLATE("supports' check: a pin, a clamped face, a second piece held 
   const StaticResult r = solve_static(two, s);
   CHECK(!r.converged);
   CHECK(r.failure == why);
+}
+
+TEST_CASE_TEMPLATE("cell neighbours: the bond table's pairs read from the cells, and the check without bonds",
+                   L, Square, Cubic) {
+  constexpr int D = L::dimension;
+  // A block with a random third of its cells removed (holes, loose particles, several pieces), at
+  // an influence radius whose stencil reaches two cells along the axes (2.1 l0).
+  std::mt19937 rng(30);
+  Body<double, D> body(test::steel_like(), l0, 2.1, SurfaceCorrection::directional);
+  add_block(body, 0, 7, 5, 4);
+  std::vector<bool> keep(body.size());
+  for (std::size_t p = 0; p < body.size(); ++p) keep[p] = rng() % 3 != 0;
+  body.particles.compact(keep);
+  body.rebuild_bonds();
+  const CellNeighbours<Body<double, D>> neighbours(body);
+  for (std::size_t p = 0; p < body.size(); ++p) {
+    std::vector<std::size_t> from_cells, from_bonds;
+    neighbours.for_each(p, [&](std::size_t q) { from_cells.push_back(q); });
+    for (int k = 0; k < body.bonds.slots; ++k)
+      if (body.bonds.has(k, p)) from_bonds.push_back(std::size_t(body.bonds.at(k, p)));
+    REQUIRE_MESSAGE(from_cells == from_bonds, "particle " << p);
+  }
+  CHECK(neighbours.bond_count() == body.bonds.count());
+  CHECK(body.bonds.count() > body.size());  // most particles kept bonds: the comparison had pairs
+
+  // The supports' check reads the pairs from the cells: a body with no bond table gets the same
+  // verdict, and names the same piece. Unheld, and with the first face clamped; then with a
+  // second block beyond the reach of any bond, held by nothing.
+  Body<double, D> no_bonds(test::steel_like(), l0, 2.1, SurfaceCorrection::directional);
+  no_bonds.particles = body.particles;
+  CHECK(!unsupported_piece(body).empty());
+  CHECK(unsupported_piece(no_bonds) == unsupported_piece(body));
+  fix(body, first_face<D>());
+  fix(no_bonds, first_face<D>());
+  CHECK(unsupported_piece(no_bonds) == unsupported_piece(body));
+  add_block(body, 12, 2, 3, 3);
+  body.rebuild_bonds();
+  fix(body, first_face<D>());
+  no_bonds.particles = body.particles;
+  const std::string why = unsupported_piece(body);
+  CHECK(why.find("cell (12, 0") != std::string::npos);
+  CHECK(unsupported_piece(no_bonds) == why);
 }
 
 TEST_CASE_TEMPLATE("conditions on either lattice: fix by mask, a force shared, cleared but frozen kept", L,

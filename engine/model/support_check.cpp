@@ -4,6 +4,8 @@
 #include <array>
 #include <vector>
 
+#include "engine/model/cell_neighbours.h"
+
 namespace mpstopo {
 
 template <class Real, int Dimension>
@@ -12,6 +14,8 @@ std::string unsupported_piece(const Body<Real, Dimension>& body) {
   using Gram = Eigen::Matrix<double, dofs, dofs>;
   using Row = Eigen::Matrix<double, dofs, 1>;
   const std::size_t n = body.size();
+  // The bonds' pairs from the cells: the body's bond table need not be built.
+  const CellNeighbours<Body<Real, Dimension>> neighbours(body);
   std::vector<int> piece(n, -1);
   std::vector<std::size_t> stack;
   int pieces = 0;
@@ -25,11 +29,9 @@ std::string unsupported_piece(const Body<Real, Dimension>& body) {
       const std::size_t p = stack.back();
       stack.pop_back();
       members.push_back(p);
-      for (int k = 0; k < body.bonds.slots; ++k) {
-        if (!body.bonds.has(k, p)) continue;
-        const std::size_t q = std::size_t(body.bonds.at(k, p));
+      neighbours.for_each(p, [&](std::size_t q) {
         if (piece[q] < 0) piece[q] = pieces, stack.push_back(q);
-      }
+      });
     }
     std::array<double, 3> centre{0, 0, 0};
     for (std::size_t p : members) {
