@@ -42,16 +42,17 @@ class PetscBackend final : public StaticBackend {
   StaticResult solve(Body<double, 2>& b, const StaticSettings& s) override { return run(b, s); }
   StaticResult solve(Body<float, 3>& b, const StaticSettings& s) override { return run(b, s); }
   StaticResult solve(Body<double, 3>& b, const StaticSettings& s) override { return run(b, s); }
-  const std::vector<std::size_t>& owned_cells() const override { return owned_; }
+  const std::vector<std::size_t>& owned_cells() const override { return outcome_.owned; }
+  std::optional<double> stability_limit() const override { return outcome_.stability_limit; }
   void barrier() override { MPI_Barrier(PETSC_COMM_WORLD); }
 
  private:
   template <class B>
   StaticResult run(B& body, const StaticSettings& settings) {
-    return solve_static_petsc(body, settings, PETSC_COMM_WORLD, &owned_);
+    return solve_static_petsc(body, settings, PETSC_COMM_WORLD, &outcome_);
   }
   int rank_ = 0, size_ = 1;
-  std::vector<std::size_t> owned_;
+  RankOutcome outcome_;
 };
 
 }  // namespace

@@ -6,9 +6,10 @@
 //   auto backend = mpstopo::distributed::petsc_backend();
 //   mpstopo::simulate(scene, out_dir, &std::cerr, nullptr, backend.get());
 //
-// Every rank reads the same scene and builds the same reference body; the backend cuts the
-// lattice into boxes (a DMDA), solves on every rank's box and gathers the result to every rank;
-// each writes its piece of state.pvtu, rank 0 the other files (engine/io/static_backend.h).
+// Every rank reads the same scene and builds the same reference body's cells and conditions,
+// without bonds; the backend cuts the lattice into boxes (a DMDA), builds every rank's bonds and
+// solves on its box, and gathers the result to rank 0; each rank writes its piece of state.pvtu,
+// rank 0 the other files (engine/io/static_backend.h).
 #pragma once
 
 #include <memory>

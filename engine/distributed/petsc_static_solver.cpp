@@ -153,26 +153,125 @@ class RankStatics {
     return result;
   }
 
-  // The owned particles' state into the whole body of every rank, with its forces and stresses;
-  // `owned` (if given) receives the whole body's indices of the particles this rank owns.
-  void gather(Body<Real, Dimension>& whole, std::vector<std::size_t>* owned) const {
-    std::vector<double> mine(whole.size() * unknowns, 0.0), all(mine.size());
-    const auto columns = state_columns(local_.particles);
-    if (owned) owned->clear();
-    for (std::size_t p = 0; p < local_.size(); ++p)
-      if (owned_[p]) {
-        if (owned) owned->push_back(std::size_t(source_[p]));
-        for (int d = 0; d < unknowns; ++d)
-          mine[std::size_t(source_[p]) * unknowns + std::size_t(d)] = double((*columns[std::size_t(d)])[p]);
+  // The equilibrium into the whole body: on every rank the state of its box and halo (the cells
+  // next to an owned one, which its piece of the .vtu averages at the corners), with the forces
+  // and stresses of its owned particles; on rank 0 those of every rank's owned particles, sent
+  // rank by rank (a buffer of one rank's, not of the whole body). `owned` receives the whole
+  // body's indices of this rank's particles.
+  void deliver(Body<Real, Dimension>& whole, std::vector<std::size_t>& owned) {
+    evaluate_von_mises(local_, settings_.kinematics, BondVonMises::invariant, settings_.kernel);
+    const auto state = state_columns(local_.particles), force = force_columns(local_.particles);
+    const auto whole_state = state_columns(whole.particles), whole_force = force_columns(whole.particles);
+    constexpr std::size_t values = 2 * unknowns + 2;  // state, forces, sigma_m, von Mises
+    std::vector<std::int32_t> sources;
+    std::vector<double> packed;
+    owned.clear();
+    for (std::size_t p = 0; p < local_.size(); ++p) {
+      const std::size_t q = std::size_t(source_[p]);
+      for (int d = 0; d < unknowns; ++d) (*whole_state[std::size_t(d)])[q] = (*state[std::size_t(d)])[p];
+      if (!owned_[p]) continue;
+      owned.push_back(q);
+      for (int d = 0; d < unknowns; ++d) (*whole_force[std::size_t(d)])[q] = (*force[std::size_t(d)])[p];
+      whole.particles.sigma_m[q] = local_.particles.sigma_m[p];
+      whole.particles.von_mises[q] = local_.particles.von_mises[p];
+      sources.push_back(std::int32_t(q));
+      for (int d = 0; d < unknowns; ++d) packed.push_back(double((*state[std::size_t(d)])[p]));
+      for (int d = 0; d < unknowns; ++d) packed.push_back(double((*force[std::size_t(d)])[p]));
+      packed.push_back(double(local_.particles.sigma_m[p]));
+      packed.push_back(double(local_.particles.von_mises[p]));
+    }
+    int rank = 0, size = 1;
+    MPI_Comm_rank(comm_, &rank);
+    MPI_Comm_size(comm_, &size);
+    if (rank != 0) {
+      MPI_Send(sources.data(), int(sources.size()), MPI_INT32_T, 0, 0, comm_);
+      MPI_Send(packed.data(), int(packed.size()), MPI_DOUBLE, 0, 1, comm_);
+    } else {
+      for (int from = 1; from < size; ++from) {
+        MPI_Status status;
+        int count = 0;
+        MPI_Probe(from, 0, comm_, &status);
+        MPI_Get_count(&status, MPI_INT32_T, &count);
+        sources.resize(std::size_t(count));
+        packed.resize(std::size_t(count) * values);
+        MPI_Recv(sources.data(), count, MPI_INT32_T, from, 0, comm_, MPI_STATUS_IGNORE);
+        MPI_Recv(packed.data(), int(packed.size()), MPI_DOUBLE, from, 1, comm_, MPI_STATUS_IGNORE);
+        for (std::size_t c = 0; c < sources.size(); ++c) {
+          const std::size_t q = std::size_t(sources[c]);
+          const double* v = packed.data() + c * values;
+          for (int d = 0; d < unknowns; ++d) {
+            (*whole_state[std::size_t(d)])[q] = Real(v[d]);
+            (*whole_force[std::size_t(d)])[q] = Real(v[unknowns + d]);
+          }
+          whole.particles.sigma_m[q] = Real(v[2 * unknowns]);
+          whole.particles.von_mises[q] = Real(v[2 * unknowns + 1]);
+        }
       }
-    MPI_Allreduce(mine.data(), all.data(), int(mine.size()), MPI_DOUBLE, MPI_SUM, comm_);
-    const auto target = state_columns(whole.particles);
-    for (std::size_t p = 0; p < whole.size(); ++p)
-      for (int d = 0; d < unknowns; ++d)
-        (*target[std::size_t(d)])[p] = Real(all[p * unknowns + std::size_t(d)]);
+    }
     if constexpr (Dimension == 3)
       if (settings_.kinematics == Kinematics::finite) evaluate_quaternions(whole.particles, settings_.kernel);
-    evaluate_forces(whole, settings_.kinematics, settings_.kernel);
+  }
+
+  // The body's highest natural frequency by the power iteration of highest_frequency
+  // (engine/solve/frequencies.cpp) on M^-1 K over the ranks, with the linear model's products, and
+  // from it the stability limit 2 / (1.02 omega). In the scaled unknowns (a rotation times l0) the
+  // stiffness is S^-1 K S^-1 and the mass S^-1 M S^-1: m a translation, I / l0^2 a rotation. The
+  // start is a fixed pseudo-random vector drawn from each unknown's lattice cell, so that it does
+  // not depend on the ranks. Overwrites the rank's state: call it after deliver().
+  double stability_limit(int iterations = 60) {
+    const double l0 = local_.spacing(), m = local_.mass(), rotation_mass = local_.spin_inertia() / (l0 * l0);
+    Vec q, y, mq, mass, inverse_mass;
+    for (Vec* v : {&q, &y, &mq, &mass, &inverse_mass}) MPSTOPO_PETSC(VecDuplicate(x_, v));
+    PetscScalar *qv, *mv, *iv;
+    MPSTOPO_PETSC(VecGetArray(q, &qv));
+    MPSTOPO_PETSC(VecGetArray(mass, &mv));
+    MPSTOPO_PETSC(VecGetArray(inverse_mass, &iv));
+    PetscInt free_unknowns = 0, mine = 0;
+    for (PetscInt o = 0; o < partition_->owned_nodes(); ++o) {
+      const PetscInt p = owned_particle_[std::size_t(o)];
+      for (int d = 0; d < unknowns; ++d) {
+        const PetscInt row = o * unknowns + d;
+        const bool free = p >= 0 && !local_.particles.is_fixed(std::size_t(p), d);
+        // A draw in [-0.5, 0.5) by splitmix64 of the unknown's lattice cell and direction, the same
+        // whatever the ranks (PETSc's node numbers are not).
+        const LatticeCell c = partition_->owned_cell(o);
+        const std::uint64_t cell = (std::uint64_t(std::uint32_t(c.k)) << 42) ^
+                                   (std::uint64_t(std::uint32_t(c.j)) << 21) ^
+                                   std::uint64_t(std::uint32_t(c.i));
+        std::uint64_t z = cell * unknowns + std::uint64_t(d) + 0x9E3779B97F4A7C15ull;
+        z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+        z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+        z ^= z >> 31;
+        qv[row] = free ? 1e-3 * l0 * (double(z >> 11) / double(1ull << 53) - 0.5) : 0.0;
+        // Zero on the held and empty rows: M^-1 K keeps them zero (their equations are identities).
+        mv[row] = free ? (d < Dimension ? m : rotation_mass) : 0.0;
+        iv[row] = free ? 1 / mv[row] : 0.0;
+        mine += free;
+      }
+    }
+    MPSTOPO_PETSC(VecRestoreArray(inverse_mass, &iv));
+    MPSTOPO_PETSC(VecRestoreArray(mass, &mv));
+    MPSTOPO_PETSC(VecRestoreArray(q, &qv));
+    MPI_Allreduce(&mine, &free_unknowns, 1, MPIU_INT, MPI_SUM, comm_);
+    double lambda = 0;
+    for (int it = 0; it < iterations; ++it) {
+      multiply(q, y);  // y = K' q
+      PetscScalar qkq = 0, qmq = 0;
+      MPSTOPO_PETSC(VecDot(y, q, &qkq));
+      MPSTOPO_PETSC(VecPointwiseMult(mq, q, mass));
+      MPSTOPO_PETSC(VecDot(mq, q, &qmq));
+      if (!(qmq > 0)) break;  // every unknown held
+      lambda = qkq / qmq;
+      // q <- M'^-1 K' q, scaled back to a small amplitude.
+      MPSTOPO_PETSC(VecPointwiseMult(q, y, inverse_mass));
+      PetscReal norm = 0;
+      MPSTOPO_PETSC(VecNorm(q, NORM_2, &norm));
+      if (!(norm > 0)) break;
+      MPSTOPO_PETSC(VecScale(q, 1e-3 * l0 * std::sqrt(double(free_unknowns)) / norm));
+    }
+    for (Vec* v : {&q, &y, &mq, &mass, &inverse_mass}) VecDestroy(v);
+    const double omega = std::sqrt(std::max(lambda, 0.0));
+    return omega > 0 ? 2 / (1.02 * omega) : 0;
   }
 
  private:
@@ -189,6 +288,9 @@ class RankStatics {
     }
     local_.particles = whole.particles;
     local_.particles.compact(keep);
+    // compact() keeps the columns' capacity (a design's births grow into it); a rank's body
+    // returns what the whole body's copy held beyond its box.
+    local_.particles.resize(local_.size());
     local_.rebuild_bonds();
     owned_particle_.assign(std::size_t(partition_->owned_nodes()), -1);
     for (std::size_t p = 0; p < local_.size(); ++p) {
@@ -247,8 +349,11 @@ class RankStatics {
   // diagonal) for the held unknowns and the empty cells. Leaves |F| over the free unknowns, the
   // engine's residual, in free_norm2_.
   void evaluate_residual(Vec x, Vec f, bool with_norm = true) {
+    evaluate_residual(x, f, with_norm, settings_.kinematics);
+  }
+  void evaluate_residual(Vec x, Vec f, bool with_norm, Kinematics kinematics) {
     scatter_state(x);
-    evaluate_forces(local_, settings_.kinematics, settings_.kernel);
+    evaluate_forces(local_, kinematics, settings_.kernel);
     const auto force = force_columns(local_.particles);
     const auto load = load_columns(local_.particles);
     const PetscScalar* xv;
@@ -280,7 +385,7 @@ class RankStatics {
   void multiply(Vec x, Vec y) {
     const double load = lambda_;
     lambda_ = 0;
-    evaluate_residual(x, y, false);
+    evaluate_residual(x, y, false, Kinematics::small);
     lambda_ = load;
   }
 
@@ -626,19 +731,20 @@ class RankStatics {
 
 template <class Real, int Dimension>
 StaticResult solve_static_petsc(Body<Real, Dimension>& body, const StaticSettings& settings, MPI_Comm comm,
-                                std::vector<std::size_t>* owned) {
+                                RankOutcome* outcome) {
   validate(settings);
   const auto start = Clock::now();
   StaticResult result;
   // Refused before any partition: the body is left as it was, and rank 0 owns it whole.
   const auto refuse = [&](std::string why) {
     result.failure = std::move(why);
-    if (owned) {
+    if (outcome) {
       int rank = 0;
       MPI_Comm_rank(comm, &rank);
-      owned->clear();
+      outcome->owned.clear();
+      outcome->stability_limit.reset();
       if (rank == 0)
-        for (std::size_t p = 0; p < body.size(); ++p) owned->push_back(p);
+        for (std::size_t p = 0; p < body.size(); ++p) outcome->owned.push_back(p);
     }
     return result;
   };
@@ -650,24 +756,26 @@ StaticResult solve_static_petsc(Body<Real, Dimension>& body, const StaticSetting
     return refuse(
         "the PETSc backend solves finite kinematics in double precision only ([solver] precision = "
         "\"double\"): the tangent's differences of single-precision forces lose their digits");
-  // A piece no support holds has no unique equilibrium (every rank sees the whole body).
+  // A piece no support holds has no unique equilibrium (every rank sees the whole body's cells).
   if (std::string why = unsupported_piece(body); !why.empty()) return refuse(std::move(why));
   {
     RankStatics<Real, Dimension> statics(body, settings, comm);
     result = statics.solve();
-    statics.gather(body, owned);
+    std::vector<std::size_t> owned;
+    statics.deliver(body, owned);
+    result.wall_seconds = seconds_since(start);
+    // Not the solve's time: the engine's is estimated after its solve too (the summary's "other").
+    if (outcome) {
+      outcome->owned = std::move(owned);
+      outcome->stability_limit = statics.stability_limit();
+    }
   }
-  result.wall_seconds = seconds_since(start);
   return result;
 }
 
-template StaticResult solve_static_petsc(Body<float, 2>&, const StaticSettings&, MPI_Comm,
-                                         std::vector<std::size_t>*);
-template StaticResult solve_static_petsc(Body<double, 2>&, const StaticSettings&, MPI_Comm,
-                                         std::vector<std::size_t>*);
-template StaticResult solve_static_petsc(Body<float, 3>&, const StaticSettings&, MPI_Comm,
-                                         std::vector<std::size_t>*);
-template StaticResult solve_static_petsc(Body<double, 3>&, const StaticSettings&, MPI_Comm,
-                                         std::vector<std::size_t>*);
+template StaticResult solve_static_petsc(Body<float, 2>&, const StaticSettings&, MPI_Comm, RankOutcome*);
+template StaticResult solve_static_petsc(Body<double, 2>&, const StaticSettings&, MPI_Comm, RankOutcome*);
+template StaticResult solve_static_petsc(Body<float, 3>&, const StaticSettings&, MPI_Comm, RankOutcome*);
+template StaticResult solve_static_petsc(Body<double, 3>&, const StaticSettings&, MPI_Comm, RankOutcome*);
 
 }  // namespace mpstopo::distributed

@@ -13,6 +13,7 @@
 #include <mpi.h>
 
 #include <cstddef>
+#include <optional>
 #include <vector>
 
 #include "engine/model/body.h"
@@ -20,12 +21,25 @@
 
 namespace mpstopo::distributed {
 
-// Collective over comm. `body` is the whole reference body on every rank, as every rank builds it
-// from the scene; the solve starts from its state. On return the state of the equilibrium is in
-// the body of every rank, with its forces and stresses evaluated, and `owned` (if given) holds the
-// indices of the body's particles this rank owns, ascending. The result is the same on every rank.
+// What a rank learns of a solve besides its result.
+struct RankOutcome {
+  // The indices of the body's particles this rank owns, ascending (all of them on rank 0, none on
+  // the others, for a solve refused before the partition).
+  std::vector<std::size_t> owned;
+  // 2 / (1.02 omega_max) of the body, as stable_time_step (engine/solve/frequencies.h) estimates
+  // it, by the same power iteration over the ranks; none for a refused solve.
+  std::optional<double> stability_limit;
+};
+
+// Collective over comm. `body` is the whole reference body on every rank, its cells and
+// conditions as every rank builds them from the scene; its bond table is not read and need not be
+// built (build_body(scene, BodyBonds::none)): each rank builds the bonds of its box and halo. The
+// solve starts from the body's state. On return the equilibrium's state is in the body of rank 0
+// for every particle, and on the other ranks for the particles of their box and halo; its forces
+// and stresses (von Mises included) are there for the particles rank 0 holds and those each rank
+// owns. The result is the same on every rank.
 template <class Real, int Dimension>
 StaticResult solve_static_petsc(Body<Real, Dimension>& body, const StaticSettings& settings, MPI_Comm comm,
-                                std::vector<std::size_t>* owned = nullptr);
+                                RankOutcome* outcome = nullptr);
 
 }  // namespace mpstopo::distributed

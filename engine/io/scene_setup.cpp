@@ -188,7 +188,7 @@ std::size_t apply_load(Body<Real, Dimension>& body, const Load<Dimension>& load)
 }  // namespace
 
 template <class Real, int Dimension>
-Body<Real, Dimension> build_body(const Scene& scene) {
+Body<Real, Dimension> build_body(const Scene& scene, BodyBonds bonds) {
   if (scene.lattice.dimension != Dimension)
     throw std::invalid_argument(
         scene.source + ": a scene of [lattice] dimension = " + std::to_string(scene.lattice.dimension) +
@@ -205,7 +205,7 @@ Body<Real, Dimension> build_body(const Scene& scene) {
                      " that contain at least one cell centre at spacing " +
                      std::to_string(scene.lattice.spacing));
   if constexpr (Dimension == 2) check_selections(scene, body);
-  body.rebuild_bonds();
+  if (bonds == BodyBonds::built) body.rebuild_bonds();
   apply_conditions(scene, body);
   return body;
 }
@@ -299,7 +299,7 @@ std::vector<std::string> scene_warnings(const Scene& scene, const Body<Real, Dim
 #define MPSTOPO_SCENE_SETUP(Real, Dimension)                                                      \
   template bool held_by_supports(const Body<Real, Dimension>&, const Box<Dimension>&,             \
                                  const Vector<Dimension>&);                                       \
-  template Body<Real, Dimension> build_body<Real, Dimension>(const Scene&);                       \
+  template Body<Real, Dimension> build_body<Real, Dimension>(const Scene&, BodyBonds);            \
   template void apply_conditions(const Scene&, Body<Real, Dimension>&);                           \
   template std::vector<LoadCase> load_cases(const Scene&, const Body<Real, Dimension>&);          \
   template std::vector<ProbeSelection> select_probes(const Scene&, const Body<Real, Dimension>&); \

@@ -17,9 +17,12 @@ namespace mpstopo {
 // The scene's body on its lattice (Dimension 2 for [lattice] dimension = 2, 3 for 3): particles in
 // the domain, bonds, supports and loads. Throws InputError when the domain holds no cell centre,
 // when it would not fit this machine, or when a void shape, support, load or probe selects no
-// particle, naming it.
+// particle, naming it. With BodyBonds::none the bond table is left empty (and so is the lattice
+// index): for a distributed solve, whose ranks build the bonds of their own boxes
+// (engine/io/static_backend.h), so that no rank holds the whole body's (256 bytes a particle in 3D).
+enum class BodyBonds { built, none };
 template <class Real, int Dimension = 2>
-Body<Real, Dimension> build_body(const Scene& scene);
+Body<Real, Dimension> build_body(const Scene& scene, BodyBonds bonds = BodyBonds::built);
 
 // Fixed dofs from the supports and dead loads from the loads; clears the previous ones.
 // The frozen flags of an optimisation are kept.

@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cstdio>
+#include <optional>
 #include <ostream>
 
 #include "engine/io/body_pictures.h"
@@ -12,6 +13,7 @@
 #include "engine/io/scene_setup.h"
 #include "engine/io/static_backend.h"
 #include "engine/io/vtk_files.h"
+#include "engine/model/cell_neighbours.h"
 #include "engine/model/force_evaluator.h"
 #include "engine/solve/dynamic_solver.h"
 #include "engine/solve/frequencies.h"
@@ -68,7 +70,7 @@ class Simulation {
         backend_(backend),
         start_(Clock::now()),
         throttle_(log),
-        body_(build_body<Real, Dimension>(scene)) {}
+        body_(build_body<Real, Dimension>(scene, backend ? BodyBonds::none : BodyBonds::built)) {}
 
   // The body's probes and warnings; then (the scene is good) the folder and a summary that says
   // "running".
@@ -97,14 +99,17 @@ class Simulation {
   void announce() {
     log_warnings(log_, warnings_);
     summary_["dimension"] = Dimension;
+    // A backend's body has no bond table: its bonds are counted from its cells.
+    const std::size_t bonds =
+        backend_ ? CellNeighbours<Body<Real, Dimension>>(body_).bond_count() : body_.bonds.count();
     summary_["particles"] = body_.size();
-    summary_["bonds"] = body_.bonds.count();
+    summary_["bonds"] = bonds;
     summary_["kinematics"] = word_of(scene_.solver.kinematics());
     summary_["precision"] = word_of(scene_.solver.precision);
     summary_["surface_correction"] = word_of(scene_.lattice.surface_correction);
     if (log_)
-      *log_ << "mpstopo: " << scene_.name << ": " << body_.size() << " particles, " << body_.bonds.count()
-            << " bonds, " << word_of(scene_.solver.kinematics()) << " kinematics\n";
+      *log_ << "mpstopo: " << scene_.name << ": " << body_.size() << " particles, " << bonds << " bonds, "
+            << word_of(scene_.solver.kinematics()) << " kinematics\n";
   }
 
   void solve() {
@@ -120,7 +125,8 @@ class Simulation {
   void write() {
     const bool pieces = backend_ && backend_->ranks() > 1;
     if (!writes_ && !pieces) return;
-    evaluate_von_mises(body_, scene_.solver.kinematics());
+    // A backend's solve leaves the von Mises stress in the body (which has no bonds to find it).
+    if (!backend_) evaluate_von_mises(body_, scene_.solver.kinematics());
     const auto files_start = Clock::now();
     if (pieces) {
       write_vtu_piece(out_dir_ / piece_name(backend_->rank()), body_, backend_->owned_cells());
@@ -184,12 +190,14 @@ class Simulation {
     outcome_.valid = r.converged;
     nlohmann::json& j = summary_;
     // After the solve, so that the power iteration's work columns reuse the solve's freed memory
-    // instead of adding to its peak (the body is only read: the order changes no result). Only
-    // where the summary is written: every rank of a distributed run holds the same whole body.
+    // instead of adding to its peak (the body is only read: the order changes no result). A
+    // backend estimates it across its ranks during the solve, and not for a solve it refused.
     if (writes_) {
-      const double limit = stable_time_step(body_);
-      j["stability_limit"] = limit;
-      j["time_step"] = settings.time_step_factor * limit;
+      const std::optional<double> limit = backend_ ? backend_->stability_limit() : stable_time_step(body_);
+      if (limit) {
+        j["stability_limit"] = *limit;
+        j["time_step"] = settings.time_step_factor * *limit;
+      }
     }
     j["analysis"] = "static";
     j["method"] = word_of(settings.method);

@@ -1,11 +1,16 @@
 // Who solves the statics of `mpstopo simulate`: the engine itself in this process (the default,
 // engine/solve/static_solver.h), or another engine behind this interface: the PETSc path across
 // MPI ranks (engine/distributed/), which the io layer does not include. Every rank runs the same
-// simulation on the same reference body; the backend partitions it, solves, and leaves the
-// equilibrium in every rank's body; each rank writes its piece of the .vtu, one rank the rest.
+// simulation on the same reference body, its cells and conditions only: its bond table is not
+// built (build_body(scene, BodyBonds::none)), as a backend builds the bonds of each rank's part
+// alone. The backend partitions the body, solves, and leaves the equilibrium's state, forces and
+// stresses (von Mises included) in the body, for every particle where the files are written and
+// for the rank's own particles and their neighbours elsewhere; each rank writes its piece of the
+// .vtu, one rank the rest.
 #pragma once
 
 #include <cstddef>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -31,6 +36,9 @@ class StaticBackend {
   // The body's particles this rank owns in the last solve (indices into its columns, ascending):
   // its piece of the parallel .vtu.
   virtual const std::vector<std::size_t>& owned_cells() const = 0;
+  // The stability limit of the last solve's body, 2 / (1.02 omega_max) as stable_time_step
+  // (engine/solve/frequencies.h) gives it, estimated during the solve; none if it was refused.
+  virtual std::optional<double> stability_limit() const = 0;
   // Returns once every rank has called it (collective): the pieces of a parallel file are written.
   virtual void barrier() = 0;
 };
