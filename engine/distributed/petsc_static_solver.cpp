@@ -31,6 +31,35 @@ using Clock = std::chrono::steady_clock;
 
 double seconds_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 
+// The columns of a static scene's particles that are not found by its solve: cells, flags, loads
+// and birth stages, 41 bytes a particle in 3D against the 233 of all the columns (in double).
+// Rank 0 keeps these of the whole body while it solves its box, and gives the whole body back
+// after, at rest (state, forces and stresses zero, the identity rotation) until the equilibrium
+// is filled in.
+template <class Real, int Dimension>
+class ReferenceColumns {
+ public:
+  void take(const Particles<Real, Dimension>& p) {
+    i_ = p.i, j_ = p.j, flags_ = p.flags, birth_stage_ = p.birth_stage;
+    if constexpr (Dimension == 3) k_ = p.k;
+    const auto load = load_columns(p);
+    for (std::size_t d = 0; d < load.size(); ++d) load_[d] = *load[d];
+  }
+  void give_back(Particles<Real, Dimension>& p) {
+    p.resize(i_.size());
+    p.i.swap(i_), p.j.swap(j_), p.flags.swap(flags_), p.birth_stage.swap(birth_stage_);
+    if constexpr (Dimension == 3) p.k.swap(k_);
+    const auto load = load_columns(p);
+    for (std::size_t d = 0; d < load.size(); ++d) load[d]->swap(load_[d]);
+    *this = {};
+  }
+
+ private:
+  Column<std::int32_t> i_, j_, k_, birth_stage_;
+  Column<std::uint8_t> flags_;
+  std::array<Column<Real>, Dimension> load_;
+};
+
 // One rank's part of the solve: its box's particles and a halo, their bonds, and the PETSc
 // objects of the whole system.
 //
@@ -45,9 +74,13 @@ class RankStatics {
  public:
   static constexpr int unknowns = ParticleFlags<Dimension>::dofs;
 
-  RankStatics(const Body<Real, Dimension>& whole, const StaticSettings& settings, MPI_Comm comm)
+  // keeps_whole: this rank gathers the equilibrium into the whole body (rank 0, which writes the
+  // files). Every rank takes its particles out of the whole body (its columns are emptied, not
+  // copied); the rank that keeps it keeps its reference columns, and gives it back after the solve.
+  RankStatics(Body<Real, Dimension>& whole, const StaticSettings& settings, MPI_Comm comm, bool keeps_whole)
       : settings_(settings),
         comm_(comm),
+        keeps_whole_(keeps_whole),
         budget_(settings.max_seconds, settings.interrupt),
         local_(whole.material(), whole.spacing(), whole.stencil().influence_radius(), whole.correction()) {
     for (int d = 0; d < unknowns; ++d) scale_[d] = d < Dimension ? 1.0 : whole.spacing();
@@ -55,19 +88,28 @@ class RankStatics {
     cell_bounds(whole, lo, hi);
     const int reach = whole.stencil().reach();
     partition_ = std::make_unique<LatticePartition>(comm, Dimension, lo, hi, unknowns, reach);
-    take_particles(whole, 3 * reach);
     f_ext_ = load_norm(whole);
+    take_particles(whole, 3 * reach);
     create_vectors();
   }
 
   ~RankStatics() {
+    release_solver();
+    if (scatter_) VecScatterDestroy(&scatter_);
+    for (Vec* v : {&x_, &f_, &x_local_})
+      if (*v) VecDestroy(v);
+  }
+
+  // The solver's objects (SNES, its matrices, the preconditioner), once the solve is done: what
+  // deliver() then copies does not add to the solve's peak of memory.
+  void release_solver() {
     if (snes_) SNESDestroy(&snes_);
-    if (convergence_) KSPConvergedDefaultDestroy(convergence_);
+    if (convergence_) KSPConvergedDefaultDestroy(convergence_), convergence_ = nullptr;
     if (matrix_) MatDestroy(&matrix_);
     if (jacobian_) MatDestroy(&jacobian_);
-    if (scatter_) VecScatterDestroy(&scatter_);
-    for (Vec* v : {&x_, &f_, &x_local_, &base_, &trial_, &minus_})
+    for (Vec* v : {&base_, &trial_, &minus_})
       if (*v) VecDestroy(v);
+    multilevel_.reset();
   }
   RankStatics(const RankStatics&) = delete;
   RankStatics& operator=(const RankStatics&) = delete;
@@ -153,13 +195,15 @@ class RankStatics {
     return result;
   }
 
-  // The equilibrium into the whole body: on every rank the state of its box and halo (the cells
-  // next to an owned one, which its piece of the .vtu averages at the corners), with the forces
-  // and stresses of its owned particles; on rank 0 those of every rank's owned particles, sent
-  // rank by rank (a buffer of one rank's, not of the whole body). `owned` receives the whole
-  // body's indices of this rank's particles.
+  // The equilibrium, with its forces and stresses, into the body: on the rank that keeps the whole
+  // body, every rank's owned particles, sent rank by rank (a buffer of one rank's, not of the
+  // whole body); on another, the body becomes the rank's own particles, its box and halo (the
+  // cells next to an owned one, which its piece of the .vtu averages at the corners), in the whole
+  // body's order. `owned` receives the indices of this rank's particles in the body as it is left.
+  // Call it once, after the solve: it moves the rank's particles out.
   void deliver(Body<Real, Dimension>& whole, std::vector<std::size_t>& owned) {
     evaluate_von_mises(local_, settings_.kinematics, BondVonMises::invariant, settings_.kernel);
+    if (keeps_whole_) reference_.give_back(whole.particles);
     const auto state = state_columns(local_.particles), force = force_columns(local_.particles);
     const auto whole_state = state_columns(whole.particles), whole_force = force_columns(whole.particles);
     constexpr std::size_t values = 2 * unknowns + 2;  // state, forces, sigma_m, von Mises
@@ -167,13 +211,19 @@ class RankStatics {
     std::vector<double> packed;
     owned.clear();
     for (std::size_t p = 0; p < local_.size(); ++p) {
-      const std::size_t q = std::size_t(source_[p]);
-      for (int d = 0; d < unknowns; ++d) (*whole_state[std::size_t(d)])[q] = (*state[std::size_t(d)])[p];
       if (!owned_[p]) continue;
-      owned.push_back(q);
-      for (int d = 0; d < unknowns; ++d) (*whole_force[std::size_t(d)])[q] = (*force[std::size_t(d)])[p];
-      whole.particles.sigma_m[q] = local_.particles.sigma_m[p];
-      whole.particles.von_mises[q] = local_.particles.von_mises[p];
+      const std::size_t q = std::size_t(source_[p]);
+      if (keeps_whole_) {
+        owned.push_back(q);
+        for (int d = 0; d < unknowns; ++d) {
+          (*whole_state[std::size_t(d)])[q] = (*state[std::size_t(d)])[p];
+          (*whole_force[std::size_t(d)])[q] = (*force[std::size_t(d)])[p];
+        }
+        whole.particles.sigma_m[q] = local_.particles.sigma_m[p];
+        whole.particles.von_mises[q] = local_.particles.von_mises[p];
+        continue;
+      }
+      owned.push_back(p);
       sources.push_back(std::int32_t(q));
       for (int d = 0; d < unknowns; ++d) packed.push_back(double((*state[std::size_t(d)])[p]));
       for (int d = 0; d < unknowns; ++d) packed.push_back(double((*force[std::size_t(d)])[p]));
@@ -183,9 +233,11 @@ class RankStatics {
     int rank = 0, size = 1;
     MPI_Comm_rank(comm_, &rank);
     MPI_Comm_size(comm_, &size);
-    if (rank != 0) {
+    if (!keeps_whole_) {
       MPI_Send(sources.data(), int(sources.size()), MPI_INT32_T, 0, 0, comm_);
       MPI_Send(packed.data(), int(packed.size()), MPI_DOUBLE, 0, 1, comm_);
+      whole.particles = std::move(local_.particles);
+      return;
     } else {
       for (int from = 1; from < size; ++from) {
         MPI_Status status;
@@ -217,7 +269,8 @@ class RankStatics {
   // from it the stability limit 2 / (1.02 omega). In the scaled unknowns (a rotation times l0) the
   // stiffness is S^-1 K S^-1 and the mass S^-1 M S^-1: m a translation, I / l0^2 a rotation. The
   // start is a fixed pseudo-random vector drawn from each unknown's lattice cell, so that it does
-  // not depend on the ranks. Overwrites the rank's state: call it after deliver().
+  // not depend on the ranks. Overwrites the rank's particles' state (the solve starts from the
+  // warm start already taken); the held and empty rows' identities are zero rows here.
   double stability_limit(int iterations = 60) {
     const double l0 = local_.spacing(), m = local_.mass(), rotation_mass = local_.spin_inertia() / (l0 * l0);
     Vec q, y, mq, mass, inverse_mass;
@@ -277,7 +330,7 @@ class RankStatics {
  private:
   // The particles of this rank's box and its halo, in the whole body's order, with their bonds
   // and surface correction built from those cells alone.
-  void take_particles(const Body<Real, Dimension>& whole, int halo) {
+  void take_particles(Body<Real, Dimension>& whole, int halo) {
     const LatticeCell lo = partition_->owned_min(), hi = partition_->owned_max();
     std::vector<bool> keep(whole.size());
     for (std::size_t p = 0; p < whole.size(); ++p) {
@@ -286,10 +339,12 @@ class RankStatics {
                 (Dimension == 2 || (c.k >= lo.k - halo && c.k < hi.k + halo));
       if (keep[p]) source_.push_back(std::int32_t(p));
     }
-    local_.particles = whole.particles;
+    if (keeps_whole_) reference_.take(whole.particles);
+    local_.particles = std::move(whole.particles);
+    whole.particles.resize(0);  // a moved-from vector's state is unspecified
     local_.particles.compact(keep);
     // compact() keeps the columns' capacity (a design's births grow into it); a rank's body
-    // returns what the whole body's copy held beyond its box.
+    // returns what the whole body's columns held beyond its box.
     local_.particles.resize(local_.size());
     local_.rebuild_bonds();
     owned_particle_.assign(std::size_t(partition_->owned_nodes()), -1);
@@ -703,8 +758,10 @@ class RankStatics {
 
   const StaticSettings& settings_;
   MPI_Comm comm_;
-  SolveBudget budget_;           // the interrupt flag and max_seconds, polled every iteration
-  void* convergence_ = nullptr;  // PETSc's default test's context
+  const bool keeps_whole_;
+  ReferenceColumns<Real, Dimension> reference_;  // of the whole body, on the rank that keeps it
+  SolveBudget budget_;                           // the interrupt flag and max_seconds, polled every iteration
+  void* convergence_ = nullptr;                  // PETSc's default test's context
   bool stopped_ = false;
   std::string stop_reason_;
   double scale_[unknowns];
@@ -759,16 +816,21 @@ StaticResult solve_static_petsc(Body<Real, Dimension>& body, const StaticSetting
   // A piece no support holds has no unique equilibrium (every rank sees the whole body's cells).
   if (std::string why = unsupported_piece(body); !why.empty()) return refuse(std::move(why));
   {
-    RankStatics<Real, Dimension> statics(body, settings, comm);
+    int rank = 0;
+    MPI_Comm_rank(comm, &rank);
+    RankStatics<Real, Dimension> statics(body, settings, comm, rank == 0);
+    // The stability limit of the reference body first, before the solve's vectors exist, so that
+    // it does not add to the peak of memory; not counted in the solve's time (the engine's is
+    // estimated outside its solve too, the summary's "other").
+    const auto estimate_start = Clock::now();
+    const double limit = statics.stability_limit();
+    const double estimate_seconds = seconds_since(estimate_start);
     result = statics.solve();
+    statics.release_solver();
     std::vector<std::size_t> owned;
     statics.deliver(body, owned);
-    result.wall_seconds = seconds_since(start);
-    // Not the solve's time: the engine's is estimated after its solve too (the summary's "other").
-    if (outcome) {
-      outcome->owned = std::move(owned);
-      outcome->stability_limit = statics.stability_limit();
-    }
+    result.wall_seconds = seconds_since(start) - estimate_seconds;
+    if (outcome) outcome->owned = std::move(owned), outcome->stability_limit = limit;
   }
   return result;
 }

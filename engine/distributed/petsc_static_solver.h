@@ -34,10 +34,12 @@ struct RankOutcome {
 // Collective over comm. `body` is the whole reference body on every rank, its cells and
 // conditions as every rank builds them from the scene; its bond table is not read and need not be
 // built (build_body(scene, BodyBonds::none)): each rank builds the bonds of its box and halo. The
-// solve starts from the body's state. On return the equilibrium's state is in the body of rank 0
-// for every particle, and on the other ranks for the particles of their box and halo; its forces
-// and stresses (von Mises included) are there for the particles rank 0 holds and those each rank
-// owns. The result is the same on every rank.
+// solve starts from the body's state. On return rank 0's body holds the equilibrium of every
+// particle, with its forces and stresses (von Mises included); on every other rank the body is
+// that rank's own particles (its box and a halo, in the whole body's order) with the equilibrium,
+// and the forces and stresses of those it owns. `owned` indexes the body as it is left. A solve
+// refused before the partition leaves every body as it was. The result is the same on every
+// rank.
 template <class Real, int Dimension>
 StaticResult solve_static_petsc(Body<Real, Dimension>& body, const StaticSettings& settings, MPI_Comm comm,
                                 RankOutcome* outcome = nullptr);

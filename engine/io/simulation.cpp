@@ -150,6 +150,8 @@ class Simulation {
   }
 
   SimulationOutcome summarise() {
+    // Another rank of a backend holds its own particles only, and writes no summary.
+    if (!writes_) return std::move(outcome_);
     summary_["probes"] = probes_summary(body_, probes_);
     double vm_max = 0;
     for (std::size_t q = 0; q < body_.size(); ++q)
@@ -164,7 +166,7 @@ class Simulation {
     summary_["phase_seconds"] = {{"solve", solve_seconds},
                                  {"files", files_seconds_},
                                  {"other", seconds_since(start_) - solve_seconds - files_seconds_}};
-    if (writes_) write_json(out_dir_ / "summary.json", summary_);
+    write_json(out_dir_ / "summary.json", summary_);
     outcome_.summary = std::move(summary_);
     return std::move(outcome_);
   }

@@ -3,10 +3,10 @@
 // MPI ranks (engine/distributed/), which the io layer does not include. Every rank runs the same
 // simulation on the same reference body, its cells and conditions only: its bond table is not
 // built (build_body(scene, BodyBonds::none)), as a backend builds the bonds of each rank's part
-// alone. The backend partitions the body, solves, and leaves the equilibrium's state, forces and
-// stresses (von Mises included) in the body, for every particle where the files are written and
-// for the rank's own particles and their neighbours elsewhere; each rank writes its piece of the
-// .vtu, one rank the rest.
+// alone. The backend partitions the body and solves. Where the files are written it leaves the
+// equilibrium's state, forces and stresses (von Mises included) of every particle in the body;
+// on another rank the body becomes that rank's own particles (its part and their neighbours),
+// with the equilibrium. Each rank writes its piece of the .vtu, one rank the rest.
 #pragma once
 
 #include <cstddef>
@@ -33,8 +33,8 @@ class StaticBackend {
   virtual StaticResult solve(Body<double, 2>& body, const StaticSettings& settings) = 0;
   virtual StaticResult solve(Body<float, 3>& body, const StaticSettings& settings) = 0;
   virtual StaticResult solve(Body<double, 3>& body, const StaticSettings& settings) = 0;
-  // The body's particles this rank owns in the last solve (indices into its columns, ascending):
-  // its piece of the parallel .vtu.
+  // The body's particles this rank owns in the last solve (indices into its columns as the solve
+  // left them, ascending): its piece of the parallel .vtu.
   virtual const std::vector<std::size_t>& owned_cells() const = 0;
   // The stability limit of the last solve's body, 2 / (1.02 omega_max) as stable_time_step
   // (engine/solve/frequencies.h) gives it, estimated during the solve; none if it was refused.
