@@ -13,3 +13,9 @@ target_link_libraries(embed_cantilever PRIVATE mpstopo::engine)
 
 add_executable(optimize_stages optimize_stages.cpp)
 target_link_libraries(optimize_stages PRIVATE mpstopo::engine)
+
+# Where mpstopo was built with PETSc and MPI (mpstopo::distributed, <mpstopo/mpstopo_distributed.h>).
+if(TARGET mpstopo::distributed)
+  add_executable(distributed_cantilever distributed_cantilever.cpp)
+  target_link_libraries(distributed_cantilever PRIVATE mpstopo::distributed)
+endif()

@@ -81,6 +81,13 @@ if(MPSTOPO_HAVE_PETSC AND MPSTOPO_MPIRUN)
                    ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/distributed_work)
   # 30 s here; each run inside has its own limit, and a hang must not hold CI for ctest's 1500 s.
   set_tests_properties(distributed PROPERTIES TIMEOUT 600)
+  # The installed package's distributed face, built into an outside project and run on 2 ranks.
+  if(MPSTOPO_INSTALL)
+    add_test(NAME install_distributed
+             COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install_distributed_test.sh ${PROJECT_BINARY_DIR}
+                     ${PROJECT_SOURCE_DIR} ${MPSTOPO_MPIRUN} ${CMAKE_CURRENT_BINARY_DIR}/install_distributed_work)
+    set_tests_properties(install_distributed PROPERTIES TIMEOUT 600)
+  endif()
 endif()
 # The studies' programs (MPSTOPO_STUDIES) run whole designs and sweeps: slow, and not built where
 # no slow test runs (the portable and sanitizer presets).

@@ -33,7 +33,9 @@ config=$(find "$prefix" -name mpstopoConfig.cmake) || true
 [ -e "$prefix/include/mpstopo/tools" ] && fail "the install exposes tools/"
 # The faces include every installed header and nothing that is not installed: the examples below
 # build (nothing missing), and no installed header lies outside what the faces include.
-for face in mpstopo mpstopo_io; do
+faces="mpstopo mpstopo_io"
+[ -e "$prefix/include/mpstopo/mpstopo_distributed.h" ] && faces="$faces mpstopo_distributed"  # built with PETSc
+for face in $faces; do
   echo "#include <mpstopo/$face.h>" > "$tmp/$face.cpp"
   c++ -std=c++20 -M -I"$prefix/include" -I"$prefix/include/mpstopo" -I/usr/include/eigen3 "$tmp/$face.cpp" \
     > "$tmp/$face.deps" || fail "<mpstopo/$face.h> does not compile against the install alone"
@@ -47,7 +49,7 @@ face_headers=$(tr ' \\' '\n\n' < "$tmp/mpstopo.deps" | grep "^$prefix/include/mp
 cat "$tmp"/*.deps | tr ' \\' '\n\n' | grep -o "include/mpstopo/engine/.*" | sort -u > "$tmp/included"
 (cd "$prefix" && find include/mpstopo/engine -name '*.h' | sort) > "$tmp/installed"
 extra=$(comm -13 "$tmp/included" "$tmp/installed")
-[ -z "$extra" ] || fail "the install has headers that neither face includes (internals): $extra"
+[ -z "$extra" ] || fail "the install has headers that no face includes (internals): $extra"
 echo "check_install: installed into a temporary prefix: $(find "$prefix" -type f | wc -l) files, $(wc -l < "$tmp/installed") engine headers, all of them the faces'; <mpstopo/mpstopo.h> pulls $face_headers of the project's headers (at most $face_budget)"
 
 # The examples as an outside project against the installed package, in their default build type.

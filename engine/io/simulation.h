@@ -10,7 +10,7 @@
 
 namespace mpstopo {
 
-class StaticBackend;  // engine/io/static_backend.h (not installed: the distributed path's)
+class StaticBackend;  // engine/io/static_backend.h (installed with <mpstopo/mpstopo_distributed.h>)
 
 struct SimulationOutcome {
   bool valid = false;        // static: converged; dynamic: reached end_time with a finite state
