@@ -7,8 +7,8 @@
 # that a rank owns a sliver of two cells, a rank owns no particle, and supports and loads lie on
 # the boundary between ranks; the state as state.pvtu with one piece a rank, which VTK's reader
 # joins into the engine's grid; summary.json's "backend" and "ranks"; a bad scene or a dynamic one
-# refused on every rank with one message and exit status 2, and a failure of one rank ending all
-# of them with exit status 3.
+# refused on every rank with one message and exit status 2 (also when one rank alone refuses it),
+# and a failure of one rank ending all of them with exit status 3.
 #
 # usage: distributed_test.sh MPSTOPO MPIRUN SOURCE_DIR WORK_DIR
 set -uo pipefail
@@ -81,6 +81,15 @@ printf 'name = "bad"\n[material]\nyoung_modulus = -1\n' > "$work/bad.toml"
 expect_status 2 "a bad scene on 2 ranks" ranks 2 simulate "$work/bad.toml" -o "$work/bad_out"
 [ "$(grep -c 'error' "$work/err.txt")" = 1 ] || fail "the bad scene's message is not printed once: $(cat "$work/err.txt")"
 [ ! -e "$work/bad_out" ] || fail "a bad scene left a folder"
+# A scene refused by one rank alone (here rank 1 is given the bad scene, as a file that only one
+# node cannot read would do): every rank stops with exit status 2 and that rank's message, once,
+# and no folder; before the ranks agreed on the scene, rank 0 waited for rank 1 for ever.
+expect_status 2 "a scene refused by rank 1 alone" timeout 120 "$mpirun" --oversubscribe \
+  -np 1 "$mpstopo" simulate "$source/scenes/cantilever.toml" -o "$work/one_bad" : \
+  -np 1 "$mpstopo" simulate "$work/bad.toml" -o "$work/one_bad"
+[ "$(grep -c 'error' "$work/err.txt")" = 1 ] || fail "rank 1's message is not printed once: $(cat "$work/err.txt")"
+expect_in "$work/err.txt" "young_modulus = -1" "rank 1's message"
+[ ! -e "$work/one_bad" ] || fail "a scene refused by one rank left a folder"
 # A dynamic analysis is the engine's alone.
 expect_status 2 "a dynamic scene on 2 ranks" ranks 2 simulate "$source/scenes/cantilever_dynamic.toml" -o "$work/dyn"
 expect_in "$work/err.txt" "static analyses only" "the dynamic scene's message"

@@ -45,6 +45,15 @@ class PetscBackend final : public StaticBackend {
   const std::vector<std::size_t>& owned_cells() const override { return outcome_.owned; }
   std::optional<double> stability_limit() const override { return outcome_.stability_limit; }
   void barrier() override { MPI_Barrier(PETSC_COMM_WORLD); }
+  int first_refusing_rank(bool accepted) override {
+    const int mine = accepted ? size_ : rank_;
+    MPI_Allreduce(&mine, &refusing_, 1, MPI_INT, MPI_MIN, PETSC_COMM_WORLD);
+    if (refusing_ == size_) refusing_ = -1;
+    known_ = true;
+    return refusing_;
+  }
+  bool acceptance_known() const override { return known_; }
+  int refusing_rank() const override { return refusing_; }
 
  private:
   template <class B>
@@ -52,6 +61,8 @@ class PetscBackend final : public StaticBackend {
     return solve_static_petsc(body, settings, PETSC_COMM_WORLD, &outcome_);
   }
   int rank_ = 0, size_ = 1;
+  bool known_ = false;
+  int refusing_ = -1;
   RankOutcome outcome_;
 };
 

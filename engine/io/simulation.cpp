@@ -87,6 +87,11 @@ class Simulation {
     summary_ = summary_head(scene_, "running", warnings_);
     summary_["backend"] = backend_ ? backend_->name() : "engine";
     summary_["ranks"] = backend_ ? backend_->ranks() : 1;
+    // Every rank has checked the scene: a rank that refused it (a file only it cannot read, a
+    // machine of its own with less memory) stops the others here, before a folder is made.
+    if (backend_ && backend_->first_refusing_rank(true) >= 0)
+      throw InputError(scene_.source + ": rank " + std::to_string(backend_->refusing_rank()) +
+                       " refused the scene (its message says why)");
     if (writes_) {
       prepare_output_folder(out_dir_, false);
       write_json(out_dir_ / "summary.json", summary_);

@@ -39,6 +39,14 @@ class StaticBackend {
   // The stability limit of the last solve's body, 2 / (1.02 omega_max) as stable_time_step
   // (engine/solve/frequencies.h) gives it, estimated during the solve; none if it was refused.
   virtual std::optional<double> stability_limit() const = 0;
+  // Collective: the lowest rank that refused the scene (its checks threw InputError there), or -1
+  // if every rank accepted it. A run calls it once: a simulation after the scene and its body are
+  // checked, before any other collective; a rank that refused the scene instead (with false), so
+  // that the others learn of it and stop rather than wait for that rank in a collective.
+  virtual int first_refusing_rank(bool accepted) = 0;
+  // Whether this rank has called first_refusing_rank in this run, and what it answered.
+  virtual bool acceptance_known() const = 0;
+  virtual int refusing_rank() const = 0;
   // Returns once every rank has called it (collective): the pieces of a parallel file are written.
   virtual void barrier() = 0;
 };

@@ -419,8 +419,22 @@ int main(int argc, char** argv) {
     if (outcome.interrupted) return interrupted();
     return outcome.valid ? exit_valid : exit_not_valid;
   } catch (const mpstopo::InputError& e) {
-    // Every rank reads the same scene and refuses it alike; the first says why.
-    if (first_rank) std::cerr << "mpstopo: error: " << e.what() << '\n';
+    // Every rank reads the same scene and refuses it alike, and the first says why; a rank that
+    // refused it alone tells the others (which would wait for it), and says why itself.
+    int says_why = 0;
+#ifdef MPSTOPO_HAVE_PETSC
+    if (static_backend) {
+      says_why = static_backend->acceptance_known() ? static_backend->refusing_rank()
+                                                    : static_backend->first_refusing_rank(false);
+      // Refused after every rank accepted the scene, by this rank alone: the others are in a
+      // collective already.
+      if (says_why < 0) return fail(std::string("error: ") + e.what(), exit_bad_input);
+    }
+    const bool says = (session ? session->rank() : 0) == says_why;
+#else
+    const bool says = says_why == 0;
+#endif
+    if (says) std::cerr << "mpstopo: error: " << e.what() << '\n';
     return exit_bad_input;
   } catch (const mpstopo::EnvironmentError& e) {
     return fail(std::string("error: ") + e.what(), exit_environment);
