@@ -12,6 +12,7 @@
 #include "engine/io/results_io.h"
 #include "engine/io/scene.h"
 #include "engine/io/scene_setup.h"
+#include "engine/model/lattice_body.h"
 #include "tests/test_support.h"
 
 using namespace mpstopo;
@@ -406,4 +407,58 @@ TEST_CASE("the result files' numbers: the fewest digits from 9 that read back, t
   std::size_t differ = 0;
   for (const double v : values) differ += shortest_text(v) != shortest_by_search(v);
   CHECK(differ == 0);
+}
+
+namespace {
+
+// The parts of a scene's body over a grid of windows, as the ranks of a distributed solve build
+// them (build_body_part, the loads shared by the whole body's counts), each against the whole
+// body's particles in its window: the same cells in the same order, flags and loads to the bit.
+template <int D>
+void check_parts(const std::string& scene_file, int cuts) {
+  const Scene scene = load_scene(std::string(MPSTOPO_SOURCE_DIR) + "/" + scene_file);
+  const Body<double, D> whole = build_body<double, D>(scene, BodyBonds::none);
+  const std::vector<std::size_t> counts = load_counts(scene, whole);
+  LatticeCell lo, hi;
+  cell_bounds(whole, lo, hi);
+  const auto edge = [&](int a, int b, int n) { return a + int((long long)(b - a + 1) * n / cuts); };
+  std::size_t covered = 0, loaded = 0;
+  for (int x = 0; x < cuts; ++x)
+    for (int y = 0; y < cuts; ++y)
+      for (int z = 0; z < (D == 3 ? cuts : 1); ++z) {
+        const LatticeCell a{edge(lo.i, hi.i, x), edge(lo.j, hi.j, y), D == 3 ? edge(lo.k, hi.k, z) : 0};
+        const LatticeCell b{edge(lo.i, hi.i, x + 1) - 1, edge(lo.j, hi.j, y + 1) - 1,
+                            D == 3 ? edge(lo.k, hi.k, z + 1) - 1 : 0};
+        const Body<double, D> part = build_body_part<double, D>(scene, a, b, counts);
+        std::vector<std::size_t> inside;
+        for (std::size_t p = 0; p < whole.size(); ++p) {
+          const LatticeCell c = cell_of(whole, p);
+          if (c.i >= a.i && c.i <= b.i && c.j >= a.j && c.j <= b.j && c.k >= a.k && c.k <= b.k)
+            inside.push_back(p);
+        }
+        REQUIRE(part.size() == inside.size());
+        const auto part_load = load_columns(part.particles);
+        const auto whole_load = load_columns(whole.particles);
+        for (std::size_t q = 0; q < part.size(); ++q) {
+          const std::size_t p = inside[q];
+          REQUIRE(cell_of(part, q) == cell_of(whole, p));
+          CHECK(part.particles.flags[q] == whole.particles.flags[p]);
+          for (std::size_t d = 0; d < part_load.size(); ++d) CHECK((*part_load[d])[q] == (*whole_load[d])[p]);
+          loaded += (part.particles.flags[q] & ParticleFlags<D>::loaded) != 0;
+        }
+        covered += part.size();
+      }
+  CHECK(covered == whole.size());
+  CHECK(loaded > 0);  // the loads were compared, not only zeros
+}
+
+}  // namespace
+
+TEST_CASE("a rank's part of a scene's body is the whole body's cells there, loads to the bit") {
+  // Circles, a void circle and a void polygon on the square lattice; boxes, a void box and a
+  // traction on the cubic one; cut into 3 (x 3 x 3) windows, so that loads and supports straddle them.
+  check_parts<2>("scenes/bracket_shapes.toml", 3);
+  check_parts<2>("scenes/case2_1.toml", 3);
+  check_parts<3>("scenes/3d/design_bracket.toml", 3);
+  check_parts<3>("scenes/3d/case2_1.toml", 3);
 }

@@ -2,9 +2,12 @@
 
 #include <petscsys.h>
 
+#include <algorithm>
 #include <cstdlib>
+#include <memory>
 #include <vector>
 
+#include "engine/distributed/lattice_partition.h"
 #include "engine/distributed/petsc_check.h"
 #include "engine/distributed/petsc_static_solver.h"
 
@@ -54,16 +57,34 @@ class PetscBackend final : public StaticBackend {
   }
   bool acceptance_known() const override { return known_; }
   int refusing_rank() const override { return refusing_; }
+  void broadcast(std::vector<double>& values) override {
+    unsigned long long n = values.size();
+    MPI_Bcast(&n, 1, MPI_UNSIGNED_LONG_LONG, 0, PETSC_COMM_WORLD);
+    values.resize(std::size_t(n));
+    MPI_Bcast(values.data(), int(n), MPI_DOUBLE, 0, PETSC_COMM_WORLD);
+  }
+  void partition(int dimension, int reach, const LatticeCell& lo, const LatticeCell& hi, LatticeCell& part_lo,
+                 LatticeCell& part_hi) override {
+    const int unknowns = dimension == 3 ? 6 : 3;
+    partition_ = std::make_unique<LatticePartition>(PETSC_COMM_WORLD, dimension, lo, hi, unknowns, reach);
+    const int halo = rank_halo(reach);
+    const LatticeCell a = partition_->owned_min(), b = partition_->owned_max();
+    part_lo = {std::max(lo.i, a.i - halo), std::max(lo.j, a.j - halo),
+               dimension == 3 ? std::max(lo.k, a.k - halo) : 0};
+    part_hi = {std::min(hi.i, b.i - 1 + halo), std::min(hi.j, b.j - 1 + halo),
+               dimension == 3 ? std::min(hi.k, b.k - 1 + halo) : 0};
+  }
 
  private:
   template <class B>
   StaticResult run(B& body, const StaticSettings& settings) {
-    return solve_static_petsc(body, settings, PETSC_COMM_WORLD, &outcome_);
+    return solve_static_petsc(body, settings, PETSC_COMM_WORLD, partition_.get(), &outcome_);
   }
   int rank_ = 0, size_ = 1;
   bool known_ = false;
   int refusing_ = -1;
   RankOutcome outcome_;
+  std::unique_ptr<LatticePartition> partition_;  // of the last partition(), for the solves
 };
 
 }  // namespace

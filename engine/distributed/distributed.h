@@ -6,10 +6,11 @@
 //   auto backend = mpstopo::distributed::petsc_backend();
 //   mpstopo::simulate(scene, out_dir, &std::cerr, nullptr, backend.get());
 //
-// Every rank reads the same scene and builds the same reference body's cells and conditions,
-// without bonds; the backend cuts the lattice into boxes (a DMDA), builds every rank's bonds and
-// solves on its box, and gathers the result to rank 0; each rank writes its piece of state.pvtu,
-// rank 0 the other files (engine/io/static_backend.h).
+// Every rank reads the same scene; rank 0 builds the whole reference body's cells and conditions
+// (no bonds) and checks them, the backend cuts the lattice into boxes (a DMDA), every other rank
+// builds only its box and halo, every rank the bonds of its own body; the backend solves and
+// gathers the result to rank 0; each rank writes its piece of state.pvtu, rank 0 the other files
+// (engine/io/static_backend.h).
 #pragma once
 
 #include <memory>

@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <memory>
+#include <stdexcept>
 #include <type_traits>
 #include <vector>
 
@@ -77,19 +78,19 @@ class RankStatics {
   // keeps_whole: this rank gathers the equilibrium into the whole body (rank 0, which writes the
   // files). Every rank takes its particles out of the whole body (its columns are emptied, not
   // copied); the rank that keeps it keeps its reference columns, and gives it back after the solve.
-  RankStatics(Body<Real, Dimension>& whole, const StaticSettings& settings, MPI_Comm comm, bool keeps_whole)
+  // `whole` is the whole body, or on a rank that does not keep it, its part (its box and halo at
+  // least); partition: the ranks' boxes.
+  RankStatics(Body<Real, Dimension>& whole, const StaticSettings& settings, MPI_Comm comm,
+              const LatticePartition& partition, bool keeps_whole)
       : settings_(settings),
         comm_(comm),
         keeps_whole_(keeps_whole),
         budget_(settings.max_seconds, settings.interrupt),
+        partition_(&partition),
         local_(whole.material(), whole.spacing(), whole.stencil().influence_radius(), whole.correction()) {
     for (int d = 0; d < unknowns; ++d) scale_[d] = d < Dimension ? 1.0 : whole.spacing();
-    LatticeCell lo, hi;
-    cell_bounds(whole, lo, hi);
-    const int reach = whole.stencil().reach();
-    partition_ = std::make_unique<LatticePartition>(comm, Dimension, lo, hi, unknowns, reach);
-    f_ext_ = load_norm(whole);
-    take_particles(whole, 3 * reach);
+    take_particles(whole, rank_halo(whole.stencil().reach()));
+    f_ext_ = owned_load_norm();
     create_vectors();
   }
 
@@ -207,7 +208,7 @@ class RankStatics {
     const auto state = state_columns(local_.particles), force = force_columns(local_.particles);
     const auto whole_state = state_columns(whole.particles), whole_force = force_columns(whole.particles);
     constexpr std::size_t values = 2 * unknowns + 2;  // state, forces, sigma_m, von Mises
-    std::vector<std::int32_t> sources;
+    std::vector<std::int32_t> cells;                  // i, j, k of each particle sent
     std::vector<double> packed;
     owned.clear();
     for (std::size_t p = 0; p < local_.size(); ++p) {
@@ -224,7 +225,8 @@ class RankStatics {
         continue;
       }
       owned.push_back(p);
-      sources.push_back(std::int32_t(q));
+      const LatticeCell c = cell_of(local_, p);
+      cells.insert(cells.end(), {c.i, c.j, c.k});
       for (int d = 0; d < unknowns; ++d) packed.push_back(double((*state[std::size_t(d)])[p]));
       for (int d = 0; d < unknowns; ++d) packed.push_back(double((*force[std::size_t(d)])[p]));
       packed.push_back(double(local_.particles.sigma_m[p]));
@@ -234,22 +236,29 @@ class RankStatics {
     MPI_Comm_rank(comm_, &rank);
     MPI_Comm_size(comm_, &size);
     if (!keeps_whole_) {
-      MPI_Send(sources.data(), int(sources.size()), MPI_INT32_T, 0, 0, comm_);
+      MPI_Send(cells.data(), int(cells.size()), MPI_INT32_T, 0, 0, comm_);
       MPI_Send(packed.data(), int(packed.size()), MPI_DOUBLE, 0, 1, comm_);
       whole.particles = std::move(local_.particles);
       return;
     } else {
+      // The other ranks name their particles by cell (they hold parts, not the whole body).
+      LatticeIndex index;
+      Lattice<Body<Real, Dimension>>::build_index(whole.particles, index, 0);
       for (int from = 1; from < size; ++from) {
         MPI_Status status;
         int count = 0;
         MPI_Probe(from, 0, comm_, &status);
         MPI_Get_count(&status, MPI_INT32_T, &count);
-        sources.resize(std::size_t(count));
-        packed.resize(std::size_t(count) * values);
-        MPI_Recv(sources.data(), count, MPI_INT32_T, from, 0, comm_, MPI_STATUS_IGNORE);
+        cells.resize(std::size_t(count));
+        packed.resize(std::size_t(count / 3) * values);
+        MPI_Recv(cells.data(), count, MPI_INT32_T, from, 0, comm_, MPI_STATUS_IGNORE);
         MPI_Recv(packed.data(), int(packed.size()), MPI_DOUBLE, from, 1, comm_, MPI_STATUS_IGNORE);
-        for (std::size_t c = 0; c < sources.size(); ++c) {
-          const std::size_t q = std::size_t(sources[c]);
+        for (std::size_t c = 0; c < cells.size() / 3; ++c) {
+          const std::int32_t found =
+              Lattice<Body<Real, Dimension>>::find(index, {cells[3 * c], cells[3 * c + 1], cells[3 * c + 2]});
+          if (found < 0)
+            throw std::logic_error("solve_static_petsc: a rank sent a cell the whole body lacks");
+          const std::size_t q = std::size_t(found);
           const double* v = packed.data() + c * values;
           for (int d = 0; d < unknowns; ++d) {
             (*whole_state[std::size_t(d)])[q] = Real(v[d]);
@@ -328,6 +337,18 @@ class RankStatics {
   }
 
  private:
+  // |f_ext| over every rank's owned particles: the whole body's load_norm (engine/model/residual.h),
+  // summed in another order.
+  double owned_load_norm() const {
+    const auto load = load_columns(local_.particles);
+    double mine = 0, all = 0;
+    for (std::size_t p = 0; p < local_.size(); ++p)
+      if (owned_[p])
+        for (const auto* column : load) mine += double((*column)[p]) * double((*column)[p]);
+    MPI_Allreduce(&mine, &all, 1, MPI_DOUBLE, MPI_SUM, comm_);
+    return std::sqrt(all);
+  }
+
   // The particles of this rank's box and its halo, in the whole body's order, with their bonds
   // and surface correction built from those cells alone.
   void take_particles(Body<Real, Dimension>& whole, int halo) {
@@ -474,7 +495,7 @@ class RankStatics {
                         const typename DistributedMultilevel<Real, Dimension>::Multiply& product) {
     const auto start = Clock::now();
     const typename DistributedMultilevel<Real, Dimension>::Rank rank{
-        &local_, &dofs_,    &owned_, partition_.get(),
+        &local_, &dofs_,    &owned_, partition_,
         scale_,  identity_, comm_,   settings_.kinematics == Kinematics::finite};
     const MultilevelShape shape = multilevel_shape<Dimension>(solver_policy_for<Dimension>(settings_),
                                                               local_.size(), local_.stencil().reach());
@@ -765,7 +786,7 @@ class RankStatics {
   bool stopped_ = false;
   std::string stop_reason_;
   double scale_[unknowns];
-  std::unique_ptr<LatticePartition> partition_;
+  const LatticePartition* partition_;
   Body<Real, Dimension> local_;
   std::vector<std::int32_t> source_;              // a local particle's index in the whole body
   std::vector<PetscInt> node_;                    // its global node
@@ -788,7 +809,7 @@ class RankStatics {
 
 template <class Real, int Dimension>
 StaticResult solve_static_petsc(Body<Real, Dimension>& body, const StaticSettings& settings, MPI_Comm comm,
-                                RankOutcome* outcome) {
+                                const LatticePartition* partition, RankOutcome* outcome) {
   validate(settings);
   const auto start = Clock::now();
   StaticResult result;
@@ -813,12 +834,27 @@ StaticResult solve_static_petsc(Body<Real, Dimension>& body, const StaticSetting
     return refuse(
         "the PETSc backend solves finite kinematics in double precision only ([solver] precision = "
         "\"double\"): the tangent's differences of single-precision forces lose their digits");
-  // A piece no support holds has no unique equilibrium (every rank sees the whole body's cells).
-  if (std::string why = unsupported_piece(body); !why.empty()) return refuse(std::move(why));
+  int rank = 0;
+  MPI_Comm_rank(comm, &rank);
+  // A piece no support holds has no unique equilibrium: a question about the whole body, which
+  // rank 0 holds; its answer goes to every rank.
+  std::string why = rank == 0 ? unsupported_piece(body) : std::string();
+  unsigned long long length = why.size();
+  MPI_Bcast(&length, 1, MPI_UNSIGNED_LONG_LONG, 0, comm);
+  why.resize(std::size_t(length));
+  MPI_Bcast(why.data(), int(length), MPI_CHAR, 0, comm);
+  if (!why.empty()) return refuse(std::move(why));
+  std::unique_ptr<LatticePartition> own;
+  if (!partition) {
+    // Every rank holds the whole body: the boxes from its cells.
+    LatticeCell lo, hi;
+    cell_bounds(body, lo, hi);
+    own = std::make_unique<LatticePartition>(comm, Dimension, lo, hi, ParticleFlags<Dimension>::dofs,
+                                             body.stencil().reach());
+    partition = own.get();
+  }
   {
-    int rank = 0;
-    MPI_Comm_rank(comm, &rank);
-    RankStatics<Real, Dimension> statics(body, settings, comm, rank == 0);
+    RankStatics<Real, Dimension> statics(body, settings, comm, *partition, rank == 0);
     // The stability limit of the reference body first, before the solve's vectors exist, so that
     // it does not add to the peak of memory; not counted in the solve's time (the engine's is
     // estimated outside its solve too, the summary's "other").
@@ -835,9 +871,13 @@ StaticResult solve_static_petsc(Body<Real, Dimension>& body, const StaticSetting
   return result;
 }
 
-template StaticResult solve_static_petsc(Body<float, 2>&, const StaticSettings&, MPI_Comm, RankOutcome*);
-template StaticResult solve_static_petsc(Body<double, 2>&, const StaticSettings&, MPI_Comm, RankOutcome*);
-template StaticResult solve_static_petsc(Body<float, 3>&, const StaticSettings&, MPI_Comm, RankOutcome*);
-template StaticResult solve_static_petsc(Body<double, 3>&, const StaticSettings&, MPI_Comm, RankOutcome*);
+template StaticResult solve_static_petsc(Body<float, 2>&, const StaticSettings&, MPI_Comm,
+                                         const LatticePartition*, RankOutcome*);
+template StaticResult solve_static_petsc(Body<double, 2>&, const StaticSettings&, MPI_Comm,
+                                         const LatticePartition*, RankOutcome*);
+template StaticResult solve_static_petsc(Body<float, 3>&, const StaticSettings&, MPI_Comm,
+                                         const LatticePartition*, RankOutcome*);
+template StaticResult solve_static_petsc(Body<double, 3>&, const StaticSettings&, MPI_Comm,
+                                         const LatticePartition*, RankOutcome*);
 
 }  // namespace mpstopo::distributed

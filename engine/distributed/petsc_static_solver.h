@@ -21,6 +21,8 @@
 
 namespace mpstopo::distributed {
 
+class LatticePartition;
+
 // What a rank learns of a solve besides its result.
 struct RankOutcome {
   // The indices of the body's particles this rank owns, ascending (all of them on rank 0, none on
@@ -31,17 +33,27 @@ struct RankOutcome {
   std::optional<double> stability_limit;
 };
 
-// Collective over comm. `body` is the whole reference body on every rank, its cells and
-// conditions as every rank builds them from the scene; its bond table is not read and need not be
-// built (build_body(scene, BodyBonds::none)): each rank builds the bonds of its box and halo. The
-// solve starts from the body's state. On return rank 0's body holds the equilibrium of every
+// Collective over comm. `body` is on rank 0 the whole reference body, its cells and conditions
+// (build_body(scene, BodyBonds::none)), and on another rank the whole body too or only its part
+// (below); its bond table is not read and need not be built: each rank builds the bonds of its box
+// and halo. The solve starts from the body's state. On return rank 0's body holds the equilibrium of every
 // particle, with its forces and stresses (von Mises included); on every other rank the body is
 // that rank's own particles (its box and a halo, in the whole body's order) with the equilibrium,
 // and the forces and stresses of those it owns. `owned` indexes the body as it is left. A solve
 // refused before the partition leaves every body as it was. The result is the same on every
 // rank.
+//
+// partition: the ranks' boxes (engine/distributed/lattice_partition.h) of the cells of the whole
+// body, made beforehand, with every rank but rank 0 holding only its part of the body: the cells
+// within rank_halo(reach) of its box (build_body_part), the whole body on rank 0. Without one,
+// every rank's body must be the whole body, and the partition is made here from its cells.
 template <class Real, int Dimension>
 StaticResult solve_static_petsc(Body<Real, Dimension>& body, const StaticSettings& settings, MPI_Comm comm,
-                                RankOutcome* outcome = nullptr);
+                                const LatticePartition* partition = nullptr, RankOutcome* outcome = nullptr);
+
+// How many cells beyond its box a rank's body reaches, for a stencil of `reach` cells: three
+// reaches, so that every row of an owned particle reads what the whole body has (its neighbours'
+// state and hydrostatic stress, theirs in turn, and the pair factors of their bonds).
+constexpr int rank_halo(int reach) { return 3 * reach; }
 
 }  // namespace mpstopo::distributed

@@ -6,6 +6,7 @@
 #include <array>
 #include <cmath>
 #include <cstdio>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 #include <variant>
@@ -137,10 +138,18 @@ void check_domain_fits(const Scene& scene) {
                      ": expected a coarser spacing or a smaller domain");
 }
 
-// The cubic lattice's domain: the union of boxes less the void ones, each void box cutting away
-// at least one cell centre.
+// The overlap of two boxes; none if they do not meet.
+std::optional<Box<3>> overlap(const Box<3>& a, const Box<3>& b) {
+  const Box<3> o{std::max(a.xmin, b.xmin), std::max(a.ymin, b.ymin), std::max(a.zmin, b.zmin),
+                 std::min(a.xmax, b.xmax), std::min(a.ymax, b.ymax), std::min(a.zmax, b.zmax)};
+  if (o.xmin > o.xmax || o.ymin > o.ymax || o.zmin > o.zmax) return std::nullopt;
+  return o;
+}
+
+// The cubic lattice's domain within `within` (all of it if none): the union of boxes less the
+// void ones.
 template <class Real>
-void fill_domain(const Scene& scene, Body<Real, 3>& body) {
+void fill_domain_cells(const Scene& scene, Body<Real, 3>& body, const std::optional<Box<3>>& within) {
   const double tolerance = 1e-9 * scene.lattice.spacing;
   const auto in_void = [&](double x, double y, double z) {
     for (const Box<3>& v : scene.void_boxes)
@@ -148,17 +157,23 @@ void fill_domain(const Scene& scene, Body<Real, 3>& body) {
     return false;
   };
   for (const Box<3>& b : scene.domain_boxes)
-    body.fill(b, [&](double x, double y, double z) { return !in_void(x, y, z); });
+    if (const std::optional<Box<3>> part = within ? overlap(b, *within) : b)
+      body.fill(*part, [&](double x, double y, double z) { return !in_void(x, y, z); });
+}
+
+// The cubic lattice's domain: the union of boxes less the void ones, each void box cutting away
+// at least one cell centre.
+template <class Real>
+void fill_domain(const Scene& scene, Body<Real, 3>& body) {
+  fill_domain_cells(scene, body, std::nullopt);
   for (std::size_t k = 0; k < scene.void_boxes.size(); ++k) {
     Body<Real, 3> uncut(scene.material, scene.lattice.spacing, scene.lattice.influence_radius,
                         scene.lattice.surface_correction);
     bool cuts = false;
     for (const Box<3>& b : scene.domain_boxes) {
-      const Box<3>& v = scene.void_boxes[k];
-      const Box<3> overlap{std::max(b.xmin, v.xmin), std::max(b.ymin, v.ymin), std::max(b.zmin, v.zmin),
-                           std::min(b.xmax, v.xmax), std::min(b.ymax, v.ymax), std::min(b.zmax, v.zmax)};
-      if (overlap.xmin > overlap.xmax || overlap.ymin > overlap.ymax || overlap.zmin > overlap.zmax) continue;
-      uncut.fill(overlap);
+      const std::optional<Box<3>> both = overlap(b, scene.void_boxes[k]);
+      if (!both) continue;
+      uncut.fill(*both);
       cuts = cuts || uncut.size() > 0;
     }
     if (!cuts && body.size() > 0)
@@ -169,18 +184,21 @@ void fill_domain(const Scene& scene, Body<Real, 3>& body) {
 }
 
 // Adds a load to the particles its box selects; how many. A traction acts on each selected
-// particle's face (l0 a unit thickness on the square lattice, l0^2 on the cubic one).
+// particle's face (l0 a unit thickness on the square lattice, l0^2 on the cubic one). shared_by:
+// the particles a force is shared among, if not those selected (a rank's part of a body shares it
+// with the whole body's); 0 for those.
 template <class Real, int Dimension>
-std::size_t apply_load(Body<Real, Dimension>& body, const Load<Dimension>& load) {
+std::size_t apply_load(Body<Real, Dimension>& body, const Load<Dimension>& load, std::size_t shared_by = 0) {
   if constexpr (Dimension == 2) {
-    return load.kind == LoadKind::force ? apply_force(body, load.box, load.value)
+    return load.kind == LoadKind::force ? apply_force(body, load.box, load.value, shared_by)
                                         : apply_traction(body, load.box, load.value);
   } else {
     const std::size_t count = particles_in(body, load.box).size();
     if (count == 0) return 0;
     const double l0 = body.spacing();
-    const double scale = load.kind == LoadKind::traction ? l0 * l0 * double(count) : 1.0;
-    apply_force(body, load.box, {scale * load.value[0], scale * load.value[1], scale * load.value[2]});
+    const std::size_t n = shared_by > 0 ? shared_by : count;
+    const double scale = load.kind == LoadKind::traction ? l0 * l0 * double(n) : 1.0;
+    apply_force(body, load.box, {scale * load.value[0], scale * load.value[1], scale * load.value[2]}, n);
     return count;
   }
 }
@@ -208,6 +226,35 @@ Body<Real, Dimension> build_body(const Scene& scene, BodyBonds bonds) {
   if (bonds == BodyBonds::built) body.rebuild_bonds();
   apply_conditions(scene, body);
   return body;
+}
+
+template <class Real, int Dimension>
+Body<Real, Dimension> build_body_part(const Scene& scene, const LatticeCell& lo, const LatticeCell& hi,
+                                      const std::vector<std::size_t>& whole_load_counts) {
+  Body<Real, Dimension> body(scene.material, scene.lattice.spacing, scene.lattice.influence_radius,
+                             scene.lattice.surface_correction);
+  if constexpr (Dimension == 3) {
+    // A box from lo's lower faces to hi's upper ones holds exactly their centres, as Body::fill
+    // rounds.
+    const double l0 = scene.lattice.spacing;
+    fill_domain_cells(
+        scene, body,
+        Box<3>{lo.i * l0, lo.j * l0, lo.k * l0, (hi.i + 1) * l0, (hi.j + 1) * l0, (hi.k + 1) * l0});
+  } else {
+    body.fill(scene.domain, CellClip{{lo.i, lo.j}, {hi.i, hi.j}});
+  }
+  const SceneConditions<Dimension>& c = scene.conditions<Dimension>();
+  for (const Support<Dimension>& support : c.supports) fix(body, support.box, support.fix);
+  for (std::size_t l = 0; l < c.loads.size(); ++l) apply_load(body, c.loads[l], whole_load_counts.at(l));
+  return body;
+}
+
+template <class Real, int Dimension>
+std::vector<std::size_t> load_counts(const Scene& scene, const Body<Real, Dimension>& body) {
+  std::vector<std::size_t> counts;
+  for (const Load<Dimension>& load : scene.conditions<Dimension>().loads)
+    counts.push_back(particles_in(body, load.box).size());
+  return counts;
 }
 
 template <class Real, int Dimension>
@@ -300,6 +347,9 @@ std::vector<std::string> scene_warnings(const Scene& scene, const Body<Real, Dim
   template bool held_by_supports(const Body<Real, Dimension>&, const Box<Dimension>&,             \
                                  const Vector<Dimension>&);                                       \
   template Body<Real, Dimension> build_body<Real, Dimension>(const Scene&, BodyBonds);            \
+  template Body<Real, Dimension> build_body_part<Real, Dimension>(                                \
+      const Scene&, const LatticeCell&, const LatticeCell&, const std::vector<std::size_t>&);     \
+  template std::vector<std::size_t> load_counts(const Scene&, const Body<Real, Dimension>&);      \
   template void apply_conditions(const Scene&, Body<Real, Dimension>&);                           \
   template std::vector<LoadCase> load_cases(const Scene&, const Body<Real, Dimension>&);          \
   template std::vector<ProbeSelection> select_probes(const Scene&, const Body<Real, Dimension>&); \

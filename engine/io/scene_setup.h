@@ -24,6 +24,19 @@ enum class BodyBonds { built, none };
 template <class Real, int Dimension = 2>
 Body<Real, Dimension> build_body(const Scene& scene, BodyBonds bonds = BodyBonds::built);
 
+// One rank's part of the scene's body for a distributed solve: the cells from lo to hi
+// (inclusive, k = 0 on the square lattice), their supports and loads, no bonds. None of
+// build_body's checks, which are questions about the whole body (the rank that builds the whole
+// one makes them). A load is shared among the whole body's particles in its box,
+// whole_load_counts[l] of them for load l (load_counts of the whole body), so that every particle
+// carries the same load as in the whole body, to the bit.
+template <class Real, int Dimension>
+Body<Real, Dimension> build_body_part(const Scene& scene, const LatticeCell& lo, const LatticeCell& hi,
+                                      const std::vector<std::size_t>& whole_load_counts);
+// The particles of the body in each load's box, in the order of the scene's loads.
+template <class Real, int Dimension>
+std::vector<std::size_t> load_counts(const Scene& scene, const Body<Real, Dimension>& body);
+
 // Fixed dofs from the supports and dead loads from the loads; clears the previous ones.
 // The frozen flags of an optimisation are kept.
 template <class Real, int Dimension>

@@ -70,13 +70,20 @@ class Simulation {
         backend_(backend),
         start_(Clock::now()),
         throttle_(log),
-        body_(build_body<Real, Dimension>(scene, backend ? BodyBonds::none : BodyBonds::built)) {}
+        body_(writes_
+                  ? build_body<Real, Dimension>(scene, backend ? BodyBonds::none : BodyBonds::built)
+                  : Body<Real, Dimension>(scene.material, scene.lattice.spacing,
+                                          scene.lattice.influence_radius, scene.lattice.surface_correction)) {
+  }
 
   // The body's probes and warnings; then (the scene is good) the folder and a summary that says
   // "running".
   void prepare() {
-    probes_ = select_probes(scene_, body_);
-    warnings_ = scene_warnings(scene_, body_);
+    // The whole body's checks, where it is built (another rank of a backend builds its part below).
+    if (writes_) {
+      probes_ = select_probes(scene_, body_);
+      warnings_ = scene_warnings(scene_, body_);
+    }
     if (has_load_cases(scene_))
       warnings_.push_back(scene_.source +
                           ": [[load]] case: the analysis applies the loads of every case together "
@@ -92,6 +99,7 @@ class Simulation {
     if (backend_ && backend_->first_refusing_rank(true) >= 0)
       throw InputError(scene_.source + ": rank " + std::to_string(backend_->refusing_rank()) +
                        " refused the scene (its message says why)");
+    if (backend_) build_parts();
     if (writes_) {
       prepare_output_folder(out_dir_, false);
       write_json(out_dir_ / "summary.json", summary_);
@@ -102,6 +110,7 @@ class Simulation {
   }
 
   void announce() {
+    if (!writes_) return;  // the summary's and the log's, of the whole body
     log_warnings(log_, warnings_);
     summary_["dimension"] = Dimension;
     // A backend's body has no bond table: its bonds are counted from its cells.
@@ -177,6 +186,26 @@ class Simulation {
   }
 
  private:
+  // The ranks' parts: the whole body's bounds and load counts from the rank that built it, the
+  // backend's partition of those cells, and every other rank's part with its halo.
+  void build_parts() {
+    std::vector<double> facts;
+    if (writes_) {
+      LatticeCell lo, hi;
+      cell_bounds(body_, lo, hi);
+      facts = {double(lo.i), double(lo.j), double(lo.k), double(hi.i), double(hi.j), double(hi.k)};
+      for (const std::size_t n : load_counts(scene_, body_)) facts.push_back(double(n));
+    }
+    backend_->broadcast(facts);
+    const LatticeCell lo{int(facts[0]), int(facts[1]), int(facts[2])},
+        hi{int(facts[3]), int(facts[4]), int(facts[5])};
+    LatticeCell part_lo, part_hi;
+    backend_->partition(Dimension, body_.stencil().reach(), lo, hi, part_lo, part_hi);
+    if (writes_) return;
+    const std::vector<std::size_t> counts(facts.begin() + 6, facts.end());
+    body_ = build_body_part<Real, Dimension>(scene_, part_lo, part_hi, counts);
+  }
+
   void solve_statics() {
     StaticSettings settings = scene_.solver.statics;
     settings.interrupt = interrupt_;

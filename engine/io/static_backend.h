@@ -1,12 +1,15 @@
 // Who solves the statics of `mpstopo simulate`: the engine itself in this process (the default,
 // engine/solve/static_solver.h), or another engine behind this interface: the PETSc path across
 // MPI ranks (engine/distributed/), which the io layer does not include. Every rank runs the same
-// simulation on the same reference body, its cells and conditions only: its bond table is not
-// built (build_body(scene, BodyBonds::none)), as a backend builds the bonds of each rank's part
-// alone. The backend partitions the body and solves. Where the files are written it leaves the
-// equilibrium's state, forces and stresses (von Mises included) of every particle in the body;
-// on another rank the body becomes that rank's own particles (its part and their neighbours),
-// with the equilibrium. Each rank writes its piece of the .vtu, one rank the rest.
+// simulation of the same scene. The rank that writes the files builds the whole reference body,
+// its cells and conditions only (build_body(scene, BodyBonds::none): a backend builds the bonds of
+// each rank's part alone), and checks it; once every rank has accepted the scene, it tells the
+// others the cells' bounds and the loads' counts (broadcast), the backend cuts the cells into the
+// ranks' parts (partition), and every other rank builds only its part with a halo
+// (build_body_part). The solve leaves, where the files are written, the equilibrium's state,
+// forces and stresses (von Mises included) of every particle in the whole body; on another rank
+// its body becomes that rank's own particles and their neighbours, with the equilibrium. Each
+// rank writes its piece of the .vtu, one rank the rest.
 #pragma once
 
 #include <cstddef>
@@ -47,6 +50,13 @@ class StaticBackend {
   // Whether this rank has called first_refusing_rank in this run, and what it answered.
   virtual bool acceptance_known() const = 0;
   virtual int refusing_rank() const = 0;
+  // Collective: `values` as the rank that writes the files has them, on every rank.
+  virtual void broadcast(std::vector<double>& values) = 0;
+  // Collective: cuts the cells from lo to hi (inclusive) of a body of the lattice of `dimension`,
+  // whose stencil reaches `reach` cells, into the ranks' parts for the solves that follow, and
+  // answers in part_lo, part_hi the cells this rank's body must hold: its part and a halo.
+  virtual void partition(int dimension, int reach, const LatticeCell& lo, const LatticeCell& hi,
+                         LatticeCell& part_lo, LatticeCell& part_hi) = 0;
   // Returns once every rank has called it (collective): the pieces of a parallel file are written.
   virtual void barrier() = 0;
 };

@@ -57,14 +57,15 @@ Body<Real, Dimension>::Body(const Material& material, double spacing, double inf
       slots_(make_slot_constants<Real>(stencil_, material, spacing)) {}
 
 template <class Real, int Dimension>
-void Body<Real, Dimension>::fill(const Region& region) requires(Dimension == 2) {
+void Body<Real, Dimension>::fill(const Region& region,
+                                 const std::optional<CellClip>& clip) requires(Dimension == 2) {
   // The new cells, row-major and without repeats, counted before any column grows: every
   // column is resized once, to its final length.
   const LatticeExtent extent = lattice_extent(region.bounds(spacing_), spacing_);
   if (!extent.indexable())
     throw std::length_error(extent.indices_fit ? "Body::fill: more cells than the lattice index can hold"
                                                : "Body::fill: a cell index does not fit a 32-bit integer");
-  const std::vector<CellIndex> cells = region_cells(region, spacing_);
+  const std::vector<CellIndex> cells = region_cells(region, spacing_, clip);
   std::vector<CellIndex> existing;
   for (std::size_t p = 0; p < size(); ++p) existing.push_back({particles.i[p], particles.j[p]});
   std::sort(existing.begin(), existing.end());
@@ -169,8 +170,8 @@ MPSTOPO_BODY_MEMBERS(double, 2)
 MPSTOPO_BODY_MEMBERS(float, 3)
 MPSTOPO_BODY_MEMBERS(double, 3)
 #undef MPSTOPO_BODY_MEMBERS
-template void Body<float, 2>::fill(const Region&);
-template void Body<double, 2>::fill(const Region&);
+template void Body<float, 2>::fill(const Region&, const std::optional<CellClip>&);
+template void Body<double, 2>::fill(const Region&, const std::optional<CellClip>&);
 template void Body<float, 3>::fill(const Box<3>&, const std::function<bool(double, double, double)>&);
 template void Body<double, 3>::fill(const Box<3>&, const std::function<bool(double, double, double)>&);
 

@@ -47,8 +47,9 @@ class Body {
   // Adds a particle at every empty cell whose centre lies in the region (engine/model/region.h;
   // body.fill({{xmin, ymin, xmax, ymax}, ...}) for a union of boxes), in row-major (j, then i)
   // order after the particles already there. Bonds are not built: call rebuild_bonds() once the
-  // cells are placed.
-  void fill(const Region& region) requires(Dimension == 2);
+  // cells are placed. With a clip, only the region's cells inside it (one rank's part of a body).
+  void fill(const Region& region,
+            const std::optional<CellClip>& clip = std::nullopt) requires(Dimension == 2);
   // Adds a particle at every empty cell whose centre lies in the box and, if given, satisfies
   // inside(x, y, z). All particles are then ordered by k, then j, then i (existing ones keep their
   // state), so that the neighbours of a row are contiguous for the SIMD kernels.

@@ -32,10 +32,10 @@ std::size_t fix(Body<Real, Dimension>& body, const Box<Dimension>& box, unsigned
 
 template <class Real, int Dimension>
 std::size_t apply_force(Body<Real, Dimension>& body, const Box<Dimension>& box,
-                        const Vector<Dimension>& force) {
+                        const Vector<Dimension>& force, std::size_t shared_by) {
   const auto chosen = particles_in(body, box);
   if (chosen.empty()) return 0;
-  const double n = double(chosen.size());
+  const double n = double(shared_by > 0 ? shared_by : chosen.size());
   if constexpr (Dimension == 3) {
     // The cubic lattice's loads have been shared by dividing by n, the square lattice's by
     // multiplying by 1/n: the two can differ in the last bit, and a design follows from
@@ -69,9 +69,9 @@ void clear_conditions(Body<Real, Dimension>& body) {
   }
 }
 
-#define MPSTOPO_CONDITIONS(Real, D)                                                  \
-  template std::size_t fix(Body<Real, D>&, const Box<D>&, unsigned);                 \
-  template std::size_t apply_force(Body<Real, D>&, const Box<D>&, const Vector<D>&); \
+#define MPSTOPO_CONDITIONS(Real, D)                                                               \
+  template std::size_t fix(Body<Real, D>&, const Box<D>&, unsigned);                              \
+  template std::size_t apply_force(Body<Real, D>&, const Box<D>&, const Vector<D>&, std::size_t); \
   template void clear_conditions(Body<Real, D>&);
 MPSTOPO_CONDITIONS(float, 2)
 MPSTOPO_CONDITIONS(double, 2)

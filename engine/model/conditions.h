@@ -29,9 +29,11 @@ std::size_t fix(Body<Real, Dimension>& body, const Box<Dimension>& box,
                 unsigned unknowns = all_unknowns<Dimension>);
 
 // A dead force (N in total, shared equally by the particles in the box) added to their loads.
+// shared_by: how many particles share it, if not those of this body in the box (a rank's part of
+// a body shares it with the whole body's); 0 for those.
 template <class Real, int Dimension>
 std::size_t apply_force(Body<Real, Dimension>& body, const Box<Dimension>& box,
-                        const Vector<Dimension>& force);
+                        const Vector<Dimension>& force, std::size_t shared_by = 0);
 
 // A dead traction (Pa on each selected particle's face of l0 x thickness) added to their loads.
 template <class Real>

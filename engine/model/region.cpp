@@ -75,17 +75,23 @@ std::vector<Box<2>> Region::bounds(double spacing) const {
   return out;
 }
 
-std::vector<CellIndex> region_cells(const Region& region, double spacing) {
+std::vector<CellIndex> region_cells(const Region& region, double spacing,
+                                    const std::optional<CellClip>& clip) {
   const double tol = 1e-9 * spacing;
   std::vector<CellIndex> out;
   for (const Shape& s : region.shapes) {
     const Box<2> b = shape_bounds(s);
-    const CellRange x = cell_range(b.xmin, b.xmax, spacing), y = cell_range(b.ymin, b.ymax, spacing);
+    CellRange x = cell_range(b.xmin, b.xmax, spacing), y = cell_range(b.ymin, b.ymax, spacing);
+    if (clip) {
+      x.first = std::max<double>(x.first, clip->lo.i), x.last = std::min<double>(x.last, clip->hi.i);
+      y.first = std::max<double>(y.first, clip->lo.j), y.last = std::min<double>(y.last, clip->hi.j);
+    }
     for (auto j = std::int32_t(y.first); j <= std::int32_t(y.last); ++j)
       for (auto i = std::int32_t(x.first); i <= std::int32_t(x.last); ++i)
         if (shape_contains(s, (i + 0.5) * spacing, (j + 0.5) * spacing, tol)) out.push_back({i, j});
   }
-  out.insert(out.end(), region.cells.begin(), region.cells.end());
+  for (const CellIndex& c : region.cells)
+    if (!clip || clip->contains(c)) out.push_back(c);
   std::sort(out.begin(), out.end());
   out.erase(std::unique(out.begin(), out.end()), out.end());
   if (!region.cut.empty())

@@ -6,6 +6,7 @@
 #include <array>
 #include <cstdint>
 #include <initializer_list>
+#include <optional>
 #include <utility>
 #include <variant>
 #include <vector>
@@ -56,8 +57,17 @@ struct Region {
   std::vector<Box<2>> bounds(double spacing) const;
 };
 
-// The cells a region covers at a spacing, row-major, each once. The caller has checked the
-// region's extent (lattice_extent of bounds()).
-std::vector<CellIndex> region_cells(const Region& region, double spacing);
+// The cells from lo to hi (inclusive) along both axes: the part of a lattice one rank of a
+// distributed solve holds.
+struct CellClip {
+  CellIndex lo, hi;
+  bool contains(const CellIndex& c) const { return c.i >= lo.i && c.i <= hi.i && c.j >= lo.j && c.j <= hi.j; }
+};
+
+// The cells a region covers at a spacing, row-major, each once; with a clip, those of them inside
+// it (found without visiting the rest). The caller has checked the region's extent
+// (lattice_extent of bounds()).
+std::vector<CellIndex> region_cells(const Region& region, double spacing,
+                                    const std::optional<CellClip>& clip = std::nullopt);
 
 }  // namespace mpstopo
