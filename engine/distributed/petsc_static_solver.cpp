@@ -232,41 +232,38 @@ class RankStatics {
       packed.push_back(double(local_.particles.sigma_m[p]));
       packed.push_back(double(local_.particles.von_mises[p]));
     }
-    int rank = 0, size = 1;
-    MPI_Comm_rank(comm_, &rank);
-    MPI_Comm_size(comm_, &size);
     if (!keeps_whole_) {
       MPI_Send(cells.data(), int(cells.size()), MPI_INT32_T, 0, 0, comm_);
       MPI_Send(packed.data(), int(packed.size()), MPI_DOUBLE, 0, 1, comm_);
       whole.particles = std::move(local_.particles);
       return;
-    } else {
-      // The other ranks name their particles by cell (they hold parts, not the whole body).
-      LatticeIndex index;
-      Lattice<Body<Real, Dimension>>::build_index(whole.particles, index, 0);
-      for (int from = 1; from < size; ++from) {
-        MPI_Status status;
-        int count = 0;
-        MPI_Probe(from, 0, comm_, &status);
-        MPI_Get_count(&status, MPI_INT32_T, &count);
-        cells.resize(std::size_t(count));
-        packed.resize(std::size_t(count / 3) * values);
-        MPI_Recv(cells.data(), count, MPI_INT32_T, from, 0, comm_, MPI_STATUS_IGNORE);
-        MPI_Recv(packed.data(), int(packed.size()), MPI_DOUBLE, from, 1, comm_, MPI_STATUS_IGNORE);
-        for (std::size_t c = 0; c < cells.size() / 3; ++c) {
-          const std::int32_t found =
-              Lattice<Body<Real, Dimension>>::find(index, {cells[3 * c], cells[3 * c + 1], cells[3 * c + 2]});
-          if (found < 0)
-            throw std::logic_error("solve_static_petsc: a rank sent a cell the whole body lacks");
-          const std::size_t q = std::size_t(found);
-          const double* v = packed.data() + c * values;
-          for (int d = 0; d < unknowns; ++d) {
-            (*whole_state[std::size_t(d)])[q] = Real(v[d]);
-            (*whole_force[std::size_t(d)])[q] = Real(v[unknowns + d]);
-          }
-          whole.particles.sigma_m[q] = Real(v[2 * unknowns]);
-          whole.particles.von_mises[q] = Real(v[2 * unknowns + 1]);
+    }
+    int size = 1;
+    MPI_Comm_size(comm_, &size);
+    // The other ranks name their particles by cell (they hold parts, not the whole body).
+    LatticeIndex index;
+    Lattice<Body<Real, Dimension>>::build_index(whole.particles, index, 0);
+    for (int from = 1; from < size; ++from) {
+      MPI_Status status;
+      int count = 0;
+      MPI_Probe(from, 0, comm_, &status);
+      MPI_Get_count(&status, MPI_INT32_T, &count);
+      cells.resize(std::size_t(count));
+      packed.resize(std::size_t(count / 3) * values);
+      MPI_Recv(cells.data(), count, MPI_INT32_T, from, 0, comm_, MPI_STATUS_IGNORE);
+      MPI_Recv(packed.data(), int(packed.size()), MPI_DOUBLE, from, 1, comm_, MPI_STATUS_IGNORE);
+      for (std::size_t c = 0; c < cells.size() / 3; ++c) {
+        const std::int32_t found =
+            Lattice<Body<Real, Dimension>>::find(index, {cells[3 * c], cells[3 * c + 1], cells[3 * c + 2]});
+        if (found < 0) throw std::logic_error("solve_static_petsc: a rank sent a cell the whole body lacks");
+        const std::size_t q = std::size_t(found);
+        const double* v = packed.data() + c * values;
+        for (int d = 0; d < unknowns; ++d) {
+          (*whole_state[std::size_t(d)])[q] = Real(v[d]);
+          (*whole_force[std::size_t(d)])[q] = Real(v[unknowns + d]);
         }
+        whole.particles.sigma_m[q] = Real(v[2 * unknowns]);
+        whole.particles.von_mises[q] = Real(v[2 * unknowns + 1]);
       }
     }
     if constexpr (Dimension == 3)
@@ -813,12 +810,12 @@ StaticResult solve_static_petsc(Body<Real, Dimension>& body, const StaticSetting
   validate(settings);
   const auto start = Clock::now();
   StaticResult result;
+  int rank = 0;
+  MPI_Comm_rank(comm, &rank);
   // Refused before any partition: the body is left as it was, and rank 0 owns it whole.
   const auto refuse = [&](std::string why) {
     result.failure = std::move(why);
     if (outcome) {
-      int rank = 0;
-      MPI_Comm_rank(comm, &rank);
       outcome->owned.clear();
       outcome->stability_limit.reset();
       if (rank == 0)
@@ -834,8 +831,6 @@ StaticResult solve_static_petsc(Body<Real, Dimension>& body, const StaticSetting
     return refuse(
         "the PETSc backend solves finite kinematics in double precision only ([solver] precision = "
         "\"double\"): the tangent's differences of single-precision forces lose their digits");
-  int rank = 0;
-  MPI_Comm_rank(comm, &rank);
   // A piece no support holds has no unique equilibrium: a question about the whole body, which
   // rank 0 holds; its answer goes to every rank.
   std::string why = rank == 0 ? unsupported_piece(body) : std::string();

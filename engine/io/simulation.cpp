@@ -227,7 +227,7 @@ class Simulation {
     nlohmann::json& j = summary_;
     // After the solve, so that the power iteration's work columns reuse the solve's freed memory
     // instead of adding to its peak (the body is only read: the order changes no result). A
-    // backend estimates it across its ranks during the solve, and not for a solve it refused.
+    // backend estimates it across its ranks in its solve() call, and not for a solve it refused.
     if (writes_) {
       const std::optional<double> limit = backend_ ? backend_->stability_limit() : stable_time_step(body_);
       if (limit) {

@@ -40,7 +40,7 @@ class StaticBackend {
   // left them, ascending): its piece of the parallel .vtu.
   virtual const std::vector<std::size_t>& owned_cells() const = 0;
   // The stability limit of the last solve's body, 2 / (1.02 omega_max) as stable_time_step
-  // (engine/solve/frequencies.h) gives it, estimated during the solve; none if it was refused.
+  // (engine/solve/frequencies.h) gives it, estimated in solve(); none if it was refused.
   virtual std::optional<double> stability_limit() const = 0;
   // Collective: the lowest rank that refused the scene (its checks threw InputError there), or -1
   // if every rank accepted it. A run calls it once: a simulation after the scene and its body are
